@@ -1,0 +1,106 @@
+"""The ``robotol`` command line: a thin layer over ``core``.
+
+Each sub-command lives in its own module with ``add_parser(subparsers)``,
+which registers it and sets ``run``. ``robotol`` with no command (or with a
+project path) opens the GUI; ``--headless`` or no display prints the check
+report instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+from app.cli.common import CommandError
+
+#: Modules of the sub-commands, in the order ``--help`` lists them.
+COMMANDS = (
+    "samples", "check", "allocate", "autofix", "transfer", "delta_design",
+    "export", "import_workbook", "report",
+)
+DEFAULT_PROJECT = "sample:robot-a"
+
+
+def version() -> str:
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as dist_version
+
+    try:
+        return dist_version("robotol")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="robotol",
+        description="Allocate and prove robot tolerances (serial D-H robots and delta robots).",
+    )
+    parser.add_argument("--version", action="version", version=f"robotol {version()}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"app.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"app.cli.{name}":
+                continue  # that command has not landed yet
+            raise
+        module.add_parser(subparsers)
+    return parser
+
+
+def _has_display() -> bool:
+    if sys.platform in ("win32", "darwin"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+                or os.environ.get("QT_QPA_PLATFORM"))
+
+
+def open_gui_or_report(argv: list[str]) -> int:
+    """``robotol [PROJECT] [--headless]``: the GUI, or the check report without a display."""
+    parser = argparse.ArgumentParser(prog="robotol")
+    parser.add_argument("project", nargs="?", default=None)
+    parser.add_argument("--headless", action="store_true",
+                        help="print the project's check report instead of opening the GUI")
+    args = parser.parse_args(argv)
+    if args.headless or not _has_display():
+        from app.cli import check
+
+        return check.run(argparse.Namespace(
+            project=args.project or DEFAULT_PROJECT, levels=None, robot=None, json=False))
+    try:
+        from app.main_window import run_gui
+    except ImportError as exc:
+        sys.stderr.write(f"robotol: the GUI is not available ({exc}); use --headless\n")
+        return 2
+    return run_gui(args.project)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    commands = set(parser._subparsers._group_actions[0].choices) if parser._subparsers else set()
+    if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):
+        try:
+            return open_gui_or_report(argv)
+        except CommandError as exc:
+            sys.stderr.write(f"robotol: {exc}\n")
+            return 2
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    try:
+        return int(args.run(args))
+    except CommandError as exc:
+        sys.stderr.write(f"robotol {args.command}: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("robotol: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,68 @@
+"""``robotol check P [--levels L] [--json]``: the exact combination check."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from app.cli.common import CommandError, ProgressBar, load, print_json
+from core.check import CheckResult, TooManyCombinations, check_study
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "check", help="exact check of every tolerance combination at the survey poses")
+    parser.add_argument("project", help="project file or sample:NAME")
+    parser.add_argument("--levels", type=int, default=None,
+                        help="levels per toleranced parameter (2 = corners, 3 = the paper's)")
+    parser.add_argument("--robot", default=None, help="robot of the project to check (default: first)")
+    parser.add_argument("--json", action="store_true", help="print one JSON document")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    project = load(args.project)
+    if not project.studies:
+        raise CommandError(f"{args.project}: the project has no serial robot to check "
+                           "(for a delta robot use delta-design)")
+    study = project.study(args.robot) if args.robot else project.main
+    levels = args.levels if args.levels is not None else project.check.levels
+    if levels < 2:
+        raise CommandError(f"--levels must be >= 2, got {levels}")
+    try:
+        result = check_study(study, levels=levels, max_combinations=project.check.max_combinations,
+                             progress=None if args.json else ProgressBar("checking"))
+    except TooManyCombinations as exc:
+        raise CommandError(str(exc)) from None
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(format_report(result))
+    return 0 if result.passed else 1
+
+
+def format_report(result: CheckResult) -> str:
+    """The check as a readable table."""
+    lines = [
+        f"Robot {result.robot}: exact check, r = {result.radius:g} mm, {result.levels} levels "
+        f"per parameter ({len(result.parameters)} toleranced: {', '.join(result.parameters)})",
+        "",
+        f"{'pose':>4}  {'q [deg]':<44} {'combinations':>12} {'max dist [mm]':>13} "
+        f"{'outside':>8} {'%':>7}  verdict",
+    ]
+    for k, pose in enumerate(result.poses, start=1):
+        q = " ".join(f"{math.degrees(v):7.2f}" for v in pose.q)
+        lines.append(
+            f"{k:>4}  {q:<44} {pose.combinations:>12,} {pose.max_distance:>13.6f} "
+            f"{pose.outside:>8,} {pose.outside_percent:>7.3f}  {'pass' if pose.passed else 'FAIL'}"
+        )
+    worst = result.poses[result.worst_pose]
+    lines += [
+        "",
+        f"Largest distance {result.max_distance:.6f} mm at pose {result.worst_pose + 1}; worst "
+        "combination: " + ", ".join(f"{p} {v:+.6g}" for p, v in worst.worst.items()),
+        f"Verdict: {'PASS' if result.passed else 'FAIL'} — "
+        + ("every combination lies inside the sphere" if result.passed else
+           f"{sum(p.outside for p in result.poses):,} combinations lie outside r"),
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,50 @@
+"""What every CLI command shares: loading ``P``/``T``, printing JSON, errors."""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import Any
+
+from core.io.project import ProjectFileError, load_project
+from core.model import Project
+
+
+class CommandError(Exception):
+    """A user error: printed to stderr, exit code 2."""
+
+
+def load(spec: str) -> Project:
+    """A project file path or ``sample:NAME``."""
+    try:
+        return load_project(spec)
+    except ProjectFileError as exc:
+        raise CommandError(str(exc)) from None
+
+
+def print_json(doc: Any) -> None:
+    """Print one JSON document on stdout (and nothing else there)."""
+    json.dump(doc, sys.stdout, indent=1, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+class ProgressBar:
+    """A ``progress(done, total)`` callback drawing a bar on stderr when it is a terminal."""
+
+    def __init__(self, label: str) -> None:
+        self.label = label
+        self.enabled = sys.stderr.isatty()
+        self._last = -1
+
+    def __call__(self, done: int, total: int) -> bool:
+        if not self.enabled or not total:
+            return True
+        percent = int(100 * done / total)
+        if percent != self._last:
+            self._last = percent
+            bar = "#" * (percent // 4)
+            sys.stderr.write(f"\r{self.label} [{bar:<25}] {percent:3d}%")
+            if done >= total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+        return True

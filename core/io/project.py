@@ -1,0 +1,239 @@
+"""Project files: ``*.robotol.json``.
+
+The document is ``{"format": "robotol-project", "version": 1, ...}``. Files of
+an unknown newer version are refused; saves are atomic (a temporary file in
+the same folder, then ``os.replace``), so a crash never leaves half a file.
+Floats are written with ``repr`` precision, so a round trip is exact.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from core.model import (
+    AllocationSettings,
+    CheckSettings,
+    DHJoint,
+    Project,
+    RobotStudy,
+    SerialRobot,
+    Tolerance,
+)
+
+FORMAT = "robotol-project"
+VERSION = 1
+SAMPLES_DIR = Path(__file__).resolve().parents[2] / "resources" / "samples"
+
+
+class ProjectFileError(ValueError):
+    """A project file that cannot be read; the message names the file and the field."""
+
+
+# ---- Public API
+
+
+def project_to_dict(project: Project) -> dict[str, Any]:
+    """Plain-JSON form of a project."""
+    doc: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": project.name}
+    if project.notes:
+        doc["notes"] = project.notes
+    doc["check"] = {"levels": project.check.levels,
+                    "max_combinations": project.check.max_combinations}
+    doc["allocation"] = _allocation_to_dict(project.allocation)
+    doc["robots"] = [_study_to_dict(s) for s in project.studies]
+    if project.delta is not None:
+        doc["delta"] = project.delta.to_dict()
+    return doc
+
+
+def project_from_dict(doc: Any, source: str = "project") -> Project:
+    """Build a project from its JSON form; errors name ``source`` and the field."""
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise ProjectFileError(f"{source}: not a RoboTol project (missing \"format\": \"{FORMAT}\")")
+    version = doc.get("version")
+    if not isinstance(version, int):
+        raise ProjectFileError(f"{source}: \"version\" must be an integer")
+    if version > VERSION:
+        raise ProjectFileError(
+            f"{source}: written by a newer RoboTol (file version {version}, this one reads "
+            f"up to {VERSION}); update RoboTol to open it"
+        )
+    try:
+        studies = tuple(
+            _study_from_dict(s, f"robots[{k}]") for k, s in enumerate(doc.get("robots", []))
+        )
+        check = CheckSettings(**doc.get("check", {}))
+        allocation = _allocation_from_dict(doc.get("allocation", {}))
+        delta = None
+        if doc.get("delta") is not None:
+            from core.delta import DeltaRobot
+
+            delta = DeltaRobot.from_dict(doc["delta"])
+        return Project(
+            name=str(doc.get("name", "untitled")), studies=studies, check=check,
+            allocation=allocation, delta=delta, notes=str(doc.get("notes", "")),
+        )
+    except ProjectFileError:
+        raise
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ProjectFileError(f"{source}: {exc}") from None
+
+
+def save_project(project: Project, path: str | os.PathLike[str]) -> None:
+    """Write ``project`` to ``path`` atomically."""
+    write_json_atomic(project_to_dict(project), path)
+
+
+def load_project(path: str | os.PathLike[str]) -> Project:
+    """Read a project file, or ``sample:NAME`` for a bundled sample."""
+    text_path = os.fspath(path)
+    if text_path.startswith("sample:"):
+        return load_sample(text_path[len("sample:"):])
+    file = Path(text_path)
+    try:
+        doc = json.loads(file.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ProjectFileError(f"{file}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ProjectFileError(f"{file}: cannot read: {exc}") from None
+    except json.JSONDecodeError as exc:
+        raise ProjectFileError(f"{file}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    return project_from_dict(doc, str(file))
+
+
+def sample_names() -> list[str]:
+    """Names of the bundled samples (use them as ``sample:NAME``)."""
+    return sorted(p.name[: -len(".robotol.json")] for p in SAMPLES_DIR.glob("*.robotol.json"))
+
+
+def load_sample(name: str) -> Project:
+    path = SAMPLES_DIR / f"{name}.robotol.json"
+    if not path.exists():
+        raise ProjectFileError(
+            f"no bundled sample {name!r}; samples are: {', '.join(sample_names())}"
+        )
+    return load_project(path)
+
+
+def write_json_atomic(doc: Any, path: str | os.PathLike[str]) -> None:
+    """Serialise ``doc`` and replace ``path`` with it in one step."""
+    target = Path(path)
+    text = json.dumps(doc, indent=1, allow_nan=False) + "\n"
+    write_text_atomic(text, target)
+
+
+def write_text_atomic(text: str, path: str | os.PathLike[str]) -> None:
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+# ---- Private API
+
+
+def _tolerance_to_list(tol: Tolerance) -> list[float]:
+    return [tol.lower, tol.upper]
+
+
+def _joint_to_dict(joint: DHJoint) -> dict[str, Any]:
+    doc: dict[str, Any] = {"type": joint.joint_type}
+    for name in ("theta", "d", "a", "alpha", "beta"):
+        value = getattr(joint, name)
+        if value or name != "beta":
+            doc[name] = value
+    if joint.qlim is not None:
+        doc["qlim"] = list(joint.qlim)
+    if joint.tolerances:
+        doc["tolerances"] = {k: _tolerance_to_list(v) for k, v in joint.tolerances.items()}
+    return doc
+
+
+def _joint_from_dict(doc: dict[str, Any], number: int) -> DHJoint:
+    known = {"type", "theta", "d", "a", "alpha", "beta", "qlim", "tolerances"}
+    unknown = set(doc) - known
+    if unknown:
+        raise ValueError(f"joint {number}: unknown field(s) {', '.join(sorted(unknown))}")
+    return DHJoint(
+        theta=doc.get("theta", 0.0), d=doc.get("d", 0.0), a=doc.get("a", 0.0),
+        alpha=doc.get("alpha", 0.0), beta=doc.get("beta", 0.0),
+        joint_type=doc.get("type", "revolute"),
+        qlim=tuple(doc["qlim"]) if doc.get("qlim") is not None else None,  # type: ignore[arg-type]
+        tolerances=doc.get("tolerances", {}), number=number,
+    )
+
+
+def robot_to_dict(robot: SerialRobot) -> dict[str, Any]:
+    doc: dict[str, Any] = {"name": robot.name, "convention": robot.convention,
+                           "tool": list(robot.tool)}
+    if robot.base is not None:
+        doc["base"] = [list(r) for r in robot.base]
+    if robot.flange is not None:
+        doc["flange"] = [list(r) for r in robot.flange]
+    doc["joints"] = [_joint_to_dict(j) for j in robot.joints]
+    return doc
+
+
+def robot_from_dict(doc: dict[str, Any]) -> SerialRobot:
+    name = str(doc.get("name", "robot"))
+    joints = doc.get("joints")
+    if not isinstance(joints, list):
+        raise ValueError(f"robot {name!r}: \"joints\" must be a list of D-H rows")
+    return SerialRobot(
+        name=name,
+        joints=tuple(_joint_from_dict(j, k) for k, j in enumerate(joints, start=1)),
+        convention=doc.get("convention", "standard"),
+        tool=tuple(doc.get("tool", (0.0, 0.0, 0.0))),  # type: ignore[arg-type]
+        base=doc.get("base"), flange=doc.get("flange"),
+    )
+
+
+def _study_to_dict(study: RobotStudy) -> dict[str, Any]:
+    doc = robot_to_dict(study.robot)
+    doc["radius"] = study.radius
+    doc["poses"] = [list(q) for q in study.poses]
+    return doc
+
+
+def _study_from_dict(doc: Any, where: str) -> RobotStudy:
+    if not isinstance(doc, dict):
+        raise ValueError(f"{where}: must be an object")
+    try:
+        robot = robot_from_dict(doc)
+        return RobotStudy(robot=robot, radius=doc.get("radius", 1.0),
+                          poses=tuple(tuple(q) for q in doc.get("poses", [])))
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _allocation_to_dict(settings: AllocationSettings) -> dict[str, Any]:
+    return {
+        "link_share": settings.link_share,
+        "cost_exponent": settings.cost_exponent,
+        "weights": dict(settings.weights),
+        "bounds": {k: list(v) for k, v in settings.bounds.items()},
+        "encoder_counts": list(settings.encoder_counts),
+        "link_grid": settings.link_grid,
+        "iso_grades": settings.iso_grades,
+        "divisions": settings.divisions,
+    }
+
+
+def _allocation_from_dict(doc: dict[str, Any]) -> AllocationSettings:
+    doc = dict(doc)
+    if "bounds" in doc:
+        doc["bounds"] = {k: tuple(v) for k, v in doc["bounds"].items()}
+    if "encoder_counts" in doc:
+        doc["encoder_counts"] = tuple(doc["encoder_counts"])
+    return AllocationSettings(**doc)

@@ -1,0 +1,563 @@
+"""Domain model: tolerances, D-H joints, serial robots, studies and projects.
+
+Every object here is an immutable, validated value. Units: millimetres for
+lengths, radians for angles. A tolerance is stored as a pair of *deviations*
+from nominal, ``(lower, upper)``; the papers' "δd1 = 0.3" (a width) is
+``Tolerance(-0.15, 0.15)``.
+
+Parameter ids are stable strings ``<name><joint number>`` with the joint
+numbered from 1: ``theta3``, ``d1``, ``a2``, ``alpha4``, ``beta2`` (Hayati) and
+``q3`` for the joint variable.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Literal
+
+if TYPE_CHECKING:
+    from core.delta import DeltaRobot
+
+JointType = Literal["revolute", "prismatic"]
+Convention = Literal["standard", "modified"]
+
+#: D-H parameter names a joint carries (``beta`` is Hayati's rotation about y).
+GEOMETRY_PARAMETERS = ("theta", "d", "a", "alpha", "beta")
+#: Every name that can carry a tolerance: the geometry plus the joint variable ``q``.
+PARAMETERS = (*GEOMETRY_PARAMETERS, "q")
+#: Names measured in radians (the others are lengths in mm), for a revolute joint.
+ANGULAR_PARAMETERS = frozenset({"theta", "alpha", "beta"})
+LINK_PARAMETERS = frozenset({"d", "a"})
+
+_PARAM_ID = re.compile(r"^(theta|d|a|alpha|beta|q)([1-9][0-9]*)$")
+
+#: Consecutive axes closer to parallel than this (rad) get a Hayati-β warning.
+NEARLY_PARALLEL = math.radians(1.0)
+
+
+def parse_parameter_id(param_id: str) -> tuple[str, int]:
+    """Split ``"alpha4"`` into ``("alpha", 3)``: the name and the 0-based joint index."""
+    match = _PARAM_ID.match(param_id)
+    if match is None:
+        raise ValueError(
+            f"unknown parameter id {param_id!r}: expected one of "
+            f"{', '.join(PARAMETERS)} followed by a joint number, e.g. 'd1' or 'q3'"
+        )
+    return match.group(1), int(match.group(2)) - 1
+
+
+def is_angular(robot: SerialRobot, param_id: str) -> bool:
+    """True if the parameter is an angle in radians (``q`` of a revolute joint included)."""
+    name, index = parse_parameter_id(param_id)
+    if name == "q":
+        return robot.joints[index].joint_type == "revolute"
+    return name in ANGULAR_PARAMETERS
+
+
+def _check_finite(value: float, what: str) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a number, got {value!r}") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{what} must be finite, got {number}")
+    return number
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """A tolerance as deviations from nominal: ``nominal + lower … nominal + upper``.
+
+    Parameters
+    ----------
+    lower, upper : float
+        Deviations in the parameter's unit (mm or rad), ``lower <= upper``.
+    """
+
+    lower: float = 0.0
+    upper: float = 0.0
+
+    def __post_init__(self) -> None:
+        lower = _check_finite(self.lower, "tolerance lower deviation")
+        upper = _check_finite(self.upper, "tolerance upper deviation")
+        if lower > upper:
+            raise ValueError(f"tolerance lower deviation {lower} exceeds upper deviation {upper}")
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
+
+    @classmethod
+    def symmetric(cls, half_width: float) -> Tolerance:
+        """``±half_width``."""
+        half = abs(_check_finite(half_width, "tolerance half-width"))
+        return cls(-half, half)
+
+    @property
+    def width(self) -> float:
+        """``upper - lower``."""
+        return self.upper - self.lower
+
+    @property
+    def half_width(self) -> float:
+        return 0.5 * self.width
+
+    @property
+    def center(self) -> float:
+        """Mid-point deviation (0 for a symmetric tolerance)."""
+        return 0.5 * (self.upper + self.lower)
+
+    @property
+    def is_zero(self) -> bool:
+        return self.width == 0.0
+
+    def scaled(self, factor: float) -> Tolerance:
+        """Both deviations times ``factor >= 0`` (keeps the split between the two sides)."""
+        if factor < 0:
+            raise ValueError(f"tolerance scale factor must be >= 0, got {factor}")
+        return Tolerance(self.lower * factor, self.upper * factor)
+
+    def levels(self, count: int) -> tuple[float, ...]:
+        """``count`` deviations spread evenly from lower to upper (one if the width is 0)."""
+        if count < 1:
+            raise ValueError(f"levels must be >= 1, got {count}")
+        if self.is_zero or count == 1:
+            return (self.center,) if count == 1 else (self.lower,)
+        step = self.width / (count - 1)
+        return tuple(self.lower + step * k for k in range(count - 1)) + (self.upper,)
+
+    def __str__(self) -> str:
+        if self.lower == -self.upper:
+            return f"±{self.upper:g}"
+        return f"{self.lower:+g}/{self.upper:+g}"
+
+
+def _freeze_tolerances(
+    tolerances: Mapping[str, Tolerance | tuple[float, float]], where: str
+) -> Mapping[str, Tolerance]:
+    frozen: dict[str, Tolerance] = {}
+    for name, tol in tolerances.items():
+        if name not in PARAMETERS:
+            raise ValueError(f"{where}: unknown parameter {name!r} (expected one of {PARAMETERS})")
+        if not isinstance(tol, Tolerance):
+            try:
+                lower, upper = tol
+            except (TypeError, ValueError):
+                raise ValueError(f"{where} {name}: tolerance must be (lower, upper)") from None
+            try:
+                tol = Tolerance(lower, upper)
+            except ValueError as exc:
+                raise ValueError(f"{where} {name}: {exc}") from None
+        frozen[name] = tol
+    return MappingProxyType(frozen)
+
+
+@dataclass(frozen=True, eq=False)
+class DHJoint:
+    """One row of a D-H table, with its joint type, range and tolerances.
+
+    The joint variable ``q`` adds to ``theta`` (revolute) or to ``d`` (prismatic).
+    ``beta`` is Hayati's small rotation about y, for nearly parallel axes.
+
+    Parameters
+    ----------
+    theta, alpha, beta : float
+        Angles in rad (``theta`` is the fixed offset of a revolute joint).
+    d, a : float
+        Lengths in mm.
+    joint_type : {"revolute", "prismatic"}
+    qlim : (float, float) or None
+        Joint range (rad or mm); required for a prismatic joint.
+    tolerances : mapping of parameter name to Tolerance or (lower, upper)
+        Names from :data:`PARAMETERS` (``"d"``, ``"q"``…), not ids.
+    """
+
+    theta: float = 0.0
+    d: float = 0.0
+    a: float = 0.0
+    alpha: float = 0.0
+    beta: float = 0.0
+    joint_type: JointType = "revolute"
+    qlim: tuple[float, float] | None = None
+    tolerances: Mapping[str, Tolerance] = field(default_factory=dict)
+    #: Used only to name the joint in error messages ("joint 3").
+    number: int = 0
+
+    def __post_init__(self) -> None:
+        where = f"joint {self.number}" if self.number else "joint"
+        for name in GEOMETRY_PARAMETERS:
+            object.__setattr__(self, name, _check_finite(getattr(self, name), f"{where} {name}"))
+        if self.joint_type not in ("revolute", "prismatic"):
+            raise ValueError(
+                f"{where}: joint type must be 'revolute' or 'prismatic', got {self.joint_type!r}"
+            )
+        if self.qlim is not None:
+            lo = _check_finite(self.qlim[0], f"{where} joint range lower limit")
+            hi = _check_finite(self.qlim[1], f"{where} joint range upper limit")
+            if lo > hi:
+                raise ValueError(f"{where}: joint range lower limit {lo} exceeds upper limit {hi}")
+            object.__setattr__(self, "qlim", (lo, hi))
+        elif self.joint_type == "prismatic":
+            raise ValueError(f"{where}: a prismatic joint needs a joint range (qlim)")
+        object.__setattr__(self, "tolerances", _freeze_tolerances(self.tolerances, where))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, DHJoint):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def _key(self) -> tuple[Any, ...]:
+        return (
+            self.theta, self.d, self.a, self.alpha, self.beta, self.joint_type, self.qlim,
+            tuple(sorted(self.tolerances.items(), key=lambda item: item[0])),
+        )
+
+    def tolerance(self, name: str) -> Tolerance:
+        """The tolerance on ``name`` (zero if none is set)."""
+        return self.tolerances.get(name, Tolerance())
+
+    def nominal(self, name: str) -> float:
+        """Nominal value of a geometry parameter (``q`` has no nominal: it is the pose)."""
+        if name == "q":
+            return 0.0
+        return float(getattr(self, name))
+
+    @property
+    def qrange(self) -> tuple[float, float]:
+        """Joint range, defaulting to ±π for a revolute joint without one."""
+        return self.qlim if self.qlim is not None else (-math.pi, math.pi)
+
+
+@dataclass(frozen=True, eq=False)
+class SerialRobot:
+    """A serial robot: a D-H table in a convention, with a tool point.
+
+    Parameters
+    ----------
+    name : str
+    joints : sequence of DHJoint
+        Rows of the table from base to tool; at least one.
+    convention : {"standard", "modified"}
+        ``standard``: each row is Rz(θ+q)·Tz(d)·Tx(a)·Rx(α)·Ry(β) (Denavit–Hartenberg).
+        ``modified``: each row is Rx(α)·Ry(β)·Tx(a)·Rz(θ+q)·Tz(d) (Craig).
+    tool : (x, y, z)
+        Tool point in the last frame, mm.
+    base : 4×4 nested tuple or None
+        Fixed transform world←frame 0 (identity if None); conversions between
+        conventions may need one.
+    flange : 4×4 nested tuple or None
+        Fixed transform last frame←tool frame applied before the tool point
+        (identity if None).
+    """
+
+    name: str
+    joints: tuple[DHJoint, ...]
+    convention: Convention = "standard"
+    tool: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base: tuple[tuple[float, ...], ...] | None = None
+    flange: tuple[tuple[float, ...], ...] | None = None
+
+    def __post_init__(self) -> None:
+        joints = tuple(self.joints)
+        if not joints:
+            raise ValueError(f"robot {self.name!r}: the D-H table is empty")
+        numbered = []
+        for number, joint in enumerate(joints, start=1):
+            if not isinstance(joint, DHJoint):
+                raise ValueError(f"robot {self.name!r}: row {number} is not a DHJoint")
+            if joint.number != number:
+                joint = replace(joint, number=number)
+            numbered.append(joint)
+        object.__setattr__(self, "joints", tuple(numbered))
+        if self.convention not in ("standard", "modified"):
+            raise ValueError(
+                f"robot {self.name!r}: convention must be 'standard' or 'modified', "
+                f"got {self.convention!r}"
+            )
+        if len(self.tool) != 3:
+            raise ValueError(f"robot {self.name!r}: tool point must have 3 coordinates")
+        object.__setattr__(
+            self, "tool",
+            tuple(_check_finite(v, f"robot {self.name!r} tool {axis}")
+                  for v, axis in zip(self.tool, "xyz", strict=True)),
+        )
+        for attr in ("base", "flange"):
+            value = getattr(self, attr)
+            if value is not None:
+                object.__setattr__(self, attr, _check_transform(value, f"robot {self.name!r} {attr}"))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SerialRobot):
+            return NotImplemented
+        return (self.name, self.joints, self.convention, self.tool, self.base, self.flange) == (
+            other.name, other.joints, other.convention, other.tool, other.base, other.flange)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.joints, self.convention, self.tool))
+
+    # ---- Public API
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return len(self.joints)
+
+    def parameter_ids(self) -> list[str]:
+        """Every parameter id of the robot, joint by joint (``theta1, d1, a1, alpha1, beta1, q1…``)."""
+        return [f"{name}{i}" for i in range(1, self.dof + 1) for name in PARAMETERS]
+
+    def tolerance(self, param_id: str) -> Tolerance:
+        name, index = self._locate(param_id)
+        return self.joints[index].tolerance(name)
+
+    def nominal(self, param_id: str) -> float:
+        """Nominal value of a parameter (0 for ``q``, which is set by the pose)."""
+        name, index = self._locate(param_id)
+        return self.joints[index].nominal(name)
+
+    def tolerances(self) -> dict[str, Tolerance]:
+        """Every non-zero tolerance by parameter id, in joint order."""
+        return {
+            f"{name}{i}": joint.tolerances[name]
+            for i, joint in enumerate(self.joints, start=1)
+            for name in PARAMETERS
+            if name in joint.tolerances and not joint.tolerances[name].is_zero
+        }
+
+    def with_tolerances(
+        self, tolerances: Mapping[str, Tolerance | tuple[float, float]], *, clear: bool = False
+    ) -> SerialRobot:
+        """A copy with the given tolerances set (``clear=True`` drops all others first)."""
+        per_joint: list[dict[str, Tolerance]] = [
+            {} if clear else dict(joint.tolerances) for joint in self.joints
+        ]
+        for param_id, tol in tolerances.items():
+            name, index = self._locate(param_id)
+            if not isinstance(tol, Tolerance):
+                try:
+                    tol = Tolerance(*tol)
+                except (TypeError, ValueError) as exc:
+                    raise ValueError(f"{param_id}: {exc}") from None
+            per_joint[index][name] = tol
+        joints = tuple(replace(j, tolerances=t) for j, t in zip(self.joints, per_joint, strict=True))
+        return replace(self, joints=joints)
+
+    def with_nominal(self, values: Mapping[str, float]) -> SerialRobot:
+        """A copy with new nominal geometry values by parameter id."""
+        joints = list(self.joints)
+        for param_id, value in values.items():
+            name, index = self._locate(param_id)
+            if name == "q":
+                raise ValueError(f"{param_id}: the joint variable has no nominal value")
+            joints[index] = replace(joints[index], **{name: value})
+        return replace(self, joints=tuple(joints))
+
+    def parallel_axis_warnings(self) -> list[str]:
+        """Warnings for consecutive joint axes that are nearly (not exactly) parallel.
+
+        With plain D-H a tiny misalignment between nearly parallel axes turns into a
+        huge common-normal offset; model it with Hayati's β instead.
+        """
+        warnings = []
+        for i, joint in enumerate(self.joints[1:] if self.convention == "modified" else
+                                  self.joints[:-1], start=1):
+            twist = math.remainder(joint.alpha, math.pi)
+            if 0.0 < abs(twist) < NEARLY_PARALLEL:
+                warnings.append(
+                    f"joints {i} and {i + 1}: axes are nearly parallel "
+                    f"(alpha {math.degrees(joint.alpha):.4g}°); D-H turns a small misalignment "
+                    f"into a large offset, consider Hayati's beta{i + (self.convention == 'modified')}"
+                )
+        return warnings
+
+    # ---- Private API
+
+    def _locate(self, param_id: str) -> tuple[str, int]:
+        name, index = parse_parameter_id(param_id)
+        if index >= self.dof:
+            raise ValueError(
+                f"parameter {param_id!r} names joint {index + 1}, "
+                f"but robot {self.name!r} has {self.dof} joints"
+            )
+        return name, index
+
+
+def _check_transform(value: Iterable[Iterable[float]], what: str) -> tuple[tuple[float, ...], ...]:
+    rows = tuple(tuple(_check_finite(v, what) for v in row) for row in value)
+    if len(rows) != 4 or any(len(r) != 4 for r in rows):
+        raise ValueError(f"{what} must be a 4×4 homogeneous transform")
+    return rows
+
+
+def check_pose(robot: SerialRobot, q: Iterable[float], where: str = "pose") -> tuple[float, ...]:
+    """Validate a joint vector for ``robot`` (length, finiteness, prismatic range)."""
+    values = tuple(_check_finite(v, f"{where} q{i}") for i, v in enumerate(q, start=1))
+    if len(values) != robot.dof:
+        raise ValueError(
+            f"{where}: has {len(values)} joint values, robot {robot.name!r} has {robot.dof} joints"
+        )
+    return values
+
+
+@dataclass(frozen=True, eq=False)
+class RobotStudy:
+    """A robot with what it must achieve: the permitted sphere and the survey poses.
+
+    Parameters
+    ----------
+    robot : SerialRobot
+    radius : float
+        Radius r of the permitted error sphere around the nominal tool point, mm.
+    poses : sequence of joint vectors
+        Survey poses, each of length ``robot.dof`` (rad / mm).
+    """
+
+    robot: SerialRobot
+    radius: float
+    poses: tuple[tuple[float, ...], ...] = ()
+
+    def __post_init__(self) -> None:
+        radius = _check_finite(self.radius, f"robot {self.robot.name!r} radius")
+        if radius <= 0:
+            raise ValueError(f"robot {self.robot.name!r}: radius must be > 0 mm, got {radius}")
+        object.__setattr__(self, "radius", radius)
+        object.__setattr__(
+            self, "poses",
+            tuple(check_pose(self.robot, q, f"robot {self.robot.name!r} survey pose {k}")
+                  for k, q in enumerate(self.poses, start=1)),
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, RobotStudy):
+            return NotImplemented
+        return (self.robot, self.radius, self.poses) == (other.robot, other.radius, other.poses)
+
+    def __hash__(self) -> int:
+        return hash((self.robot, self.radius, self.poses))
+
+    def with_robot(self, robot: SerialRobot) -> RobotStudy:
+        return replace(self, robot=robot)
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """How the exact combination check runs.
+
+    ``levels`` per toleranced parameter (2 = corners, 3 = lower/nominal/upper);
+    ``max_combinations`` per pose above which the check refuses and suggests
+    corners or Monte Carlo.
+    """
+
+    levels: int = 3
+    max_combinations: int = 200_000_000
+
+    def __post_init__(self) -> None:
+        if int(self.levels) != self.levels or self.levels < 2:
+            raise ValueError(f"check levels must be an integer >= 2, got {self.levels}")
+        if self.max_combinations < 1:
+            raise ValueError(f"max_combinations must be >= 1, got {self.max_combinations}")
+
+
+@dataclass(frozen=True)
+class AllocationSettings:
+    """Settings of the first allocation and auto-fix (serial paper §III.II).
+
+    Parameters
+    ----------
+    link_share : float
+        Fraction of r given to the link group (Eq. 3); the joint group gets the rest (Eq. 4).
+    cost_exponent : float
+        k in the reciprocal-power cost c·size^k / t (parallel paper Eq. 20 uses 0.34).
+    weights : mapping param id -> float
+        Cost weight c per parameter (default 1).
+    bounds : mapping param id -> (tightest, loosest) half-widths
+    encoder_counts : tuple of int
+        Joint tolerances restricted to 2π/N for these counts per revolution (empty: free).
+    link_grid : float or None
+        Round link half-widths down to this grid (mm).
+    iso_grades : bool
+        Round link tolerances down to ISO 286 IT grades for their nominal size.
+    divisions : int
+        m of Eq. 7: equal divisions of each interval used by the auto-fix narrowing.
+    """
+
+    link_share: float = 0.5
+    cost_exponent: float = 0.34
+    weights: Mapping[str, float] = field(default_factory=dict)
+    bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    encoder_counts: tuple[int, ...] = ()
+    link_grid: float | None = None
+    iso_grades: bool = False
+    divisions: int = 20
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.link_share < 1.0:
+            raise ValueError(f"link_share must be between 0 and 1, got {self.link_share}")
+        if self.divisions < 3:
+            raise ValueError(f"divisions must be >= 3, got {self.divisions}")
+        if any(int(n) <= 0 for n in self.encoder_counts):
+            raise ValueError(f"encoder counts must be positive, got {self.encoder_counts}")
+        object.__setattr__(self, "weights", MappingProxyType(dict(self.weights)))
+        object.__setattr__(
+            self, "bounds",
+            MappingProxyType({k: (float(lo), float(hi)) for k, (lo, hi) in self.bounds.items()}),
+        )
+        object.__setattr__(self, "encoder_counts", tuple(int(n) for n in self.encoder_counts))
+
+
+@dataclass(frozen=True, eq=False)
+class Project:
+    """What a ``*.robotol.json`` file holds.
+
+    ``studies[0]`` is the main (or sample) robot; further studies are the members
+    of a family that a transfer targets. A delta-robot project has ``delta`` set
+    and may have no serial study.
+    """
+
+    name: str = "untitled"
+    studies: tuple[RobotStudy, ...] = ()
+    check: CheckSettings = field(default_factory=CheckSettings)
+    allocation: AllocationSettings = field(default_factory=AllocationSettings)
+    delta: DeltaRobot | None = None
+    notes: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "studies", tuple(self.studies))
+        if not self.studies and self.delta is None:
+            raise ValueError(f"project {self.name!r} holds neither a serial robot nor a delta robot")
+        names = [s.robot.name for s in self.studies]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f"project {self.name!r}: robot names must be unique, "
+                             f"repeated: {', '.join(duplicates)}")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Project):
+            return NotImplemented
+        return (self.name, self.studies, self.check, self.allocation, self.delta, self.notes) == (
+            other.name, other.studies, other.check, other.allocation, other.delta, other.notes)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def main(self) -> RobotStudy:
+        """The first (sample) robot study."""
+        if not self.studies:
+            raise ValueError(f"project {self.name!r} has no serial robot")
+        return self.studies[0]
+
+    def study(self, name: str) -> RobotStudy:
+        for study in self.studies:
+            if study.robot.name == name:
+                return study
+        raise KeyError(f"project {self.name!r} has no robot named {name!r}")
+
+    def replace_study(self, index: int, study: RobotStudy) -> Project:
+        studies = list(self.studies)
+        studies[index] = study
+        return replace(self, studies=tuple(studies))
