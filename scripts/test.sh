@@ -14,6 +14,6 @@ echo "== lint (ruff) and layering contracts (import-linter)"
 .venv/bin/ruff check .
 .venv/bin/lint-imports
 echo "== core tests with Qt made unimportable (core must not need it)"
-PYTHONPATH=scripts/noqt .venv/bin/python -m pytest -q -p no:pytestqt tests/core
+PYTHONPATH=scripts/noqt .venv/bin/python -m pytest -q -c scripts/noqt/pytest.ini --rootdir . tests/core
 echo "== the whole suite"
 .venv/bin/python -m pytest -q "$@"
