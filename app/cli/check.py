@@ -1,4 +1,10 @@
-"""``robotol check P [--levels L] [--json]``: the exact combination check."""
+"""``robotol check P [--levels L] [--workspace [--samples N]] [--json]``: the exact combination check.
+
+With ``--workspace`` the joint ranges are also searched for the worst pose
+(:func:`core.workspace.find_worst_pose`); the JSON document then carries a
+``"workspace"`` entry beside the survey poses' results, and the exit code is
+non-zero if the workspace's worst pose fails as well as if a survey pose does.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,10 @@ import math
 
 from app.cli.common import CommandError, ProgressBar, load, print_json
 from core.check import CheckResult, TooManyCombinations, check_study
+from core.workspace import WorkspaceResult, find_worst_pose
+
+#: Poses screened by ``--workspace`` unless ``--samples`` says otherwise.
+DEFAULT_WORKSPACE_SAMPLES = 100_000
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -17,6 +27,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="levels per toleranced parameter (2 = corners, 3 = the paper's)")
     parser.add_argument("--robot", default=None, help="robot of the project to check (default: first)")
     parser.add_argument("--json", action="store_true", help="print one JSON document")
+    parser.add_argument("--workspace", action="store_true",
+                        help="also search the joint ranges for the worst pose (screen, exact check, refine)")
+    parser.add_argument("--samples", type=int, default=None, metavar="N",
+                        help=f"poses screened by --workspace (default {DEFAULT_WORKSPACE_SAMPLES:,})")
     parser.set_defaults(run=run)
 
 
@@ -29,16 +43,33 @@ def run(args: argparse.Namespace) -> int:
     levels = args.levels if args.levels is not None else project.check.levels
     if levels < 2:
         raise CommandError(f"--levels must be >= 2, got {levels}")
+    if args.samples is not None and not args.workspace:
+        raise CommandError("--samples sets the poses screened by --workspace; add --workspace")
+    samples = DEFAULT_WORKSPACE_SAMPLES if args.samples is None else args.samples
+    if samples < 1:
+        raise CommandError(f"--samples must be >= 1, got {samples}")
     try:
         result = check_study(study, levels=levels, max_combinations=project.check.max_combinations,
                              progress=None if args.json else ProgressBar("checking"))
+        workspace = None
+        if args.workspace:
+            workspace = find_worst_pose(
+                study, samples=samples, levels=levels, max_combinations=project.check.max_combinations,
+                progress=None if args.json else ProgressBar("workspace"))
     except TooManyCombinations as exc:
         raise CommandError(str(exc)) from None
     if args.json:
-        print_json(result.to_dict())
+        doc = result.to_dict()
+        if workspace is not None:
+            doc["workspace"] = workspace.to_dict()
+        print_json(doc)
     else:
         print(format_report(result))
-    return 0 if result.passed else 1
+        if workspace is not None:
+            print()
+            print(format_workspace(workspace))
+    passed = result.passed and (workspace is None or workspace.passed)
+    return 0 if passed else 1
 
 
 def format_report(result: CheckResult) -> str:
@@ -66,3 +97,18 @@ def format_report(result: CheckResult) -> str:
            f"{sum(p.outside for p in result.poses):,} combinations lie outside r"),
     ]
     return "\n".join(lines)
+
+
+def format_workspace(workspace: WorkspaceResult) -> str:
+    """The workspace search as readable lines."""
+    worst = workspace.worst
+    q = " ".join(f"{math.degrees(v):7.2f}" for v in worst.q)
+    bound = "corner" if workspace.bound == "corner_max" else "triangle"
+    return "\n".join([
+        f"Workspace: {workspace.screened:,} random poses over the joint ranges screened by the linear "
+        f"{bound} bound (seed {workspace.seed}); {workspace.exceeding:,} exceed r by it "
+        f"(largest bound {workspace.max_bound:.6f} mm)",
+        f"Worst pose found [deg] {q}: largest distance {worst.max_distance:.6f} mm "
+        f"({worst.outside:,} of {worst.combinations:,} combinations outside, {workspace.levels} levels)",
+        f"Workspace verdict: {'PASS' if workspace.passed else 'FAIL'}",
+    ])
