@@ -390,13 +390,18 @@ def size_scaled(
 
 
 def accuracy_scaled(
-    tolerances: Mapping[str, Tolerance], factor: float, *, loosen_joints: bool = False
+    tolerances: Mapping[str, Tolerance],
+    factor: float,
+    *,
+    loosen_joints: bool = False,
+    equations: tuple[int, int] = (15, 16),
 ) -> tuple[dict[str, Tolerance], list[dict[str, Any]], str]:
     """Tolerances for another radius of the same robot: times ``i2 / i1`` (Eqs. 15–16, 20–21).
 
     Geometric tolerances always take ``factor``; joint variables take it when
     it tightens (``factor < 1``) and are kept when it loosens (§VI.II.II case 2)
-    unless ``loosen_joints``.
+    unless ``loosen_joints``. ``equations`` only labels the working rows
+    ((15, 16) in Problem 2, (20, 21) in Problem 3).
 
     Returns
     -------
@@ -412,7 +417,8 @@ def accuracy_scaled(
             f, rule = 1.0, "joint: kept (looser radius, §VI.II.II case 2)"
         else:
             f = factor
-            rule = "joint × i2/i1 (Eq. 16)" if _is_joint_variable(pid) else "link × i2/i1 (Eq. 15)"
+            rule = (f"joint × i2/i1 (Eq. {equations[1]})" if _is_joint_variable(pid)
+                    else f"link × i2/i1 (Eq. {equations[0]})")
         out[pid] = tol.scaled(f)
         rows.append(_row(pid, tol, f, out[pid], rule))
     return out, rows, "scaled" if scale_joints else "kept"
@@ -433,6 +439,7 @@ def _tolerance_dict(tolerances: Mapping[str, Tolerance]) -> dict[str, list[float
 def _cost(robot: SerialRobot, settings: AllocationSettings) -> tuple[float, str]:
     """The allocation's cost model when :mod:`core.allocate` is there, else a documented fallback.
 
+    ``core.allocate.tolerance_cost`` is tried first, then ``core.cost.tolerance_cost``.
     The fallback is the reciprocal cost of the serial paper's GRG objective,
     ``Σ w_p / h_p`` over the toleranced parameters (``h_p`` the half-width in
     mm or rad, ``w_p`` the settings' weight, default 1).
@@ -440,9 +447,14 @@ def _cost(robot: SerialRobot, settings: AllocationSettings) -> tuple[float, str]
     try:
         from core.allocate import tolerance_cost
     except ImportError:
-        tolerances = robot.tolerances()
-        cost = sum(settings.weights.get(pid, 1.0) / tol.half_width for pid, tol in tolerances.items())
-        return float(cost), "sum of weight / half-width (core.allocate not available)"
+        try:
+            from core.cost import tolerance_cost
+        except ImportError:
+            tolerances = robot.tolerances()
+            cost = sum(settings.weights.get(pid, 1.0) / tol.half_width
+                       for pid, tol in tolerances.items())
+            return float(cost), "sum of weight / half-width (core.allocate not available)"
+        return float(tolerance_cost(robot, settings)), "core.cost.tolerance_cost"
     return float(tolerance_cost(robot, settings)), "core.allocate.tolerance_cost"
 
 
@@ -663,7 +675,7 @@ def transfer(
         c_check = run_check(c_robot, r_c, radius_levels, 0.3, 0.35)
         steps = divisor_steps(r_c, r_target, m)
         first, rows, joint_rule = accuracy_scaled(c_tolerances, steps.factor,
-                                                  loosen_joints=loosen_joints)
+                                                  loosen_joints=loosen_joints, equations=(20, 21))
         working.update(m=steps.m, i1=steps.i1, i2=steps.i2, factor=steps.factor,
                        joint_rule=joint_rule, rows=rows)
         working["intermediate"] = {

@@ -1,0 +1,196 @@
+"""``robotol transfer P --target T --radius R [--json] [-o OUT]``: similarity transfer.
+
+``P``'s first study is the solved sample robot; every study of ``T`` is a
+target robot with its survey poses. ``--radius`` sets the required radius of
+every target (omitted: each target's own radius). ``--json`` prints, for the
+first target, ``{"tolerances", "check", "working", ...}`` at the top level and
+one such object per target under ``"robots"`` (with ``"name"``), plus the
+family ``"summary"``. ``-o OUT`` saves a project (atomically) holding the
+sample first, then the transferred targets, with ``P``'s settings.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from typing import Any
+
+from app.cli.common import CommandError, ProgressBar, load, print_json
+from core.check import TooManyCombinations
+from core.io.project import save_project
+from core.model import Project, RobotStudy
+from core.similarity import (
+    DEFAULT_RADIUS_LEVELS,
+    DEFAULT_RADIUS_STEP,
+    FamilyResult,
+    StructureMismatch,
+    TransferResult,
+    transfer_family,
+)
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "transfer", help="transfer a solved robot's tolerances to robots of the same structure")
+    parser.add_argument("project", help="project file or sample:NAME whose first robot is the sample")
+    parser.add_argument("--target", required=True,
+                        help="project file or sample:NAME holding the target robot(s) and their poses")
+    parser.add_argument("--radius", type=float, default=None,
+                        help="required radius of the target(s), mm (default: each target's own)")
+    parser.add_argument("--levels", type=int, default=None,
+                        help="levels of the final exact check (default: P's check setting)")
+    parser.add_argument("--radius-levels", type=int, default=DEFAULT_RADIUS_LEVELS,
+                        help="levels of the check that finds r_C in Problem 3 (default 2: corners)")
+    parser.add_argument("--step", type=float, default=DEFAULT_RADIUS_STEP,
+                        help="r_C is rounded up to a multiple of this, mm (default 0.1)")
+    parser.add_argument("--no-autofix", action="store_true",
+                        help="report failing poses instead of narrowing the tolerances")
+    parser.add_argument("--json", action="store_true", help="print one JSON document")
+    parser.add_argument("-o", "--output", default=None,
+                        help="write a project with the sample and the transferred targets")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    project = load(args.project)
+    if not project.studies:
+        raise CommandError(f"{args.project}: the project has no serial robot to transfer from")
+    targets_project = load(args.target)
+    if not targets_project.studies:
+        raise CommandError(f"{args.target}: the project has no serial target robot")
+    sample = project.main
+    targets = list(targets_project.studies)
+    if args.radius is not None:
+        if not args.radius > 0:
+            raise CommandError(f"--radius must be > 0 mm, got {args.radius:g}")
+        targets = [replace(t, radius=args.radius) for t in targets]
+    levels = args.levels if args.levels is not None else project.check.levels
+    for flag, value in (("--levels", levels), ("--radius-levels", args.radius_levels)):
+        if value < 2:
+            raise CommandError(f"{flag} must be >= 2, got {value}")
+    if not args.step > 0:
+        raise CommandError(f"--step must be > 0 mm, got {args.step:g}")
+    try:
+        family = transfer_family(
+            sample, targets, project.allocation, levels=levels, radius_levels=args.radius_levels,
+            radius_step=args.step, autofix=not args.no_autofix,
+            max_combinations=project.check.max_combinations,
+            progress=None if args.json else ProgressBar("transferring"),
+        )
+    except StructureMismatch as exc:
+        raise CommandError(f"{args.project} -> {args.target}: {exc}") from None
+    except (TooManyCombinations, ValueError) as exc:
+        raise CommandError(str(exc)) from None
+    if args.output:
+        save_project(output_project(project, family), args.output)
+    if args.json:
+        print_json(family_document(family))
+    else:
+        print(format_report(family))
+        if args.output:
+            print(f"\nSaved {args.output}")
+    return 0 if family.passed else 1
+
+
+# ---- Public API
+
+
+def family_document(family: FamilyResult) -> dict[str, Any]:
+    """The JSON document: the first target's keys at the top, every target under ``robots``."""
+    doc = family.results[0].to_dict()
+    doc["sample"] = family.sample
+    doc["passed"] = family.passed
+    doc["summary"] = [dict(row) for row in family.summary]
+    doc["robots"] = [r.to_dict() for r in family.results]
+    return doc
+
+
+def output_project(project: Project, family: FamilyResult) -> Project:
+    """The sample study first, then each transferred target (renamed if it clashes)."""
+    studies: list[RobotStudy] = [project.main]
+    taken = {project.main.robot.name}
+    for result in family.results:
+        study = result.study
+        name = study.robot.name
+        if name in taken:
+            name = f"{name} (r={study.radius:g})"
+            suffix = 2
+            while name in taken:
+                name = f"{study.robot.name} (r={study.radius:g}, {suffix})"
+                suffix += 1
+            study = study.with_robot(replace(study.robot, name=name))
+        taken.add(name)
+        studies.append(study)
+    return Project(
+        name=f"{project.name} — family transfer", studies=tuple(studies), check=project.check,
+        allocation=project.allocation,
+        notes=f"Tolerances of {family.sample} transferred by robotol transfer (serial paper §IV-§V).",
+    )
+
+
+def format_report(family: FamilyResult) -> str:
+    """The working and the summary table as text."""
+    lines: list[str] = []
+    for result in family.results:
+        lines += _format_one(result) + [""]
+    lines.append(f"{'robot':<20} {'r [mm]':>7} {'problem':>7} {'max dist [mm]':>13} "
+                 f"{'cost':>12}  verdict")
+    for row in family.summary:
+        lines.append(f"{row['robot']:<20} {row['radius']:>7g} {row['problem']:>7} "
+                     f"{row['max_distance']:>13.6f} {row['cost']:>12.6g}  {row['verdict']}")
+    return "\n".join(lines)
+
+
+# ---- Private API
+
+
+def _format_one(result: TransferResult) -> list[str]:
+    w = result.working
+    lines = [
+        f"Transfer {w['sample']['name']} (r = {w['sample']['radius']:g} mm) -> {result.name} "
+        f"(r = {result.study.radius:g} mm): Problem {result.problem}",
+        f"  k = {w['k']:.6g} (Eq. 8), k_r = {w['kr']:.6g} (Eq. 9)"
+        + ("" if w["similar"] else "; not similar: " + w["differences"][0]),
+    ]
+    inter = w["intermediate"]
+    if inter is not None:
+        lines.append(f"  intermediate robot {inter['name']}: r = {inter['radius']:g} mm")
+        lines += _format_rows(inter["rows"], "    ")
+        if "radius_found" in inter:
+            lines.append(f"    exact check at {inter['radius_levels']} levels: max distance "
+                         f"{inter['radius_found']:.6f} mm -> r_C = {inter['radius_chosen']:g} mm "
+                         f"(step {inter['radius_step']:g})")
+        lines.append(f"  m = {w['m']:g} mm, i1 = {w['i1']}, i2 = {w['i2']}, i2/i1 = {w['factor']:.6g}; "
+                     f"joint tolerances {w['joint_rule']}")
+    lines += _format_rows(w["rows"], "  ")
+    first = w["first_approximation"]["check"]
+    lines.append(f"  exact check ({first['levels']} levels): max distance "
+                 f"{first['max_distance']:.6f} mm, "
+                 + ("pass" if first["passed"] else f"fails at poses {first['failing_poses']}"))
+    fix = w["autofix"]
+    if fix.get("applied"):
+        changed = ", ".join(f"{c['parameter']} {_pair(c['before'])} -> {_pair(c['after'])}"
+                            for c in fix["changed"]) or "nothing"
+        lines.append(f"  auto-fix ({fix['steps']} steps) changed: {changed}")
+    elif fix.get("message"):
+        lines.append(f"  auto-fix: {fix['message']}")
+    lines.append(f"  verdict: {result.verdict} (max distance {result.check.max_distance:.6f} mm"
+                 + (f", failing poses {w['failing_poses']}" if w["failing_poses"] else "") + ")")
+    return lines
+
+
+def _format_rows(rows: list[dict[str, Any]], indent: str) -> list[str]:
+    lines = [f"{indent}{'param':<7} {'from':>22} {'factor':>9} {'to':>22}  rule"]
+    for row in rows:
+        lines.append(f"{indent}{row['parameter']:<7} {_pair(row['from']):>22} {row['factor']:>9.6g} "
+                     f"{_pair(row['to']):>22}  {row['rule']}")
+    return lines
+
+
+def _pair(pair: list[float] | None) -> str:
+    if pair is None:
+        return "-"
+    lower, upper = pair
+    if lower == -upper:
+        return f"±{upper:.6g}"
+    return f"{lower:+.6g}/{upper:+.6g}"
