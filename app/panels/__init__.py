@@ -1,0 +1,1 @@
+"""Result panels: the exact check, allocation / auto-fix, similarity transfer and delta design."""

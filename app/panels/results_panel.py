@@ -1,0 +1,421 @@
+"""Results of the exact check: per-pose summary, the combinations table and its plots.
+
+* the verdict and a per-pose summary (largest distance, outside count and
+  percent, pass / fail) — the serial paper's Table 10;
+* the combinations of the selected pose like the paper's Fig. 10, sortable and
+  filterable to the outside ones (:class:`app.models.combinations_model.CombinationsModel`);
+* the perturbed tool points in the permitted sphere (Figs. 9, 12, 13), the
+  histogram of distances and each parameter's first-order contribution.
+
+Selecting another pose updates the artists in place and redraws each plot once.
+
+Run ``python -m app.panels.results_panel`` to see robot A's check
+(``--tolerances vi-iv`` for the §VI.IV example with points outside).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import numpy as np
+from PySide6.QtCore import QItemSelectionModel, Qt, Signal
+from PySide6.QtGui import QFont
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QApplication,
+    QCheckBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QPushButton,
+    QSplitter,
+    QTableView,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+
+from app.models.combinations_model import CombinationsModel
+from app.plots.canvas import MplCanvas
+from app.plots.contributions import error_contributions
+from app.plots.draw import (
+    ContributionBars,
+    plot_contributions,
+    plot_distance_histogram,
+    plot_sphere_scatter,
+    scatter_sample,
+    update_contributions,
+    update_distance_histogram,
+    update_sphere_scatter,
+)
+from core.check import CheckResult, PoseCheck, combination_points
+from core.model import RobotStudy
+
+PASS_STYLE = "color: #1a7f37; font-weight: bold;"
+FAIL_STYLE = "color: #b00020; font-weight: bold;"
+
+
+def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetItem:
+    item = QTableWidgetItem(text)
+    item.setTextAlignment(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
+    if value is not None:
+        item.setData(Qt.ItemDataRole.EditRole, value)
+        item.setText(text)
+    item.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
+    return item
+
+
+def verdict_text(result: CheckResult) -> str:
+    """One line: pass / fail, how many combinations, the largest distance and where."""
+    n_poses = len(result.poses)
+    if not n_poses:
+        return "No survey pose checked."
+    result.poses[result.worst_pose]
+    outside = sum(p.outside for p in result.poses)
+    head = "PASS" if result.passed else "FAIL"
+    where = (f"every one of {result.combinations:,} combinations lies within r = {result.radius:g} mm"
+             if result.passed else
+             f"{outside:,} of {result.combinations:,} combinations lie outside r = {result.radius:g} mm "
+             f"({sum(not p.passed for p in result.poses)} of {n_poses} poses fail)")
+    return (f"{head} — robot {result.robot}, {n_poses} poses, {result.levels} levels per parameter: "
+            f"{where}; largest distance {result.max_distance:.6f} mm at pose {result.worst_pose + 1}.")
+
+
+class ResultsPanel(QWidget):
+    """The exact check of a study: summary per pose, combinations table and plots."""
+
+    sig_pose_selected = Signal(int)
+    """The pose (0-based) shown in the combinations table and the plots changed."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        QWidget.__init__(self, parent)
+        self._study: RobotStudy | None = None
+        self._result: CheckResult | None = None
+        self._pose = -1
+        self._contribution_bars: ContributionBars | None = None
+
+        self.verdict = QLabel("No check yet.")
+        self.verdict.setWordWrap(True)
+
+        self.summary = QTableWidget(0, 0)
+        self.summary.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+        self.summary.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
+        self.summary.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.summary.verticalHeader().setVisible(False)
+        self.summary.setAlternatingRowColors(True)
+        self.summary.horizontalHeader().setStretchLastSection(True)
+
+        self.model = CombinationsModel(self)
+        self.table = QTableView()
+        self.table.setModel(self.model)
+        self.table.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+        self.table.setAlternatingRowColors(True)
+        self.table.setSortingEnabled(True)
+        self.table.setWordWrap(False)
+        vertical = self.table.verticalHeader()
+        vertical.setSectionResizeMode(QHeaderView.ResizeMode.Fixed)
+        vertical.setDefaultSectionSize(self.fontMetrics().height() + 6)
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Interactive)
+        self.table.horizontalHeader().setHighlightSections(False)
+
+        self.outside_only = QCheckBox("outside only")
+        self.outside_only.setToolTip("show only the combinations farther than r from the nominal point")
+        self.worst_button = QPushButton("Go to worst")
+        self.worst_button.setToolTip("select the combination with the largest distance")
+        self.table_caption = QLabel("")
+
+        self.sphere_canvas = MplCanvas(figsize=(5.0, 4.5))
+        self.histogram_canvas = MplCanvas(figsize=(5.0, 3.0))
+        self.contributions_canvas = MplCanvas(figsize=(5.0, 3.0))
+        self._sphere = plot_sphere_scatter(
+            self.sphere_canvas.figure.add_subplot(projection="3d"), np.zeros(3), np.zeros((0, 3)),
+            1.0, np.zeros(0, dtype=bool), title="tool points (no check yet)")
+        self._histogram = plot_distance_histogram(
+            self.histogram_canvas.figure.add_subplot(), np.zeros(0), 1.0, title="distances")
+        self._contributions_ax = self.contributions_canvas.figure.add_subplot()
+        self._contributions_ax.set_title("contributions", fontsize="medium")
+
+        self._build_layout()
+        self.summary.itemSelectionChanged.connect(self._on_summary_selection)
+        self.outside_only.toggled.connect(self._on_outside_only)
+        self.worst_button.clicked.connect(self.go_to_worst)
+        self.model.modelReset.connect(self._update_caption)
+        self.model.layoutChanged.connect(self._update_caption)
+        self._set_enabled(False)
+
+    # ---- Public API
+
+    def set_check_result(self, study: RobotStudy, result: CheckResult) -> None:
+        """Show ``result``, the exact check of ``study`` run with ``keep_distances=True``.
+
+        Selects the worst pose.
+        """
+        if len(result.poses) != len(study.poses):
+            raise ValueError(f"check has {len(result.poses)} poses, study {study.robot.name!r} "
+                             f"has {len(study.poses)}")
+        missing = [k + 1 for k, p in enumerate(result.poses) if p.distances is None]
+        if missing:
+            raise ValueError(f"poses {missing} carry no distances: run check_study(..., "
+                             "keep_distances=True) for the results panel")
+        self._study, self._result = study, result
+        self.verdict.setText(verdict_text(result))
+        self.verdict.setStyleSheet(PASS_STYLE if result.passed else FAIL_STYLE)
+        self._fill_summary(study, result)
+        self._rebuild_contributions_if_needed(study)
+        self._set_enabled(True)
+        self._pose = -1
+        self.select_pose(result.worst_pose)
+
+    def clear(self) -> None:
+        """Show nothing (no result)."""
+        self._study, self._result, self._pose = None, None, -1
+        self.verdict.setText("No check yet.")
+        self.verdict.setStyleSheet("")
+        self.summary.blockSignals(True)
+        self.summary.clear()
+        self.summary.setRowCount(0)
+        self.summary.setColumnCount(0)
+        self.summary.blockSignals(False)
+        self.model.clear()
+        update_sphere_scatter(self._sphere, np.zeros(3), np.zeros((0, 3)), 1.0,
+                              np.zeros(0, dtype=bool), title="tool points (no check yet)")
+        update_distance_histogram(self._histogram, np.zeros(0), 1.0, title="distances")
+        self._contributions_ax.clear()
+        self._contributions_ax.set_title("contributions", fontsize="medium")
+        self._contribution_bars = None
+        self._set_enabled(False)
+        for canvas in self._canvases():
+            canvas.draw_idle()
+
+    def select_pose(self, pose: int) -> None:
+        """Show pose ``pose`` (0-based) in the combinations table and the plots."""
+        if self._result is None:
+            return
+        if not 0 <= pose < len(self._result.poses):
+            raise IndexError(f"pose {pose + 1} out of range 1..{len(self._result.poses)}")
+        if self.summary.currentRow() != pose:
+            self.summary.selectionModel().setCurrentIndex(
+                self.summary.model().index(pose, 0),
+                QItemSelectionModel.SelectionFlag.ClearAndSelect
+                | QItemSelectionModel.SelectionFlag.Rows)
+        else:
+            self._show_pose(pose)
+
+    @property
+    def current_pose(self) -> int:
+        """The pose shown (0-based), -1 when there is none."""
+        return self._pose
+
+    def go_to_worst(self) -> None:
+        """Select and scroll to the worst combination of the pose shown."""
+        if self._result is None or self._pose < 0:
+            return
+        row = self.model.row_of_combination(self._result.poses[self._pose].worst_index)
+        if row is None:
+            return
+        index = self.model.index(row, self.model.distance_column)
+        self.table.setCurrentIndex(index)
+        self.table.scrollTo(index, QAbstractItemView.ScrollHint.PositionAtCenter)
+
+    # ---- Private API
+
+    def _canvases(self) -> tuple[MplCanvas, MplCanvas, MplCanvas]:
+        return (self.sphere_canvas, self.histogram_canvas, self.contributions_canvas)
+
+    def _build_layout(self) -> None:
+        table_bar = QHBoxLayout()
+        title = QLabel("Combinations of the selected pose")
+        bold = QFont(title.font())
+        bold.setBold(True)
+        title.setFont(bold)
+        table_bar.addWidget(title)
+        table_bar.addStretch(1)
+        table_bar.addWidget(self.table_caption)
+        table_bar.addWidget(self.outside_only)
+        table_bar.addWidget(self.worst_button)
+        table_box = QWidget()
+        table_layout = QVBoxLayout(table_box)
+        table_layout.setContentsMargins(0, 0, 0, 0)
+        table_layout.addLayout(table_bar)
+        table_layout.addWidget(self.table)
+
+        left = QSplitter(Qt.Orientation.Vertical)
+        left.addWidget(self.summary)
+        left.addWidget(table_box)
+        left.setStretchFactor(0, 1)
+        left.setStretchFactor(1, 2)
+
+        right_bottom = QSplitter(Qt.Orientation.Horizontal)
+        right_bottom.addWidget(self.histogram_canvas)
+        right_bottom.addWidget(self.contributions_canvas)
+        right = QSplitter(Qt.Orientation.Vertical)
+        right.addWidget(self.sphere_canvas)
+        right.addWidget(right_bottom)
+        right.setStretchFactor(0, 3)
+        right.setStretchFactor(1, 2)
+
+        main = QSplitter(Qt.Orientation.Horizontal)
+        main.addWidget(left)
+        main.addWidget(right)
+        main.setStretchFactor(0, 3)
+        main.setStretchFactor(1, 2)
+        main.setSizes([950, 650])
+        left.setSizes([300, 600])
+
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.verdict)
+        layout.addWidget(main, 1)
+
+    def _set_enabled(self, enabled: bool) -> None:
+        for widget in (self.outside_only, self.worst_button, self.table):
+            widget.setEnabled(enabled)
+
+    def _fill_summary(self, study: RobotStudy, result: CheckResult) -> None:
+        dof = study.robot.dof
+        headers = ["pose", *(f"q{j} [{'deg' if study.robot.joints[j - 1].joint_type == 'revolute' else 'mm'}]"
+                             for j in range(1, dof + 1)),
+                   "combinations", "max distance [mm]", "outside", "outside [%]", "verdict"]
+        self.summary.blockSignals(True)
+        self.summary.clear()
+        self.summary.setColumnCount(len(headers))
+        self.summary.setHorizontalHeaderLabels(headers)
+        self.summary.setRowCount(len(result.poses))
+        for row, pose in enumerate(result.poses):
+            self.summary.setItem(row, 0, _numeric_item(str(row + 1)))
+            for j, value in enumerate(pose.q):
+                shown = math.degrees(value) if study.robot.joints[j].joint_type == "revolute" else value
+                self.summary.setItem(row, 1 + j, _numeric_item(f"{shown:.4f}"))
+            self.summary.setItem(row, dof + 1, _numeric_item(f"{pose.combinations:,}"))
+            self.summary.setItem(row, dof + 2, _numeric_item(f"{pose.max_distance:.6f}"))
+            self.summary.setItem(row, dof + 3, _numeric_item(f"{pose.outside:,}"))
+            self.summary.setItem(row, dof + 4, _numeric_item(f"{pose.outside_percent:.3f}"))
+            verdict = QTableWidgetItem("pass" if pose.passed else "FAIL")
+            verdict.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
+            verdict.setTextAlignment(Qt.AlignmentFlag.AlignCenter)
+            verdict.setForeground(Qt.GlobalColor.darkGreen if pose.passed else Qt.GlobalColor.red)
+            self.summary.setItem(row, dof + 5, verdict)
+            worst = ", ".join(f"{pid} {dev:+.6g}" for pid, dev in pose.worst.items())
+            for column in range(len(headers)):
+                self.summary.item(row, column).setToolTip(f"worst combination: {worst}")
+        self.summary.resizeColumnsToContents()
+        self.summary.blockSignals(False)
+
+    def _rebuild_contributions_if_needed(self, study: RobotStudy) -> None:
+        names = tuple(study.robot.tolerances())
+        if self._contribution_bars is not None and self._contribution_bars.names == names:
+            return
+        self._contributions_ax.clear()
+        self._contribution_bars = plot_contributions(self._contributions_ax, names, np.zeros(len(names)))
+
+    def _on_summary_selection(self) -> None:
+        rows = {index.row() for index in self.summary.selectionModel().selectedRows()}
+        if len(rows) == 1:
+            self._show_pose(rows.pop())
+
+    def _show_pose(self, pose: int) -> None:
+        if self._result is None or self._study is None or pose == self._pose:
+            return
+        self._pose = pose
+        check = self._result.poses[pose]
+        robot = self._study.robot
+        assert check.distances is not None
+        self.model.set_pose(robot, check.q, check.distances, check.radius, levels=self._result.levels)
+        header = self.table.horizontalHeader()
+        header.blockSignals(True)
+        header.setSortIndicator(self.model.sort_column, Qt.SortOrder.DescendingOrder
+                                if self.model.sort_descending else Qt.SortOrder.AscendingOrder)
+        header.blockSignals(False)
+        self._fit_columns()
+        self._update_plots(pose, check)
+        self.sig_pose_selected.emit(pose)
+
+    def _fit_columns(self) -> None:
+        metrics = self.table.fontMetrics()
+        header = self.table.horizontalHeader()
+        sample = metrics.horizontalAdvance("-0000.000000") + 12
+        for column in range(self.model.columnCount()):
+            title = str(self.model.headerData(column, Qt.Orientation.Horizontal))
+            header.resizeSection(column, max(sample if column != self.model.outside_column else 0,
+                                             metrics.horizontalAdvance(title) + 28))
+
+    def _update_plots(self, pose: int, check: PoseCheck) -> None:
+        assert self._study is not None
+        assert self._result is not None
+        assert check.distances is not None
+        robot = self._study.robot
+        indices = scatter_sample(check.distances, check.radius)
+        points = combination_points(robot, check.q, indices, levels=self._result.levels)
+        outside = check.distances[indices] > check.radius
+        update_sphere_scatter(
+            self._sphere, check.nominal, points, check.radius, outside, worst=check.worst_point,
+            title=f"pose {pose + 1}: {indices.size:,} of {check.combinations:,} tool points "
+                  f"({check.outside:,} outside r = {check.radius:g} mm)")
+        update_distance_histogram(
+            self._histogram, check.distances, check.radius,
+            title=f"pose {pose + 1}: max distance {check.max_distance:.4f} mm")
+        contributions = error_contributions(robot, check.q)
+        if self._contribution_bars is not None:
+            update_contributions(
+                self._contribution_bars, contributions.values,
+                title=f"pose {pose + 1}: first-order bound {contributions.bound:.4f} mm")
+        for canvas in self._canvases():
+            canvas.draw_idle()
+
+    def _on_outside_only(self, checked: bool) -> None:
+        self.model.set_outside_only(checked)
+
+    def _update_caption(self) -> None:
+        total = self.model.combinations
+        if not total:
+            self.table_caption.setText("")
+            return
+        outside = int(np.count_nonzero(self._result.poses[self._pose].distances > self._result.radius)) \
+            if self._result is not None and self._pose >= 0 else 0
+        shown = self.model.rowCount()
+        self.table_caption.setText(
+            f"{shown:,} of {total:,} shown · {outside:,} outside  ")
+
+
+# ---- Stand-alone demo
+
+
+def sample_result(tolerances: str = "table-2") -> tuple[RobotStudy, CheckResult]:
+    """Robot A's study and exact check (``"vi-iv"``: the §VI.IV tolerances, some points outside)."""
+    from core.check import check_study
+    from core.io.project import load_sample
+    from core.model import Tolerance
+
+    study = load_sample("robot-a").main
+    if tolerances == "vi-iv":
+        # Serial paper §VI.IV: GRG link tolerances before calibration (Table 11 gives the result).
+        halves = {"d1": 0.167, "a1": 0.100, "a2": 0.160, "a3": 0.174, "d4": 0.100, "d6": 0.500}
+        study = study.with_robot(study.robot.with_tolerances(
+            {pid: Tolerance.symmetric(h) for pid, h in halves.items()}))
+    elif tolerances != "table-2":
+        raise ValueError(f"unknown tolerance set {tolerances!r}: use table-2 or vi-iv")
+    return study, check_study(study, keep_distances=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Show robot A's check in a window."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tolerances", choices=("table-2", "vi-iv"), default="table-2")
+    args = parser.parse_args(argv)
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    panel = ResultsPanel()
+    study, result = sample_result(args.tolerances)
+    panel.set_check_result(study, result)
+    panel.setWindowTitle(f"RoboTol — results of robot {study.robot.name}")
+    panel.resize(1500, 950)
+    panel.show()
+    return int(app.exec())
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+__all__ = ["ResultsPanel", "main", "sample_result", "verdict_text"]

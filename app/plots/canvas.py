@@ -1,0 +1,102 @@
+"""The one matplotlib canvas of the GUI: a ``Figure`` in a ``FigureCanvasQTAgg`` with its toolbar.
+
+Panels draw with the Qt-free builders of :mod:`app.plots.draw` on
+``canvas.figure`` and, after updating artists in place, call
+:meth:`MplCanvas.draw_idle` once. The navigation toolbar pans, zooms and
+rotates; its save button exports the figure as PNG, SVG or PDF (also
+:meth:`MplCanvas.export`).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from matplotlib import cbook
+from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg, NavigationToolbar2QT
+from matplotlib.figure import Figure
+from PySide6.QtGui import QIcon
+from PySide6.QtWidgets import QSizePolicy, QVBoxLayout, QWidget
+
+#: Formats :meth:`MplCanvas.export` writes (the toolbar's dialog offers these among others).
+EXPORT_FORMATS = ("png", "svg", "pdf")
+
+
+class NavigationToolbar(NavigationToolbar2QT):
+    """matplotlib's Qt navigation toolbar with plain PNG icons.
+
+    matplotlib 3.11's icon engine asks PySide6 ≥ 6.10 for the deprecated
+    ``Qt.AA_UseHighDpiPixmaps`` on every paint, a ``DeprecationWarning`` that
+    the test suite turns into an error inside a Qt virtual; a plain
+    :class:`~PySide6.QtGui.QIcon` from the bundled PNGs (the ``_large`` one
+    for high-DPI screens) avoids it. Should matplotlib rename its private
+    ``_icon`` hook, this override simply stops applying.
+    """
+
+    def _icon(self, name: str) -> QIcon:
+        path = Path(cbook._get_data_path("images", name))
+        icon = QIcon()
+        for candidate in (path.with_suffix(".png"), path.with_name(f"{path.stem}_large.png")):
+            if candidate.exists():
+                icon.addFile(str(candidate))
+        return icon
+
+
+class MplCanvas(QWidget):
+    """A matplotlib figure with its navigation toolbar, sized to fill its space.
+
+    Parameters
+    ----------
+    parent : QWidget, optional
+    figsize : (float, float)
+        Initial figure size, inches (the widget resizes it).
+    dpi : float
+    toolbar : bool
+        Show the navigation toolbar above the canvas.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        Laid out with ``layout="constrained"`` so labels are never cut off.
+    canvas : FigureCanvasQTAgg
+    toolbar : NavigationToolbar or None
+    """
+
+    def __init__(self, parent: QWidget | None = None, *, figsize: tuple[float, float] = (5.0, 4.0),
+                 dpi: float = 100.0, toolbar: bool = True) -> None:
+        QWidget.__init__(self, parent)
+        self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+        self.canvas = FigureCanvasQTAgg(self.figure)
+        self.canvas.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Expanding)
+        self.canvas.setMinimumSize(160, 120)
+        self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Expanding)
+        self.toolbar = NavigationToolbar(self.canvas, self) if toolbar else None
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.setSpacing(0)
+        if self.toolbar is not None:
+            layout.addWidget(self.toolbar)
+        layout.addWidget(self.canvas, 1)
+
+    # ---- Public API
+
+    def draw_idle(self) -> None:
+        """Ask for one redraw at the next turn of the event loop (requests coalesce)."""
+        self.canvas.draw_idle()
+
+    def export(self, path: str | os.PathLike[str]) -> None:
+        """Save the figure atomically; the format follows the suffix (``.png``, ``.svg`` or ``.pdf``)."""
+        suffix = Path(path).suffix.lower().lstrip(".")
+        if suffix not in EXPORT_FORMATS:
+            raise ValueError(f"{os.fspath(path)}: plots export as {', '.join(EXPORT_FORMATS)}, "
+                             f"not {suffix or 'a file without suffix'!r}")
+        target = Path(path)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        os.close(fd)
+        try:
+            self.figure.savefig(tmp, format=suffix)
+            os.replace(tmp, target)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise

@@ -1,0 +1,70 @@
+"""Render each result panel offscreen with real results and save PNGs to docs/screenshots/panels/.
+
+Usage: ``python scripts/panel_screenshots.py [OUT_DIR]``. Every panel is filled
+by its module's own sample function (real core computations, nothing stubbed).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from PySide6.QtWidgets import QApplication, QWidget  # noqa: E402
+
+
+def _settle(app: QApplication, widget: QWidget) -> None:
+    for _ in range(5):
+        app.processEvents()
+    for canvas in widget.findChildren(QWidget):
+        draw = getattr(canvas, "draw", None)
+        if canvas.__class__.__name__ == "FigureCanvasQTAgg" and callable(draw):
+            draw()
+    app.processEvents()
+
+
+def _results(tolerances: str) -> Callable[[], QWidget]:
+    def build() -> QWidget:
+        from app.panels.results_panel import ResultsPanel, sample_result
+
+        panel = ResultsPanel()
+        panel.set_check_result(*sample_result(tolerances))
+        return panel
+    return build
+
+
+SHOTS: dict[str, tuple[Callable[[], QWidget], tuple[int, int]]] = {
+    "results-robot-a.png": (_results("table-2"), (1600, 1000)),
+    "results-robot-a-vi-iv.png": (_results("vi-iv"), (1600, 1000)),
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    out = Path(args[0]) if args else ROOT / "docs" / "screenshots" / "panels"
+    out.mkdir(parents=True, exist_ok=True)
+    app = QApplication.instance() or QApplication([])
+    for name, (build, (width, height)) in SHOTS.items():
+        widget = build()
+        widget.resize(width, height)
+        widget.show()
+        _settle(app, widget)
+        path = out / name
+        if not widget.grab().save(str(path)):
+            print(f"could not write {path}", file=sys.stderr)
+            return 1
+        print(path)
+        widget.close()
+        widget.deleteLater()
+        app.processEvents()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

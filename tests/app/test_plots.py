@@ -1,0 +1,246 @@
+"""Plot builders on a plain Agg Figure, the contributions against linear bounds and FK, the canvas."""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_rgba  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from app.plots.contributions import error_contributions  # noqa: E402
+from app.plots.draw import (  # noqa: E402
+    INSIDE_COLOUR,
+    OUTSIDE_COLOUR,
+    get_scatter3d_offsets,
+    plot_contributions,
+    plot_distance_histogram,
+    plot_sphere_scatter,
+    plot_tolerance_bars,
+    scatter_sample,
+    set_scatter3d_offsets,
+    update_contributions,
+    update_distance_histogram,
+    update_sphere_scatter,
+    update_tolerance_bars,
+)
+from core.check import linear_bounds  # noqa: E402
+from core.io.project import load_sample  # noqa: E402
+from core.kinematics import tool_position  # noqa: E402
+
+
+def _render(fig: Figure) -> None:
+    fig.savefig(io.BytesIO(), format="png")
+
+
+# ---- The one wrapper of matplotlib's private 3-D offsets
+
+
+def test_set_scatter3d_offsets_moves_points_and_changes_their_count():
+    fig = Figure()
+    ax = fig.add_subplot(projection="3d")
+    collection = ax.scatter([0.0, 1.0], [0.0, 1.0], [0.0, 1.0])
+    _render(fig)
+    new = np.random.default_rng(0).normal(size=(7, 3))
+    set_scatter3d_offsets(collection, new)
+    np.testing.assert_array_equal(get_scatter3d_offsets(collection), new)
+    assert collection.stale
+    _render(fig)
+    assert len(collection.get_offsets()) == 7  # projected on the last draw
+    set_scatter3d_offsets(collection, np.zeros((0, 3)))
+    _render(fig)
+    assert get_scatter3d_offsets(collection).shape == (0, 3)
+
+
+# ---- Sphere scatter
+
+
+def test_sphere_scatter_splits_inside_and_outside():
+    rng = np.random.default_rng(1)
+    nominal = np.array([500.0, -20.0, 300.0])
+    points = nominal + rng.normal(scale=0.6, size=(500, 3))
+    outside = np.linalg.norm(points - nominal, axis=1) > 1.0
+    fig = Figure()
+    artists = plot_sphere_scatter(fig.add_subplot(projection="3d"), nominal, points, 1.0, outside,
+                                  worst=points[np.argmax(np.linalg.norm(points - nominal, axis=1))])
+    _render(fig)
+    inside_xyz = get_scatter3d_offsets(artists.inside)
+    outside_xyz = get_scatter3d_offsets(artists.outside)
+    assert len(inside_xyz) == np.count_nonzero(~outside)
+    assert len(outside_xyz) == np.count_nonzero(outside)
+    # Offsets from the nominal point: inside ones lie within r, outside ones beyond.
+    assert np.linalg.norm(inside_xyz, axis=1).max() <= 1.0
+    assert np.linalg.norm(outside_xyz, axis=1).min() > 1.0
+    # The wireframe lies on the sphere of radius r around the nominal point (the origin here).
+    for segment in artists.sphere._segments3d:
+        np.testing.assert_allclose(np.linalg.norm(segment, axis=1), 1.0, atol=1e-12)
+    lo, hi = artists.ax.get_xlim()
+    assert lo <= -np.abs(points - nominal).max()
+    assert hi >= np.abs(points - nominal).max()
+
+    update_sphere_scatter(artists, nominal, points[:10], 2.0, np.zeros(10, dtype=bool))
+    assert len(get_scatter3d_offsets(artists.inside)) == 10
+    assert len(get_scatter3d_offsets(artists.outside)) == 0
+    assert len(get_scatter3d_offsets(artists.worst)) == 0
+    for segment in artists.sphere._segments3d:
+        np.testing.assert_allclose(np.linalg.norm(segment, axis=1), 2.0, atol=1e-12)
+    with pytest.raises(ValueError, match="outside_mask has 3 entries for 10 points"):
+        update_sphere_scatter(artists, nominal, points[:10], 2.0, np.zeros(3, dtype=bool))
+
+
+def test_scatter_sample_keeps_the_worst_and_every_outside_point():
+    rng = np.random.default_rng(2)
+    distances = rng.uniform(0.0, 1.0, 100_000)
+    distances[rng.choice(100_000, 300, replace=False)] += 0.5
+    outside = np.flatnonzero(distances > 1.0)
+    chosen = scatter_sample(distances, 1.0, limit=20_000)
+    assert chosen.size == 20_000
+    assert np.unique(chosen).size == chosen.size
+    assert int(np.argmax(distances)) in chosen
+    assert set(outside) <= set(chosen)
+    np.testing.assert_array_equal(scatter_sample(distances[:50], 1.0, limit=20_000), np.arange(50))
+
+
+def test_scatter_sample_with_more_outside_points_than_the_limit():
+    distances = np.linspace(0.0, 3.0, 10_001)
+    chosen = scatter_sample(distances, 1.0, limit=500)
+    assert chosen.size == 500
+    assert 10_000 in chosen
+    assert np.all(distances[chosen] > 1.0)
+    with pytest.raises(ValueError, match="limit must be >= 1"):
+        scatter_sample(distances, 1.0, limit=0)
+
+
+# ---- Histogram
+
+
+def test_histogram_counts_every_distance_and_colours_beyond_r():
+    rng = np.random.default_rng(4)
+    distances = rng.uniform(0.0, 1.3, 20_000)
+    fig = Figure()
+    artists = plot_distance_histogram(fig.add_subplot(), distances, 1.0, bins=40)
+    _render(fig)
+    patches = artists.bars.patches
+    assert sum(p.get_height() for p in patches) == distances.size
+    red = sum(p.get_height() for p in patches if p.get_facecolor() == to_rgba(OUTSIDE_COLOUR))
+    blue = sum(p.get_height() for p in patches if p.get_facecolor() == to_rgba(INSIDE_COLOUR))
+    assert red == np.count_nonzero(distances > 1.0)
+    assert blue == np.count_nonzero(distances <= 1.0)
+    assert artists.radius_line.get_xdata()[0] == 1.0
+    assert artists.ax.get_yscale() == "log"
+
+    update_distance_histogram(artists, distances[:100] * 0.5, 1.0)
+    assert sum(p.get_height() for p in patches) == 100
+    assert all(p.get_facecolor() == to_rgba(INSIDE_COLOUR) for p in patches if p.get_height())
+    with pytest.raises(ValueError, match="at least 2 bins"):
+        plot_distance_histogram(Figure().add_subplot(), distances, 1.0, bins=1)
+
+
+# ---- Contributions
+
+
+@pytest.fixture(scope="module")
+def robot_a():
+    study = load_sample("robot-a").main
+    return study.robot, study.poses[0]
+
+
+def test_contributions_sum_to_the_linear_worst_case_bound(robot_a):
+    robot, q = robot_a
+    contributions = error_contributions(robot, q)
+    assert contributions.parameters == tuple(robot.tolerances())
+    assert contributions.bound == pytest.approx(linear_bounds(robot, q).worst_case, rel=1e-12)
+    assert contributions.shares().sum() == pytest.approx(1.0)
+
+
+def test_each_contribution_matches_finite_differences_of_the_forward_kinematics(robot_a):
+    robot, q = robot_a
+    contributions = error_contributions(robot, q)
+    q_arr = np.asarray(q)
+    for pid, value in zip(contributions.parameters, contributions.values, strict=True):
+        h = robot.tolerance(pid).half_width
+        step = 1e-3 * h
+        plus = tool_position(robot, q_arr, {pid: np.array(step)})
+        minus = tool_position(robot, q_arr, {pid: np.array(-step)})
+        slope = np.linalg.norm(plus - minus) / (2 * step)
+        assert value == pytest.approx(slope * h, rel=1e-6, abs=1e-12), pid
+
+
+def test_asymmetric_tolerance_shifts_the_centre(robot_a):
+    robot, q = robot_a
+    shifted = robot.with_tolerances({"d1": (0.0, 0.3)})
+    contributions = error_contributions(shifted, q)
+    assert contributions.centre_shift > 0.0
+    assert contributions.bound == pytest.approx(linear_bounds(shifted, q).worst_case, rel=1e-12)
+
+
+def test_contribution_bars_update_in_place():
+    fig = Figure()
+    artists = plot_contributions(fig.add_subplot(), ["d1", "a2", "q3"], [0.1, 0.3, 0.2])
+    _render(fig)
+    assert [p.get_width() for p in artists.bars.patches] == [0.1, 0.3, 0.2]
+    assert [t.get_text() for t in artists.ax.get_yticklabels()] == ["d1", "a2", "q3"]
+    update_contributions(artists, [0.5, 0.0, 0.25])
+    assert [p.get_width() for p in artists.bars.patches] == [0.5, 0.0, 0.25]
+    with pytest.raises(ValueError, match="2 contributions for 3 bars"):
+        update_contributions(artists, [1.0, 2.0])
+
+
+# ---- Tolerance bars
+
+
+def test_tolerance_bars_span_lower_to_upper():
+    before = np.array([[-0.15, 0.15], [-0.1, 0.1], [0.0, 0.2]])
+    after = np.array([[-0.1, 0.1], [-0.05, 0.08], [0.0, 0.1]])
+    fig = Figure()
+    artists = plot_tolerance_bars(fig.add_subplot(), before, after, ["d1", "a1", "a2"], unit="mm")
+    _render(fig)
+    for bars, expected in ((artists.before, before), (artists.after, after)):
+        assert bars is not None
+        got = np.array([[p.get_y(), p.get_y() + p.get_height()] for p in bars.patches])
+        np.testing.assert_allclose(got, expected, atol=1e-15)
+    assert artists.ax.get_ylabel() == "deviation [mm]"
+    lo, hi = artists.ax.get_ylim()
+    assert lo < -0.15
+    assert hi > 0.2
+
+    update_tolerance_bars(artists, before, after * 2)
+    got = np.array([[p.get_y(), p.get_y() + p.get_height()] for p in artists.after.patches])
+    np.testing.assert_allclose(got, after * 2, atol=1e-15)
+
+    only_after = plot_tolerance_bars(Figure().add_subplot(), None, after, ["d1", "a1", "a2"])
+    assert only_after.before is None
+    with pytest.raises(ValueError, match=r"after must have shape \(3, 2\)"):
+        plot_tolerance_bars(Figure().add_subplot(), None, after[:2], ["d1", "a1", "a2"])
+
+
+# ---- The Qt canvas
+
+
+def test_canvas_expands_has_a_toolbar_and_exports(qtbot, tmp_path):
+    from matplotlib.backends.backend_qtagg import NavigationToolbar2QT
+    from PySide6.QtWidgets import QSizePolicy
+
+    from app.plots.canvas import MplCanvas
+
+    canvas = MplCanvas()
+    qtbot.addWidget(canvas)
+    assert canvas.canvas.sizePolicy().horizontalPolicy() == QSizePolicy.Policy.Expanding
+    assert canvas.canvas.sizePolicy().verticalPolicy() == QSizePolicy.Policy.Expanding
+    assert isinstance(canvas.toolbar, NavigationToolbar2QT)
+    canvas.figure.add_subplot().plot([0, 1], [math.pi, 0])
+    canvas.show()
+    qtbot.waitExposed(canvas)
+    magic = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF"}
+    for suffix, head in magic.items():
+        path = tmp_path / f"plot.{suffix}"
+        canvas.export(path)
+        assert path.read_bytes().startswith(head)
+    with pytest.raises(ValueError, match=r"plot\.jpg: plots export as png, svg, pdf"):
+        canvas.export(tmp_path / "plot.jpg")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plot.pdf", "plot.png", "plot.svg"]
