@@ -22,13 +22,11 @@ Units: millimetres and radians.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.linalg
 
 from core.delta_deviation import (
     ITEMS,
@@ -149,15 +147,9 @@ def _solve(fun: Callable[[np.ndarray], float], x0: np.ndarray, *,
             if solver == "grg":
                 raise RuntimeError("solver: core.grg is not available") from None
         else:
-            with warnings.catch_warnings():
-                # The pose constraints of a delta design are often degenerate (items
-                # with proportional weight columns, e.g. ball and socket), and GRG's
-                # restoration then meets a singular trial basis, which it handles but
-                # SciPy reports as a LinAlgWarning. The answer is checked afterwards.
-                warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
-                res = minimize_grg(fun, x0, jac=jac, bounds=list(bounds),
-                                   constraints=tuple(constraints), tol=tol, maxiter=maxiter,
-                                   progress=progress)
+            res = minimize_grg(fun, x0, jac=jac, bounds=list(bounds),
+                               constraints=tuple(constraints), tol=tol, maxiter=maxiter,
+                               progress=progress)
             return (np.asarray(res.x, dtype=float), bool(res.success), str(res.message),
                     int(res.nit), "grg")
     elif solver != "slsqp":

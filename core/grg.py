@@ -47,6 +47,7 @@ Units are whatever the caller's functions use; the solver is unit-agnostic.
 from __future__ import annotations
 
 import functools
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -55,6 +56,14 @@ import numpy as np
 import scipy.linalg
 
 from core.progress import ProgressCallback, report
+
+
+def _lu_factor(matrix: np.ndarray) -> Any:
+    """LU of a basis matrix; an exactly singular pivot gives non-finite steps that the
+    callers already reject, so scipy's LinAlgWarning about it is not news."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+        return scipy.linalg.lu_factor(matrix)
 
 __all__ = ["GRGIteration", "GRGResult", "minimize_grg"]
 
@@ -599,7 +608,7 @@ class _Core:
                     Jt = P.jac(zt)
                     if not np.all(np.isfinite(Jt)):
                         return False
-                    lu = scipy.linalg.lu_factor(Jt[:, basis])
+                    lu = _lu_factor(Jt[:, basis])
                     refreshed = True
                 res = new
             return res <= _FEAS_TOL
@@ -660,13 +669,13 @@ class _Core:
                     return z, False, str(exc), it, pi, basis
                 changed = basis is None or not np.array_equal(new_basis, basis)
                 basis = new_basis
-                lu = scipy.linalg.lu_factor(J[:, basis])
+                lu = _lu_factor(J[:, basis])
                 if float(np.max(np.abs(P.cons(z)))) > _FEAS_TOL:
                     if not self._restore(z, basis, lu):
                         return (z, False, "lost feasibility and could not restore it", it, pi,
                                 basis)
                     f, g, J = P.value(z), P.grad(z), P.jac(z)
-                    lu = scipy.linalg.lu_factor(J[:, basis])
+                    lu = _lu_factor(J[:, basis])
                 pi = scipy.linalg.lu_solve(lu, g[basis], trans=1)
                 r = g - J.T @ pi
                 r[basis] = 0.0
@@ -770,7 +779,7 @@ class _Core:
             # BFGS update of the reduced inverse Hessian, same basis
             if m:
                 try:
-                    lut = scipy.linalg.lu_factor(Jt[:, basis])
+                    lut = _lu_factor(Jt[:, basis])
                     pit = scipy.linalg.lu_solve(lut, gt[basis], trans=1)
                     rt = gt - Jt.T @ pit
                 except (ValueError, np.linalg.LinAlgError):

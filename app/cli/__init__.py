@@ -66,10 +66,8 @@ def open_gui_or_report(argv: list[str]) -> int:
                         help="print the project's check report instead of opening the GUI")
     args = parser.parse_args(argv)
     if args.headless or not _has_display():
-        from app.cli import check
-
-        return check.run(argparse.Namespace(
-            project=args.project or DEFAULT_PROJECT, levels=None, robot=None, json=False))
+        check_args = build_parser().parse_args(["check", args.project or DEFAULT_PROJECT])
+        return int(check_args.run(check_args))
     try:
         from app.main_window import run_gui
     except ImportError as exc:
