@@ -69,6 +69,7 @@ from typing import TYPE_CHECKING, Any
 
 from core.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
 from core.model import (
+    PARAMETERS,
     AllocationSettings,
     RobotStudy,
     SerialRobot,
@@ -712,7 +713,8 @@ def transfer(
                 if first.get(pid) != after.get(pid)
             ]
             autofix_record.update(applied=True, steps=len(fix.steps), changed=changed,
-                                  cost_before=fix.cost_before, cost_after=fix.cost_after)
+                                  cost_before=fix.cost_before, cost_after=fix.cost_after,
+                                  message=str(getattr(fix, "message", "")))
     elif not first_check.passed:
         autofix_record["message"] = "auto-fix disabled"
     working["autofix"] = autofix_record
@@ -731,9 +733,9 @@ def transfer(
     )
 
 
-def _pid_order(pid: str) -> tuple[int, str]:
+def _pid_order(pid: str) -> tuple[int, int]:
     name, index = parse_parameter_id(pid)
-    return index, name
+    return index, PARAMETERS.index(name)
 
 
 # ---- Families

@@ -1,7 +1,8 @@
 """Tests for :mod:`core.similarity`: classification (Eqs. 8–9), m/i1/i2 (Eq. 13), scaling rules,
-transfer checks, auto-fix path, families and the ``robotol transfer`` CLI.
+transfer checks, auto-fix path and families.
 
-The paper's worked numbers (Tables 4–9) are in ``tests/paper/test_serial_similarity.py``.
+The paper's worked numbers (Tables 4–9) and the ``robotol transfer`` CLI are in
+``tests/paper/test_serial_similarity.py``.
 """
 
 from __future__ import annotations
@@ -14,9 +15,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from app.cli import main
 from core.check import check_study
-from core.io.project import load_project, load_sample
+from core.io.project import load_sample
 from core.kinematics import tool_position
 from core.model import DHJoint, RobotStudy, SerialRobot, Tolerance
 from core.progress import Cancelled
@@ -345,65 +345,3 @@ def test_transfer_family_refuses_a_mismatched_member_before_any_work(robot_a):
         transfer_family(robot_a, [load_sample("robot-b").main, puma],
                         progress=lambda d, t: calls.append(d) or True)
     assert calls == []
-
-
-# ---- CLI
-
-
-def _run_json(capsys, *argv: str) -> tuple[int, dict]:
-    code = main(["transfer", *argv, "--json"])
-    out = capsys.readouterr().out
-    return code, json.loads(out)
-
-
-def test_cli_family_json_keys_and_output_project(capsys, tmp_path):
-    out = tmp_path / "family.robotol.json"
-    code, doc = _run_json(capsys, "sample:robot-a", "--target", "sample:robot-family",
-                          "--levels", "2", "-o", str(out))
-    assert code == 0
-    assert [r["name"] for r in doc["robots"]] == ["robot-b", "robot-b-tight", "robot-b-loose", "robot-d"]
-    for key in ("tolerances", "check", "working"):
-        assert doc[key] == doc["robots"][0][key]            # the first target also at the top level
-    assert {r["problem"] for r in doc["robots"]} == {1, 2, 3}
-    assert [row["robot"] for row in doc["summary"]] == [r["name"] for r in doc["robots"]]
-    saved = load_project(out)
-    assert [s.robot.name for s in saved.studies] == ["robot-a", "robot-b", "robot-b-tight",
-                                                     "robot-b-loose", "robot-d"]
-    assert saved.studies[0] == load_sample("robot-a").main
-    for study, robot in zip(saved.studies[1:], doc["robots"], strict=True):
-        assert {p: [t.lower, t.upper] for p, t in study.robot.tolerances().items()} == robot["tolerances"]
-        assert study.radius == robot["radius"]
-
-
-def test_cli_radius_overrides_and_name_clash_is_renamed(capsys, tmp_path):
-    out = tmp_path / "again.robotol.json"
-    code, doc = _run_json(capsys, "sample:robot-a", "--target", "sample:robot-a", "--radius", "0.8",
-                          "--levels", "2", "-o", str(out))
-    assert code == 0
-    assert doc["problem"] == 2
-    assert doc["working"]["k"] == 1.0
-    assert doc["radius"] == 0.8
-    assert doc["check"]["radius"] == 0.8
-    assert [s.robot.name for s in load_project(out).studies] == ["robot-a", "robot-a (r=0.8)"]
-
-
-def test_cli_refuses_mismatched_structure(capsys, tmp_path):
-    out = tmp_path / "never.robotol.json"
-    code = main(["transfer", "sample:robot-a", "--target", "sample:puma560", "--json", "-o", str(out)])
-    captured = capsys.readouterr()
-    assert code == 2
-    assert captured.out == ""
-    assert "do not have the same structure" in captured.err
-    assert "joint 1: a 75 vs 0 mm" in captured.err
-    assert not out.exists()
-
-
-def test_cli_text_report(capsys):
-    code = main(["transfer", "sample:robot-a", "--target", "sample:robot-d", "--levels", "2"])
-    text = capsys.readouterr().out
-    assert code == 0
-    assert "Problem 3" in text
-    assert "r_C = 0.7 mm" in text
-    assert "i1 = 7, i2 = 5" in text
-    assert "length × 250/335 (Eq. 17)" in text
-    assert "pass" in text
