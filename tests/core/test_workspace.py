@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from core import Cancelled
-from core.check import linear_bounds, scan_pose
+from core.check import check_study, linear_bounds, scan_pose
 from core.io.project import load_project
 from core.kinematics import parameter_jacobian, tool_position
-from core.model import DHJoint, RobotStudy, SerialRobot, Tolerance
+from core.model import AllocationSettings, DHJoint, RobotStudy, SerialRobot, Tolerance
 from core.workspace import (
     AccuracyMap,
     accuracy_map,
@@ -295,8 +295,6 @@ def test_accuracy_map_refuses_bad_joints(args, message):
 def scale_to_survey(study: RobotStudy, settings, *, levels: int, progress=None):
     """A real (simple) allocator: the study's tolerances scaled by the largest factor that passes
     every survey pose at ``levels`` (bisection on exact checks)."""
-    from core.check import check_study
-
     base = study.robot.tolerances()
 
     class Scaled:
@@ -354,3 +352,23 @@ def test_allocation_loop_refuses_bad_rounds():
     with pytest.raises(ValueError, match="rounds must be a positive integer"):
         allocate_over_workspace(RobotStudy(planar_3r_robot(), radius=1.0), rounds=0,
                                 allocator=scale_to_survey)
+
+
+@pytest.mark.parametrize("method", ["autofix", "allocate"])
+def test_allocation_loop_with_core_allocate(method):
+    robot = planar_3r_robot()
+    study = RobotStudy(robot, radius=0.5, poses=((0.3, 2.2, 2.0),))
+    result = allocate_over_workspace(study, AllocationSettings(), rounds=5, method=method, levels=2,
+                                     samples=3000, candidates=5, seed=3)
+    assert result.method == method
+    assert not result.rounds[0].passed  # fitted to the folded survey pose only
+    assert result.rounds[0].survey_passed
+    assert result.passed
+    assert result.rounds[-1].survey_poses > 1
+    # The final set holds at exact corner checks of random poses (independent of the search).
+    poses = np.random.default_rng(21).uniform([-2.0, -2.4, -1.5], [2.0, 2.4, 2.5], (400, 3))
+    assert brute_force_corner_distances(result.robot, poses).max() <= study.radius
+    # ... and at every survey pose, the added ones included (exact check of the study).
+    assert check_study(result.study, levels=2).passed
+    assert result.to_dict()["tolerances"] == {
+        p: [t.lower, t.upper] for p, t in result.robot.tolerances().items()}
