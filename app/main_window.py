@@ -1,0 +1,934 @@
+"""RoboTol's main window: the project's sheets as workbook tabs, the jobs in a worker.
+
+The window holds one :class:`~app.project_document.ProjectDocument`. The sheets
+(D-H table, survey poses, settings, family, delta geometry and features) are
+table models over it; the result panels (check, allocation, transfer, delta
+design) receive results only through this window's ``sig_*_ready`` signals.
+Every computation runs in the :class:`~app.workers.JobRunner`: one job at a
+time, a new one cancels the old, Cancel stops it within a fraction of a
+second, and closing the window shuts it down. The GUI thread never computes.
+
+Run ``robotol`` (or ``python -m app.main_window [PROJECT]``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from functools import partial
+from typing import Any
+
+from PySide6.QtCore import QSize, Qt, QTimer, Signal
+from PySide6.QtGui import (
+    QAction,
+    QActionGroup,
+    QCloseEvent,
+    QColor,
+    QDragEnterEvent,
+    QDropEvent,
+    QGuiApplication,
+    QKeySequence,
+    QPalette,
+)
+from PySide6.QtWidgets import (
+    QApplication,
+    QComboBox,
+    QFileDialog,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+    QProgressBar,
+    QPushButton,
+    QStyle,
+    QTabWidget,
+    QToolBar,
+    QVBoxLayout,
+    QWidget,
+)
+
+from app.delegates import SheetView
+from app.models.base import CoreTableModel
+from app.models.family import FamilyModel
+from app.models.poses import PosesModel
+from app.models.robot_table import DHTableModel
+from app.models.settings_model import SettingsModel
+from app.project_document import ProjectDocument
+from app.settings import AppSettings
+from app.workers import JobRunner
+from core.io.project import ProjectFileError, load_project, sample_names
+from core.model import Project, RobotStudy
+
+DEFAULT_PROJECT = "sample:robot-a"
+PROJECT_FILTER = "RoboTol projects (*.robotol.json *.json)"
+EXCEL_FILTER = "Excel workbooks (*.xlsx)"
+#: Distances of every combination are kept for the result plots only up to
+#: this many in total (8 bytes each); above it the check keeps the summary.
+KEEP_DISTANCES_LIMIT = 30_000_000
+
+
+class MainWindow(QMainWindow):
+    """The workbench window (see the module docstring)."""
+
+    sig_check_result_ready = Signal(object, object)
+    """``(RobotStudy, CheckResult)`` of a finished check."""
+    sig_allocation_ready = Signal(object)
+    """AllocationResult of a finished first allocation."""
+    sig_autofix_ready = Signal(object)
+    """AutofixResult of a finished auto-fix."""
+    sig_transfer_ready = Signal(object)
+    """FamilyResult (or TransferResult) of a finished family transfer."""
+    sig_delta_design_ready = Signal(object)
+    """Result of a finished delta design."""
+    sig_results_cleared = Signal()
+    """Another project was opened: the result panels empty themselves."""
+
+    def __init__(self, project: str | Project | None = DEFAULT_PROJECT,
+                 settings: AppSettings | None = None, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.settings = settings or AppSettings()
+        self.runner = JobRunner(self)
+        self.last_error: str = ""
+        self.error_box: QMessageBox | None = None
+        self._job_started_at = 0.0
+        self._last_results: dict[str, Any] = {}
+        initial, source, path = self._initial_project(project)
+        self.document = ProjectDocument(initial, path, self, source=source)
+
+        self.setObjectName("RoboTolMainWindow")
+        self.setAcceptDrops(True)
+        self._build_sheets()
+        self._build_actions()
+        self._build_menus()
+        self._build_toolbar()
+        self._build_status_bar()
+        self._connect()
+        self.set_angle_unit(self.settings.angle_unit)
+        self.set_split_tolerances(self.settings.split_tolerances)
+        if self.settings.dark_palette:
+            self.action_dark.setChecked(True)
+        self._restore_geometry()
+        self._on_project_loaded(self.document.project)
+        self._update_title()
+        if isinstance(project, str) and source != project:
+            QTimer.singleShot(0, partial(self.show_error, "Cannot open project", self._open_error))
+
+    # ---- Public API: files
+
+    def new_project(self) -> bool:
+        """Start a new project from the default sample's robot (after a save prompt)."""
+        if not self.maybe_save():
+            return False
+        template = load_project(DEFAULT_PROJECT)
+        project = Project(name="untitled", studies=template.studies[:1], check=template.check,
+                          allocation=template.allocation)
+        self.document.set_project(project, None, source="untitled")
+        self.statusBar().showMessage("New project", 3000)
+        return True
+
+    def open_path(self, spec: str) -> bool:
+        """Open a project file, ``sample:NAME``, or import an ``.xlsx`` workbook."""
+        if spec.lower().endswith((".xlsx", ".xlsm")):
+            return self.import_excel(spec)
+        if not self.maybe_save():
+            return False
+        try:
+            self.document.open(spec)
+        except (ProjectFileError, OSError, ValueError) as exc:
+            self.show_error("Cannot open project", str(exc))
+            return False
+        if not spec.startswith("sample:"):
+            self.settings.add_recent_file(spec)
+        self.statusBar().showMessage(f"Opened {spec}", 3000)
+        return True
+
+    def open_dialog(self) -> bool:
+        path, _ = QFileDialog.getOpenFileName(self, "Open project", self._dialog_folder(),
+                                              f"{PROJECT_FILTER};;{EXCEL_FILTER}")
+        return self.open_path(path) if path else False
+
+    def import_excel(self, path: str | None = None) -> bool:
+        """Read a workbook (core.io.excel) into a new, unsaved project."""
+        if path is None:
+            path, _ = QFileDialog.getOpenFileName(self, "Import Excel workbook", self._dialog_folder(),
+                                                  EXCEL_FILTER)
+            if not path:
+                return False
+        if not self.maybe_save():
+            return False
+        try:
+            from core.io.excel import read_workbook
+        except ImportError as exc:
+            self.show_error("Excel import is not available", f"{exc}")
+            return False
+        try:
+            project = read_workbook(path)
+        except Exception as exc:  # noqa: BLE001 - any reader error is shown, nothing is lost
+            self.show_error("Cannot import workbook", str(exc) or type(exc).__name__)
+            return False
+        self.document.set_project(project, None, source=os.path.basename(path), dirty=True)
+        self.statusBar().showMessage(f"Imported {path}; save it as a project file", 5000)
+        return True
+
+    def save(self) -> bool:
+        """Save to the project's file, or ask for one (Save As)."""
+        if not self.document.path:
+            return self.save_as()
+        return self._save_to(self.document.path)
+
+    def save_as(self, path: str | None = None) -> bool:
+        if path is None:
+            suggested = os.path.join(self._dialog_folder(), _file_stem(self.document.project.name)
+                                     + ".robotol.json")
+            path, _ = QFileDialog.getSaveFileName(self, "Save project as", suggested, PROJECT_FILTER)
+            if not path:
+                return False
+        return self._save_to(path)
+
+    def maybe_save(self) -> bool:
+        """Ask about unsaved changes; False if the user cancels (or a save fails)."""
+        if not self.document.dirty:
+            return True
+        answer = self.ask_save_changes()
+        if answer == QMessageBox.StandardButton.Save:
+            return self.save()
+        return answer == QMessageBox.StandardButton.Discard
+
+    def ask_save_changes(self) -> QMessageBox.StandardButton:
+        """The save prompt (a modal box; tests replace this method)."""
+        return QMessageBox.question(
+            self, "Unsaved changes",
+            f"Save the changes to {self.document.display_name} before closing it?",
+            QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard
+            | QMessageBox.StandardButton.Cancel, QMessageBox.StandardButton.Save)
+
+    # ---- Public API: view
+
+    def set_angle_unit(self, unit: str) -> None:
+        """Show and type angles in ``"deg"`` or ``"rad"`` (kept in the settings)."""
+        self.settings.angle_unit = unit
+        for model in self.sheet_models():
+            model.set_angle_unit(unit)
+        (self.action_degrees if unit == "deg" else self.action_radians).setChecked(True)
+        self.fit_columns()
+
+    def set_split_tolerances(self, split: bool) -> None:
+        """Lower/upper tolerance columns (True) or a symmetric ± column per parameter."""
+        self.settings.split_tolerances = split
+        self.dh_model.set_split_tolerances(split)
+        self.action_split.setChecked(split)
+        self.dh_view.fit_columns()
+
+    def set_dark_palette(self, dark: bool) -> None:
+        self.settings.dark_palette = dark
+        app = QApplication.instance()
+        if isinstance(app, QApplication):
+            app.setPalette(dark_palette() if dark else app.style().standardPalette())
+
+    def select_robot(self, index: int) -> None:
+        """Show robot ``index`` of the project (the sample or a family member) in the sheets."""
+        for model in (self.dh_model, self.poses_model, self.settings_model):
+            model.set_study_index(index)
+        if self.robot_combo.currentIndex() != index:
+            self.robot_combo.setCurrentIndex(index)
+
+    @property
+    def robot_index(self) -> int:
+        return max(0, self.robot_combo.currentIndex())
+
+    def sheet_models(self) -> list[CoreTableModel]:
+        return [self.dh_model, self.poses_model, self.settings_model, self.family_model,
+                *self._delta_models]
+
+    def sheet_view(self, name: str) -> QWidget:
+        """The tab called ``name`` ("Robot", "Poses", "Settings", "Family", "Results", …)."""
+        return self._tabs_by_name[name]
+
+    def show_tab(self, name: str) -> None:
+        self.tabs.setCurrentWidget(self._tabs_by_name[name])
+
+    def tab_names(self) -> list[str]:
+        return [self.tabs.tabText(i) for i in range(self.tabs.count())]
+
+    def current_sheet(self) -> SheetView | None:
+        widget = self.tabs.currentWidget()
+        return widget if isinstance(widget, SheetView) else None
+
+    # ---- Public API: jobs
+
+    def run_check(self) -> None:
+        """The exact combination check of the selected robot (core.check.check_study)."""
+        project = self.document.project
+        study = self._selected_study("check")
+        if study is None:
+            return
+        from core.check import check_study, combination_grid
+
+        levels = project.check.levels
+        count = combination_grid(study.robot, levels).count
+        keep = count * max(1, len(study.poses)) <= KEEP_DISTANCES_LIMIT
+        budget = project.check.max_combinations
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any]:
+            return study, check_study(study, levels=levels, keep_distances=keep,
+                                      max_combinations=budget, progress=progress)
+
+        self._start("check", f"Checking {study.robot.name} ({count:,} combinations × "
+                             f"{len(study.poses)} poses)", job)
+
+    def run_allocate(self) -> None:
+        """First allocation (core.allocate.allocate) of the selected robot."""
+        project = self.document.project
+        study = self._selected_study("allocation")
+        if study is None:
+            return
+        from core.allocate import allocate
+
+        settings, levels, budget = project.allocation, project.check.levels, project.check.max_combinations
+        self._start("allocate", f"Allocating {study.robot.name}",
+                    lambda progress: allocate(study, settings, levels=levels, max_combinations=budget,
+                                              progress=progress))
+
+    def run_autofix(self) -> None:
+        """Auto-fix (core.allocate.autofix) of the selected robot's tolerances."""
+        project = self.document.project
+        study = self._selected_study("auto-fix")
+        if study is None:
+            return
+        from core.allocate import autofix
+
+        settings, levels, budget = project.allocation, project.check.levels, project.check.max_combinations
+        self._start("autofix", f"Auto-fixing {study.robot.name}",
+                    lambda progress: autofix(study, settings, levels=levels, max_combinations=budget,
+                                             progress=progress))
+
+    def run_transfer(self) -> None:
+        """Transfer the sample robot's tolerances to the family (core.similarity.transfer_family)."""
+        project = self.document.project
+        if len(project.studies) < 2:
+            self.show_error("Nothing to transfer to",
+                            "The project has one robot. Add the family's target robots on the Family "
+                            "sheet (Insert row copies the robot above), then run the transfer.")
+            return
+        from core.similarity import transfer_family
+
+        sample, targets = project.studies[0], project.studies[1:]
+        settings, levels = project.allocation, project.check.levels
+        self._start("transfer", f"Transferring {sample.robot.name} to {len(targets)} robot(s)",
+                    lambda progress: transfer_family(sample, targets, settings, levels=levels,
+                                                     progress=progress))
+
+    def run_delta_design(self) -> None:
+        """Cost-minimal tolerances of the project's delta robot (core.delta)."""
+        project = self.document.project
+        if project.delta is None:
+            self.show_error("No delta robot", "This project has no delta robot; open the delta sample "
+                                              "(Samples menu) to design one.")
+            return
+        try:
+            from core.delta import design_tolerances
+        except ImportError as exc:
+            self.show_error("Delta design is not available", str(exc))
+            return
+        delta = project.delta
+        self._start("delta", "Designing the delta robot's tolerances",
+                    lambda progress: design_tolerances(delta, progress=progress))
+
+    def cancel_job(self) -> None:
+        self.runner.cancel()
+
+    def apply_last_tolerances(self) -> bool:
+        """Put the tolerances of the last allocation / auto-fix into the project (undoable)."""
+        kind, result = self._last_results.get("tolerances", (None, None))
+        robot = getattr(result, "robot", None)
+        if robot is None:
+            self.show_error("No tolerances to apply", "Run an allocation or an auto-fix first.")
+            return False
+        project = self.document.project
+        for index, study in enumerate(project.studies):
+            if study.robot.name == robot.name and study.robot.dof == robot.dof:
+                updated = project.replace_study(index, study.with_robot(robot))
+                self.document.apply(updated, f"Apply {kind} tolerances to {robot.name}")
+                self.statusBar().showMessage(f"Applied the {kind} tolerances to {robot.name}", 5000)
+                return True
+        self.show_error("Cannot apply", f"The project has no robot {robot.name!r} any more.")
+        return False
+
+    # ---- Public API: messages
+
+    def show_error(self, title: str, message: str) -> None:
+        """Show an error without blocking (the box is window-modal; ``last_error`` keeps the text)."""
+        self.last_error = message
+        if self.error_box is not None:
+            self.error_box.close()
+        box = QMessageBox(QMessageBox.Icon.Critical, title, message, QMessageBox.StandardButton.Ok, self)
+        box.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        box.setWindowModality(Qt.WindowModality.WindowModal)
+        self.error_box = box
+        box.open()
+
+    # ---- Qt events
+
+    def closeEvent(self, event: QCloseEvent) -> None:
+        if not self.maybe_save():
+            event.ignore()
+            return
+        self.runner.shutdown()
+        self.settings.geometry = self.saveGeometry()
+        self.settings.window_state = self.saveState()
+        self.settings.sync()
+        event.accept()
+
+    def dragEnterEvent(self, event: QDragEnterEvent) -> None:
+        if _dropped_file(event) is not None:
+            event.acceptProposedAction()
+        else:
+            event.ignore()
+
+    def dropEvent(self, event: QDropEvent) -> None:
+        path = _dropped_file(event)
+        if path is None:
+            event.ignore()
+            return
+        event.acceptProposedAction()
+        # Open after the drop returns: a save prompt must not run inside the drag.
+        QTimer.singleShot(0, partial(self.open_path, path))
+
+    def sizeHint(self) -> QSize:
+        return QSize(1280, 800)
+
+    # ---- Private API: building
+
+    def _initial_project(self, project: str | Project | None) -> tuple[Project, str, str | None]:
+        self._open_error = ""
+        if isinstance(project, Project):
+            return project, project.name, None
+        spec = project or DEFAULT_PROJECT
+        try:
+            loaded = load_project(spec)
+        except (ProjectFileError, OSError, ValueError) as exc:
+            self._open_error = str(exc)
+            return load_project(DEFAULT_PROJECT), DEFAULT_PROJECT, None
+        path = None if spec.startswith("sample:") else os.path.abspath(spec)
+        if path:
+            self.settings.add_recent_file(path)
+        return loaded, spec, path
+
+    def _build_sheets(self) -> None:
+        doc = self.document
+        self.tabs = QTabWidget(self)
+        self.tabs.setTabPosition(QTabWidget.TabPosition.South)
+        self.tabs.setDocumentMode(True)
+        self.tabs.setMovable(False)
+        self.setCentralWidget(self.tabs)
+        self._tabs_by_name: dict[str, QWidget] = {}
+
+        self.dh_model = DHTableModel(doc, 0, self)
+        self.poses_model = PosesModel(doc, 0, self)
+        self.settings_model = SettingsModel(doc, 0, self)
+        self.family_model = FamilyModel(doc, self)
+        self._delta_models: list[CoreTableModel] = []
+
+        self.dh_view = self._add_sheet("Robot", self.dh_model, "D-H table with tolerances")
+        self.poses_view = self._add_sheet("Poses", self.poses_model, "Survey poses")
+        self.settings_view = self._add_sheet("Settings", self.settings_model, "Requirement and settings")
+        self.settings_view.horizontalHeader().setStretchLastSection(True)
+        self.settings_view.setColumnWidth(0, 190)
+        self.settings_view.setColumnWidth(1, 260)
+        self.family_view = self._add_sheet("Family", self.family_model, "Robots of the family")
+
+        self.results_panel = self._add_panel("Results", "app.panels.results_panel", "ResultsPanel",
+                                             "Run a check (F5) to see the results here.")
+        self.allocation_panel = self._add_panel("Allocation", "app.panels.allocation_panel",
+                                                "AllocationPanel",
+                                                "Run an allocation or an auto-fix to see it here.")
+        self.transfer_panel = self._add_panel("Transfer", "app.panels.transfer_panel", "TransferPanel",
+                                              "Run a family transfer to see it here.")
+        self._build_delta_sheets()
+        self.delta_panel = self._add_panel("Delta design", "app.panels.delta_results_panel",
+                                           "DeltaResultsPanel", "Run a delta design to see it here.")
+
+    def _build_delta_sheets(self) -> None:
+        try:
+            from app.models.delta import DeltaFeaturesModel, DeltaGeometryModel
+        except ImportError:
+            return
+        self.delta_geometry_model = DeltaGeometryModel(self.document, self)
+        self.delta_features_model = DeltaFeaturesModel(self.document, self)
+        self._delta_models = [self.delta_geometry_model, self.delta_features_model]
+        view = self._add_sheet("Delta geometry", self.delta_geometry_model, "Delta robot geometry")
+        view.horizontalHeader().setStretchLastSection(True)
+        view.setColumnWidth(0, 240)
+        self._add_sheet("Delta features", self.delta_features_model, "Delta robot toleranced features")
+
+    def _add_sheet(self, name: str, model: CoreTableModel, tip: str) -> SheetView:
+        view = SheetView(self)
+        view.setObjectName(f"sheet_{name}")
+        view.setModel(model)
+        model.sig_edit_rejected.connect(self._on_edit_rejected)
+        index = self.tabs.addTab(view, name)
+        self.tabs.setTabToolTip(index, tip)
+        self._tabs_by_name[name] = view
+        return view
+
+    def _add_panel(self, name: str, module: str, cls: str, placeholder: str) -> QWidget:
+        import importlib
+
+        try:
+            panel_class = getattr(importlib.import_module(module), cls)
+        except (ImportError, AttributeError):
+            panel = QWidget(self)
+            layout = QVBoxLayout(panel)
+            label = QLabel(placeholder, panel)
+            label.setAlignment(Qt.AlignmentFlag.AlignCenter)
+            label.setObjectName("placeholder")
+            layout.addWidget(label)
+        else:
+            panel = panel_class(self)
+        panel.setObjectName(f"panel_{name}")
+        self.tabs.addTab(panel, name)
+        self._tabs_by_name[name] = panel
+        return panel
+
+    def _build_actions(self) -> None:
+        std = QKeySequence.StandardKey
+        icon = self.style().standardIcon
+        pix = QStyle.StandardPixmap
+
+        def action(text: str, slot: Callable[..., Any], shortcut: Any = None, tip: str = "",
+                   icon_id: QStyle.StandardPixmap | None = None) -> QAction:
+            act = QAction(text, self)
+            if shortcut is not None:
+                act.setShortcut(shortcut if isinstance(shortcut, QKeySequence) else QKeySequence(shortcut))
+            if tip:
+                act.setStatusTip(tip)
+                act.setToolTip(tip)
+            if icon_id is not None:
+                act.setIcon(icon(icon_id))
+            act.triggered.connect(lambda checked=False: slot())
+            self.addAction(act)
+            return act
+
+        self.action_new = action("&New", self.new_project, std.New, "New project", pix.SP_FileIcon)
+        self.action_open = action("&Open…", self.open_dialog, std.Open, "Open a project or workbook",
+                                  pix.SP_DialogOpenButton)
+        self.action_import = action("&Import Excel workbook…", lambda: self.import_excel(None),
+                                    tip="Read a project from an .xlsx workbook")
+        self.action_save = action("&Save", self.save, std.Save, "Save the project", pix.SP_DialogSaveButton)
+        self.action_save_as = action("Save &As…", lambda: self.save_as(None), std.SaveAs,
+                                     "Save the project to another file")
+        self.action_quit = action("&Quit", self.close, std.Quit, "Close the window")
+
+        self.action_undo = self.document.undo_stack.createUndoAction(self, "&Undo")
+        self.action_undo.setShortcut(std.Undo)
+        self.action_undo.setIcon(icon(pix.SP_ArrowBack))
+        self.action_undo.setIconText("Undo")
+        self.action_redo = self.document.undo_stack.createRedoAction(self, "&Redo")
+        self.action_redo.setShortcut(std.Redo)
+        self.action_redo.setIcon(icon(pix.SP_ArrowForward))
+        self.action_redo.setIconText("Redo")
+        self.addAction(self.action_undo)
+        self.addAction(self.action_redo)
+        self.action_copy = action("&Copy", self._copy, None, "Copy the selected cells")
+        self.action_paste = action("&Paste", self._paste, None, "Paste cells from a spreadsheet")
+        # The sheets handle Copy/Paste keys themselves; the menu shows the standard keys.
+        self.action_copy.setShortcut(QKeySequence(std.Copy))
+        self.action_paste.setShortcut(QKeySequence(std.Paste))
+        for act in (self.action_copy, self.action_paste):
+            act.setShortcutContext(Qt.ShortcutContext.WidgetShortcut)
+        self.action_insert_rows = action("&Insert rows", self._insert_rows, "Ctrl+Shift+=",
+                                         "Insert rows above the selection")
+        self.action_delete_rows = action("&Delete rows", self._delete_rows, "Ctrl+-",
+                                         "Delete the selected rows")
+
+        self.action_check = action("&Check", self.run_check, "F5",
+                                   "Exact check of every tolerance combination", pix.SP_MediaPlay)
+        self.action_allocate = action("&Allocate", self.run_allocate, "F6",
+                                      "First allocation of link and joint tolerances")
+        self.action_autofix = action("Auto-&fix", self.run_autofix, "F7",
+                                     "Narrow the tolerances until the check passes, then loosen")
+        self.action_transfer = action("&Transfer to family", self.run_transfer, "F8",
+                                      "Transfer the sample's tolerances to the other robots")
+        self.action_delta = action("&Delta design", self.run_delta_design, "F9",
+                                   "Cost-minimal tolerances of the delta robot")
+        self.action_apply = action("Apply allocated tolerances", self.apply_last_tolerances,
+                                   tip="Put the last allocation or auto-fix into the project")
+        self.action_cancel = action("Cancel", self.cancel_job, QKeySequence(std.Cancel),
+                                    "Stop the running job", pix.SP_BrowserStop)
+        self.action_cancel.setShortcutContext(Qt.ShortcutContext.WindowShortcut)
+        self.action_cancel.setEnabled(False)
+
+        self.action_degrees = QAction("Angles in &degrees", self, checkable=True)
+        self.action_radians = QAction("Angles in &radians", self, checkable=True)
+        group = QActionGroup(self)
+        group.addAction(self.action_degrees)
+        group.addAction(self.action_radians)
+        self.action_degrees.triggered.connect(lambda: self.set_angle_unit("deg"))
+        self.action_radians.triggered.connect(lambda: self.set_angle_unit("rad"))
+        self.action_split = QAction("&Lower/upper tolerance columns", self, checkable=True)
+        self.action_split.toggled.connect(self.set_split_tolerances)
+        self.action_dark = QAction("Dar&k palette", self, checkable=True)
+        self.action_dark.toggled.connect(self.set_dark_palette)
+        self.action_about = action("&About RoboTol", self._about)
+
+    def _build_menus(self) -> None:
+        bar = self.menuBar()
+        file_menu = bar.addMenu("&File")
+        file_menu.addActions([self.action_new, self.action_open])
+        self.recent_menu = file_menu.addMenu("Open &Recent")
+        self.recent_menu.aboutToShow.connect(self._fill_recent_menu)
+        self._fill_recent_menu()
+        self.samples_menu = file_menu.addMenu("&Samples")
+        for name in sample_names():
+            act = self.samples_menu.addAction(name)
+            act.setObjectName(f"sample_{name}")
+            act.triggered.connect(partial(self._open_sample, name))
+        file_menu.addAction(self.action_import)
+        file_menu.addSeparator()
+        file_menu.addActions([self.action_save, self.action_save_as])
+        file_menu.addSeparator()
+        file_menu.addAction(self.action_quit)
+
+        edit_menu = bar.addMenu("&Edit")
+        edit_menu.addActions([self.action_undo, self.action_redo])
+        edit_menu.addSeparator()
+        edit_menu.addActions([self.action_copy, self.action_paste])
+        edit_menu.addSeparator()
+        edit_menu.addActions([self.action_insert_rows, self.action_delete_rows])
+
+        view_menu = bar.addMenu("&View")
+        view_menu.addActions([self.action_degrees, self.action_radians])
+        view_menu.addSeparator()
+        view_menu.addAction(self.action_split)
+        view_menu.addAction(self.action_dark)
+
+        run_menu = bar.addMenu("&Run")
+        run_menu.addActions([self.action_check, self.action_allocate, self.action_autofix,
+                             self.action_transfer, self.action_delta])
+        run_menu.addSeparator()
+        run_menu.addActions([self.action_apply, self.action_cancel])
+
+        help_menu = bar.addMenu("&Help")
+        help_menu.addAction(self.action_about)
+
+    def _build_toolbar(self) -> None:
+        toolbar = QToolBar("Main", self)
+        toolbar.setObjectName("main_toolbar")
+        toolbar.setToolButtonStyle(Qt.ToolButtonStyle.ToolButtonTextBesideIcon)
+        toolbar.setIconSize(QSize(16, 16))
+        toolbar.addActions([self.action_new, self.action_open, self.action_save])
+        toolbar.addSeparator()
+        toolbar.addActions([self.action_undo, self.action_redo])
+        toolbar.addSeparator()
+        toolbar.addWidget(QLabel(" Robot: ", toolbar))
+        self.robot_combo = QComboBox(toolbar)
+        self.robot_combo.setObjectName("robot_combo")
+        self.robot_combo.setMinimumContentsLength(12)
+        self.robot_combo.setToolTip("The robot the sheets show and the check, allocation and "
+                                    "auto-fix use")
+        toolbar.addWidget(self.robot_combo)
+        toolbar.addSeparator()
+        toolbar.addActions([self.action_check, self.action_allocate, self.action_autofix,
+                            self.action_transfer, self.action_delta])
+        self.addToolBar(toolbar)
+        self.toolbar = toolbar
+
+    def _build_status_bar(self) -> None:
+        status = self.statusBar()
+        self.progress_bar = QProgressBar(status)
+        self.progress_bar.setObjectName("job_progress")
+        self.progress_bar.setRange(0, 100)
+        self.progress_bar.setMaximumWidth(220)
+        self.progress_bar.setTextVisible(True)
+        self.progress_bar.hide()
+        self.cancel_button = QPushButton("Cancel", status)
+        self.cancel_button.setObjectName("cancel_job")
+        self.cancel_button.setToolTip("Stop the running job (Esc)")
+        self.cancel_button.clicked.connect(self.cancel_job)
+        self.cancel_button.hide()
+        self.job_label = QLabel("", status)
+        status.addPermanentWidget(self.job_label)
+        status.addPermanentWidget(self.progress_bar)
+        status.addPermanentWidget(self.cancel_button)
+
+    def _connect(self) -> None:
+        doc = self.document
+        doc.sig_dirty_changed.connect(lambda dirty: self._update_title())
+        doc.sig_path_changed.connect(lambda path: self._update_title())
+        doc.sig_project_loaded.connect(self._on_project_loaded)
+        doc.sig_project_changed.connect(self._on_project_changed)
+        self.robot_combo.currentIndexChanged.connect(self._on_robot_combo)
+        self.family_view.doubleClicked.connect(lambda index: self.select_robot(index.row()))
+
+        runner = self.runner
+        runner.sig_job_started.connect(self._on_job_started)
+        runner.sig_progress_changed.connect(self.progress_bar.setValue)
+        runner.sig_busy_changed.connect(self._on_busy_changed)
+        runner.sig_result_ready.connect(self._on_result_ready)
+        runner.sig_job_failed.connect(self._on_job_failed)
+        runner.sig_job_cancelled.connect(self._on_job_cancelled)
+
+        # Results reach the panels only through these signals.
+        for panel, signal, method in (
+            (self.results_panel, self.sig_check_result_ready, "set_check_result"),
+            (self.allocation_panel, self.sig_allocation_ready, "set_allocation"),
+            (self.allocation_panel, self.sig_autofix_ready, "set_autofix"),
+            (self.transfer_panel, self.sig_transfer_ready, "set_transfer"),
+            (self.delta_panel, self.sig_delta_design_ready, "set_design"),
+        ):
+            if hasattr(panel, method):
+                signal.connect(getattr(panel, method))
+        for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel):
+            if hasattr(panel, "clear"):
+                self.sig_results_cleared.connect(panel.clear)
+
+    def _restore_geometry(self) -> None:
+        geometry = self.settings.geometry
+        if geometry is None or not self.restoreGeometry(geometry):
+            self.resize(self.sizeHint())
+        state = self.settings.window_state
+        if state is not None:
+            self.restoreState(state)
+
+    # ---- Private API: slots
+
+    def _on_project_loaded(self, project: Project) -> None:
+        self.runner.cancel()
+        self._last_results.clear()
+        self.sig_results_cleared.emit()
+        self._fill_robot_combo(project)
+        self.select_robot(0)
+        has_serial, has_delta = bool(project.studies), project.delta is not None
+        for name in ("Robot", "Poses", "Family", "Results", "Allocation", "Transfer"):
+            self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_serial)
+        for name in ("Delta geometry", "Delta features", "Delta design"):
+            if name in self._tabs_by_name:
+                self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_delta)
+        for act in (self.action_check, self.action_allocate, self.action_autofix, self.action_transfer):
+            act.setEnabled(has_serial)
+        self.action_delta.setEnabled(has_delta)
+        self.tabs.setCurrentIndex(0 if has_serial else self.tabs.indexOf(self._tabs_by_name["Settings"]))
+        self._update_title()
+        self.fit_columns()
+
+    def fit_columns(self) -> None:
+        """Size every sheet's columns to their contents, within sensible limits."""
+        for widget in self._tabs_by_name.values():
+            if isinstance(widget, SheetView):
+                widget.fit_columns()
+
+    def _on_project_changed(self, project: Project) -> None:
+        names = [s.robot.name for s in project.studies]
+        if names != [self.robot_combo.itemText(i) for i in range(self.robot_combo.count())]:
+            current = self.robot_index
+            self._fill_robot_combo(project)
+            self.select_robot(min(current, max(0, len(names) - 1)))
+
+    def _fill_robot_combo(self, project: Project) -> None:
+        self.robot_combo.blockSignals(True)
+        self.robot_combo.clear()
+        self.robot_combo.addItems([s.robot.name for s in project.studies])
+        self.robot_combo.blockSignals(False)
+
+    def _on_robot_combo(self, index: int) -> None:
+        if index >= 0:
+            self.select_robot(index)
+
+    def _on_edit_rejected(self, message: str) -> None:
+        self.statusBar().showMessage(message, 10_000)
+
+    def _on_job_started(self, kind: str, label: str) -> None:
+        self._job_started_at = time.monotonic()
+        self.job_label.setText(label)
+        self.progress_bar.setValue(0)
+
+    def _on_busy_changed(self, busy: bool) -> None:
+        self.progress_bar.setVisible(busy)
+        self.cancel_button.setVisible(busy)
+        self.action_cancel.setEnabled(busy)
+        if not busy:
+            self.job_label.setText("")
+
+    def _on_result_ready(self, kind: str, result: Any) -> None:
+        seconds = time.monotonic() - self._job_started_at
+        if kind == "check":
+            study, check = result
+            self._last_results["check"] = check
+            self.sig_check_result_ready.emit(study, check)
+            verdict = "PASS" if check.passed else "FAIL"
+            self.statusBar().showMessage(
+                f"Check of {check.robot}: {verdict}, largest distance {check.max_distance:.6g} mm "
+                f"(r = {check.radius:g} mm), {check.combinations:,} combinations in {seconds:.2f} s")
+            self.show_tab("Results")
+        elif kind in ("allocate", "autofix"):
+            self._last_results["tolerances"] = ("allocation" if kind == "allocate" else "auto-fix", result)
+            (self.sig_allocation_ready if kind == "allocate" else self.sig_autofix_ready).emit(result)
+            check = getattr(result, "check", None)
+            verdict = "" if check is None else (" — check PASS" if check.passed else " — check FAIL")
+            self.statusBar().showMessage(f"{'Allocation' if kind == 'allocate' else 'Auto-fix'} done "
+                                         f"in {seconds:.2f} s{verdict}; Run → Apply allocated "
+                                         "tolerances puts them in the project")
+            self.show_tab("Allocation")
+        elif kind == "transfer":
+            self._last_results["transfer"] = result
+            self.sig_transfer_ready.emit(result)
+            self.statusBar().showMessage(f"Transfer done in {seconds:.2f} s")
+            self.show_tab("Transfer")
+        elif kind == "delta":
+            self._last_results["delta"] = result
+            self.sig_delta_design_ready.emit(result)
+            self.statusBar().showMessage(f"Delta design done in {seconds:.2f} s")
+            self.show_tab("Delta design")
+
+    def _on_job_failed(self, kind: str, exc: object) -> None:
+        titles = {"check": "Check failed", "allocate": "Allocation failed", "autofix": "Auto-fix failed",
+                  "transfer": "Transfer failed", "delta": "Delta design failed"}
+        text = str(exc) or type(exc).__name__
+        self.statusBar().showMessage(f"{titles.get(kind, 'Job failed')}: {text}", 10_000)
+        self.show_error(titles.get(kind, "Job failed"), text)
+
+    def _on_job_cancelled(self, kind: str) -> None:
+        self.statusBar().showMessage("Cancelled", 5000)
+
+    def _copy(self) -> None:
+        sheet = self.current_sheet()
+        if sheet is not None:
+            sheet.copy_selection()
+
+    def _paste(self) -> None:
+        sheet = self.current_sheet()
+        if sheet is not None:
+            sheet.paste()
+
+    def _insert_rows(self) -> None:
+        sheet = self.current_sheet()
+        if sheet is not None:
+            sheet.insert_rows()
+
+    def _delete_rows(self) -> None:
+        sheet = self.current_sheet()
+        if sheet is not None:
+            sheet.delete_rows()
+
+    def _open_sample(self, name: str, checked: bool = False) -> None:
+        self.open_path(f"sample:{name}")
+
+    def _fill_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        files = self.settings.recent_files
+        for path in files:
+            act = self.recent_menu.addAction(os.path.basename(path))
+            act.setToolTip(path)
+            act.setStatusTip(path)
+            act.triggered.connect(partial(self._open_recent, path))
+        if not files:
+            self.recent_menu.addAction("(none)").setEnabled(False)
+        else:
+            self.recent_menu.addSeparator()
+            self.recent_menu.addAction("Clear list", self.settings.clear_recent_files)
+
+    def _open_recent(self, path: str, checked: bool = False) -> None:
+        self.open_path(path)
+
+    def _about(self) -> None:
+        QMessageBox.about(self, "About RoboTol",
+                          "RoboTol — allocate robot manufacturing tolerances and prove them with an "
+                          "exact check of every combination.")
+
+    # ---- Private API: helpers
+
+    def _selected_study(self, what: str) -> RobotStudy | None:
+        project = self.document.project
+        if not project.studies:
+            self.show_error(f"Nothing to {what}", "This project has no serial robot.")
+            return None
+        return project.studies[min(self.robot_index, len(project.studies) - 1)]
+
+    def _start(self, kind: str, label: str, job: Callable[[Callable[[int, int], bool]], Any]) -> None:
+        self.runner.start(kind, label, job)
+
+    def _save_to(self, path: str) -> bool:
+        try:
+            saved = self.document.save(path)
+        except (OSError, ValueError) as exc:
+            self.show_error("Cannot save project", f"{path}: {exc}")
+            return False
+        self.settings.add_recent_file(saved)
+        self.statusBar().showMessage(f"Saved {saved}", 3000)
+        return True
+
+    def _dialog_folder(self) -> str:
+        path = self.document.path
+        if path:
+            return os.path.dirname(path)
+        recent = self.settings.recent_files
+        return os.path.dirname(recent[0]) if recent else os.getcwd()
+
+    def _update_title(self) -> None:
+        self.setWindowTitle(f"{self.document.display_name}[*] — RoboTol")
+        self.setWindowModified(self.document.dirty)
+
+
+def dark_palette() -> QPalette:
+    """A dark Fusion palette with enough contrast for tables and disabled text."""
+    palette = QPalette()
+    window, base, text = QColor(45, 45, 48), QColor(30, 30, 32), QColor(230, 230, 230)
+    role = QPalette.ColorRole
+    palette.setColor(role.Window, window)
+    palette.setColor(role.WindowText, text)
+    palette.setColor(role.Base, base)
+    palette.setColor(role.AlternateBase, QColor(40, 40, 44))
+    palette.setColor(role.ToolTipBase, QColor(60, 60, 64))
+    palette.setColor(role.ToolTipText, text)
+    palette.setColor(role.Text, text)
+    palette.setColor(role.Button, window)
+    palette.setColor(role.ButtonText, text)
+    palette.setColor(role.BrightText, QColor(255, 80, 80))
+    palette.setColor(role.Link, QColor(90, 160, 255))
+    palette.setColor(role.Highlight, QColor(42, 110, 200))
+    palette.setColor(role.HighlightedText, QColor(255, 255, 255))
+    palette.setColor(role.PlaceholderText, QColor(150, 150, 150))
+    disabled = QPalette.ColorGroup.Disabled
+    for r in (role.WindowText, role.Text, role.ButtonText):
+        palette.setColor(disabled, r, QColor(120, 120, 120))
+    return palette
+
+
+def _dropped_file(event: QDragEnterEvent | QDropEvent) -> str | None:
+    mime = event.mimeData()
+    if not mime.hasUrls():
+        return None
+    for url in mime.urls():
+        if url.isLocalFile():
+            path = url.toLocalFile()
+            if path.lower().endswith((".json", ".xlsx", ".xlsm")):
+                return path
+    return None
+
+
+def _file_stem(name: str) -> str:
+    keep = "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in name.strip().lower())
+    return "-".join(part for part in keep.split("-") if part) or "project"
+
+
+def run_gui(path: str | None) -> int:
+    """Open the main window on ``path`` (a project file, a workbook or ``sample:NAME``)."""
+    app = QApplication.instance()
+    if not isinstance(app, QApplication):
+        app = QApplication(sys.argv[:1])
+    app.setApplicationName("RoboTol")
+    app.setOrganizationName("RoboTol")
+    app.setStyle("Fusion")
+    QGuiApplication.setApplicationDisplayName("RoboTol")
+    spec = path or DEFAULT_PROJECT
+    excel = spec.lower().endswith((".xlsx", ".xlsm"))
+    window = MainWindow(DEFAULT_PROJECT if excel else spec)
+    window.show()
+    if excel:
+        QTimer.singleShot(0, partial(window.import_excel, spec))
+    return int(app.exec())
+
+
+if __name__ == "__main__":
+    sys.exit(run_gui(sys.argv[1] if len(sys.argv) > 1 else None))

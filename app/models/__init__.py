@@ -1,0 +1,1 @@
+"""Qt table models: thin adapters over the immutable core objects of the open project."""

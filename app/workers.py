@@ -1,0 +1,215 @@
+"""The one worker abstraction of the GUI: a core job in superqt's ``GeneratorWorker``.
+
+Core functions take ``progress(done, total) -> bool`` (see :mod:`core.progress`).
+:class:`CoreWorker` runs such a function on a ``QThreadPool`` thread and bridges
+that callback onto superqt's standard signals:
+
+* ``yielded(int)`` — the integer percentage, emitted only when it changes;
+* ``returned(result)`` — the job's value, never emitted after a cancel;
+* ``aborted()`` — :meth:`CoreWorker.quit` was called: the next progress call
+  returns False, the core job raises :class:`core.Cancelled`, and the worker
+  reports ``aborted`` instead of an error;
+* ``errored(exception)``, ``started()``, ``finished()``.
+
+:class:`JobRunner` keeps one job per window (Orange's ``ConcurrentMixin``
+semantics): :meth:`JobRunner.start` cancels the previous job, results of a
+stale job are dropped, and :meth:`JobRunner.shutdown` stops the running job
+before the window closes. Results reach the GUI only through queued signals.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, Signal, Slot
+from superqt.utils import GeneratorWorker
+
+from core.progress import Cancelled, ProgressCallback
+
+#: A core job with its inputs bound: it only needs the progress callback.
+Job = Callable[[ProgressCallback], Any]
+
+
+def _run_job(job: Job, progress: ProgressCallback) -> Any:
+    """Generator shell around a plain core call: one yield (the first cancel point), then the job."""
+    yield 0
+    return job(progress)
+
+
+class CoreWorker(GeneratorWorker):
+    """Run ``job(progress)`` in a worker thread with cooperative cancel.
+
+    Parameters
+    ----------
+    job : callable
+        ``job(progress) -> result``; a core function with its inputs bound,
+        e.g. ``lambda progress: check_study(study, progress=progress)``.
+    """
+
+    def __init__(self, job: Job) -> None:
+        self._last_percent = 0  # the generator shell yields 0 % first
+        self._done_event = threading.Event()
+        super().__init__(_run_job, job, self._progress)
+
+    # ---- Public API
+
+    @property
+    def done(self) -> bool:
+        """True once the worker thread has left :meth:`run` (or the job was never run)."""
+        return self._done_event.is_set()
+
+    def wait_done(self, timeout: float) -> bool:
+        """Block up to ``timeout`` seconds until the thread has finished; True if it has."""
+        return self._done_event.wait(timeout)
+
+    # ---- superqt hooks
+
+    def work(self) -> Any:
+        try:
+            return super().work()
+        except Cancelled:
+            # The core job honoured a False from the progress callback.
+            self._abort_requested = True
+            self.aborted.emit()
+            return None
+
+    def run(self) -> None:
+        try:
+            super().run()
+        finally:
+            self._done_event.set()
+
+    # ---- Private API
+
+    def _progress(self, done: int, total: int) -> bool:
+        """The callback handed to the core job; runs in the worker thread."""
+        if self.abort_requested:
+            return False
+        percent = int(100 * done / total) if total > 0 else 100
+        percent = max(0, min(100, percent))
+        if percent != self._last_percent:
+            self._last_percent = percent
+            self.yielded.emit(percent)
+        return True
+
+
+class JobRunner(QObject):
+    """One background job at a time, reported through signals.
+
+    A new :meth:`start` cancels the job that is running; anything a cancelled
+    or superseded worker still sends is ignored.
+    """
+
+    sig_job_started = Signal(str, str)
+    """``(kind, label)``: a job has started."""
+    sig_progress_changed = Signal(int)
+    """Integer percentage of the running job."""
+    sig_result_ready = Signal(str, object)
+    """``(kind, result)``: the job returned."""
+    sig_job_failed = Signal(str, object)
+    """``(kind, exception)``: the job raised."""
+    sig_job_cancelled = Signal(str)
+    """``kind``: the job stopped after :meth:`cancel`."""
+    sig_busy_changed = Signal(bool)
+    """True while a job runs."""
+
+    def __init__(self, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._worker: CoreWorker | None = None
+        self._kind = ""
+        self._closing = False
+        #: Workers asked to stop whose threads may still be finishing.
+        self._stopping: list[CoreWorker] = []
+
+    # ---- Public API
+
+    @property
+    def busy(self) -> bool:
+        return self._worker is not None
+
+    @property
+    def worker(self) -> CoreWorker | None:
+        """The current worker (for tests and the status bar), or None."""
+        return self._worker
+
+    def start(self, kind: str, label: str, job: Job) -> CoreWorker:
+        """Cancel any running job and start ``job`` in a worker thread."""
+        if self._closing:
+            raise RuntimeError("the job runner has been shut down")
+        self.cancel()
+        worker = CoreWorker(job)
+        worker.yielded.connect(self._on_yielded)
+        worker.returned.connect(self._on_returned)
+        worker.errored.connect(self._on_errored)
+        worker.aborted.connect(self._on_aborted)
+        worker.finished.connect(self._on_finished)
+        self._worker = worker
+        self._kind = kind
+        self.sig_job_started.emit(kind, label)
+        self.sig_busy_changed.emit(True)
+        worker.start()
+        return worker
+
+    def cancel(self) -> None:
+        """Ask the running job to stop; it reports ``sig_job_cancelled`` when it has."""
+        worker = self._worker
+        if worker is None:
+            return
+        worker.quit()
+        self._stopping.append(worker)
+        self._worker = None
+        self.sig_job_cancelled.emit(self._kind)
+        self.sig_busy_changed.emit(False)
+
+    def shutdown(self, timeout: float = 5.0) -> bool:
+        """Stop every job and wait for the threads; True if they all ended within ``timeout`` s."""
+        self.cancel()
+        self._closing = True
+        deadline = time.monotonic() + timeout
+        for worker in self._stopping:
+            # The pool may not have picked the worker up yet (superqt starts it
+            # from a zero-delay timer): keep the event loop turning meanwhile.
+            while not worker.wait_done(0.02):
+                QCoreApplication.processEvents(QEventLoop.ProcessEventsFlag.AllEvents, 20)
+                if time.monotonic() > deadline:
+                    return False
+        self._stopping = [w for w in self._stopping if not w.done]
+        return True
+
+    # ---- Private API
+
+    def _is_current(self) -> bool:
+        sender = self.sender()
+        return (not self._closing and self._worker is not None
+                and sender is self._worker.signals)
+
+    @Slot(object)
+    def _on_yielded(self, percent: object) -> None:
+        if self._is_current():
+            self.sig_progress_changed.emit(int(percent))  # type: ignore[call-overload]
+
+    @Slot(object)
+    def _on_returned(self, result: object) -> None:
+        if self._is_current():
+            self._worker = None
+            self.sig_busy_changed.emit(False)
+            self.sig_result_ready.emit(self._kind, result)
+
+    @Slot(object)
+    def _on_errored(self, exc: object) -> None:
+        if self._is_current():
+            self._worker = None
+            self.sig_busy_changed.emit(False)
+            self.sig_job_failed.emit(self._kind, exc)
+
+    @Slot()
+    def _on_aborted(self) -> None:
+        # cancel() already reported the cancellation; nothing else to do.
+        pass
+
+    @Slot()
+    def _on_finished(self) -> None:
+        self._stopping = [w for w in self._stopping if not w.done and w.signals is not self.sender()]

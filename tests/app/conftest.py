@@ -1,0 +1,42 @@
+"""Qt tests run offscreen, and no test may leave a worker thread running."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+import pytest  # noqa: E402
+from PySide6.QtCore import QCoreApplication, QSettings, QThreadPool  # noqa: E402
+from superqt.utils import WorkerBase  # noqa: E402
+
+#: Time a finished worker's thread may still need to leave ``run()``, ms.
+THREAD_EXIT_GRACE_MS = 1000
+
+
+@pytest.fixture(autouse=True)
+def _dangling_threads():
+    """Fail a test that leaves a QThreadPool thread (a superqt worker) running."""
+    yield
+    pool = QThreadPool.globalInstance()
+    finished = pool.waitForDone(THREAD_EXIT_GRACE_MS)
+    app = QCoreApplication.instance()
+    if app is not None:
+        app.processEvents()  # deliver the queued "finished" bookkeeping of superqt
+    if finished and not WorkerBase._worker_set:
+        return
+    running = pool.activeThreadCount()
+    workers = list(WorkerBase._worker_set)
+    for worker in workers:
+        worker.quit()
+    pool.waitForDone(10_000)
+    WorkerBase._worker_set.clear()
+    pytest.fail(f"test left {running} QThreadPool thread(s) running ({len(workers)} superqt workers)")
+
+
+@pytest.fixture(autouse=True)
+def _isolated_settings(tmp_path):
+    """QSettings of the tests go to a temporary folder, never to the user's."""
+    QSettings.setDefaultFormat(QSettings.Format.IniFormat)
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(tmp_path / "settings"))
+    return
