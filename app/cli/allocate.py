@@ -1,0 +1,160 @@
+"""``robotol allocate P [--json] [-o OUT]``: the first allocation of link and joint tolerances."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+from collections.abc import Mapping
+
+from app.cli.common import CommandError, ProgressBar, load, print_json
+from core.allocate import AllocationError, AllocationResult, allocate
+from core.check import TooManyCombinations
+from core.io.project import save_project
+from core.model import AllocationSettings, Project, RobotStudy, SerialRobot, Tolerance, is_angular
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "allocate", help="first allocation of link and joint tolerances (GRG), then the exact check")
+    add_common_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def add_common_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments ``allocate`` and ``autofix`` share (they override the project's settings)."""
+    parser.add_argument("project", help="project file or sample:NAME")
+    parser.add_argument("--robot", default=None, help="robot of the project (default: first)")
+    parser.add_argument("--levels", type=int, default=None,
+                        help="levels per parameter of the exact checks (default: the project's)")
+    parser.add_argument("--link-share", type=float, default=None,
+                        help="fraction of r given to the link group (default: the project's, 0.5)")
+    parser.add_argument("--encoders", default=None, metavar="N[,N...]",
+                        help="joint tolerances on encoder resolutions 2pi/N, e.g. 16000,20000,131072")
+    parser.add_argument("--iso-grades", action="store_true",
+                        help="round link tolerances down to ISO 286 IT grades")
+    parser.add_argument("--link-grid", type=float, default=None, metavar="MM",
+                        help="round link half-widths down to this grid (mm)")
+    parser.add_argument("--json", action="store_true", help="print one JSON document")
+    parser.add_argument("-o", "--output", default=None, metavar="OUT",
+                        help="write the project with the resulting tolerances to OUT")
+
+
+def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStudy, AllocationSettings, int]:
+    """The project, the index and study to work on, the settings with overrides, the levels."""
+    project = load(args.project)
+    if not project.studies:
+        raise CommandError(f"{args.project}: the project has no serial robot "
+                           "(for a delta robot use delta-design)")
+    index = 0
+    if args.robot:
+        names = [s.robot.name for s in project.studies]
+        if args.robot not in names:
+            raise CommandError(f"{args.project}: no robot named {args.robot!r} (robots: {', '.join(names)})")
+        index = names.index(args.robot)
+    study = project.studies[index]
+    levels = args.levels if args.levels is not None else project.check.levels
+    if levels < 2:
+        raise CommandError(f"--levels must be >= 2, got {levels}")
+    changes: dict[str, object] = {}
+    if args.link_share is not None:
+        changes["link_share"] = args.link_share
+    if args.encoders:
+        try:
+            changes["encoder_counts"] = tuple(int(v) for v in args.encoders.split(","))
+        except ValueError:
+            raise CommandError(
+                f"--encoders: expected counts like 16000,20000, got {args.encoders!r}") from None
+    if args.iso_grades:
+        changes["iso_grades"] = True
+    if args.link_grid is not None:
+        changes["link_grid"] = args.link_grid
+    try:
+        settings = dataclasses.replace(project.allocation, **changes)
+    except ValueError as exc:
+        raise CommandError(str(exc)) from None
+    return project, index, study, settings, levels
+
+
+def write_output(path: str | None, project: Project, index: int, study: RobotStudy,
+                 robot: SerialRobot) -> None:
+    """Save the project with the study's robot replaced (atomic)."""
+    if path is None:
+        return
+    try:
+        save_project(project.replace_study(index, study.with_robot(robot)), path)
+    except OSError as exc:
+        raise CommandError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    project, index, study, settings, levels = study_and_settings(args)
+    try:
+        result = allocate(study, settings, levels=levels, max_combinations=project.check.max_combinations,
+                          progress=None if args.json else ProgressBar("allocating"))
+    except (AllocationError, TooManyCombinations) as exc:
+        raise CommandError(str(exc)) from None
+    write_output(args.output, project, index, study, result.robot)
+    if args.json:
+        doc = result.to_dict()
+        doc["robot"] = study.robot.name
+        doc["radius"] = study.radius
+        print_json(doc)
+    else:
+        print(format_report(study, settings, result))
+        if args.output:
+            print(f"Wrote {args.output}")
+    return 0 if result.passed else 1
+
+
+def format_tolerance(robot: SerialRobot, pid: str, tol: Tolerance) -> str:
+    unit = "rad" if is_angular(robot, pid) else "mm"
+    if math.isclose(-tol.lower, tol.upper):
+        text = f"±{tol.upper:.6g}"
+    else:
+        text = f"{tol.lower:+.6g}/{tol.upper:+.6g}"
+    return f"{text} {unit}"
+
+
+def format_tolerances(robot: SerialRobot, tolerances: Mapping[str, Tolerance]) -> list[str]:
+    return [f"  {pid:<7} {format_tolerance(robot, pid, tol)}" for pid, tol in tolerances.items()]
+
+
+def format_report(study: RobotStudy, settings: AllocationSettings, result: AllocationResult) -> str:
+    """The allocation as a readable table."""
+    robot = study.robot
+    lines = [
+        f"Robot {robot.name}: first allocation, r = {study.radius:g} mm, links {settings.link_share:g}·r, "
+        f"joints {1 - settings.link_share:g}·r; cost Σ c·size^{settings.cost_exponent:g}/width",
+        "",
+        f"{'param':<7} {'nominal':>10} {'GRG optimum':>14} {'allocated':>18} {'rounding':>10}",
+    ]
+    for group in (result.link_group, result.joint_group):
+        if group is None:
+            continue
+        for pid, h_opt in zip(group.parameters, group.optimum.half_widths, strict=True):
+            unit = "rad" if is_angular(robot, pid) else "mm"
+            nominal = "" if pid.startswith("q") else f"{robot.nominal(pid):g}"
+            lines.append(f"{pid:<7} {nominal:>10} {'±' + format(h_opt, '.6g'):>14} "
+                         f"{'±' + format(group.half_widths[pid], '.6g') + ' ' + unit:>18} "
+                         f"{group.rounding.get(pid, ''):>10}")
+    lines.append("")
+    for group in (result.link_group, result.joint_group):
+        if group is None:
+            continue
+        solver = group.optimum.result
+        lines.append(
+            f"{group.name.capitalize()} group: GRG {'converged' if solver.success else 'did not converge'} "
+            f"in {solver.nit} iterations; exact worst case alone {group.max_distance:.6f} mm of "
+            f"{group.share:g} mm" + (f" (scaled by {group.factor:.4g})" if group.factor < 1 else ""))
+        lines += [f"  note: {n}" for n in group.notes]
+    check = result.check
+    outside = sum(p.outside for p in check.poses)
+    lines += [
+        f"Combined exact check: {check.combinations:,} combinations at {len(check.poses)} poses, "
+        f"largest distance {check.max_distance:.6f} mm at pose {check.worst_pose + 1}, "
+        f"{outside:,} outside r",
+        f"Cost: {result.cost:.6g}",
+        f"Verdict: {'PASS' if result.passed else 'FAIL (run autofix)'}",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,67 @@
+"""``robotol autofix P [--json] [-o OUT]``: narrow until every combination is inside r, then loosen."""
+
+from __future__ import annotations
+
+import argparse
+
+from app.cli.allocate import add_common_arguments, format_tolerances, study_and_settings, write_output
+from app.cli.common import CommandError, ProgressBar, print_json
+from core.allocate import AllocationError, AutofixResult, autofix
+from core.check import TooManyCombinations
+from core.model import RobotStudy
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "autofix", help="narrow failing tolerances (Eq. 7) until the exact check passes, then loosen")
+    add_common_arguments(parser)
+    parser.add_argument("--no-loosen", action="store_true",
+                        help="stop once the set passes (no economical loosening)")
+    parser.add_argument("--relative", action="store_true",
+                        help="the loosest tolerance is the largest relative to its size (default: absolute)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    project, index, study, settings, levels = study_and_settings(args)
+    try:
+        result = autofix(study, settings, levels=levels, loosen=not args.no_loosen,
+                         narrow_by="relative" if args.relative else "absolute",
+                         max_combinations=project.check.max_combinations,
+                         progress=None if args.json else ProgressBar("auto-fix"))
+    except (AllocationError, TooManyCombinations) as exc:
+        raise CommandError(str(exc)) from None
+    write_output(args.output, project, index, study, result.robot)
+    if args.json:
+        doc = result.to_dict()
+        doc["robot"] = study.robot.name
+        doc["radius"] = study.radius
+        print_json(doc)
+    else:
+        print(format_report(study, result))
+        if args.output:
+            print(f"Wrote {args.output}")
+    return 0 if result.passed else 1
+
+
+def format_report(study: RobotStudy, result: AutofixResult) -> str:
+    """The auto-fix steps and the final set as a readable table."""
+    lines = [
+        f"Robot {study.robot.name}: auto-fix, r = {study.radius:g} mm",
+        "",
+        f"{'step':>4}  {'action':<7} {'max dist [mm]':>13} {'outside':>9} {'verdict':<7}  "
+        f"{'cost':>9}  changed",
+    ]
+    for step in result.steps:
+        changed = ", ".join(step.changed) if len(step.changed) <= 6 else f"{len(step.changed)} parameters"
+        lines.append(
+            f"{step.index:>4}  {step.action:<7} {step.max_distance:>13.6f} {step.outside:>9,} "
+            f"{'pass' if step.passed else 'FAIL':<7}  {step.cost:>9.5g}  {changed}"
+            + (f"  ({step.note})" if step.note else ""))
+    lines += ["", "Final tolerances:", *format_tolerances(study.robot, result.tolerances), ""]
+    lines += [
+        f"Largest distance {result.check.max_distance:.6f} mm at pose {result.check.worst_pose + 1}",
+        f"Cost {result.cost_before:.6g} -> {result.cost_after:.6g}",
+        f"Verdict: {'PASS' if result.passed else 'FAIL'} — {result.message}",
+    ]
+    return "\n".join(lines)
