@@ -11,9 +11,9 @@ and grade ``ITn`` is ``multiplier(n) · i`` with the multipliers 7, 10, 16, 25,
 5 µm up to 200 µm and to 10 µm above.
 
 The printed table of ISO 286-1 was harmonised by hand after the same
-computation, and about a quarter of its entries (mostly the 0–3 mm and
-3–10 mm rows and the coarse grades) are one rounding step, at most 15 %,
-*larger* than the formula gives; the formula's values are never larger than
+computation, and about a quarter of its entries (mostly the 0–10 mm rows
+and the coarse grades) are a few µm *larger* than the formula gives (at most
+17 %, in the 0–3 mm row); the formula's values are never larger than
 the printed ones, so a tolerance rounded down to a computed grade is always
 inside the printed grade as well. The tests check the computed table against
 the printed values.
