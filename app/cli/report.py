@@ -1,0 +1,84 @@
+"""``robotol report P -o OUT.html|OUT.pdf [--levels L] [--allocate] [--autofix] [--target T]``.
+
+The design report (:mod:`app.report`): the robot, the requirement, the final
+tolerances with grades and costs, the per-pose verification, the plots and the
+working, as one self-contained HTML file or an A4 PDF. The file is written
+atomically; the exit code is 0 once it is written (the verdict is in the report,
+on stderr, and with ``--json`` on stdout).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from app.cli.common import CommandError, ProgressBar, load, print_json
+from core.check import TooManyCombinations
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "report", help="write the design report (HTML or PDF) a designer hands to manufacturing")
+    parser.add_argument("project", help="project file or sample:NAME")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT",
+                        help="report file: OUT.html (one self-contained file) or OUT.pdf (A4)")
+    parser.add_argument("--levels", type=int, default=None,
+                        help="levels per toleranced parameter of the exact check (default: the project's)")
+    parser.add_argument("--robot", action="append", default=None, metavar="NAME",
+                        help="serial robot to report (repeatable; default: all)")
+    parser.add_argument("--allocate", action="store_true",
+                        help="replace the tolerances by a cost-minimal allocation first (serial: GRG "
+                             "allocation; delta: the design of Eqs. 20-21) and show the working")
+    parser.add_argument("--autofix", action="store_true",
+                        help="run the auto-fix narrowing on the serial robot's tolerances and show the steps")
+    parser.add_argument("--transfer", action="store_true",
+                        help="transfer the first robot's tolerances to the project's other robots "
+                             "and show the working")
+    parser.add_argument("--target", default=None, metavar="T",
+                        help="transfer the first robot's tolerances to the robots of T (project file "
+                             "or sample:NAME) and show the working")
+    parser.add_argument("--json", action="store_true",
+                        help="print {output, format, pages, passed, robots} on stdout")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from app.report import FORMATS, ReportError, ReportOptions, build_report, write_report
+    from core.progress import Cancelled
+
+    output = Path(args.output)
+    fmt = FORMATS.get(output.suffix.lower())
+    if fmt is None:
+        raise CommandError(f"{output}: the report must end in .html or .pdf")
+    if not output.parent.exists():
+        raise CommandError(f"{output}: folder {output.parent} does not exist")
+    if args.levels is not None and args.levels < 2:
+        raise CommandError(f"--levels must be >= 2, got {args.levels}")
+    project = load(args.project)
+    targets = ()
+    if args.target is not None:
+        targets = load(args.target).studies
+        if not targets:
+            raise CommandError(f"--target {args.target}: holds no serial robot to transfer to")
+    options = ReportOptions(levels=args.levels, allocate=args.allocate, autofix=args.autofix,
+                            transfer=args.transfer, targets=tuple(targets),
+                            robots=tuple(args.robot or ()), source=args.project)
+    try:
+        report = build_report(project, options,
+                              progress=None if args.json else ProgressBar("building report"))
+        pages = write_report(report, output)
+    except (ReportError, TooManyCombinations) as exc:
+        raise CommandError(str(exc)) from None
+    except Cancelled:  # pragma: no cover - the CLI's progress bar never cancels
+        raise CommandError("cancelled") from None
+    robots = report.summary["robots"]
+    verdicts = ", ".join(f"{r['name']} {'PASS' if r['passed'] else 'FAIL'}" for r in robots)
+    sys.stderr.write(f"wrote {output} ({fmt.upper()}, {pages} page{'s' if pages != 1 else ''}): "
+                     f"{verdicts}\n")
+    if args.json:
+        print_json({"output": str(output), "format": fmt, "pages": pages,
+                    "passed": report.passed,
+                    "robots": [{"name": r["name"], "kind": r["kind"], "passed": r["passed"]}
+                               for r in robots]})
+    return 0
