@@ -39,9 +39,60 @@ def _results(tolerances: str) -> Callable[[], QWidget]:
     return build
 
 
+def _allocation() -> QWidget:
+    from app.panels.allocation_panel import AllocationPanel, sample_allocation
+
+    study, result = sample_allocation()
+    panel = AllocationPanel()
+    panel.set_allocation(result, before=study.robot.tolerances(), study=study)
+    return panel
+
+
+def _autofix(tab: int) -> Callable[[], QWidget]:
+    def build() -> QWidget:
+        from app.panels.allocation_panel import AllocationPanel, sample_autofix
+
+        study, result = sample_autofix()
+        panel = AllocationPanel()
+        panel.set_autofix(result, study=study)
+        panel.plots.setCurrentIndex(tab)
+        return panel
+    return build
+
+
+def _transfer_d() -> QWidget:
+    from app.panels.transfer_panel import TransferPanel, sample_transfer
+
+    panel = TransferPanel()
+    panel.set_transfer(sample_transfer("robot-d"))
+    return panel
+
+
+def _family() -> QWidget:
+    from app.panels.transfer_panel import TransferPanel, sample_family
+
+    panel = TransferPanel()
+    panel.set_transfer(sample_family())
+    return panel
+
+
+def _delta() -> QWidget:
+    from app.panels.delta_results_panel import DeltaResultsPanel, sample_design
+
+    panel = DeltaResultsPanel()
+    panel.set_design(sample_design())
+    return panel
+
+
 SHOTS: dict[str, tuple[Callable[[], QWidget], tuple[int, int]]] = {
     "results-robot-a.png": (_results("table-2"), (1600, 1000)),
     "results-robot-a-vi-iv.png": (_results("vi-iv"), (1600, 1000)),
+    "allocation-robot-a.png": (_allocation, (1500, 900)),
+    "autofix-vi-iv-bars.png": (_autofix(0), (1500, 900)),
+    "autofix-vi-iv-steps.png": (_autofix(1), (1500, 900)),
+    "transfer-robot-d.png": (_transfer_d, (1500, 950)),
+    "transfer-family.png": (_family, (1500, 950)),
+    "delta-design.png": (_delta, (1500, 950)),
 }
 
 

@@ -1,1 +1,84 @@
-"""Result panels: the exact check, allocation / auto-fix, similarity transfer and delta design."""
+"""Result panels: the exact check, allocation / auto-fix, similarity transfer and delta design.
+
+Also the small table helpers the panels share (read-only ``QTableWidget`` s
+for tables of tens of rows; the half-million-row combinations table has its
+own model in :mod:`app.models.combinations_model`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from PySide6.QtCore import Qt
+from PySide6.QtGui import QColor
+from PySide6.QtWidgets import QAbstractItemView, QTableWidget, QTableWidgetItem
+
+PASS_COLOUR = QColor(26, 127, 55)
+FAIL_COLOUR = QColor(176, 0, 32)
+PASS_STYLE = "color: #1a7f37; font-weight: bold;"
+FAIL_STYLE = "color: #b00020; font-weight: bold;"
+
+
+def make_table() -> QTableWidget:
+    """A read-only, row-selecting table without a vertical header."""
+    table = QTableWidget(0, 0)
+    table.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+    table.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
+    table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+    table.verticalHeader().setVisible(False)
+    table.setAlternatingRowColors(True)
+    table.horizontalHeader().setStretchLastSection(True)
+    table.setWordWrap(False)
+    return table
+
+
+def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
+    """Replace the table's content: numbers right-aligned (``EditRole`` keeps the raw value).
+
+    A cell may be a plain value, or a ``(text, value)`` pair to show ``text``
+    while keeping ``value``; ``"pass"`` / ``"FAIL"`` cells are coloured.
+    """
+    table.blockSignals(True)
+    table.clear()
+    table.setColumnCount(len(headers))
+    table.setHorizontalHeaderLabels(list(headers))
+    table.setRowCount(len(rows))
+    for r, row in enumerate(rows):
+        for c, cell in enumerate(row):
+            text, value = cell if isinstance(cell, tuple) else (None, cell)
+            item = QTableWidgetItem()
+            item.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                item.setText(str(value) if text is None else text)
+            else:
+                item.setData(Qt.ItemDataRole.EditRole, value)
+                item.setText(text if text is not None else f"{value:g}")
+                item.setTextAlignment(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
+            item.setToolTip(item.text())
+            if item.text() in ("pass", "FAIL", "yes", "no"):
+                item.setTextAlignment(Qt.AlignmentFlag.AlignCenter)
+            if item.text() == "pass":
+                item.setForeground(PASS_COLOUR)
+            elif item.text() == "FAIL":
+                item.setForeground(FAIL_COLOUR)
+            table.setItem(r, c, item)
+    table.resizeColumnsToContents()
+    table.blockSignals(False)
+
+
+def tolerance_text(lower: float, upper: float, digits: int = 6) -> str:
+    """``±0.150000`` for a symmetric interval, ``[-0.100000, +0.200000]`` otherwise."""
+    if abs(lower + upper) <= 1e-12 * max(abs(lower), abs(upper), 1e-300):
+        return f"±{upper:.{digits}f}"
+    return f"[{lower:+.{digits}f}, {upper:+.{digits}f}]"
+
+
+def table_texts(table: QTableWidget) -> list[list[str]]:
+    """Every cell's text, row by row (for tests and exports)."""
+    return [[table.item(r, c).text() if table.item(r, c) else "" for c in range(table.columnCount())]
+            for r in range(table.rowCount())]
+
+
+def header_texts(table: QTableWidget) -> list[str]:
+    return [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]

@@ -39,6 +39,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.models.combinations_model import CombinationsModel
+from app.panels import FAIL_STYLE, PASS_STYLE
 from app.plots.canvas import MplCanvas
 from app.plots.contributions import error_contributions
 from app.plots.draw import (
@@ -53,9 +54,6 @@ from app.plots.draw import (
 )
 from core.check import CheckResult, PoseCheck, combination_points
 from core.model import RobotStudy
-
-PASS_STYLE = "color: #1a7f37; font-weight: bold;"
-FAIL_STYLE = "color: #b00020; font-weight: bold;"
 
 
 def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetItem:
@@ -381,6 +379,9 @@ class ResultsPanel(QWidget):
 
 # ---- Stand-alone demo
 
+#: Serial paper §VI.IV: link half-widths from the GRG before calibration (Table 11 gives the result), mm.
+VI_IV_HALF_WIDTHS = {"d1": 0.167, "a1": 0.100, "a2": 0.160, "a3": 0.174, "d4": 0.100, "d6": 0.500}
+
 
 def sample_result(tolerances: str = "table-2") -> tuple[RobotStudy, CheckResult]:
     """Robot A's study and exact check (``"vi-iv"``: the §VI.IV tolerances, some points outside)."""
@@ -390,10 +391,8 @@ def sample_result(tolerances: str = "table-2") -> tuple[RobotStudy, CheckResult]
 
     study = load_sample("robot-a").main
     if tolerances == "vi-iv":
-        # Serial paper §VI.IV: GRG link tolerances before calibration (Table 11 gives the result).
-        halves = {"d1": 0.167, "a1": 0.100, "a2": 0.160, "a3": 0.174, "d4": 0.100, "d6": 0.500}
         study = study.with_robot(study.robot.with_tolerances(
-            {pid: Tolerance.symmetric(h) for pid, h in halves.items()}))
+            {pid: Tolerance.symmetric(h) for pid, h in VI_IV_HALF_WIDTHS.items()}))
     elif tolerances != "table-2":
         raise ValueError(f"unknown tolerance set {tolerances!r}: use table-2 or vi-iv")
     return study, check_study(study, keep_distances=True)
@@ -418,4 +417,4 @@ if __name__ == "__main__":
     sys.exit(main())
 
 
-__all__ = ["ResultsPanel", "main", "sample_result", "verdict_text"]
+__all__ = ["VI_IV_HALF_WIDTHS", "ResultsPanel", "main", "sample_result", "verdict_text"]

@@ -450,3 +450,76 @@ def _autoscale_bars(ax: Axes, before: Array | None, after: Array) -> None:
     high = max(float(stacked[:, 1].max(initial=0.0)), 0.0)
     pad = 0.08 * (high - low) if high > low else 1.0
     ax.set_ylim(low - pad, high + pad)
+
+
+# ---- Grouped bars (per pose / per step / per item)
+
+
+@dataclass
+class GroupedBars:
+    """Artists of :func:`plot_grouped_bars`."""
+
+    ax: Axes
+    labels: tuple[str, ...]
+    series: dict[str, BarContainer]
+    limits: dict[str, Line2D]
+
+
+SERIES_COLOURS = ("#08519c", "#fd8d3c", "#31a354", "#756bb1")
+LIMIT_COLOURS = ("#d62728", "#7f7f7f", "#9467bd")
+
+
+def plot_grouped_bars(
+    ax: Axes,
+    labels: Sequence[str],
+    series: dict[str, ArrayLike],
+    *,
+    limits: dict[str, float] | None = None,
+    ylabel: str = "",
+    xlabel: str = "",
+    title: str | None = None,
+) -> GroupedBars:
+    """Bars of one or more series side by side per label, with dashed horizontal limits.
+
+    For example the largest distance per survey pose against r, per auto-fix
+    step, the designed widths t_i of a delta robot (parallel paper Fig. 8), or
+    f per pose of both σ models against f_max.
+
+    Parameters
+    ----------
+    labels : sequence of str, length L
+        Categories along the x axis.
+    series : dict of str to array-like, each shape (L,)
+        Legend name → one value per label.
+    limits : dict of str to float, optional
+        Legend name → value of a horizontal dashed line (``"r = 1 mm"`` → 1.0).
+    """
+    count = len(labels)
+    arrays = {name: np.asarray(values, dtype=float).reshape(-1) for name, values in series.items()}
+    for name, values in arrays.items():
+        if values.size != count:
+            raise ValueError(f"series {name!r} has {values.size} values for {count} labels")
+    x = np.arange(count, dtype=float)
+    width = 0.8 / max(len(arrays), 1)
+    bars = {}
+    for k, (name, values) in enumerate(arrays.items()):
+        offset = (k - (len(arrays) - 1) / 2) * width
+        bars[name] = ax.bar(x + offset, values, width * 0.95, label=name,
+                            color=SERIES_COLOURS[k % len(SERIES_COLOURS)])
+    lines = {}
+    for k, (name, value) in enumerate((limits or {}).items()):
+        lines[name] = ax.axhline(value, color=LIMIT_COLOURS[k % len(LIMIT_COLOURS)], linestyle="--",
+                                 linewidth=1.2, label=name)
+    ax.set_xticks(x, list(labels))
+    ax.set_xlim(-0.6, count - 0.4)
+    ax.set_ylabel(ylabel)
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    ax.grid(axis="y", linewidth=0.3, alpha=0.6)
+    if len(arrays) > 1 or lines:
+        ax.legend(loc="lower right", fontsize="small")
+    if title is not None:
+        ax.set_title(title, fontsize="medium")
+    top = max([float(v.max(initial=0.0)) for v in arrays.values()] + list((limits or {}).values()) + [0.0])
+    ax.set_ylim(0.0, top * 1.15 if top > 0 else 1.0)
+    return GroupedBars(ax, tuple(labels), bars, lines)

@@ -1,0 +1,237 @@
+"""Delta-robot tolerance design: the seven tolerances, σ and f per pose, and Fig. 8 as bars.
+
+Shows the outcome of ``core.delta.design_tolerances`` (parallel paper Eqs.
+20–21) checked by ``core.delta.check_design``: each tolerance t_i with its
+C_Pd and its share of f² at the most loaded pose, the standard deviations
+(σx, σy, σz) of both σ models (the centroid of Eq. 19 and the closed loop) and
+f = |σ| at every survey pose against f_max, and as bars the designed widths
+(the paper's Fig. 8), their shares, and f per pose.
+
+The panel reads the JSON document of ``robotol delta-design --json``; a design
+result object is turned into that document by :func:`design_document`.
+
+Run ``python -m app.panels.delta_results_panel`` for the bundled delta robot.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QApplication, QLabel, QSplitter, QVBoxLayout, QWidget
+
+from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table
+from app.plots.canvas import MplCanvas
+from app.plots.draw import plot_grouped_bars
+
+#: Short names of the seven tolerances t1…t7 (parallel paper Table 2) for axis labels.
+ITEM_SYMBOLS = {"radial_axis": "t1", "radial_bearing": "t2", "thrust_bearing": "t3", "ball": "t4",
+                "socket": "t5", "link1_length": "t6", "link2_length": "t7"}
+
+
+def design_document(result: Any) -> dict[str, Any]:
+    """The ``robotol delta-design --json`` document of a design result.
+
+    Parameters
+    ----------
+    result : mapping, object with ``to_dict()``, or ``core.delta.DeltaDesignResult``
+        A mapping is taken as the document itself. A design result without
+        ``to_dict()`` is checked with ``core.delta.check_design`` to add the
+        per-pose σ of both models.
+    """
+    if isinstance(result, Mapping):
+        return dict(result)
+    if hasattr(result, "to_dict"):
+        return dict(result.to_dict())
+    from core.delta import ITEMS, check_design
+
+    robot = result.robot
+    check = check_design(robot, model=result.model)
+    poses = robot.poses_array
+
+    def floats(values: Any) -> list[float]:
+        return [float(v) for v in np.asarray(values, dtype=float).reshape(-1)]
+
+    return {
+        "robot": robot.name,
+        "tolerances": {k: [float(lo), float(hi)] for k, (lo, hi) in robot.tolerances.items()},
+        "check": {
+            "passed": bool(check.passed), "f_max": float(check.f_max), "model": check.model,
+            "poses": [{"xyz": floats(p.xyz),
+                       "sigma": {"centroid": floats(p.sigma_centroid),
+                                 "closed_loop": floats(p.sigma_closed_loop)},
+                       "f": {"centroid": p.f_centroid, "closed_loop": p.f_closed_loop}}
+                      for p in check.poses],
+        },
+        "cost": float(result.cost),
+        "active": {"poses": [{"index": i, "xyz": floats(poses[i]), "f": float(result.f[i])}
+                             for i in result.active_poses],
+                   "bounds": dict(result.active_bounds)},
+        "shares": {"pose": result.share_pose, "of": "f^2", **result.shares},
+        "widths": {k: float(t) for k, t in zip(ITEMS, result.widths, strict=True)},
+        "c_pd": robot.c_pd(),
+        "model": result.model,
+        "solver": {"name": result.solver, "success": result.success, "message": result.message,
+                   "iterations": result.iterations},
+    }
+
+
+class DeltaResultsPanel(QWidget):
+    """A delta robot's designed tolerances and their σ check."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        QWidget.__init__(self, parent)
+        self.summary = QLabel("No delta design yet.")
+        self.summary.setWordWrap(True)
+        self.tolerances = make_table()
+        self.poses = make_table()
+        self.canvas = MplCanvas(figsize=(6.0, 7.0))
+
+        def titled(title: str, widget: QWidget) -> QWidget:
+            box = QWidget()
+            box_layout = QVBoxLayout(box)
+            box_layout.setContentsMargins(0, 0, 0, 0)
+            box_layout.addWidget(QLabel(title))
+            box_layout.addWidget(widget)
+            return box
+
+        left = QSplitter(Qt.Orientation.Vertical)
+        left.addWidget(titled("Tolerances (Eq. 20 optimum)", self.tolerances))
+        left.addWidget(titled("Standard deviations of the end-effector per survey pose (Eqs. 19, 21)",
+                              self.poses))
+        left.setSizes([300, 500])
+        main = QSplitter(Qt.Orientation.Horizontal)
+        main.addWidget(left)
+        main.addWidget(self.canvas)
+        main.setSizes([850, 650])
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.summary)
+        layout.addWidget(main, 1)
+
+    # ---- Public API
+
+    def set_design(self, result: Any) -> None:
+        """Show a delta design (a ``DeltaDesignResult``, an object with ``to_dict()``, or the CLI JSON)."""
+        doc = design_document(result)
+        check = doc["check"]
+        items = list(doc["tolerances"])
+        shares = doc.get("shares", {})
+        share_pose = shares.get("pose")
+        active_poses = {a["index"] for a in doc.get("active", {}).get("poses", [])}
+        bounds = doc.get("active", {}).get("bounds", {})
+        solver = doc.get("solver", {})
+        passed = bool(check["passed"])
+        model = doc.get("model", check.get("model", ""))
+        f_key = "closed_loop" if model == "closed_loop" else "centroid"
+        worst = max((p["f"][f_key] for p in check["poses"]), default=float("nan"))
+        self.summary.setText(
+            f"{'PASS' if passed else 'FAIL'} — delta robot {doc.get('robot', '?')}: cost g = "
+            f"{doc['cost']:.4f} (Eq. 20); largest f = {worst:.6f} mm ({model} σ model) against "
+            f"f_max = {check['f_max']:g} mm (Eq. 21); solver {solver.get('name', '?')} "
+            f"{'converged' if solver.get('success') else 'did NOT converge'} in "
+            f"{solver.get('iterations', '?')} iterations; binding at pose(s) "
+            f"{', '.join(str(i + 1) for i in sorted(active_poses)) or 'none'}.")
+        self.summary.setStyleSheet(PASS_STYLE if passed else FAIL_STYLE)
+
+        rows = []
+        for item in items:
+            lo, hi = doc["tolerances"][item]
+            width = doc.get("widths", {}).get(item, hi - lo)
+            share = shares.get(item)
+            rows.append([
+                f"{ITEM_SYMBOLS.get(item, '')} {item}".strip(), (f"{width:.6f}", width),
+                (f"{lo:+.6f}", lo), (f"{hi:+.6f}", hi),
+                (f"{doc['c_pd'][item]:.4f}", doc["c_pd"][item]) if item in doc.get("c_pd", {}) else "",
+                (f"{100 * share:.2f}", 100 * share) if share is not None else "",
+                bounds.get(item, ""),
+            ])
+        share_header = (f"share of f² at pose {share_pose + 1} [%]" if share_pose is not None
+                        else "share of f² [%]")
+        fill_table(self.tolerances, ["tolerance", "t [mm]", "lower [mm]", "upper [mm]", "C_Pd",
+                                     share_header, "at bound"], rows)
+
+        pose_rows = []
+        for k, pose in enumerate(check["poses"]):
+            row: list[Any] = [str(k + 1)]
+            row += [(f"{v:.2f}", v) for v in pose["xyz"]]
+            for model_name in ("centroid", "closed_loop"):
+                row += [(f"{v:.6f}", v) for v in pose["sigma"][model_name]]
+            row += [(f"{pose['f']['centroid']:.6f}", pose["f"]["centroid"]),
+                    (f"{pose['f']['closed_loop']:.6f}", pose["f"]["closed_loop"]),
+                    "pass" if pose["f"][f_key] <= check["f_max"] * (1 + 1e-9) else "FAIL",
+                    "binding" if k in active_poses else ""]
+            pose_rows.append(row)
+        fill_table(self.poses, ["pose", "x [mm]", "y [mm]", "z [mm]",
+                                "σx centroid [mm]", "σy centroid [mm]", "σz centroid [mm]",
+                                "σx closed loop [mm]", "σy closed loop [mm]", "σz closed loop [mm]",
+                                "f centroid [mm]", "f closed loop [mm]", "pass", ""], pose_rows)
+        self._draw(doc, items, share_pose)
+
+    def clear(self) -> None:
+        """Show nothing."""
+        self.summary.setText("No delta design yet.")
+        self.summary.setStyleSheet("")
+        fill_table(self.tolerances, [], [])
+        fill_table(self.poses, [], [])
+        self.canvas.figure.clear()
+        self.canvas.draw_idle()
+
+    # ---- Private API
+
+    def _draw(self, doc: dict[str, Any], items: list[str], share_pose: int | None) -> None:
+        figure = self.canvas.figure
+        figure.clear()
+        labels = [ITEM_SYMBOLS.get(item, item) for item in items]
+        widths = [doc.get("widths", {}).get(i, doc["tolerances"][i][1] - doc["tolerances"][i][0])
+                  for i in items]
+        widths_ax, shares_ax, f_ax = figure.subplots(3, 1)
+        plot_grouped_bars(widths_ax, labels, {"designed width t": widths}, ylabel="t [mm]",
+                          title="designed tolerances (Fig. 8)")
+        shares = doc.get("shares", {})
+        if all(i in shares for i in items):
+            plot_grouped_bars(
+                shares_ax, labels, {"share of f²": [100 * shares[i] for i in items]},
+                ylabel="share [%]",
+                title=f"each tolerance's share of f² at pose {share_pose + 1}" if share_pose is not None
+                else "each tolerance's share of f²")
+        else:
+            shares_ax.set_visible(False)
+        poses = doc["check"]["poses"]
+        plot_grouped_bars(
+            f_ax, [str(k + 1) for k in range(len(poses))],
+            {"centroid (Eq. 19)": [p["f"]["centroid"] for p in poses],
+             "closed loop": [p["f"]["closed_loop"] for p in poses]},
+            limits={f"f_max = {doc['check']['f_max']:g} mm": doc["check"]["f_max"]},
+            ylabel="f = |σ| [mm]", xlabel="survey pose", title="f per survey pose (Eq. 21)")
+        self.canvas.draw_idle()
+
+
+# ---- Stand-alone demo
+
+
+def sample_design() -> Any:
+    """The bundled delta robot's design (real ``core.delta.design_tolerances``)."""
+    from core.delta import design_tolerances
+    from core.io.project import load_sample
+
+    project = load_sample("delta")
+    assert project.delta is not None
+    return design_tolerances(project.delta)
+
+
+def main() -> int:
+    """Show the bundled delta robot's design."""
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    panel = DeltaResultsPanel()
+    panel.set_design(sample_design())
+    panel.setWindowTitle("RoboTol — delta robot tolerance design")
+    panel.resize(1500, 950)
+    panel.show()
+    return int(app.exec())
+
+
+if __name__ == "__main__":
+    sys.exit(main())
