@@ -472,20 +472,8 @@ class MainWindow(QMainWindow):
         self._tabs_by_name[name] = view
         return view
 
-    def _add_panel(self, name: str, module: str, cls: str, placeholder: str) -> QWidget:
-        import importlib
-
-        try:
-            panel_class = getattr(importlib.import_module(module), cls)
-        except (ImportError, AttributeError):
-            panel = QWidget(self)
-            layout = QVBoxLayout(panel)
-            label = QLabel(placeholder, panel)
-            label.setAlignment(Qt.AlignmentFlag.AlignCenter)
-            label.setObjectName("placeholder")
-            layout.addWidget(label)
-        else:
-            panel = panel_class(self)
+    def _add_panel(self, name: str, module: str, cls: str, placeholder: str) -> LazyPanel:
+        panel = LazyPanel(module, cls, placeholder, self)
         panel.setObjectName(f"panel_{name}")
         self.tabs.addTab(panel, name)
         self._tabs_by_name[name] = panel
@@ -669,19 +657,17 @@ class MainWindow(QMainWindow):
         runner.sig_job_failed.connect(self._on_job_failed)
         runner.sig_job_cancelled.connect(self._on_job_cancelled)
 
-        # Results reach the panels only through these signals.
-        for panel, signal, method in (
-            (self.results_panel, self.sig_check_result_ready, "set_check_result"),
-            (self.allocation_panel, self.sig_allocation_ready, "set_allocation"),
-            (self.allocation_panel, self.sig_autofix_ready, "set_autofix"),
-            (self.transfer_panel, self.sig_transfer_ready, "set_transfer"),
-            (self.delta_panel, self.sig_delta_design_ready, "set_design"),
-        ):
-            if hasattr(panel, method):
-                signal.connect(getattr(panel, method))
-        for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel):
-            if hasattr(panel, "clear"):
-                self.sig_results_cleared.connect(panel.clear)
+        # Results reach the panels only through these signals (connected when a panel is built).
+        self.results_panel.connect_when_built(
+            (self.sig_check_result_ready, "set_check_result"), (self.sig_results_cleared, "clear"))
+        self.allocation_panel.connect_when_built(
+            (self.sig_allocation_ready, "set_allocation"), (self.sig_autofix_ready, "set_autofix"),
+            (self.sig_results_cleared, "clear"))
+        self.transfer_panel.connect_when_built(
+            (self.sig_transfer_ready, "set_transfer"), (self.sig_results_cleared, "clear"))
+        self.delta_panel.connect_when_built(
+            (self.sig_delta_design_ready, "set_design"), (self.sig_results_cleared, "clear"))
+        self.tabs.currentChanged.connect(self._on_tab_changed)
 
     def _restore_geometry(self) -> None:
         geometry = self.settings.geometry
@@ -735,6 +721,11 @@ class MainWindow(QMainWindow):
         if index >= 0:
             self.select_robot(index)
 
+    def _on_tab_changed(self, index: int) -> None:
+        widget = self.tabs.widget(index)
+        if isinstance(widget, LazyPanel):
+            widget.build()
+
     def _on_edit_rejected(self, message: str) -> None:
         self.statusBar().showMessage(message, 10_000)
 
@@ -752,6 +743,8 @@ class MainWindow(QMainWindow):
 
     def _on_result_ready(self, kind: str, result: Any) -> None:
         seconds = time.monotonic() - self._job_started_at
+        for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel):
+            panel.build()
         if kind == "check":
             study, check = result
             self._last_results["check"] = check
@@ -868,6 +861,54 @@ class MainWindow(QMainWindow):
     def _update_title(self) -> None:
         self.setWindowTitle(f"{self.document.display_name}[*] — RoboTol")
         self.setWindowModified(self.document.dirty)
+
+
+class LazyPanel(QWidget):
+    """A result tab whose panel is built the first time it is shown or fed.
+
+    The panels hold matplotlib canvases that cost a draw each; building them on
+    first use keeps the window quick to open. Until the panel's module exists,
+    a placeholder label stands in.
+    """
+
+    def __init__(self, module: str, class_name: str, placeholder: str, parent: QWidget) -> None:
+        super().__init__(parent)
+        self._module, self._class_name, self._placeholder = module, class_name, placeholder
+        self._connections: list[tuple[Any, str]] = []
+        self._layout = QVBoxLayout(self)
+        self._layout.setContentsMargins(0, 0, 0, 0)
+        self.panel: QWidget | None = None
+
+    def connect_when_built(self, *connections: tuple[Any, str]) -> None:
+        """``(signal, method name)`` pairs to connect to the panel once it exists."""
+        self._connections.extend(connections)
+        if self.panel is not None:
+            self._connect(connections)
+
+    def build(self) -> QWidget:
+        """The panel (or its placeholder), created on the first call."""
+        if self.panel is not None:
+            return self.panel
+        import importlib
+
+        try:
+            panel_class = getattr(importlib.import_module(self._module), self._class_name)
+        except (ImportError, AttributeError):
+            panel = QLabel(self._placeholder, self)
+            panel.setAlignment(Qt.AlignmentFlag.AlignCenter)
+            panel.setObjectName("placeholder")
+        else:
+            panel = panel_class(self)
+        self.panel = panel
+        self._layout.addWidget(panel)
+        self._connect(self._connections)
+        return panel
+
+    def _connect(self, connections: Any) -> None:
+        for signal, method in connections:
+            slot = getattr(self.panel, method, None)
+            if slot is not None:
+                signal.connect(slot)
 
 
 def dark_palette() -> QPalette:
