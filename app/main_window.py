@@ -17,6 +17,7 @@ import os
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from functools import partial
 from typing import Any
 
@@ -203,6 +204,37 @@ class MainWindow(QMainWindow):
             QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard
             | QMessageBox.StandardButton.Cancel, QMessageBox.StandardButton.Save)
 
+    def add_robots_from(self, spec: str) -> bool:
+        """Append the serial robots of another project (or ``sample:NAME``) as family targets."""
+        try:
+            other = load_project(spec)
+        except (ProjectFileError, OSError, ValueError) as exc:
+            self.show_error("Cannot read robots", str(exc))
+            return False
+        if not other.studies:
+            self.show_error("No robots to add", f"{spec} holds no serial robot.")
+            return False
+        project = self.document.project
+        names = {s.robot.name for s in project.studies}
+        added = []
+        for study in other.studies:
+            name, k = study.robot.name, 2
+            while name in names:
+                name, k = f"{study.robot.name}-{k}", k + 1
+            names.add(name)
+            added.append(study if name == study.robot.name else
+                         RobotStudy(replace(study.robot, name=name), study.radius, study.poses))
+        self.document.apply(replace(project, studies=project.studies + tuple(added)),
+                            f"Add {len(added)} robot(s) from {spec}")
+        self.statusBar().showMessage(f"Added {', '.join(s.robot.name for s in added)} to the family", 5000)
+        self.show_tab("Family")
+        return True
+
+    def add_robots_dialog(self) -> bool:
+        path, _ = QFileDialog.getOpenFileName(self, "Add robots from project", self._dialog_folder(),
+                                              PROJECT_FILTER)
+        return self.add_robots_from(path) if path else False
+
     # ---- Public API: view
 
     def set_angle_unit(self, unit: str) -> None:
@@ -308,8 +340,9 @@ class MainWindow(QMainWindow):
         project = self.document.project
         if len(project.studies) < 2:
             self.show_error("Nothing to transfer to",
-                            "The project has one robot. Add the family's target robots on the Family "
-                            "sheet (Insert row copies the robot above), then run the transfer.")
+                            "The project has one robot. Add the family's target robots (Edit → Add "
+                            "family robots from, or Insert row on the Family sheet), then run the "
+                            "transfer.")
             return
         from core.similarity import transfer_family
 
@@ -451,16 +484,20 @@ class MainWindow(QMainWindow):
 
     def _build_delta_sheets(self) -> None:
         try:
-            from app.models.delta import DeltaFeaturesModel, DeltaGeometryModel
-        except ImportError:
+            from app.models.delta import DeltaFeaturesModel, DeltaGeometryModel, DeltaPosesModel
+        except ImportError:  # core.delta not available
             return
         self.delta_geometry_model = DeltaGeometryModel(self.document, self)
         self.delta_features_model = DeltaFeaturesModel(self.document, self)
-        self._delta_models = [self.delta_geometry_model, self.delta_features_model]
-        view = self._add_sheet("Delta geometry", self.delta_geometry_model, "Delta robot geometry")
+        self.delta_poses_model = DeltaPosesModel(self.document, self)
+        self._delta_models = [self.delta_geometry_model, self.delta_features_model,
+                              self.delta_poses_model]
+        view = self._add_sheet("Delta geometry", self.delta_geometry_model,
+                               "Delta robot geometry and design settings")
         view.horizontalHeader().setStretchLastSection(True)
-        view.setColumnWidth(0, 240)
-        self._add_sheet("Delta features", self.delta_features_model, "Delta robot toleranced features")
+        self._add_sheet("Delta features", self.delta_features_model,
+                        "Toleranced GD&T features of the delta robot (parallel paper Table 2)")
+        self._add_sheet("Delta poses", self.delta_poses_model, "Survey poses of the delta robot")
 
     def _add_sheet(self, name: str, model: CoreTableModel, tip: str) -> SheetView:
         view = SheetView(self)
@@ -584,6 +621,13 @@ class MainWindow(QMainWindow):
         edit_menu.addActions([self.action_copy, self.action_paste])
         edit_menu.addSeparator()
         edit_menu.addActions([self.action_insert_rows, self.action_delete_rows])
+        edit_menu.addSeparator()
+        self.add_robots_menu = edit_menu.addMenu("Add family &robots from")
+        for name in sample_names():
+            act = self.add_robots_menu.addAction(f"sample:{name}")
+            act.triggered.connect(partial(self._add_robots_sample, name))
+        self.add_robots_menu.addSeparator()
+        self.add_robots_menu.addAction("Project file…", self.add_robots_dialog)
 
         view_menu = bar.addMenu("&View")
         view_menu.addActions([self.action_degrees, self.action_radians])
@@ -688,13 +732,15 @@ class MainWindow(QMainWindow):
         has_serial, has_delta = bool(project.studies), project.delta is not None
         for name in ("Robot", "Poses", "Family", "Results", "Allocation", "Transfer"):
             self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_serial)
-        for name in ("Delta geometry", "Delta features", "Delta design"):
+        for name in ("Delta geometry", "Delta features", "Delta poses", "Delta design"):
             if name in self._tabs_by_name:
                 self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_delta)
         for act in (self.action_check, self.action_allocate, self.action_autofix, self.action_transfer):
             act.setEnabled(has_serial)
         self.action_delta.setEnabled(has_delta)
-        self.tabs.setCurrentIndex(0 if has_serial else self.tabs.indexOf(self._tabs_by_name["Settings"]))
+        first = "Robot" if has_serial else ("Delta geometry" if "Delta geometry" in self._tabs_by_name
+                                            else "Settings")
+        self.show_tab(first)
         self._update_title()
         self.fit_columns()
 
@@ -803,6 +849,9 @@ class MainWindow(QMainWindow):
         sheet = self.current_sheet()
         if sheet is not None:
             sheet.delete_rows()
+
+    def _add_robots_sample(self, name: str, checked: bool = False) -> None:
+        self.add_robots_from(f"sample:{name}")
 
     def _open_sample(self, name: str, checked: bool = False) -> None:
         self.open_path(f"sample:{name}")

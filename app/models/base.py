@@ -362,7 +362,9 @@ class CoreTableModel(QAbstractTableModel):
             return self._shown_value(row, column)
         if role == ROLE.ToolTipRole:
             value = self._shown_value(row, column)
-            return full_text(value) if isinstance(value, float) else None
+            if isinstance(value, float):
+                return full_text(value)
+            return value if isinstance(value, str) and len(value) > 24 else None
         if role == ROLE.TextAlignmentRole:
             if self._cell_kind(row, column) in (LENGTH, ANGLE, NUMBER, INTEGER):
                 return int(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)

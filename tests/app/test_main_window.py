@@ -306,3 +306,55 @@ def test_closing_the_window_stops_a_running_job(qtbot, window):
     assert window.close()
     assert worker.done
     assert time.monotonic() - t0 < 2.0
+
+
+def test_allocate_then_apply_the_tolerances_undoably(qtbot, window):
+    with qtbot.waitSignal(window.sig_allocation_ready, timeout=30_000) as blocker:
+        window.action_allocate.trigger()
+    result = blocker.args[0]
+    assert window.tabs.currentWidget() is window.sheet_view("Allocation")
+    window.action_apply.trigger()
+    assert window.document.project.main.robot.tolerances() == result.robot.tolerances()
+    window.action_undo.trigger()
+    assert window.document.project.main == load_project("sample:robot-a").main
+
+
+def test_autofix_result_reaches_the_allocation_panel(qtbot, window):
+    with qtbot.waitSignal(window.sig_autofix_ready, timeout=60_000) as blocker:
+        window.action_autofix.trigger()
+    assert blocker.args[0].check.passed
+
+
+def test_transfer_to_family_robots_added_from_a_sample(qtbot, window):
+    window.action_transfer.trigger()  # one robot only: explained, nothing runs
+    assert "Add family robots" in window.last_error
+    assert not window.runner.busy
+    window.error_box.close()
+    assert window.add_robots_from("sample:robot-family")
+    names = [s.robot.name for s in window.document.project.studies]
+    assert names == ["robot-a", "robot-b", "robot-b-tight", "robot-b-loose", "robot-d"]
+    assert window.robot_combo.count() == 5
+    with qtbot.waitSignal(window.sig_transfer_ready, timeout=60_000) as blocker:
+        window.action_transfer.trigger()
+    assert len(blocker.args[0].results) == 4
+    assert window.tabs.currentWidget() is window.sheet_view("Transfer")
+
+
+def test_delta_sample_shows_its_sheets_and_designs(qtbot, window):
+    window.open_path("sample:delta")
+    visible = [window.tabs.tabText(i) for i in range(window.tabs.count()) if window.tabs.isTabVisible(i)]
+    assert "Delta geometry" in visible
+    assert "Delta features" in visible
+    assert "Robot" not in visible
+    assert not window.action_check.isEnabled()
+    with qtbot.waitSignal(window.sig_delta_design_ready, timeout=30_000):
+        window.action_delta.trigger()
+    assert window.tabs.currentWidget() is window.sheet_view("Delta design")
+
+
+def test_selecting_a_family_robot_shows_it_in_the_sheets(qtbot, window):
+    window.add_robots_from("sample:robot-family")
+    window.robot_combo.setCurrentIndex(1)
+    assert window.dh_model.robot.name == "robot-b"
+    row = window.settings_model.row_of("Sphere radius r")
+    assert window.settings_model.data(window.settings_model.index(row, 1)) == "0.5"

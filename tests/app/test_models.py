@@ -289,3 +289,54 @@ def test_family_insert_copies_the_robot_and_names_stay_unique(document):
     assert document.project.studies[1].radius == 0.5
     assert model.removeRows(1, 1)
     assert not model.removeRows(0, 1)  # the last robot stays
+
+
+# ---- Delta robot sheets
+
+
+@pytest.fixture
+def delta_document(qapp):
+    return ProjectDocument(load_project("sample:delta"), None, source="sample:delta")
+
+
+def test_delta_models_pass_qt_model_tester(qtmodeltester, delta_document):
+    from app.models.delta import DeltaFeaturesModel, DeltaGeometryModel, DeltaPosesModel
+
+    for model in (DeltaGeometryModel(delta_document), DeltaFeaturesModel(delta_document),
+                  DeltaPosesModel(delta_document)):
+        assert model.rowCount() > 0
+        qtmodeltester.check(model)
+
+
+def test_delta_geometry_and_feature_edits_build_a_validated_robot(delta_document):
+    from app.models.delta import DeltaFeaturesModel, DeltaGeometryModel
+
+    geometry = DeltaGeometryModel(delta_document)
+    assert geometry.setData(geometry.index(geometry.row_of("Allowance f max (Eq. 21)"), 1), "0,04")
+    assert delta_document.project.delta.f_max == 0.04
+    before = delta_document.project
+    assert not geometry.setData(geometry.index(geometry.row_of("L2 active link"), 1), "-5")
+    assert delta_document.project is before
+    assert "L2" in geometry.pending(geometry.row_of("L2 active link"), 1)[1]
+    features = DeltaFeaturesModel(delta_document)
+    upper = _column(features, "Upper")
+    ball = [features.data(features.index(r, 0)) for r in range(features.rowCount())].index("ball")
+    assert features.setData(features.index(ball, upper), "0.005")
+    assert delta_document.project.delta.tolerances["ball"] == (-0.004, 0.005)
+    assert not features.setData(features.index(ball, upper), "-0.01")  # below the lower deviation
+    assert "upper must exceed lower" in features.pending(ball, upper)[1]
+    # A sphere has no face width: that cell is read-only.
+    assert not features.flags(features.index(ball, _column(features, "Face width"))) & \
+        Qt.ItemFlag.ItemIsEditable
+
+
+def test_delta_pose_outside_the_workspace_is_refused(delta_document):
+    from app.models.delta import DeltaPosesModel
+
+    poses = DeltaPosesModel(delta_document)
+    before = delta_document.project
+    assert not poses.setData(poses.index(0, 2), "5000")
+    assert delta_document.project is before
+    assert poses.pending(0, 2)[1].startswith("Delta poses, pose 1, z")
+    assert poses.insertRows(1, 1)
+    assert len(delta_document.project.delta.poses) == len(before.delta.poses) + 1
