@@ -198,6 +198,8 @@ class ReportOptions:
         Where the project came from (a path or ``sample:NAME``), printed in the header.
     scatter_points : int
         Most points of the sphere scatter.
+    plots : bool
+        Include the plots (False: tables and text only, much faster to render).
     """
 
     levels: int | None = None
@@ -208,6 +210,7 @@ class ReportOptions:
     robots: tuple[str, ...] = ()
     source: str = ""
     scatter_points: int = SCATTER_POINTS
+    plots: bool = True
 
 
 # ---- Public API
@@ -463,8 +466,9 @@ def _serial_section(project: Project, study: RobotStudy, options: ReportOptions,
     blocks += working
     blocks += _tolerance_blocks(final, project, before if final is not robot else None)
     blocks += _verification_blocks(check)
-    blocks += _serial_plots(final_study, check, levels, options.scatter_points,
-                            before if final is not robot else None)
+    if options.plots:
+        blocks += _serial_plots(final_study, check, levels, options.scatter_points,
+                                before if final is not robot else None)
     report(progress, 1, 1)
     record = _serial_record(final, project, check, "serial")
     return blocks, record, final
@@ -785,8 +789,9 @@ def _transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
     before = target.robot.tolerances()
     blocks += _tolerance_blocks(robot, project, before if before else None)
     blocks += _verification_blocks(result.check)
-    blocks += _serial_plots(result.study, result.check, levels, options.scatter_points,
-                            before if before else None)
+    if options.plots:
+        blocks += _serial_plots(result.study, result.check, levels, options.scatter_points,
+                                before if before else None)
     report(progress, 1, 1)
     return blocks, _serial_record(robot, project, result.check, f"serial (transfer, P{result.problem})")
 
@@ -945,13 +950,14 @@ def _delta_section(delta: DeltaRobot, options: ReportOptions, progress: Progress
         ax.legend(fontsize="small", loc="lower right")
         ax.set_title("f per survey pose (Eq. 21)", fontsize="medium")
 
-    blocks += [Heading("Plots", 2),
-               Plot(draw_delta, caption="Left: tolerance zones of the seven items (µm)"
-                    + ("; right: each item's share of f² (Fig. 8)." if shares is not None else
-                       "; right: f per survey pose."), height=3.2)]
-    if shares is not None:
-        blocks.append(Plot(draw_f, caption="f of both σ models at each survey pose, f_max dashed.",
-                           height=2.4))
+    if options.plots:
+        blocks += [Heading("Plots", 2),
+                   Plot(draw_delta, caption="Left: tolerance zones of the seven items (µm)"
+                        + ("; right: each item's share of f² (Fig. 8)." if shares is not None else
+                           "; right: f per survey pose."), height=3.2)]
+        if shares is not None:
+            blocks.append(Plot(draw_f, caption="f of both σ models at each survey pose, "
+                               "f_max dashed.", height=2.4))
     report(progress, 1, 1)
     record = {
         "name": delta.name, "kind": "delta", "passed": check.passed,
@@ -1250,8 +1256,10 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
     from matplotlib.lines import Line2D
     from matplotlib.patches import Rectangle
 
-    fig = Figure(figsize=(PAGE_W, PAGE_H), layout="constrained")
-    fig.get_layout_engine().set(w_pad=0.0, h_pad=0.0, wspace=0.04, hspace=0.0)
+    has_plot = any(isinstance(piece.block, Plot) for piece in page)
+    fig = Figure(figsize=(PAGE_W, PAGE_H), layout="constrained" if has_plot else None)
+    if has_plot:  # lays out the axes inside each plot's subfigure; text is placed by hand
+        fig.get_layout_engine().set(w_pad=0.0, h_pad=0.0, wspace=0.04, hspace=0.0)
     top0 = MARGIN_TOP
 
     def fy(y_in: float) -> float:  # inches down from the page top -> figure fraction

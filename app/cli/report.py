@@ -38,6 +38,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--target", default=None, metavar="T",
                         help="transfer the first robot's tolerances to the robots of T (project file "
                              "or sample:NAME) and show the working")
+    parser.add_argument("--no-plots", action="store_true",
+                        help="tables and text only (faster)")
     parser.add_argument("--json", action="store_true",
                         help="print {output, format, pages, passed, robots} on stdout")
     parser.set_defaults(run=run)
@@ -63,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
             raise CommandError(f"--target {args.target}: holds no serial robot to transfer to")
     options = ReportOptions(levels=args.levels, allocate=args.allocate, autofix=args.autofix,
                             transfer=args.transfer, targets=tuple(targets),
-                            robots=tuple(args.robot or ()), source=args.project)
+                            robots=tuple(args.robot or ()), source=args.project,
+                            plots=not args.no_plots)
     try:
         report = build_report(project, options,
                               progress=None if args.json else ProgressBar("building report"))

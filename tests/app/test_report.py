@@ -1,0 +1,229 @@
+"""The design report: content against independent numbers, PDF validity and page count, atomic writes."""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import re
+from dataclasses import replace
+
+import pytest
+
+from app.cli import main
+from app.report import (
+    PageBreak,
+    Paragraph,
+    Plot,
+    Report,
+    ReportError,
+    ReportOptions,
+    Table,
+    build_report,
+    render_html,
+    render_pdf,
+    write_report,
+)
+from core.check import check_study
+from core.io.project import SAMPLES_DIR, load_sample
+from core.model import Tolerance
+
+LEVELS = 2  # corners: 4,096 combinations per pose keep the tests fast
+SMALL = ReportOptions(levels=LEVELS, scatter_points=300, source="sample:robot-a")
+TABLES = replace(SMALL, plots=False)  # for tests of the numbers only: no figures to render
+
+
+def pdf_page_count(data: bytes) -> int:
+    """Pages of a PDF by its page objects (``/Type /Page``, not ``/Pages``)."""
+    return len(re.findall(rb"/Type\s*/Page(?![a-zA-Z])", data))
+
+
+@pytest.fixture(scope="module")
+def robot_a_report() -> Report:
+    return build_report(load_sample("robot-a"), SMALL)
+
+
+@pytest.fixture(scope="module")
+def robot_a_html(robot_a_report: Report) -> str:
+    return render_html(robot_a_report)
+
+
+def test_html_has_every_tolerance_of_the_sample_file(robot_a_html: str) -> None:
+    # Oracle: the sample's JSON read directly, not through core's model.
+    doc = json.loads((SAMPLES_DIR / "robot-a.robotol.json").read_text(encoding="utf-8"))
+    found = 0
+    for number, joint in enumerate(doc["robots"][0]["joints"], start=1):
+        for name, (lower, upper) in joint.get("tolerances", {}).items():
+            row = re.search(rf"<tr><td class=\"l\">{name}{number}</td>(.*?)</tr>", robot_a_html)
+            assert row, f"no tolerance row for {name}{number}"
+            cells = re.findall(r"<td[^>]*>(.*?)</td>", row.group(1))
+            assert float(cells[1]) == pytest.approx(lower, rel=1e-6)
+            assert float(cells[2]) == pytest.approx(upper, rel=1e-6)
+            assert float(cells[3]) == pytest.approx(upper - lower, rel=1e-3)
+            found += 1
+    assert found == 12
+
+
+def test_html_states_the_verdict_and_the_exact_check(robot_a_html: str) -> None:
+    check = check_study(load_sample("robot-a").main, levels=LEVELS)
+    assert check.passed
+    assert "PASS" in robot_a_html
+    assert "FAIL" not in robot_a_html
+    for k, pose in enumerate(check.poses, start=1):
+        assert f"<td class=\"l\">{k}</td><td class=\"r\">{pose.combinations:,}</td>" \
+               f"<td class=\"r\">{pose.max_distance:.6f}</td>" in robot_a_html
+
+
+def test_html_is_self_contained(robot_a_html: str) -> None:
+    assert not re.search(r"<(script|link|iframe)\b", robot_a_html)
+    assert not re.search(r"(src|href)=\"(?!data:)", robot_a_html)
+    images = re.findall(r'src="data:image/png;base64,([^"]+)"', robot_a_html)
+    assert len(images) == 3
+    for data in images:
+        assert base64.b64decode(data)[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_iso_grade_column_matches_the_computed_table(robot_a_html: str) -> None:
+    # d1 = 335 mm ±0.15: IT10 for 315–400 mm is 230 µm (±0.115) <= ±0.15 < IT11's ±0.18.
+    from core.iso286 import it_value_um
+
+    assert it_value_um(10, 335) / 2e3 <= 0.15 < it_value_um(11, 335) / 2e3
+    row = re.search(r"<tr><td class=\"l\">d1</td>(.*?)</tr>", robot_a_html).group(1)
+    assert "IT10" in row
+    # q1 ±0.000393 rad read as an encoder of 2π/0.000393 ≈ 15,988 counts.
+    row = re.search(r"<tr><td class=\"l\">q1</td>(.*?)</tr>", robot_a_html).group(1)
+    assert f"{2 * math.pi / 0.000393:,.0f} counts/rev" in row
+
+
+def test_failing_robot_is_reported_as_fail() -> None:
+    project = load_sample("robot-a")
+    loose = project.main.robot.with_tolerances(
+        {pid: tol.scaled(3.0) for pid, tol in project.main.robot.tolerances().items()})
+    project = project.replace_study(0, project.main.with_robot(loose))
+    expected = check_study(project.main, levels=LEVELS)
+    assert not expected.passed  # the oracle: tolerances three times as wide break r
+    report = build_report(project, TABLES)
+    assert report.passed is False
+    text = render_html(report)
+    assert "FAIL" in text
+    assert f"{sum(p.outside for p in expected.poses):,} of" in text
+
+
+def test_pdf_is_valid_with_one_page_per_planned_page(robot_a_report: Report, tmp_path) -> None:
+    out = tmp_path / "robot-a.pdf"
+    pages = write_report(robot_a_report, out)
+    data = out.read_bytes()
+    assert data.startswith(b"%PDF-")
+    assert data.rstrip().endswith(b"%%EOF")
+    assert pdf_page_count(data) == pages
+    assert 3 <= pages <= 6
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp file left
+
+
+def test_pdf_page_count_follows_page_breaks_and_long_tables(tmp_path) -> None:
+    blocks = (Paragraph("one"), PageBreak(), Paragraph("two"), PageBreak(), Paragraph("three"))
+    report = Report("breaks", "test", blocks)
+    assert render_pdf(report, tmp_path / "b.pdf") == 3
+    assert pdf_page_count((tmp_path / "b.pdf").read_bytes()) == 3
+    # 300 rows of a table cannot fit one A4 page (a row is at least 7 pt high) but do fit ten.
+    rows = tuple((str(k), f"{k * 0.5:.1f}") for k in range(300))
+    long = Report("long", "test", (Table(("k", "value"), rows, caption="long"),))
+    pages = render_pdf(long, tmp_path / "t.pdf")
+    assert pdf_page_count((tmp_path / "t.pdf").read_bytes()) == pages
+    assert 300 * 7 / 72 / 11.69 < pages <= 10
+
+
+def test_error_leaves_no_half_written_report(tmp_path) -> None:
+    def broken(fig):
+        fig.add_subplot(1, 1, 1).plot([0, 1])
+        raise RuntimeError("plot failed")
+
+    report = Report("broken", "test", (Paragraph("before the plot"), Plot(broken, "bad")))
+    for name in ("old.pdf", "old.html"):
+        target = tmp_path / name
+        target.write_bytes(b"the earlier report")
+        with pytest.raises(RuntimeError, match="plot failed"):
+            write_report(report, target)
+        assert target.read_bytes() == b"the earlier report"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.html", "old.pdf"]
+
+
+def test_bad_output_names_are_refused(robot_a_report: Report, tmp_path) -> None:
+    with pytest.raises(ReportError, match=r"\.docx"):
+        write_report(robot_a_report, tmp_path / "r.docx")
+    with pytest.raises(ReportError, match="does not exist"):
+        write_report(robot_a_report, tmp_path / "missing" / "r.html")
+
+
+def test_unknown_robot_and_bad_levels_are_refused() -> None:
+    project = load_sample("robot-a")
+    with pytest.raises(ReportError, match="no robot named nope"):
+        build_report(project, ReportOptions(robots=("nope",)))
+    with pytest.raises(ReportError, match="levels must be >= 2"):
+        build_report(project, ReportOptions(levels=1))
+
+
+def test_delta_design_report_shows_the_designed_tolerances() -> None:
+    from core.delta import ITEMS, check_design, design_tolerances
+
+    project = load_sample("delta")
+    before = check_design(project.delta)
+    assert not before.passed  # the sample's first guess breaks f_max at one pose
+    plain = build_report(project, ReportOptions(plots=False))
+    assert plain.passed is False
+    assert "FAIL" in render_html(plain)
+    report = build_report(project, ReportOptions(allocate=True, plots=False))
+    design = design_tolerances(project.delta)
+    assert report.passed is True
+    text = render_html(report)
+    for item, width in zip(ITEMS, design.widths, strict=True):
+        row = re.search(rf"<tr><td class=\"l\">{item}</td>(.*?)</tr>", text.split("Final tolerances")[1])
+        cells = re.findall(r"<td[^>]*>(.*?)</td>", row.group(1))
+        assert float(cells[5]) == pytest.approx(width * 1e3, abs=0.006)  # t [µm], 2 decimals
+    assert f"{design.cost:.5g}" in text
+
+
+def test_transfer_report_shows_the_working() -> None:
+    sample = load_sample("robot-a")
+    target = load_sample("robot-family").study("robot-b")
+    report = build_report(sample, replace(TABLES, targets=(target,)))
+    names = [r["name"] for r in report.summary["robots"]]
+    assert names == ["robot-a", "robot-b"]
+    text = render_html(report)
+    assert "Problem 1" in text
+    assert "Transfer to robot-b" in text
+    # robot B is robot A at half size (Table 3): Problem 1 halves every link tolerance.
+    a_tol = sample.main.robot.tolerances()
+    b_tol = report.summary["robots"][1]["tolerances"]
+    assert Tolerance(*b_tol["d1"]).width == pytest.approx(a_tol["d1"].width / 2, rel=1e-9)
+
+
+def test_autofix_option_reports_the_steps() -> None:
+    report = build_report(load_sample("robot-a"), replace(TABLES, autofix=True))
+    text = render_html(report)
+    assert "Design working: auto-fix" in text
+    assert re.search(r"<td class=\"r\">0</td><td class=\"l\">start</td>", text)
+
+
+def test_cli_report_writes_html_and_pdf(tmp_path, capsys) -> None:
+    html_out = tmp_path / "a.html"
+    assert main(["report", "sample:robot-a", "-o", str(html_out), "--levels", "2", "--no-plots",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc == {"output": str(html_out), "format": "html", "pages": 1, "passed": True,
+                   "robots": [{"name": "robot-a", "kind": "serial", "passed": True}]}
+    assert "<!DOCTYPE html>" in html_out.read_text(encoding="utf-8")
+    pdf_out = tmp_path / "d.pdf"
+    assert main(["report", "sample:delta", "-o", str(pdf_out), "--allocate", "--no-plots"]) == 0
+    err = capsys.readouterr().err
+    assert f"wrote {pdf_out} (PDF," in err
+    assert "delta PASS" in err
+    assert pdf_out.read_bytes().startswith(b"%PDF-")
+
+
+def test_cli_report_errors_name_the_input(tmp_path, capsys) -> None:
+    assert main(["report", "sample:robot-a", "-o", str(tmp_path / "a.txt")]) == 2
+    assert "a.txt: the report must end in .html or .pdf" in capsys.readouterr().err
+    assert main(["report", "sample:nope", "-o", str(tmp_path / "a.html")]) == 2
+    assert "no bundled sample 'nope'" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
