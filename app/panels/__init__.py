@@ -14,6 +14,8 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QAbstractItemView, QTableWidget, QTableWidgetItem
 
+#: Role holding a numeric cell's raw value (QTableWidgetItem shares Display and Edit roles).
+VALUE_ROLE = Qt.ItemDataRole.UserRole
 PASS_COLOUR = QColor(26, 127, 55)
 FAIL_COLOUR = QColor(176, 0, 32)
 PASS_STYLE = "color: #1a7f37; font-weight: bold;"
@@ -34,7 +36,7 @@ def make_table() -> QTableWidget:
 
 
 def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
-    """Replace the table's content: numbers right-aligned (``EditRole`` keeps the raw value).
+    """Replace the table's content: numbers right-aligned, their raw value under :data:`VALUE_ROLE`.
 
     A cell may be a plain value, or a ``(text, value)`` pair to show ``text``
     while keeping ``value``; ``"pass"`` / ``"FAIL"`` cells are coloured.
@@ -52,7 +54,7 @@ def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Seque
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 item.setText(str(value) if text is None else text)
             else:
-                item.setData(Qt.ItemDataRole.EditRole, value)
+                item.setData(VALUE_ROLE, value)
                 item.setText(text if text is not None else f"{value:g}")
                 item.setTextAlignment(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
             item.setToolTip(item.text())

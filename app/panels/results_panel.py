@@ -39,7 +39,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.models.combinations_model import CombinationsModel
-from app.panels import FAIL_STYLE, PASS_STYLE
+from app.panels import FAIL_STYLE, PASS_STYLE, VALUE_ROLE
 from app.plots.canvas import MplCanvas
 from app.plots.contributions import error_contributions
 from app.plots.draw import (
@@ -60,8 +60,7 @@ def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetIt
     item = QTableWidgetItem(text)
     item.setTextAlignment(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
     if value is not None:
-        item.setData(Qt.ItemDataRole.EditRole, value)
-        item.setText(text)
+        item.setData(VALUE_ROLE, value)
     item.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
     return item
 
@@ -287,9 +286,10 @@ class ResultsPanel(QWidget):
                 shown = math.degrees(value) if study.robot.joints[j].joint_type == "revolute" else value
                 self.summary.setItem(row, 1 + j, _numeric_item(f"{shown:.4f}"))
             self.summary.setItem(row, dof + 1, _numeric_item(f"{pose.combinations:,}"))
-            self.summary.setItem(row, dof + 2, _numeric_item(f"{pose.max_distance:.6f}"))
-            self.summary.setItem(row, dof + 3, _numeric_item(f"{pose.outside:,}"))
-            self.summary.setItem(row, dof + 4, _numeric_item(f"{pose.outside_percent:.3f}"))
+            self.summary.setItem(row, dof + 2, _numeric_item(f"{pose.max_distance:.6f}", pose.max_distance))
+            self.summary.setItem(row, dof + 3, _numeric_item(f"{pose.outside:,}", pose.outside))
+            self.summary.setItem(row, dof + 4, _numeric_item(f"{pose.outside_percent:.3f}",
+                                                             pose.outside_percent))
             verdict = QTableWidgetItem("pass" if pose.passed else "FAIL")
             verdict.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
             verdict.setTextAlignment(Qt.AlignmentFlag.AlignCenter)

@@ -420,7 +420,7 @@ def plot_tolerance_bars(
     ax.set_xticks(x, list(names))
     ax.set_ylabel(f"deviation [{unit}]")
     ax.set_xlim(-0.6, count - 0.4)
-    ax.legend(loc="upper right", fontsize="small")
+    ax.legend(loc="best", fontsize="small")
     ax.grid(axis="y", linewidth=0.3, alpha=0.6)
     if title is not None:
         ax.set_title(title, fontsize="medium")

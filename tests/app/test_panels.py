@@ -14,6 +14,7 @@ from app.panels.results_panel import ResultsPanel, sample_result  # noqa: E402
 from core.check import check_study  # noqa: E402
 
 EDIT = Qt.ItemDataRole.EditRole
+VALUE = Qt.ItemDataRole.UserRole  # app.panels.VALUE_ROLE: raw numbers of the small tables
 
 
 @pytest.fixture(scope="module")
@@ -27,16 +28,19 @@ def passing_check():
     return sample_result("table-2")
 
 
-@pytest.fixture
-def results_panel(qtbot, failing_check):
+@pytest.fixture(scope="module")
+def results_panel(qapp, failing_check):
+    """One shown panel for the module (building and drawing it takes a second or two)."""
     panel = ResultsPanel()
-    qtbot.addWidget(panel)
     panel.resize(1400, 900)
     panel.set_check_result(*failing_check)
     panel.show()
-    qtbot.waitExposed(panel)
-    qtbot.wait(50)
-    return panel
+    for _ in range(20):
+        qapp.processEvents()
+    yield panel
+    panel.close()
+    panel.deleteLater()
+    qapp.processEvents()
 
 
 def _count_draws(panel: ResultsPanel) -> dict[str, list[int]]:
@@ -61,6 +65,7 @@ def test_summary_rows_and_verdict(results_panel, failing_check):
                       if panel.summary.horizontalHeaderItem(c).text() == "max distance [mm]")
     for row, pose in enumerate(result.poses):
         assert float(panel.summary.item(row, max_column).text()) == pytest.approx(pose.max_distance, abs=1e-6)
+        assert panel.summary.item(row, max_column).data(VALUE) == pose.max_distance
         assert panel.summary.item(row, panel.summary.columnCount() - 1).text() == "FAIL"
     # The worst pose is shown first, its worst combination at the top of the table.
     assert panel.current_pose == result.worst_pose
@@ -128,9 +133,12 @@ def test_outside_only_and_go_to_worst(qtbot, results_panel, failing_check):
     assert panel.model.rowCount() == pose.combinations
 
 
-def test_clear_and_refuse_results_without_distances(qtbot, results_panel, failing_check):
+def test_clear_and_refuse_results_without_distances(qtbot, failing_check):
     study, result = failing_check
-    panel = results_panel
+    panel = ResultsPanel()
+    qtbot.addWidget(panel)
+    panel.set_check_result(study, result)
+    assert panel.model.rowCount() == result.poses[result.worst_pose].combinations
     panel.clear()
     assert panel.summary.rowCount() == 0
     assert panel.model.rowCount() == 0
@@ -139,3 +147,235 @@ def test_clear_and_refuse_results_without_distances(qtbot, results_panel, failin
     bare = check_study(study)
     with pytest.raises(ValueError, match="keep_distances=True"):
         panel.set_check_result(study, bare)
+
+
+# ---- Allocation panel
+
+
+@pytest.fixture(scope="module")
+def allocation():
+    from app.panels.allocation_panel import sample_allocation
+
+    return sample_allocation()
+
+
+@pytest.fixture(scope="module")
+def autofix_two_poses():
+    """The §VI.IV auto-fix on robot A's first two survey poses (a few exact re-checks)."""
+    from app.panels.allocation_panel import sample_autofix
+
+    return sample_autofix(poses=2)
+
+
+def _column(table, title):
+    from app.panels import header_texts
+
+    return header_texts(table).index(title)
+
+
+def _bar_intervals(container):
+    return np.array([[p.get_y(), p.get_y() + p.get_height()] for p in container.patches])
+
+
+def test_allocation_panel_shows_the_allocated_tolerances(qtbot, allocation):
+    from app.panels import tolerance_text
+    from app.panels.allocation_panel import ANGLE_PLOT_SCALE, AllocationPanel
+
+    study, result = allocation
+    panel = AllocationPanel()
+    qtbot.addWidget(panel)
+    panel.show()
+    qtbot.waitExposed(panel)
+    counts = []
+    panel.bars_canvas.canvas.mpl_connect("draw_event", lambda _e: counts.append(1))
+    panel.set_allocation(result, before=study.robot.tolerances(), study=study)
+    qtbot.wait(200)
+    assert counts == [1]
+    assert panel.summary.text().startswith("PASS" if result.check.passed else "FAIL")
+    table = panel.tolerances
+    after = _column(table, "after")
+    before = _column(table, "before")
+    shown = {table.item(r, 0).text(): r for r in range(table.rowCount())}
+    assert set(shown) == set(result.tolerances)
+    for pid, tol in result.tolerances.items():
+        assert table.item(shown[pid], after).text() == tolerance_text(tol.lower, tol.upper)
+        old = study.robot.tolerance(pid)
+        assert table.item(shown[pid], before).text() == tolerance_text(old.lower, old.upper)
+    # Steps: each group alone, then the combined exact check.
+    steps = panel.steps
+    assert [steps.item(r, 0).text() for r in range(steps.rowCount())] == [
+        "link group", "joint group", "combined"]
+    distance = _column(steps, "max distance [mm]")
+    assert steps.item(2, distance).data(VALUE) == pytest.approx(result.check.max_distance)
+    assert steps.item(0, distance).data(VALUE) == pytest.approx(result.link_group.max_distance)
+    # Bars: lengths in mm, angles in mrad, spanning lower..upper.
+    length_ax, angle_ax = panel.bars_canvas.figure.axes
+    lengths = [t.get_text() for t in length_ax.get_xticklabels()]
+    angles = [t.get_text() for t in angle_ax.get_xticklabels()]
+    assert sorted(lengths + angles) == sorted(result.tolerances)
+    after_bars = [c for c in length_ax.containers if c.get_label() == "allocated"][0]
+    np.testing.assert_allclose(
+        _bar_intervals(after_bars),
+        [[result.tolerances[p].lower, result.tolerances[p].upper] for p in lengths], atol=1e-15)
+    after_angles = [c for c in angle_ax.containers if c.get_label() == "allocated"][0]
+    np.testing.assert_allclose(
+        _bar_intervals(after_angles),
+        [[ANGLE_PLOT_SCALE * result.tolerances[p].lower, ANGLE_PLOT_SCALE * result.tolerances[p].upper]
+         for p in angles], atol=1e-12)
+
+
+def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
+    from app.panels import table_texts
+    from app.panels.allocation_panel import AllocationPanel
+
+    study, result = autofix_two_poses
+    assert len(result.steps) >= 2
+    panel = AllocationPanel()
+    qtbot.addWidget(panel)
+    panel.set_autofix(result, study=study)
+    steps = panel.steps
+    assert steps.rowCount() == len(result.steps)
+    distance = _column(steps, "max distance [mm]")
+    outside = _column(steps, "outside")
+    for row, step in enumerate(result.steps):
+        assert steps.item(row, 1).text() == step.action
+        assert steps.item(row, distance).data(VALUE) == pytest.approx(step.max_distance)
+        assert steps.item(row, outside).data(VALUE) == step.outside
+        assert steps.item(row, _column(steps, "pass")).text() == ("pass" if step.passed else "FAIL")
+    assert steps.item(0, _column(steps, "pass")).text() == "FAIL"
+    # Independent exact check of the final set: the last step's distance is the truth.
+    recheck = check_study(study.with_robot(result.robot))
+    assert steps.item(steps.rowCount() - 1, distance).data(VALUE) == pytest.approx(
+        recheck.max_distance, abs=1e-9)
+    # The step plot has one bar per step and the r line.
+    ax = panel.steps_canvas.figure.axes[0]
+    heights = [p.get_height() for p in ax.containers[0].patches]
+    np.testing.assert_allclose(heights, [s.max_distance for s in result.steps])
+    assert ax.lines[0].get_ydata()[0] == study.radius
+    # The JSON document gives the same tables.
+    texts = table_texts(panel.steps), table_texts(panel.tolerances)
+    panel.clear()
+    assert panel.steps.rowCount() == 0
+    panel.set_autofix(result.to_dict(), study=study)
+    assert (table_texts(panel.steps), table_texts(panel.tolerances)) == texts
+
+
+# ---- Transfer panel
+
+
+@pytest.fixture(scope="module")
+def family():
+    from app.panels.transfer_panel import sample_family
+
+    return sample_family()
+
+
+def _working(panel):
+    table = panel.working
+    return {table.item(r, 0).text(): table.item(r, 1) for r in range(table.rowCount())}
+
+
+def test_transfer_panel_family_and_problem_3_working(qtbot, family):
+    from app.panels import tolerance_text
+    from app.panels.transfer_panel import TransferPanel
+
+    panel = TransferPanel()
+    qtbot.addWidget(panel)
+    panel.set_transfer(family)
+    assert not panel.family_box.isHidden()
+    names = [panel.family.item(r, 0).text() for r in range(panel.family.rowCount())]
+    assert names == [r.name for r in family.results]
+    # Robot B first (Problem 1, §VI.II.I): k = k_r = 2, Table 4's ±0.075 for d1.
+    working = _working(panel)
+    assert working["k"].data(VALUE) == pytest.approx(2.0)
+    assert working["k_r"].data(VALUE) == pytest.approx(2.0)
+    final = panel.tolerances.horizontalHeaderItem(
+        [panel.tolerances.horizontalHeaderItem(c).text()
+         for c in range(panel.tolerances.columnCount())].index("final"))
+    assert final is not None
+    # Select robot D (Problem 3, §VI.III): r_C chosen 0.7 mm, m = 0.1, i1 = 7, i2 = 5.
+    d = names.index("robot-d")
+    panel.family.selectRow(d)
+    working = _working(panel)
+    assert working["problem"].text().startswith("Problem 3")
+    assert working["r_C chosen"].data(VALUE) == pytest.approx(0.7)
+    assert working["m"].data(VALUE) == pytest.approx(0.1)
+    assert working["i1"].data(VALUE) == 7
+    assert working["i2"].data(VALUE) == 5
+    assert working["scale factor"].data(VALUE) == pytest.approx(5 / 7)
+    result = family.results[d]
+    table = panel.tolerances
+    headers = [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
+    assert headers[:4] == ["parameter", "sample", "robot C", "rule (C)"]
+    rows = {table.item(r, 0).text(): r for r in range(table.rowCount())}
+    for pid, tol in result.tolerances.items():
+        assert table.item(rows[pid], headers.index("final")).text() == tolerance_text(tol.lower, tol.upper)
+    # Eq. 17 for d1: 0.15 · 250/335 = ±0.111940 (the paper's ±0.112).
+    assert table.item(rows["d1"], headers.index("robot C")).text() == "±0.111940"
+    # The plot: robot C's r per pose (Table 10) and the final check per pose.
+    ax = panel.canvas.figure.axes[0]
+    assert len(ax.containers) == 2
+    np.testing.assert_allclose([p.get_height() for p in ax.containers[1].patches],
+                               [p.max_distance for p in result.check.poses])
+
+
+def test_transfer_panel_single_result(qtbot, family):
+    from app.panels.transfer_panel import TransferPanel
+
+    panel = TransferPanel()
+    qtbot.addWidget(panel)
+    result = family.results[1]  # robot B', Problem 2 (§VI.II.II case 1)
+    panel.set_transfer(result)
+    assert panel.family_box.isHidden()
+    assert panel.summary.text().startswith("PASS — Problem 2")
+    working = _working(panel)
+    assert working["i2"].data(VALUE) / working["i1"].data(VALUE) == pytest.approx(0.3 / 0.5)
+    panel.clear()
+    assert panel.working.rowCount() == 0
+
+
+# ---- Delta results panel
+
+
+@pytest.fixture(scope="module")
+def delta_design():
+    from app.panels.delta_results_panel import sample_design
+
+    return sample_design()
+
+
+def test_delta_panel_matches_the_cli_document_and_check(qtbot, delta_design):
+    from app.cli.delta_design import build_report
+    from app.panels import table_texts
+    from app.panels.delta_results_panel import DeltaResultsPanel
+    from core.delta import ITEMS, check_design
+    from core.io.project import load_sample
+
+    panel = DeltaResultsPanel()
+    qtbot.addWidget(panel)
+    panel.set_design(delta_design)
+    assert panel.summary.text().startswith("PASS")
+    table = panel.tolerances
+    assert table.rowCount() == 7
+    widths = [table.item(r, 1).data(VALUE) for r in range(7)]
+    np.testing.assert_allclose(widths, delta_design.widths, rtol=1e-12)
+    check = check_design(delta_design.robot)
+    poses = panel.poses
+    f_closed = _column(poses, "f closed loop [mm]")
+    f_centroid = _column(poses, "f centroid [mm]")
+    for k, pose in enumerate(check.poses):
+        assert poses.item(k, f_closed).data(VALUE) == pytest.approx(pose.f_closed_loop, rel=1e-12)
+        assert poses.item(k, f_centroid).data(VALUE) == pytest.approx(pose.f_centroid, rel=1e-12)
+    # Fig. 8 bars: the designed widths t1..t7.
+    widths_ax = panel.canvas.figure.axes[0]
+    np.testing.assert_allclose([p.get_height() for p in widths_ax.containers[0].patches],
+                               delta_design.widths, rtol=1e-12)
+    assert [t.get_text() for t in widths_ax.get_xticklabels()] == [f"t{i}" for i in range(1, 8)]
+    shares_ax = panel.canvas.figure.axes[1]
+    assert sum(p.get_height() for p in shares_ax.containers[0].patches) == pytest.approx(100.0)
+    assert list(delta_design.shares) == list(ITEMS)
+    # The CLI's own document (an independent builder) gives the same tables.
+    texts = table_texts(panel.tolerances), table_texts(panel.poses)
+    doc, _robot = build_report(load_sample("delta").delta)
+    panel.set_design(doc)
+    assert (table_texts(panel.tolerances), table_texts(panel.poses)) == texts
