@@ -90,9 +90,11 @@ def test_iso_grade_column_matches_the_computed_table(robot_a_html: str) -> None:
     assert it_value_um(10, 335) / 2e3 <= 0.15 < it_value_um(11, 335) / 2e3
     row = re.search(r"<tr><td class=\"l\">d1</td>(.*?)</tr>", robot_a_html).group(1)
     assert "IT10" in row
-    # q1 ±0.000393 rad read as an encoder of 2π/0.000393 ≈ 15,988 counts.
+    # q1 ±h rad read as an encoder of N = 2π/h counts per revolution (h from the sample file).
+    doc = json.loads((SAMPLES_DIR / "robot-a.robotol.json").read_text(encoding="utf-8"))
+    lower, upper = doc["robots"][0]["joints"][0]["tolerances"]["q"]
     row = re.search(r"<tr><td class=\"l\">q1</td>(.*?)</tr>", robot_a_html).group(1)
-    assert f"{2 * math.pi / 0.000393:,.0f} counts/rev" in row
+    assert f"{2 * math.pi / max(-lower, upper):,.0f} counts/rev" in row
 
 
 def test_failing_robot_is_reported_as_fail() -> None:
