@@ -1,22 +1,14 @@
 """ISO 286-1 standard tolerance grades IT5…IT12 for nominal sizes up to 500 mm.
 
-The table is *computed*, not typed in: for each nominal size range
-``(D_lo, D_hi]`` the standard tolerance factor is
-
-    i = 0.45 · D^(1/3) + 0.001 · D   [µm],  D = sqrt(D_lo · D_hi)  [mm]
-
-(the geometric mean of the range; the first range 0–3 mm uses D = sqrt(1·3)),
-and grade ``ITn`` is ``multiplier(n) · i`` with the multipliers 7, 10, 16, 25,
-40, 64, 100, 160 for IT5…IT12. Values are rounded to 1 µm up to 100 µm, to
-5 µm up to 200 µm and to 10 µm above.
-
-The printed table of ISO 286-1 was harmonised by hand after the same
-computation, and about a quarter of its entries (mostly the 0–10 mm rows
-and the coarse grades) are a few µm *larger* than the formula gives (at most
-17 %, in the 0–3 mm row); the formula's values are never larger than
-the printed ones, so a tolerance rounded down to a computed grade is always
-inside the printed grade as well. The tests check the computed table against
-the printed values.
+The values are the printed table of ISO 286-1 (Table 1), not the formula it
+was derived from. The formula (``i = 0.45 D^(1/3) + 0.001 D`` µm with ``D``
+the geometric mean of the size range, times 7, 10, 16, 25, 40, 64, 100, 160
+for IT5…IT12, then rounded) gives about a quarter of the entries a few µm
+*smaller* than the printed ones, because the standard harmonised its table by
+hand. A drawing that says "IT11" allows the printed width, so a tolerance
+rounded to a grade here must be that printed width: a formula value would be
+checked tighter than what the part may be made to. The tests compare this
+table with the formula as an independent check of the typing.
 
 A tolerance grade is a *width* (upper minus lower deviation); the symmetric
 half-width is half of it. Units: sizes in mm, table values in µm, the
@@ -25,17 +17,30 @@ rounding helpers in mm.
 
 from __future__ import annotations
 
-import math
-
 #: Upper limits (mm, inclusive) of the nominal size ranges; the first starts at 0.
 SIZE_RANGES: tuple[tuple[float, float], ...] = tuple(
     zip((0.0, 3.0, 6.0, 10.0, 18.0, 30.0, 50.0, 80.0, 120.0, 180.0, 250.0, 315.0, 400.0),
         (3.0, 6.0, 10.0, 18.0, 30.0, 50.0, 80.0, 120.0, 180.0, 250.0, 315.0, 400.0, 500.0),
         strict=True)
 )
-#: Grades covered and their multipliers of the tolerance factor i.
-GRADE_MULTIPLIERS: dict[int, int] = {5: 7, 6: 10, 7: 16, 8: 25, 9: 40, 10: 64, 11: 100, 12: 160}
-GRADES: tuple[int, ...] = tuple(GRADE_MULTIPLIERS)
+#: Grades covered.
+GRADES: tuple[int, ...] = (5, 6, 7, 8, 9, 10, 11, 12)
+#: ISO 286-1 Table 1: IT5…IT12 in µm, one row per entry of :data:`SIZE_RANGES`.
+_PRINTED_UM: tuple[tuple[int, ...], ...] = (
+    (4, 6, 10, 14, 25, 40, 60, 100),
+    (5, 8, 12, 18, 30, 48, 75, 120),
+    (6, 9, 15, 22, 36, 58, 90, 150),
+    (8, 11, 18, 27, 43, 70, 110, 180),
+    (9, 13, 21, 33, 52, 84, 130, 210),
+    (11, 16, 25, 39, 62, 100, 160, 250),
+    (13, 19, 30, 46, 74, 120, 190, 300),
+    (15, 22, 35, 54, 87, 140, 220, 350),
+    (18, 25, 40, 63, 100, 160, 250, 400),
+    (20, 29, 46, 72, 115, 185, 290, 460),
+    (23, 32, 52, 81, 130, 210, 320, 520),
+    (25, 36, 57, 89, 140, 230, 360, 570),
+    (27, 40, 63, 97, 155, 250, 400, 630),
+)
 
 
 def size_range(nominal: float) -> tuple[float, float] | None:
@@ -43,21 +48,7 @@ def size_range(nominal: float) -> tuple[float, float] | None:
     size = abs(float(nominal))
     if not 0.0 < size <= SIZE_RANGES[-1][1]:
         return None
-    for lo, hi in SIZE_RANGES:
-        if size <= hi:
-            return lo, hi
-    return None  # pragma: no cover - unreachable
-
-
-def tolerance_factor(lo: float, hi: float) -> float:
-    """Standard tolerance factor i (µm) of the size range ``(lo, hi]`` in mm."""
-    mean = math.sqrt(max(lo, 1.0) * hi)
-    return 0.45 * mean ** (1.0 / 3.0) + 0.001 * mean
-
-
-def _round_it(value_um: float) -> float:
-    step = 1.0 if value_um <= 100.0 else 5.0 if value_um <= 200.0 else 10.0
-    return step * math.floor(value_um / step + 0.5)
+    return next(limits for limits in SIZE_RANGES if size <= limits[1])
 
 
 def it_value_um(grade: int, nominal: float) -> float:
@@ -68,21 +59,19 @@ def it_value_um(grade: int, nominal: float) -> float:
     ValueError
         If the grade is not one of IT5…IT12 or the size is outside 0 < size ≤ 500 mm.
     """
-    if grade not in GRADE_MULTIPLIERS:
+    if grade not in GRADES:
         raise ValueError(f"ISO 286 grade IT{grade} is not tabulated here (IT5…IT12 only)")
     limits = size_range(nominal)
     if limits is None:
         raise ValueError(
             f"nominal size {nominal} mm is outside the ISO 286 table used here (0 < size <= 500 mm)")
-    return _round_it(GRADE_MULTIPLIERS[grade] * tolerance_factor(*limits))
+    return float(_PRINTED_UM[SIZE_RANGES.index(limits)][GRADES.index(grade)])
 
 
 def it_table() -> dict[tuple[float, float], dict[int, float]]:
-    """The whole computed table: ``{(lo, hi): {grade: width µm}}``."""
-    return {
-        (lo, hi): {g: _round_it(m * tolerance_factor(lo, hi)) for g, m in GRADE_MULTIPLIERS.items()}
-        for lo, hi in SIZE_RANGES
-    }
+    """The whole table: ``{(lo, hi): {grade: width µm}}``."""
+    return {limits: {g: float(v) for g, v in zip(GRADES, row, strict=True)}
+            for limits, row in zip(SIZE_RANGES, _PRINTED_UM, strict=True)}
 
 
 def round_down_to_grade(half_width: float, nominal: float) -> tuple[int, float] | None:
