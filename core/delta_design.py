@@ -216,6 +216,45 @@ class DeltaDesignResult:
     solver: str
     model: str
 
+    def to_dict(self) -> dict[str, Any]:
+        """The ``robotol delta-design --json`` document: the design and its check of both σ models."""
+        from core.delta import ITEMS
+
+        check = check_design(self.robot, model=self.model)
+        poses = self.robot.poses_array
+        return {
+            "robot": self.robot.name,
+            "tolerances": {k: [float(lo), float(hi)] for k, (lo, hi) in self.robot.tolerances.items()},
+            "check": {
+                "passed": bool(check.passed),
+                "f_max": float(check.f_max),
+                "model": check.model,
+                "poses": [{
+                    "xyz": _floats(p.xyz),
+                    "sigma": {"centroid": _floats(p.sigma_centroid),
+                              "closed_loop": _floats(p.sigma_closed_loop)},
+                    "f": {"centroid": float(p.f_centroid), "closed_loop": float(p.f_closed_loop)},
+                } for p in check.poses],
+            },
+            "cost": float(self.cost),
+            "active": {
+                "poses": [{"index": int(i), "xyz": _floats(poses[i]), "f": float(self.f[i])}
+                          for i in self.active_poses],
+                "bounds": dict(self.active_bounds),
+            },
+            "shares": {"pose": int(self.share_pose), "of": "f^2", **self.shares},
+            "widths": {k: float(t) for k, t in zip(ITEMS, self.widths, strict=True)},
+            "c_pd": self.robot.c_pd(),
+            "model": self.model,
+            "solver": {"name": self.solver, "success": bool(self.success), "message": self.message,
+                       "iterations": int(self.iterations)},
+            "units": {"length": "mm", "angle": "rad"},
+        }
+
+
+def _floats(values: Any) -> list[float]:
+    return [float(v) for v in np.asarray(values, dtype=float).reshape(-1)]
+
 
 def design_tolerances(robot: DeltaRobot, *, model: str | None = None, solver: str = "auto",
                       tol: float = 1e-10, maxiter: int = 500, poses: Sequence[int] | None = None,

@@ -9,23 +9,14 @@ cost, the binding constraint and each tolerance's share of ``f²``.
 from __future__ import annotations
 
 import argparse
-import json
+import dataclasses
 import math
-import os
 import sys
-import tempfile
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from core.delta import ITEMS, DeltaRobot, check_design, design_tolerances
-
-SAMPLES_DIR = Path(__file__).resolve().parents[2] / "resources" / "samples"
-
-
-class _InputError(Exception):
-    pass
+from app.cli.common import CommandError, load, print_json
+from core.delta import ITEMS, DeltaRobot, design_tolerances
+from core.io.project import save_project
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -41,89 +32,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def _load_project(spec: str) -> dict[str, Any]:
-    if spec.startswith("sample:"):
-        name = spec[len("sample:"):]
-        path = SAMPLES_DIR / f"{name}.robotol.json"
-        if not name or not path.is_file():
-            known = sorted(p.name[: -len(".robotol.json")]
-                           for p in SAMPLES_DIR.glob("*.robotol.json"))
-            raise _InputError(f"{spec}: no such sample; known samples: {', '.join(known)}")
-    else:
-        path = Path(spec)
-        if not path.is_file():
-            raise _InputError(f"{spec}: no such file")
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise _InputError(f"{spec}: cannot read project JSON ({exc})") from None
-    if not isinstance(doc, dict) or doc.get("format") != "robotol-project":
-        raise _InputError(f"{spec}: not a robotol project (format must be 'robotol-project')")
-    version = doc.get("version")
-    if not isinstance(version, int) or version > 1:
-        raise _InputError(f"{spec}: unsupported project version {version!r} (this robotol "
-                          "reads version 1)")
-    if doc.get("delta") is None:
-        raise _InputError(f"{spec}: the project holds no delta robot (key 'delta')")
-    return doc
-
-
-def _floats(v: Any) -> Any:
-    if isinstance(v, np.ndarray):
-        return [float(x) for x in v.tolist()]
-    if isinstance(v, (np.floating, float)):
-        return float(v)
-    return v
-
-
 def build_report(robot: DeltaRobot) -> tuple[dict[str, Any], DeltaRobot]:
     """Design and check; returns the JSON document and the robot with the new tolerances."""
-    res = design_tolerances(robot)
-    chk = check_design(res.robot)
-    poses = robot.poses_array
-    doc: dict[str, Any] = {
-        "robot": robot.name,
-        "tolerances": {k: [float(lo), float(hi)] for k, (lo, hi) in res.robot.tolerances.items()},
-        "check": {
-            "passed": bool(chk.passed),
-            "f_max": float(chk.f_max),
-            "model": chk.model,
-            "poses": [{
-                "xyz": _floats(p.xyz),
-                "sigma": {"centroid": _floats(p.sigma_centroid),
-                          "closed_loop": _floats(p.sigma_closed_loop)},
-                "f": {"centroid": p.f_centroid, "closed_loop": p.f_closed_loop},
-            } for p in chk.poses],
-        },
-        "cost": float(res.cost),
-        "active": {
-            "poses": [{"index": i, "xyz": _floats(poses[i]), "f": float(res.f[i])}
-                      for i in res.active_poses],
-            "bounds": dict(res.active_bounds),
-        },
-        "shares": {"pose": res.share_pose, "of": "f^2", **res.shares},
-        "widths": {k: float(t) for k, t in zip(ITEMS, res.widths, strict=True)},
-        "c_pd": robot.c_pd(),
-        "model": res.model,
-        "solver": {"name": res.solver, "success": res.success, "message": res.message,
-                   "iterations": res.iterations},
-        "units": {"length": "mm", "angle": "rad"},
-    }
-    return doc, res.robot
-
-
-def _write_atomic(path: Path, doc: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(doc, fh, indent=2, allow_nan=False)
-            fh.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    result = design_tolerances(robot)
+    return result.to_dict(), result.robot
 
 
 def _print_table(doc: dict[str, Any]) -> None:
@@ -152,31 +64,20 @@ def _print_table(doc: dict[str, Any]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; 0 on success, 2 on a bad input, 1 if the design fails its check."""
-    try:
-        project = _load_project(args.project)
-        try:
-            robot = DeltaRobot.from_dict(project["delta"])
-        except ValueError as exc:
-            raise _InputError(f"{args.project}: {exc}") from None
-        doc, designed = build_report(robot)
-    except _InputError as exc:
-        sys.stderr.write(f"robotol delta-design: {exc}\n")
-        return 2
+    project = load(args.project)
+    if project.delta is None:
+        raise CommandError(f"{args.project}: the project holds no delta robot (key 'delta')")
+    doc, designed = build_report(project.delta)
     if not all(math.isfinite(v) for v in doc["widths"].values()):
         sys.stderr.write("robotol delta-design: the solver returned non-finite tolerances\n")
         return 1
-    output = getattr(args, "output", None)
-    if output:
-        new = dict(project)
-        new["delta"] = designed.to_dict()
+    if args.output:
         try:
-            _write_atomic(Path(output), new)
+            save_project(dataclasses.replace(project, delta=designed), args.output)
         except OSError as exc:
-            sys.stderr.write(f"robotol delta-design: cannot write {output}: {exc}\n")
-            return 2
+            raise CommandError(f"cannot write {args.output}: {exc}") from None
     if args.json:
-        json.dump(doc, sys.stdout, indent=1, allow_nan=False)
-        sys.stdout.write("\n")
+        print_json(doc)
     else:
         _print_table(doc)
     return 0 if doc["check"]["passed"] else 1

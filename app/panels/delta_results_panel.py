@@ -19,7 +19,6 @@ import sys
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QApplication, QLabel, QSplitter, QVBoxLayout, QWidget
 
@@ -37,46 +36,12 @@ def design_document(result: Any) -> dict[str, Any]:
 
     Parameters
     ----------
-    result : mapping, object with ``to_dict()``, or ``core.delta.DeltaDesignResult``
-        A mapping is taken as the document itself. A design result without
-        ``to_dict()`` is checked with ``core.delta.check_design`` to add the
-        per-pose σ of both models.
+    result : mapping or ``core.delta.DeltaDesignResult``
+        A mapping is taken as the document itself; a result gives its ``to_dict()``.
     """
     if isinstance(result, Mapping):
         return dict(result)
-    if hasattr(result, "to_dict"):
-        return dict(result.to_dict())
-    from core.delta import ITEMS, check_design
-
-    robot = result.robot
-    check = check_design(robot, model=result.model)
-    poses = robot.poses_array
-
-    def floats(values: Any) -> list[float]:
-        return [float(v) for v in np.asarray(values, dtype=float).reshape(-1)]
-
-    return {
-        "robot": robot.name,
-        "tolerances": {k: [float(lo), float(hi)] for k, (lo, hi) in robot.tolerances.items()},
-        "check": {
-            "passed": bool(check.passed), "f_max": float(check.f_max), "model": check.model,
-            "poses": [{"xyz": floats(p.xyz),
-                       "sigma": {"centroid": floats(p.sigma_centroid),
-                                 "closed_loop": floats(p.sigma_closed_loop)},
-                       "f": {"centroid": p.f_centroid, "closed_loop": p.f_closed_loop}}
-                      for p in check.poses],
-        },
-        "cost": float(result.cost),
-        "active": {"poses": [{"index": i, "xyz": floats(poses[i]), "f": float(result.f[i])}
-                             for i in result.active_poses],
-                   "bounds": dict(result.active_bounds)},
-        "shares": {"pose": result.share_pose, "of": "f^2", **result.shares},
-        "widths": {k: float(t) for k, t in zip(ITEMS, result.widths, strict=True)},
-        "c_pd": robot.c_pd(),
-        "model": result.model,
-        "solver": {"name": result.solver, "success": result.success, "message": result.message,
-                   "iterations": result.iterations},
-    }
+    return dict(result.to_dict())
 
 
 class DeltaResultsPanel(QWidget):

@@ -13,34 +13,12 @@ import os
 import tempfile
 from pathlib import Path
 
-from matplotlib import cbook
 from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg, NavigationToolbar2QT
 from matplotlib.figure import Figure
-from PySide6.QtGui import QIcon
 from PySide6.QtWidgets import QSizePolicy, QVBoxLayout, QWidget
 
 #: Formats :meth:`MplCanvas.export` writes (the toolbar's dialog offers these among others).
 EXPORT_FORMATS = ("png", "svg", "pdf")
-
-
-class NavigationToolbar(NavigationToolbar2QT):
-    """matplotlib's Qt navigation toolbar with plain PNG icons.
-
-    matplotlib 3.11's icon engine asks PySide6 ≥ 6.10 for the deprecated
-    ``Qt.AA_UseHighDpiPixmaps`` on every paint, a ``DeprecationWarning`` that
-    the test suite turns into an error inside a Qt virtual; a plain
-    :class:`~PySide6.QtGui.QIcon` from the bundled PNGs (the ``_large`` one
-    for high-DPI screens) avoids it. Should matplotlib rename its private
-    ``_icon`` hook, this override simply stops applying.
-    """
-
-    def _icon(self, name: str) -> QIcon:
-        path = Path(cbook._get_data_path("images", name))
-        icon = QIcon()
-        for candidate in (path.with_suffix(".png"), path.with_name(f"{path.stem}_large.png")):
-            if candidate.exists():
-                icon.addFile(str(candidate))
-        return icon
 
 
 class MplCanvas(QWidget):
@@ -60,7 +38,7 @@ class MplCanvas(QWidget):
     figure : matplotlib.figure.Figure
         Laid out with ``layout="constrained"`` so labels are never cut off.
     canvas : FigureCanvasQTAgg
-    toolbar : NavigationToolbar or None
+    toolbar : NavigationToolbar2QT or None
     """
 
     def __init__(self, parent: QWidget | None = None, *, figsize: tuple[float, float] = (5.0, 4.0),
@@ -71,7 +49,7 @@ class MplCanvas(QWidget):
         self.canvas.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Expanding)
         self.canvas.setMinimumSize(160, 120)
         self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Expanding)
-        self.toolbar = NavigationToolbar(self.canvas, self) if toolbar else None
+        self.toolbar = NavigationToolbar2QT(self.canvas, self) if toolbar else None
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.setSpacing(0)

@@ -1,20 +1,12 @@
-"""``robotol delta-design`` (app/cli/delta_design.py) through its parser and ``run()``."""
+"""``robotol delta-design`` (app/cli/delta_design.py) through ``robotol``'s ``main()``."""
 
-import argparse
 import json
 
 import pytest
 
-from app.cli import delta_design
+from app.cli import main as _run
 from core.delta import ITEMS, DeltaRobot
-
-
-def _run(argv):
-    parser = argparse.ArgumentParser(prog="robotol")
-    sub = parser.add_subparsers(dest="command")
-    delta_design.add_parser(sub)
-    args = parser.parse_args(argv)
-    return args.run(args)
+from core.io.project import SAMPLES_DIR
 
 
 def test_sample_delta_json(capsys):
@@ -59,7 +51,7 @@ def test_table_and_output_file(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(("spec", "match"), [
-    ("sample:nope", "no such sample"),
+    ("sample:nope", "no bundled sample 'nope'"),
     ("/nonexistent/x.robotol.json", "no such file"),
 ])
 def test_errors_go_to_stderr(spec, match, capsys):
@@ -71,7 +63,6 @@ def test_errors_go_to_stderr(spec, match, capsys):
 
 
 def test_bad_robot_is_named(tmp_path, capsys):
-    from app.cli.delta_design import SAMPLES_DIR
     doc = json.loads((SAMPLES_DIR / "delta.robotol.json").read_text())
     doc["delta"]["geometry"]["L2"] = -1
     bad = tmp_path / "bad.robotol.json"
