@@ -22,6 +22,7 @@ from PySide6.QtCore import (
     QModelIndex,
     QPersistentModelIndex,
     Qt,
+    QTimer,
 )
 from PySide6.QtGui import QGuiApplication, QKeyEvent, QKeySequence, QValidator
 from PySide6.QtWidgets import (
@@ -130,6 +131,23 @@ class SheetView(QTableView):
         self.horizontalHeader().setDefaultSectionSize(92)
         self.horizontalHeader().setStretchLastSection(False)
         self.verticalHeader().setDefaultSectionSize(24)
+        #: Smallest width per column, px (e.g. a settings sheet's value column).
+        self.column_minimums: dict[int, int] = {}
+        self._fit_timer = QTimer(self)
+        self._fit_timer.setSingleShot(True)
+        self._fit_timer.setInterval(0)
+        self._fit_timer.timeout.connect(self.fit_columns)
+
+    def setModel(self, model: QAbstractItemModel | None) -> None:
+        old = self.model()
+        if old is not None:
+            for signal in (old.modelReset, old.rowsInserted, old.columnsInserted):
+                signal.disconnect(self._fit_timer.start)
+        super().setModel(model)
+        if model is not None:
+            # Refit once the contents change shape (another project, pasted rows…).
+            for signal in (model.modelReset, model.rowsInserted, model.columnsInserted):
+                signal.connect(self._fit_timer.start)
 
     # ---- Public API
 
@@ -159,8 +177,8 @@ class SheetView(QTableView):
         for column in range(model.columnCount()):
             if stretch and column == model.columnCount() - 1:
                 continue
-            width = self.columnWidth(column) + 8
-            self.setColumnWidth(column, max(minimum, min(maximum, width)))
+            width = max(minimum, min(maximum, self.columnWidth(column) + 8))
+            self.setColumnWidth(column, max(width, self.column_minimums.get(column, 0)))
 
     def copy_selection(self) -> str:
         """Put the selected block on the clipboard as tab-separated text; returns the text.

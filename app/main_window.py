@@ -467,8 +467,7 @@ class MainWindow(QMainWindow):
         self.poses_view = self._add_sheet("Poses", self.poses_model, "Survey poses")
         self.settings_view = self._add_sheet("Settings", self.settings_model, "Requirement and settings")
         self.settings_view.horizontalHeader().setStretchLastSection(True)
-        self.settings_view.setColumnWidth(0, 190)
-        self.settings_view.setColumnWidth(1, 260)
+        self.settings_view.column_minimums = {0: 180, 1: 260}
         self.family_view = self._add_sheet("Family", self.family_model, "Robots of the family")
 
         self.results_panel = self._add_panel("Results", "app.panels.results_panel", "ResultsPanel",
@@ -495,6 +494,7 @@ class MainWindow(QMainWindow):
         view = self._add_sheet("Delta geometry", self.delta_geometry_model,
                                "Delta robot geometry and design settings")
         view.horizontalHeader().setStretchLastSection(True)
+        view.column_minimums = {0: 180, 1: 260}
         self._add_sheet("Delta features", self.delta_features_model,
                         "Toleranced GD&T features of the delta robot (parallel paper Table 2)")
         self._add_sheet("Delta poses", self.delta_poses_model, "Survey poses of the delta robot")
@@ -730,6 +730,7 @@ class MainWindow(QMainWindow):
         self._fill_robot_combo(project)
         self.select_robot(0)
         has_serial, has_delta = bool(project.studies), project.delta is not None
+        self.robot_combo.setEnabled(has_serial)
         for name in ("Robot", "Poses", "Family", "Results", "Allocation", "Transfer"):
             self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_serial)
         for name in ("Delta geometry", "Delta features", "Delta poses", "Delta design"):

@@ -147,7 +147,8 @@ SETTINGS: tuple[SettingRow, ...] = (
     SettingRow("Notes", TEXT, "", lambda p, i: p.notes, lambda p, i, v: replace(p, notes=v)),
 )
 
-_SERIAL_ONLY = frozenset({"Robot name", "D-H convention", "Sphere radius r", "Tool x", "Tool y", "Tool z"})
+#: What a project without a serial robot (a delta robot alone) still has.
+_PROJECT_ROWS = frozenset({"Project name", "Notes"})
 
 
 class SettingsModel(CoreTableModel):
@@ -187,7 +188,7 @@ class SettingsModel(CoreTableModel):
     def _load(self, project: Project) -> None:
         self._study_index = min(self._study_index, max(0, len(project.studies) - 1))
         self._obj = project
-        self._rows = tuple(r for r in SETTINGS if project.studies or r.title not in _SERIAL_ONLY)
+        self._rows = tuple(r for r in SETTINGS if project.studies or r.title in _PROJECT_ROWS)
 
     def _columns(self) -> list[Column]:
         return self._column_specs

@@ -358,3 +358,28 @@ def test_selecting_a_family_robot_shows_it_in_the_sheets(qtbot, window):
     assert window.dh_model.robot.name == "robot-b"
     row = window.settings_model.row_of("Sphere radius r")
     assert window.settings_model.data(window.settings_model.index(row, 1)) == "0.5"
+
+
+def test_result_tabs_hold_the_real_panels(window):
+    expected = {"Results": "ResultsPanel", "Allocation": "AllocationPanel", "Transfer": "TransferPanel",
+                "Delta design": "DeltaResultsPanel"}
+    for tab, class_name in expected.items():
+        window.show_tab(tab)
+        assert type(window.sheet_view(tab).panel).__name__ == class_name
+
+
+def test_run_gui_shows_the_window_and_returns_when_it_closes(qtbot, monkeypatch):
+    from app import main_window
+
+    shown = []
+
+    def close_soon():
+        for widget in QApplication.topLevelWidgets():
+            if isinstance(widget, MainWindow) and widget.isVisible():
+                shown.append(widget.document.source)
+                widget.close()
+
+    QTimer.singleShot(300, close_soon)
+    assert main_window.run_gui(None) == 0
+    assert shown == ["sample:robot-a"]
+    assert QApplication.style().name().lower() == "fusion"

@@ -1,0 +1,141 @@
+"""Open the main window offscreen on each bundled sample and save a PNG of every tab.
+
+Usage: ``python scripts/screenshots.py [OUT_DIR]`` (default ``docs/screenshots``).
+The result tabs are filled by running the real jobs through the window's
+worker (check, allocation, auto-fix, family transfer, delta design), exactly as
+a user would from the Run menu. Files: ``<sample>-<tab>.png``, plus the robot
+sheet in the dark palette and at a small window size.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from PySide6.QtCore import QEventLoop, QSettings, QTimer  # noqa: E402
+from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
+
+SIZE = (1280, 800)
+SMALL = (1024, 640)
+JOB_TIMEOUT_MS = 120_000
+
+
+def _settle(app: QApplication, rounds: int = 6) -> None:
+    for _ in range(rounds):
+        app.processEvents()
+
+
+def _wait(signal, failed, timeout_ms: int = JOB_TIMEOUT_MS) -> bool:
+    """Run the event loop until ``signal`` (True) or ``failed`` fires or the timeout passes (False)."""
+    loop = QEventLoop()
+    fired = []
+    signal.connect(lambda *args: (fired.append(True), loop.quit()))
+    failed.connect(lambda *args: loop.quit())
+    QTimer.singleShot(timeout_ms, loop.quit)
+    loop.exec()
+    return bool(fired)
+
+
+def _slug(text: str) -> str:
+    return "".join(ch if ch.isalnum() else "-" for ch in text.lower()).strip("-")
+
+
+def _grab_tabs(app: QApplication, window, prefix: str, out: Path) -> list[Path]:
+    saved = []
+    for index in range(window.tabs.count()):
+        if not window.tabs.isTabVisible(index):
+            continue
+        window.tabs.setCurrentIndex(index)
+        _settle(app)
+        path = out / f"{prefix}-{_slug(window.tabs.tabText(index))}.png"
+        window.grab().save(str(path))
+        saved.append(path)
+    return saved
+
+
+def _run(window, action, signal, what: str) -> None:
+    if not action.isEnabled():
+        return
+    action.trigger()
+    if not window.runner.busy:
+        print(f"  {what}: not run ({window.last_error})")
+        return
+    if not _wait(signal, window.runner.sig_job_failed):
+        window.cancel_job()
+        print(f"  {what}: no result ({window.last_error or 'timed out'})")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    out = Path(args[0]) if args else ROOT / "docs" / "screenshots"
+    out.mkdir(parents=True, exist_ok=True)
+    # Keep the user's own settings (recent files, geometry) untouched.
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, tempfile.mkdtemp())
+
+    from app.main_window import MainWindow
+    from app.settings import AppSettings
+    from core.io.project import sample_names
+
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    app.setStyle("Fusion")
+    saved: list[Path] = []
+    for name in sample_names():
+        print(f"sample:{name}")
+        window = MainWindow(f"sample:{name}", AppSettings())
+        window.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
+        window.resize(*SIZE)
+        window.show()
+        _settle(app)
+        project = window.document.project
+        if project.studies:
+            if name == "robot-a":
+                window.add_robots_from("sample:robot-family")
+                window.document.undo_stack.clear()
+            _run(window, window.action_check, window.sig_check_result_ready, "check")
+            if project.main.robot.tolerances() or name == "robot-a":
+                _run(window, window.action_allocate, window.sig_allocation_ready, "allocate")
+            if len(window.document.project.studies) > 1:
+                _run(window, window.action_transfer, window.sig_transfer_ready, "transfer")
+        if project.delta is not None:
+            _run(window, window.action_delta, window.sig_delta_design_ready, "delta design")
+        if window.error_box is not None:
+            window.error_box.close()
+        saved += _grab_tabs(app, window, name, out)
+        if name == "robot-a":
+            window.show_tab("Robot")
+            window.action_split.trigger()
+            _settle(app)
+            saved.append(out / "robot-a-robot-split-tolerances.png")
+            window.grab().save(str(saved[-1]))
+            window.action_split.trigger()
+            window.action_dark.trigger()
+            _settle(app)
+            for tab in ("Robot", "Results"):
+                window.show_tab(tab)
+                _settle(app)
+                saved.append(out / f"robot-a-{tab.lower()}-dark.png")
+                window.grab().save(str(saved[-1]))
+            window.action_dark.trigger()
+            window.resize(*SMALL)
+            window.show_tab("Robot")
+            _settle(app)
+            saved.append(out / "robot-a-robot-small.png")
+            window.grab().save(str(saved[-1]))
+        window.runner.shutdown()
+        window.close()
+        window.deleteLater()
+        _settle(app)
+    for path in saved:
+        print(path.relative_to(ROOT) if path.is_relative_to(ROOT) else path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
