@@ -167,6 +167,24 @@ def surrogate_worst_case(jacobians: Array, half_widths: Array) -> Array:
     return np.linalg.norm(np.abs(jac) @ h, axis=-1)
 
 
+def check_tolerances(
+    study: RobotStudy,
+    tolerances: Mapping[str, Tolerance],
+    radius: float | None = None,
+    *,
+    levels: int,
+    max_combinations: int,
+    progress: ProgressCallback | None = None,
+) -> CheckResult:
+    """Exact check of exactly ``tolerances`` on the study's robot at its poses, against ``radius``.
+
+    ``radius`` defaults to the study's r (mm); a group is checked against its share.
+    """
+    robot = study.robot.with_tolerances(dict(tolerances), clear=True)
+    target = RobotStudy(robot, study.radius if radius is None else radius, study.poses)
+    return check_study(target, levels=levels, max_combinations=max_combinations, progress=progress)
+
+
 def encoder_resolution(counts: int) -> float:
     """Half-width ±2π/N (rad) of an encoder with N counts per revolution."""
     return 2.0 * math.pi / int(counts)
@@ -381,7 +399,8 @@ class GroupAllocation:
         }
 
 
-def _tolerances_to_dict(tolerances: Mapping[str, Tolerance]) -> dict[str, list[float]]:
+def tolerances_to_dict(tolerances: Mapping[str, Tolerance]) -> dict[str, list[float]]:
+    """``{pid: [lower, upper]}``: the ``"tolerances"`` entry of the CLI documents (mm / rad)."""
     return {pid: [tol.lower, tol.upper] for pid, tol in tolerances.items()}
 
 
@@ -420,7 +439,7 @@ class AllocationResult:
     def to_dict(self) -> dict[str, Any]:
         """``robotol allocate --json``: tolerances, the combined check, cost and the groups."""
         return {
-            "tolerances": _tolerances_to_dict(self.tolerances),
+            "tolerances": tolerances_to_dict(self.tolerances),
             "check": self.check.to_dict(),
             "cost": self.cost,
             "passed": self.passed,
@@ -467,7 +486,7 @@ class AutofixStep:
     def to_dict(self) -> dict[str, Any]:
         return {
             "index": self.index, "action": self.action, "changed": list(self.changed),
-            "tolerances": _tolerances_to_dict(self.tolerances), "max_distance": self.max_distance,
+            "tolerances": tolerances_to_dict(self.tolerances), "max_distance": self.max_distance,
             "outside": self.outside, "passed": self.passed, "cost": self.cost, "note": self.note,
         }
 
@@ -505,7 +524,7 @@ class AutofixResult:
     def to_dict(self) -> dict[str, Any]:
         """``robotol autofix --json``."""
         return {
-            "tolerances": _tolerances_to_dict(self.tolerances),
+            "tolerances": tolerances_to_dict(self.tolerances),
             "check": self.check.to_dict(),
             "cost": self.cost_after,
             "cost_before": self.cost_before,
@@ -640,10 +659,8 @@ def autofix(
     def run_check(tolerances: Mapping[str, Tolerance]) -> CheckResult:
         done = state["done"]
         state["done"] = done + 1
-        return check_study(
-            study.with_robot(robot.with_tolerances(dict(tolerances), clear=True)), levels=levels,
-            max_combinations=max_combinations,
-            progress=wrap_progress(progress, done / total, (done + 1) / total))
+        return check_tolerances(study, tolerances, levels=levels, max_combinations=max_combinations,
+                                progress=wrap_progress(progress, done / total, (done + 1) / total))
 
     def record(action: str, changed: Sequence[str], tolerances: Mapping[str, Tolerance],
                check: CheckResult, note: str = "") -> None:
@@ -709,11 +726,11 @@ def autofix(
                 out[pid] = base[pid].scaled(min(f, bounds[pid][1] / base[pid].half_width))
             return out
 
-        def evaluate(f: float) -> tuple[float, CheckResult]:
+        def evaluate(f: float) -> tuple[float, bool, CheckResult]:
             tols = loosened(f)
             result = run_check(tols)
             record("loosen", free, tols, result, f"common factor {f:.6g}")
-            return result.max_distance, result
+            return result.max_distance, result.passed, result
 
         if free and f_max > 1.0:
             f_best, _, payload = _fit_factor(evaluate, study.radius, 1.0, check.max_distance, check,
@@ -724,7 +741,7 @@ def autofix(
                    f"(r = {study.radius:g} mm)")
     elif passed:
         message = f"passes with {final_check.max_distance:.6g} mm (r = {study.radius:g} mm)"
-    report(progress, total, total)
+    report(progress, 1000, 1000)
     final_robot = robot.with_tolerances(current, clear=True)
     return AutofixResult(
         robot=final_robot, steps=tuple(steps), check=final_check,
@@ -771,7 +788,7 @@ def _narrow_joint(
 
 
 def _fit_factor(
-    evaluate: Callable[[float], tuple[float, Any]],
+    evaluate: Callable[[float], tuple[float, bool, Any]],
     target: float,
     lo: float,
     value_lo: float,
@@ -783,15 +800,19 @@ def _fit_factor(
     rel: float = FIT_REL,
     maxiter: int = _FIT_MAXITER,
 ) -> tuple[float, float, Any]:
-    """Largest common factor f whose value (an exact worst case) stays <= target.
+    """Largest common factor f whose exact check passes, its worst case just below ``target``.
 
-    ``lo`` passes (``value_lo <= target``); ``hi``, if given, fails. The search
+    ``evaluate(f)`` returns ``(worst case, passed, payload)``; ``passed`` is the
+    exact check's own verdict (no combination outside), which alone decides: a
+    worst case that equals ``target`` after the square root may still have a
+    combination outside. ``lo`` passes; ``hi``, if given, fails. The search
     interpolates linearly (the worst case is nearly proportional to the factor)
     and brackets, stopping once a passing value is within ``rel`` below target.
 
     Returns
     -------
-    (factor, value, payload) of the best passing evaluation.
+    (factor, value, payload) of the best passing evaluation; if none passed
+    (``payload_lo`` None and every trial failed), the evaluation at ``lo``.
     """
     best = (lo, value_lo, payload_lo)
     goal = target * (1.0 - 0.5 * rel)
@@ -818,8 +839,8 @@ def _fit_factor(
             else:
                 f = lo + 0.5 * width
             f = min(max(f, lo + 0.05 * width), hi - 0.05 * width)
-        value, payload = evaluate(f)
-        if value <= target:
+        value, passed, payload = evaluate(f)
+        if passed:
             previous = (lo, value_lo)
             lo, value_lo = f, value
             best = (f, value, payload)
@@ -828,7 +849,7 @@ def _fit_factor(
         else:
             hi, value_hi = f, value
     if best[2] is None:
-        value, payload = evaluate(best[0])
+        value, _, payload = evaluate(best[0])
         best = (best[0], value, payload)
     return best
 
@@ -867,50 +888,48 @@ def _allocate_group(
         phase = wrap_progress(progress, 0.3 + 0.7 * (k - 1) / (2 * _FIT_MAXITER),
                               0.3 + 0.7 * k / (2 * _FIT_MAXITER))
         tolerances = {pid: Tolerance.symmetric(h) for pid, h in half.items()}
-        return check_study(study.with_robot(robot.with_tolerances(tolerances, clear=True)),
-                           levels=levels, max_combinations=max_combinations, progress=phase)
+        return check_tolerances(study, tolerances, share, levels=levels,
+                                max_combinations=max_combinations, progress=phase)
 
-    def scaled(f: float, base: Mapping[str, float]) -> dict[str, float]:
-        return {pid: max(f * h, lo[pid]) for pid, h in base.items()}
+    Rounded = tuple[dict[str, float], dict[str, str]]
 
-    def fit(base: Mapping[str, float], transform: Callable[[dict[str, float]], dict[str, float]]
-            ) -> tuple[float, dict[str, float], CheckResult]:
-        """Apply ``transform`` to ``base`` scaled by the largest factor <= 1 that passes."""
-        half = transform(dict(base))
+    def fit(base: Mapping[str, float], transform: Callable[[dict[str, float]], Rounded]
+            ) -> tuple[float, dict[str, float], dict[str, str], CheckResult]:
+        """``transform`` of ``base`` scaled by the largest factor <= 1 whose group check passes.
+
+        Returns the factor, the half-widths, their rounding labels and their check.
+        """
+        half, labels = transform(dict(base))
         result = group_check(half)
-        if result.max_distance <= share:
-            return 1.0, half, result
+        if result.passed:
+            return 1.0, half, labels, result
 
-        def evaluate(f: float) -> tuple[float, tuple[dict[str, float], CheckResult]]:
-            trial = transform(scaled(f, base))
+        def evaluate(f: float) -> tuple[float, bool, tuple[dict[str, float], dict[str, str], CheckResult]]:
+            trial, trial_labels = transform({pid: max(f * h, lo[pid]) for pid, h in base.items()})
             res = group_check(trial)
-            return res.max_distance, (trial, res)
+            return res.max_distance, res.passed, (trial, trial_labels, res)
 
-        f, _, (half, result) = _fit_factor(evaluate, share, 0.0, 0.0, None, hi=1.0,
-                                           value_hi=result.max_distance)
-        return f, half, result
+        f, _, (half, labels, result) = _fit_factor(evaluate, share, 0.0, 0.0, None, hi=1.0,
+                                                   value_hi=result.max_distance)
+        return f, half, labels, result
 
-    factor, half, result = fit(continuous, lambda h: h)
+    factor, half, rounding, result = fit(continuous, lambda h: (h, {}))
     if factor < 1.0:
         notes.append(f"scaled down by {factor:.6g}: the exact worst case exceeded the share")
-    rounding: dict[str, str] = {}
     if name == "joint" and settings.encoder_counts:
-        half, result, rounding = _round_encoders(half, share, settings, lo, hi, group_check, jac, ids,
-                                                 notes)
+        half, result, rounding = _round_encoders(half, settings, lo, hi, group_check, jac, ids, notes)
     elif name == "link" and (settings.iso_grades or settings.link_grid):
-        def round_links(h: dict[str, float]) -> dict[str, float]:
-            out, labels = _round_links(robot, h, settings, lo)
-            rounding.clear()
-            rounding.update(labels)
-            return out
-
-        extra, half, result = fit(half, round_links)
+        extra, half, rounding, result = fit(
+            half, lambda h: _round_links(robot, h, settings, lo))
         if extra < 1.0:
             notes.append(f"scaled by {extra:.6g} before rounding so that the rounded set passes")
         unrounded = [pid for pid in ids if pid not in rounding and not is_angular(robot, pid)]
         if unrounded:
             notes.append("not rounded (outside the table or tighter than its finest step): "
                          + ", ".join(unrounded))
+    if not result.passed:
+        notes.append(f"the group alone still exceeds its share ({result.max_distance:.6g} mm > "
+                     f"{share:.6g} mm) at its tightest values")
     report(progress, 1, 1)
     return GroupAllocation(
         name=name, parameters=tuple(ids), share=share, optimum=optimum, factor=factor,
@@ -945,7 +964,6 @@ def _round_links(
 
 def _round_encoders(
     half: dict[str, float],
-    share: float,
     settings: AllocationSettings,
     lo: Mapping[str, float],
     hi: Mapping[str, float],
@@ -984,7 +1002,7 @@ def _round_encoders(
     result = group_check(values())
     col = np.linalg.norm(jac, axis=1).max(axis=0)
     effect = dict(zip(ids, col, strict=True))
-    while result.max_distance > share:
+    while not result.passed:
         finer = [pid for pid in half if index[pid] > 0]
         if not finer:
             notes.append("every joint is at its finest encoder resolution and the group still "
@@ -993,7 +1011,7 @@ def _round_encoders(
         pid = max(finer, key=lambda p: effect[p] * values()[p])
         index[pid] -= 1
         result = group_check(values())
-    improved = result.max_distance <= share
+    improved = result.passed
     while improved:
         improved = False
         options = [pid for pid in half if index[pid] + 1 < len(allowed[pid])]
@@ -1001,7 +1019,7 @@ def _round_encoders(
         for pid in options:
             index[pid] += 1
             trial = group_check(values())
-            if trial.max_distance <= share:
+            if trial.passed:
                 result, improved = trial, True
                 break
             index[pid] -= 1

@@ -237,7 +237,8 @@ def test_fit_factor_lands_just_below_the_target():
 
     def evaluate(f):
         calls.append(f)
-        return 0.3 + 0.5 * f**1.1, f
+        value = 0.3 + 0.5 * f**1.1
+        return value, value <= 1.0, f
 
     f, value, payload = _fit_factor(evaluate, 1.0, 1.0, 0.8, None, rel=0.005)
     assert value <= 1.0
@@ -245,8 +246,28 @@ def test_fit_factor_lands_just_below_the_target():
     assert payload == f
     assert f <= root
     assert len(calls) < 10
-    f2, value2, _ = _fit_factor(evaluate, 0.5, 0.0, 0.0, None, hi=1.0, value_hi=0.8, rel=0.002)
+
+    def evaluate_half(f):
+        value = 0.3 + 0.5 * f**1.1
+        return value, value <= 0.5, f
+
+    f2, value2, _ = _fit_factor(evaluate_half, 0.5, 0.0, 0.0, None, hi=1.0, value_hi=0.8, rel=0.002)
     assert 0.498 <= value2 <= 0.5
+
+
+def test_fit_factor_takes_the_checks_verdict_not_the_rounded_distance():
+    # A failing check whose largest distance rounds to exactly r (sqrt of r² + 1 ulp) must
+    # never be taken as passing: every factor beyond the root reports r but fails.
+    root = (0.7 / 0.5) ** (1 / 1.1)
+
+    def evaluate(f):
+        value = 0.3 + 0.5 * f**1.1
+        return min(value, 1.0), value <= 1.0, f
+
+    f, value, payload = _fit_factor(evaluate, 1.0, 1.0, 0.8, None, rel=1e-9, maxiter=60)
+    assert payload == f
+    assert f <= root
+    assert value == pytest.approx(1.0, abs=1e-6)
 
 
 def test_cost_model_by_hand():
