@@ -1220,6 +1220,8 @@ def _paginate(report: Report) -> list[list[_Placed]]:
             # keep a heading with the start of what follows it
             follower = blocks[n + 1] if n + 1 < len(blocks) else None
             need = HEADING_PT[block.level] * 2.2 / 72.0 + _min_height(follower)
+            if block.level == 2:  # keep a subsection's text with its first short table
+                need = max(need, min(full, _run_height(blocks[n:])))
             if y + need > full and pages[-1]:
                 pages.append([])
                 y = 0.0
@@ -1236,6 +1238,21 @@ def _paginate(report: Report) -> list[list[_Placed]]:
                                      piece.font, piece.widths))
             y += piece.height + 0.08
     return [p for p in pages if p] or [[]]
+
+
+def _run_height(blocks: Sequence[Block]) -> float:
+    """Height of a heading, its paragraphs and its first table if that table is short (else 0)."""
+    full = PAGE_H - MARGIN_TOP - MARGIN_BOTTOM
+    total = 0.0
+    for k, block in enumerate(blocks):
+        if k and isinstance(block, Heading | PageBreak | Plot):
+            return 0.0
+        if isinstance(block, Table) and len(block.rows) > 12:
+            return 0.0
+        total += sum(piece.height + 0.08 for piece in _block_pieces(block, full) if piece.top >= 0)
+        if isinstance(block, Table):
+            return total
+    return 0.0
 
 
 def _min_height(block: Block | None) -> float:
