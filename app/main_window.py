@@ -716,7 +716,13 @@ class MainWindow(QMainWindow):
     def _restore_geometry(self) -> None:
         geometry = self.settings.geometry
         if geometry is None or not self.restoreGeometry(geometry):
-            self.resize(self.sizeHint())
+            size = self.sizeHint()
+            screen = self.screen() or QGuiApplication.primaryScreen()
+            if screen is not None:  # never larger than the screen at first start
+                available = screen.availableGeometry().size()
+                size = size.boundedTo(QSize(int(available.width() * 0.95),
+                                            int(available.height() * 0.9)))
+            self.resize(size)
         state = self.settings.window_state
         if state is not None:
             self.restoreState(state)

@@ -209,6 +209,8 @@ def test_save_and_reopen(qtbot, window, tmp_path):
     assert not window.isWindowModified()
     assert window.windowTitle().startswith("robot-c.robotol.json")
     assert AppSettings().recent_files[0] == str(path)
+    window.recent_menu.aboutToShow.emit()
+    assert "robot-c.robotol.json" in [a.text() for a in window.recent_menu.actions()]
     saved = window.document.project
     other = MainWindow(str(path), AppSettings())
     qtbot.addWidget(other)
@@ -383,3 +385,11 @@ def test_run_gui_shows_the_window_and_returns_when_it_closes(qtbot, monkeypatch)
     assert main_window.run_gui(None) == 0
     assert shown == ["sample:robot-a"]
     assert QApplication.style().name().lower() == "fusion"
+
+
+def test_window_geometry_is_restored_from_the_settings(qtbot, window):
+    window.resize(760, 540)  # within the offscreen screen (800 × 600)
+    assert window.close()
+    again = MainWindow("sample:robot-a", AppSettings())
+    qtbot.addWidget(again)
+    assert (again.width(), again.height()) == (760, 540)
