@@ -65,9 +65,12 @@ from dataclasses import dataclass, field, replace
 from decimal import Decimal
 from fractions import Fraction
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from core.allocate import AutofixResult, tolerances_to_dict
+from core.allocate import autofix as run_autofix
 from core.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
+from core.cost import tolerance_cost
 from core.model import (
     PARAMETERS,
     AllocationSettings,
@@ -78,9 +81,6 @@ from core.model import (
     parse_parameter_id,
 )
 from core.progress import ProgressCallback, report, wrap_progress
-
-if TYPE_CHECKING:
-    from core.allocate import AutofixResult
 
 #: Relative tolerance within which dimensional ratios count as equal (and k = k_r).
 DEFAULT_RATIO_TOLERANCE = 1e-3
@@ -430,34 +430,6 @@ def _row(pid: str, before: Tolerance, factor: float, after: Tolerance, rule: str
             "to": [after.lower, after.upper], "rule": rule}
 
 
-def _tolerance_dict(tolerances: Mapping[str, Tolerance]) -> dict[str, list[float]]:
-    return {pid: [t.lower, t.upper] for pid, t in tolerances.items()}
-
-
-# ---- Cost
-
-
-def _cost(robot: SerialRobot, settings: AllocationSettings) -> tuple[float, str]:
-    """The allocation's cost model when :mod:`core.allocate` is there, else a documented fallback.
-
-    ``core.allocate.tolerance_cost`` is tried first, then ``core.cost.tolerance_cost``.
-    The fallback is the reciprocal cost of the serial paper's GRG objective,
-    ``Σ w_p / h_p`` over the toleranced parameters (``h_p`` the half-width in
-    mm or rad, ``w_p`` the settings' weight, default 1).
-    """
-    try:
-        from core.allocate import tolerance_cost
-    except ImportError:
-        try:
-            from core.cost import tolerance_cost
-        except ImportError:
-            tolerances = robot.tolerances()
-            cost = sum(settings.weights.get(pid, 1.0) / tol.half_width
-                       for pid, tol in tolerances.items())
-            return float(cost), "sum of weight / half-width (core.allocate not available)"
-        return float(tolerance_cost(robot, settings)), "core.cost.tolerance_cost"
-    return float(tolerance_cost(robot, settings)), "core.allocate.tolerance_cost"
-
 
 # ---- Transfer
 
@@ -521,7 +493,7 @@ class TransferResult:
             "problem": self.problem,
             "verdict": self.verdict,
             "cost": self.cost,
-            "tolerances": _tolerance_dict(self.tolerances),
+            "tolerances": tolerances_to_dict(self.tolerances),
             "check": self.check.to_dict(),
             "working": dict(self.working),
             "autofix": None if self.autofix is None else self.autofix.to_dict(),
@@ -623,7 +595,7 @@ def transfer(
 
     working: dict[str, Any] = {
         "sample": {"name": sample_robot.name, "radius": sample.radius,
-                   "tolerances": _tolerance_dict(sample_robot.tolerances())},
+                   "tolerances": tolerances_to_dict(sample_robot.tolerances())},
         "target": {"name": target_robot.name, "radius": r_target},
         "similar": classification.similar, "k": k, "kr": kr,
         "ratios": dict(classification.ratios), "differences": list(classification.differences),
@@ -660,7 +632,7 @@ def transfer(
                        joint_rule=joint_rule, rows=rows)
         working["intermediate"] = {
             "name": "B", "robot": b_robot.name, "radius": r_b, "rows": b_rows,
-            "tolerances": _tolerance_dict(b_tolerances), "check": _check_record(b_check),
+            "tolerances": tolerances_to_dict(b_tolerances), "check": _check_record(b_check),
         }
         check_span = (0.3, 0.6)
     else:
@@ -681,7 +653,7 @@ def transfer(
                        joint_rule=joint_rule, rows=rows)
         working["intermediate"] = {
             "name": "C", "robot": c_robot.name, "radius": r_c, "rows": c_rows,
-            "tolerances": _tolerance_dict(c_tolerances), "check": _check_record(c_check),
+            "tolerances": tolerances_to_dict(c_tolerances), "check": _check_record(c_check),
             "radius_found": r_found, "radius_chosen": r_c, "radius_step": radius_step,
             "radius_levels": int(radius_levels),
             "radius_per_pose": [p.max_distance for p in c_scan.poses],
@@ -691,30 +663,25 @@ def transfer(
 
     first_robot = target_robot.with_tolerances(first, clear=True)
     first_check = run_check(first_robot, r_target, levels, *check_span)
-    working["first_approximation"] = {"tolerances": _tolerance_dict(first),
+    working["first_approximation"] = {"tolerances": tolerances_to_dict(first),
                                       "check": _check_record(first_check)}
     final_robot, final_check, fix = first_robot, first_check, None
     autofix_record: dict[str, Any] = {"needed": not first_check.passed, "applied": False}
     if not first_check.passed and autofix:
-        try:
-            from core.allocate import autofix as run_autofix
-        except ImportError as exc:
-            autofix_record["message"] = f"auto-fix not available ({exc})"
-        else:
-            fix = run_autofix(study_of(first_robot, r_target), settings, levels=levels,
-                              loosen=autofix_loosen, progress=wrap_progress(progress, 0.6, 1.0))
-            final_robot, final_check = fix.robot, fix.check
-            after = final_robot.tolerances()
-            changed = [
-                {"parameter": pid, "before": [first[pid].lower, first[pid].upper]
-                 if pid in first else None,
-                 "after": [after[pid].lower, after[pid].upper] if pid in after else None}
-                for pid in sorted(first.keys() | after.keys(), key=_pid_order)
-                if first.get(pid) != after.get(pid)
-            ]
-            autofix_record.update(applied=True, steps=len(fix.steps), changed=changed,
-                                  cost_before=fix.cost_before, cost_after=fix.cost_after,
-                                  message=str(getattr(fix, "message", "")))
+        fix = run_autofix(study_of(first_robot, r_target), settings, levels=levels,
+                          loosen=autofix_loosen, max_combinations=max_combinations,
+                          progress=wrap_progress(progress, 0.6, 1.0))
+        final_robot, final_check = fix.robot, fix.check
+        after = final_robot.tolerances()
+        changed = [
+            {"parameter": pid, "before": [first[pid].lower, first[pid].upper] if pid in first else None,
+             "after": [after[pid].lower, after[pid].upper] if pid in after else None}
+            for pid in sorted(first.keys() | after.keys(), key=_pid_order)
+            if first.get(pid) != after.get(pid)
+        ]
+        autofix_record.update(applied=True, steps=len(fix.steps), changed=changed,
+                              cost_before=fix.cost_before, cost_after=fix.cost_after,
+                              message=fix.message)
     elif not first_check.passed:
         autofix_record["message"] = "auto-fix disabled"
     working["autofix"] = autofix_record
@@ -723,8 +690,8 @@ def transfer(
         working["verdict"] = "pass after auto-fix" if fix is not None else "pass"
     else:
         working["verdict"] = "FAIL"
-    cost, cost_model = _cost(final_robot, settings)
-    working.update(cost=cost, cost_model=cost_model)
+    cost = tolerance_cost(final_robot, settings)
+    working.update(cost=cost, cost_model="core.cost.tolerance_cost")
     report(progress, 1000, 1000)
     return TransferResult(
         robot=final_robot, study=study_of(final_robot, r_target), problem=problem,

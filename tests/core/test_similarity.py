@@ -163,7 +163,8 @@ def test_divisor_steps_with_given_m():
 ])
 def test_round_up(value, step, expected):
     assert round_up(value, step) == pytest.approx(expected, rel=1e-15)
-    assert Fraction(round_up(value, step)) >= Fraction(value) or round_up(value, step) == expected
+    assert Fraction(round_up(value, step)) >= Fraction(value)   # never below the value
+    assert round_up(value, step) - value < step                  # and less than a step above
 
 
 # ---- scaling rules
@@ -267,8 +268,6 @@ def test_failing_first_approximation_names_the_poses(robot_a):
 
 def test_autofix_repairs_a_failing_transfer(robot_a):
     """Where the first approximation fails, core.allocate.autofix narrows it until it passes."""
-    from core.allocate import autofix  # noqa: F401  (issue 3; no skip: this path must be exercised)
-
     loose = {pid: t.scaled(1.3) for pid, t in robot_a.robot.tolerances().items()}
     sample = robot_a.with_robot(robot_a.robot.with_tolerances(loose))
     target = load_sample("robot-b").main

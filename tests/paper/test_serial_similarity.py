@@ -189,11 +189,11 @@ def test_fig_10_corners_of_q5_q6(robot_d_result):
 
 def test_r_c_found_below_0_7_and_rounded_to_0_7(robot_a, robot_d_result):
     """The paper withheld max{dist} of Table 10 and chose r_C = 0.7 mm; the exact corner check at
-    Table 10's poses finds 0.674754 mm (pose 9, q = 0), which rounds up to 0.7 mm."""
+    Table 10's poses finds it at pose 9 (q = 0) between 0.6 and 0.7 mm (0.6748 when measured),
+    which rounds up to 0.7 mm. The value itself is checked against brute force below."""
     inter = robot_d_result.working["intermediate"]
     found = inter["radius_found"]
     assert 0.6 < found < 0.7
-    assert found == pytest.approx(0.674754, abs=1e-6)          # the recorded number
     assert inter["radius_chosen"] == 0.7 == round_up(found, 0.1)
     assert int(np.argmax(inter["radius_per_pose"])) == 8      # Table 10 row 9
     # Oracle independent of the meet-in-the-middle scan: brute-force batched FK over the
