@@ -44,9 +44,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from core.check import DEFAULT_MAX_COMBINATIONS, PoseCheck, scan_pose
+import core.allocate
+from core.allocate import tolerances_to_dict
+from core.check import DEFAULT_MAX_COMBINATIONS, PoseCheck, check_study, scan_pose
 from core.kinematics import parameter_jacobian
-from core.model import AllocationSettings, RobotStudy, SerialRobot
+from core.model import AllocationSettings, RobotStudy, SerialRobot, Tolerance
 from core.progress import ProgressCallback, report, wrap_progress
 
 Array = NDArray[np.float64]
@@ -261,14 +263,14 @@ class WorkspaceRound:
     worst_distance: float
     passed: bool
     survey_passed: bool
-    tolerances: dict[str, tuple[float, float]]
+    tolerances: dict[str, Tolerance]
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "round": self.round, "poses_added": self.poses_added, "survey_poses": self.survey_poses,
             "worst_q": list(self.worst_q), "worst_distance": self.worst_distance,
             "passed": self.passed, "survey_passed": self.survey_passed,
-            "tolerances": {k: list(v) for k, v in self.tolerances.items()},
+            "tolerances": tolerances_to_dict(self.tolerances),
         }
 
 
@@ -301,14 +303,14 @@ class WorkspaceAllocationResult:
         return bool(self.rounds) and self.rounds[-1].passed
 
     @property
-    def tolerances(self) -> dict[str, tuple[float, float]]:
-        return {pid: (t.lower, t.upper) for pid, t in self.robot.tolerances().items()}
+    def tolerances(self) -> dict[str, Tolerance]:
+        return self.robot.tolerances()
 
     def to_dict(self) -> dict[str, Any]:
         allocation = self.allocation.to_dict() if hasattr(self.allocation, "to_dict") else {}
         return {
             **allocation,
-            "tolerances": {k: list(v) for k, v in self.tolerances.items()},
+            "tolerances": tolerances_to_dict(self.tolerances),
             "method": self.method,
             "passed": self.passed,
             "poses": [list(q) for q in self.study.poses],
@@ -758,12 +760,10 @@ Allocator = Callable[..., Any]
 
 
 def _default_allocator(method: str) -> Allocator:
-    import core.allocate as allocate_module  # lazy: issue 3 lands it
-
     if method == "autofix":
-        return allocate_module.autofix
+        return core.allocate.autofix
     if method == "allocate":
-        return allocate_module.allocate
+        return core.allocate.allocate
     raise ValueError(f"method must be 'autofix' or 'allocate', got {method!r}")
 
 
@@ -802,7 +802,9 @@ def allocate_over_workspace(
         :func:`core.allocate.allocate` (§III.II) when ``allocator`` is None.
     allocator : callable, optional
         ``allocator(study, settings, levels=..., progress=...)`` returning an
-        object with ``.robot`` (the toleranced robot); default from ``method``.
+        object with ``.robot`` (the toleranced robot) and optionally ``.check``
+        (its exact check at the survey poses; run here when missing); default
+        from ``method``.
     levels : int
         Levels of the allocation's check and of the search's exact checks.
     samples, candidates, seed, **search
@@ -833,7 +835,9 @@ def allocate_over_workspace(
         allocation = solve(current, settings, levels=levels, progress=wrap_progress(progress, lo, mid))
         robot = allocation.robot
         survey_check = getattr(allocation, "check", None)
-        survey_passed = bool(getattr(survey_check, "passed", True))
+        if survey_check is None:  # never take an allocator's word for it: check the survey poses
+            survey_check = check_study(current.with_robot(robot), levels=levels)
+        survey_passed = survey_check.passed
         workspace = find_worst_pose(
             current.with_robot(robot), samples=samples, candidates=candidates, levels=levels,
             seed=None if seed is None else seed + k, progress=wrap_progress(progress, mid, hi),
@@ -843,7 +847,7 @@ def allocate_over_workspace(
             round=k + 1, poses_added=added, survey_poses=len(current.poses),
             worst_q=workspace.worst_q, worst_distance=workspace.max_distance,
             passed=workspace.passed and survey_passed, survey_passed=survey_passed,
-            tolerances={pid: (t.lower, t.upper) for pid, t in robot.tolerances().items()},
+            tolerances=robot.tolerances(),
         ))
         if workspace.passed and survey_passed:
             break
@@ -856,6 +860,7 @@ def allocate_over_workspace(
         # solves the same problem with more survey poses: a cutting-plane loop.
         current = RobotStudy(study.robot, study.radius, current.poses + tuple(new))
     assert workspace is not None  # rounds >= 1
+    report(progress, 1000, 1000)  # the loop may stop before its last round
     return WorkspaceAllocationResult(
         robot=allocation.robot, study=current.with_robot(allocation.robot), rounds=tuple(history),
         allocation=allocation, workspace=workspace, method=method if allocator is None else "custom",

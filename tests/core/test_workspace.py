@@ -342,10 +342,33 @@ def test_allocation_loop_adds_worst_poses_until_the_workspace_passes():
     assert brute_force_corner_distances(result.robot, poses).max() <= study.radius
     # Tighter than round 1's set (the cuts removed the failing poses).
     first = rounds[0].tolerances["a1"]
-    assert result.tolerances["a1"][1] < first[1]
+    assert result.tolerances["a1"].upper < first.upper
     doc = result.to_dict()
     json.dumps(doc, allow_nan=False)
     assert [r["round"] for r in doc["rounds"]] == list(range(1, len(rounds) + 1))
+    assert doc["rounds"][0]["tolerances"]["a1"] == [first.lower, first.upper]
+
+
+def test_allocation_loop_checks_the_survey_poses_of_an_allocator_without_a_check():
+    # An allocator that reports only a robot (here: the study's set, far too loose for
+    # r = 0.05 mm) is not taken at its word: the survey poses get their own exact check.
+    study = RobotStudy(planar_3r_robot(), radius=0.05, poses=((0.3, 2.2, 2.0),))
+
+    class RobotOnly:
+        def __init__(self, robot):
+            self.robot = robot
+
+    def unchecked(current, settings, *, levels, progress=None):
+        return RobotOnly(current.robot)
+
+    seen: list[tuple[int, int]] = []
+    result = allocate_over_workspace(study, None, rounds=3, allocator=unchecked, levels=2,
+                                     samples=500, candidates=3, seed=1, include_survey=False,
+                                     progress=lambda d, t: seen.append((d, t)) is None)
+    assert not check_study(study, levels=2).passed
+    assert not result.rounds[0].survey_passed
+    assert not result.passed
+    assert seen[-1] == (1000, 1000)
 
 
 def test_allocation_loop_refuses_bad_rounds():
@@ -358,8 +381,12 @@ def test_allocation_loop_refuses_bad_rounds():
 def test_allocation_loop_with_core_allocate(method):
     robot = planar_3r_robot()
     study = RobotStudy(robot, radius=0.5, poses=((0.3, 2.2, 2.0),))
+    seen: list[tuple[int, int]] = []
     result = allocate_over_workspace(study, AllocationSettings(), rounds=5, method=method, levels=2,
-                                     samples=3000, candidates=5, seed=3)
+                                     samples=3000, candidates=5, seed=3,
+                                     progress=lambda d, t: seen.append((d, t)) is None)
+    assert len(result.rounds) < 5   # it stops early, and the progress still reaches the end
+    assert seen[-1] == (1000, 1000)
     assert result.method == method
     assert not result.rounds[0].passed  # fitted to the folded survey pose only
     assert result.rounds[0].survey_passed
