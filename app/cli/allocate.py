@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
+from app.cli.check import select_study
 from app.cli.common import CommandError, ProgressBar, load, print_json
-from core.allocate import AllocationError, AllocationResult, allocate
-from core.check import TooManyCombinations
+from core.allocate import AllocationResult, allocate
 from core.io.project import save_project
 from core.model import AllocationSettings, Project, RobotStudy, SerialRobot, Tolerance, is_angular
 
@@ -43,16 +44,7 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
 def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStudy, AllocationSettings, int]:
     """The project, the index and study to work on, the settings with overrides, the levels."""
     project = load(args.project)
-    if not project.studies:
-        raise CommandError(f"{args.project}: the project has no serial robot "
-                           "(for a delta robot use delta-design)")
-    index = 0
-    if args.robot:
-        names = [s.robot.name for s in project.studies]
-        if args.robot not in names:
-            raise CommandError(f"{args.project}: no robot named {args.robot!r} (robots: {', '.join(names)})")
-        index = names.index(args.robot)
-    study = project.studies[index]
+    index, study = select_study(project, args.project, args.robot)
     levels = args.levels if args.levels is not None else project.check.levels
     if levels < 2:
         raise CommandError(f"--levels must be >= 2, got {levels}")
@@ -72,39 +64,42 @@ def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStu
     try:
         settings = dataclasses.replace(project.allocation, **changes)
     except ValueError as exc:
-        raise CommandError(str(exc)) from None
+        raise CommandError(f"{args.project}: settings with the command-line overrides: {exc}") from None
     return project, index, study, settings, levels
 
 
-def write_output(path: str | None, project: Project, index: int, study: RobotStudy,
-                 robot: SerialRobot) -> None:
-    """Save the project with the study's robot replaced (atomic)."""
-    if path is None:
-        return
+def save_output(path: str, project: Project) -> None:
+    """Save ``project`` to ``path`` (atomic), or a CommandError naming the path."""
     try:
-        save_project(project.replace_study(index, study.with_robot(robot)), path)
+        save_project(project, path)
     except OSError as exc:
         raise CommandError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
-def run(args: argparse.Namespace) -> int:
+def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str,
+                   text: Callable[[RobotStudy, AllocationSettings, Any], str]) -> int:
+    """What ``allocate`` and ``autofix`` share: run ``job(study, settings, levels=, max_combinations=,
+    progress=)``, write ``-o``, print the JSON document or ``text(study, settings, result)``; exit 0
+    on a pass."""
     project, index, study, settings, levels = study_and_settings(args)
     try:
-        result = allocate(study, settings, levels=levels, max_combinations=project.check.max_combinations,
-                          progress=None if args.json else ProgressBar("allocating"))
-    except (AllocationError, TooManyCombinations) as exc:
-        raise CommandError(str(exc)) from None
-    write_output(args.output, project, index, study, result.robot)
+        result = job(study, settings, levels=levels, max_combinations=project.check.max_combinations,
+                     progress=None if args.json else ProgressBar(label))
+    except ValueError as exc:  # AllocationError, TooManyCombinations, ...
+        raise CommandError(f"{args.project}: {exc}") from None
+    if args.output:
+        save_output(args.output, project.replace_study(index, study.with_robot(result.robot)))
     if args.json:
-        doc = result.to_dict()
-        doc["robot"] = study.robot.name
-        doc["radius"] = study.radius
-        print_json(doc)
+        print_json({**result.to_dict(), "robot": study.robot.name, "radius": study.radius})
     else:
-        print(format_report(study, settings, result))
+        print(text(study, settings, result))
         if args.output:
             print(f"Wrote {args.output}")
     return 0 if result.passed else 1
+
+
+def run(args: argparse.Namespace) -> int:
+    return run_and_report(args, allocate, "allocating", format_report)
 
 
 def format_tolerance(robot: SerialRobot, pid: str, tol: Tolerance) -> str:

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import functools
 
-from app.cli.allocate import add_common_arguments, format_tolerances, study_and_settings, write_output
-from app.cli.common import CommandError, ProgressBar, print_json
-from core.allocate import AllocationError, AutofixResult, autofix
-from core.check import TooManyCombinations
-from core.model import RobotStudy
+from app.cli.allocate import add_common_arguments, format_tolerances, run_and_report
+from core.allocate import AutofixResult, autofix
+from core.model import AllocationSettings, RobotStudy
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -23,28 +22,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    project, index, study, settings, levels = study_and_settings(args)
-    try:
-        result = autofix(study, settings, levels=levels, loosen=not args.no_loosen,
-                         narrow_by="relative" if args.relative else "absolute",
-                         max_combinations=project.check.max_combinations,
-                         progress=None if args.json else ProgressBar("auto-fix"))
-    except (AllocationError, TooManyCombinations) as exc:
-        raise CommandError(str(exc)) from None
-    write_output(args.output, project, index, study, result.robot)
-    if args.json:
-        doc = result.to_dict()
-        doc["robot"] = study.robot.name
-        doc["radius"] = study.radius
-        print_json(doc)
-    else:
-        print(format_report(study, result))
-        if args.output:
-            print(f"Wrote {args.output}")
-    return 0 if result.passed else 1
+    job = functools.partial(autofix, loosen=not args.no_loosen,
+                            narrow_by="relative" if args.relative else "absolute")
+    return run_and_report(args, job, "auto-fix", format_report)
 
 
-def format_report(study: RobotStudy, result: AutofixResult) -> str:
+def format_report(study: RobotStudy, settings: AllocationSettings, result: AutofixResult) -> str:
     """The auto-fix steps and the final set as a readable table."""
     lines = [
         f"Robot {study.robot.name}: auto-fix, r = {study.radius:g} mm",

@@ -12,7 +12,8 @@ import argparse
 import math
 
 from app.cli.common import CommandError, ProgressBar, load, print_json
-from core.check import CheckResult, TooManyCombinations, check_study
+from core.check import CheckResult, check_study
+from core.model import Project, RobotStudy
 from core.workspace import WorkspaceResult, find_worst_pose
 
 #: Poses screened by ``--workspace`` unless ``--samples`` says otherwise.
@@ -34,12 +35,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
+def select_study(project: Project, spec: str, robot: str | None) -> tuple[int, RobotStudy]:
+    """The index and study named by ``--robot`` (default: the first), or a CommandError naming ``spec``."""
+    if not project.studies:
+        raise CommandError(f"{spec}: the project has no serial robot (for a delta robot use delta-design)")
+    names = [s.robot.name for s in project.studies]
+    if robot is None:
+        return 0, project.studies[0]
+    if robot not in names:
+        raise CommandError(f"{spec}: no robot named {robot!r} (robots: {', '.join(names)})")
+    index = names.index(robot)
+    return index, project.studies[index]
+
+
 def run(args: argparse.Namespace) -> int:
     project = load(args.project)
-    if not project.studies:
-        raise CommandError(f"{args.project}: the project has no serial robot to check "
-                           "(for a delta robot use delta-design)")
-    study = project.study(args.robot) if args.robot else project.main
+    _, study = select_study(project, args.project, args.robot)
     levels = args.levels if args.levels is not None else project.check.levels
     if levels < 2:
         raise CommandError(f"--levels must be >= 2, got {levels}")
@@ -56,8 +67,8 @@ def run(args: argparse.Namespace) -> int:
             workspace = find_worst_pose(
                 study, samples=samples, levels=levels, max_combinations=project.check.max_combinations,
                 progress=None if args.json else ProgressBar("workspace"))
-    except TooManyCombinations as exc:
-        raise CommandError(str(exc)) from None
+    except ValueError as exc:  # TooManyCombinations, no survey poses, ...
+        raise CommandError(f"{args.project}: {exc}") from None
     if args.json:
         doc = result.to_dict()
         if workspace is not None:

@@ -15,15 +15,13 @@ import argparse
 from dataclasses import replace
 from typing import Any
 
+from app.cli.allocate import save_output
 from app.cli.common import CommandError, ProgressBar, load, print_json
-from core.check import TooManyCombinations
-from core.io.project import save_project
 from core.model import Project, RobotStudy
 from core.similarity import (
     DEFAULT_RADIUS_LEVELS,
     DEFAULT_RADIUS_STEP,
     FamilyResult,
-    StructureMismatch,
     TransferResult,
     transfer_family,
 )
@@ -77,12 +75,10 @@ def run(args: argparse.Namespace) -> int:
             max_combinations=project.check.max_combinations,
             progress=None if args.json else ProgressBar("transferring"),
         )
-    except StructureMismatch as exc:
+    except ValueError as exc:  # StructureMismatch, TooManyCombinations, an unsolved sample, ...
         raise CommandError(f"{args.project} -> {args.target}: {exc}") from None
-    except (TooManyCombinations, ValueError) as exc:
-        raise CommandError(str(exc)) from None
     if args.output:
-        save_project(output_project(project, family), args.output)
+        save_output(args.output, output_project(project, family))
     if args.json:
         print_json(family_document(family))
     else:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from core.allocate import (
 )
 from core.check import check_study
 from core.cost import cost_coefficients, reference_length, tolerance_cost
-from core.io.project import load_project
+from core.io.project import load_project, save_project
 from core.iso286 import it_value_um
 from core.kinematics import parameter_jacobian
 from core.model import AllocationSettings, RobotStudy, Tolerance
@@ -381,8 +382,6 @@ def test_cli_allocate_json_and_output(tmp_path, capsys):
 
 
 def test_cli_autofix_table_and_json(tmp_path, capsys):
-    from core.io.project import save_project
-
     project = load_project("sample:robot-a")
     path = tmp_path / "failing.robotol.json"
     save_project(project.replace_study(0, _failing_study()), path)
@@ -400,6 +399,28 @@ def test_cli_autofix_table_and_json(tmp_path, capsys):
     assert doc["check"]["max_distance"] <= 1.0
 
 
-def test_cli_errors_name_the_input(capsys):
+def test_cli_errors_name_the_input(capsys, tmp_path):
     assert main(["allocate", "sample:no-such-robot"]) == 2
     assert "no-such-robot" in capsys.readouterr().err
+    for command in ("check", "allocate", "autofix"):      # a KeyError traceback for check before
+        assert main([command, "sample:robot-a", "--robot", "nope", "--json"]) == 2, command
+        captured = capsys.readouterr()
+        assert captured.out == ""
+        assert "sample:robot-a: no robot named 'nope' (robots: robot-a)" in captured.err
+    assert main(["allocate", "sample:robot-a", "--link-share", "2"]) == 2
+    assert "sample:robot-a: settings with the command-line overrides: link_share" in \
+        capsys.readouterr().err
+    settings = AllocationSettings(bounds={"d1": (0.6, 1.0)})   # infeasible: names the group
+    path = tmp_path / "infeasible.robotol.json"
+    save_project(replace(load_project("sample:robot-a"), allocation=settings), path)
+    assert main(["allocate", str(path), "--json"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert f"{path}: link group" in captured.err
+    # an unwritable -o: a message naming it, no traceback, nothing on stdout (before: an OSError)
+    unwritable = str(tmp_path / "no-such-dir" / "out.robotol.json")
+    assert main(["transfer", "sample:robot-a", "--target", "sample:robot-b", "--levels", "2",
+                 "--json", "-o", unwritable]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert f"cannot write {unwritable}" in captured.err
