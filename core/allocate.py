@@ -1029,6 +1029,7 @@ def _round_encoders(
 
 __all__ = [
     "AllocationError", "AllocationResult", "AutofixResult", "AutofixStep", "GroupAllocation",
-    "GroupOptimum", "allocate", "autofix", "encoder_resolution", "optimise_group",
-    "parameter_bounds", "parameter_groups", "surrogate_worst_case", "tolerance_cost",
+    "GroupOptimum", "allocate", "autofix", "check_tolerances", "encoder_resolution",
+    "optimise_group", "parameter_bounds", "parameter_groups", "surrogate_worst_case",
+    "tolerance_cost", "tolerances_to_dict",
 ]

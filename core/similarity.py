@@ -70,7 +70,7 @@ from typing import Any
 from core.allocate import AutofixResult, tolerances_to_dict
 from core.allocate import autofix as run_autofix
 from core.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
-from core.cost import tolerance_cost
+from core.cost import DEFAULT_SETTINGS, tolerance_cost
 from core.model import (
     PARAMETERS,
     AllocationSettings,
@@ -513,7 +513,7 @@ def _check_record(check: CheckResult) -> dict[str, Any]:
 def transfer(
     sample: RobotStudy,
     target: RobotStudy,
-    settings: AllocationSettings = AllocationSettings(),  # noqa: B008 (frozen, immutable)
+    settings: AllocationSettings = DEFAULT_SETTINGS,
     *,
     levels: int = 3,
     radius_levels: int = DEFAULT_RADIUS_LEVELS,
@@ -740,7 +740,7 @@ class FamilyResult:
 def transfer_family(
     sample: RobotStudy,
     targets: Sequence[RobotStudy],
-    settings: AllocationSettings = AllocationSettings(),  # noqa: B008 (frozen, immutable)
+    settings: AllocationSettings = DEFAULT_SETTINGS,
     *,
     progress: ProgressCallback | None = None,
     **options: Any,

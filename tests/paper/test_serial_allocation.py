@@ -9,13 +9,16 @@ Table 11 set itself does not quite pass at these poses.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from core.allocate import allocate, autofix
 from core.check import check_study
 from core.cost import tolerance_cost
 from core.io.project import load_project
+from core.kinematics import tool_position
 from core.model import AllocationSettings, Tolerance
+from tests.core.random_robots import naive_tool_point
 
 ROBOT_A = load_project("sample:robot-a").main
 R = 1.0
@@ -53,7 +56,7 @@ def test_robot_a_allocate_then_autofix_is_all_inside_and_cheaper_than_table_2(se
         assert pose.outside == 0
     assert len(fixed.check.poses) == 10
     assert 0.995 * R <= fixed.check.max_distance <= R
-    # measured: 182.2 (free joints) and 188.9 (encoders) against 230.3 for Table 2
+    # measured: 182.2 (free joints) and 188.6 (encoders) against 230.3 for Table 2
     assert fixed.cost_after <= 0.85 * table2_cost
     if settings.encoder_counts:
         for i in range(1, 7):
@@ -67,7 +70,21 @@ def test_excel_grg_set_fails_the_combined_check_like_the_paper():
     percents = [p.outside_percent for p in check.poses]
     assert all(p > 0 for p in percents)           # it fails at every one of the ten poses
     assert min(percents) < 0.56 < max(percents)   # measured 0.22 % … 1.24 %
-    assert check.max_distance == pytest.approx(1.2603, abs=1e-3)
+    # the worst distance (1.260 mm when measured) against oracles outside the scan: the worst
+    # combination's point by the textbook FK, and a brute force over every corner of that pose
+    robot = with_links(EXCEL_GRG).robot
+    worst = check.poses[check.worst_pose]
+    point = naive_tool_point(robot, worst.q, worst.worst)
+    assert np.linalg.norm(point - naive_tool_point(robot, worst.q)) == pytest.approx(
+        check.max_distance, rel=1e-9)
+    ids = list(robot.tolerances())
+    bits = ((np.arange(1 << len(ids))[:, None] >> np.arange(len(ids))) & 1).astype(bool)
+    corners = {p: np.where(bits[:, k], robot.tolerance(p).upper, robot.tolerance(p).lower)
+               for k, p in enumerate(ids)}
+    points = tool_position(robot, np.broadcast_to(worst.q, (len(bits), 6)), corners)
+    corner_max = np.linalg.norm(points - tool_position(robot, np.array(worst.q)), axis=-1).max()
+    assert corner_max <= check.max_distance + 1e-12
+    assert corner_max == pytest.approx(check.max_distance, rel=1e-3)
 
 
 def test_table_11_set_only_just_misses_at_these_poses():
