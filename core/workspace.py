@@ -522,7 +522,8 @@ def find_worst_pose(
     2. Check exactly (:func:`core.check.scan_pose` at ``levels``) the
        ``candidates`` best poses, diversified (no two closer than
        ``separation`` in joint space scaled to [0, 1] per joint), and the
-       study's survey poses that lie inside the ranges.
+       study's survey poses that lie inside the ranges (a revolute joint
+       without limits taken modulo 2π).
     3. From the ``refine`` worst of those, maximise the exact distance at
        ``refine_levels`` (2 = the corners, fast) by bounded Nelder–Mead over
        q (at most ``max_evaluations`` checks each), and check the end points
@@ -603,8 +604,11 @@ def find_worst_pose(
     chosen = _diversified_top(pool_q, pool_score, lower, upper, candidates, separation)
     starts: list[tuple[Array, float, str]] = [(pool_q[i], float(pool_score[i]), "screen") for i in chosen]
     if include_survey:
+        unlimited = np.array([j.qlim is None and j.joint_type == "revolute" for j in robot.joints])
         for q in study.poses:
             q_arr = np.array(q, dtype=float)
+            # a revolute joint without limits turns freely: 3.5 rad is the pose -2.78 rad of ±π
+            q_arr[unlimited] = np.remainder(q_arr[unlimited] + math.pi, 2 * math.pi) - math.pi
             if np.all(q_arr >= lower) and np.all(q_arr <= upper):
                 jac = parameter_jacobian(robot, q_arr[None], ids)
                 starts.append((q_arr, float(_linear_error(jac, centre, half, kind)[0]), "survey"))

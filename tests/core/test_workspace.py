@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -194,6 +195,21 @@ def test_table_11_set_fails_somewhere_in_the_workspace(robot_a):
     assert oracle == pytest.approx(result.max_distance, rel=1e-10)
     assert oracle > robot_a.radius
     assert result.failing_poses()[0] == result.worst_q
+
+
+def test_survey_poses_of_freely_turning_joints_are_searched_modulo_a_turn():
+    # Robot A's joints have no limits (±π): a survey pose at q1 = 3.5 rad is the pose
+    # q1 = 3.5 - 2π, still checked as a candidate (it was skipped as outside the range).
+    robot = planar_3r_robot()
+    free = SerialRobot("free-3r", tuple(replace(j, qlim=None) for j in robot.joints))
+    q = (3.5, 0.2, -7.0)
+    study = RobotStudy(free, radius=1.0, poses=(q,))
+    result = find_worst_pose(study, samples=200, candidates=1, levels=2, refine=0)
+    survey = [c for c in result.candidates if c.origin == "survey"]
+    assert len(survey) == 1
+    np.testing.assert_allclose(survey[0].q, [3.5 - 2 * math.pi, 0.2, -7.0 + 2 * math.pi])
+    assert survey[0].max_distance == pytest.approx(
+        brute_force_corner_distances(free, np.array([q]))[0], rel=1e-12)
 
 
 def test_levels_three_is_at_least_the_corner_value(robot_a):
