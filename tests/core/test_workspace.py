@@ -135,7 +135,7 @@ def test_search_matches_dense_grid(make_robot):
 
     result = find_worst_pose(study, samples=5000, candidates=10, levels=2, seed=11)
     assert grid_max - slack <= result.max_distance <= grid_max + slack
-    assert result.max_distance >= grid_max - 1e-3 * slack  # the local search beats the grid
+    assert result.max_distance >= grid_max  # the local search beats the grid (it reaches between points)
     worst_q = np.array(result.worst_q)
     assert np.all(worst_q >= lower)
     assert np.all(worst_q <= upper)
