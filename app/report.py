@@ -46,7 +46,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from core.check import CheckResult, check_study, combination_points, scan_pose
-from core.model import Project, RobotStudy, SerialRobot, Tolerance, is_angular, parse_parameter_id
+from core.model import (
+    Project,
+    RobotStudy,
+    SerialRobot,
+    Tolerance,
+    is_angular,
+    parse_parameter_id,
+    tolerances_to_dict,
+)
 from core.progress import ProgressCallback, report, wrap_progress
 
 if TYPE_CHECKING:
@@ -484,7 +492,7 @@ def _serial_record(robot: SerialRobot, project: Project, check: CheckResult, kin
         "achieved": f"max {check.max_distance:.4f} mm",
         "radius": check.radius, "max_distance": check.max_distance,
         "cost": tolerance_cost(robot, project.allocation),
-        "tolerances": {pid: [t.lower, t.upper] for pid, t in robot.tolerances().items()},
+        "tolerances": tolerances_to_dict(robot.tolerances()),
         "check": check.to_dict(),
     }
 
@@ -605,7 +613,7 @@ def _verification_blocks(check: CheckResult) -> list[Block]:
                      f"{pose.outside:,}", f"{pose.outside_percent:.3f}",
                      "pass" if pose.passed else "FAIL"))
     worst = check.poses[check.worst_pose]
-    outside = sum(p.outside for p in check.poses)
+    outside = check.outside
     verdict = (f"PASS — all {check.combinations:,} combinations at the {len(check.poses)} poses lie "
                f"inside r = {check.radius:g} mm; the largest distance is {check.max_distance:.6f} mm "
                f"({100 * check.max_distance / check.radius:.1f} % of r) at pose {check.worst_pose + 1}."

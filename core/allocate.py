@@ -89,6 +89,7 @@ from core.model import (
     Tolerance,
     is_angular,
     parse_parameter_id,
+    tolerances_to_dict,
 )
 from core.progress import ProgressCallback, report, wrap_progress
 
@@ -399,11 +400,6 @@ class GroupAllocation:
         }
 
 
-def tolerances_to_dict(tolerances: Mapping[str, Tolerance]) -> dict[str, list[float]]:
-    """``{pid: [lower, upper]}``: the ``"tolerances"`` entry of the CLI documents (mm / rad)."""
-    return {pid: [tol.lower, tol.upper] for pid, tol in tolerances.items()}
-
-
 @dataclass(frozen=True)
 class AllocationResult:
     """The first allocation (Eqs. 3–4) and its combined exact check.
@@ -666,7 +662,7 @@ def autofix(
                check: CheckResult, note: str = "") -> None:
         steps.append(AutofixStep(
             index=len(steps), action=action, changed=tuple(changed), tolerances=dict(tolerances),
-            max_distance=check.max_distance, outside=sum(p.outside for p in check.poses),
+            max_distance=check.max_distance, outside=check.outside,
             passed=check.passed, cost=cost_of(robot, tolerances, settings), note=note))
 
     def measure(pid: str, tol: Tolerance) -> float:

@@ -294,6 +294,15 @@ class CheckResult:
     def combinations(self) -> int:
         return sum(p.combinations for p in self.poses)
 
+    @property
+    def outside(self) -> int:
+        """Combinations outside r, summed over the poses."""
+        return sum(p.outside for p in self.poses)
+
+    def failing_poses(self) -> list[int]:
+        """1-based numbers of the poses with a combination outside r."""
+        return [k for k, pose in enumerate(self.poses, start=1) if not pose.passed]
+
     def to_dict(self) -> dict[str, Any]:
         """The document ``robotol check --json`` prints (DESIGN.md contract)."""
         return {

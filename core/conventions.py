@@ -53,7 +53,9 @@ def _as_rows(matrix: np.ndarray) -> tuple[tuple[float, ...], ...] | None:
     return tuple(tuple(float(v) for v in row) for row in matrix)
 
 
-def _split_tolerances(joint: DHJoint, moving: tuple[str, ...]) -> tuple[dict[str, Tolerance], dict[str, Tolerance]]:
+def _split_tolerances(
+    joint: DHJoint, moving: tuple[str, ...]
+) -> tuple[dict[str, Tolerance], dict[str, Tolerance]]:
     stay = {k: v for k, v in joint.tolerances.items() if k not in moving}
     move = {k: v for k, v in joint.tolerances.items() if k in moving}
     return stay, move

@@ -134,6 +134,11 @@ class Tolerance:
         return f"{self.lower:+g}/{self.upper:+g}"
 
 
+def tolerances_to_dict(tolerances: Mapping[str, Tolerance]) -> dict[str, list[float]]:
+    """``{id: [lower, upper]}``, the plain-JSON form used by project files and CLI documents."""
+    return {key: [tol.lower, tol.upper] for key, tol in tolerances.items()}
+
+
 def _freeze_tolerances(
     tolerances: Mapping[str, Tolerance | tuple[float, float]], where: str
 ) -> Mapping[str, Tolerance]:

@@ -67,7 +67,7 @@ from fractions import Fraction
 from types import MappingProxyType
 from typing import Any
 
-from core.allocate import AutofixResult, tolerances_to_dict
+from core.allocate import AutofixResult
 from core.allocate import autofix as run_autofix
 from core.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
 from core.cost import DEFAULT_SETTINGS, tolerance_cost
@@ -79,6 +79,7 @@ from core.model import (
     Tolerance,
     is_angular,
     parse_parameter_id,
+    tolerances_to_dict,
 )
 from core.progress import ProgressCallback, report, wrap_progress
 
@@ -500,13 +501,9 @@ class TransferResult:
         }
 
 
-def _failing_poses(check: CheckResult) -> list[int]:
-    return [k for k, pose in enumerate(check.poses, start=1) if not pose.passed]
-
-
 def _check_record(check: CheckResult) -> dict[str, Any]:
     doc = check.to_dict()
-    doc["failing_poses"] = _failing_poses(check)
+    doc["failing_poses"] = check.failing_poses()
     return doc
 
 
@@ -685,7 +682,7 @@ def transfer(
     elif not first_check.passed:
         autofix_record["message"] = "auto-fix disabled"
     working["autofix"] = autofix_record
-    working["failing_poses"] = _failing_poses(final_check)
+    working["failing_poses"] = final_check.failing_poses()
     if final_check.passed:
         working["verdict"] = "pass after auto-fix" if fix is not None else "pass"
     else:

@@ -45,10 +45,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 import core.allocate
-from core.allocate import tolerances_to_dict
 from core.check import DEFAULT_MAX_COMBINATIONS, PoseCheck, check_study, scan_pose
 from core.kinematics import parameter_jacobian
-from core.model import AllocationSettings, RobotStudy, SerialRobot, Tolerance
+from core.model import AllocationSettings, RobotStudy, SerialRobot, Tolerance, tolerances_to_dict
 from core.progress import ProgressCallback, report, wrap_progress
 
 Array = NDArray[np.float64]

@@ -8,10 +8,8 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from app.cli.check import select_study
-from app.cli.common import CommandError, ProgressBar, load, print_json
+from app.cli.common import CommandError, ProgressBar, load, print_json, save_output, select_study
 from core.allocate import AllocationResult, allocate
-from core.io.project import save_project
 from core.model import AllocationSettings, Project, RobotStudy, SerialRobot, Tolerance, is_angular
 
 
@@ -66,14 +64,6 @@ def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStu
     except ValueError as exc:
         raise CommandError(f"{args.project}: settings with the command-line overrides: {exc}") from None
     return project, index, study, settings, levels
-
-
-def save_output(path: str, project: Project) -> None:
-    """Save ``project`` to ``path`` (atomic), or a CommandError naming the path."""
-    try:
-        save_project(project, path)
-    except OSError as exc:
-        raise CommandError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str,
@@ -144,7 +134,7 @@ def format_report(study: RobotStudy, settings: AllocationSettings, result: Alloc
             f"{group.share:g} mm" + (f" (scaled by {group.factor:.4g})" if group.factor < 1 else ""))
         lines += [f"  note: {n}" for n in group.notes]
     check = result.check
-    outside = sum(p.outside for p in check.poses)
+    outside = check.outside
     lines += [
         f"Combined exact check: {check.combinations:,} combinations at {len(check.poses)} poses, "
         f"largest distance {check.max_distance:.6f} mm at pose {check.worst_pose + 1}, "

@@ -11,9 +11,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from app.cli.common import CommandError, ProgressBar, load, print_json
+from app.cli.common import CommandError, ProgressBar, load, print_json, select_study
 from core.check import CheckResult, check_study
-from core.model import Project, RobotStudy
 from core.workspace import WorkspaceResult, find_worst_pose
 
 #: Poses screened by ``--workspace`` unless ``--samples`` says otherwise.
@@ -33,19 +32,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--samples", type=int, default=None, metavar="N",
                         help=f"poses screened by --workspace (default {DEFAULT_WORKSPACE_SAMPLES:,})")
     parser.set_defaults(run=run)
-
-
-def select_study(project: Project, spec: str, robot: str | None) -> tuple[int, RobotStudy]:
-    """The index and study named by ``--robot`` (default: the first), or a CommandError naming ``spec``."""
-    if not project.studies:
-        raise CommandError(f"{spec}: the project has no serial robot (for a delta robot use delta-design)")
-    names = [s.robot.name for s in project.studies]
-    if robot is None:
-        return 0, project.studies[0]
-    if robot not in names:
-        raise CommandError(f"{spec}: no robot named {robot!r} (robots: {', '.join(names)})")
-    index = names.index(robot)
-    return index, project.studies[index]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -105,7 +91,7 @@ def format_report(result: CheckResult) -> str:
         "combination: " + ", ".join(f"{p} {v:+.6g}" for p, v in worst.worst.items()),
         f"Verdict: {'PASS' if result.passed else 'FAIL'} — "
         + ("every combination lies inside the sphere" if result.passed else
-           f"{sum(p.outside for p in result.poses):,} combinations lie outside r"),
+           f"{result.outside:,} combinations lie outside r"),
     ]
     return "\n".join(lines)
 

@@ -6,8 +6,8 @@ import json
 import sys
 from typing import Any
 
-from core.io.project import ProjectFileError, load_project
-from core.model import Project
+from core.io.project import ProjectFileError, load_project, save_project
+from core.model import Project, RobotStudy
 
 
 class CommandError(Exception):
@@ -20,6 +20,27 @@ def load(spec: str) -> Project:
         return load_project(spec)
     except ProjectFileError as exc:
         raise CommandError(str(exc)) from None
+
+
+def select_study(project: Project, spec: str, robot: str | None) -> tuple[int, RobotStudy]:
+    """The index and study named by ``--robot`` (default: the first), or a CommandError naming ``spec``."""
+    if not project.studies:
+        raise CommandError(f"{spec}: the project has no serial robot (for a delta robot use delta-design)")
+    names = [s.robot.name for s in project.studies]
+    if robot is None:
+        return 0, project.studies[0]
+    if robot not in names:
+        raise CommandError(f"{spec}: no robot named {robot!r} (robots: {', '.join(names)})")
+    index = names.index(robot)
+    return index, project.studies[index]
+
+
+def save_output(path: str, project: Project) -> None:
+    """Save ``project`` to ``path`` (atomic), or a CommandError naming the path."""
+    try:
+        save_project(project, path)
+    except OSError as exc:
+        raise CommandError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def print_json(doc: Any) -> None:

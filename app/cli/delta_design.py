@@ -14,9 +14,8 @@ import math
 import sys
 from typing import Any
 
-from app.cli.common import CommandError, load, print_json
+from app.cli.common import CommandError, load, print_json, save_output
 from core.delta import ITEMS, DeltaRobot, design_tolerances
-from core.io.project import save_project
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -72,10 +71,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write("robotol delta-design: the solver returned non-finite tolerances\n")
         return 1
     if args.output:
-        try:
-            save_project(dataclasses.replace(project, delta=designed), args.output)
-        except OSError as exc:
-            raise CommandError(f"cannot write {args.output}: {exc}") from None
+        save_output(args.output, dataclasses.replace(project, delta=designed))
     if args.json:
         print_json(doc)
     else:

@@ -15,8 +15,7 @@ import argparse
 from dataclasses import replace
 from typing import Any
 
-from app.cli.allocate import save_output
-from app.cli.common import CommandError, ProgressBar, load, print_json
+from app.cli.common import CommandError, ProgressBar, load, print_json, save_output
 from core.model import Project, RobotStudy
 from core.similarity import (
     DEFAULT_RADIUS_LEVELS,

@@ -71,7 +71,7 @@ def verdict_text(result: CheckResult) -> str:
     if not n_poses:
         return "No survey pose checked."
     result.poses[result.worst_pose]
-    outside = sum(p.outside for p in result.poses)
+    outside = result.outside
     head = "PASS" if result.passed else "FAIL"
     where = (f"every one of {result.combinations:,} combinations lies within r = {result.radius:g} mm"
              if result.passed else

@@ -21,7 +21,7 @@ from core.model import (
     Project,
     RobotStudy,
     SerialRobot,
-    Tolerance,
+    tolerances_to_dict,
 )
 
 FORMAT = "robotol-project"
@@ -143,10 +143,6 @@ def write_text_atomic(text: str, path: str | os.PathLike[str]) -> None:
 # ---- Private API
 
 
-def _tolerance_to_list(tol: Tolerance) -> list[float]:
-    return [tol.lower, tol.upper]
-
-
 def _joint_to_dict(joint: DHJoint) -> dict[str, Any]:
     doc: dict[str, Any] = {"type": joint.joint_type}
     for name in ("theta", "d", "a", "alpha", "beta"):
@@ -156,7 +152,7 @@ def _joint_to_dict(joint: DHJoint) -> dict[str, Any]:
     if joint.qlim is not None:
         doc["qlim"] = list(joint.qlim)
     if joint.tolerances:
-        doc["tolerances"] = {k: _tolerance_to_list(v) for k, v in joint.tolerances.items()}
+        doc["tolerances"] = tolerances_to_dict(joint.tolerances)
     return doc
 
 

@@ -14,7 +14,7 @@ def random_robot(rng: np.random.Generator, dof: int, convention: str = "standard
                  beta: bool = False) -> SerialRobot:
     """A random robot; about half the listed parameters of each joint get an asymmetric tolerance."""
     joints = []
-    for i in range(dof):
+    for _i in range(dof):
         kind = "prismatic" if prismatic and rng.random() < 0.25 else "revolute"
         tols = {}
         for name in tolerance_names:

@@ -92,10 +92,12 @@ def test_check_study_verdict_and_worst_pose():
     assert len(result.poses) == 10
     assert result.worst_pose == int(np.argmax([p.max_distance for p in result.poses]))
     tight = check_study(RobotStudy(ROBOT_A.robot, 0.5, ROBOT_A.poses), levels=2)
-    assert not tight.passed and all(p.outside > 0 for p in tight.poses)
+    assert not tight.passed
+    assert all(p.outside > 0 for p in tight.poses)
     doc = tight.to_dict()
     assert {"radius", "levels", "passed", "poses"} <= set(doc)
-    assert {"q", "combinations", "max_distance", "outside", "outside_percent", "worst"} <= set(doc["poses"][0])
+    pose_keys = {"q", "combinations", "max_distance", "outside", "outside_percent", "worst"}
+    assert pose_keys <= set(doc["poses"][0])
 
 
 def test_budget_refusal_names_the_count_and_the_remedies():

@@ -9,19 +9,24 @@ from core.io.project import SAMPLES_DIR
 def test_check_json_contract_for_robot_a(capsys):
     assert main(["check", "sample:robot-a", "--levels", "3", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["radius"] == 1.0 and doc["levels"] == 3 and doc["passed"] is True
+    assert doc["radius"] == 1.0
+    assert doc["levels"] == 3
+    assert doc["passed"] is True
     assert len(doc["poses"]) == 10
     for pose in doc["poses"]:
         assert pose["combinations"] == 531_441
-        assert pose["outside"] == 0 and pose["outside_percent"] == 0.0
+        assert pose["outside"] == 0
+        assert pose["outside_percent"] == 0.0
         assert 0 < pose["max_distance"] < 1.0
-        assert len(pose["worst"]) == 12 and len(pose["q"]) == 6
+        assert len(pose["worst"]) == 12
+        assert len(pose["q"]) == 6
 
 
 def test_check_table_and_exit_code_on_failure(tmp_path, capsys):
     assert main(["check", "sample:robot-a", "--levels", "2"]) == 0
     out = capsys.readouterr().out
-    assert "Verdict: PASS" in out and "4,096" in out
+    assert "Verdict: PASS" in out
+    assert "4,096" in out
     project = json.loads((SAMPLES_DIR / "robot-a.robotol.json").read_text())
     project["robots"][0]["radius"] = 0.5
     path = tmp_path / "tight.robotol.json"

@@ -62,7 +62,8 @@ def test_parameter_ids_and_tolerances():
     updated = robot.with_tolerances({"a2": (-0.05, 0.05)})
     assert updated.tolerance("a2") == Tolerance(-0.05, 0.05)
     assert robot.tolerance("a2").is_zero  # the original is unchanged
-    assert is_angular(robot, "q1") and not is_angular(robot, "d1")
+    assert is_angular(robot, "q1")
+    assert not is_angular(robot, "d1")
 
 
 def test_robot_is_immutable_and_comparable():
@@ -78,7 +79,8 @@ def test_nearly_parallel_axes_warn():
     assert exact.parallel_axis_warnings() == []
     nearly = SerialRobot("r", (DHJoint(a=100), DHJoint(a=100, alpha=math.radians(0.3)), DHJoint()))
     (warning,) = nearly.parallel_axis_warnings()
-    assert "joints 2 and 3" in warning and "beta2" in warning
+    assert "joints 2 and 3" in warning
+    assert "beta2" in warning
 
 
 def test_study_and_project_validation():

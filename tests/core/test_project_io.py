@@ -35,10 +35,12 @@ def test_samples_load_and_robot_a_matches_the_paper():
     robot = study.robot
     assert [robot.nominal(p) for p in ("d1", "a1", "a2", "a3", "d4", "d6")] == [335, 75, 270, 90, 295, 80]
     assert [math.degrees(j.alpha) for j in robot.joints] == pytest.approx([90, 0, -90, 90, -90, 0])
-    assert robot.tolerance("d1").upper == 0.15 and robot.tolerance("a2").upper == 0.15
+    assert robot.tolerance("d1").upper == 0.15
+    assert robot.tolerance("a2").upper == 0.15
     assert robot.tolerance("q1").upper == pytest.approx(2 * math.pi / 16000, rel=1e-3)
     assert robot.tolerance("q6").upper == pytest.approx(2 * math.pi / 20000, rel=1e-3)
-    assert study.radius == 1.0 and len(study.poses) == 10
+    assert study.radius == 1.0
+    assert len(study.poses) == 10
     assert study.poses[0] == (1.57, 1.34, 1.75, 0.87, 0.18, 2.15)
 
 

@@ -11,7 +11,8 @@ def test_robot_a_table_2_has_no_point_outside_r_1mm_at_531441_cases():
     study = load_sample("robot-a").main
     result = check_study(study, levels=3)
     assert all(p.combinations == 531_441 for p in result.poses)
-    assert result.passed and result.max_distance < 1.0
+    assert result.passed
+    assert result.max_distance < 1.0
     # The corners carry the worst case: 2 levels find the same maximum as 3.
     corners = check_study(study, levels=2)
     assert corners.max_distance == pytest.approx(result.max_distance, abs=1e-9)
