@@ -3,7 +3,8 @@
 The window holds one :class:`~app.project_document.ProjectDocument`. The sheets
 (D-H table, survey poses, settings, family, delta geometry and features) are
 table models over it; the result panels (check, allocation, transfer, delta
-design) receive results only through this window's ``sig_*_ready`` signals.
+design, workspace) receive results only through this window's ``sig_*_ready``
+signals.
 Every computation runs in the :class:`~app.workers.JobRunner`: one job at a
 time, a new one cancels the old, Cancel stops it within a fraction of a
 second, and closing the window shuts it down. The GUI thread never computes.
@@ -67,6 +68,12 @@ EXCEL_FILTER = "Excel workbooks (*.xlsx)"
 #: Distances of every combination are kept for the result plots only up to
 #: this many in total (8 bytes each); above it the check keeps the summary.
 KEEP_DISTANCES_LIMIT = 30_000_000
+#: Poses the workspace verification screens unless the Workspace tab says otherwise.
+WORKSPACE_SAMPLES = 100_000
+#: Seed of the workspace screen: the same project gives the same worst pose.
+WORKSPACE_SEED = 0
+#: Grid points per axis of the accuracy map until the Workspace tab asks for others.
+WORKSPACE_MAP_STEPS = 41
 
 
 class MainWindow(QMainWindow):
@@ -82,6 +89,14 @@ class MainWindow(QMainWindow):
     """FamilyResult (or TransferResult) of a finished family transfer."""
     sig_delta_design_ready = Signal(object)
     """Result of a finished delta design."""
+    sig_workspace_ready = Signal(object, object)
+    """``(RobotStudy, WorkspaceResult)`` of a finished workspace verification."""
+    sig_accuracy_map_ready = Signal(object)
+    """AccuracyMap of a finished accuracy map (after a verification or on request)."""
+    sig_workspace_samples_changed = Signal(int)
+    """Poses the next workspace verification screens."""
+    sig_angle_unit_changed = Signal(str)
+    """``"deg"`` or ``"rad"``: the unit angles are shown in."""
     sig_results_cleared = Signal()
     """Another project was opened: the result panels empty themselves."""
 
@@ -93,7 +108,11 @@ class MainWindow(QMainWindow):
         self.last_error: str = ""
         self.error_box: QMessageBox | None = None
         self._job_started_at = 0.0
+        self._job_kind = ""
         self._last_results: dict[str, Any] = {}
+        self._workspace_samples = WORKSPACE_SAMPLES
+        #: The accuracy map last asked for: (joint_x, joint_y, steps), or None for the default.
+        self._map_request: tuple[int, int, int] | None = None
         initial, source, path = self._initial_project(project)
         self.document = ProjectDocument(initial, path, self, source=source)
 
@@ -242,6 +261,7 @@ class MainWindow(QMainWindow):
         self.settings.angle_unit = unit
         for model in self.sheet_models():
             model.set_angle_unit(unit)
+        self.sig_angle_unit_changed.emit(unit)
         (self.action_degrees if unit == "deg" else self.action_radians).setChecked(True)
         self.fit_columns()
 
@@ -368,6 +388,68 @@ class MainWindow(QMainWindow):
         self._start("delta", "Designing the delta robot's tolerances",
                     lambda progress: design_tolerances(delta, progress=progress))
 
+    @property
+    def workspace_samples(self) -> int:
+        """Poses the workspace verification screens (the Workspace tab's setting)."""
+        return self._workspace_samples
+
+    def set_workspace_samples(self, samples: int) -> None:
+        if int(samples) != samples or samples < 1:
+            raise ValueError(f"the workspace screen needs a positive number of poses, got {samples}")
+        if int(samples) != self._workspace_samples:
+            self._workspace_samples = int(samples)
+            self.sig_workspace_samples_changed.emit(self._workspace_samples)
+
+    def run_workspace(self) -> None:
+        """Search the joint ranges for the worst pose (core.workspace.find_worst_pose), then map it.
+
+        One job: the search (seeded, :attr:`workspace_samples` poses, the
+        check's levels and budget) and the accuracy map of the Workspace tab's
+        joints with the other joints at the worst pose found.
+        """
+        project = self.document.project
+        study = self._selected_study("verify")
+        if study is None:
+            return
+        from core.progress import wrap_progress
+        from core.workspace import accuracy_map, find_worst_pose
+
+        samples, levels, budget = self.workspace_samples, project.check.levels, project.check.max_combinations
+        joint_x, joint_y, steps = self._map_settings(study)
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any]:
+            result = find_worst_pose(study, samples=samples, levels=levels, seed=WORKSPACE_SEED,
+                                     max_combinations=budget, progress=wrap_progress(progress, 0.0, 0.95))
+            amap = accuracy_map(study, joint_x, joint_y, steps=steps, q=result.worst_q,
+                                progress=wrap_progress(progress, 0.95, 1.0))
+            return study, result, amap
+
+        self._start("workspace", f"Verifying the workspace of {study.robot.name} ({samples:,} poses)", job)
+
+    def run_accuracy_map(self, joint_x: int, joint_y: int, steps: int) -> None:
+        """The accuracy map over joints ``joint_x``, ``joint_y`` (from 1) of the last verification.
+
+        The other joints stay at the worst pose found. While a verification
+        runs, the request waits for it (the verification maps these joints if
+        it has not yet started its map, else the map runs right after it).
+        """
+        self._map_request = (int(joint_x), int(joint_y), int(steps))
+        if self.runner.busy and self._job_kind == "workspace":
+            return
+        last = self._last_results.get("workspace")
+        if last is None:
+            self.statusBar().showMessage("Run → Verify workspace first: the map shows the worst pose "
+                                         "found", 5000)
+            return
+        study, result = last
+        from core.workspace import accuracy_map
+
+        q = result.worst_q
+        self._start("workspace_map", f"Mapping q{joint_x} × q{joint_y} of {study.robot.name} "
+                                     f"({steps} × {steps})",
+                    lambda progress: accuracy_map(study, joint_x, joint_y, steps=steps, q=q,
+                                                  progress=progress))
+
     def cancel_job(self) -> None:
         self.runner.cancel()
 
@@ -477,6 +559,8 @@ class MainWindow(QMainWindow):
                                                 "Run an allocation or an auto-fix to see it here.")
         self.transfer_panel = self._add_panel("Transfer", "app.panels.transfer_panel", "TransferPanel",
                                               "Run a family transfer to see it here.")
+        self.workspace_panel = self._add_panel("Workspace", "app.panels.workspace_panel", "WorkspacePanel",
+                                               "Run → Verify workspace to see the worst pose here.")
         self._build_delta_sheets()
         self.delta_panel = self._add_panel("Delta design", "app.panels.delta_results_panel",
                                            "DeltaResultsPanel", "Run a delta design to see it here.")
@@ -577,6 +661,8 @@ class MainWindow(QMainWindow):
                                       "Transfer the sample's tolerances to the other robots")
         self.action_delta = action("&Delta design", self.run_delta_design, "F9",
                                    "Cost-minimal tolerances of the delta robot")
+        self.action_workspace = action("Verify &workspace", self.run_workspace, "F10",
+                                       "Search the joint ranges for the worst pose and check it exactly")
         self.action_apply = action("Apply allocated tolerances", self.apply_last_tolerances,
                                    tip="Put the last allocation or auto-fix into the project")
         self.action_cancel = action("Cancel", self.cancel_job, QKeySequence(std.Cancel),
@@ -636,8 +722,8 @@ class MainWindow(QMainWindow):
         view_menu.addAction(self.action_dark)
 
         run_menu = bar.addMenu("&Run")
-        run_menu.addActions([self.action_check, self.action_allocate, self.action_autofix,
-                             self.action_transfer, self.action_delta])
+        run_menu.addActions([self.action_check, self.action_workspace, self.action_allocate,
+                             self.action_autofix, self.action_transfer, self.action_delta])
         run_menu.addSeparator()
         run_menu.addActions([self.action_apply, self.action_cancel])
 
@@ -661,8 +747,8 @@ class MainWindow(QMainWindow):
                                     "auto-fix use")
         toolbar.addWidget(self.robot_combo)
         toolbar.addSeparator()
-        toolbar.addActions([self.action_check, self.action_allocate, self.action_autofix,
-                            self.action_transfer, self.action_delta])
+        toolbar.addActions([self.action_check, self.action_workspace, self.action_allocate,
+                            self.action_autofix, self.action_transfer, self.action_delta])
         self.addToolBar(toolbar)
         self.toolbar = toolbar
 
@@ -711,6 +797,11 @@ class MainWindow(QMainWindow):
             (self.sig_transfer_ready, "set_transfer"), (self.sig_results_cleared, "clear"))
         self.delta_panel.connect_when_built(
             (self.sig_delta_design_ready, "set_design"), (self.sig_results_cleared, "clear"))
+        self.workspace_panel.connect_when_built(
+            (self.sig_workspace_ready, "set_workspace"), (self.sig_accuracy_map_ready, "set_accuracy_map"),
+            (self.sig_workspace_samples_changed, "set_samples"),
+            (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
+        self.workspace_panel.call_when_built(self._on_workspace_panel_built)
         self.tabs.currentChanged.connect(self._on_tab_changed)
 
     def _restore_geometry(self) -> None:
@@ -737,12 +828,13 @@ class MainWindow(QMainWindow):
         self.select_robot(0)
         has_serial, has_delta = bool(project.studies), project.delta is not None
         self.robot_combo.setEnabled(has_serial)
-        for name in ("Robot", "Poses", "Family", "Results", "Allocation", "Transfer"):
+        for name in ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer"):
             self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_serial)
         for name in ("Delta geometry", "Delta features", "Delta poses", "Delta design"):
             if name in self._tabs_by_name:
                 self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_delta)
-        for act in (self.action_check, self.action_allocate, self.action_autofix, self.action_transfer):
+        for act in (self.action_check, self.action_workspace, self.action_allocate, self.action_autofix,
+                    self.action_transfer):
             act.setEnabled(has_serial)
         self.action_delta.setEnabled(has_delta)
         first = "Robot" if has_serial else ("Delta geometry" if "Delta geometry" in self._tabs_by_name
@@ -782,8 +874,29 @@ class MainWindow(QMainWindow):
     def _on_edit_rejected(self, message: str) -> None:
         self.statusBar().showMessage(message, 10_000)
 
+    def _on_workspace_panel_built(self, panel: QWidget) -> None:
+        """Give the Workspace tab the window's settings and take its requests."""
+        if not hasattr(panel, "sig_map_requested"):
+            return  # the placeholder
+        panel.set_samples(self.workspace_samples)
+        panel.set_angle_unit(self.settings.angle_unit)
+        panel.sig_samples_changed.connect(self.set_workspace_samples)
+        panel.sig_map_requested.connect(self.run_accuracy_map)
+        panel.sig_verify_requested.connect(self.action_workspace.trigger)
+
+    def _map_settings(self, study: RobotStudy) -> tuple[int, int, int]:
+        """The accuracy map's (joint_x, joint_y, steps) for ``study``: the last request if it fits."""
+        from app.panels.workspace_panel import default_map_joints
+
+        if self._map_request is not None:
+            joint_x, joint_y, steps = self._map_request
+            if 1 <= joint_x <= study.robot.dof and 1 <= joint_y <= study.robot.dof and joint_x != joint_y:
+                return joint_x, joint_y, steps
+        return (*default_map_joints(study.robot.dof), WORKSPACE_MAP_STEPS)
+
     def _on_job_started(self, kind: str, label: str) -> None:
         self._job_started_at = time.monotonic()
+        self._job_kind = kind
         self.job_label.setText(label)
         self.progress_bar.setValue(0)
 
@@ -793,10 +906,12 @@ class MainWindow(QMainWindow):
         self.action_cancel.setEnabled(busy)
         if not busy:
             self.job_label.setText("")
+            self._job_kind = ""
 
     def _on_result_ready(self, kind: str, result: Any) -> None:
         seconds = time.monotonic() - self._job_started_at
-        for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel):
+        for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel,
+                      self.workspace_panel):
             panel.build()
         if kind == "check":
             study, check = result
@@ -826,10 +941,31 @@ class MainWindow(QMainWindow):
             self.sig_delta_design_ready.emit(result)
             self.statusBar().showMessage(f"Delta design done in {seconds:.2f} s")
             self.show_tab("Delta design")
+        elif kind == "workspace":
+            study, workspace, amap = result
+            self._last_results["workspace"] = (study, workspace)
+            self.sig_workspace_ready.emit(study, workspace)
+            self.sig_accuracy_map_ready.emit(amap)
+            verdict = "PASS" if workspace.passed else "FAIL"
+            self.statusBar().showMessage(
+                f"Workspace of {workspace.robot}: {verdict}, worst pose found "
+                f"{workspace.max_distance:.6g} mm (r = {workspace.radius:g} mm), "
+                f"{workspace.screened:,} poses screened, {workspace.exceeding:,} exceed r by the "
+                f"linear bound; {seconds:.2f} s")
+            self.show_tab("Workspace")
+            request = self._map_request
+            if request is not None and request != (amap.joint_x, amap.joint_y, amap.x_values.size):
+                self.run_accuracy_map(*request)  # asked for while the verification ran
+        elif kind == "workspace_map":
+            self.sig_accuracy_map_ready.emit(result)
+            self.statusBar().showMessage(
+                f"Accuracy map q{result.joint_x} × q{result.joint_y}: largest {result.max_error:.6g} mm, "
+                f"{result.exceeding_cells:,} cells above r; {seconds:.2f} s", 10_000)
 
     def _on_job_failed(self, kind: str, exc: object) -> None:
         titles = {"check": "Check failed", "allocate": "Allocation failed", "autofix": "Auto-fix failed",
-                  "transfer": "Transfer failed", "delta": "Delta design failed"}
+                  "transfer": "Transfer failed", "delta": "Delta design failed",
+                  "workspace": "Workspace verification failed", "workspace_map": "Accuracy map failed"}
         text = str(exc) or type(exc).__name__
         self.statusBar().showMessage(f"{titles.get(kind, 'Job failed')}: {text}", 10_000)
         self.show_error(titles.get(kind, "Job failed"), text)
@@ -931,6 +1067,7 @@ class LazyPanel(QWidget):
         super().__init__(parent)
         self._module, self._class_name, self._placeholder = module, class_name, placeholder
         self._connections: list[tuple[Any, str]] = []
+        self._on_built: list[Callable[[QWidget], None]] = []
         self._layout = QVBoxLayout(self)
         self._layout.setContentsMargins(0, 0, 0, 0)
         self.panel: QWidget | None = None
@@ -940,6 +1077,12 @@ class LazyPanel(QWidget):
         self._connections.extend(connections)
         if self.panel is not None:
             self._connect(connections)
+
+    def call_when_built(self, callback: Callable[[QWidget], None]) -> None:
+        """Call ``callback(panel)`` once the panel exists (the placeholder included)."""
+        self._on_built.append(callback)
+        if self.panel is not None:
+            callback(self.panel)
 
     def build(self) -> QWidget:
         """The panel (or its placeholder), created on the first call."""
@@ -958,6 +1101,8 @@ class LazyPanel(QWidget):
         self.panel = panel
         self._layout.addWidget(panel)
         self._connect(self._connections)
+        for callback in self._on_built:
+            callback(panel)
         return panel
 
     def _connect(self, connections: Any) -> None:
