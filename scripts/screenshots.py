@@ -1,14 +1,18 @@
 """Open the main window offscreen on each bundled sample and save a PNG of every tab.
 
-Usage: ``python scripts/screenshots.py [OUT_DIR]`` (default ``docs/screenshots``).
+Usage: ``python scripts/screenshots.py [OUT_DIR] [--sample NAME ...] [--tab TAB ...]``
+(default ``docs/screenshots``, every sample, every tab; ``--sample robot-a --tab
+Workspace`` redoes one picture and runs only the job that tab needs).
 The result tabs are filled by running the real jobs through the window's
-worker (check, allocation, auto-fix, family transfer, delta design), exactly as
-a user would from the Run menu. Files: ``<sample>-<tab>.png``, plus the robot
-sheet in the dark palette and at a small window size.
+worker (check, workspace verification, allocation, auto-fix, family transfer,
+delta design), exactly as a user would from the Run menu. Files:
+``<sample>-<tab>.png``, plus the robot sheet in the dark palette and at a small
+window size (when every tab is taken).
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import tempfile
@@ -47,10 +51,12 @@ def _slug(text: str) -> str:
     return "".join(ch if ch.isalnum() else "-" for ch in text.lower()).strip("-")
 
 
-def _grab_tabs(app: QApplication, window, prefix: str, out: Path) -> list[Path]:
+def _grab_tabs(app: QApplication, window, prefix: str, out: Path, tabs: set[str] | None = None) -> list[Path]:
     saved = []
     for index in range(window.tabs.count()):
         if not window.tabs.isTabVisible(index):
+            continue
+        if tabs is not None and window.tabs.tabText(index) not in tabs:
             continue
         window.tabs.setCurrentIndex(index)
         _settle(app)
@@ -73,9 +79,17 @@ def _run(window, action, signal, what: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else ROOT / "docs" / "screenshots"
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", nargs="?", type=Path, default=ROOT / "docs" / "screenshots")
+    parser.add_argument("--sample", action="append", help="only this sample (repeatable)")
+    parser.add_argument("--tab", action="append", help="only this tab, e.g. Workspace (repeatable)")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
+    tabs = set(args.tab) if args.tab else None
+
+    def wanted(tab: str) -> bool:
+        return tabs is None or tab in tabs
     # Keep the user's own settings (recent files, geometry) untouched.
     QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, tempfile.mkdtemp())
 
@@ -87,6 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     app.setStyle("Fusion")
     saved: list[Path] = []
     for name in sample_names():
+        if args.sample and name not in args.sample:
+            continue
         print(f"sample:{name}")
         window = MainWindow(f"sample:{name}", AppSettings())
         window.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
@@ -95,20 +111,24 @@ def main(argv: list[str] | None = None) -> int:
         _settle(app)
         project = window.document.project
         if project.studies:
-            if name == "robot-a":
+            if name == "robot-a" and (wanted("Family") or wanted("Transfer")):
                 window.add_robots_from("sample:robot-family")
                 window.document.undo_stack.clear()
-            _run(window, window.action_check, window.sig_check_result_ready, "check")
-            if project.main.robot.tolerances() or name == "robot-a":
+            if wanted("Results"):
+                _run(window, window.action_check, window.sig_check_result_ready, "check")
+            if name == "robot-a" and wanted("Workspace"):
+                # The default 100,000 screened poses, the map of q2 × q3 at the worst pose found.
+                _run(window, window.action_workspace, window.sig_accuracy_map_ready, "workspace")
+            if (project.main.robot.tolerances() or name == "robot-a") and wanted("Allocation"):
                 _run(window, window.action_allocate, window.sig_allocation_ready, "allocate")
-            if len(window.document.project.studies) > 1:
+            if len(window.document.project.studies) > 1 and wanted("Transfer"):
                 _run(window, window.action_transfer, window.sig_transfer_ready, "transfer")
-        if project.delta is not None:
+        if project.delta is not None and wanted("Delta design"):
             _run(window, window.action_delta, window.sig_delta_design_ready, "delta design")
         if window.error_box is not None:
             window.error_box.close()
-        saved += _grab_tabs(app, window, name, out)
-        if name == "robot-a":
+        saved += _grab_tabs(app, window, name, out, tabs)
+        if name == "robot-a" and tabs is None:
             window.show_tab("Robot")
             window.action_split.trigger()
             _settle(app)

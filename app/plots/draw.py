@@ -690,6 +690,8 @@ def update_accuracy_map(artists: AccuracyMapArtists, amap: object, *, worst: Arr
     handles = [artists.radius_key] + ([artists.worst] if worst is not None else [])
     if worst_label is not None:
         artists.worst.set_label(worst_label)
-    ax.legend(handles=handles, loc="upper right", fontsize="small", framealpha=0.85)
+    # Below the axes: inside, the legend would hide part of the map.
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=1,
+              fontsize="small", frameon=False)
     if title is not None:
         ax.set_title(title, fontsize="medium")
