@@ -1,0 +1,230 @@
+"""The Solver-ready sheet: the first allocation as live formulas for Excel Solver (GRG Nonlinear).
+
+The serial paper solved its first allocation (Eqs. 3 and 4) with Excel Solver's
+GRG Nonlinear. This sheet poses that problem in linearised form so a designer
+can run Solver on it and import the answer back:
+
+* **variables**: one half-width ``h_k`` per toleranced parameter (deg or mm,
+  the unit row says which; ``rad per unit`` converts to RoboTol's units);
+* **linearised worst-case error** per survey pose and direction ``x, y, z``
+  and per group (links: ``theta d a alpha beta``; joints: ``q``), as formulas
+  ``e = Σ_k |J_k| · f_k · h_k`` over the entries of the parameter Jacobian
+  ``J = ∂P/∂p`` written as numbers (:func:`core.kinematics.parameter_jacobian`
+  at each pose, mm per mm or mm per rad) — the ``per_axis`` bound of
+  :func:`core.check.linear_bounds` for symmetric tolerances;
+* **constraints**: at every pose, the norm of the link group's per-axis
+  errors ``≤ link_share · r`` (Eq. 3) and of the joint group's
+  ``≤ (1 − link_share) · r`` (Eq. 4), and the bounds on ``h``;
+* **objective**: the cost ``Σ c · size^k / t`` (parallel paper Eq. 20 form)
+  with ``t`` the half-width in mm or rad, ``c`` the weight, ``size`` the
+  nominal length (``max(|nominal|, 1)`` mm; 1 for angles and joints).
+
+A note cell at the top names the objective, the variable cells and the
+constraints. :func:`read_solver_tolerances` (via
+:func:`core.io.excel_import.read_workbook` with ``solver=True``) reads the
+variable cells back as symmetric tolerances.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from core.io.excel import (
+    SOLVER,
+    SOLVER_PARAMETER_LABEL,
+    SOLVER_UNIT_LABEL,
+    SOLVER_VARIABLE_LABEL,
+)
+from core.model import Project, SerialRobot, is_angular, parse_parameter_id
+
+if TYPE_CHECKING:
+    from core.io.excel_export import _Book
+
+#: Row numbers of the Solver sheet's fixed block (1-based).
+ROW_NOTE = 1
+ROW_ROBOT = 2
+ROW_PARAMETER = 3
+ROW_GROUP = 4
+ROW_UNIT = 5
+ROW_FACTOR = 6
+ROW_VARIABLE = 7
+ROW_LOWER = 8
+ROW_UPPER = 9
+ROW_WEIGHT = 10
+ROW_SIZE = 11
+ROW_COST_TERM = 12
+ROW_COST = 13
+ROW_EXPONENT = 14
+ROW_RADIUS = 15
+ROW_SHARE = 16
+ROW_LINK_LIMIT = 17
+ROW_JOINT_LIMIT = 18
+ROW_JACOBIAN_HEADER = 20
+FIRST_PARAMETER_COLUMN = 3  # column C
+
+
+def solver_parameters(
+    robot: SerialRobot, tolerances: Mapping[str, Sequence[float]] | None
+) -> dict[str, float]:
+    """Half-width of each variable, mm or rad: the allocation's, else the robot's tolerances,
+    else 0.01 mm on every non-zero link length and 0.0001 rad on every joint."""
+    if tolerances:
+        return {pid: 0.5 * (float(up) - float(lo)) for pid, (lo, up) in tolerances.items()}
+    current = robot.tolerances()
+    if current:
+        return {pid: tol.half_width for pid, tol in current.items()}
+    start: dict[str, float] = {}
+    for i, joint in enumerate(robot.joints, start=1):
+        for name in ("d", "a"):
+            if getattr(joint, name) != 0.0:
+                start[f"{name}{i}"] = 0.01
+        start[f"q{i}"] = 0.0001
+    return start
+
+
+def is_joint_group(pid: str) -> bool:
+    """True for the joint-variable group of Eq. 4 (``q``); the rest is the link group (Eq. 3)."""
+    return parse_parameter_id(pid)[0] == "q"
+
+
+def cost_size(robot: SerialRobot, pid: str) -> float:
+    """``size`` of the cost term: ``max(|nominal|, 1)`` mm for lengths, 1 for angles and joints."""
+    if is_angular(robot, pid) or parse_parameter_id(pid)[0] == "q":
+        return 1.0
+    return max(abs(robot.nominal(pid)), 1.0)
+
+
+def write_solver_sheet(
+    book: _Book, project: Project, tolerances: Mapping[str, Sequence[float]] | None
+) -> str:
+    """Append the Solver sheet of the main robot to ``book``; returns its title."""
+    from openpyxl.cell import Cell
+    from openpyxl.utils import get_column_letter
+
+    from core.io.excel_export import Column, Converted
+    from core.kinematics import parameter_jacobian
+
+    study = project.main
+    robot = study.robot
+    settings = project.allocation
+    half = solver_parameters(robot, tolerances)
+    pids = list(half)
+    n = len(pids)
+    letters = [get_column_letter(FIRST_PARAMETER_COLUMN + k) for k in range(n)]
+    first, last = letters[0], letters[-1]
+    jac = parameter_jacobian(robot, np.asarray(study.poses, dtype=float), pids)  # (m, 3, n)
+    m = len(study.poses)
+    angular = [is_angular(robot, pid) for pid in pids]
+    factors = [math.pi / 180.0 if a else 1.0 for a in angular]
+    link_cols = [k for k, pid in enumerate(pids) if not is_joint_group(pid)]
+    joint_cols = [k for k, pid in enumerate(pids) if is_joint_group(pid)]
+    error_col = FIRST_PARAMETER_COLUMN + n  # link error, then joint, then total
+    el, ej, et = (get_column_letter(error_col + i) for i in range(3))
+    first_j = ROW_JACOBIAN_HEADER + 1
+    last_j = ROW_JACOBIAN_HEADER + 3 * m
+    norm_header = last_j + 2
+    first_norm, last_norm = norm_header + 1, norm_header + m
+
+    ws = book.create(SOLVER)
+    ws.column_dimensions["A"].width = 26
+    ws.column_dimensions["B"].width = 14
+    for letter in letters:
+        ws.column_dimensions[letter].width = 13
+    for letter in (el, ej, et):
+        ws.column_dimensions[letter].width = 15
+    ws.freeze_panes = f"C{ROW_PARAMETER + 1}"
+
+    def var(k: int) -> str:
+        return f"{letters[k]}${ROW_VARIABLE}"
+
+    note = (
+        f"Excel Solver, GRG Nonlinear, first allocation of robot {robot.name!r} (serial paper "
+        f"Eqs. 3-4, linearised). Set Objective: $B${ROW_COST} (Min). By Changing Variable Cells: "
+        f"${first}${ROW_VARIABLE}:${last}${ROW_VARIABLE} (half-widths, unit in row {ROW_UNIT}). "
+        f"Subject to: ${first}${ROW_VARIABLE}:${last}${ROW_VARIABLE} >= "
+        f"${first}${ROW_LOWER}:${last}${ROW_LOWER}; ${first}${ROW_VARIABLE}:${last}${ROW_VARIABLE} <= "
+        f"${first}${ROW_UPPER}:${last}${ROW_UPPER}; $B${first_norm}:$B${last_norm} <= "
+        f"$C${first_norm}:$C${last_norm} (link group, Eq. 3); $D${first_norm}:$D${last_norm} <= "
+        f"$E${first_norm}:$E${last_norm} (joint group, Eq. 4). Then import the answer with "
+        f"robotol import BOOK.xlsx --solver -o OUT.robotol.json. Jacobian entries J are numbers "
+        f"(mm per mm or mm per rad); every error cell is Σ|J|·(rad per unit)·h."
+    )
+    ws.append([book.text(ws, note, book.note_font)])
+    ws.append([book.text(ws, "robot"), book.text(ws, robot.name)])
+
+    def label_row(label: str, b: Any, values: Sequence[Any], record: bool = False,
+                  row: int = 0) -> None:
+        cells = [book.text(ws, label), b if b is None or not isinstance(b, (int, float)) else
+                 book.number(ws, b)]
+        for k, value in enumerate(values):
+            if isinstance(value, Cell) or (isinstance(value, str) and value.startswith("=")):
+                cells.append(value)
+            elif isinstance(value, str):
+                cells.append(book.text(ws, value))
+            else:
+                column = Column("h")
+                coordinate = (lambda k=k: f"{letters[k]}{row}") if record else None
+                cells.append(book.value_cell(ws, value, column, coordinate))
+        ws.append(cells)
+
+    def shown(pid: str, value: float, k: int) -> Any:
+        return Converted(math.degrees(value), value, factors[k]) if angular[k] else value
+
+    label_row(SOLVER_PARAMETER_LABEL, None, [book.header(ws, pid) for pid in pids])
+    label_row("group", None, ["joint (Eq. 4)" if is_joint_group(p) else "link (Eq. 3)" for p in pids])
+    label_row(SOLVER_UNIT_LABEL, None, ["deg" if a else "mm" for a in angular])
+    label_row("rad per unit", None, factors)
+    label_row(SOLVER_VARIABLE_LABEL, None, [shown(p, half[p], k) for k, p in enumerate(pids)],
+              record=True, row=ROW_VARIABLE)
+    lower, upper = [], []
+    for k, pid in enumerate(pids):
+        tight, loose = settings.bounds.get(pid, (half[pid] / 1000.0, half[pid] * 1000.0))
+        lower.append(shown(pid, tight, k))
+        upper.append(shown(pid, loose, k))
+    label_row("lower bound", None, lower)
+    label_row("upper bound", None, upper)
+    label_row("weight c", None, [float(settings.weights.get(p, 1.0)) for p in pids])
+    label_row("size [mm]", None, [cost_size(robot, p) for p in pids])
+    label_row("cost term c*size^k/t", None,
+              [f"={x}{ROW_WEIGHT}*{x}{ROW_SIZE}^$B${ROW_EXPONENT}/({x}{ROW_VARIABLE}*{x}{ROW_FACTOR})"
+               for x in letters])
+    ws.append([book.text(ws, "cost (objective)"), f"=SUM({first}{ROW_COST_TERM}:{last}{ROW_COST_TERM})"])
+    ws.append([book.text(ws, "cost exponent k"), book.number(ws, float(settings.cost_exponent))])
+    ws.append([book.text(ws, "radius r [mm]"), book.number(ws, float(study.radius))])
+    ws.append([book.text(ws, "link share"), book.number(ws, float(settings.link_share))])
+    ws.append([book.text(ws, "link limit [mm]"), f"=$B${ROW_RADIUS}*$B${ROW_SHARE}"])
+    ws.append([book.text(ws, "joint limit [mm]"), f"=$B${ROW_RADIUS}*(1-$B${ROW_SHARE})"])
+    ws.append([])
+    unit_of = ["mm/rad" if a else "mm/mm" for a in angular]
+    ws.append([book.header(ws, "pose"), book.header(ws, "direction")]
+              + [book.header(ws, f"J {pid} [{u}]") for pid, u in zip(pids, unit_of, strict=True)]
+              + [book.header(ws, "link error [mm]"), book.header(ws, "joint error [mm]"),
+                 book.header(ws, "total error [mm]")])
+
+    def group_sum(row: int, cols: list[int]) -> str:
+        if not cols:
+            return "=0"
+        return "=" + "+".join(
+            f"ABS({letters[k]}{row})*{letters[k]}${ROW_FACTOR}*{var(k)}" for k in cols)
+
+    row = ROW_JACOBIAN_HEADER
+    for p in range(m):
+        for axis, direction in enumerate("xyz"):
+            row += 1
+            ws.append([book.number(ws, p + 1), book.text(ws, direction)]
+                      + [book.number(ws, float(v)) for v in jac[p, axis]]
+                      + [group_sum(row, link_cols), group_sum(row, joint_cols), f"={el}{row}+{ej}{row}"])
+    ws.append([])
+    ws.append([book.header(ws, "pose"), book.header(ws, "link error norm [mm]"),
+               book.header(ws, "link limit [mm]"), book.header(ws, "joint error norm [mm]"),
+               book.header(ws, "joint limit [mm]"), book.header(ws, "total error norm [mm]")])
+    for p in range(m):
+        r0, r1 = first_j + 3 * p, first_j + 3 * p + 2
+        ws.append([book.number(ws, p + 1), f"=SQRT(SUMSQ({el}{r0}:{el}{r1}))", f"=$B${ROW_LINK_LIMIT}",
+                   f"=SQRT(SUMSQ({ej}{r0}:{ej}{r1}))", f"=$B${ROW_JOINT_LIMIT}",
+                   f"=SQRT(SUMSQ({et}{r0}:{et}{r1}))"])
+    return str(ws.title)
