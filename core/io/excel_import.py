@@ -70,6 +70,7 @@ HEADER_SEARCH_ROWS = 20
 #: Errors listed in one message before "… and N more".
 MAX_LISTED_ERRORS = 12
 
+_BOOLEAN_FORMULAS = {"=TRUE()": True, "=FALSE()": False}
 _DECIMAL_COMMA = re.compile(r"^[+-]?\d*,\d+(?:[eE][+-]?\d+)?$")
 
 
@@ -156,8 +157,12 @@ class _Reader:
         for r, raw in enumerate(ws.iter_rows(), start=1):
             cells = []
             for c, cell in enumerate(raw, start=1):
-                cells.append(_Cell(title, f"{get_column_letter(c)}{r}", getattr(cell, "value", None),
-                                   getattr(cell, "data_type", "n")))
+                value, data_type = getattr(cell, "value", None), getattr(cell, "data_type", "n")
+                if data_type == "f" and isinstance(value, str) and value.upper() in _BOOLEAN_FORMULAS:
+                    # LibreOffice saves a boolean as the constant formula =TRUE() / =FALSE():
+                    # a literal, read as such (nothing is evaluated).
+                    value, data_type = _BOOLEAN_FORMULAS[value.upper()], "b"
+                cells.append(_Cell(title, f"{get_column_letter(c)}{r}", value, data_type))
             yield r, cells
 
     def table(self, name: str, required: Sequence[str], *, required_sheet: bool = True) -> _Table | None:

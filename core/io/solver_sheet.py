@@ -15,9 +15,13 @@ can run Solver on it and import the answer back:
 * **constraints**: at every pose, the norm of the link group's per-axis
   errors ``≤ link_share · r`` (Eq. 3) and of the joint group's
   ``≤ (1 − link_share) · r`` (Eq. 4), and the bounds on ``h``;
-* **objective**: the cost ``Σ c · size^k / t`` (parallel paper Eq. 20 form)
-  with ``t`` the half-width in mm or rad, ``c`` the weight, ``size`` the
-  nominal length (``max(|nominal|, 1)`` mm; 1 for angles and joints).
+* **objective**: the cost ``Σ c · size^k / t`` of :mod:`core.cost` (parallel
+  paper Eq. 20 form): ``c`` the weight, ``size`` the nominal length (at least
+  1 mm; the robot's reference length L for an angle), ``t`` the width
+  ``2 h`` (for an angle the arc ``2 h L`` it sweeps at L) — so the objective
+  equals :func:`core.cost.tolerance_cost` of the variables;
+* the constraint norms equal :func:`core.allocate.surrogate_worst_case`, the
+  constraint :func:`core.allocate.allocate` itself solves with GRG.
 
 A note cell at the top names the objective, the variable cells and the
 constraints. :func:`read_solver_tolerances` (via
@@ -39,7 +43,7 @@ from core.io.excel import (
     SOLVER_UNIT_LABEL,
     SOLVER_VARIABLE_LABEL,
 )
-from core.model import Project, SerialRobot, is_angular, parse_parameter_id
+from core.model import AllocationSettings, Project, SerialRobot, is_angular, parse_parameter_id
 
 if TYPE_CHECKING:
     from core.io.excel_export import _Book
@@ -56,46 +60,42 @@ ROW_LOWER = 8
 ROW_UPPER = 9
 ROW_WEIGHT = 10
 ROW_SIZE = 11
-ROW_COST_TERM = 12
-ROW_COST = 13
-ROW_EXPONENT = 14
-ROW_RADIUS = 15
-ROW_SHARE = 16
-ROW_LINK_LIMIT = 17
-ROW_JOINT_LIMIT = 18
-ROW_JACOBIAN_HEADER = 20
+ROW_ARC = 12
+ROW_COST_TERM = 13
+ROW_COST = 14
+ROW_EXPONENT = 15
+ROW_RADIUS = 16
+ROW_SHARE = 17
+ROW_LINK_LIMIT = 18
+ROW_JOINT_LIMIT = 19
+ROW_JACOBIAN_HEADER = 21
 FIRST_PARAMETER_COLUMN = 3  # column C
 
 
 def solver_parameters(
-    robot: SerialRobot, tolerances: Mapping[str, Sequence[float]] | None
+    robot: SerialRobot, tolerances: Mapping[str, Sequence[float]] | None, settings: AllocationSettings
 ) -> dict[str, float]:
     """Half-width of each variable, mm or rad: the allocation's, else the robot's tolerances,
-    else 0.01 mm on every non-zero link length and 0.0001 rad on every joint."""
+    else every parameter of :func:`core.allocate.parameter_groups` at 0.01 mm / 0.0001 rad
+    (clipped to its bounds)."""
+    from core.allocate import parameter_bounds, parameter_groups
+
     if tolerances:
         return {pid: 0.5 * (float(up) - float(lo)) for pid, (lo, up) in tolerances.items()}
     current = robot.tolerances()
     if current:
         return {pid: tol.half_width for pid, tol in current.items()}
+    links, joints = parameter_groups(robot)
     start: dict[str, float] = {}
-    for i, joint in enumerate(robot.joints, start=1):
-        for name in ("d", "a"):
-            if getattr(joint, name) != 0.0:
-                start[f"{name}{i}"] = 0.01
-        start[f"q{i}"] = 0.0001
+    for pid in (*links, *joints):
+        tight, loose = parameter_bounds(robot, pid, settings)
+        start[pid] = min(loose, max(tight, 1e-4 if is_angular(robot, pid) else 0.01))
     return start
 
 
 def is_joint_group(pid: str) -> bool:
     """True for the joint-variable group of Eq. 4 (``q``); the rest is the link group (Eq. 3)."""
     return parse_parameter_id(pid)[0] == "q"
-
-
-def cost_size(robot: SerialRobot, pid: str) -> float:
-    """``size`` of the cost term: ``max(|nominal|, 1)`` mm for lengths, 1 for angles and joints."""
-    if is_angular(robot, pid) or parse_parameter_id(pid)[0] == "q":
-        return 1.0
-    return max(abs(robot.nominal(pid)), 1.0)
 
 
 def write_solver_sheet(
@@ -105,13 +105,15 @@ def write_solver_sheet(
     from openpyxl.cell import Cell
     from openpyxl.utils import get_column_letter
 
+    from core.allocate import parameter_bounds
+    from core.cost import parameter_size, reference_length
     from core.io.excel_export import Column, Converted
     from core.kinematics import parameter_jacobian
 
     study = project.main
     robot = study.robot
     settings = project.allocation
-    half = solver_parameters(robot, tolerances)
+    half = solver_parameters(robot, tolerances, settings)
     pids = list(half)
     n = len(pids)
     letters = [get_column_letter(FIRST_PARAMETER_COLUMN + k) for k in range(n)]
@@ -182,16 +184,18 @@ def write_solver_sheet(
               record=True, row=ROW_VARIABLE)
     lower, upper = [], []
     for k, pid in enumerate(pids):
-        tight, loose = settings.bounds.get(pid, (half[pid] / 1000.0, half[pid] * 1000.0))
+        tight, loose = parameter_bounds(robot, pid, settings)
         lower.append(shown(pid, tight, k))
         upper.append(shown(pid, loose, k))
     label_row("lower bound", None, lower)
     label_row("upper bound", None, upper)
     label_row("weight c", None, [float(settings.weights.get(p, 1.0)) for p in pids])
-    label_row("size [mm]", None, [cost_size(robot, p) for p in pids])
+    label_row("size [mm]", None, [parameter_size(robot, p) for p in pids])
+    length = reference_length(robot)
+    label_row("arc [mm per rad or mm]", None, [length if a else 1.0 for a in angular])
     label_row("cost term c*size^k/t", None,
-              [f"={x}{ROW_WEIGHT}*{x}{ROW_SIZE}^$B${ROW_EXPONENT}/({x}{ROW_VARIABLE}*{x}{ROW_FACTOR})"
-               for x in letters])
+              [f"={x}{ROW_WEIGHT}*{x}{ROW_SIZE}^$B${ROW_EXPONENT}"
+               f"/(2*{x}{ROW_VARIABLE}*{x}{ROW_FACTOR}*{x}{ROW_ARC})" for x in letters])
     ws.append([book.text(ws, "cost (objective)"), f"=SUM({first}{ROW_COST_TERM}:{last}{ROW_COST_TERM})"])
     ws.append([book.text(ws, "cost exponent k"), book.number(ws, float(settings.cost_exponent))])
     ws.append([book.text(ws, "radius r [mm]"), book.number(ws, float(study.radius))])

@@ -444,13 +444,15 @@ def test_solver_sheet_jacobian_and_round_trip(tmp_path: Path, robot_a: Project) 
     ws = wb["Solver"]
     pids = [c.value for c in ws[3][2:] if c.value]
     assert pids == list(robot_a.main.robot.tolerances())
-    assert "Set Objective: $B$13" in ws["A1"].value
+    assert "Set Objective: $B$14" in ws["A1"].value
     assert "By Changing Variable Cells: $C$7" in ws["A1"].value
-    assert ws["B13"].value.startswith("=SUM(")
+    assert ws["A14"].value == "cost (objective)"
+    assert ws["B14"].value.startswith("=SUM(")
+    assert [ws.cell(21, c).value for c in (1, 2)] == ["pose", "direction"]
     jac = parameter_jacobian(robot_a.main.robot, np.array(robot_a.main.poses), pids)
     for p in range(len(robot_a.main.poses)):
         for axis in range(3):
-            row = 21 + 3 * p + axis
+            row = 22 + 3 * p + axis
             assert [ws.cell(row, 3 + k).value for k in range(len(pids))] == jac[p, axis].tolist()
     # Solver's answer: change two variables, import with solver=True.
     ws["C7"] = 0.05       # d1 half-width, mm
@@ -495,6 +497,20 @@ def test_solver_sheet_formulas_match_linear_bounds(tmp_path: Path, robot_a: Proj
     for p, q in enumerate(robot_a.main.poses):
         bounds = [linear_bounds(r, q).per_axis for r in (links, joints, robot)]
         for axis in range(3):
-            row = 21 + 3 * p + axis
+            row = 22 + 3 * p + axis
             for column, bound in zip((link, joint, total), bounds, strict=True):
                 assert _evaluate(ws, f"{column}{row}") == pytest.approx(bound[axis], rel=1e-12)
+
+
+def test_constant_boolean_formulas_are_literals_others_refused(tmp_path: Path, exported: Path) -> None:
+    """LibreOffice saves TRUE as the formula =TRUE(); that literal is read, nothing else is."""
+    wb = openpyxl.load_workbook(exported)
+    ws = wb["Settings"]
+    row = next(r for r in range(1, ws.max_row + 1) if ws.cell(r, 1).value == "ISO grades")
+    ws.cell(row, 2).value = "=TRUE()"
+    wb.save(tmp_path / "t.xlsx")
+    assert read_workbook(tmp_path / "t.xlsx").allocation.iso_grades is True
+    ws.cell(row, 2).value = "=NOT(FALSE())"
+    wb.save(tmp_path / "n.xlsx")
+    with pytest.raises(WorkbookError, match=rf"Settings!B{row}: holds a formula \(=NOT\(FALSE\(\)\)\)"):
+        read_workbook(tmp_path / "n.xlsx")

@@ -1,0 +1,49 @@
+"""``robotol import IN.xlsx -o OUT.robotol.json``: a project from a workbook (by header name).
+
+``--solver`` also reads the Solver sheet's variable cells (the half-widths Excel
+Solver found) into the robot's tolerances. Nothing is written if the workbook
+has an error; the message names the sheet and cell.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from app.cli.common import CommandError, print_json
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("import", help="read a project from an Excel workbook")
+    parser.add_argument("workbook", help="IN.xlsx (written by robotol export or by hand)")
+    parser.add_argument("-o", "--output", default=None, help="OUT.robotol.json to write")
+    parser.add_argument("--solver", action="store_true",
+                        help="take the tolerances from the Solver sheet's variable cells")
+    parser.add_argument("--json", action="store_true", help="print the project as one JSON document")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from core.io.excel import WorkbookError, read_workbook
+    from core.io.project import project_to_dict, save_project
+
+    if args.output is None and not args.json:
+        raise CommandError("give -o OUT.robotol.json (or --json to print the project)")
+    if args.output is not None and not Path(args.output).parent.exists():
+        raise CommandError(f"{Path(args.output).parent}: no such folder")
+    try:
+        project = read_workbook(args.workbook, solver=args.solver)
+    except WorkbookError as exc:
+        raise CommandError(str(exc)) from None
+    if args.output is not None:
+        try:
+            save_project(project, args.output)
+        except OSError as exc:
+            raise CommandError(f"{args.output}: cannot write: {exc}") from None
+    if args.json:
+        print_json(project_to_dict(project))
+    else:
+        robots = ", ".join(f"{s.robot.name} ({s.robot.dof} joints, {len(s.poses)} poses)"
+                           for s in project.studies)
+        print(f"wrote {args.output}: project {project.name!r}, robots {robots or 'none'}")
+    return 0

@@ -1,0 +1,128 @@
+"""CSV export of any table of the workbook (one table per file).
+
+The tables are the workbook's sheets (:mod:`core.io.excel_export`), with the
+same headers and units (deg, mm); numbers are written with ``repr`` precision,
+booleans as ``TRUE``/``FALSE``. Text that a spreadsheet would run as a formula
+(starting with ``= + - @``, tab or CR) gets a leading apostrophe. The
+combinations table is streamed, with no row limit. The file is replaced
+atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+from core.io.excel_export import (
+    FORMULA_PREFIXES,
+    Table,
+    autofix_table,
+    check_documents,
+    combination_columns,
+    combination_rows,
+    document_table,
+    plain,
+    plan_combinations,
+    poses_table,
+    requirement_table,
+    results_table,
+    robot_table,
+    settings_table,
+    tolerance_rows_table,
+)
+from core.model import Project
+from core.progress import ProgressCallback, report
+
+#: Table names ``robotol export P OUT.csv --table NAME`` accepts.
+CSV_TABLES = ("robot", "requirement", "poses", "settings", "results", "combinations", "allocation",
+              "autofix", "transfer", "delta-design")
+
+
+def csv_text(value: Any) -> str:
+    """One CSV field: full-precision numbers, TRUE/FALSE, formula-like text made inert."""
+    value = plain(value)
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "TRUE" if value else "FALSE"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    text = str(value)
+    return "'" + text if text.startswith(FORMULA_PREFIXES) else text
+
+
+def write_csv(columns: Sequence[str], rows: Iterable[Sequence[Any]], path: str | os.PathLike[str]) -> int:
+    """Write a header and rows to ``path`` atomically; returns the number of rows."""
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    count = 0
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow([csv_text(c) for c in columns])
+            for row in rows:
+                writer.writerow([csv_text(v) for v in row])
+                count += 1
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return count
+
+
+def csv_table(
+    project: Project, table: str, *, check: Any = None, allocation: Any = None, autofix: Any = None,
+    transfer: Any = None, delta_design: Any = None, combinations: bool | int = True,
+    combination_levels: int | None = None, progress: ProgressCallback | None = None,
+) -> Table:
+    """The table named ``table`` (one of :data:`CSV_TABLES`) for ``project`` and its results."""
+    if table not in CSV_TABLES:
+        raise ValueError(f"unknown table {table!r}; tables are: {', '.join(CSV_TABLES)}")
+    checks = check_documents(check)
+    simple = {"robot": robot_table, "requirement": requirement_table, "poses": poses_table,
+              "settings": settings_table}
+    if table in simple:
+        return simple[table](project)
+    if table == "results":
+        result = results_table(project, checks)
+        if result is None:
+            raise ValueError("the results table needs the exact check (run it, or drop --no-results)")
+        return result
+    if table == "combinations":
+        plan = plan_combinations(project, checks, combinations or True, combination_levels, None)
+        if plan is None:
+            raise ValueError("the combinations table needs a serial robot with survey poses")
+        return Table("Combinations", combination_columns(plan.study.robot, plan.parameters),
+                     combination_rows(plan, 0, plan.rows, progress))
+    sources = {"allocation": allocation, "autofix": autofix, "transfer": transfer,
+               "delta-design": delta_design}
+    source = sources[table]
+    if source is None:
+        raise ValueError(f"the {table} table needs a {table} result")
+    doc = dict(source) if isinstance(source, dict) else source.to_dict()
+    if table == "autofix":
+        return autofix_table(project, doc)
+    if table in ("allocation", "transfer") and "tolerances" in doc:
+        robot = project.studies[0].robot if project.studies else None
+        if table == "transfer":
+            robot = next((s.robot for s in project.studies if s.robot.name == doc.get("name")), None)
+        extra = {k: v for k, v in doc.items() if k not in ("tolerances", "check")}
+        return tolerance_rows_table(table, robot, doc["tolerances"], "", extra)
+    return document_table(table, doc, "")
+
+
+def export_csv(
+    project: Project, path: str | os.PathLike[str], table: str, *,
+    progress: ProgressCallback | None = None, **results: Any,
+) -> int:
+    """Write one table (see :func:`csv_table`) to a CSV file; returns the rows written."""
+    selected = csv_table(project, table, progress=progress, **results)
+    count = write_csv([c.header for c in selected.columns], selected.rows, path)
+    report(progress, 1, 1)
+    return count

@@ -1,0 +1,175 @@
+"""The exported workbook read by a second spreadsheet program: LibreOffice (headless).
+
+LibreOffice opens the workbook, recalculates the Solver sheet's formulas and
+writes every sheet as CSV; those values must equal RoboTol's (the linearised
+errors of core.check.linear_bounds included). A workbook re-saved by
+LibreOffice must import to the same project. This test needs ``soffice``
+(Debian: ``apt-get install -y libreoffice-calc-nogui``) and fails, never
+skips, without it.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from core.check import check_study, combination_points, linear_bounds
+from core.io.excel import export_workbook, read_workbook
+from core.io.project import load_sample
+from core.model import Project
+
+CSV_FILTER = 'csv:Text - txt - csv (StarCalc):44,34,76,1,,0,false,true,false,false,false,-1'
+INSTALL = "apt-get update && apt-get install -y libreoffice-calc-nogui"
+
+
+def soffice() -> str:
+    for name in ("soffice", "libreoffice"):
+        found = shutil.which(name)
+        if found:
+            return found
+    for candidate in ("/usr/lib/libreoffice/program/soffice", "/opt/libreoffice/program/soffice"):
+        if Path(candidate).exists():
+            return candidate
+    pytest.fail(f"LibreOffice (soffice) is not installed; install it with: {INSTALL}")
+
+
+def convert(book: Path, target: str, out: Path, profile: Path) -> None:
+    command = [soffice(), f"-env:UserInstallation=file://{profile}", "--headless", "--norestore",
+               "--convert-to", target, "--outdir", str(out), str(book)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=180, check=False)
+    if done.returncode != 0:
+        pytest.fail(f"soffice failed ({done.returncode}): {done.stderr or done.stdout}")
+
+
+@pytest.fixture(scope="module")
+def project() -> Project:
+    sample = load_sample("robot-a")
+    return sample.replace_study(0, sample.main.__class__(sample.main.robot, 0.6, sample.main.poses))
+
+
+@pytest.fixture(scope="module")
+def converted(tmp_path_factory: pytest.TempPathFactory, project: Project) -> dict[str, object]:
+    """Export once, then let LibreOffice write every sheet as CSV and re-save it as .xlsx."""
+    folder = tmp_path_factory.mktemp("lo")
+    book = folder / "book.xlsx"
+    check = check_study(project.main, levels=2)
+    export_workbook(project, book, check=check)
+    profile = folder / "profile"
+    convert(book, CSV_FILTER, folder / "csv", profile)
+    resaved = folder / "resaved"
+    convert(book, "xlsx", resaved, profile)
+    sheets = {}
+    for path in (folder / "csv").glob("book-*.csv"):
+        with path.open(encoding="utf-8", newline="") as handle:
+            sheets[path.stem[len("book-"):]] = list(csv.reader(handle))
+    return {"book": book, "sheets": sheets, "check": check, "resaved": resaved / "book.xlsx"}
+
+
+def rows_of(book: Path, sheet: str) -> list[list[object]]:
+    import openpyxl
+
+    wb = openpyxl.load_workbook(book, read_only=True)
+    try:
+        return [list(r) for r in wb[sheet].iter_rows(values_only=True)]
+    finally:
+        wb.close()
+
+
+def same(ours: object, theirs: str) -> bool:
+    """LibreOffice's CSV text of a cell against the value RoboTol wrote."""
+    if ours is None:
+        return theirs == ""
+    if isinstance(ours, bool):
+        return theirs.upper() == ("TRUE" if ours else "FALSE")
+    if isinstance(ours, (int, float)):
+        return math.isclose(float(theirs), ours, rel_tol=1e-14, abs_tol=1e-300)
+    return theirs == str(ours)
+
+
+def test_every_sheet_is_written(converted: dict[str, object]) -> None:
+    sheets = converted["sheets"]
+    for name in ("Read me", "Settings", "Robot", "Requirement", "Poses", "Results", "Combinations",
+                 "Solver"):
+        assert name in sheets, f"LibreOffice wrote no CSV for sheet {name!r}: {sorted(sheets)}"
+
+
+@pytest.mark.parametrize("sheet", ["Settings", "Robot", "Requirement", "Poses", "Results", "Combinations"])
+def test_libreoffice_reads_the_same_values(converted: dict[str, object], sheet: str) -> None:
+    ours = rows_of(converted["book"], sheet)
+    theirs = converted["sheets"][sheet]
+    assert len(theirs) == len(ours)
+    for r, (a, b) in enumerate(zip(ours, theirs, strict=True), start=1):
+        b = b + [""] * (len(a) - len(b))
+        for c, (x, y) in enumerate(zip(a, b, strict=False), start=1):
+            assert same(x, y), f"{sheet} row {r} column {c}: RoboTol wrote {x!r}, LibreOffice read {y!r}"
+
+
+def test_combinations_sheet_holds_the_exact_points(converted: dict[str, object], project: Project) -> None:
+    check = converted["check"]
+    worst = check.worst_pose
+    body = converted["sheets"]["Combinations"][2:]
+    assert len(body) == 2 ** 12
+    points = combination_points(project.main.robot, project.main.poses[worst], np.arange(4096), levels=2)
+    px = np.array([[float(v) for v in row[13:16]] for row in body])
+    assert np.allclose(px, points, rtol=1e-14, atol=1e-12)
+    flags = [row[-1] == "TRUE" for row in body]
+    assert sum(flags) == check.poses[worst].outside > 0
+
+
+def test_solver_formulas_recalculated_by_libreoffice_equal_linear_bounds(
+        converted: dict[str, object], project: Project) -> None:
+    """LibreOffice's recalculation of the Solver sheet against RoboTol's own numbers: the per-axis
+    errors (core.check.linear_bounds), the constraint norms (core.allocate.surrogate_worst_case,
+    what allocate solves) and the objective (core.cost.tolerance_cost)."""
+    from core.allocate import surrogate_worst_case
+    from core.cost import tolerance_cost
+    from core.kinematics import parameter_jacobian
+
+    sheet = converted["sheets"]["Solver"]
+    labels = [row[0] if row else "" for row in sheet]
+    robot = project.main.robot
+    pids = [p for p in sheet[labels.index("parameter")][2:] if p]
+    assert pids == list(robot.tolerances())
+    n, m = len(pids), len(project.main.poses)
+    header = labels.index("pose")
+    links = robot.with_tolerances({p: (0, 0) for p in pids if p.startswith("q")})
+    joints = robot.with_tolerances({p: (0, 0) for p in pids if not p.startswith("q")})
+    jac = parameter_jacobian(robot, np.array(project.main.poses), pids)
+    half = np.array([robot.tolerance(p).half_width for p in pids])
+    is_joint = np.array([p.startswith("q") for p in pids])
+    norms = [surrogate_worst_case(jac, np.where(is_joint, 0.0, half)),
+             surrogate_worst_case(jac, np.where(is_joint, half, 0.0))]
+    for p, q in enumerate(project.main.poses):
+        bounds = [np.array(linear_bounds(r, q).per_axis) for r in (links, joints, robot)]
+        for axis in range(3):
+            row = sheet[header + 1 + 3 * p + axis]
+            assert row[1] == "xyz"[axis]
+            for g in range(3):
+                assert float(row[2 + n + g]) == pytest.approx(bounds[g][axis], rel=1e-12), (p, axis, g)
+        row = sheet[header + 3 * m + 3 + p]
+        assert float(row[1]) == pytest.approx(norms[0][p], rel=1e-12)
+        assert float(row[3]) == pytest.approx(norms[1][p], rel=1e-12)
+        assert float(row[2]) == pytest.approx(0.6 * project.allocation.link_share, rel=1e-14)
+    cost = float(sheet[labels.index("cost (objective)")][1])
+    assert cost == pytest.approx(tolerance_cost(robot, project.allocation), rel=1e-12)
+
+
+def test_workbook_resaved_by_libreoffice_imports_to_the_same_project(
+        converted: dict[str, object], project: Project) -> None:
+    back = read_workbook(converted["resaved"])
+    assert back.name == project.name
+    assert back.main.radius == project.main.radius
+    assert np.allclose(back.main.poses, project.main.poses, rtol=1e-14, atol=1e-15)
+    for j0, j1 in zip(project.main.robot.joints, back.main.robot.joints, strict=True):
+        for name in ("theta", "d", "a", "alpha", "beta"):
+            assert getattr(j1, name) == pytest.approx(getattr(j0, name), rel=1e-14, abs=1e-15)
+        assert j1.tolerances.keys() == j0.tolerances.keys()
+        for key, tol in j0.tolerances.items():
+            assert j1.tolerances[key].lower == pytest.approx(tol.lower, rel=1e-14)
+            assert j1.tolerances[key].upper == pytest.approx(tol.upper, rel=1e-14)
