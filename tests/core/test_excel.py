@@ -197,8 +197,13 @@ def test_formula_like_text_stays_text(tmp_path: Path, small: Project) -> None:
     with zipfile.ZipFile(path) as package:
         sheets = [n for n in package.namelist() if n.startswith("xl/worksheets/sheet")]
         xml = "".join(package.read(n).decode() for n in sheets if "sheet" in n)
-    # The only formulas are on the Solver sheet (its own cell references), none holds the text.
-    assert "HYPERLINK" not in xml.split("<f>")[0] or "<f>HYPERLINK" not in xml
+    # The only formulas are the Solver sheet's own; none of them holds the text written.
+    import re
+
+    formulas = re.findall(r"<f>(.*?)</f>", xml)
+    assert formulas
+    assert not [f for f in formulas if "HYPERLINK" in f or "SUM(A1)" in f or "calc" in f]
+    assert "<t>=HYPERLINK(\"http://x\")</t>" in xml  # an inline string instead
     wb = openpyxl.load_workbook(path)
     for ws in wb.worksheets:
         if ws.title == "Solver":
