@@ -5,5 +5,7 @@ if command -v soffice >/dev/null 2>&1; then
     echo "soffice already installed: $(command -v soffice)"
     exit 0
 fi
-apt-get update
-DEBIAN_FRONTEND=noninteractive apt-get install -y libreoffice-calc-nogui
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "Installing LibreOffice (libreoffice-calc-nogui) for the Excel compatibility tests..." >&2
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libreoffice-calc-nogui

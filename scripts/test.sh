@@ -4,11 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 # LibreOffice is the second spreadsheet reader the Excel tests open workbooks with.
-if ! command -v soffice >/dev/null 2>&1; then
-  echo "Installing LibreOffice (libreoffice-calc-nogui) for the Excel compatibility tests..."
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libreoffice-calc-nogui >/dev/null
-fi
+bash scripts/install_libreoffice.sh >/dev/null
 export QT_QPA_PLATFORM=offscreen
 echo "== lint (ruff) and layering contracts (import-linter)"
 .venv/bin/ruff check .
