@@ -146,17 +146,15 @@ class ResultsPanel(QWidget):
     # ---- Public API
 
     def set_check_result(self, study: RobotStudy, result: CheckResult) -> None:
-        """Show ``result``, the exact check of ``study`` run with ``keep_distances=True``.
+        """Show ``result``, the exact check of ``study``, and select the worst pose.
 
-        Selects the worst pose.
+        Poses checked with ``keep_distances=True`` can be browsed combination by
+        combination; for the others (a check too large to keep every distance) the
+        summary, the worst combination and the contributions are shown.
         """
         if len(result.poses) != len(study.poses):
             raise ValueError(f"check has {len(result.poses)} poses, study {study.robot.name!r} "
                              f"has {len(study.poses)}")
-        missing = [k + 1 for k, p in enumerate(result.poses) if p.distances is None]
-        if missing:
-            raise ValueError(f"poses {missing} carry no distances: run check_study(..., "
-                             "keep_distances=True) for the results panel")
         self._study, self._result = study, result
         self.verdict.setText(verdict_text(result))
         self.verdict.setStyleSheet(PASS_STYLE if result.passed else FAIL_STYLE)
@@ -319,7 +317,16 @@ class ResultsPanel(QWidget):
         self._pose = pose
         check = self._result.poses[pose]
         robot = self._study.robot
-        assert check.distances is not None
+        if check.distances is None:
+            self.model.clear()
+            self._set_enabled(False)
+            self.table_caption.setText(
+                f"{check.combinations:,} combinations: too many to keep each distance; "
+                "check at fewer levels to browse them  ")
+            self._update_plots(pose, check)
+            self.sig_pose_selected.emit(pose)
+            return
+        self._set_enabled(True)
         self.model.set_pose(robot, check.q, check.distances, check.radius, levels=self._result.levels)
         header = self.table.horizontalHeader()
         header.blockSignals(True)
@@ -342,17 +349,25 @@ class ResultsPanel(QWidget):
     def _update_plots(self, pose: int, check: PoseCheck) -> None:
         assert self._study is not None
         assert self._result is not None
-        assert check.distances is not None
         robot = self._study.robot
-        indices = scatter_sample(check.distances, check.radius)
-        points = combination_points(robot, check.q, indices, levels=self._result.levels)
-        outside = check.distances[indices] > check.radius
+        if check.distances is None:
+            # Only the worst combination is known point by point.
+            points = np.array([check.worst_point])
+            outside = np.array([check.max_distance > check.radius])
+            distances = np.array([check.max_distance])
+            shown = 1
+        else:
+            indices = scatter_sample(check.distances, check.radius)
+            points = combination_points(robot, check.q, indices, levels=self._result.levels)
+            outside = check.distances[indices] > check.radius
+            distances = check.distances
+            shown = indices.size
         update_sphere_scatter(
             self._sphere, check.nominal, points, check.radius, outside, worst=check.worst_point,
-            title=f"pose {pose + 1}: {indices.size:,} of {check.combinations:,} tool points "
+            title=f"pose {pose + 1}: {shown:,} of {check.combinations:,} tool points "
                   f"({check.outside:,} outside r = {check.radius:g} mm)")
         update_distance_histogram(
-            self._histogram, check.distances, check.radius,
+            self._histogram, distances, check.radius,
             title=f"pose {pose + 1}: max distance {check.max_distance:.4f} mm")
         contributions = error_contributions(robot, check.q)
         if self._contribution_bars is not None:
@@ -370,7 +385,7 @@ class ResultsPanel(QWidget):
         if not total:
             self.table_caption.setText("")
             return
-        outside = int(np.count_nonzero(self._result.poses[self._pose].distances > self._result.radius)) \
+        outside = self._result.poses[self._pose].outside \
             if self._result is not None and self._pose >= 0 else 0
         shown = self.model.rowCount()
         self.table_caption.setText(

@@ -133,7 +133,7 @@ def test_outside_only_and_go_to_worst(qtbot, results_panel, failing_check):
     assert panel.model.rowCount() == pose.combinations
 
 
-def test_clear_and_refuse_results_without_distances(qtbot, failing_check):
+def test_clear_and_show_results_without_distances(qtbot, failing_check):
     study, result = failing_check
     panel = ResultsPanel()
     qtbot.addWidget(panel)
@@ -144,9 +144,16 @@ def test_clear_and_refuse_results_without_distances(qtbot, failing_check):
     assert panel.model.rowCount() == 0
     assert panel.current_pose == -1
     assert panel.verdict.text() == "No check yet."
+    # A check too large to keep every distance still shows its summary and worst case.
     bare = check_study(study)
-    with pytest.raises(ValueError, match="keep_distances=True"):
-        panel.set_check_result(study, bare)
+    panel.set_check_result(study, bare)
+    assert panel.summary.rowCount() == len(bare.poses)
+    assert panel.current_pose == bare.worst_pose
+    assert panel.model.rowCount() == 0
+    assert not panel.table.isEnabled()
+    assert "too many to keep" in panel.table_caption.text()
+    title = panel.sphere_canvas.figure.axes[0].get_title()
+    assert f"{bare.poses[bare.worst_pose].outside:,} outside" in title
 
 
 # ---- Allocation panel
