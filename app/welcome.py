@@ -2,7 +2,10 @@
 
 :class:`WelcomeWidget` only *asks*: it emits ``sig_sample_requested("sample:NAME")``,
 ``sig_open_requested(path)`` (a recent file, or the path chosen in the Open
-dialog) and ``sig_new_requested()``; the main window decides what to do.
+dialog), ``sig_new_requested()`` and, when the page is shown over an open
+project, ``sig_back_requested()``; the main window decides what to do.
+A list item is chosen by activating it (double click, or Enter), which Qt
+reports once per choice.
 The samples come from :func:`core.io.project.sample_names` with their titles
 read by :func:`core.io.project.load_sample`; recent files are given by the
 caller (most recent first) and the ones that no longer exist are shown
@@ -81,6 +84,8 @@ class WelcomeWidget(QWidget):
     """A project file was chosen (a recent one or through the Open dialog); its path."""
     sig_new_requested = Signal()
     """The user asked for a new, empty project."""
+    sig_back_requested = Signal()
+    """The user wants the open project back (the "Back to …" button, see :meth:`set_back_target`)."""
 
     def __init__(self, recent: Sequence[str] = (), parent: QWidget | None = None) -> None:
         QWidget.__init__(self, parent)
@@ -105,10 +110,14 @@ class WelcomeWidget(QWidget):
         self.new_button.setToolTip("Start an empty project")
         self.open_button = QPushButton("&Open…")
         self.open_button.setToolTip("Open a *.robotol.json project file")
+        self.back_button = QPushButton()
+        self.back_button.setObjectName("back")
+        self.back_button.hide()
         buttons = QHBoxLayout()
         buttons.addWidget(self.new_button)
         buttons.addWidget(self.open_button)
         buttons.addStretch(1)
+        buttons.addWidget(self.back_button)
 
         self.samples_list = QListWidget()
         self.samples_list.setObjectName("samples")
@@ -139,10 +148,11 @@ class WelcomeWidget(QWidget):
 
         self.new_button.clicked.connect(self.sig_new_requested)
         self.open_button.clicked.connect(self._open_dialog)
+        self.back_button.clicked.connect(self.sig_back_requested)
+        # itemActivated covers a double click and Enter (and a single click where the
+        # style activates on one); itemDoubleClicked as well would choose twice.
         self.samples_list.itemActivated.connect(self._sample_activated)
-        self.samples_list.itemDoubleClicked.connect(self._sample_activated)
         self.recent_list.itemActivated.connect(self._recent_activated)
-        self.recent_list.itemDoubleClicked.connect(self._recent_activated)
         self._fill_samples()
         self.set_recent(recent)
 
@@ -164,6 +174,13 @@ class WelcomeWidget(QWidget):
                 item.setToolTip(f"{path} (not found)")
             self.recent_list.addItem(item)
         self.recent_empty.setVisible(self.recent_list.count() == 0)
+
+    def set_back_target(self, name: str | None) -> None:
+        """Offer a "Back to ``name``" button (the project open behind this page); None hides it."""
+        if name:
+            self.back_button.setText(f"&Back to {name}")
+            self.back_button.setToolTip(f"Return to {name} without opening anything")
+        self.back_button.setVisible(bool(name))
 
     def sample_specs(self) -> list[str]:
         """The ``"sample:NAME"`` specs listed, in order."""

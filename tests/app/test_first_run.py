@@ -32,14 +32,23 @@ def test_welcome_lists_every_bundled_sample_file(qtbot) -> None:
     assert titles[on_disk.index("robot-a")] == load_sample("robot-a").name
 
 
-def test_welcome_double_click_on_a_sample_requests_it(qtbot) -> None:
+def test_welcome_double_click_on_a_sample_requests_it_once(qtbot) -> None:
     widget = WelcomeWidget()
     qtbot.addWidget(widget)
+    widget.show()
+    qtbot.waitExposed(widget)
     row = widget.sample_specs().index("sample:delta")
-    item = widget.samples_list.item(row)
-    with qtbot.waitSignal(widget.sig_sample_requested) as blocker:
-        widget.samples_list.itemDoubleClicked.emit(item)
-    assert blocker.args == ["sample:delta"]
+    lst = widget.samples_list
+    lst.scrollToItem(lst.item(row))
+    centre = lst.visualItemRect(lst.item(row)).center()
+    requested = []
+    widget.sig_sample_requested.connect(requested.append)
+    # A real double click (QTest's mouseDClick is only its second half): Qt reports it
+    # as itemDoubleClicked *and* itemActivated.
+    qtbot.mouseClick(lst.viewport(), Qt.MouseButton.LeftButton, pos=centre)
+    qtbot.mouseDClick(lst.viewport(), Qt.MouseButton.LeftButton, pos=centre)
+    qtbot.wait(50)
+    assert requested == ["sample:delta"]  # chosen once, not once per signal
     with pytest.raises(ValueError, match="no bundled sample 'sample:nope'"):
         widget.request_sample("sample:nope")
 
@@ -66,10 +75,10 @@ def test_welcome_recent_files_and_new(qtbot, tmp_path) -> None:
     assert not widget.recent_list.item(1).flags() & Qt.ItemFlag.ItemIsEnabled
     assert widget.recent_empty.isHidden()
     with qtbot.waitSignal(widget.sig_open_requested) as blocker:
-        widget.recent_list.itemDoubleClicked.emit(widget.recent_list.item(0))
+        widget.recent_list.itemActivated.emit(widget.recent_list.item(0))
     assert blocker.args == [str(present)]
     with qtbot.assertNotEmitted(widget.sig_open_requested):
-        widget.recent_list.itemDoubleClicked.emit(widget.recent_list.item(1))
+        widget.recent_list.itemActivated.emit(widget.recent_list.item(1))
     with qtbot.waitSignal(widget.sig_new_requested):
         qtbot.mouseClick(widget.new_button, Qt.MouseButton.LeftButton)
     widget.set_recent([])
