@@ -1,6 +1,12 @@
 """RoboTol's main window: the project's sheets as workbook tabs, the jobs in a worker.
 
-The window holds one :class:`~app.project_document.ProjectDocument`. The sheets
+The window holds one :class:`~app.project_document.ProjectDocument`. Without a
+project (plain ``robotol``) it shows the start page, :class:`~app.welcome.WelcomeWidget`
+(samples, recent projects, New, Open), in place of the sheets until the user picks
+something; Help → Welcome shows it again. An :class:`~app.autosave.Autosaver`
+copies the unsaved project to a recovery folder every minute (configurable in
+:class:`~app.settings.AppSettings`), and :meth:`MainWindow.recover_unsaved_work`
+offers what a crashed session left there at the next start. The sheets
 (D-H table, survey poses, settings, family, delta geometry and features) are
 table models over it; the result panels (check, allocation, transfer, delta
 design, workspace) receive results only through this window's ``sig_*_ready``
@@ -43,6 +49,7 @@ from PySide6.QtWidgets import (
     QMessageBox,
     QProgressBar,
     QPushButton,
+    QStackedWidget,
     QStyle,
     QTabWidget,
     QToolBar,
@@ -50,6 +57,8 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.about import show_about
+from app.autosave import Autosaver, RecoveryFile, find_recovery_files, offer_recovery
 from app.delegates import SheetView
 from app.models.base import CoreTableModel
 from app.models.family import FamilyModel
@@ -57,7 +66,8 @@ from app.models.poses import PosesModel
 from app.models.robot_table import DHTableModel
 from app.models.settings_model import SettingsModel
 from app.project_document import ProjectDocument
-from app.settings import AppSettings
+from app.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
+from app.welcome import WelcomeWidget
 from app.workers import JobRunner
 from core.io.project import ProjectFileError, load_project, sample_names
 from core.model import Project, RobotStudy
@@ -68,8 +78,11 @@ EXCEL_FILTER = "Excel workbooks (*.xlsx)"
 #: Distances of every combination are kept for the result plots only up to
 #: this many in total (8 bytes each); above it the check keeps the summary.
 KEEP_DISTANCES_LIMIT = 30_000_000
-#: Poses the workspace verification screens unless the Workspace tab says otherwise.
-WORKSPACE_SAMPLES = 100_000
+#: Poses the workspace verification screens until the Workspace tab sets another count
+#: (which the settings then keep between sessions).
+WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
+#: Shortcut of Run → Verify workspace (F10 opens the menu bar on Windows and some Linux desktops).
+WORKSPACE_SHORTCUT = "Ctrl+Shift+W"
 #: Seed of the workspace screen: the same project gives the same worst pose.
 WORKSPACE_SEED = 0
 #: Grid points per axis of the accuracy map until the Workspace tab asks for others.
@@ -102,6 +115,7 @@ class MainWindow(QMainWindow):
 
     def __init__(self, project: str | Project | None = DEFAULT_PROJECT,
                  settings: AppSettings | None = None, parent: QWidget | None = None) -> None:
+        """``project``: a path, ``sample:NAME`` or Project to open, or None for the start page."""
         super().__init__(parent)
         self.settings = settings or AppSettings()
         self.runner = JobRunner(self)
@@ -110,7 +124,9 @@ class MainWindow(QMainWindow):
         self._job_started_at = 0.0
         self._job_kind = ""
         self._last_results: dict[str, Any] = {}
-        self._workspace_samples = WORKSPACE_SAMPLES
+        self._workspace_samples = self.settings.workspace_samples
+        #: False while the start page stands in for a project the user has not picked yet.
+        self._has_project = True
         #: The accuracy map last asked for: (joint_x, joint_y, steps), or None for the default.
         self._map_request: tuple[int, int, int] | None = None
         initial, source, path = self._initial_project(project)
@@ -124,12 +140,16 @@ class MainWindow(QMainWindow):
         self._build_toolbar()
         self._build_status_bar()
         self._connect()
+        self._build_autosave()
         self.set_angle_unit(self.settings.angle_unit)
         self.set_split_tolerances(self.settings.split_tolerances)
         if self.settings.dark_palette:
             self.action_dark.setChecked(True)
         self._restore_geometry()
         self._on_project_loaded(self.document.project)
+        if project is None:  # the default sample stays hidden behind the start page
+            self._has_project = False
+            self.show_welcome()
         self._update_title()
         if isinstance(project, str) and source != project:
             QTimer.singleShot(0, partial(self.show_error, "Cannot open project", self._open_error))
@@ -213,7 +233,10 @@ class MainWindow(QMainWindow):
         answer = self.ask_save_changes()
         if answer == QMessageBox.StandardButton.Save:
             return self.save()
-        return answer == QMessageBox.StandardButton.Discard
+        if answer == QMessageBox.StandardButton.Discard:
+            self.autosaver.discard()  # the user gave these changes up: nothing to recover
+            return True
+        return False
 
     def ask_save_changes(self) -> QMessageBox.StandardButton:
         """The save prompt (a modal box; tests replace this method)."""
@@ -303,7 +326,30 @@ class MainWindow(QMainWindow):
     def tab_names(self) -> list[str]:
         return [self.tabs.tabText(i) for i in range(self.tabs.count())]
 
+    def show_welcome(self) -> None:
+        """Show the start page in place of the sheets (Help → Welcome); the project stays open."""
+        self.welcome.set_recent(self.settings.recent_files)
+        self.welcome.set_back_target(self.document.display_name if self._has_project else None)
+        self.stack.setCurrentWidget(self.welcome)
+        self._update_actions()
+        self._update_title()
+
+    def show_sheets(self) -> None:
+        """Back from the start page to the open project's sheets (nothing if none was picked)."""
+        if not self._has_project:
+            return
+        self.stack.setCurrentWidget(self.tabs)
+        self._update_actions()
+        self._update_title()
+
+    @property
+    def welcome_visible(self) -> bool:
+        """True while the start page is shown instead of the sheets."""
+        return self.stack.currentWidget() is self.welcome
+
     def current_sheet(self) -> SheetView | None:
+        if self.welcome_visible:
+            return None
         widget = self.tabs.currentWidget()
         return widget if isinstance(widget, SheetView) else None
 
@@ -398,6 +444,7 @@ class MainWindow(QMainWindow):
             raise ValueError(f"the workspace screen needs a positive number of poses, got {samples}")
         if int(samples) != self._workspace_samples:
             self._workspace_samples = int(samples)
+            self.settings.workspace_samples = self._workspace_samples
             self.sig_workspace_samples_changed.emit(self._workspace_samples)
 
     def run_workspace(self) -> None:
@@ -470,6 +517,53 @@ class MainWindow(QMainWindow):
         self.show_error("Cannot apply", f"The project has no robot {robot.name!r} any more.")
         return False
 
+    # ---- Public API: recovery
+
+    def recover_unsaved_work(self) -> list[MainWindow]:
+        """Offer the recovery copies a crashed session left (see :mod:`app.autosave`) and open them.
+
+        The first project restored replaces this window's (clean) one; each further
+        one opens in a new window. Returns the windows that hold a restored project
+        (keep a reference to them). Nothing is offered when the folder is empty.
+        """
+        files = find_recovery_files(self.autosaver.folder, exclude=[self.autosaver.path])
+        chosen = offer_recovery(self, files)
+        windows: list[MainWindow] = []
+        target: MainWindow | None = self
+        for recovery in chosen:
+            if target is None:
+                target = MainWindow(None, self.settings)
+                target.show()
+            if target.restore_recovery(recovery):
+                windows.append(target)
+                target = None
+        if target is not None and target is not self:
+            target.close()  # the last recovery copy could not be read
+        return windows
+
+    def restore_recovery(self, recovery: RecoveryFile) -> bool:
+        """Open a recovery copy as an unsaved project; False (and the copy kept) if it cannot be read.
+
+        The project comes back dirty: untitled, or with its own file when the copy
+        recorded one that can still be written to, so Save (never this method)
+        decides what is overwritten. The old copy is removed only once this
+        session's autosave holds the project.
+        """
+        if not self.maybe_save():
+            return False
+        try:
+            project = recovery.load()
+        except (ProjectFileError, OSError, ValueError) as exc:
+            self.show_error("Cannot recover the project", f"{recovery.path}: {exc}")
+            return False
+        path = _recovered_path(recovery.source)
+        label = path or f"{project.name} (recovered)"
+        self.document.set_project(project, path, source=label, dirty=True)
+        if self.autosaver.save_now() is not None:
+            recovery.path.unlink(missing_ok=True)
+        self.statusBar().showMessage(f"Recovered {recovery.describe()}: save it to keep it", 10_000)
+        return True
+
     # ---- Public API: messages
 
     def show_error(self, title: str, message: str) -> None:
@@ -490,6 +584,7 @@ class MainWindow(QMainWindow):
             event.ignore()
             return
         self.runner.shutdown()
+        self.autosaver.stop()  # a normal end: no recovery copy is left behind
         self.settings.geometry = self.saveGeometry()
         self.settings.window_state = self.saveState()
         self.settings.sync()
@@ -536,7 +631,11 @@ class MainWindow(QMainWindow):
         self.tabs.setTabPosition(QTabWidget.TabPosition.South)
         self.tabs.setDocumentMode(True)
         self.tabs.setMovable(False)
-        self.setCentralWidget(self.tabs)
+        self.welcome = WelcomeWidget(self.settings.recent_files, self)
+        self.stack = QStackedWidget(self)
+        self.stack.addWidget(self.tabs)
+        self.stack.addWidget(self.welcome)
+        self.setCentralWidget(self.stack)
         self._tabs_by_name: dict[str, QWidget] = {}
 
         self.dh_model = DHTableModel(doc, 0, self)
@@ -661,7 +760,7 @@ class MainWindow(QMainWindow):
                                       "Transfer the sample's tolerances to the other robots")
         self.action_delta = action("&Delta design", self.run_delta_design, "F9",
                                    "Cost-minimal tolerances of the delta robot")
-        self.action_workspace = action("Verify &workspace", self.run_workspace, "F10",
+        self.action_workspace = action("Verify &workspace", self.run_workspace, WORKSPACE_SHORTCUT,
                                        "Search the joint ranges for the worst pose and check it exactly")
         self.action_apply = action("Apply allocated tolerances", self.apply_last_tolerances,
                                    tip="Put the last allocation or auto-fix into the project")
@@ -681,11 +780,14 @@ class MainWindow(QMainWindow):
         self.action_split.toggled.connect(self.set_split_tolerances)
         self.action_dark = QAction("Dar&k palette", self, checkable=True)
         self.action_dark.toggled.connect(self.set_dark_palette)
+        self.action_welcome = action("&Welcome", self.show_welcome,
+                                     tip="Show the start page: samples, recent projects, New and Open")
         self.action_about = action("&About RoboTol", self._about)
 
     def _build_menus(self) -> None:
         bar = self.menuBar()
         file_menu = bar.addMenu("&File")
+        file_menu.addAction(self.action_welcome)
         file_menu.addActions([self.action_new, self.action_open])
         self.recent_menu = file_menu.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self._fill_recent_menu)
@@ -728,6 +830,8 @@ class MainWindow(QMainWindow):
         run_menu.addActions([self.action_apply, self.action_cancel])
 
         help_menu = bar.addMenu("&Help")
+        help_menu.addAction(self.action_welcome)
+        help_menu.addSeparator()
         help_menu.addAction(self.action_about)
 
     def _build_toolbar(self) -> None:
@@ -778,6 +882,10 @@ class MainWindow(QMainWindow):
         doc.sig_project_changed.connect(self._on_project_changed)
         self.robot_combo.currentIndexChanged.connect(self._on_robot_combo)
         self.family_view.doubleClicked.connect(lambda index: self.select_robot(index.row()))
+        self.welcome.sig_sample_requested.connect(self.open_path)
+        self.welcome.sig_open_requested.connect(self.open_path)
+        self.welcome.sig_new_requested.connect(self.new_project)
+        self.welcome.sig_back_requested.connect(self.show_sheets)
 
         runner = self.runner
         runner.sig_job_started.connect(self._on_job_started)
@@ -804,6 +912,19 @@ class MainWindow(QMainWindow):
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
         self.tabs.currentChanged.connect(self._on_tab_changed)
 
+    def _build_autosave(self) -> None:
+        """The recovery copy of the open project, on the settings' interval and folder."""
+        doc = self.document
+        self.autosaver = Autosaver(self._autosave_snapshot, interval=self.settings.autosave_interval,
+                                   folder=self.settings.recovery_folder or None,
+                                   source=self._autosave_source(), parent=self)
+        self.autosaver.sig_autosave_failed.connect(lambda message: self.statusBar().showMessage(message,
+                                                                                                10_000))
+        doc.sig_project_loaded.connect(lambda project: self.autosaver.discard())
+        doc.sig_path_changed.connect(lambda path: self.autosaver.set_source(self._autosave_source()))
+        doc.sig_dirty_changed.connect(lambda dirty: None if dirty else self.autosaver.discard())
+        self.autosaver.start()
+
     def _restore_geometry(self) -> None:
         geometry = self.settings.geometry
         if geometry is None or not self.restoreGeometry(geometry):
@@ -827,21 +948,34 @@ class MainWindow(QMainWindow):
         self._fill_robot_combo(project)
         self.select_robot(0)
         has_serial, has_delta = bool(project.studies), project.delta is not None
-        self.robot_combo.setEnabled(has_serial)
         for name in ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer"):
             self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_serial)
         for name in ("Delta geometry", "Delta features", "Delta poses", "Delta design"):
             if name in self._tabs_by_name:
                 self.tabs.setTabVisible(self.tabs.indexOf(self._tabs_by_name[name]), has_delta)
-        for act in (self.action_check, self.action_workspace, self.action_allocate, self.action_autofix,
-                    self.action_transfer):
-            act.setEnabled(has_serial)
-        self.action_delta.setEnabled(has_delta)
         first = "Robot" if has_serial else ("Delta geometry" if "Delta geometry" in self._tabs_by_name
                                             else "Settings")
         self.show_tab(first)
+        self._has_project = True
+        self.stack.setCurrentWidget(self.tabs)  # a project was picked: the start page makes way
+        self._update_actions()
         self._update_title()
         self.fit_columns()
+
+    def _update_actions(self) -> None:
+        """Enable what the open project supports; the start page leaves only files and help."""
+        on_sheets = not self.welcome_visible
+        project = self.document.project
+        has_serial, has_delta = bool(project.studies), project.delta is not None
+        for act in (self.action_check, self.action_workspace, self.action_allocate, self.action_autofix,
+                    self.action_transfer):
+            act.setEnabled(on_sheets and has_serial)
+        self.action_delta.setEnabled(on_sheets and has_delta)
+        for act in (self.action_save, self.action_save_as, self.action_apply, self.action_copy,
+                    self.action_paste, self.action_insert_rows, self.action_delete_rows):
+            act.setEnabled(on_sheets)
+        self.add_robots_menu.setEnabled(on_sheets)
+        self.robot_combo.setEnabled(on_sheets and has_serial)
 
     def fit_columns(self) -> None:
         """Size every sheet's columns to their contents, within sensible limits."""
@@ -1017,9 +1151,14 @@ class MainWindow(QMainWindow):
         self.open_path(path)
 
     def _about(self) -> None:
-        QMessageBox.about(self, "About RoboTol",
-                          "RoboTol — allocate robot manufacturing tolerances and prove them with an "
-                          "exact check of every combination.")
+        show_about(self)
+
+    def _autosave_snapshot(self) -> Project | None:
+        """What the autosave writes: the project while it has unsaved changes, else None."""
+        return self.document.project if self.document.dirty else None
+
+    def _autosave_source(self) -> str:
+        return self.document.path or self.document.source
 
     # ---- Private API: helpers
 
@@ -1051,6 +1190,10 @@ class MainWindow(QMainWindow):
         return os.path.dirname(recent[0]) if recent else os.getcwd()
 
     def _update_title(self) -> None:
+        if not self._has_project:
+            self.setWindowTitle("Welcome[*] — RoboTol")
+            self.setWindowModified(False)
+            return
         self.setWindowTitle(f"{self.document.display_name}[*] — RoboTol")
         self.setWindowModified(self.document.dirty)
 
@@ -1154,8 +1297,26 @@ def _file_stem(name: str) -> str:
     return "-".join(part for part in keep.split("-") if part) or "project"
 
 
+def _recovered_path(source: str) -> str | None:
+    """The project file a recovery copy may be saved back to: ``source`` if it is one, else None.
+
+    A bundled sample, an imported workbook or a new project has none (the copy
+    comes back untitled), nor has a file whose folder is gone.
+    """
+    if not source or source.startswith("sample:") or not os.path.isabs(source):
+        return None
+    if not source.lower().endswith(".json") or not os.path.isdir(os.path.dirname(source)):
+        return None
+    return source
+
+
 def run_gui(path: str | None) -> int:
-    """Open the main window on ``path`` (a project file, a workbook or ``sample:NAME``)."""
+    """Open the main window on ``path`` (a project file, a workbook or ``sample:NAME``).
+
+    Without a path the window shows the start page. Before the event loop runs,
+    the recovery copies a crashed session left are offered (and restored into
+    this window, or new ones).
+    """
     app = QApplication.instance()
     if not isinstance(app, QApplication):
         app = QApplication(sys.argv[:1])
@@ -1163,12 +1324,12 @@ def run_gui(path: str | None) -> int:
     app.setOrganizationName("RoboTol")
     app.setStyle("Fusion")
     QGuiApplication.setApplicationDisplayName("RoboTol")
-    spec = path or DEFAULT_PROJECT
-    excel = spec.lower().endswith((".xlsx", ".xlsm"))
-    window = MainWindow(DEFAULT_PROJECT if excel else spec)
+    excel = bool(path) and str(path).lower().endswith((".xlsx", ".xlsm"))
+    window = MainWindow(None if excel or not path else path)
     window.show()
+    _recovered = window.recover_unsaved_work()  # held until the loop ends: extra windows stay open
     if excel:
-        QTimer.singleShot(0, partial(window.import_excel, spec))
+        QTimer.singleShot(0, partial(window.import_excel, path))
     return int(app.exec())
 
 

@@ -1,15 +1,23 @@
-"""Preferences kept between sessions (QSettings): geometry, recent files, angle unit, palette."""
+"""Preferences kept between sessions (QSettings): geometry, recent files, angle unit, palette,
+the workspace screen's pose count and the autosave interval and folder."""
 
 from __future__ import annotations
 
+import math
 import os
 
 from PySide6.QtCore import QByteArray, QSettings
+
+from app.autosave import DEFAULT_INTERVAL
 
 ORGANIZATION = "RoboTol"
 APPLICATION = "RoboTol"
 MAX_RECENT_FILES = 8
 ANGLE_UNITS = ("deg", "rad")
+#: Poses the workspace verification screens until the user sets another count.
+DEFAULT_WORKSPACE_SAMPLES = 100_000
+#: Seconds between autosaves of the open project (a crash loses at most this much work).
+DEFAULT_AUTOSAVE_INTERVAL = DEFAULT_INTERVAL
 
 
 class AppSettings:
@@ -94,6 +102,51 @@ class AppSettings:
 
     def clear_recent_files(self) -> None:
         self._qsettings.setValue("files/recent", [])
+
+    @property
+    def workspace_samples(self) -> int:
+        """Poses the workspace verification screens (the Workspace tab's "poses to screen")."""
+        return _positive_int(self._qsettings.value("workspace/samples", DEFAULT_WORKSPACE_SAMPLES),
+                             DEFAULT_WORKSPACE_SAMPLES)
+
+    @workspace_samples.setter
+    def workspace_samples(self, samples: int) -> None:
+        if isinstance(samples, bool) or int(samples) != samples or samples < 1:
+            raise ValueError(f"the workspace screen needs a positive number of poses, got {samples!r}")
+        self._qsettings.setValue("workspace/samples", int(samples))
+
+    @property
+    def autosave_interval(self) -> float:
+        """Seconds between autosaves of the open project (default 60; a stored value <= 0 reads as 60)."""
+        value = self._qsettings.value("autosave/interval", DEFAULT_AUTOSAVE_INTERVAL)
+        try:
+            seconds = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            return DEFAULT_AUTOSAVE_INTERVAL
+        return seconds if math.isfinite(seconds) and seconds > 0 else DEFAULT_AUTOSAVE_INTERVAL
+
+    @autosave_interval.setter
+    def autosave_interval(self, seconds: float) -> None:
+        if not (math.isfinite(float(seconds)) and float(seconds) > 0):
+            raise ValueError(f"the autosave interval must be a positive number of seconds, got {seconds!r}")
+        self._qsettings.setValue("autosave/interval", float(seconds))
+
+    @property
+    def recovery_folder(self) -> str:
+        """Folder of the autosave copies; "" means the default (:func:`app.autosave.recovery_folder`)."""
+        return str(self._qsettings.value("autosave/folder", "") or "")
+
+    @recovery_folder.setter
+    def recovery_folder(self, folder: str | os.PathLike[str]) -> None:
+        self._qsettings.setValue("autosave/folder", os.fspath(folder))
+
+
+def _positive_int(value: object, default: int) -> int:
+    try:
+        number = int(str(value))
+    except ValueError:
+        return default
+    return number if number >= 1 else default
 
 
 def _as_bool(value: object) -> bool:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import pytest
 from PySide6.QtCore import QMimeData, QPoint, Qt, QTimer, QUrl
@@ -155,6 +156,11 @@ def test_cancel_a_long_check_aborts_and_never_returns(qtbot, window):
 
 def test_event_loop_stays_responsive_during_a_long_check(qtbot, window):
     _set_levels(qtbot, window, 4)
+    # 10 poses × 4^12 combinations take under a second here now; 8 × as many poses
+    # keep the check busy for several seconds (it is cancelled after one).
+    project = window.document.project
+    window.document.apply(project.replace_study(0, replace(project.main, poses=project.main.poses * 8)),
+                          "Repeat the survey poses")
     ticks = []
     timer = QTimer()
     timer.timeout.connect(lambda: ticks.append(time.monotonic()))
@@ -370,9 +376,10 @@ def test_result_tabs_hold_the_real_panels(window):
         assert type(window.sheet_view(tab).panel).__name__ == class_name
 
 
-def test_run_gui_shows_the_window_and_returns_when_it_closes(qtbot, monkeypatch):
+def test_run_gui_shows_the_window_and_returns_when_it_closes(qtbot, tmp_path):
     from app import main_window
 
+    AppSettings().recovery_folder = tmp_path / "recovery"  # no recovery offer from a real folder
     shown = []
 
     def close_soon():
@@ -382,7 +389,7 @@ def test_run_gui_shows_the_window_and_returns_when_it_closes(qtbot, monkeypatch)
                 widget.close()
 
     QTimer.singleShot(300, close_soon)
-    assert main_window.run_gui(None) == 0
+    assert main_window.run_gui("sample:robot-a") == 0  # the README's run command
     assert shown == ["sample:robot-a"]
     assert QApplication.style().name().lower() == "fusion"
 
