@@ -843,13 +843,13 @@ class MainWindow(QMainWindow):
         toolbar.addSeparator()
         toolbar.addActions([self.action_undo, self.action_redo])
         toolbar.addSeparator()
-        toolbar.addWidget(QLabel(" Robot: ", toolbar))
+        self._robot_label_action = toolbar.addWidget(QLabel(" Robot: ", toolbar))
         self.robot_combo = QComboBox(toolbar)
         self.robot_combo.setObjectName("robot_combo")
         self.robot_combo.setMinimumContentsLength(12)
         self.robot_combo.setToolTip("The robot the sheets show and the check, allocation and "
                                     "auto-fix use")
-        toolbar.addWidget(self.robot_combo)
+        self._robot_combo_action = toolbar.addWidget(self.robot_combo)
         toolbar.addSeparator()
         toolbar.addActions([self.action_check, self.action_workspace, self.action_allocate,
                             self.action_autofix, self.action_transfer, self.action_delta])
@@ -976,6 +976,8 @@ class MainWindow(QMainWindow):
             act.setEnabled(on_sheets)
         self.add_robots_menu.setEnabled(on_sheets)
         self.robot_combo.setEnabled(on_sheets and has_serial)
+        for act in (self._robot_label_action, self._robot_combo_action):
+            act.setVisible(self._has_project)  # no robot to name before a project is picked
 
     def fit_columns(self) -> None:
         """Size every sheet's columns to their contents, within sensible limits."""

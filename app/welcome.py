@@ -122,6 +122,7 @@ class WelcomeWidget(QWidget):
         self.samples_list = QListWidget()
         self.samples_list.setObjectName("samples")
         self.samples_list.setWordWrap(True)
+        self.samples_list.setSpacing(2)
         self.samples_list.setAlternatingRowColors(True)
         samples_box = QGroupBox("Bundled samples")
         samples_layout = QVBoxLayout(samples_box)

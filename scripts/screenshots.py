@@ -2,7 +2,9 @@
 
 Usage: ``python scripts/screenshots.py [OUT_DIR] [--sample NAME ...] [--tab TAB ...]``
 (default ``docs/screenshots``, every sample, every tab; ``--sample robot-a --tab
-Workspace`` redoes one picture and runs only the job that tab needs).
+Workspace`` redoes one picture and runs only the job that tab needs; ``--tab
+Welcome`` takes only the start page, ``welcome.png``, which plain ``robotol`` shows,
+with two recent projects listed).
 The result tabs are filled by running the real jobs through the window's
 worker (check, workspace verification, allocation, auto-fix, family transfer,
 delta design), exactly as a user would from the Run menu. Files:
@@ -78,6 +80,32 @@ def _run(window, action, signal, what: str) -> None:
         print(f"  {what}: no result ({window.last_error or 'timed out'})")
 
 
+def _grab_welcome(app: QApplication, out: Path, scratch: Path) -> Path:
+    """The start page of ``robotol`` without a project, with two recent projects listed."""
+    from app.main_window import MainWindow
+    from app.settings import AppSettings
+    from core.io.project import load_sample, save_project
+
+    settings = AppSettings()
+    for sample, file_name in (("puma560", "puma560-cell-3.robotol.json"),
+                              ("robot-a", "robot-a-tightened.robotol.json")):
+        path = scratch / "projects" / file_name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        save_project(load_sample(sample), path)
+        settings.add_recent_file(str(path))
+    print("welcome")
+    window = MainWindow(None, settings)
+    window.resize(*SIZE)
+    window.show()
+    _settle(app)
+    path = out / "welcome.png"
+    window.grab().save(str(path))
+    window.close()
+    window.deleteLater()
+    _settle(app)
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", nargs="?", type=Path, default=ROOT / "docs" / "screenshots")
@@ -90,8 +118,9 @@ def main(argv: list[str] | None = None) -> int:
 
     def wanted(tab: str) -> bool:
         return tabs is None or tab in tabs
-    # Keep the user's own settings (recent files, geometry) untouched.
-    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, tempfile.mkdtemp())
+    # Keep the user's own settings (recent files, geometry) and recovery copies untouched.
+    scratch = Path(tempfile.mkdtemp())
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(scratch / "settings"))
 
     from app.main_window import MainWindow
     from app.settings import AppSettings
@@ -99,9 +128,13 @@ def main(argv: list[str] | None = None) -> int:
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
     app.setStyle("Fusion")
+    AppSettings().recovery_folder = scratch / "recovery"
     saved: list[Path] = []
+    if wanted("Welcome"):
+        saved.append(_grab_welcome(app, out, scratch))
+    only_welcome = tabs is not None and not (tabs - {"Welcome"})
     for name in sample_names():
-        if args.sample and name not in args.sample:
+        if only_welcome or (args.sample and name not in args.sample):
             continue
         print(f"sample:{name}")
         window = MainWindow(f"sample:{name}", AppSettings())
