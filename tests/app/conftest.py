@@ -35,8 +35,12 @@ def _dangling_threads():
 
 
 @pytest.fixture(autouse=True)
-def _isolated_settings(tmp_path):
-    """QSettings of the tests go to a temporary folder, never to the user's."""
+def _isolated_settings(tmp_path_factory):
+    """QSettings and autosave copies of the tests go to a temporary folder, never to the user's
+    (nor into the test's own ``tmp_path``, which tests list)."""
+    folder = tmp_path_factory.mktemp("user")
     QSettings.setDefaultFormat(QSettings.Format.IniFormat)
-    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(tmp_path / "settings"))
-    return
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(folder / "settings"))
+    from app.settings import AppSettings
+
+    AppSettings().recovery_folder = folder / "recovery"
