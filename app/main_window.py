@@ -991,6 +991,10 @@ class MainWindow(QMainWindow):
             current = self.robot_index
             self._fill_robot_combo(project)
             self.select_robot(min(current, max(0, len(names) - 1)))
+        if project.studies:
+            warnings = project.studies[min(self.robot_index, len(names) - 1)].robot.parallel_axis_warnings()
+            if warnings:
+                self.statusBar().showMessage("Warning: " + "; ".join(warnings), 15_000)
 
     def _fill_robot_combo(self, project: Project) -> None:
         self.robot_combo.blockSignals(True)

@@ -55,12 +55,16 @@ def run(args: argparse.Namespace) -> int:
                 progress=None if args.json else ProgressBar("workspace"))
     except ValueError as exc:  # TooManyCombinations, no survey poses, ...
         raise CommandError(f"{args.project}: {exc}") from None
+    warnings = study.robot.parallel_axis_warnings()
     if args.json:
         doc = result.to_dict()
+        doc["warnings"] = warnings
         if workspace is not None:
             doc["workspace"] = workspace.to_dict()
         print_json(doc)
     else:
+        for warning in warnings:
+            print(f"Warning: {warning}")
         print(format_report(result))
         if workspace is not None:
             print()

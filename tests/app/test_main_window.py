@@ -400,3 +400,13 @@ def test_window_geometry_is_restored_from_the_settings(qtbot, window):
     again = MainWindow("sample:robot-a", AppSettings())
     qtbot.addWidget(again)
     assert (again.width(), again.height()) == (760, 540)
+
+
+def test_nearly_parallel_axes_show_a_warning_in_the_status_bar(window):
+    project = window.document.project
+    skewed = project.replace_study(0, project.main.with_robot(
+        project.main.robot.with_nominal({"alpha2": 0.005})))
+    window.document.apply(skewed, "twist joint 2")
+    message = window.statusBar().currentMessage()
+    assert "nearly parallel" in message
+    assert "beta2" in message

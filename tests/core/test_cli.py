@@ -51,3 +51,19 @@ def test_samples_lists_the_bundled_projects(capsys):
 def test_headless_main_job_prints_the_sample_report(capsys):
     assert main(["--headless"]) == 0
     assert "Robot robot-a: exact check" in capsys.readouterr().out
+
+
+def test_nearly_parallel_axes_are_warned_about(tmp_path, capsys):
+    project = json.loads((SAMPLES_DIR / "robot-a.robotol.json").read_text())
+    project["robots"][0]["joints"][1]["alpha"] = 0.005  # joint 2 to 3: 0.29°, nearly parallel
+    path = tmp_path / "skew.robotol.json"
+    path.write_text(json.dumps(project))
+    main(["check", str(path), "--levels", "2", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    (warning,) = doc["warnings"]
+    assert "joints 2 and 3" in warning
+    assert "beta2" in warning
+    main(["check", str(path), "--levels", "2"])
+    assert "Warning: joints 2 and 3" in capsys.readouterr().out
+    main(["check", "sample:robot-a", "--levels", "2", "--json"])
+    assert json.loads(capsys.readouterr().out)["warnings"] == []  # exactly parallel is fine
