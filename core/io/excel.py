@@ -17,8 +17,9 @@ Delta      optional delta robot, its ``to_dict()`` flattened to key paths
 Solver     the Solver-ready first allocation (read only with ``solver=True``)
 ========== ===============================================================
 
-Every other sheet (results, combinations, allocation, auto-fix, transfer,
-delta design) is written for the designer and ignored on import.
+Every other sheet (results, workspace, accuracy map, combinations,
+allocation, auto-fix, transfer, delta design) is written for the designer and
+ignored on import.
 
 Units are in the headers: ``theta [deg]``, ``d [mm]``, ``qmin [deg|mm]``
 (degrees for a revolute joint, millimetres for a prismatic one). The writer
@@ -67,6 +68,8 @@ ALLOCATION = "Allocation"
 AUTOFIX = "Autofix"
 TRANSFER = "Transfer"
 DELTA_DESIGN = "Delta design"
+WORKSPACE = "Workspace"
+ACCURACY_MAP = "Accuracy map"
 SOLVER = "Solver"
 EXACT = "_exact"
 
@@ -265,6 +268,8 @@ def export_workbook(
     autofix: Any = None,
     transfer: Any = None,
     delta_design: Any = None,
+    workspace: Any = None,
+    accuracy_map: Any = None,
     combinations: bool | int = True,
     combination_levels: int | None = None,
     max_combination_rows: int | None = None,
@@ -277,7 +282,8 @@ def export_workbook(
     from core.io.excel_export import export_workbook as _export
 
     _export(project, path, check=check, allocation=allocation, autofix=autofix, transfer=transfer,
-            delta_design=delta_design, combinations=combinations,
+            delta_design=delta_design, workspace=workspace, accuracy_map=accuracy_map,
+            combinations=combinations,
             combination_levels=combination_levels, max_combination_rows=max_combination_rows,
             sheet_row_limit=sheet_row_limit, solver=solver, progress=progress)
 

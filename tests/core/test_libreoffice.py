@@ -3,7 +3,9 @@
 LibreOffice opens the workbook, recalculates the Solver sheet's formulas and
 writes every sheet as CSV; those values must equal RoboTol's (the linearised
 errors of core.check.linear_bounds included). A workbook re-saved by
-LibreOffice must import to the same project. This test needs ``soffice``
+LibreOffice must import to the same project. The workbook carries the
+Workspace and Accuracy map sheets (issue 8), whose numbers LibreOffice must
+read as written. This test needs ``soffice``
 (Debian: ``apt-get install -y libreoffice-calc-nogui``) and fails, never
 skips, without it.
 """
@@ -23,6 +25,7 @@ from core.check import check_study, combination_points, linear_bounds
 from core.io.excel import export_workbook, read_workbook
 from core.io.project import load_sample
 from core.model import Project
+from core.workspace import accuracy_map, find_worst_pose
 
 CSV_FILTER = 'csv:Text - txt - csv (StarCalc):44,34,76,1,,0,false,true,false,false,false,-1'
 INSTALL = "apt-get update && apt-get install -y libreoffice-calc-nogui"
@@ -59,7 +62,9 @@ def converted(tmp_path_factory: pytest.TempPathFactory, project: Project) -> dic
     folder = tmp_path_factory.mktemp("lo")
     book = folder / "book.xlsx"
     check = check_study(project.main, levels=2)
-    export_workbook(project, book, check=check)
+    workspace = find_worst_pose(project.main, samples=2000, levels=2, refine=1, max_evaluations=60)
+    amap = accuracy_map(project.main, 2, 3, steps=(9, 7), q=workspace.worst_q)
+    export_workbook(project, book, check=check, workspace=workspace, accuracy_map=amap)
     profile = folder / "profile"
     convert(book, CSV_FILTER, folder / "csv", profile)
     resaved = folder / "resaved"
@@ -68,7 +73,8 @@ def converted(tmp_path_factory: pytest.TempPathFactory, project: Project) -> dic
     for path in (folder / "csv").glob("book-*.csv"):
         with path.open(encoding="utf-8", newline="") as handle:
             sheets[path.stem[len("book-"):]] = list(csv.reader(handle))
-    return {"book": book, "sheets": sheets, "check": check, "resaved": resaved / "book.xlsx"}
+    return {"book": book, "sheets": sheets, "check": check, "resaved": resaved / "book.xlsx",
+            "workspace": workspace, "map": amap}
 
 
 def rows_of(book: Path, sheet: str) -> list[list[object]]:
@@ -88,18 +94,21 @@ def same(ours: object, theirs: str) -> bool:
     if isinstance(ours, bool):
         return theirs.upper() == ("TRUE" if ours else "FALSE")
     if isinstance(ours, (int, float)):
-        return math.isclose(float(theirs), ours, rel_tol=1e-14, abs_tol=1e-300)
+        # LibreOffice's CSV writes small numbers in fixed notation with 20 decimals
+        # (1.2722218725854067e-14 as 0.00000000000001272222): absolute error < 1e-20.
+        return math.isclose(float(theirs), ours, rel_tol=1e-14, abs_tol=1e-20)
     return theirs == str(ours)
 
 
 def test_every_sheet_is_written(converted: dict[str, object]) -> None:
     sheets = converted["sheets"]
-    for name in ("Read me", "Settings", "Robot", "Requirement", "Poses", "Results", "Combinations",
-                 "Solver"):
+    for name in ("Read me", "Settings", "Robot", "Requirement", "Poses", "Results", "Workspace",
+                 "Accuracy map", "Combinations", "Solver"):
         assert name in sheets, f"LibreOffice wrote no CSV for sheet {name!r}: {sorted(sheets)}"
 
 
-@pytest.mark.parametrize("sheet", ["Settings", "Robot", "Requirement", "Poses", "Results", "Combinations"])
+@pytest.mark.parametrize("sheet", ["Settings", "Robot", "Requirement", "Poses", "Results", "Workspace",
+                                   "Accuracy map", "Combinations"])
 def test_libreoffice_reads_the_same_values(converted: dict[str, object], sheet: str) -> None:
     ours = rows_of(converted["book"], sheet)
     theirs = converted["sheets"][sheet]
@@ -120,6 +129,32 @@ def test_combinations_sheet_holds_the_exact_points(converted: dict[str, object],
     assert np.allclose(px, points, rtol=1e-14, atol=1e-12)
     flags = [row[-1] == "TRUE" for row in body]
     assert sum(flags) == check.poses[worst].outside > 0
+
+
+def test_accuracy_map_read_by_libreoffice_is_the_grid(converted: dict[str, object]) -> None:
+    """LibreOffice's Accuracy map sheet: x values along row 2, y values down column A, the
+    error grid of core.workspace.accuracy_map in the cells; the worst pose on the Workspace sheet."""
+    amap = converted["map"]
+    rows = converted["sheets"]["Accuracy map"]
+    assert rows[1][0] == "rows: q3 [deg]; columns: q2 [deg]; cells: error [mm]"
+    xs = [float(v) for v in rows[1][1:10]]
+    ys = [float(r[0]) for r in rows[2:9]]
+    grid = np.array([[float(v) for v in r[1:10]] for r in rows[2:9]])
+    assert np.allclose(xs, np.degrees(amap.x_values), rtol=1e-14, atol=1e-12)
+    assert np.allclose(ys, np.degrees(amap.y_values), rtol=1e-14, atol=1e-12)
+    assert np.allclose(grid, amap.error_grid, rtol=1e-14, atol=0)
+    assert rows[9] == [] or not any(rows[9])  # the grid ends where the map ends
+    workspace = converted["workspace"]
+    summary = dict(zip(converted["sheets"]["Workspace"][1], converted["sheets"]["Workspace"][2],
+                       strict=False))
+    assert float(summary["max distance [mm]"]) == pytest.approx(workspace.max_distance, rel=1e-14)
+    assert summary["verdict"] == "FAIL"  # r = 0.6 mm here
+    # LibreOffice understood the conditional formats: it keeps both when it saves the workbook.
+    import openpyxl
+
+    ws = openpyxl.load_workbook(converted["resaved"])["Accuracy map"]
+    kinds = {(r.type, str(cf.sqref)) for cf in ws.conditional_formatting for r in cf.rules}
+    assert {("cellIs", "B3:J9"), ("colorScale", "B3:J9")} <= kinds
 
 
 def test_solver_formulas_recalculated_by_libreoffice_equal_linear_bounds(

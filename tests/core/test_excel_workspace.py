@@ -1,0 +1,288 @@
+"""The Workspace and Accuracy map sheets (issue 8) and ``robotol export --workspace``.
+
+Oracles: the sheets are read back with openpyxl and compared with the result
+objects to full precision; the worst pose read from the sheet is checked again
+by ``core.check.scan_pose``, and map cells against ``core.check.linear_bounds``
+(brute-force corners, independent of the workspace module's meet-in-the-middle).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import openpyxl
+import pytest
+
+from app.cli import main
+from core.check import linear_bounds, scan_pose
+from core.io.excel import export_workbook, read_workbook
+from core.io.project import load_sample
+from core.model import Project, RobotStudy
+from core.workspace import AccuracyMap, WorkspaceResult, accuracy_map, find_worst_pose
+
+#: A short search: few poses, one short local search (the sheet, not the search, is under test).
+SEARCH = {"samples": 2000, "levels": 2, "refine": 1, "max_evaluations": 60}
+
+
+def sheet(path: Path, name: str) -> list[list[object]]:
+    wb = openpyxl.load_workbook(path, read_only=True)
+    try:
+        return [list(r) for r in wb[name].iter_rows(values_only=True)]
+    finally:
+        wb.close()
+
+
+def sheet_names(path: Path) -> list[str]:
+    wb = openpyxl.load_workbook(path, read_only=True)
+    try:
+        return list(wb.sheetnames)
+    finally:
+        wb.close()
+
+
+def map_parts(rows: list[list[object]]) -> tuple[str, list[float], list[float], np.ndarray]:
+    """(corner header, x values, y values, grid) of an Accuracy map sheet (header in row 2)."""
+    header = rows[1]
+    corner, xs = header[0], [v for v in header[1:] if v is not None]
+    body = []
+    for row in rows[2:]:
+        if not row or not isinstance(row[0], float):
+            break
+        body.append(row)
+    ys = [r[0] for r in body]
+    grid = np.array([r[1:1 + len(xs)] for r in body], dtype=float)
+    return corner, xs, ys, grid
+
+
+@pytest.fixture(scope="module")
+def failing() -> Project:
+    """Robot A with r = 0.9 mm: the survey poses pass (0.869 mm), the workspace does not (~0.917 mm)."""
+    project = load_sample("robot-a")
+    return project.replace_study(0, RobotStudy(project.main.robot, 0.9, project.main.poses))
+
+
+@pytest.fixture(scope="module")
+def prismatic() -> Project:
+    """Robot A with joint 3 prismatic (q3 in mm, 100-300 mm, ±0.02 mm)."""
+    project = load_sample("robot-a")
+    robot = project.main.robot
+    joints = list(robot.joints)
+    joints[2] = dataclasses.replace(joints[2], joint_type="prismatic", qlim=(100.0, 300.0))
+    robot = dataclasses.replace(robot, joints=tuple(joints)).with_tolerances({"q3": (-0.02, 0.02)})
+    poses = tuple((q[0], q[1], 150.0, *q[3:]) for q in project.main.poses)
+    return project.replace_study(0, RobotStudy(robot, 1.0, poses))
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory: pytest.TempPathFactory, failing: Project
+             ) -> tuple[Path, WorkspaceResult, AccuracyMap]:
+    study = failing.main
+    result = find_worst_pose(study, **SEARCH)
+    amap = accuracy_map(study, 2, 3, steps=(9, 7), q=result.worst_q)
+    path = tmp_path_factory.mktemp("ws") / "w.xlsx"
+    export_workbook(failing, path, workspace=result, accuracy_map=amap, combinations=False)
+    return path, result, amap
+
+
+def test_workspace_sheet_holds_the_worst_pose(exported: tuple[Path, WorkspaceResult, AccuracyMap],
+                                              failing: Project) -> None:
+    path, result, _ = exported
+    rows = sheet(path, "Workspace")
+    header, values = rows[1], dict(zip(rows[1], rows[2], strict=True))
+    assert header[1:7] == [f"q{i} [deg]" for i in range(1, 7)]
+    assert [values[f"q{i} [deg]"] for i in range(1, 7)] == [math.degrees(v) for v in result.worst_q]
+    assert values["max distance [mm]"] == result.max_distance
+    assert values["radius r [mm]"] == 0.9
+    assert result.max_distance > 0.9
+    assert values["verdict"] == "FAIL"
+    assert values["poses screened"] == 2000
+    assert values["exceeding r (screen bound)"] == result.exceeding > 0
+    assert values["exceeding r (triangle bound)"] == result.exceeding_worst_case >= result.exceeding
+    assert values["outside"] == result.worst.outside > 0
+    # Oracle: the pose the sheet shows, checked again, gives the distance the sheet shows.
+    q = [math.radians(values[f"q{i} [deg]"]) for i in range(1, 7)]
+    again = scan_pose(failing.main.robot, q, 0.9, levels=2)
+    assert again.max_distance == pytest.approx(values["max distance [mm]"], rel=1e-9)
+    # Deviations of the worst combination: q in degrees, lengths in mm.
+    worst = result.worst.worst
+    assert values["worst d1 [mm]"] == worst["d1"]
+    assert values["worst q2 [deg]"] == math.degrees(worst["q2"])
+
+
+def test_workspace_sheet_lists_the_candidates_outside_r_highlighted(
+        exported: tuple[Path, WorkspaceResult, AccuracyMap]) -> None:
+    path, result, _ = exported
+    rows = sheet(path, "Workspace")
+    header = rows[5]
+    assert header[:2] == ["candidate", "origin"]
+    assert header[-3:] == ["linear bound [mm]", "max distance [mm]", "outside r"]
+    body = rows[6:]
+    assert len(body) == len(result.candidates)
+    assert [r[1] for r in body] == [c.origin for c in result.candidates]
+    assert [r[-2] for r in body] == [c.max_distance for c in result.candidates]
+    assert [r[-1] for r in body] == [c.max_distance > 0.9 for c in result.candidates]
+    assert any(r[-1] for r in body)
+    assert not all(r[-1] for r in body)
+    ws = openpyxl.load_workbook(path)["Workspace"]
+    (rule_range,) = [str(r.sqref) for r in ws.conditional_formatting]
+    assert rule_range == f"A7:{openpyxl.utils.get_column_letter(len(header))}{6 + len(body)}"
+
+
+def test_accuracy_map_sheet_is_the_grid(exported: tuple[Path, WorkspaceResult, AccuracyMap],
+                                        failing: Project) -> None:
+    path, result, amap = exported
+    corner, xs, ys, grid = map_parts(sheet(path, "Accuracy map"))
+    assert "q3 [deg]" in corner
+    assert "q2 [deg]" in corner
+    assert "[mm]" in corner
+    assert corner.index("q3") < corner.index("q2")  # rows named first
+    assert grid.shape == (7, 9) == amap.error_grid.shape
+    assert np.array_equal(grid, amap.error_grid)  # full precision
+    assert xs == [math.degrees(v) for v in amap.x_values]
+    assert ys == [math.degrees(v) for v in amap.y_values]
+    lower, upper = failing.main.robot.joints[1].qrange
+    assert math.radians(xs[0]) == pytest.approx(lower, rel=1e-15)
+    assert math.radians(xs[-1]) == pytest.approx(upper, rel=1e-15)
+    # Oracle: brute-force corners of core.check at the cell's pose (rows are q3, columns q2).
+    robot = failing.main.robot
+    for i, j in ((0, 0), (2, 5), (6, 8), (4, 1)):
+        q = list(result.worst_q)
+        q[1], q[2] = math.radians(xs[j]), math.radians(ys[i])
+        assert grid[i, j] == pytest.approx(linear_bounds(robot, q).corner_max, rel=1e-9)
+
+
+def test_accuracy_map_formats_colour_scale_and_cells_above_r(
+        exported: tuple[Path, WorkspaceResult, AccuracyMap]) -> None:
+    path, _, amap = exported
+    ws = openpyxl.load_workbook(path)["Accuracy map"]
+    rules = {r.type: (str(cf.sqref), r) for cf in ws.conditional_formatting for r in cf.rules}
+    assert set(rules) == {"cellIs", "colorScale"}
+    area, above = rules["cellIs"]
+    assert area == rules["colorScale"][0] == "B3:J9"
+    assert above.operator == "greaterThan"
+    assert float(above.formula[0]) == 0.9
+    assert above.stopIfTrue
+    assert above.priority < rules["colorScale"][1].priority
+    exceeding = int(np.count_nonzero(amap.error_grid > 0.9))
+    assert 0 < exceeding < amap.error_grid.size  # both kinds of cell are present
+    assert f"({exceeding} of 63)" in ws["A1"].value
+    settings = {ws.cell(r, 1).value: ws.cell(r, 2).value for r in range(11, ws.max_row + 1)}
+    assert settings["cells above r"] == exceeding
+    assert settings["max error [mm]"] == amap.error_grid.max()
+
+
+def test_import_ignores_the_workspace_sheets(exported: tuple[Path, WorkspaceResult, AccuracyMap],
+                                             failing: Project) -> None:
+    path, _, _ = exported
+    assert {"Workspace", "Accuracy map"} <= set(sheet_names(path))
+    assert read_workbook(path) == failing
+
+
+def test_prismatic_joint_is_in_mm(tmp_path: Path, prismatic: Project) -> None:
+    study = prismatic.main
+    result = find_worst_pose(study, **SEARCH)
+    amap = accuracy_map(study, 3, 2, steps=(5, 4), q=result.worst_q)
+    path = tmp_path / "p.xlsx"
+    export_workbook(prismatic, path, workspace=result, accuracy_map=amap, combinations=False, solver=False)
+    rows = sheet(path, "Workspace")
+    values = dict(zip(rows[1], rows[2], strict=True))
+    assert values["q3 [mm]"] == result.worst_q[2]
+    assert values["q2 [deg]"] == math.degrees(result.worst_q[1])
+    assert "q3 [mm]" in rows[5]
+    corner, xs, ys, grid = map_parts(sheet(path, "Accuracy map"))
+    assert "columns: q3 [mm]" in corner
+    assert "rows: q2 [deg]" in corner
+    assert xs == list(amap.x_values)
+    assert xs[0] == 100.0
+    assert xs[-1] == 300.0
+    assert ys == [math.degrees(v) for v in amap.y_values]
+    assert np.array_equal(grid, amap.error_grid)
+    q = list(result.worst_q)
+    q[2], q[1] = xs[3], math.radians(ys[2])
+    assert grid[2, 3] == pytest.approx(linear_bounds(study.robot, q).corner_max, rel=1e-9)
+    assert read_workbook(path) == prismatic
+
+
+def test_a_grid_of_the_wrong_shape_is_refused_and_nothing_written(
+        tmp_path: Path, exported: tuple[Path, WorkspaceResult, AccuracyMap], failing: Project) -> None:
+    _, _, amap = exported
+    doc = amap.to_dict()
+    doc["error_grid"] = doc["error_grid"][:-1]
+    path = tmp_path / "bad.xlsx"
+    with pytest.raises(ValueError, match=r"Accuracy map.*\(7, 9\), got 6 rows"):
+        export_workbook(failing, path, accuracy_map=doc, combinations=False)
+    assert not path.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---- robotol export --workspace
+
+
+def test_cli_workspace_defaults(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Default map joints 2,3 and 41 steps at the worst pose; seed 0; the sheets equal a direct run."""
+    out = tmp_path / "w.xlsx"
+    assert main(["export", "sample:robot-a", str(out), "--levels", "2", "--no-combinations",
+                 "--workspace", "--samples", "2000"]) == 0
+    assert "workspace robot-a PASS" in capsys.readouterr().out
+    study = load_sample("robot-a").main
+    result = find_worst_pose(study, samples=2000, levels=2, seed=0)
+    amap = accuracy_map(study, 2, 3, steps=41, q=result.worst_q)
+    values = dict(zip(*sheet(out, "Workspace")[1:3], strict=True))
+    assert values["max distance [mm]"] == result.max_distance
+    assert values["seed"] == 0
+    assert values["levels"] == 2
+    assert values["verdict"] == "PASS"
+    assert [values[f"q{i} [deg]"] for i in range(1, 7)] == [math.degrees(v) for v in result.worst_q]
+    corner, xs, ys, grid = map_parts(sheet(out, "Accuracy map"))
+    assert "rows: q3 [deg]; columns: q2 [deg]" in corner
+    assert grid.shape == (41, 41)
+    assert np.array_equal(grid, amap.error_grid)
+
+
+def test_cli_map_flags(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "m.xlsx"
+    assert main(["export", "sample:robot-a", str(out), "--levels", "2", "--no-results", "--workspace",
+                 "--samples", "500", "--map-joints", "3,5", "--map-steps", "6"]) == 0
+    corner, xs, ys, grid = map_parts(sheet(out, "Accuracy map"))
+    assert "rows: q5 [deg]; columns: q3 [deg]" in corner
+    assert grid.shape == (6, 6)
+    assert len(xs) == len(ys) == 6
+    assert "Results" not in sheet_names(out)
+
+
+def test_cli_without_workspace_is_unchanged(tmp_path: Path) -> None:
+    out = tmp_path / "p.xlsx"
+    assert main(["export", "sample:robot-a", str(out), "--no-results"]) == 0
+    names = sheet_names(out)
+    assert "Workspace" not in names
+    assert "Accuracy map" not in names
+
+
+@pytest.mark.parametrize("joints", ["2,2", "0,3", "2,9", "2", "2,3,4", "a,b"])
+def test_cli_bad_map_joints(tmp_path: Path, capsys: pytest.CaptureFixture[str], joints: str) -> None:
+    out = tmp_path / "x.xlsx"
+    assert main(["export", "sample:robot-a", str(out), "--workspace", "--map-joints", joints]) == 2
+    assert "--map-joints" in capsys.readouterr().err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--map-steps", "5"], "add --workspace"),
+    (["--samples", "10"], "add --workspace"),
+    (["--workspace", "--map-steps", "1"], "--map-steps must be >= 2"),
+    (["--workspace", "--samples", "0"], "--samples must be >= 1"),
+])
+def test_cli_bad_workspace_options(tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str],
+                                   message: str) -> None:
+    out = tmp_path / "x.xlsx"
+    assert main(["export", "sample:robot-a", str(out), *args]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_cli_workspace_needs_a_workbook(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["export", "sample:robot-a", str(tmp_path / "x.csv"), "--workspace"]) == 2
+    assert ".xlsx" in capsys.readouterr().err
