@@ -11,6 +11,12 @@ offers what a crashed session left there at the next start. The sheets
 table models over it; the result panels (check, allocation, transfer, delta
 design, workspace) receive results only through this window's ``sig_*_ready``
 signals.
+File → Export to Excel writes the project with the results the window holds
+for it (core.io.excel, running the exact check first where none is held for
+a robot as it now stands), File → Export design report writes the HTML / PDF
+report (app.report), and every result table has "Export table as CSV…" in its
+context menu (:func:`add_csv_export_action`; core.io.csv_export where it knows
+the table, else the table's own rows).
 Every computation runs in the :class:`~app.workers.JobRunner`: one job at a
 time, a new one cancels the old, Cancel stops it within a fraction of a
 second, and closing the window shuts it down. The GUI thread never computes.
@@ -41,6 +47,7 @@ from PySide6.QtGui import (
     QPalette,
 )
 from PySide6.QtWidgets import (
+    QAbstractItemView,
     QApplication,
     QComboBox,
     QFileDialog,
@@ -51,6 +58,7 @@ from PySide6.QtWidgets import (
     QPushButton,
     QStackedWidget,
     QStyle,
+    QTableView,
     QTabWidget,
     QToolBar,
     QVBoxLayout,
@@ -65,6 +73,7 @@ from app.models.family import FamilyModel
 from app.models.poses import PosesModel
 from app.models.robot_table import DHTableModel
 from app.models.settings_model import SettingsModel
+from app.panels import VALUE_ROLE
 from app.project_document import ProjectDocument
 from app.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
 from app.welcome import WelcomeWidget
@@ -75,6 +84,10 @@ from core.model import Project, RobotStudy
 DEFAULT_PROJECT = "sample:robot-a"
 PROJECT_FILTER = "RoboTol projects (*.robotol.json *.json)"
 EXCEL_FILTER = "Excel workbooks (*.xlsx)"
+REPORT_FILTERS = {"HTML report (*.html)": ".html", "PDF report (*.pdf)": ".pdf"}
+CSV_FILTER = "CSV files (*.csv)"
+#: Text of the context-menu action :func:`add_csv_export_action` gives a table.
+CSV_ACTION_TEXT = "Export table as CSV…"
 #: Distances of every combination are kept for the result plots only up to
 #: this many in total (8 bytes each); above it the check keeps the summary.
 KEEP_DISTANCES_LIMIT = 30_000_000
@@ -112,6 +125,8 @@ class MainWindow(QMainWindow):
     """``"deg"`` or ``"rad"``: the unit angles are shown in."""
     sig_results_cleared = Signal()
     """Another project was opened: the result panels empty themselves."""
+    sig_export_ready = Signal(str, str)
+    """``(kind, path)`` of a written export: ``"excel"``, ``"report"`` or ``"csv"``."""
 
     def __init__(self, project: str | Project | None = DEFAULT_PROJECT,
                  settings: AppSettings | None = None, parent: QWidget | None = None) -> None:
@@ -517,6 +532,116 @@ class MainWindow(QMainWindow):
         self.show_error("Cannot apply", f"The project has no robot {robot.name!r} any more.")
         return False
 
+    # ---- Public API: exports
+
+    def export_excel(self, path: str | None = None) -> bool:
+        """Write the project and the results held for it to an ``.xlsx`` workbook, in the worker.
+
+        The workbook (core.io.excel.export_workbook) gets the last allocation,
+        auto-fix, transfer and delta design of this project, and an exact check
+        of every robot with survey poses: the one the window holds when it was
+        run on the robot as it now stands at the project's levels, else a check
+        run in the job first (as ``robotol export`` does), so the Results and
+        Combinations sheets are filled. Returns False if no job was started.
+        """
+        if path is None:
+            path = self._ask_save_path("Export to Excel", ".xlsx", EXCEL_FILTER)[0]
+            if not path:
+                return False
+        path = _with_suffix(path, (".xlsx",), ".xlsx")
+        from core.check import check_study
+        from core.io.excel import export_workbook
+        from core.progress import wrap_progress
+
+        project = self.document.project
+        levels, budget = project.check.levels, project.check.max_combinations
+        studies = [s for s in project.studies if s.poses]
+        held = self._held_checks(studies, levels)
+        missing = [s for s in studies if s.robot.name not in held]
+        results = {key: self._last_results.get(key) for key in ("allocation", "autofix", "transfer")}
+        delta_design = self._last_results.get("delta")
+        split = 0.1 if missing else 0.0  # share of the checks in the job's progress
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[str, str]:
+            checks = dict(held)
+            for k, study in enumerate(missing):
+                phase = wrap_progress(progress, split * k / len(missing), split * (k + 1) / len(missing))
+                checks[study.robot.name] = check_study(study, levels=levels, max_combinations=budget,
+                                                       progress=phase)
+            export_workbook(project, path, check=[checks[s.robot.name] for s in studies] or None,
+                            delta_design=delta_design, combination_levels=levels,
+                            progress=wrap_progress(progress, split, 1.0), **results)
+            return path, f"{len(studies)} robot(s) checked at {levels} levels"
+
+        first = f", checking {len(missing)} robot(s) first" if missing else ""
+        self._start("export_excel", f"Exporting {os.path.basename(path)}{first}", job)
+        return True
+
+    def export_report(self, path: str | None = None) -> bool:
+        """Write the design report (app.report: ``.html`` or ``.pdf``) of the project, in the worker.
+
+        The report runs its own exact checks of the project as it stands (and the
+        delta robot's σ check); nothing is allocated or changed. Returns False if
+        no job was started.
+        """
+        default = ".html"
+        if path is None:
+            path, chosen = self._ask_save_path("Export design report", ".html", ";;".join(REPORT_FILTERS))
+            if not path:
+                return False
+            default = REPORT_FILTERS.get(chosen, default)
+        path = _with_suffix(path, (".html", ".htm", ".pdf"), default)
+        from app.report import ReportOptions, build_report, write_report
+        from core.progress import report, wrap_progress
+
+        project = self.document.project
+        options = ReportOptions(source=self.document.path or self.document.source)
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[str, str]:
+            document = build_report(project, options, progress=wrap_progress(progress, 0.0, 0.6))
+            report(progress, 600, 1000)  # the last cancel point: rendering runs to its end
+            pages = write_report(document, path)
+            return path, f"{pages} page(s)"
+
+        self._start("export_report", f"Writing the report {os.path.basename(path)}", job)
+        return True
+
+    def export_table_csv(self, view: QAbstractItemView, path: str | None = None) -> bool:
+        """Write the table ``view`` shows to a CSV file, in the worker.
+
+        The Results tab's per-pose summary and combinations (every combination of
+        the pose shown, in combination order; only the outside ones while the
+        table is filtered to them) are written by core.io.csv_export from the
+        check the tab shows; any other table as its model's rows (raw values
+        where the cells keep them, else the text). Returns False if no job was
+        started.
+        """
+        core_table = self._core_csv_table(view)
+        model = view.model()
+        if core_table is None and (model is None or model.columnCount() == 0):
+            self.statusBar().showMessage("The table is empty: nothing to export", 5000)
+            return False
+        name = core_table[0] if core_table is not None else (view.objectName() or "table")
+        if path is None:
+            path = self._ask_save_path("Export table as CSV", f"-{name}.csv", CSV_FILTER)[0]
+            if not path:
+                return False
+        path = _with_suffix(path, (".csv",), ".csv")
+        if core_table is not None:
+            write = core_table[1]
+        else:
+            from core.io.csv_export import write_csv
+
+            headers, rows = table_snapshot(model)  # a result table of tens of rows: read here
+            def write(target: str, progress: Callable[[int, int], bool]) -> int:
+                return write_csv(headers, rows, target)
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[str, str]:
+            return path, f"{write(path, progress):,} rows"
+
+        self._start("export_csv", f"Writing {os.path.basename(path)}", job)
+        return True
+
     # ---- Public API: recovery
 
     def recover_unsaved_work(self) -> list[MainWindow]:
@@ -726,6 +851,10 @@ class MainWindow(QMainWindow):
         self.action_save = action("&Save", self.save, std.Save, "Save the project", pix.SP_DialogSaveButton)
         self.action_save_as = action("Save &As…", lambda: self.save_as(None), std.SaveAs,
                                      "Save the project to another file")
+        self.action_export_excel = action("&Export to Excel…", lambda: self.export_excel(None), "Ctrl+E",
+                                          "Write the project and its results to an .xlsx workbook")
+        self.action_export_report = action("Export design re&port…", lambda: self.export_report(None),
+                                           tip="Write the design report as HTML or PDF")
         self.action_quit = action("&Quit", self.close, std.Quit, "Close the window")
 
         self.action_undo = self.document.undo_stack.createUndoAction(self, "&Undo")
@@ -798,6 +927,7 @@ class MainWindow(QMainWindow):
             act.setObjectName(f"sample_{name}")
             act.triggered.connect(partial(self._open_sample, name))
         file_menu.addAction(self.action_import)
+        file_menu.addActions([self.action_export_excel, self.action_export_report])
         file_menu.addSeparator()
         file_menu.addActions([self.action_save, self.action_save_as])
         file_menu.addSeparator()
@@ -910,6 +1040,9 @@ class MainWindow(QMainWindow):
             (self.sig_workspace_samples_changed, "set_samples"),
             (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
+        for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.workspace_panel,
+                      self.delta_panel):
+            panel.call_when_built(self._add_table_exports)
         self.tabs.currentChanged.connect(self._on_tab_changed)
 
     def _build_autosave(self) -> None:
@@ -972,7 +1105,8 @@ class MainWindow(QMainWindow):
             act.setEnabled(on_sheets and has_serial)
         self.action_delta.setEnabled(on_sheets and has_delta)
         for act in (self.action_save, self.action_save_as, self.action_apply, self.action_copy,
-                    self.action_paste, self.action_insert_rows, self.action_delete_rows):
+                    self.action_paste, self.action_insert_rows, self.action_delete_rows,
+                    self.action_export_excel, self.action_export_report):
             act.setEnabled(on_sheets)
         self.add_robots_menu.setEnabled(on_sheets)
         self.robot_combo.setEnabled(on_sheets and has_serial)
@@ -1013,6 +1147,11 @@ class MainWindow(QMainWindow):
 
     def _on_edit_rejected(self, message: str) -> None:
         self.statusBar().showMessage(message, 10_000)
+
+    def _add_table_exports(self, panel: QWidget) -> None:
+        """Give every table of a result panel the "Export table as CSV…" context action."""
+        for view in panel.findChildren(QTableView):
+            add_csv_export_action(view, self.export_table_csv)
 
     def _on_workspace_panel_built(self, panel: QWidget) -> None:
         """Give the Workspace tab the window's settings and take its requests."""
@@ -1055,7 +1194,8 @@ class MainWindow(QMainWindow):
             panel.build()
         if kind == "check":
             study, check = result
-            self._last_results["check"] = check
+            self._last_results["check"] = (study, check)  # what the Results tab shows
+            self._last_results.setdefault("checks", {})[study.robot.name] = (study, check)
             self.sig_check_result_ready.emit(study, check)
             verdict = "PASS" if check.passed else "FAIL"
             self.statusBar().showMessage(
@@ -1064,6 +1204,7 @@ class MainWindow(QMainWindow):
             self.show_tab("Results")
         elif kind in ("allocate", "autofix"):
             self._last_results["tolerances"] = ("allocation" if kind == "allocate" else "auto-fix", result)
+            self._last_results["allocation" if kind == "allocate" else "autofix"] = result
             (self.sig_allocation_ready if kind == "allocate" else self.sig_autofix_ready).emit(result)
             check = getattr(result, "check", None)
             verdict = "" if check is None else (" — check PASS" if check.passed else " — check FAIL")
@@ -1096,6 +1237,10 @@ class MainWindow(QMainWindow):
             request = self._map_request
             if request is not None and request != (amap.joint_x, amap.joint_y, amap.x_values.size):
                 self.run_accuracy_map(*request)  # asked for while the verification ran
+        elif kind in ("export_excel", "export_report", "export_csv"):
+            path, detail = result
+            self.statusBar().showMessage(f"Wrote {path} ({detail}) in {seconds:.2f} s", 10_000)
+            self.sig_export_ready.emit(kind.removeprefix("export_"), path)
         elif kind == "workspace_map":
             self.sig_accuracy_map_ready.emit(result)
             self.statusBar().showMessage(
@@ -1105,7 +1250,9 @@ class MainWindow(QMainWindow):
     def _on_job_failed(self, kind: str, exc: object) -> None:
         titles = {"check": "Check failed", "allocate": "Allocation failed", "autofix": "Auto-fix failed",
                   "transfer": "Transfer failed", "delta": "Delta design failed",
-                  "workspace": "Workspace verification failed", "workspace_map": "Accuracy map failed"}
+                  "workspace": "Workspace verification failed", "workspace_map": "Accuracy map failed",
+                  "export_excel": "Excel export failed", "export_report": "Design report failed",
+                  "export_csv": "CSV export failed"}
         text = str(exc) or type(exc).__name__
         self.statusBar().showMessage(f"{titles.get(kind, 'Job failed')}: {text}", 10_000)
         self.show_error(titles.get(kind, "Job failed"), text)
@@ -1177,6 +1324,54 @@ class MainWindow(QMainWindow):
 
     def _start(self, kind: str, label: str, job: Callable[[Callable[[int, int], bool]], Any]) -> None:
         self.runner.start(kind, label, job)
+
+    def _held_checks(self, studies: list[RobotStudy], levels: int) -> dict[str, Any]:
+        """The checks the window holds of ``studies`` as they stand, at ``levels``, by robot name."""
+        held = self._last_results.get("checks", {})
+        checks: dict[str, Any] = {}
+        for study in studies:
+            checked, check = held.get(study.robot.name, (None, None))
+            if checked == study and check.levels == levels:
+                checks[study.robot.name] = check
+        return checks
+
+    def _core_csv_table(self, view: QAbstractItemView) -> tuple[str, Callable[..., int]] | None:
+        """``(name, write(path, progress) -> rows)`` of a table core.io.csv_export writes, else None.
+
+        These are the Results tab's tables, written from the check the tab shows
+        (a project of the checked robot as it was checked).
+        """
+        panel, last = self.results_panel.panel, self._last_results.get("check")
+        if panel is None or last is None or view not in (getattr(panel, "summary", None),
+                                                         getattr(panel, "table", None)):
+            return None
+        from core.io.csv_export import csv_table, export_csv, write_csv
+
+        study, check = last
+        project = replace(self.document.project, studies=(study,))
+        if view is panel.summary:
+            return "results", lambda path, progress: export_csv(project, path, "results", check=check,
+                                                                progress=progress)
+        pose = panel.current_pose
+        if pose < 0:
+            return None
+        outside_only = panel.model.outside_only
+        options = {"check": check, "combinations": pose + 1, "combination_levels": check.levels}
+
+        def write(path: str, progress: Callable[[int, int], bool]) -> int:
+            if not outside_only:
+                return export_csv(project, path, "combinations", progress=progress, **options)
+            table = csv_table(project, "combinations", progress=progress, **options)
+            outside = (row for row in table.rows if row[-1] is True)
+            return write_csv([c.header for c in table.columns], outside, path)
+
+        return f"combinations-pose{pose + 1}{'-outside' if outside_only else ''}", write
+
+    def _ask_save_path(self, title: str, suffix: str, filters: str) -> tuple[str, str]:
+        """A save dialog proposing the project's name + ``suffix``: ``(path or "", chosen filter)``."""
+        suggested = os.path.join(self._dialog_folder(), _file_stem(self.document.project.name) + suffix)
+        path, chosen = QFileDialog.getSaveFileName(self, title, suggested, filters)
+        return path, chosen
 
     def _save_to(self, path: str) -> bool:
         try:
@@ -1284,6 +1479,47 @@ def dark_palette() -> QPalette:
     for r in (role.WindowText, role.Text, role.ButtonText):
         palette.setColor(disabled, r, QColor(120, 120, 120))
     return palette
+
+
+def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractItemView], Any]) -> QAction:
+    """Give ``view`` the context-menu action "Export table as CSV…", which calls ``export(view)``.
+
+    Works for any item view (a ``QTableWidget`` too); the view's context menu
+    becomes its actions.
+    """
+    act = QAction(CSV_ACTION_TEXT, view)
+    act.setObjectName("export_table_csv")
+    act.setStatusTip("Write this table to a CSV file")
+    act.triggered.connect(lambda checked=False: export(view))
+    view.addAction(act)
+    view.setContextMenuPolicy(Qt.ContextMenuPolicy.ActionsContextMenu)
+    return act
+
+
+def table_snapshot(model: Any) -> tuple[list[str], list[list[Any]]]:
+    """Headers and rows of a Qt table model: each cell's raw value where it keeps one, else its text.
+
+    A cell's value is its ``VALUE_ROLE`` (the panels' numeric cells), else its
+    ``EditRole`` (a model's full-precision float), else its display text.
+    """
+    horizontal, display = Qt.Orientation.Horizontal, Qt.ItemDataRole.DisplayRole
+    headers = [str(model.headerData(c, horizontal, display) or "") for c in range(model.columnCount())]
+    rows = []
+    for r in range(model.rowCount()):
+        row = []
+        for c in range(len(headers)):
+            index = model.index(r, c)
+            value = model.data(index, VALUE_ROLE)
+            if value is None:
+                value = model.data(index, Qt.ItemDataRole.EditRole)
+            row.append(model.data(index, display) if value is None else value)
+        rows.append(row)
+    return headers, rows
+
+
+def _with_suffix(path: str, suffixes: tuple[str, ...], default: str) -> str:
+    """``path``, with ``default`` appended unless it ends in one of ``suffixes`` (any case)."""
+    return path if path.lower().endswith(suffixes) else path + default
 
 
 def _dropped_file(event: QDragEnterEvent | QDropEvent) -> str | None:
