@@ -560,6 +560,11 @@ class MainWindow(QMainWindow):
         missing = [s for s in studies if s.robot.name not in held]
         results = {key: self._last_results.get(key) for key in ("allocation", "autofix", "transfer")}
         delta_design = self._last_results.get("delta")
+        # The workspace search and its map go in only while their robot is still as searched.
+        searched = self._last_results.get("workspace")
+        if searched is not None and searched[0] in project.studies:
+            results["workspace"] = searched[1]
+            results["accuracy_map"] = self._last_results.get("accuracy_map")
         split = 0.1 if missing else 0.0  # share of the checks in the job's progress
 
         def job(progress: Callable[[int, int], bool]) -> tuple[str, str]:
@@ -1225,6 +1230,7 @@ class MainWindow(QMainWindow):
         elif kind == "workspace":
             study, workspace, amap = result
             self._last_results["workspace"] = (study, workspace)
+            self._last_results["accuracy_map"] = amap  # of the same study
             self.sig_workspace_ready.emit(study, workspace)
             self.sig_accuracy_map_ready.emit(amap)
             verdict = "PASS" if workspace.passed else "FAIL"
@@ -1242,6 +1248,7 @@ class MainWindow(QMainWindow):
             self.statusBar().showMessage(f"Wrote {path} ({detail}) in {seconds:.2f} s", 10_000)
             self.sig_export_ready.emit(kind.removeprefix("export_"), path)
         elif kind == "workspace_map":
+            self._last_results["accuracy_map"] = result
             self.sig_accuracy_map_ready.emit(result)
             self.statusBar().showMessage(
                 f"Accuracy map q{result.joint_x} × q{result.joint_y}: largest {result.max_error:.6g} mm, "

@@ -300,3 +300,37 @@ def test_combinations_csv_filtered_to_the_outside_ones(qtbot, open_window, save_
     assert len(rows) == pose.outside == panel.model.rowCount()
     assert all(r["outside"] == "TRUE" and float(r["distance [mm]"]) > study.radius for r in rows)
     assert max(float(r["distance [mm]"]) for r in rows) == pytest.approx(pose.max_distance, abs=1e-9)
+
+
+def test_excel_export_carries_the_workspace_search_while_the_robot_is_unchanged(
+        qtbot, open_window, save_dialog, tmp_path):
+    from core.workspace import accuracy_map, find_worst_pose
+
+    window = open_window(levels=2)
+    window.set_workspace_samples(2000)
+    with qtbot.waitSignal(window.sig_accuracy_map_ready, timeout=LONG_JOB_MS):
+        window.run_workspace()
+    study = window.document.project.main
+    searched = find_worst_pose(study, samples=2000, levels=2, seed=0)  # the oracle
+    save_dialog(tmp_path / "with-workspace.xlsx")
+    path = _export(qtbot, window, _file_action(window, "&Export to Excel…"), "excel")
+    book = load_workbook(path, read_only=True)
+    assert {"Workspace", "Accuracy map"} <= set(book.sheetnames)
+    values = [c for row in book["Workspace"].iter_rows(values_only=True) for c in row
+              if isinstance(c, float)]
+    assert any(v == pytest.approx(searched.max_distance, abs=1e-12) for v in values)
+    amap = accuracy_map(study, 2, 3, steps=41, q=searched.worst_q)
+    grid = [c for row in book["Accuracy map"].iter_rows(values_only=True) for c in row
+            if isinstance(c, float)]
+    assert any(v == pytest.approx(amap.error_grid.max(), abs=1e-12) for v in grid)
+    book.close()
+
+    # After an edit of the robot the search no longer describes it, so it stays out.
+    project = window.document.project
+    window.document.apply(project.replace_study(0, project.main.with_robot(
+        project.main.robot.with_tolerances({"d1": (-0.1, 0.1)}))), "tighten d1")
+    save_dialog(tmp_path / "edited.xlsx")
+    path = _export(qtbot, window, _file_action(window, "&Export to Excel…"), "excel")
+    book = load_workbook(path, read_only=True)
+    assert "Workspace" not in book.sheetnames
+    book.close()
