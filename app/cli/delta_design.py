@@ -55,7 +55,7 @@ def _print_table(doc: dict[str, Any]) -> None:
     for k, p in enumerate(doc["check"]["poses"]):
         x, y, z = p["xyz"]
         mark = "  <- active" if k in active else ""
-        out.write(f"{k:>4}  {x:>8.1f} {y:>8.1f} {z:>8.1f}  {p['f']['centroid']:>11.5f} "
+        out.write(f"{k + 1:>4}  {x:>8.1f} {y:>8.1f} {z:>8.1f}  {p['f']['centroid']:>11.5f} "
                   f"{p['f']['closed_loop']:>9.5f}{mark}\n")
     if doc["active"]["bounds"]:
         out.write(f"\nwidths at a bound: {doc['active']['bounds']}\n")
