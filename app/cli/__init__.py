@@ -52,10 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _has_display() -> bool:
-    if sys.platform in ("win32", "darwin"):
+    platform = os.environ.get("QT_QPA_PLATFORM", "")
+    if platform in ("offscreen", "minimal"):
+        return False  # a window nobody can see would wait forever
+    if sys.platform in ("win32", "darwin") or platform:
         return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-                or os.environ.get("QT_QPA_PLATFORM"))
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def open_gui_or_report(argv: list[str]) -> int:

@@ -67,3 +67,10 @@ def test_nearly_parallel_axes_are_warned_about(tmp_path, capsys):
     assert "Warning: joints 2 and 3" in capsys.readouterr().out
     main(["check", "sample:robot-a", "--levels", "2", "--json"])
     assert json.loads(capsys.readouterr().out)["warnings"] == []  # exactly parallel is fine
+
+
+def test_no_visible_display_means_the_headless_report(monkeypatch, capsys):
+    monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert main([]) == 0  # would otherwise open an invisible window and wait
+    assert "Verdict: PASS" in capsys.readouterr().out
