@@ -164,7 +164,7 @@ class TransferPanel(QWidget):
         main.addWidget(family_box)
         main.addWidget(upper)
         main.addWidget(titled("Tolerances: sample → intermediate → target", self.tolerances))
-        main.setSizes([160, 420, 320])
+        main.setSizes([215, 390, 295])  # room for a family of four without scrolling
         layout = QVBoxLayout(self)
         layout.addWidget(self.summary)
         layout.addWidget(main, 1)
