@@ -392,29 +392,26 @@ class MainWindow(QMainWindow):
 
     def run_allocate(self) -> None:
         """First allocation (core.allocate.allocate) of the selected robot."""
-        project = self.document.project
-        study = self._selected_study("allocation")
-        if study is None:
-            return
         from core.allocate import allocate
 
-        settings, levels, budget = project.allocation, project.check.levels, project.check.max_combinations
-        self._start("allocate", f"Allocating {study.robot.name}",
-                    lambda progress: allocate(study, settings, levels=levels, max_combinations=budget,
-                                              progress=progress))
+        self._run_tolerance_job("allocate", allocate, "allocation", "Allocating")
 
     def run_autofix(self) -> None:
         """Auto-fix (core.allocate.autofix) of the selected robot's tolerances."""
-        project = self.document.project
-        study = self._selected_study("auto-fix")
-        if study is None:
-            return
         from core.allocate import autofix
 
+        self._run_tolerance_job("autofix", autofix, "auto-fix", "Auto-fixing")
+
+    def _run_tolerance_job(self, kind: str, job: Callable[..., Any], what: str, verb: str) -> None:
+        """Run ``job(study, settings, levels=, max_combinations=, progress=)`` in the worker."""
+        project = self.document.project
+        study = self._selected_study(what)
+        if study is None:
+            return
         settings, levels, budget = project.allocation, project.check.levels, project.check.max_combinations
-        self._start("autofix", f"Auto-fixing {study.robot.name}",
-                    lambda progress: autofix(study, settings, levels=levels, max_combinations=budget,
-                                             progress=progress))
+        self._start(kind, f"{verb} {study.robot.name}",
+                    lambda progress: job(study, settings, levels=levels, max_combinations=budget,
+                                         progress=progress))
 
     def run_transfer(self) -> None:
         """Transfer the sample robot's tolerances to the family (core.similarity.transfer_family)."""

@@ -7,12 +7,13 @@ own model in :mod:`app.models.combinations_model`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import sys
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QColor
-from PySide6.QtWidgets import QAbstractItemView, QTableWidget, QTableWidgetItem
+from PySide6.QtWidgets import QAbstractItemView, QApplication, QTableWidget, QTableWidgetItem, QWidget
 
 #: Role holding a numeric cell's raw value (QTableWidgetItem shares Display and Edit roles).
 VALUE_ROLE = Qt.ItemDataRole.UserRole
@@ -84,3 +85,13 @@ def table_texts(table: QTableWidget) -> list[list[str]]:
 
 def header_texts(table: QTableWidget) -> list[str]:
     return [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
+
+
+def show_standalone(build: Callable[[], QWidget], title: str, size: tuple[int, int] = (1500, 950)) -> int:
+    """Run a panel on its own (``python -m app.panels.NAME``): ``build()`` makes it once Qt exists."""
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    widget = build()
+    widget.setWindowTitle(f"RoboTol — {title}")
+    widget.resize(*size)
+    widget.show()
+    return int(app.exec())

@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QApplication, QLabel, QSplitter, QTabWidget, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QLabel, QSplitter, QTabWidget, QVBoxLayout, QWidget
 
-from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, tolerance_text
+from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone, tolerance_text
 from app.plots.canvas import MplCanvas
 from app.plots.draw import plot_grouped_bars, plot_tolerance_bars
 from core.model import RobotStudy, SerialRobot, Tolerance, is_angular
@@ -274,20 +274,19 @@ def sample_autofix(poses: int | None = None) -> tuple[RobotStudy, Any]:
 
 def main() -> int:
     """Show robot A's allocation and the §VI.IV auto-fix side by side."""
-    app = QApplication.instance() or QApplication(sys.argv[:1])
-    study, allocation = sample_allocation()
-    window = QTabWidget()
-    first = AllocationPanel()
-    first.set_allocation(allocation, before=study.robot.tolerances(), study=study)
-    fixed_study, fixed = sample_autofix()
-    second = AllocationPanel()
-    second.set_autofix(fixed, study=fixed_study)
-    window.addTab(first, "allocation")
-    window.addTab(second, "auto-fix")
-    window.setWindowTitle("RoboTol — allocation and auto-fix of robot A")
-    window.resize(1500, 900)
-    window.show()
-    return int(app.exec())
+    def build() -> QTabWidget:
+        study, allocation = sample_allocation()
+        first = AllocationPanel()
+        first.set_allocation(allocation, before=study.robot.tolerances(), study=study)
+        fixed_study, fixed = sample_autofix()
+        second = AllocationPanel()
+        second.set_autofix(fixed, study=fixed_study)
+        window = QTabWidget()
+        window.addTab(first, "allocation")
+        window.addTab(second, "auto-fix")
+        return window
+
+    return show_standalone(build, "allocation and auto-fix of robot A", (1500, 900))
 
 
 if __name__ == "__main__":

@@ -20,9 +20,9 @@ from collections.abc import Mapping
 from typing import Any
 
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QApplication, QLabel, QSplitter, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
 
-from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table
+from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
 from app.plots.canvas import MplCanvas
 from app.plots.draw import plot_grouped_bars
 
@@ -189,13 +189,12 @@ def sample_design() -> Any:
 
 def main() -> int:
     """Show the bundled delta robot's design."""
-    app = QApplication.instance() or QApplication(sys.argv[:1])
-    panel = DeltaResultsPanel()
-    panel.set_design(sample_design())
-    panel.setWindowTitle("RoboTol — delta robot tolerance design")
-    panel.resize(1500, 950)
-    panel.show()
-    return int(app.exec())
+    def build() -> DeltaResultsPanel:
+        panel = DeltaResultsPanel()
+        panel.set_design(sample_design())
+        return panel
+
+    return show_standalone(build, "delta robot tolerance design")
 
 
 if __name__ == "__main__":

@@ -24,7 +24,6 @@ from PySide6.QtCore import QItemSelectionModel, Qt, Signal
 from PySide6.QtGui import QFont
 from PySide6.QtWidgets import (
     QAbstractItemView,
-    QApplication,
     QCheckBox,
     QHBoxLayout,
     QHeaderView,
@@ -39,7 +38,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.models.combinations_model import CombinationsModel
-from app.panels import FAIL_STYLE, PASS_STYLE, VALUE_ROLE
+from app.panels import FAIL_STYLE, PASS_STYLE, VALUE_ROLE, show_standalone
 from app.plots.canvas import MplCanvas
 from app.plots.contributions import error_contributions
 from app.plots.draw import (
@@ -418,14 +417,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tolerances", choices=("table-2", "vi-iv"), default="table-2")
     args = parser.parse_args(argv)
-    app = QApplication.instance() or QApplication(sys.argv[:1])
-    panel = ResultsPanel()
-    study, result = sample_result(args.tolerances)
-    panel.set_check_result(study, result)
-    panel.setWindowTitle(f"RoboTol — results of robot {study.robot.name}")
-    panel.resize(1500, 950)
-    panel.show()
-    return int(app.exec())
+
+    def build() -> ResultsPanel:
+        panel = ResultsPanel()
+        panel.set_check_result(*sample_result(args.tolerances))
+        return panel
+
+    return show_standalone(build, "results of robot robot-a")
 
 
 if __name__ == "__main__":

@@ -20,9 +20,9 @@ from collections.abc import Mapping
 from typing import Any
 
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QApplication, QLabel, QSplitter, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
 
-from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, tolerance_text
+from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone, tolerance_text
 from app.plots.canvas import MplCanvas
 from app.plots.draw import plot_grouped_bars
 
@@ -278,13 +278,12 @@ def sample_transfer(target: str = "robot-d") -> Any:
 
 def main() -> int:
     """Show robot A's transfer to the bundled family."""
-    app = QApplication.instance() or QApplication(sys.argv[:1])
-    panel = TransferPanel()
-    panel.set_transfer(sample_family())
-    panel.setWindowTitle("RoboTol — similarity transfer from robot A")
-    panel.resize(1500, 950)
-    panel.show()
-    return int(app.exec())
+    def build() -> TransferPanel:
+        panel = TransferPanel()
+        panel.set_transfer(sample_family())
+        return panel
+
+    return show_standalone(build, "similarity transfer from robot A")
 
 
 if __name__ == "__main__":

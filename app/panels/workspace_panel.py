@@ -25,7 +25,6 @@ from typing import Any
 
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
-    QApplication,
     QComboBox,
     QHBoxLayout,
     QLabel,
@@ -36,7 +35,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table
+from app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
 from app.plots.canvas import MplCanvas
 from app.plots.draw import AccuracyMapArtists, plot_accuracy_map, update_accuracy_map
 from core.model import RobotStudy
@@ -406,17 +405,17 @@ def main(argv: list[str] | None = None) -> int:
     from core.io.project import load_sample
     from core.workspace import accuracy_map, find_worst_pose
 
-    app = QApplication.instance() or QApplication(sys.argv[:1])
-    study = load_sample("robot-a").main
-    result = find_worst_pose(study, samples=20_000)
-    panel = WorkspacePanel()
-    panel.set_workspace(study, result)
-    joint_x, joint_y = panel.map_joints()
-    panel.set_accuracy_map(accuracy_map(study, joint_x, joint_y, steps=DEFAULT_MAP_STEPS, q=result.worst_q))
-    panel.setWindowTitle(f"RoboTol — workspace of robot {study.robot.name}")
-    panel.resize(1400, 850)
-    panel.show()
-    return int(app.exec())
+    def build() -> WorkspacePanel:
+        study = load_sample("robot-a").main
+        result = find_worst_pose(study, samples=20_000)
+        panel = WorkspacePanel()
+        panel.set_workspace(study, result)
+        joint_x, joint_y = panel.map_joints()
+        panel.set_accuracy_map(accuracy_map(study, joint_x, joint_y, steps=DEFAULT_MAP_STEPS,
+                                            q=result.worst_q))
+        return panel
+
+    return show_standalone(build, "workspace of robot robot-a", (1400, 850))
 
 
 if __name__ == "__main__":
