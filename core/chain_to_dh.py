@@ -117,6 +117,10 @@ def convert_chain_to_dh(robot: SerialRobot, convention: Convention = "standard",
     if convention not in ("standard", "modified"):
         raise ChainToDHError(f"robot {robot.name!r}: convention must be 'standard' or 'modified', "
                              f"got {convention!r}")
+    for kind, value in (("length", length), ("angle", angle), ("joint", joint)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or value < 0:
+            raise ChainToDHError(f"default {kind} tolerance must be a number >= 0, got {value!r}")
     lines, tool_frame = _zero_pose_axes(robot)
     try:
         rows, hayati, base, flange = (_standard_rows if convention == "standard" else _modified_rows)(
@@ -145,16 +149,20 @@ def _zero_pose_axes(robot: SerialRobot, world: bool = False) -> tuple[list[tuple
     motions = chain_motions(robot)
     transform = np.eye(4) if robot.base is None or not world else np.array(robot.base, dtype=float)
     lines: list[tuple[Array, Array]] = [(np.zeros(3), np.zeros(3))] * robot.dof
-    for motion in motions:
-        if "q" in motion.params:
-            lines[motion.joint] = (transform[:3, 3].copy(), transform[:3, motion.axis].copy())
-        transform = transform @ elementary_matrices(motion.kind, motion.axis, motion.nominal(robot))
-    if robot.flange is not None:
-        transform = transform @ np.array(robot.flange, dtype=float)
+    with np.errstate(over="ignore", invalid="ignore"):  # absurd numbers: refused below by name
+        for motion in motions:
+            if "q" in motion.params:
+                lines[motion.joint] = (transform[:3, 3].copy(), transform[:3, motion.axis].copy())
+            transform = transform @ elementary_matrices(motion.kind, motion.axis, motion.nominal(robot))
+        if robot.flange is not None:
+            transform = transform @ np.array(robot.flange, dtype=float)
     for number, (point, direction) in enumerate(lines, start=1):
         if not (np.all(np.isfinite(point)) and np.all(np.isfinite(direction))):
             raise ChainToDHError(f"robot {robot.name!r}: joint {number}: its axis is not finite "
                                  "in the zero pose")
+    if not np.all(np.isfinite(transform)):
+        raise ChainToDHError(f"robot {robot.name!r}: joint {robot.dof}: the tool frame after it is "
+                             "not finite in the zero pose")
     return lines, transform
 
 
@@ -338,6 +346,7 @@ def _lead_matrix(alpha: float, beta: float, a: float) -> Array:
 
 def _snap_angle(value: float) -> float:
     quarter = round(value / (math.pi / 2))
+    quarter = 2 if quarter == -2 else quarter  # a half turn is +π, whichever side rounding fell on
     return quarter * (math.pi / 2) if abs(value - quarter * (math.pi / 2)) < ANGLE_SNAP else float(value)
 
 

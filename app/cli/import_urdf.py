@@ -4,7 +4,10 @@
 reads workbooks). The chain runs from ``--base`` to ``--tip`` (default: the root link
 and the only leaf); every non-zero origin number and every joint gets the default
 tolerance of its kind; the survey poses are the middle of the joint ranges and
-``--poses - 1`` seeded random poses within them.
+``--poses - 1`` seeded random poses within them. ``--dh [standard|modified]`` writes
+the robot as a D-H table instead (:func:`robotol.core.chain_to_dh.convert_chain_to_dh`:
+same tool frame at every pose, Hayati's beta where consecutive axes are parallel, the
+same default tolerances by kind on the D-H numbers).
 """
 
 from __future__ import annotations
@@ -36,10 +39,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="± default on non-zero origin roll/pitch/yaw, degrees (default 0.0057)")
     group.add_argument("--joint-tol", type=float, default=math.degrees(1e-4),
                        help="± default on every revolute joint, degrees (default 0.0057)")
+    group.add_argument("--dh", nargs="?", const="standard", default=None, choices=("standard", "modified"),
+                       help="write the robot as a D-H table (standard, the default, or modified) with "
+                            "Hayati's beta where consecutive axes are parallel, instead of the chain form")
 
 
 def run(args: argparse.Namespace) -> int:
     """Import ``args.workbook`` (a URDF path) and write or print the project."""
+    from robotol.core.chain_to_dh import ChainToDHError, convert_chain_to_dh
     from robotol.core.errors import RoboTolError
     from robotol.core.io.project import project_to_dict, save_project
     from robotol.core.io.urdf import URDFError, default_poses, import_urdf
@@ -62,14 +69,20 @@ def run(args: argparse.Namespace) -> int:
     try:
         imported = import_urdf(args.workbook, args.base, args.tip, defaults)
         robot = imported.robot
+        conversion = None
+        if getattr(args, "dh", None) is not None:
+            conversion = convert_chain_to_dh(robot, args.dh, **defaults)
+            robot = conversion.robot
         joints = ", ".join(f"{k} {n}" for k, n in enumerate(imported.joint_names, start=1))
         project = Project(
             name=robot.name,
             studies=(RobotStudy(robot, args.radius, default_poses(robot, args.poses)),),
             notes=f"Imported from {Path(args.workbook).name}, links {imported.base} to "
-                  f"{imported.tip}; joints: {joints}.",
+                  f"{imported.tip}; joints: {joints}."
+                  + ("" if conversion is None else
+                     f" Converted to a {args.dh} D-H table; {conversion.hayati_text()}."),
         )
-    except URDFError as exc:
+    except (URDFError, ChainToDHError) as exc:
         raise CommandError(str(exc)) from None
     except ValueError as exc:
         raise CommandError(f"{args.workbook}: {exc}") from None
@@ -87,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
               f"to {imported.tip}, {len(robot.tolerances())} toleranced numbers, "
               f"{len(project.main.poses)} poses)")
         print(f"  joints: {joints}")
+        if conversion is not None:
+            print(f"  written as a {args.dh} D-H table; {conversion.hayati_text()}")
         if imported.folded:
             print(f"  fixed joints folded: {', '.join(imported.folded)}")
     return 0
