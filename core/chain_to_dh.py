@@ -264,7 +264,7 @@ def _last_row(frame: Array, tool_frame: Array) -> tuple[float, float]:
     d is the tool origin's height along the last axis, θ the twist of the tool rotation
     about it (``atan2(R10 - R01, R00 + R11)``; 0 if undefined).
     """
-    local = np.linalg.solve(frame, tool_frame)
+    local = _relative(frame, tool_frame)
     r = local[:3, :3]
     y, x = r[1, 0] - r[0, 1], r[0, 0] + r[1, 1]
     return (math.atan2(y, x) if math.hypot(x, y) > 1e-9 else 0.0), float(local[2, 3])
@@ -295,7 +295,7 @@ def _standard_rows(lines: list[tuple[Array, Array]], tool_frame: Array) -> _Rows
     theta, d = _last_row(frame, tool_frame)
     rows.append(_snapped_row((theta, d, 0.0, 0.0, 0.0)))
     frame = frame @ _standard_matrix(*rows[-1])
-    return rows, hayati, base, _snapped_frame(np.linalg.solve(frame, tool_frame))
+    return rows, hayati, base, _snapped_frame(_relative(frame, tool_frame))
 
 
 def _modified_rows(lines: list[tuple[Array, Array]], tool_frame: Array) -> _Rows:
@@ -323,7 +323,15 @@ def _modified_rows(lines: list[tuple[Array, Array]], tool_frame: Array) -> _Rows
     theta, d = _last_row(frame, tool_frame)
     rows.append(_snapped_row((theta, d, lead[2], lead[0], lead[1])))
     frame = frame @ _rz_tz(rows[-1][0], rows[-1][1])
-    return rows, hayati, base, _snapped_frame(np.linalg.solve(frame, tool_frame))
+    return rows, hayati, base, _snapped_frame(_relative(frame, tool_frame))
+
+
+def _relative(frame: Array, other: Array) -> Array:
+    """``frame⁻¹ · other`` for a rigid ``frame`` (its inverse written out)."""
+    inverse = np.eye(4)
+    inverse[:3, :3] = frame[:3, :3].T
+    inverse[:3, 3] = -frame[:3, :3].T @ frame[:3, 3]
+    return inverse @ other
 
 
 def _standard_matrix(theta: float, d: float, a: float, alpha: float, beta: float) -> Array:
