@@ -67,6 +67,8 @@ ACTIONS: tuple[ActionSpec, ...] = (
                icon=_pix.SP_DialogOpenButton),
     ActionSpec("import", "&Import Excel workbook…", "import_excel", (None,),
                tip="Read a project from an .xlsx workbook"),
+    ActionSpec("import_urdf", "Import &URDF…", "import_urdf", (None,),
+               tip="Read a robot's chain from a URDF file into a new project"),
     ActionSpec("save", "&Save", "save", shortcut=_std.Save, tip="Save the project",
                icon=_pix.SP_DialogSaveButton),
     ActionSpec("save_as", "Save &As…", "save_as", (None,), shortcut=_std.SaveAs,
@@ -125,8 +127,8 @@ ACTIONS: tuple[ActionSpec, ...] = (
 
 MENUS: tuple[tuple[str, tuple[str | Submenu, ...]], ...] = (
     ("&File", ("welcome", "new", "open", Submenu("recent", "Open &Recent"), Submenu("samples", "&Samples"),
-               "import", "export_excel", "export_report", SEPARATOR, "save", "save_as", SEPARATOR,
-               "quit")),
+               "import", "import_urdf", "export_excel", "export_report", SEPARATOR, "save", "save_as",
+               SEPARATOR, "quit")),
     ("&Edit", ("undo", "redo", SEPARATOR, "copy", "paste", SEPARATOR, "insert_rows", "delete_rows",
                SEPARATOR, Submenu("add_robots", "Add family &robots from"))),
     ("&View", ("degrees", "radians", SEPARATOR, "split", "dark")),

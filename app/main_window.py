@@ -180,6 +180,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         """Lower/upper tolerance columns (True) or a symmetric ± column per parameter."""
         self.settings.split_tolerances = split
         self.dh_model.set_split_tolerances(split)
+        self.chain_model.set_split_tolerances(split)
         self.action_split.setChecked(split)
         self.dh_view.fit_columns()
 
@@ -191,8 +192,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
 
     def select_robot(self, index: int) -> None:
         """Show robot ``index`` of the project (the sample or a family member) in the sheets."""
-        for model in (self.dh_model, self.poses_model, self.settings_model):
-            model.set_study_index(index)
+        self.tabs.select_robot(index)  # the Robot tab in the robot's form: D-H or chain
         if self.robot_combo.currentIndex() != index:
             self.robot_combo.setCurrentIndex(index)
 
@@ -437,6 +437,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         self.setCentralWidget(self.stack)
         tabs = self.tabs  # the models, sheets and panels the window and its tests reach
         self.dh_model, self.poses_model = tabs.dh_model, tabs.poses_model
+        self.chain_model = tabs.chain_model
         self.settings_model, self.family_model = tabs.settings_model, tabs.family_model
         self.dh_view, self.poses_view, self.settings_view = tabs.dh_view, tabs.poses_view, tabs.settings_view
         self.family_view = tabs.family_view
@@ -446,6 +447,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         #: The tab name of each sheet model, by id (the tab text may carry an invalid count).
         self._sheet_names = {id(tabs.tab(name).model()): name for name in tabs.tab_names()
                              if isinstance(tabs.tab(name), QTableView)}
+        self._sheet_names[id(tabs.chain_model)] = "Robot"
 
     def _build_actions(self) -> None:
         """The actions, menus and toolbar of robotol.app.actions' tables."""

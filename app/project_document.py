@@ -9,7 +9,6 @@ from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 
 from robotol.app.undo import CellChange, ProjectEditCommand
-from robotol.core.chain import refuse_chain_robots
 from robotol.core.io.stored_results import StoredResult, load_project_and_results, save_project_with_results
 from robotol.core.model import Project
 
@@ -74,7 +73,6 @@ class ProjectDocument(QObject):
     def open(self, spec: str) -> None:
         """Load a project file or ``sample:NAME`` (raises ProjectFileError with the reason)."""
         project, results = load_project_and_results(spec)
-        refuse_chain_robots(project, "the window's D-H sheets")
         path = None if spec.startswith("sample:") else os.path.abspath(spec)
         self.set_project(project, path, source=spec, results=results)
 

@@ -25,6 +25,8 @@ if TYPE_CHECKING:
 
     from robotol.app.project_document import ProjectDocument
     from robotol.app.settings import AppSettings
+    from robotol.app.urdf_import import URDFImportChoice
+    from robotol.core.io.urdf import URDFLinks
 
 DEFAULT_PROJECT = "sample:robot-a"
 PROJECT_FILTER = "RoboTol projects (*.robotol.json *.json)"
@@ -95,6 +97,51 @@ class ProjectFilesMixin:
             return False
         self.jobs.run_import(path)  # in the worker: a large or hostile workbook never freezes the window
         return True
+
+    def import_urdf(self, path: str | None = None) -> bool:
+        """File → Import URDF…: the chain between two links, as a new unsaved project.
+
+        Asks for the file (unless given), then the base and tip links and the default
+        tolerances (:meth:`ask_urdf_choice`), then about unsaved work; a file the parser
+        refuses (bad XML, a mimic or floating joint, no chain) is reported naming the file.
+        """
+        from robotol.core.io.urdf import URDFError, import_urdf, urdf_links, urdf_project
+
+        if path is None:
+            from robotol.app.urdf_import import URDF_FILTER
+
+            path, _ = QFileDialog.getOpenFileName(self, "Import URDF", self._dialog_folder(), URDF_FILTER)
+            if not path:
+                return False
+        try:
+            links = urdf_links(path)
+            choice = self.ask_urdf_choice(os.path.basename(path), links)
+            if choice is None:
+                return False
+            imported = import_urdf(path, choice.base, choice.tip, choice.defaults)
+            project = urdf_project(imported, os.path.basename(path))
+        except URDFError as exc:
+            self.show_error("Cannot import URDF", str(exc))
+            return False
+        except (OSError, ValueError) as exc:
+            self.show_error("Cannot import URDF", f"{path}: {exc}")
+            return False
+        if not self.maybe_save():
+            return False
+        self.document.set_project(project, None, source=os.path.basename(path), dirty=True)
+        self.statusBar().showMessage(
+            f"Imported {imported.robot.dof} joints of {os.path.basename(path)} ({imported.base} to "
+            f"{imported.tip}); save it as a project file", 8000)
+        return True
+
+    def ask_urdf_choice(self, file_name: str, links: URDFLinks) -> URDFImportChoice | None:
+        """The import dialog (modal; tests replace this method): the choice, or None if cancelled."""
+        from robotol.app.urdf_import import URDFImportDialog
+
+        dialog = URDFImportDialog(file_name, links, self.document.project.display.angle_unit, self)
+        if dialog.exec() != URDFImportDialog.DialogCode.Accepted:
+            return None
+        return dialog.choice()
 
     def open_imported_workbook(self, path: str, project: Project) -> None:
         """The project a workbook import read (``JobController.sig_workbook_imported``), unsaved."""

@@ -15,6 +15,7 @@ from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QTabWidget, QWidget
 
 from robotol.app.lazy_panel import LazyPanel
+from robotol.app.models.chain_table import ChainTableModel
 from robotol.app.models.delta import DeltaFeaturesModel, DeltaGeometryModel, DeltaPosesModel
 from robotol.app.models.family import FamilyModel
 from robotol.app.models.poses import PosesModel
@@ -45,7 +46,10 @@ class WorkbookTabs(QTabWidget):
         self.setMovable(False)
         self._by_name: dict[str, QWidget] = {}
 
+        self._document = document
         self.dh_model = DHTableModel(document, 0, self)
+        #: The Robot tab's sheet for a robot in chain (URDF) form (the tab swaps models).
+        self.chain_model = ChainTableModel(document, 0, self)
         self.poses_model = PosesModel(document, 0, self)
         self.settings_model = SettingsModel(document, 0, self)
         self.family_model = FamilyModel(document, self)
@@ -73,16 +77,28 @@ class WorkbookTabs(QTabWidget):
         self._add_sheet("Delta poses", self.delta_poses_model, "Survey poses of the delta robot")
         self.delta_panel = self._add_panel("Delta design", "delta_results_panel", "DeltaResultsPanel")
         self.currentChanged.connect(self._on_tab_changed)
+        document.sig_project_changed.connect(lambda project: self._show_robot_form())
 
     # ---- Public API
 
     def sheet_models(self) -> list[CoreTableModel]:
-        return [self.dh_model, self.poses_model, self.settings_model, self.family_model,
+        return [self.dh_model, self.chain_model, self.poses_model, self.settings_model, self.family_model,
                 self.delta_geometry_model, self.delta_features_model, self.delta_poses_model]
 
     def result_panels(self) -> list[LazyPanel]:
         return [self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel,
                 self.workspace_panel]
+
+    @property
+    def robot_model(self) -> DHTableModel:
+        """The Robot tab's sheet now: the D-H table, or the chain table for a chain robot."""
+        return self.chain_model if self.dh_view.model() is self.chain_model else self.dh_model
+
+    def select_robot(self, index: int) -> None:
+        """Show robot ``index`` in the robot sheets (the Robot tab in its robot's form)."""
+        for model in (self.dh_model, self.chain_model, self.poses_model, self.settings_model):
+            model.set_study_index(index)
+        self._show_robot_form()
 
     def tab(self, name: str) -> QWidget:
         """The tab called ``name`` ("Robot", "Poses", "Settings", "Family", "Results", …)."""
@@ -108,6 +124,18 @@ class WorkbookTabs(QTabWidget):
                 widget.fit_columns()
 
     # ---- Private API
+
+    def _show_robot_form(self) -> None:
+        """The Robot tab shows the chain table for a robot in chain form, else the D-H table."""
+        studies = self._document.project.studies
+        index = self.dh_model.study_index
+        chain = bool(studies) and ChainTableModel.shows(studies[min(index, len(studies) - 1)].robot)
+        model = self.chain_model if chain else self.dh_model
+        if self.dh_view.model() is not model:
+            self.dh_view.setModel(model)
+            self.setTabToolTip(self.indexOf(self.dh_view), "Chain (URDF) table with tolerances" if chain
+                               else "D-H table with tolerances")
+            self.dh_view.fit_columns()
 
     def _add_sheet(self, name: str, model: CoreTableModel, tip: str) -> SheetView:
         view = SheetView(self)

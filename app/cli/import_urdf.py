@@ -42,8 +42,7 @@ def run(args: argparse.Namespace) -> int:
     """Import ``args.workbook`` (a URDF path) and write or print the project."""
     from robotol.core.errors import RoboTolError
     from robotol.core.io.project import project_to_dict, save_project
-    from robotol.core.io.urdf import URDFError, default_poses, import_urdf
-    from robotol.core.model import Project, RobotStudy
+    from robotol.core.io.urdf import URDFError, import_urdf, urdf_project
 
     if args.output is None and not args.json:
         raise CommandError("give -o OUT.robotol.json (or --json to print the project)")
@@ -63,12 +62,7 @@ def run(args: argparse.Namespace) -> int:
         imported = import_urdf(args.workbook, args.base, args.tip, defaults)
         robot = imported.robot
         joints = ", ".join(f"{k} {n}" for k, n in enumerate(imported.joint_names, start=1))
-        project = Project(
-            name=robot.name,
-            studies=(RobotStudy(robot, args.radius, default_poses(robot, args.poses)),),
-            notes=f"Imported from {Path(args.workbook).name}, links {imported.base} to "
-                  f"{imported.tip}; joints: {joints}.",
-        )
+        project = urdf_project(imported, Path(args.workbook).name, radius=args.radius, poses=args.poses)
     except URDFError as exc:
         raise CommandError(str(exc)) from None
     except ValueError as exc:

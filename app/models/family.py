@@ -9,6 +9,7 @@ from PySide6.QtCore import QObject
 
 from robotol.app.models.base import INTEGER, LENGTH, TEXT, Column, CoreTableModel
 from robotol.app.project_document import ProjectDocument
+from robotol.core.chain import ChainRobot
 from robotol.core.model import Project, RobotStudy
 
 _COLUMNS = [
@@ -67,7 +68,7 @@ class FamilyModel(CoreTableModel):
             return len(study.poses)
         if key == "toleranced":
             return len(study.robot.tolerances())
-        return study.robot.convention
+        return "chain (URDF)" if isinstance(study.robot, ChainRobot) else study.robot.convention
 
     def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
         study = project.studies[row]

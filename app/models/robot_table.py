@@ -15,6 +15,7 @@ from PySide6.QtCore import QObject
 
 from robotol.app.models.base import ANGLE, CHOICE, LENGTH, Column, CoreTableModel, format_number, parse_number
 from robotol.app.project_document import ProjectDocument
+from robotol.core.chain import ChainRobot
 from robotol.core.model import PARAMETERS, DHJoint, Project, RobotStudy, SerialRobot, Tolerance
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -36,9 +37,15 @@ def _nominal_columns() -> list[Column]:
 
 
 class DHTableModel(CoreTableModel):
-    """The robot's D-H table with tolerances, for study ``study_index`` of the project."""
+    """The robot's D-H table with tolerances, for study ``study_index`` of the project.
+
+    A robot in chain (URDF) form shows no rows here: the Robot tab shows it in
+    :class:`~robotol.app.models.chain_table.ChainTableModel` instead.
+    """
 
     resizable = True
+    #: The nominal numbers of a row, by column key (a subclass shows others).
+    _GEOMETRY: tuple[str, ...] = ("theta", "d", "a", "alpha", "beta")
 
     def __init__(self, document: ProjectDocument, study_index: int = 0,
                  parent: QObject | None = None) -> None:
@@ -79,6 +86,11 @@ class DHTableModel(CoreTableModel):
     def robot(self) -> SerialRobot:
         return self._obj.robot
 
+    @classmethod
+    def shows(cls, robot: SerialRobot) -> bool:
+        """Whether this sheet shows ``robot`` (a D-H robot; not one in chain form)."""
+        return not isinstance(robot, ChainRobot)
+
     # ---- Subclass API
 
     def _load(self, project: Project) -> None:
@@ -89,10 +101,13 @@ class DHTableModel(CoreTableModel):
         return self._column_specs
 
     def _row_count(self) -> int:
-        return 0 if self._obj is None else self._obj.robot.dof
+        return 0 if self._obj is None or not self.shows(self._obj.robot) else self._obj.robot.dof
 
     def _row_count_of(self, project: Project) -> int:
-        return project.studies[self._study_index].robot.dof if project.studies else 0
+        if not project.studies:
+            return 0
+        robot = project.studies[self._study_index].robot
+        return robot.dof if self.shows(robot) else 0
 
     def _row_title(self, row: int) -> str:
         return f"joint {row + 1}"
@@ -115,7 +130,7 @@ class DHTableModel(CoreTableModel):
         key = self._column_specs[column].key
         if key == "type":
             return joint.joint_type
-        if key in ("theta", "d", "a", "alpha", "beta"):
+        if key in self._GEOMETRY:
             return float(getattr(joint, key))
         if key in ("qmin", "qmax"):
             return joint.qrange[0 if key == "qmin" else 1]
@@ -164,7 +179,7 @@ class DHTableModel(CoreTableModel):
         key = self._column_specs[column].key
         if key == "type":
             joint = replace(joint, joint_type=value)
-        elif key in ("theta", "d", "a", "alpha", "beta"):
+        elif key in self._GEOMETRY:
             joint = replace(joint, **{key: value})
         elif key in ("qmin", "qmax"):
             lo, hi = joint.qlim if joint.qlim is not None else joint.qrange
@@ -174,6 +189,8 @@ class DHTableModel(CoreTableModel):
                 shown = (format_number(self._to_shown(row, column, v)) for v in (lo, hi))
                 raise ValueError("q min {} {u} exceeds q max {} {u}".format(*shown, u=unit))
             joint = replace(joint, qlim=(lo, hi))
+        elif ":" not in key:
+            joint = self._with_other(joint, key, value)
         else:
             name, side = key.split(":")
             old = joint.tolerance(name)
@@ -196,8 +213,10 @@ class DHTableModel(CoreTableModel):
     def _insert_rows(self, project: Project, row: int, count: int) -> Project:
         study = project.studies[self._study_index]
         robot = study.robot
+        if not self.shows(robot):
+            raise ValueError(f"robot {robot.name!r} is not shown in the {self.sheet_name}")
         joints = list(robot.joints)
-        joints[row:row] = [DHJoint() for _ in range(count)]
+        joints[row:row] = [self._new_joint() for _ in range(count)]
         poses = tuple(q[:row] + (0.0,) * count + q[row:] for q in study.poses)
         return project.replace_study(self._study_index,
                                      RobotStudy(replace(robot, joints=tuple(joints)), study.radius, poses))
@@ -212,23 +231,23 @@ class DHTableModel(CoreTableModel):
         return project.replace_study(self._study_index,
                                      RobotStudy(replace(robot, joints=tuple(joints)), study.radius, poses))
 
+    # ---- Hooks of a sheet of another row form (robotol.app.models.chain_table)
+
+    def _new_joint(self) -> DHJoint:
+        """The joint an inserted row holds."""
+        return DHJoint()
+
+    def _with_other(self, joint: DHJoint, key: str, value: Any) -> DHJoint:
+        """``joint`` with the nominal cell ``key`` (not a tolerance, range or ``_GEOMETRY``) set."""
+        raise ValueError(f"{key} cannot be edited")
+
     # ---- Private API
 
     def _build_columns(self) -> list[Column]:
         columns = _nominal_columns()
         for name in PARAMETERS:
-            symbol = _SYMBOLS[name]
             kind = ANGLE if name in _ANGULAR else (LENGTH if name in ("d", "a") else "q")
-            unit = "mm" if kind == LENGTH else ""
-            if self._split:
-                columns.append(Column(f"{name}:lower", f"{symbol} lower", kind, unit=unit,
-                                      tip=f"Lower deviation of {symbol} (≤ upper)"))
-                columns.append(Column(f"{name}:upper", f"{symbol} upper", kind, unit=unit,
-                                      tip=f"Upper deviation of {symbol}"))
-            else:
-                columns.append(Column(f"{name}:pm", f"±{symbol}", kind, unit=unit,
-                                      tip=f"Tolerance of {symbol}: a half-width (0.15 = ±0.15) "
-                                          "or lower/upper deviations (-0.1/0.2)"))
+            columns += tolerance_columns(name, _SYMBOLS[name], kind, self._split)
         return columns
 
     @staticmethod
@@ -253,6 +272,22 @@ class DHTableModel(CoreTableModel):
             upper = self._from_shown(row, column, parse_number(upper_text))
             return Tolerance(lower, upper)
         return Tolerance.symmetric(self._from_shown(row, column, parse_number(text)))
+
+
+def tolerance_columns(name: str, symbol: str, kind: str, split: bool) -> list[Column]:
+    """The tolerance column(s) of parameter ``name``: one ``±`` column, or lower and upper (``split``).
+
+    ``kind`` is LENGTH (mm), ANGLE or ``"q"`` (angle or mm by the joint's type).
+    """
+    unit = "mm" if kind == LENGTH else ""
+    if split:
+        return [Column(f"{name}:lower", f"{symbol} lower", kind, unit=unit,
+                       tip=f"Lower deviation of {symbol} (≤ upper)"),
+                Column(f"{name}:upper", f"{symbol} upper", kind, unit=unit,
+                       tip=f"Upper deviation of {symbol}")]
+    return [Column(f"{name}:pm", f"±{symbol}", kind, unit=unit,
+                   tip=f"Tolerance of {symbol}: a half-width (0.15 = ±0.15) "
+                       "or lower/upper deviations (-0.1/0.2)")]
 
 
 def full(value: float) -> str:

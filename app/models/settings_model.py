@@ -25,7 +25,8 @@ from robotol.app.models.base import (
     parse_number,
 )
 from robotol.app.project_document import ProjectDocument
-from robotol.core.model import AllocationSettings, CheckSettings, Project, RobotStudy
+from robotol.core.chain import ChainRobot
+from robotol.core.model import AllocationSettings, CheckSettings, Project, RobotStudy, SerialRobot
 
 YES_NO = ("yes", "no")
 
@@ -103,6 +104,10 @@ def _parse_grid(text: Any) -> float | None:
     return value
 
 
+def _convention(robot: SerialRobot) -> str:
+    return "chain (URDF)" if isinstance(robot, ChainRobot) else robot.convention
+
+
 def _with_robot_name(project: Project, i: int, name: str) -> Project:
     if not name:
         raise ValueError("a robot needs a name")
@@ -118,7 +123,7 @@ SETTINGS: tuple[SettingRow, ...] = (
                lambda p, i, v: replace(p, name=v or "untitled")),
     SettingRow("Robot name", TEXT, "", lambda p, i: _study(p, i).robot.name, _with_robot_name,
                tip="Robot names must be unique within the project"),
-    SettingRow("D-H convention", CHOICE, "", lambda p, i: _study(p, i).robot.convention,
+    SettingRow("D-H convention", CHOICE, "", lambda p, i: _convention(_study(p, i).robot),
                lambda p, i, v: _with_robot(p, i, convention=v), choices=("standard", "modified"),
                tip="standard (Denavit–Hartenberg) or modified (Craig)"),
     SettingRow("Sphere radius r", LENGTH, "mm", lambda p, i: _study(p, i).radius,
@@ -222,6 +227,11 @@ class SettingsModel(CoreTableModel):
 
     def _cell_choices(self, row: int, column: int) -> tuple[str, ...]:
         return self._rows[row].choices if column == 1 else ()
+
+    def _cell_editable(self, row: int, column: int) -> bool:
+        # A robot in chain form has no D-H convention: its factor order is per joint.
+        return not (self._rows[row].title == "D-H convention" and self._obj.studies
+                    and isinstance(_study(self._obj, self._study_index).robot, ChainRobot))
 
     def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
         return self._rows[row].set(project, self._study_index, value)

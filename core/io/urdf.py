@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation
 
 from robotol.core.chain import ChainJoint, ChainRobot, with_default_tolerances
 from robotol.core.errors import RoboTolError
-from robotol.core.model import JointType
+from robotol.core.model import JointType, Project, RobotStudy
 
 #: A URDF file larger than this is refused (bytes); real robot descriptions are far smaller.
 MAX_URDF_BYTES = 64 * 1024 * 1024
@@ -201,6 +201,77 @@ def import_urdf(
                       folded=tuple(folded))
 
 
+@dataclass(frozen=True)
+class URDFLinks:
+    """The links of a URDF file, for choosing a chain's ends (:func:`urdf_links`).
+
+    Attributes
+    ----------
+    links : tuple of str
+        Every link, sorted.
+    base : str or None
+        The default base: the tree's root (None if there are several roots).
+    tips : tuple of str
+        The leaves below ``base`` (sorted); :func:`import_urdf` takes the only one by default.
+    tip : str or None
+        A suggested tip: the only leaf, else the first leaf named like a tool frame
+        (``tcp``, ``tool``, ``end_effector``, ``flange``, ``ee``), else None.
+    """
+
+    links: tuple[str, ...]
+    base: str | None
+    tips: tuple[str, ...]
+    tip: str | None
+
+
+#: Name parts of a tool frame, most telling first (for :attr:`URDFLinks.tip`).
+TOOL_FRAME_NAMES = ("tcp", "tool", "end_effector", "flange", "ee")
+
+
+def urdf_links(path: str | os.PathLike[str]) -> URDFLinks:
+    """The links of the URDF file ``path``, its root and its leaves (raises :class:`URDFError`)."""
+    file = Path(path)
+    root = _parse(file)
+    joints = [_joint_of(e, file) for e in root.findall("joint")]
+    links = {e.get("name") for e in root.findall("link")} | {j["child"] for j in joints} \
+        | {j["parent"] for j in joints}
+    names = tuple(sorted(str(link) for link in links if link))
+    by_child = {j["child"]: j for j in joints}
+    roots = [link for link in names if link not in by_child]
+    if len(roots) != 1:
+        return URDFLinks(names, None, (), None)
+    children: dict[str, list[str]] = {}
+    for joint in joints:
+        children.setdefault(joint["parent"], []).append(joint["child"])
+    leaves, stack, seen = [], [roots[0]], set()
+    while stack:
+        link = stack.pop()
+        if link not in seen:
+            seen.add(link)
+            below = children.get(link, [])
+            leaves += [] if below else [link]
+            stack.extend(below)
+    tips = tuple(sorted(leaves))
+    tip = tips[0] if len(tips) == 1 else next(
+        (t for part in TOOL_FRAME_NAMES for t in tips if part in t.lower()), None)
+    return URDFLinks(names, roots[0], tips, tip)
+
+
+def urdf_project(imported: URDFImport, source: str, *, radius: float = 1.0,
+                 poses: int = 5) -> Project:
+    """The project of an import: one study of the robot, ``radius`` mm, :func:`default_poses`.
+
+    ``source`` (the file's name) and the URDF joint names go into the project's notes.
+    """
+    robot = imported.robot
+    joints = ", ".join(f"{k} {n}" for k, n in enumerate(imported.joint_names, start=1))
+    return Project(
+        name=robot.name,
+        studies=(RobotStudy(robot, radius, default_poses(robot, poses)),),
+        notes=f"Imported from {source}, links {imported.base} to {imported.tip}; joints: {joints}.",
+    )
+
+
 def default_poses(robot: ChainRobot, count: int = 5, seed: int = 0) -> tuple[tuple[float, ...], ...]:
     """Survey poses for an imported robot: the middle of the joint ranges, then random ones.
 
@@ -345,5 +416,5 @@ def _half(defaults: Mapping[str, float], kind: str) -> float:
     return float(value)
 
 
-__all__ = ["DEFAULT_TOLERANCES", "MAX_URDF_BYTES", "URDFError", "URDFImport", "default_poses",
-           "import_urdf", "read_urdf"]
+__all__ = ["DEFAULT_TOLERANCES", "MAX_URDF_BYTES", "TOOL_FRAME_NAMES", "URDFError", "URDFImport",
+           "URDFLinks", "default_poses", "import_urdf", "read_urdf", "urdf_links", "urdf_project"]

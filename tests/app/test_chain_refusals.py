@@ -3,16 +3,12 @@
 from __future__ import annotations
 
 import pytest
-from PySide6.QtWidgets import QMessageBox
-
-from robotol.app.main_window import MainWindow
 from robotol.app.report import build_report
-from robotol.app.settings import AppSettings
 from robotol.core.chain import dh_to_chain
 from robotol.core.check import check_study
 from robotol.core.errors import RoboTolError
 from robotol.core.io.excel import export_workbook
-from robotol.core.io.project import load_sample, save_project
+from robotol.core.io.project import load_sample
 
 
 @pytest.fixture
@@ -28,18 +24,3 @@ def test_the_check_works_and_the_workbook_and_report_refuse(chain_project, tmp_p
     assert not (tmp_path / "a.xlsx").exists()
     with pytest.raises(RoboTolError, match="the design report cannot show robots in chain"):
         build_report(chain_project)
-
-
-def test_the_window_refuses_to_open_a_chain_project(qtbot, chain_project, tmp_path):
-    path = tmp_path / "chain.robotol.json"
-    save_project(chain_project, path)
-    window = MainWindow("sample:robot-b", AppSettings())
-    qtbot.addWidget(window)
-    window.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
-    shown = []
-    window.show_error = lambda title, text: shown.append((title, text))
-    before = window.document.project
-    assert not window.open_path(str(path))
-    assert shown[0][0] == "Cannot open project"
-    assert "cannot show robots in chain (URDF) form" in shown[0][1]
-    assert window.document.project is before
