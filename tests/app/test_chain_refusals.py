@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from robotol.app.report import build_report
 from robotol.core.chain import dh_to_chain
 from robotol.core.check import check_study
