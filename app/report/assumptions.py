@@ -2,6 +2,7 @@
 
 What a reviewer needs before signing: who issued which revision when, with
 which RoboTol, and what the verdicts do and do not cover — the rigid-link model,
+what the serial figures are in ISO 9283's terms (:mod:`robotol.app.report.iso9283`),
 the exact check's grid and its gap to the continuous tolerance box, the scope
 (survey poses, not the workspace; checked, not searched or certified), and the
 effects no verdict here includes. Text only; the numbers it quotes come from
@@ -15,6 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from robotol.app.report.blocks import Block, Heading, Paragraph, Table
+from robotol.app.report.iso9283 import iso9283_text
 from robotol.app.report.options import ReportOptions
 from robotol.app.report.scope import scope_phrase
 from robotol.core.model import Project
@@ -68,6 +70,7 @@ def assumptions_blocks(records: Sequence[dict[str, Any]], levels: int) -> list[B
                 "CERTIFIED is a proven upper bound over every pose of the joint ranges and every "
                 "deviation of the continuous tolerance box; FAILS names a real pose above r; "
                 "UNDECIDED states the proven bound and its gap to the worst pose found.")
+        items.append(iso9283_text(any(r.get("orientation_limit") for r in serial)))
     if delta:
         scopes = "; ".join(f"{r['name']} {r['scope']}" for r in delta)
         items.append(

@@ -20,7 +20,6 @@ from robotol.app.report.options import ReportOptions
 from robotol.app.report.serial_sections import serial_section
 from robotol.app.report.transfer_section import transfer_section
 from robotol.core import __version__
-from robotol.core.chain import refuse_chain_robots
 from robotol.core.model import Project, RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 
@@ -52,7 +51,6 @@ def build_report(project: Project, options: ReportOptions | None = None, *,
         Unknown robot names, a levels value below 2, or a transfer without a
         sample robot and a target.
     """
-    refuse_chain_robots(project, "the design report")
     options = options or ReportOptions()
     created = created or _dt.datetime.now().astimezone()
     levels = options.levels if options.levels is not None else project.check.levels

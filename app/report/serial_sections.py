@@ -16,12 +16,14 @@ from typing import TYPE_CHECKING, Any
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Table
 from robotol.app.report.cells import fmt, fmt_cost, fmt_shown_dev, tolerance_meaning
+from robotol.app.report.chain_robot import chain_robot_blocks
 from robotol.app.report.charts import serial_plots
 from robotol.app.report.drawing import drawing_blocks
 from robotol.app.report.options import ReportOptions
 from robotol.app.report.scope import report_scope_phrase, scope_phrase
 from robotol.core import units
 from robotol.core.allocation import AllocationResult, AutofixResult, allocate, autofix
+from robotol.core.chain import ChainRobot
 from robotol.core.check import CheckResult, check_study
 from robotol.core.cost import cost_of, tolerance_cost
 from robotol.core.model import (
@@ -92,7 +94,9 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
         if options.plots:
             blocks += serial_plots(final_study, check, levels, options.scatter_points, prior)
     report(progress, 1, 1)
-    return blocks, serial_record(final, project, check, "serial", scope=scope, certificate=certificate), final
+    record = serial_record(final, project, check, "serial", scope=scope, certificate=certificate,
+                           orientation_limit=getattr(study, "max_angle", None))
+    return blocks, record, final
 
 
 def _solve(job: Any, study: RobotStudy, project: Project, levels: int, scope: str,
@@ -132,10 +136,11 @@ def workspace_blocks(certificate: WorkspaceCertificate) -> list[Block]:
 
 
 def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind: str, *,
-                  scope: str = "survey", certificate: WorkspaceCertificate | None = None
-                  ) -> dict[str, Any]:
+                  scope: str = "survey", certificate: WorkspaceCertificate | None = None,
+                  orientation_limit: float | None = None) -> dict[str, Any]:
     """The summary row of a serial robot (JSON-ready): verdict, requirement, cost, tolerances, check;
-    in workspace scope ``passed`` needs the certificate too and ``"workspace"`` holds it."""
+    in workspace scope ``passed`` needs the certificate too and ``"workspace"`` holds it;
+    ``"orientation_limit"`` is the requirement's orientation limit (rad), if it sets one."""
     passed = check.passed and (certificate is None or certificate.passed)
     if check.nothing_to_verify:
         achieved = "nothing to verify"
@@ -159,12 +164,16 @@ def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind
     }
     if certificate is not None:
         record["workspace"] = certificate.to_dict()
+    if orientation_limit is not None:
+        record["orientation_limit"] = orientation_limit
     return record
 
 
 def robot_blocks(robot: SerialRobot, angle_unit: str = "deg") -> list[Block]:
     """The nominal D-H table (angles in ``angle_unit``), the convention and tool point, and any
-    parallel-axis warning."""
+    parallel-axis warning; for a robot in chain (URDF) form its chain table instead."""
+    if isinstance(robot, ChainRobot):
+        return chain_robot_blocks(robot, angle_unit)
     has_beta = any(j.beta for j in robot.joints)
     columns = ["joint", "type", units.header("θ", True, angle_unit), "d [mm]", "a [mm]",
                units.header("α", True, angle_unit)]

@@ -61,7 +61,8 @@ def transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
         blocks += serial_plots(result.study, result.check, levels, options.scatter_points, before)
     report(progress, 1, 1)
     return blocks, serial_record(result.robot, project, result.check,
-                                 f"serial (transfer, P{result.problem})")
+                                 f"serial (transfer, P{result.problem})",
+                                 orientation_limit=getattr(target, "max_angle", None))
 
 
 def _working_blocks(sample: RobotStudy, result: TransferResult) -> list[Block]:
