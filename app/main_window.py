@@ -68,6 +68,7 @@ from robotol.app.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
 from robotol.app.table_view import SheetView, install_result_keys
 from robotol.app.welcome import WelcomeWidget
 from robotol.app.workbook import WorkbookTabs
+from robotol.core.chain import ChainRobot
 from robotol.core.io.project import sample_names
 from robotol.core.model import DisplaySettings, Project
 from robotol.core.monte_carlo_study import MonteCarloSettings
@@ -322,8 +323,12 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         return True
 
     def run_transfer(self) -> None:
-        """Transfer the sample robot's tolerances to the family."""
-        if not self.refuse_invalid("transfer"):
+        """Transfer the sample robot's tolerances to the family (D-H robots: Eq. 8 compares d and a)."""
+        chains = [s.robot.name for s in self.document.project.studies if isinstance(s.robot, ChainRobot)]
+        if chains:
+            self.show_error("Cannot transfer", "The family transfer compares D-H link lengths (serial "
+                            f"paper Eq. 8); {', '.join(chains)} in chain (URDF) form have none.")
+        elif not self.refuse_invalid("transfer"):
             self.jobs.run_transfer()
 
     def run_delta_design(self) -> None:

@@ -30,8 +30,8 @@ def iso9283_text(orientation: bool) -> str:
         "computed from the drawing's tolerances at their worst combination, not measured on a "
         "built robot as the mean over repeated approaches, so they bound what any robot made to "
         "these tolerances can show rather than state what one robot shows; and the command is "
-        "taken as the nominal kinematics, with no controller in between. They leave out what "
-        "ISO 9283 measures besides: pose repeatability (the scatter of repeated approaches to "
-        "one pose), compliance and deflection under load and gravity, thermal drift, backlash, "
-        "the effects of the controller, its calibration and its compensation, and path accuracy "
-        f"and the other criteria of motion along a trajectory.{tail}")
+        "taken as the nominal kinematics, with no controller in between. They leave out the rest "
+        "of what a measured figure holds or ISO 9283 states separately: pose repeatability (the "
+        "scatter of repeated approaches to one pose), compliance and deflection under load and "
+        "gravity, thermal drift, backlash, the effects of the controller, its calibration and its "
+        f"compensation, and path accuracy and the other criteria of motion along a trajectory.{tail}")

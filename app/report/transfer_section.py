@@ -23,6 +23,7 @@ from robotol.app.report.serial_sections import (
     tolerance_blocks,
     verification_blocks,
 )
+from robotol.core.chain import ChainRobot
 from robotol.core.model import Project, RobotStudy
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.similarity import StructureMismatch, TransferResult, transfer
@@ -41,6 +42,11 @@ def transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
     ReportError
         The two robots differ in structure, or the transfer cannot be made.
     """
+    chains = [s.robot.name for s in (sample, target) if isinstance(s.robot, ChainRobot)]
+    if chains:
+        raise ReportError(f"transfer {sample.robot.name} → {target.robot.name}: the family transfer "
+                          f"compares D-H link lengths (Eq. 8); {', '.join(chains)} in chain (URDF) "
+                          "form have none")
     try:
         result = transfer(sample, target, project.allocation, levels=levels,
                           max_combinations=project.check.max_combinations,

@@ -16,6 +16,7 @@ from robotol.app.settings import AppSettings
 from robotol.core.chain import ChainRobot, dh_to_chain
 from robotol.core.check import check_study
 from robotol.core.io.project import load_sample, save_project
+from robotol.core.model import RobotStudy
 
 ROLE = Qt.ItemDataRole
 
@@ -233,3 +234,30 @@ def test_workbook_export_of_a_chain_project_writes_it_or_says_why(qtbot, chain_w
     refused = [text for title, text in window.shown_errors if "chain" in text]
     assert started
     assert target.exists() != bool(refused)  # either the workbook, or the reason, never neither
+
+
+def test_transfer_of_a_chain_family_is_refused_with_the_reason(qtbot, tmp_path):
+    family = chain_of(load_sample("robot-family"))
+    window = MainWindow(family, AppSettings())
+    qtbot.addWidget(window)
+    shown = []
+    window.show_error = lambda title, text: shown.append((title, text))
+    window.action_transfer.trigger()
+    assert shown[0][0] == "Cannot transfer"
+    assert "chain (URDF) form" in shown[0][1]
+    assert not window.runner.busy
+    window.runner.shutdown()
+
+
+def test_workspace_verification_runs_on_a_chain_robot(qtbot, chain_window):
+    window = chain_window
+    window.set_workspace_samples(200)
+    with qtbot.waitSignal(window.sig_workspace_ready, timeout=120_000) as blocker:
+        window.action_workspace.trigger()
+    study, result = blocker.args
+    assert isinstance(study.robot, ChainRobot)
+    # Oracle: the exact check of the D-H form at the worst pose the search found.
+    dh = load_sample("robot-a").main
+    at_worst = check_study(RobotStudy(dh.robot, dh.radius, (tuple(result.worst_q),)),
+                           levels=window.document.project.check.levels)
+    assert result.worst.max_distance == pytest.approx(at_worst.max_distance, abs=1e-9)

@@ -139,3 +139,12 @@ def test_the_iso_9283_wording_names_orientation_only_with_an_orientation_limit()
 def test_a_delta_only_report_has_no_iso_9283_serial_wording():
     report = build_report(load_sample("delta"), OPTIONS)
     assert not [t for t in texts(report) if "ISO 9283" in t]
+
+
+def test_a_transfer_report_of_chain_robots_is_refused_naming_them():
+    from robotol.app.report import ReportError
+
+    family = load_sample("robot-family")
+    chain = replace(family, studies=tuple(s.with_robot(dh_to_chain(s.robot)) for s in family.studies))
+    with pytest.raises(ReportError, match="in chain \\(URDF\\) form have none"):
+        build_report(chain, replace(OPTIONS, transfer=True))
