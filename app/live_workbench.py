@@ -109,8 +109,8 @@ class LiveWorkbenchMixin:
         """Open a recovery copy, with the invalid entries its cells held (see robotol.app.autosave)."""
         if not super().restore_recovery(recovery):
             return False
-        by_name = {name: model for model_id, name in self._sheet_names.items()
-                   for model in self.sheet_models() if id(model) == model_id}
+        by_name = {name: view.model() for name in set(self._sheet_names.values())  # the sheet shown
+                   if isinstance(view := self.tabs.tab(name), QTableView)}
         for entry in recovery.pending:
             model = by_name.get(entry.sheet)
             if (model is not None and getattr(model, "_study_index", 0) == entry.robot
@@ -123,13 +123,16 @@ class LiveWorkbenchMixin:
     def _on_invalid_changed(self) -> None:
         """Count the invalid cells in the status bar and on each sheet's tab; recheck live."""
         total = 0
+        counts: dict[str, int] = {}  # per tab: the Robot tab has a D-H and a chain sheet
         for model in self.sheet_models():
             name = self._sheet_names.get(id(model))
             count = len(model.pending_cells())
             total += count
             if name is not None:
-                index = self.tabs.indexOf(self.tabs.tab(name))
-                self.tabs.setTabText(index, f"{name} ({count} invalid)" if count else name)
+                counts[name] = counts.get(name, 0) + count
+        for name, count in counts.items():
+            index = self.tabs.indexOf(self.tabs.tab(name))
+            self.tabs.setTabText(index, f"{name} ({count} invalid)" if count else name)
         self.invalid_label.setText(f"{total} invalid cell{'s' if total != 1 else ''}")
         listed = self.invalid_cells()[:MAX_LISTED_CELLS]
         self.invalid_label.setToolTip("\n".join(cell.message for cell in listed))

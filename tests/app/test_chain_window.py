@@ -261,3 +261,30 @@ def test_workspace_verification_runs_on_a_chain_robot(qtbot, chain_window):
     at_worst = check_study(RobotStudy(dh.robot, dh.radius, (tuple(result.worst_q),)),
                            levels=window.document.project.check.levels)
     assert result.worst.max_distance == pytest.approx(at_worst.max_distance, abs=1e-9)
+
+
+def test_an_invalid_chain_cell_survives_autosave_and_recovery(qtbot, chain_window, tmp_path):
+    from robotol.app.autosave import find_recovery_files
+
+    window = chain_window
+    model = window.chain_model
+    ty = column(model, "ty")
+    assert not model.setData(model.index(3, ty), "abc")
+    assert window.tabs.tabText(window.tabs.indexOf(window.dh_view)) == "Robot (1 invalid)"
+    path = window.autosaver.save_now()
+    assert path is not None
+    (tmp_path / "copy.robotol.json").write_bytes(path.read_bytes())
+    (entry,) = [f for f in find_recovery_files(tmp_path) if f.path.name == "copy.robotol.json"]
+    other = MainWindow("sample:robot-a", AppSettings())
+    qtbot.addWidget(other)
+    other.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
+    try:
+        assert other.restore_recovery(entry)
+        assert other.sheet_view("Robot").model() is other.chain_model
+        assert other.chain_model.data(other.chain_model.index(3, ty)) == "abc"
+        assert other.dh_model.pending_cells() == {}
+        assert other.invalid_label.text() == "1 invalid cell"
+    finally:
+        other.live.shutdown()
+        other.runner.shutdown()
+        other.autosaver.stop()
