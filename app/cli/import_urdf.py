@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from robotol.app.cli.common import CommandError, print_json
@@ -49,8 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from robotol.core.chain_to_dh import ChainToDHError, convert_chain_to_dh
     from robotol.core.errors import RoboTolError
     from robotol.core.io.project import project_to_dict, save_project
-    from robotol.core.io.urdf import URDFError, default_poses, import_urdf
-    from robotol.core.model import Project, RobotStudy
+    from robotol.core.io.urdf import URDFError, import_urdf, urdf_project
 
     if args.output is None and not args.json:
         raise CommandError("give -o OUT.robotol.json (or --json to print the project)")
@@ -74,14 +74,13 @@ def run(args: argparse.Namespace) -> int:
             conversion = convert_chain_to_dh(robot, args.dh, **defaults)
             robot = conversion.robot
         joints = ", ".join(f"{k} {n}" for k, n in enumerate(imported.joint_names, start=1))
-        project = Project(
-            name=robot.name,
-            studies=(RobotStudy(robot, args.radius, default_poses(robot, args.poses)),),
-            notes=f"Imported from {Path(args.workbook).name}, links {imported.base} to "
-                  f"{imported.tip}; joints: {joints}."
-                  + ("" if conversion is None else
-                     f" Converted to a {args.dh} D-H table; {conversion.hayati_text()}."),
-        )
+        project = urdf_project(imported, Path(args.workbook).name, radius=args.radius, poses=args.poses)
+        if conversion is not None:
+            project = replace(
+                project,
+                studies=tuple(study.with_robot(robot) for study in project.studies),
+                notes=f"{project.notes} Converted to a {args.dh} D-H table; {conversion.hayati_text()}.",
+            )
     except (URDFError, ChainToDHError) as exc:
         raise CommandError(str(exc)) from None
     except ValueError as exc:
