@@ -6,7 +6,7 @@ straight into the saved package
 (:meth:`robotol.core.io.excel_writer.WorkbookWriter.add_spliced_rows`):
 openpyxl would build a Python cell object and an XML element per cell (about
 30 µs a cell), and the combination rows are plain numbers. A table longer than
-a sheet continues on further sheets. Values in deg and mm.
+a sheet continues on further sheets. Angles in the plan's unit (° or rad), lengths in mm.
 
 By default (``selection="worst"``) a table longer than :data:`WORST_COMBINATION_ROWS`
 keeps only that many rows: the combinations farthest from the nominal tool point,
@@ -24,10 +24,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robotol.core.io.excel_schema import COMBINATIONS, EXCEL_MAX_ROWS, Column
+from robotol.core.io.excel_schema import COMBINATIONS, EXCEL_MAX_ROWS, Column, write_unit
 from robotol.core.io.excel_tables import Table
 from robotol.core.model import Project, RobotStudy, SerialRobot, is_angular, parse_parameter_id
 from robotol.core.progress import ProgressCallback, report, wrap_progress
+from robotol.core.units import number, to_shown
 
 if TYPE_CHECKING:
     from robotol.core.io.excel_writer import WorkbookWriter
@@ -54,10 +55,12 @@ class CombinationPlan:
     parameters: tuple[str, ...]
     #: True: the ``rows`` combinations farthest from the nominal point, worst first.
     worst_only: bool = False
+    #: Unit of the angle values (``"deg"`` or ``"rad"``).
+    angle_unit: str = "deg"
 
 
 def combination_columns(robot: SerialRobot, parameters: Sequence[str]) -> list[Column]:
-    """``#``, one column per toleranced parameter (deg or mm), the tool point, distance, outside."""
+    """``#``, one column per toleranced parameter (angle or mm), the tool point, distance, outside."""
     columns = [Column("#", width=9)]
     for pid in parameters:
         columns.append(Column(pid, "angle" if is_angular(robot, pid) else "length", 13))
@@ -76,7 +79,7 @@ def combination_rows(
     pose value + deviation for ``q``), the tool point, its distance from the
     nominal point and whether it lies outside r.
 
-    Values in display units (deg, mm). ``progress`` sees ``(rows done, stop - start)``.
+    Values in display units (``plan.angle_unit``, mm). ``progress`` sees ``(rows done, stop - start)``.
     With ``indices`` row ``k`` is combination ``indices[k]`` (0-based).
     """
     from robotol.core.check import combination_grid, combination_points
@@ -88,7 +91,8 @@ def combination_rows(
         q[parse_parameter_id(pid)[1]] if pid.startswith("q") else robot.nominal(pid)
         for pid in grid.parameters
     ])
-    degrees = np.array([180.0 / math.pi if is_angular(robot, pid) else 1.0 for pid in grid.parameters])
+    per_radian = to_shown(1.0, True, plan.angle_unit)
+    scale = np.array([per_radian if is_angular(robot, pid) else 1.0 for pid in grid.parameters])
     p0 = tool_position(robot, np.asarray(q, dtype=float))
     radius = plan.study.radius
     total = stop - start
@@ -97,7 +101,7 @@ def combination_rows(
         idx = np.arange(c0, min(stop, c0 + chunk), dtype=np.int64)
         if indices is not None:
             idx = indices[idx]
-        values = (nominal + grid.deviations(idx)) * degrees
+        values = (nominal + grid.deviations(idx)) * scale
         points = combination_points(robot, q, idx, levels=plan.levels)
         distance = np.linalg.norm(points - p0, axis=1)
         outside = distance > radius
@@ -181,13 +185,13 @@ def worst_combinations(
 
 def plan_combinations(
     project: Project, checks: list[Mapping[str, Any]], combinations: bool | int,
-    levels: int | None, max_rows: int | None, *, selection: str = "all",
+    levels: int | None, max_rows: int | None, *, selection: str = "all", angle_unit: str = "deg",
 ) -> CombinationPlan | None:
     """Choose the pose (worst of the main robot's check unless given) and the row count.
 
     ``selection="worst"`` keeps only the ``max_rows`` (default :data:`WORST_COMBINATION_ROWS`)
     worst combinations when there are more; ``"all"`` the first ``max_rows`` (default all);
-    ``"none"`` gives no plan.
+    ``"none"`` gives no plan. ``angle_unit`` is the unit of the rows' angles.
     """
     from robotol.core.check import combination_grid
 
@@ -218,9 +222,10 @@ def plan_combinations(
         cap = WORST_COMBINATION_ROWS if max_rows is None else max(0, int(max_rows))
         rows = min(total, cap)
         return CombinationPlan(study, pose_index, levels, total, rows, grid.parameters,
-                               worst_only=rows < total)
+                               worst_only=rows < total, angle_unit=angle_unit)
     rows = total if max_rows is None else min(total, max(0, int(max_rows)))
-    return CombinationPlan(study, pose_index, levels, total, rows, grid.parameters)
+    return CombinationPlan(study, pose_index, levels, total, rows, grid.parameters,
+                           angle_unit=angle_unit)
 
 
 def write_combination_sheets(
@@ -244,12 +249,13 @@ def write_combination_sheets(
         indices, outside = worst_combinations(plan, plan.rows, wrap_progress(progress, 0.0, share))
         progress = wrap_progress(progress, share, 1.0)
     contents = []
-    q_text = ", ".join(f"{math.degrees(v):.6g}" if j.joint_type == "revolute" else f"{v:.6g}"
+    q_text = ", ".join(number(to_shown(v, j.joint_type == "revolute", plan.angle_unit))
                        for v, j in zip(plan.study.poses[plan.pose_index], robot.joints, strict=True))
     for s in range(sheets):
         start, stop = s * per_sheet, min(plan.rows, (s + 1) * per_sheet)
         note = (f"Combinations of robot {robot.name!r} at survey pose {plan.pose_index + 1} "
-                f"(q = {q_text} [deg|mm]), {plan.levels} levels per toleranced parameter, "
+                f"(q = {q_text} [{write_unit('joint', plan.angle_unit)}]), {plan.levels} levels per "
+                "toleranced parameter, "
                 f"r = {plan.study.radius:g} mm (serial paper Fig. 10). ")
         if plan.worst_only:
             note += (f"The {plan.rows:,} WORST of {plan.total:,} combinations (largest distance first, "
@@ -264,7 +270,8 @@ def write_combination_sheets(
                      "(the check itself counts all of them)")
         note += ". Outside rows are highlighted."
         name = COMBINATIONS if s == 0 else f"{COMBINATIONS} {s + 1}"
-        table = Table(name, columns, [], note=note, outside_column=len(columns) - 1, styled=False)
+        table = Table(name, columns, [], note=note, outside_column=len(columns) - 1, styled=False,
+                      angle_unit=plan.angle_unit)
         phase = wrap_progress(progress, start / max(plan.rows, 1), stop / max(plan.rows, 1))
         title, _ = book.write_table(table, outside_rows=stop - start)
 

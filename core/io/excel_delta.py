@@ -6,7 +6,7 @@ designer and ignored on import:
 
 =============== ================================================================
 Delta geometry  base radius L1, upper arm L2, lower arm L3, platform radius L4 [mm],
-                motor angle limits θ [deg], f_max [mm], tolerance bounds [mm],
+                motor angle limits θ [° or rad], f_max [mm], tolerance bounds [mm],
                 σ model, C_Pd setting, work region (cylinder radius, z range) [mm]
 Delta features  per item: feature kind, nominal size, lower/upper deviation and
                 width [mm], C_Pd, length / width / axial offset [mm]
@@ -16,7 +16,7 @@ Delta design    the design (Eqs. 20-21): per item the designed deviations and wi
                 [mm], C_Pd and share of f²; the verdict, cost and solver in the note
 =============== ================================================================
 
-Units: mm and rad inside; mm and degrees in the workbook.
+Units: mm and rad inside; mm and the project's angle unit (° or rad) in the workbook.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from typing import Any
 
 from robotol.core.io.excel_schema import DELTA_DESIGN, Column
 from robotol.core.io.excel_tables import Table, angle, flatten_document
+from robotol.core.units import angle_symbol
 
 DELTA_GEOMETRY = "Delta geometry"
 DELTA_FEATURES = "Delta features"
@@ -38,8 +39,8 @@ _KIND_OF = {"radial_axis": "cylinder", "radial_bearing": "cylinder", "thrust_bea
             "link2_length": "dimensional"}
 
 
-def delta_geometry_table(robot: Any) -> Table:
-    """The Delta geometry sheet of a ``DeltaRobot``: ``quantity | value | unit`` rows."""
+def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
+    """The Delta geometry sheet of a ``DeltaRobot``: ``quantity | value | unit`` rows (angles in ``unit``)."""
     region = getattr(robot, "work_region", None)
     rows: list[list[Any]] = [
         ["robot", robot.name, ""],
@@ -47,8 +48,8 @@ def delta_geometry_table(robot: Any) -> Table:
         ["upper arm L2", robot.L2, "mm"],
         ["lower arm L3", robot.L3, "mm"],
         ["platform radius L4", robot.L4, "mm"],
-        ["motor angle theta min", angle(robot.theta_limits[0]), "deg"],
-        ["motor angle theta max", angle(robot.theta_limits[1]), "deg"],
+        ["motor angle theta min", angle(robot.theta_limits[0], unit), angle_symbol(unit)],
+        ["motor angle theta max", angle(robot.theta_limits[1], unit), angle_symbol(unit)],
         ["accuracy f_max", robot.f_max, "mm"],
         ["tightest width t", robot.t_bounds[0], "mm"],
         ["loosest width t", robot.t_bounds[1], "mm"],
@@ -64,7 +65,7 @@ def delta_geometry_table(robot: Any) -> Table:
         for k, label in enumerate(("work region z low", "work region z high")):
             rows.append([label, "the workspace's" if z is None else z[k], "" if z is None else "mm"])
     columns = [Column("quantity", width=26), Column("value", width=18), Column("unit", width=8)]
-    return Table(DELTA_GEOMETRY, columns, rows,
+    return Table(DELTA_GEOMETRY, columns, rows, angle_unit=unit,
                  note="Delta robot geometry (parallel paper Fig. 1); import reads the Delta sheet, not this.")
 
 
@@ -145,16 +146,17 @@ def _number(value: Any) -> str:
 
 #: What each readable sheet holds, for the Read me sheet.
 DESCRIPTIONS = {
-    DELTA_GEOMETRY: "delta geometry L1-L4 [mm], motor angle limits [deg], f_max, work region",
+    DELTA_GEOMETRY: "delta geometry L1-L4 [mm], motor angle limits, f_max, work region",
     DELTA_FEATURES: "toleranced features: kind, size, deviations [mm], C_Pd",
     DELTA_POSES: "survey poses [mm] and, after a design, f at each [mm]",
     DELTA_DESIGN: "delta tolerance design (Eqs. 19-21): verdict, widths, C_Pd, shares of f^2",
 }
 
 
-def delta_tables(robot: Any, design: Mapping[str, Any] | None) -> list[Table]:
+def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg") -> list[Table]:
     """The readable delta sheets, in order (the design sheet only with a design document)."""
-    tables = [delta_geometry_table(robot), delta_features_table(robot), delta_poses_table(robot, design)]
+    tables = [delta_geometry_table(robot, unit), delta_features_table(robot),
+              delta_poses_table(robot, design)]
     if design is not None:
         tables.append(delta_design_table(design))
     return tables

@@ -3,7 +3,8 @@
 The whole workbook is streamed (openpyxl's write-only mode), so the
 combinations sheet of robot A (3^12 = 531,441 rows) is written with bounded
 memory. Numbers are written with ``repr`` precision (openpyxl's own writer
-keeps only 16 significant digits), angles in degrees, lengths in mm, and the
+keeps only 16 significant digits), angles in the project's unit
+(``DisplaySettings.angle_unit``: degrees or radians), lengths in mm, and the
 unit stands in every header. Text that a spreadsheet would take for a formula
 (``= + - @``) is written as text with a quote prefix; the workbook holds no
 formula except on the Solver sheet. The file is written to a temporary file
@@ -14,7 +15,7 @@ Results (``check``, ``allocation``, ``autofix``, ``transfer``,
 ``delta_design``, ``workspace``, ``accuracy_map``) are read only through their
 ``to_dict()`` forms.
 
-Units: mm and rad inside; deg and mm in the workbook.
+Units: mm and rad inside; the project's angle unit (° or rad) and mm in the workbook.
 """
 
 from __future__ import annotations
@@ -66,6 +67,7 @@ from robotol.core.io.openpyxl_internals import temporary_files_beside
 from robotol.core.io.solver_sheet import write_solver_sheet
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report, wrap_progress
+from robotol.core.units import check_angle_unit
 
 #: The writer's entry point, and the table names robotol.core.io.csv_export imports from here
 #: (they live in excel_schema, excel_tables and excel_combinations).
@@ -99,6 +101,7 @@ def export_workbook(
     keep_user_content: bool = True,
     force: bool = False,
     readme_notes: Sequence[tuple[str, str]] = (),
+    angle_unit: str | None = None,
 ) -> None:
     """Write a project, and the results given, to an ``.xlsx`` workbook.
 
@@ -154,6 +157,9 @@ def export_workbook(
         on a sheet RoboTol streams); otherwise that raises ``WorkbookMergeError`` listing
         them, and nothing is written. An existing file that is not a readable workbook is
         refused the same way.
+    angle_unit : {"deg", "rad"}, optional
+        Unit of every angle and angle header of the workbook; default the project's
+        ``display.angle_unit``.
 
     Raises
     ------
@@ -166,9 +172,10 @@ def export_workbook(
         raise ValueError(f"{target}: an Excel workbook must end in .xlsx")
     if sheet_row_limit < 3 or sheet_row_limit > EXCEL_MAX_ROWS:
         raise ValueError(f"sheet_row_limit must be between 3 and {EXCEL_MAX_ROWS}, got {sheet_row_limit}")
+    unit = check_angle_unit(project.display.angle_unit if angle_unit is None else angle_unit)
     checks = check_documents(check)
     plan = plan_combinations(project, checks, combinations, combination_levels, max_combination_rows,
-                             selection=combination_selection)
+                             selection=combination_selection, angle_unit=unit)
     workspace_doc = None if workspace is None else result_document(workspace)
     map_doc = None if accuracy_map is None else result_document(accuracy_map)
     content = UserContent()
@@ -181,6 +188,7 @@ def export_workbook(
     with atomic_file.replacing(target, inputs=inputs) as tmp, temporary_files_beside(tmp):
         book = WorkbookWriter()
         book.project_name = project.name
+        book.angle_unit = unit
         book.user_columns = content.columns
         stamp_properties(book, project)
         try:
@@ -228,16 +236,17 @@ def _write_all(
     readme.column_dimensions["B"].width = 80
     contents: list[tuple[str, str]] = []
     report(progress, 0, 1000)
-    for table in project_tables(project):
+    unit = book.angle_unit
+    for table in project_tables(project, unit):
         title, _ = book.write_table(table)
         contents.append((title, "project data (read back by robotol import)"))
     design_doc = None if delta_design is None else result_document(delta_design)
     if project.delta is not None:
-        for table in delta_tables(project.delta, design_doc):
+        for table in delta_tables(project.delta, design_doc, unit):
             title, _ = book.write_table(table)
             contents.append((title, DELTA_DESCRIPTIONS[table.name]))
     main_robot = project.studies[0].robot if project.studies else None
-    results = results_table(project, checks)
+    results = results_table(project, checks, unit)
     if results is not None:
         title, _ = book.write_table(results)
         contents.append((title, "exact check per survey pose (serial paper §VI, Table 10)"))
@@ -256,10 +265,10 @@ def _write_all(
         extra = {k: v for k, v in doc.items() if k not in ("tolerances", "check")}
         title, _ = book.write_table(tolerance_rows_table(
             ALLOCATION, main_robot, doc.get("tolerances", {}),
-            "First allocation (serial paper Eqs. 3-4, GRG) and its settings.", extra))
+            "First allocation (serial paper Eqs. 3-4, GRG) and its settings.", extra, unit))
         contents.append((title, "first allocation"))
     if autofix is not None:
-        title, _ = book.write_table(autofix_table(project, result_document(autofix)))
+        title, _ = book.write_table(autofix_table(project, result_document(autofix), unit))
         contents.append((title, "auto-fix steps (Fig. 2, Eq. 7)"))
     if transfer is not None:
         doc = result_document(transfer)
@@ -268,7 +277,8 @@ def _write_all(
             extra = {k: v for k, v in doc.items() if k not in ("tolerances", "check")}
             table = tolerance_rows_table(
                 TRANSFER, target_study.robot if target_study else None, doc["tolerances"],
-                "Similarity transfer (serial paper Problems 1-3): tolerances and the working.", extra)
+                "Similarity transfer (serial paper Problems 1-3): tolerances and the working.", extra,
+                unit)
         else:
             table = document_table(TRANSFER, doc, "Similarity transfer of a robot family.")
         title, _ = book.write_table(table)

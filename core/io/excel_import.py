@@ -1,10 +1,11 @@
 """Read a project back from an ``.xlsx`` workbook (any program's, by header name).
 
 Columns are found by their header text in any order; extra columns and
-sheets are ignored; the unit in each header (``[deg]``/``[rad]``,
-``[mm]``/``[m]``, ``[deg|mm]`` for joint variables) converts the values to
-RoboTol's mm and rad. Numbers stored as text are accepted, with a decimal
-point or a decimal comma (``"0,15"``).
+sheets are ignored; the unit in each header (``[°]``/``[deg]``/``[rad]``,
+``[mm]``/``[m]``, ``[°|mm]`` or ``[rad|mm]`` for joint variables) converts the
+values to RoboTol's mm and rad, so any sheet may be edited in either angle unit.
+The Settings sheet's ``angle unit`` becomes the project's display unit. Numbers
+stored as text are accepted, with a decimal point or a decimal comma (``"0,15"``).
 
 Safety: the file's size is checked before it is opened; the workbook is
 read with openpyxl's read-only parser (defusedxml guards the XML), without
@@ -48,7 +49,14 @@ from robotol.core.io.excel_schema import (
     WorkbookError,
 )
 from robotol.core.io.solver_sheet import read_solver_sheet, solver_tolerances
-from robotol.core.model import AllocationSettings, CheckSettings, Project, RobotStudy, SerialRobot
+from robotol.core.model import (
+    AllocationSettings,
+    CheckSettings,
+    DisplaySettings,
+    Project,
+    RobotStudy,
+    SerialRobot,
+)
 from robotol.core.progress import Cancelled, ProgressCallback, report
 
 #: Uncompressed bytes of all the parts of a workbook RoboTol reads (robot A's full
@@ -293,6 +301,7 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
         reader.error(SETTINGS, str(exc))
         allocation = AllocationSettings()
     with_solver, round_values, found = solver
+    display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
     if with_solver:
         robot_name, halves = read_solver_sheet(reader)
         index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
@@ -301,7 +310,8 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
         else:
             robot = studies[index].robot
             try:
-                tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values)
+                tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values,
+                                                        angle_unit=display.angle_unit)
                 studies[index] = studies[index].with_robot(robot.with_tolerances(tolerances))
                 found.append((robot.name, tuple(changes)))
             except ValueError as exc:
@@ -316,6 +326,6 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.raise_if_errors()
     try:
         return Project(name=settings["name"], studies=tuple(studies), check=check, allocation=allocation,
-                       delta=delta, notes=settings["notes"])
+                       delta=delta, notes=settings["notes"], display=display)
     except ValueError as exc:
         raise WorkbookError(f"{reader.source}: {exc}") from None

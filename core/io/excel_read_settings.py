@@ -76,6 +76,15 @@ def read_settings_sheet(reader: WorkbookReader) -> dict[str, Any]:
         except ValueError as exc:
             reader.error(cell.where, f"link grid unit {exc}")
         values["allocation.link_grid"] = reader.number(cell, "link grid", required=False, factor=factor)
+    if "display.angle_unit" in found:
+        cell = found["display.angle_unit"]
+        text = reader.text(cell, "angle unit", required=False)
+        if text is not None:
+            key = {"°": "deg", "deg": "deg", "rad": "rad"}.get(text.strip().lower())
+            if key is None:
+                reader.error(cell.where, f"angle unit must be deg (or °) or rad, got {text!r}")
+            else:
+                values["display.angle_unit"] = key
     if "allocation.iso_grades" in found:
         v = reader.boolean(found["allocation.iso_grades"], "ISO grades")
         if v is not None:
@@ -184,11 +193,11 @@ def read_delta_sheet(reader: WorkbookReader) -> Any:
             unit_cell = table.cell(row, "unit")
             given = unit_cell is not None and not unit_cell.empty
             unit = str(unit_cell.value).strip().lower() if given else ""  # type: ignore[union-attr]
-            if unit not in ("", "mm", "rad", "deg"):
+            if unit not in ("", "mm", "rad", "deg", "°"):
                 assert unit_cell is not None
-                reader.error(unit_cell.where, f"unit of {key} must be mm, rad or deg (or empty), "
+                reader.error(unit_cell.where, f"unit of {key} must be mm, rad or ° (deg) (or empty), "
                                               f"got {unit!r}")
-            factor = math.pi / 180.0 if unit == "deg" else 1.0
+            factor = math.pi / 180.0 if unit in ("deg", "°") else 1.0
             value: Any = reader.number(value_cell, f"value of {key}", factor=factor)
             raw = getattr(value_cell, "value", None)
             if value is not None and value.is_integer() and isinstance(raw, int):

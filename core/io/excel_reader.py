@@ -295,12 +295,10 @@ class WorkbookReader:
         if not math.isfinite(number):
             self.error(cell.where, f"{what} must be finite, got {shown(value)}")
             return None
-        if factor != 1.0:
-            exact = self.exact.get((cell.sheet.lower(), cell.coordinate))
-            if exact is not None and same_to_15_digits(exact[0], number) and factor == math.pi / 180.0:
-                return exact[1]
-            return number * factor
-        return number
+        exact = self.exact.get((cell.sheet.lower(), cell.coordinate))
+        if exact is not None and same_to_15_digits(exact[0], number) and agrees(exact[0] * factor, exact[1]):
+            return exact[1]  # an unedited converted cell, in the unit it was written in
+        return number * factor if factor != 1.0 else number
 
     def integer(self, cell: ReadCell | None, what: str, *, required: bool = True) -> int | None:
         """The whole number in ``cell``, or None and an error."""
@@ -401,6 +399,15 @@ def shown(value: Any) -> str:
     if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
         return str(int(value))
     return repr(value)
+
+
+def agrees(converted: float, exact: float) -> bool:
+    """True if a shown value times its header's factor is the exact value logged for it.
+
+    The log's exact value belongs to the unit the cell was written in; a header whose
+    unit was changed since (``[°]`` to ``[rad]``) no longer agrees, and the cell is read as shown.
+    """
+    return abs(converted - exact) <= 1e-9 * max(abs(converted), abs(exact))
 
 
 def same_to_15_digits(written: float, read: float) -> bool:

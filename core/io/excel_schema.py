@@ -1,8 +1,10 @@
 """The workbook's schema, shared by the writer and the reader: sheet names, columns, units.
 
-Units in headers: ``[deg]``/``[rad]`` for angles, ``[mm]``/``[m]`` for lengths,
-``[deg|mm]`` for a joint variable (revolute|prismatic). The writer writes deg
-and mm; the reader converts to RoboTol's rad and mm. No openpyxl here.
+Units in headers: ``[°]``/``[rad]`` for angles, ``[mm]``/``[m]`` for lengths,
+``[°|mm]`` (or ``[rad|mm]``) for a joint variable (revolute|prismatic), spelled as
+:mod:`robotol.core.units` spells them. The writer writes the project's angle unit
+(``DisplaySettings.angle_unit``) and mm; the reader takes ``[°]``, ``[deg]`` or
+``[rad]`` and ``[mm]`` or ``[m]`` and converts to RoboTol's rad and mm. No openpyxl here.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from typing import Literal
 
 from robotol.core.errors import RoboTolError
 from robotol.core.model import PARAMETERS, JointType
+from robotol.core.units import MILLIMETRE, angle_symbol
 
 #: Rows of one Excel worksheet (Excel 2007 and later).
 EXCEL_MAX_ROWS = 1_048_576
@@ -41,8 +44,8 @@ ACCURACY_MAP = "Accuracy map"
 SOLVER = "Solver"
 EXACT = "_exact"
 
-#: Factor from a unit to RoboTol's unit (rad or mm).
-ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+#: Factor from a unit to RoboTol's unit (rad or mm); ``°`` and ``deg`` both name degrees.
+ANGLE_UNITS = {"°": math.pi / 180.0, "deg": math.pi / 180.0, "rad": 1.0}
 LENGTH_UNITS = {"mm": 1.0, "m": 1000.0}
 
 UnitKind = Literal["none", "angle", "length", "joint", "percent"]
@@ -52,8 +55,21 @@ PARAMETER_KIND: dict[str, UnitKind] = {
     "theta": "angle", "d": "length", "a": "length", "alpha": "angle", "beta": "angle",
     "q": "joint",
 }
-#: The unit the writer uses for each kind.
-WRITE_UNIT = {"none": "", "angle": "deg", "length": "mm", "joint": "deg|mm", "percent": "%"}
+
+
+def write_unit(kind: UnitKind, angle_unit: str = "deg") -> str:
+    """The unit the writer puts in a header of ``kind``: ``°`` or ``rad``, ``mm``, ``°|mm``, ``%``."""
+    if kind == "angle":
+        return angle_symbol(angle_unit)
+    if kind == "joint":
+        return f"{angle_symbol(angle_unit)}|{MILLIMETRE}"
+    return {"none": "", "length": MILLIMETRE, "percent": "%"}[kind]
+
+
+def angle_factor(angle_unit: str) -> float:
+    """Radians per shown unit: π/180 for ``"deg"``, 1 for ``"rad"``."""
+    return ANGLE_UNITS["rad" if angle_symbol(angle_unit) == "rad" else "deg"]
+
 
 JOINT_TYPES: tuple[JointType, ...] = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
@@ -81,11 +97,15 @@ class Column:
     width: float = 12.0
     number_format: str | None = None
 
+    def heading(self, angle_unit: str = "deg") -> str:
+        """Header text: the label and its unit in brackets (``"d [mm]"``, ``"alpha [rad]"``)."""
+        unit = write_unit(self.kind, angle_unit)
+        return f"{self.label} [{unit}]" if unit else self.label
+
     @property
     def header(self) -> str:
-        """Header text: the label and its unit in brackets (``"d [mm]"``)."""
-        unit = WRITE_UNIT[self.kind]
-        return f"{self.label} [{unit}]" if unit else self.label
+        """:meth:`heading` with angles in degrees (``"alpha [°]"``)."""
+        return self.heading("deg")
 
 
 @dataclass(frozen=True)
@@ -156,6 +176,7 @@ SETTING_ROWS: tuple[tuple[str, str, str], ...] = (
     ("link grid", "allocation.link_grid", "mm"),
     ("ISO grades", "allocation.iso_grades", ""),
     ("divisions m", "allocation.divisions", ""),
+    ("angle unit", "display.angle_unit", ""),
 )
 
 
@@ -170,7 +191,7 @@ def normalise_label(text: str) -> str:
 
 
 def split_header(text: str) -> tuple[str, str | None]:
-    """``"alpha lower [deg]"`` → ``("alpha lower", "deg")``; no brackets gives ``None``."""
+    """``"alpha lower [°]"`` → ``("alpha lower", "°")``; no brackets gives ``None``."""
     match = _HEADER.match(text)
     if match is None:  # pragma: no cover - the pattern matches any string
         return normalise_label(text), None
@@ -188,8 +209,8 @@ def parse_unit(unit: str | None, kind: UnitKind) -> HeaderUnit:
     """
     if kind == "none":
         return HeaderUnit()
-    expected = {"angle": "[deg] or [rad]", "length": "[mm] or [m]", "percent": "[%]",
-                "joint": "[deg|mm] (revolute|prismatic; also rad, m)"}[kind]
+    expected = {"angle": "[°] (or [deg]) or [rad]", "length": "[mm] or [m]", "percent": "[%]",
+                "joint": "[°|mm] (revolute|prismatic; also deg, rad, m)"}[kind]
     if unit is None or not unit.strip():
         raise ValueError(f"has no unit: expected {expected}")
     if kind == "percent":

@@ -2,18 +2,19 @@
 
 Unlike the tables of :mod:`robotol.core.io.excel_tables`, these sheets place
 cells themselves (a summary block, a grid with colour scales, a contents list).
-Values in deg and mm; results are read only through their ``to_dict()`` forms.
+Angles in the book's unit (``WorkbookWriter.angle_unit``: ° or rad), lengths in mm;
+results are read only through their ``to_dict()`` forms.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from robotol.core.io.excel_schema import ACCURACY_MAP, WORKSPACE, Column
 from robotol.core.io.excel_tables import Converted, angle, parameter_column, parameter_value, study_of
 from robotol.core.model import Project, SerialRobot, parse_parameter_id
+from robotol.core.units import angle_symbol, to_shown
 
 if TYPE_CHECKING:
     from robotol.core.io.excel_writer import WorkbookWriter
@@ -21,9 +22,9 @@ if TYPE_CHECKING:
 
 def joint_column(robot: SerialRobot | None, number: int, label: str | None = None,
                  width: float = 12) -> Column:
-    """A column of joint ``number``'s values (from 1): ``[deg]`` revolute, ``[mm]`` prismatic.
+    """A column of joint ``number``'s values (from 1): ``[°]``/``[rad]`` revolute, ``[mm]`` prismatic.
 
-    Without the robot (or past its last joint) the header says ``[deg|mm]``.
+    Without the robot (or past its last joint) the header says ``[°|mm]`` (``[rad|mm]``).
     """
     kind: Any = "joint"
     if robot is not None and 1 <= number <= robot.dof:
@@ -31,11 +32,12 @@ def joint_column(robot: SerialRobot | None, number: int, label: str | None = Non
     return Column(label or f"q{number}", kind, width, "0.000000")
 
 
-def joint_display(robot: SerialRobot | None, number: int, value: float) -> Converted | float:
-    """Joint ``number``'s value (rad / mm) in the unit of :func:`joint_column`."""
+def joint_display(robot: SerialRobot | None, number: int, value: float,
+                  unit: str = "deg") -> Converted | float:
+    """Joint ``number``'s value (rad / mm) in the unit of :func:`joint_column` (angles in ``unit``)."""
     if robot is not None and 1 <= number <= robot.dof and robot.joints[number - 1].joint_type == "prismatic":
         return value
-    return angle(value)
+    return angle(value, unit)
 
 
 def _deviation_column(robot: SerialRobot | None, pid: str, label: str) -> Column:
@@ -48,7 +50,7 @@ def _deviation_column(robot: SerialRobot | None, pid: str, label: str) -> Column
 
 
 def _header_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column]) -> list[Any]:
-    return [book.header(ws, c.header) for c in columns]
+    return [book.header(ws, c.heading(book.angle_unit)) for c in columns]
 
 
 def _value_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column | None],
@@ -60,7 +62,7 @@ def write_workspace_sheet(book: WorkbookWriter, project: Project, doc: Mapping[s
     """The Workspace sheet from ``WorkspaceResult.to_dict()``; returns the sheet title.
 
     Row 1 a note, row 2 the header and row 3 the summary: the worst pose found
-    (q in deg / mm), its exact largest distance, r, the verdict, its combination
+    (q in the book's angle unit / mm), its exact largest distance, r, the verdict, its combination
     counts, the screen's counts and the worst combination's deviations. Below, if
     the result lists them, one row per pose checked exactly (worst first), rows
     outside r highlighted.
@@ -71,6 +73,7 @@ def write_workspace_sheet(book: WorkbookWriter, project: Project, doc: Mapping[s
 
     study = study_of(project, doc.get("robot"))
     robot = study.robot if study is not None else None
+    unit = book.angle_unit
     worst = doc.get("worst") or {}
     q = list(worst.get("q") or [])
     deviations = dict(worst.get("worst") or {})
@@ -88,14 +91,14 @@ def write_workspace_sheet(book: WorkbookWriter, project: Project, doc: Mapping[s
                Column("seed", width=7), Column("local-search checks", width=11)]
     summary += [_deviation_column(robot, pid, f"worst {pid}") for pid in deviations]
     values: list[Any] = [doc.get("robot"),
-                         *(joint_display(robot, i, v) for i, v in enumerate(q, start=1)),
+                         *(joint_display(robot, i, v, unit) for i, v in enumerate(q, start=1)),
                          worst.get("max_distance"), radius,
                          None if doc.get("passed") is None else ("PASS" if doc["passed"] else "FAIL"),
                          doc.get("levels"), worst.get("combinations"), worst.get("outside"),
                          worst.get("outside_percent"), doc.get("screened"), doc.get("exceeding"),
                          doc.get("exceeding_worst_case"), doc.get("bound"), doc.get("max_bound"),
                          doc.get("seed"), doc.get("evaluations")]
-    values += [parameter_value(robot, pid, v) for pid, v in deviations.items()]
+    values += [parameter_value(robot, pid, v, unit) for pid, v in deviations.items()]
     candidates = list(doc.get("candidates") or [])
     n_dof = max([len(q)] + [len(c.get("q") or []) for c in candidates])
     candidate_columns = [Column("candidate", width=16), Column("origin", width=10),
@@ -130,7 +133,7 @@ def write_workspace_sheet(book: WorkbookWriter, project: Project, doc: Mapping[s
             distance = candidate.get("max_distance")
             outside = None if distance is None or radius is None else bool(distance > radius)
             row = [k, candidate.get("origin"),
-                   *(joint_display(robot, i, v) for i, v in enumerate(cq, start=1)),
+                   *(joint_display(robot, i, v, unit) for i, v in enumerate(cq, start=1)),
                    *([None] * (n_dof - len(cq))), candidate.get("bound"), distance, outside]
             ws.append(_value_row(book, ws, candidate_columns, row))
         flag = get_column_letter(len(candidate_columns))
@@ -146,16 +149,17 @@ def _zip_longest(a: Sequence[Column], b: Sequence[Column]) -> Iterator[tuple[Col
         yield (a[k] if k < len(a) else None, b[k] if k < len(b) else None)
 
 
-#: Display unit and conversion of an accuracy map axis by its ``units`` entry.
-MAP_AXIS_UNITS: dict[str, tuple[str, Callable[[float], float]]] = {
-    "rad": ("deg", math.degrees), "mm": ("mm", float)}
+def map_axis_units(angle_unit: str) -> dict[str, tuple[str, Callable[[float], float]]]:
+    """Display unit and conversion of an accuracy map axis by its ``units`` entry."""
+    return {"rad": (angle_symbol(angle_unit), lambda v: to_shown(v, True, angle_unit)),
+            "mm": ("mm", float)}
 
 
 def write_accuracy_map_sheet(book: WorkbookWriter, project: Project, doc: Mapping[str, Any]) -> str:
     """The Accuracy map sheet from ``AccuracyMap.to_dict()``; returns the sheet title.
 
     Row 1 a note; row 2 the header: A2 names both joints and units, B2 … the x
-    joint's values (deg for a revolute joint, mm for a prismatic one); from row 3
+    joint's values (the book's angle unit for a revolute joint, mm for a prismatic one); from row 3
     column A holds the y joint's values and the cells the linear worst-case error
     [mm] (``error_grid[i][j]`` at row 3 + i, column B + j, full precision). A
     three-colour scale shades the grid and cells above r are filled red (a rule
@@ -179,7 +183,8 @@ def write_accuracy_map_sheet(book: WorkbookWriter, project: Project, doc: Mappin
                          f"{sorted({len(r) for r in grid})} values")
     units = list(doc.get("units") or ("rad", "rad"))
     try:
-        (ux, fx), (uy, fy) = MAP_AXIS_UNITS[units[0]], MAP_AXIS_UNITS[units[1]]
+        axis_units = map_axis_units(book.angle_unit)
+        (ux, fx), (uy, fy) = axis_units[units[0]], axis_units[units[1]]
     except (KeyError, IndexError):
         raise ValueError(f"sheet {ACCURACY_MAP!r}: axis units must be 'rad' or 'mm', got {units}") from None
     radius = doc.get("radius")
@@ -236,8 +241,8 @@ def write_accuracy_map_sheet(book: WorkbookWriter, project: Project, doc: Mappin
         ("samples of the other joints", samples),
     ]
     if not samples:
-        settings += [(joint_column(robot, i, f"other joints q{i}").header,
-                      joint_display(robot, i, v)) for i, v in enumerate(fixed, start=1)
+        settings += [(joint_column(robot, i, f"other joints q{i}").heading(book.angle_unit),
+                      joint_display(robot, i, v, book.angle_unit)) for i, v in enumerate(fixed, start=1)
                      if i not in (jx, jy)]
     worst_cell = list(doc.get("worst_cell") or [])
     settings += [("max error [mm]", doc.get("max_error"))]
@@ -249,6 +254,15 @@ def write_accuracy_map_sheet(book: WorkbookWriter, project: Project, doc: Mappin
         ws.append([book.text(ws, key), book.value_cell(ws, value, None, None)])
     return ws.title
 
+
+
+def _units_line(unit: str) -> str:
+    """The Read me's line on units, for the book's angle unit."""
+    name, symbol = ("radians", "rad") if angle_symbol(unit) == "rad" else ("degrees", "°")
+    other = "[°] (or [deg])" if symbol == "rad" else "[rad]"
+    return (f"lengths in mm, angles in {name} [{symbol}] (the project's angle unit); [{symbol}|mm] = "
+            f"{name} for a revolute joint, mm for a prismatic one. Import also accepts {other} and [m] "
+            "in any header, so a sheet may be edited in either unit.")
 
 
 def _survey(poses: int) -> str:
@@ -266,8 +280,7 @@ def write_readme(book: WorkbookWriter, ws: Any, project: Project, checks: list[M
     ws.append([book.header(ws, "RoboTol workbook"), book.header(ws, project.name)])
     lines = [
         ("written by", f"{book.written_by}, {book.written_at or 'time not recorded'} (UTC)"),
-        ("units", "lengths in mm, angles in degrees; [deg|mm] = degrees for a revolute joint, "
-                  "mm for a prismatic one. Import also accepts [rad] and [m]."),
+        ("units", _units_line(book.angle_unit)),
         ("import", "robotol import BOOK.xlsx -o OUT.robotol.json reads the project sheets by "
                    "header name; the other sheets are ignored. The hidden sheet _exact keeps "
                    "the exact radians of converted cells."),

@@ -1,14 +1,15 @@
-"""The workbook's tables: a sheet's columns and rows in display units (deg, mm), before any file format.
+"""The workbook's tables: a sheet's columns and rows in display units (° or rad, mm), before any file format.
 
 The Excel writer (:class:`robotol.core.io.excel_writer.WorkbookWriter`) and
-the CSV export write these same tables. Values of converted cells are
-:class:`Converted` (shown in deg, exact in rad); results are read only through
-their ``to_dict()`` forms.
+the CSV export write these same tables. Every builder takes the angle unit
+``unit`` (``"deg"`` or ``"rad"``, the project's ``DisplaySettings.angle_unit``;
+default degrees); the table records it so its headers say the same unit. Values
+of angle cells are :class:`Converted` (shown in the unit, exact in rad); results
+are read only through their ``to_dict()`` forms.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -34,14 +35,12 @@ from robotol.core.io.excel_schema import (
     SETTINGS_COLUMNS,
     WORKBOOK_VERSION,
     Column,
+    angle_factor,
     pose_columns,
     robot_columns,
 )
 from robotol.core.model import PARAMETERS, Project, RobotStudy, SerialRobot, is_angular, parse_parameter_id
-
-#: Radians per degree.
-DEG = math.pi / 180.0
-
+from robotol.core.units import angle_symbol, to_shown
 
 # ---- Tables and display values
 
@@ -61,7 +60,8 @@ class Table:
 
     ``note`` goes above the header; ``outside_column`` names the boolean
     column whose true rows are highlighted; ``importable`` tables record the
-    exact values of converted cells.
+    exact values of converted cells; ``angle_unit`` is the unit of the angle
+    values and headers (``"deg"`` or ``"rad"``).
     """
 
     name: str
@@ -73,26 +73,33 @@ class Table:
     validations: dict[int, Sequence[str]] = field(default_factory=dict)
     importable: bool = False
     styled: bool = True
+    angle_unit: str = "deg"
+
+    @property
+    def headers(self) -> list[str]:
+        """The header texts, units in :attr:`angle_unit` and mm."""
+        return [c.heading(self.angle_unit) for c in self.columns]
 
 
-def angle(value: float) -> Converted:
-    """A radian value shown in degrees."""
-    return Converted(math.degrees(value), value, DEG)
+def angle(value: float, unit: str = "deg") -> Converted:
+    """A radian value shown in ``unit`` (``"deg"`` or ``"rad"``)."""
+    return Converted(to_shown(value, True, unit), value, angle_factor(unit))
 
 
-def joint_value(value: float, joint_type: str) -> Converted | float:
-    """A joint-variable value: degrees for a revolute joint, mm for a prismatic one."""
-    return angle(value) if joint_type == "revolute" else value
+def joint_value(value: float, joint_type: str, unit: str = "deg") -> Converted | float:
+    """A joint-variable value: in ``unit`` for a revolute joint, mm for a prismatic one."""
+    return angle(value, unit) if joint_type == "revolute" else value
 
 
-def parameter_value(robot: SerialRobot | None, pid: str, value: float) -> Converted | float:
-    """A value of parameter ``pid`` (nominal or deviation) in its display unit."""
+def parameter_value(robot: SerialRobot | None, pid: str, value: float,
+                    unit: str = "deg") -> Converted | float:
+    """A value of parameter ``pid`` (nominal or deviation) in its display unit (angles in ``unit``)."""
     try:
         angular = is_angular(robot, pid) if robot is not None else parse_parameter_id(pid)[0] in (
             "theta", "alpha", "beta", "q")
     except (ValueError, IndexError):
         return value
-    return angle(value) if angular else value
+    return angle(value, unit) if angular else value
 
 
 def parameter_column(pid: str, label: str | None = None, width: float = 13) -> Column:
@@ -112,8 +119,11 @@ def plain(value: Any) -> Any:
 # ---- Project tables
 
 
-def settings_table(project: Project) -> Table:
-    """The Settings sheet: workbook version, project name, notes and the check and allocation settings."""
+def settings_table(project: Project, unit: str | None = None) -> Table:
+    """The Settings sheet: version, name, notes, check and allocation settings, angle unit.
+
+    The angle unit row says ``unit`` (default the project's ``display.angle_unit``).
+    """
     values = {
         "version": WORKBOOK_VERSION,
         "name": project.name,
@@ -126,26 +136,27 @@ def settings_table(project: Project) -> Table:
         "allocation.link_grid": project.allocation.link_grid,
         "allocation.iso_grades": project.allocation.iso_grades,
         "allocation.divisions": project.allocation.divisions,
+        "display.angle_unit": project.display.angle_unit if unit is None else unit,
     }
     rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS]
     return Table(SETTINGS, SETTINGS_COLUMNS, rows, importable=True, freeze_columns=1,
                  validations={})
 
 
-def robot_table(project: Project) -> Table:
-    """The Robot sheet: one row per joint of every robot (D-H values, range, tolerances)."""
+def robot_table(project: Project, unit: str = "deg") -> Table:
+    """The Robot sheet: one row per joint of every robot (D-H values, range, tolerances; angles in unit)."""
     rows = []
     for study in project.studies:
         robot = study.robot
         for number, joint in enumerate(robot.joints, start=1):
             row: list[Any] = [robot.name, number, joint.joint_type,
-                              angle(joint.theta), joint.d, joint.a, angle(joint.alpha),
-                              angle(joint.beta)]
+                              angle(joint.theta, unit), joint.d, joint.a, angle(joint.alpha, unit),
+                              angle(joint.beta, unit)]
             if joint.qlim is None:
                 row += [None, None]
             else:
-                row += [joint_value(joint.qlim[0], joint.joint_type),
-                        joint_value(joint.qlim[1], joint.joint_type)]
+                row += [joint_value(joint.qlim[0], joint.joint_type, unit),
+                        joint_value(joint.qlim[1], joint.joint_type, unit)]
             for name in PARAMETERS:
                 tol = joint.tolerances.get(name)
                 if tol is None:
@@ -154,10 +165,10 @@ def robot_table(project: Project) -> Table:
                         name == "q" and joint.joint_type == "prismatic"):
                     row += [tol.lower, tol.upper]
                 else:
-                    row += [angle(tol.lower), angle(tol.upper)]
+                    row += [angle(tol.lower, unit), angle(tol.upper, unit)]
             rows.append(row)
     return Table(ROBOT, robot_columns(), rows, importable=True, freeze_columns=3,
-                 validations={2: JOINT_TYPES})
+                 validations={2: JOINT_TYPES}, angle_unit=unit)
 
 
 def requirement_table(project: Project) -> Table:
@@ -181,19 +192,19 @@ def frames_table(project: Project) -> Table | None:
                  validations={1: ("base", "flange")})
 
 
-def poses_table(project: Project) -> Table:
-    """The Poses sheet: each robot's survey poses (deg or mm by joint type)."""
+def poses_table(project: Project, unit: str = "deg") -> Table:
+    """The Poses sheet: each robot's survey poses (``unit`` or mm by joint type)."""
     max_dof = max((s.robot.dof for s in project.studies), default=1)
     rows = []
     for study in project.studies:
         types = [j.joint_type for j in study.robot.joints]
         for k, q in enumerate(study.poses, start=1):
             rows.append([study.robot.name, k,
-                         *(joint_value(v, t) for v, t in zip(q, types, strict=True))])
-    return Table(POSES, pose_columns(max_dof), rows, importable=True, freeze_columns=2)
+                         *(joint_value(v, t, unit) for v, t in zip(q, types, strict=True))])
+    return Table(POSES, pose_columns(max_dof), rows, importable=True, freeze_columns=2, angle_unit=unit)
 
 
-def parameter_settings_table(project: Project) -> Table | None:
+def parameter_settings_table(project: Project, unit: str = "deg") -> Table | None:
     """The Parameters sheet: allocation weights and bounds by parameter; None if there are none."""
     settings = project.allocation
     pids = sorted(set(settings.weights) | set(settings.bounds), key=pid_order)
@@ -205,25 +216,28 @@ def parameter_settings_table(project: Project) -> Table | None:
         bounds = settings.bounds.get(pid)
         rows.append([
             pid, settings.weights.get(pid),
-            None if bounds is None else parameter_value(robot, pid, bounds[0]),
-            None if bounds is None else parameter_value(robot, pid, bounds[1]),
+            None if bounds is None else parameter_value(robot, pid, bounds[0], unit),
+            None if bounds is None else parameter_value(robot, pid, bounds[1], unit),
         ])
-    return Table("Parameters", PARAMETER_SETTING_COLUMNS, rows, importable=True)
+    return Table("Parameters", PARAMETER_SETTING_COLUMNS, rows, importable=True, angle_unit=unit)
 
 
-def delta_table(project: Project) -> Table | None:
-    """The Delta sheet: the delta robot's document flattened to path/value rows; None without one."""
+def delta_table(project: Project, unit: str = "deg") -> Table | None:
+    """The Delta sheet: the delta robot's document flattened to path/value rows; None without one.
+
+    The motor angle limits are in ``unit``, named in the unit column.
+    """
     if project.delta is None:
         return None
     rows = []
     for key, kind, value in flatten_document(project.delta.to_dict()):
-        if kind == "number" and key.startswith("theta_limits["):  # degrees, as Read me says
-            rows.append([key, kind, angle(value), "deg"])
+        if kind == "number" and key.startswith("theta_limits["):  # the angle unit, as Read me says
+            rows.append([key, kind, angle(value, unit), angle_symbol(unit)])
         else:
             top = key.split(".")[0].split("[")[0]
             length = kind == "number" and top in _DELTA_LENGTHS and not key.endswith(".pd")
             rows.append([key, kind, value, "mm" if length else ""])
-    return Table(DELTA, DELTA_COLUMNS, rows, importable=True, note="")
+    return Table(DELTA, DELTA_COLUMNS, rows, importable=True, note="", angle_unit=unit)
 
 
 #: Top-level keys of the delta document whose numbers are lengths (mm).
@@ -276,8 +290,8 @@ def study_of(project: Project, name: Any) -> RobotStudy | None:
     return project.studies[0] if project.studies and name is None else None
 
 
-def results_table(project: Project, checks: list[Mapping[str, Any]]) -> Table | None:
-    """Per-pose results of the exact check(s)."""
+def results_table(project: Project, checks: list[Mapping[str, Any]], unit: str = "deg") -> Table | None:
+    """Per-pose results of the exact check(s) (angles in ``unit``)."""
     if not checks:
         return None
     max_dof = max(len(p["q"]) for doc in checks for p in doc["poses"]) if checks else 0
@@ -306,7 +320,7 @@ def results_table(project: Project, checks: list[Mapping[str, Any]]) -> Table | 
             robot = study.robot if study else None
             for k, pose in enumerate(doc["poses"], start=1):
                 q: list[Converted | float | None] = [
-                    parameter_value(robot, f"q{i}", v) for i, v in enumerate(pose["q"], start=1)]
+                    parameter_value(robot, f"q{i}", v, unit) for i, v in enumerate(pose["q"], start=1)]
                 q += [None] * (max_dof - len(q))
                 nominal = list(pose.get("nominal") or [None] * 3)
                 worst_point = list(pose.get("worst_point") or [None] * 3)
@@ -314,36 +328,36 @@ def results_table(project: Project, checks: list[Mapping[str, Any]]) -> Table | 
                 yield [doc.get("robot"), k, *q, doc.get("radius"), doc.get("levels"),
                        pose.get("combinations"), pose.get("max_distance"), pose.get("outside"),
                        pose.get("outside_percent"), pose.get("passed"), *nominal, *worst_point,
-                       *(parameter_value(robot, pid, worst[pid]) if pid in worst else None
+                       *(parameter_value(robot, pid, worst[pid], unit) if pid in worst else None
                          for pid in params)]
 
     return Table(RESULTS, columns, rows(), freeze_columns=2,
-                 outside_column=None)
+                 outside_column=None, angle_unit=unit)
 
 
 def tolerance_rows_table(
     name: str, robot: SerialRobot | None, tolerances: Mapping[str, Sequence[float]], note: str,
-    extra: Mapping[str, Any] | None = None,
+    extra: Mapping[str, Any] | None = None, unit: str = "deg",
 ) -> Table:
-    """A table of tolerances ``{pid: [lower, upper]}`` followed by key/value rows of ``extra``."""
+    """A table of tolerances ``{pid: [lower, upper]}`` (angles in ``unit``), then the rows of ``extra``."""
     columns = [Column("parameter", width=12), Column("lower", "joint", 14, "0.000000"),
                Column("upper", "joint", 14, "0.000000"), Column("width", "joint", 14, "0.000000")]
 
     def rows() -> Iterator[list[Any]]:
         for pid, (lower, upper) in tolerances.items():
-            yield [pid, parameter_value(robot, pid, lower), parameter_value(robot, pid, upper),
-                   parameter_value(robot, pid, upper - lower)]
+            yield [pid, parameter_value(robot, pid, lower, unit), parameter_value(robot, pid, upper, unit),
+                   parameter_value(robot, pid, upper - lower, unit)]
         if extra:
             yield []
             yield ["key", "value"]
             for key, _, value in flatten_document(extra):
                 yield [key, value]
 
-    return Table(name, columns, rows(), note=note)
+    return Table(name, columns, rows(), note=note, angle_unit=unit)
 
 
-def autofix_table(project: Project, doc: Mapping[str, Any]) -> Table:
-    """The auto-fix steps of ``doc`` (``robotol autofix --json``) as a table."""
+def autofix_table(project: Project, doc: Mapping[str, Any], unit: str = "deg") -> Table:
+    """The auto-fix steps of ``doc`` (``robotol autofix --json``) as a table (angles in ``unit``)."""
     robot = project.studies[0].robot if project.studies else None
     steps = list(doc.get("steps") or [])
     params: list[str] = []
@@ -366,8 +380,8 @@ def autofix_table(project: Project, doc: Mapping[str, Any]) -> Table:
                    step.get("max_distance"), step.get("outside"), step.get("passed")]
             for pid in params:
                 lower, upper = tols.get(pid, (None, None))
-                row += [None if lower is None else parameter_value(robot, pid, lower),
-                        None if upper is None else parameter_value(robot, pid, upper)]
+                row += [None if lower is None else parameter_value(robot, pid, lower, unit),
+                        None if upper is None else parameter_value(robot, pid, upper, unit)]
             yield row
         rest = {k: v for k, v in doc.items() if k not in ("steps", "check")}
         if rest:
@@ -378,7 +392,7 @@ def autofix_table(project: Project, doc: Mapping[str, Any]) -> Table:
 
     return Table(AUTOFIX, columns, rows(), freeze_columns=1,
                  note="Auto-fix steps (serial paper Fig. 2, Eq. 7): each step's tolerances and "
-                      "the exact check of that set.")
+                      "the exact check of that set.", angle_unit=unit)
 
 
 def document_table(name: str, doc: Mapping[str, Any], note: str) -> Table:
@@ -396,14 +410,15 @@ def pid_order(pid: str) -> tuple[int, int, str]:
         return (1, 0, pid)
 
 
-def project_tables(project: Project) -> list[Table]:
-    """The importable tables of a project, in sheet order."""
-    tables = [settings_table(project)]
+def project_tables(project: Project, unit: str = "deg") -> list[Table]:
+    """The importable tables of a project, in sheet order (angles in ``unit``)."""
+    tables = [settings_table(project, unit)]
     if project.studies or project.delta is None:  # a delta-only project has no serial sheets
-        tables += [robot_table(project), requirement_table(project)]
+        tables += [robot_table(project, unit), requirement_table(project)]
         tables += [t for t in (frames_table(project),) if t is not None]
-        tables.append(poses_table(project))
-    tables += [t for t in (parameter_settings_table(project), delta_table(project)) if t is not None]
+        tables.append(poses_table(project, unit))
+    tables += [t for t in (parameter_settings_table(project, unit), delta_table(project, unit))
+               if t is not None]
     return tables
 
 

@@ -13,6 +13,7 @@ only through :mod:`robotol.core.io.openpyxl_internals`.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -54,8 +55,27 @@ PAGE_WIDTH = 230
 #: Rows of a long table that print (its first rows: the Combinations sheet lists the worst first).
 PRINTED_ROWS = 60
 
+#: Decimals a fixed-decimal format gains for an angle shown in rad rather than degrees
+#: (1 rad = 57.3°: ±0.0225° keeps its digits as ±0.000392699 rad).
+RADIAN_EXTRA_DECIMALS = 3
+
 if TYPE_CHECKING:
     from robotol.core.io.openpyxl_internals import WriteOnlyWorksheet
+
+
+def radian_format(number_format: str) -> str:
+    """A degree column's fixed-decimal format with :data:`RADIAN_EXTRA_DECIMALS` more decimals.
+
+    ``"0.000000"`` → ``"0.000000000"``, ``"0.0#####"`` → ``"0.0########"``; any other
+    format (``"0"``, ``"#,##0"``, ``"0.0%"``) is kept.
+    """
+    match = re.fullmatch(r"0\.(0+)(#*)", number_format)
+    if match is None:
+        return number_format
+    zeros, hashes = match.groups()
+    if hashes:
+        return f"0.{zeros}{hashes}{'#' * RADIAN_EXTRA_DECIMALS}"
+    return f"0.{zeros}{'0' * RADIAN_EXTRA_DECIMALS}"
 
 
 class WorkbookWriter:
@@ -89,6 +109,8 @@ class WorkbookWriter:
         self.user_columns: dict[str, ExtraColumns] = {}
         #: RoboTol's header row and headers of every table sheet written (``RoboTol columns``).
         self.headers_written: dict[str, tuple[int, list[str]]] = {}
+        #: Unit of the angles on the free-layout sheets (``"deg"`` or ``"rad"``; set by the export).
+        self.angle_unit = "deg"
         #: ``RoboTol 0.1.0`` and the export time (ISO 8601, UTC), for the Read me sheet.
         self.written_by = "RoboTol"
         self.written_at = ""
@@ -197,6 +219,8 @@ class WorkbookWriter:
             floating = isinstance(value, (float, np.floating, Converted))
             fmt = DEFAULT_NUMBER_FORMAT if floating else INTEGER_FORMAT
         if isinstance(value, Converted):
+            if value.factor == 1.0 and fmt is not None:  # an angle shown in rad: ~57x smaller numbers
+                fmt = radian_format(fmt)
             # Logged when the display loses bits, or when a 15-digit re-save would change it.
             lossy = value.shown * value.factor != value.exact or float(f"{value.shown:.15g}") != value.shown
             if coordinate is not None and lossy:
@@ -226,8 +250,9 @@ class WorkbookWriter:
             ws.append([self.text(ws, table.note, self.note_font)])
         ws.row_dimensions[header_row].height = 30  # two lines of a wrapped header
         extra = self.user_columns.get(ws.title.lower())
-        self.headers_written[ws.title] = (header_row, [c.header for c in table.columns])
-        ws.append([self.header(ws, c.header) for c in table.columns]
+        headers = table.headers
+        self.headers_written[ws.title] = (header_row, headers)
+        ws.append([self.header(ws, h) for h in headers]
                   + ([self.kept_cell(ws, h) for h in extra.headers] if extra is not None else []))
         letters = [get_column_letter(k) for k in range(1, len(table.columns) + 1)]
         row_number = header_row

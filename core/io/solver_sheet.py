@@ -4,8 +4,9 @@ The serial paper solved its first allocation (Eqs. 3 and 4) with Excel Solver's
 GRG Nonlinear. This sheet poses that problem in linearised form so a designer
 can run Solver on it and import the answer back:
 
-* **variables**: one half-width ``h_k`` per toleranced parameter (deg or mm,
-  the unit row says which; ``rad per unit`` converts to RoboTol's units);
+* **variables**: one half-width ``h_k`` per toleranced parameter (the project's
+  angle unit ° or rad, or mm; the unit row says which; ``rad per unit`` converts
+  to RoboTol's units, so the formulas hold in either angle unit);
 * **linearised worst-case error** per survey pose and direction ``x, y, z``
   and per group (links: ``theta d a alpha beta``; joints: ``q``), as formulas
   ``e = Σ_k |J_k| · f_k · h_k`` over the entries of the parameter Jacobian
@@ -39,11 +40,14 @@ import numpy as np
 
 from robotol.core.io.excel_reader import ReadAborted, ReadCell, WorkbookReader, shown
 from robotol.core.io.excel_schema import (
+    ANGLE_UNITS,
+    LENGTH_UNITS,
     SOLVER,
     SOLVER_PARAMETER_LABEL,
     SOLVER_UNIT_LABEL,
     SOLVER_VARIABLE_LABEL,
     Column,
+    angle_factor,
     normalise_label,
 )
 from robotol.core.io.excel_tables import Converted
@@ -55,6 +59,7 @@ from robotol.core.model import (
     is_angular,
     parse_parameter_id,
 )
+from robotol.core.units import angle_symbol, to_shown, tolerance_text
 
 if TYPE_CHECKING:
     from robotol.core.io.excel_writer import WorkbookWriter
@@ -252,7 +257,9 @@ class _SolverModel:
         self.study, self.settings = project.main, project.allocation
         self.pids = list(half)
         self.half, self.jac, self.angular = half, jac, angular
-        self.factors = [math.pi / 180.0 if a else 1.0 for a in angular]
+        #: Unit of the angular variables (``"deg"`` or ``"rad"``) and rad per shown unit of each.
+        self.angle_unit = book.angle_unit
+        self.factors = [angle_factor(self.angle_unit) if a else 1.0 for a in angular]
         self.link_cols = [k for k, pid in enumerate(self.pids) if not is_joint_group(pid)]
         self.joint_cols = [k for k, pid in enumerate(self.pids) if is_joint_group(pid)]
         #: Value of every formula cell, by coordinate.
@@ -285,10 +292,10 @@ class _SolverModel:
         self._append([self.book.text(self.ws, label), None, *values])
 
     def _shown(self, value: float, k: int) -> Any:
-        return Converted(math.degrees(value), value, self.factors[k]) if self.angular[k] else value
+        return Converted(self._shown_value(value, k), value, self.factors[k]) if self.angular[k] else value
 
     def _shown_value(self, value: float, k: int) -> float:
-        return math.degrees(value) if self.angular[k] else value
+        return to_shown(value, self.angular[k], self.angle_unit)
 
     # ---- rows
 
@@ -309,7 +316,8 @@ class _SolverModel:
         self._label_row(SOLVER_PARAMETER_LABEL, [book.header(ws, pid) for pid in pids])
         self._label_row("group", [book.text(ws, "joint (Eq. 4)" if is_joint_group(p) else "link (Eq. 3)")
                                   for p in pids])
-        self._label_row(SOLVER_UNIT_LABEL, [book.text(ws, "deg" if a else "mm") for a in self.angular])
+        symbol = angle_symbol(self.angle_unit)
+        self._label_row(SOLVER_UNIT_LABEL, [book.text(ws, symbol if a else "mm") for a in self.angular])
         self._label_row("rad per unit", [self._number(f, "0.000000000") for f in self.factors])
         variable_fill = PatternFill("solid", fgColor=VARIABLE_FILL)
         thin = Side(style="thin", color="7F6000")
@@ -414,7 +422,7 @@ def read_solver_sheet(reader: WorkbookReader) -> tuple[str | None, dict[str, flo
     """The robot the Solver sheet names and its variable cells as half-widths (mm, rad).
 
     Rows are found by their label in column A; each parameter's unit row converts
-    its half-width (deg, rad, mm or m).
+    its half-width (°, deg, rad, mm or m).
     """
     if not reader.has_sheet(SOLVER):
         reader.error(SOLVER, "the workbook has no Solver sheet to import")
@@ -448,10 +456,10 @@ def read_solver_sheet(reader: WorkbookReader) -> tuple[str | None, dict[str, flo
         factor = 1.0
         if unit_text is not None:
             key = unit_text.strip().lower()
-            table = {"deg": math.pi / 180.0, "rad": 1.0, "mm": 1.0, "m": 1000.0}
+            table = {**ANGLE_UNITS, **LENGTH_UNITS}
             if key not in table:
                 assert unit_cell is not None
-                reader.error(unit_cell.where, f"unit must be deg, rad, mm or m, got {unit_text!r}")
+                reader.error(unit_cell.where, f"unit must be °, deg, rad, mm or m, got {unit_text!r}")
                 continue
             factor = table[key]
         cell = values[k] if k < len(values) else None
@@ -469,7 +477,7 @@ def read_solver_sheet(reader: WorkbookReader) -> tuple[str | None, dict[str, flo
 
 def solver_tolerances(
     robot: SerialRobot, halves: Mapping[str, float], settings: AllocationSettings, *,
-    round_values: bool = False,
+    round_values: bool = False, angle_unit: str = "deg",
 ) -> tuple[dict[str, Tolerance], list[str]]:
     """Solver's half-widths (mm, rad) as the robot's tolerances, and a line for each change.
 
@@ -478,7 +486,8 @@ def solver_tolerances(
     one-sided band stays one-sided; an unchanged h keeps the tolerance exactly.
     ``round_values`` first rounds each h toward tighter onto the project's settings: a
     joint's onto the loosest encoder resolution 2π/N not above it (``encoder_counts``),
-    a length onto an ISO 286 grade (``iso_grades``) or down to ``link_grid``.
+    a length onto an ISO 286 grade (``iso_grades``) or down to ``link_grid``. The lines
+    show angles in ``angle_unit``.
     """
     out: dict[str, Tolerance] = {}
     changes: list[str] = []
@@ -488,7 +497,8 @@ def solver_tolerances(
             raw = h
             h, note = _rounded(robot, pid, h, settings)
             if note and h != raw:
-                note += f", from Solver's {_shown_tolerance(robot, pid, Tolerance.symmetric(raw))}"
+                solvers = _shown_tolerance(robot, pid, Tolerance.symmetric(raw), angle_unit)
+                note += f", from Solver's {solvers}"
         current = robot.tolerance(pid)
         if h == current.half_width:
             tol = current
@@ -500,8 +510,9 @@ def solver_tolerances(
             tol = Tolerance.symmetric(h)
         out[pid] = tol
         if tol != current:
-            changes.append(f"{pid}: {_shown_tolerance(robot, pid, current)} -> "
-                           f"{_shown_tolerance(robot, pid, tol)}" + (f" ({note})" if note else ""))
+            changes.append(f"{pid}: {_shown_tolerance(robot, pid, current, angle_unit)} -> "
+                           f"{_shown_tolerance(robot, pid, tol, angle_unit)}"
+                           + (f" ({note})" if note else ""))
     return out, changes
 
 
@@ -531,10 +542,6 @@ def _rounded(robot: SerialRobot, pid: str, h: float, settings: AllocationSetting
     return h, ""
 
 
-def _shown_tolerance(robot: SerialRobot, pid: str, tol: Tolerance) -> str:
-    """``±0.1 mm`` or ``-0.05/+0.15 mm`` (angles in degrees)."""
-    scale, unit = (180.0 / math.pi, "deg") if is_angular(robot, pid) else (1.0, "mm")
-    lo, up = tol.lower * scale, tol.upper * scale
-    if lo == -up:
-        return f"±{up:.6g} {unit}"
-    return f"{lo:+.6g}/{up:+.6g} {unit}"
+def _shown_tolerance(robot: SerialRobot, pid: str, tol: Tolerance, angle_unit: str = "deg") -> str:
+    """``±0.1 mm``, ``-0.05/+0.15 mm``, ``±0.0225°`` or ``±0.000393 rad``."""
+    return tolerance_text(tol.lower, tol.upper, is_angular(robot, pid), angle_unit, with_unit=True)

@@ -154,8 +154,8 @@ def test_excel_export_uses_this_projects_results_only(qtbot, open_window, save_d
     assert checks_run == []  # the window's check of robot A as it stands is reused
     assert "Allocation" in book.sheetnames
     allocated = {r["parameter"]: r for r in _sheet(book, "Allocation")}
-    assert allocated["d1"]["upper [deg|mm]"] == pytest.approx(allocation.tolerances["d1"].upper, abs=1e-12)
-    assert allocated["a2"]["lower [deg|mm]"] == pytest.approx(allocation.tolerances["a2"].lower, abs=1e-12)
+    assert allocated["d1"]["upper [°|mm]"] == pytest.approx(allocation.tolerances["d1"].upper, abs=1e-12)
+    assert allocated["a2"]["lower [°|mm]"] == pytest.approx(allocation.tolerances["a2"].lower, abs=1e-12)
     book.close()
 
     # An edit makes the held check stale: the export checks the robot as it now stands.

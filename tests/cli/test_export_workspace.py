@@ -52,9 +52,9 @@ def test_cli_workspace_defaults(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert values["seed"] == 0
     assert values["levels"] == 2
     assert values["verdict"] == "PASS"
-    assert [values[f"q{i} [deg]"] for i in range(1, 7)] == [math.degrees(v) for v in result.worst_q]
+    assert [values[f"q{i} [°]"] for i in range(1, 7)] == [math.degrees(v) for v in result.worst_q]
     corner, xs, ys, grid = map_parts(sheet(out, "Accuracy map"))
-    assert "rows: q3 [deg]; columns: q2 [deg]" in corner
+    assert "rows: q3 [°]; columns: q2 [°]" in corner
     assert grid.shape == (41, 41)
     assert np.array_equal(grid, amap.error_grid)
 
@@ -65,7 +65,7 @@ def test_cli_map_flags(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
                  "sample:robot-a", str(out), "--levels", "2", "--no-results", "--workspace",
                  "--samples", "500", "--map-joints", "3,5", "--map-steps", "6"]) == 0
     corner, xs, ys, grid = map_parts(sheet(out, "Accuracy map"))
-    assert "rows: q5 [deg]; columns: q3 [deg]" in corner
+    assert "rows: q5 [°]; columns: q3 [°]" in corner
     assert grid.shape == (6, 6)
     assert len(xs) == len(ys) == 6
     assert "Results" not in sheet_names(out)

@@ -85,12 +85,12 @@ def test_export_shows_degrees_and_units_in_headers(tmp_path: Path, robot_a: Proj
     export_workbook(robot_a, path, combinations=False)
     rows = cells(path, "Robot")
     header = rows[0]
-    for expected in ("theta [deg]", "d [mm]", "a [mm]", "alpha [deg]", "beta [deg]", "qmin [deg|mm]",
-                     "d lower [mm]", "q upper [deg|mm]"):
+    for expected in ("theta [°]", "d [mm]", "a [mm]", "alpha [°]", "beta [°]", "qmin [°|mm]",
+                     "d lower [mm]", "q upper [°|mm]"):
         assert expected in header
-    alpha = header.index("alpha [deg]")
+    alpha = header.index("alpha [°]")
     assert rows[1][alpha] == pytest.approx(90.0, abs=1e-12)  # Table 1: alpha1 = +90 deg
-    q_upper = header.index("q upper [deg|mm]")
+    q_upper = header.index("q upper [°|mm]")
     assert rows[1][q_upper] == pytest.approx(math.degrees(0.000393), rel=1e-15)
     assert "radius r [mm]" in cells(path, "Requirement")[0]
 
@@ -102,7 +102,7 @@ def test_import_converts_by_the_header_unit(tmp_path: Path, robot_a: Project) ->
     wb = openpyxl.load_workbook(path)
     ws = wb["Robot"]
     header = [c.value for c in ws[1]]
-    col_alpha = header.index("alpha [deg]") + 1
+    col_alpha = header.index("alpha [°]") + 1
     col_d = header.index("d [mm]") + 1
     ws.cell(1, col_alpha).value = "alpha [rad]"
     ws.cell(1, col_d).value = "d [m]"
@@ -301,9 +301,9 @@ def _column(path: Path, sheet: str, header: str) -> str:
     ("Robot", "type", 3, "rotary", r"Robot!{c}3: joint type must be one of revolute, prismatic"),
     ("Robot", "d lower [mm]", 2, 0.5, r"Robot!{c}2:\w+2: robot 'robot-a' joint 1: d tolerance lower "
                                       r"deviation 0.5 exceeds upper"),
-    ("Robot", "alpha [deg]", 1, "alpha [grad]", r"Robot!{c}1: header 'alpha \[grad\]' unknown"),
+    ("Robot", "alpha [°]", 1, "alpha [grad]", r"Robot!{c}1: header 'alpha \[grad\]' unknown"),
     ("Requirement", "radius r [mm]", 2, -1, r"Requirement!{c}2: .*radius must be > 0"),
-    ("Poses", "q3 [deg|mm]", 4, "1.2.3", r"Poses!{c}4: q3 must be a number, got '1.2.3'"),
+    ("Poses", "q3 [°|mm]", 4, "1.2.3", r"Poses!{c}4: q3 must be a number, got '1.2.3'"),
     ("Settings", "value", 5, "many", r"Settings!{c}5: check levels must be a number, got 'many'"),
 ])
 def test_errors_name_sheet_cell_and_problem(tmp_path: Path, exported: Path, sheet: str, header: str,
@@ -336,7 +336,7 @@ def test_missing_sheet_and_missing_column(tmp_path: Path, exported: Path) -> Non
 
 
 def test_an_edited_degree_cell_is_converted_from_what_it_shows(tmp_path: Path, exported: Path) -> None:
-    column = _column(exported, "Robot", "alpha [deg]")
+    column = _column(exported, "Robot", "alpha [°]")
     changed = edit(exported, tmp_path / "e.xlsx", "Robot", f"{column}4", 45.0)
     assert read_workbook(changed).main.robot.joints[2].alpha == 45.0 * math.pi / 180.0
 
@@ -372,7 +372,7 @@ def test_results_sheet_holds_the_check(tmp_path: Path, small: Project) -> None:
     outside = header.index("outside")
     assert [r[dist] for r in rows[1:]] == [p.max_distance for p in check.poses]
     assert [r[outside] for r in rows[1:]] == [p.outside for p in check.poses]
-    q2 = header.index("q2 [deg|mm]")
+    q2 = header.index("q2 [°|mm]")
     assert rows[1][q2] == pytest.approx(math.degrees(check.poses[0].q[1]), abs=1e-12)
 
 
@@ -384,7 +384,7 @@ def test_combinations_sheet_fig10_against_forward_kinematics(tmp_path: Path, sma
     assert "pose" in rows[0][0]
     assert "81" in rows[0][0]
     header = rows[1]
-    assert header == ["#", "d1 [mm]", "a2 [mm]", "q3 [deg]", "q5 [deg]", "Px [mm]", "Py [mm]",
+    assert header == ["#", "d1 [mm]", "a2 [mm]", "q3 [°]", "q5 [°]", "Px [mm]", "Py [mm]",
                       "Pz [mm]", "distance [mm]", "outside"]
     body = rows[2:]
     assert len(body) == 81

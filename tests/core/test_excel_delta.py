@@ -42,11 +42,11 @@ def test_theta_limits_are_in_degrees(book: tuple[Path, dict]) -> None:
     path, _ = book
     delta = load_sample("delta").delta
     rows = {r[0]: r for r in _rows(path, "Delta")[1:]}
-    assert rows["theta_limits[0]"][3] == "deg"
+    assert rows["theta_limits[0]"][3] == "°"
     assert rows["theta_limits[0]"][2] == pytest.approx(math.degrees(delta.theta_limits[0]))
     assert rows["geometry.L1"][3] == "mm"
     geometry = {r[0]: (r[1], r[2]) for r in _rows(path, "Delta geometry")[2:]}
-    assert geometry["motor angle theta max"] == (pytest.approx(math.degrees(delta.theta_limits[1])), "deg")
+    assert geometry["motor angle theta max"] == (pytest.approx(math.degrees(delta.theta_limits[1])), "°")
     assert geometry["base radius L1"] == (delta.L1, "mm")
 
 

@@ -33,7 +33,7 @@ def test_allocation_autofix_and_solver_sheets(tmp_path: Path) -> None:
     export_workbook(project, path, check=check_study(study, levels=2), allocation=allocation,
                     autofix=fixed, combinations=False)
     rows = sheet_rows(path, "Allocation")
-    assert rows[1] == ["parameter", "lower [deg|mm]", "upper [deg|mm]", "width [deg|mm]"]
+    assert rows[1] == ["parameter", "lower [°|mm]", "upper [°|mm]", "width [°|mm]"]
     table = {r[0]: r for r in rows[2:2 + len(allocation.tolerances)]}
     for pid, tol in allocation.tolerances.items():
         scale = 180 / math.pi if pid.startswith("q") else 1.0

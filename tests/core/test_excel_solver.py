@@ -177,7 +177,7 @@ def test_import_solver_round_to_encoders_and_grid(tmp_path: Path, robot_a: Proje
     assert main(["import", str(solved_book), "--solver", "--round", "-o", str(out)]) == 0
     printed = capsys.readouterr().out
     assert f"Solver sheet: {len(result.changes)} tolerance(s) changed" in printed
-    line = "q2: ±0.0225172 deg -> ±0.00274658 deg (encoder 2pi/131072, from Solver's ±0.0123 deg)"
+    line = "q2: ±0.0225172° -> ±0.00274658° (encoder 2pi/131072, from Solver's ±0.0123°)"
     assert f"\n  {line}\n" in printed
     assert load_project(out).main.robot.tolerance("q2").upper == loosest
     assert main(["import", str(solved_book), "--round", "-o", str(out)]) == 2

@@ -62,8 +62,8 @@ def test_workspace_sheet_holds_the_worst_pose(exported: tuple[Path, WorkspaceRes
     path, result, _ = exported
     rows = sheet(path, "Workspace")
     header, values = rows[1], dict(zip(rows[1], rows[2], strict=True))
-    assert header[1:7] == [f"q{i} [deg]" for i in range(1, 7)]
-    assert [values[f"q{i} [deg]"] for i in range(1, 7)] == [math.degrees(v) for v in result.worst_q]
+    assert header[1:7] == [f"q{i} [°]" for i in range(1, 7)]
+    assert [values[f"q{i} [°]"] for i in range(1, 7)] == [math.degrees(v) for v in result.worst_q]
     assert values["max distance [mm]"] == result.max_distance
     assert values["radius r [mm]"] == 0.9
     assert result.max_distance > 0.9
@@ -73,13 +73,13 @@ def test_workspace_sheet_holds_the_worst_pose(exported: tuple[Path, WorkspaceRes
     assert values["exceeding r (triangle bound)"] == result.exceeding_worst_case >= result.exceeding
     assert values["outside"] == result.worst.outside > 0
     # Oracle: the pose the sheet shows, checked again, gives the distance the sheet shows.
-    q = [math.radians(values[f"q{i} [deg]"]) for i in range(1, 7)]
+    q = [math.radians(values[f"q{i} [°]"]) for i in range(1, 7)]
     again = scan_pose(failing.main.robot, q, 0.9, levels=2)
     assert again.max_distance == pytest.approx(values["max distance [mm]"], rel=1e-9)
     # Deviations of the worst combination: q in degrees, lengths in mm.
     worst = result.worst.worst
     assert values["worst d1 [mm]"] == worst["d1"]
-    assert values["worst q2 [deg]"] == math.degrees(worst["q2"])
+    assert values["worst q2 [°]"] == math.degrees(worst["q2"])
 
 
 def test_workspace_sheet_lists_the_candidates_outside_r_highlighted(
@@ -105,8 +105,8 @@ def test_accuracy_map_sheet_is_the_grid(exported: tuple[Path, WorkspaceResult, A
                                         failing: Project) -> None:
     path, result, amap = exported
     corner, xs, ys, grid = map_parts(sheet(path, "Accuracy map"))
-    assert "q3 [deg]" in corner
-    assert "q2 [deg]" in corner
+    assert "q3 [°]" in corner
+    assert "q2 [°]" in corner
     assert "[mm]" in corner
     assert corner.index("q3") < corner.index("q2")  # rows named first
     assert grid.shape == (7, 9) == amap.error_grid.shape
@@ -160,11 +160,11 @@ def test_prismatic_joint_is_in_mm(tmp_path: Path, prismatic: Project) -> None:
     rows = sheet(path, "Workspace")
     values = dict(zip(rows[1], rows[2], strict=True))
     assert values["q3 [mm]"] == result.worst_q[2]
-    assert values["q2 [deg]"] == math.degrees(result.worst_q[1])
+    assert values["q2 [°]"] == math.degrees(result.worst_q[1])
     assert "q3 [mm]" in rows[5]
     corner, xs, ys, grid = map_parts(sheet(path, "Accuracy map"))
     assert "columns: q3 [mm]" in corner
-    assert "rows: q2 [deg]" in corner
+    assert "rows: q2 [°]" in corner
     assert xs == list(amap.x_values)
     assert xs[0] == 100.0
     assert xs[-1] == 300.0

@@ -5,7 +5,8 @@ writes every sheet as CSV; those values must equal RoboTol's (the linearised
 errors of robotol.core.check.linear_bounds included). A workbook re-saved by
 LibreOffice must import to the same project. The workbook carries the
 Workspace and Accuracy map sheets (issue 8), whose numbers LibreOffice must
-read as written. This test needs ``soffice``
+read as written. Every test runs on a workbook in degrees and on one in radians (the
+project's ``display.angle_unit``, issue 17 item 2). This test needs ``soffice``
 (Debian: ``apt-get install -y libreoffice-calc-nogui``) and fails, never
 skips, without it.
 """
@@ -68,10 +69,15 @@ def convert(book: Path, target: str, out: Path, profile: Path) -> None:
         pytest.fail(f"soffice failed ({done.returncode}): {done.stderr or done.stdout}")
 
 
-@pytest.fixture(scope="module")
-def project() -> Project:
+@pytest.fixture(scope="module", params=["deg", "rad"])
+def project(request: pytest.FixtureRequest) -> Project:
+    import dataclasses
+
+    from robotol.core.model import DisplaySettings
+
     sample = load_sample("robot-a")
-    return sample.replace_study(0, sample.main.__class__(sample.main.robot, 0.6, sample.main.poses))
+    sample = sample.replace_study(0, sample.main.__class__(sample.main.robot, 0.6, sample.main.poses))
+    return dataclasses.replace(sample, display=DisplaySettings(request.param))
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +99,7 @@ def converted(tmp_path_factory: pytest.TempPathFactory, project: Project) -> dic
         with path.open(encoding="utf-8", newline="") as handle:
             sheets[path.stem[len("book-"):]] = list(csv.reader(handle))
     return {"book": book, "sheets": sheets, "check": check, "resaved": resaved / "book.xlsx",
-            "workspace": workspace, "map": amap}
+            "workspace": workspace, "map": amap, "unit": project.display.angle_unit}
 
 
 def rows_of(book: Path, sheet: str) -> list[list[object]]:
@@ -155,12 +161,15 @@ def test_accuracy_map_read_by_libreoffice_is_the_grid(converted: dict[str, objec
     error grid of robotol.core.workspace.accuracy_map in the cells; the worst pose on the Workspace sheet."""
     amap = converted["map"]
     rows = converted["sheets"]["Accuracy map"]
-    assert rows[1][0] == "rows: q3 [deg]; columns: q2 [deg]; cells: error [mm]"
+    unit = converted["unit"]
+    symbol = "°" if unit == "deg" else "rad"
+    assert rows[1][0] == f"rows: q3 [{symbol}]; columns: q2 [{symbol}]; cells: error [mm]"
     xs = [float(v) for v in rows[1][1:10]]
     ys = [float(r[0]) for r in rows[2:9]]
     grid = np.array([[float(v) for v in r[1:10]] for r in rows[2:9]])
-    assert np.allclose(xs, np.degrees(amap.x_values), rtol=1e-14, atol=1e-12)
-    assert np.allclose(ys, np.degrees(amap.y_values), rtol=1e-14, atol=1e-12)
+    shown = np.degrees if unit == "deg" else np.asarray
+    assert np.allclose(xs, shown(amap.x_values), rtol=1e-14, atol=1e-12)
+    assert np.allclose(ys, shown(amap.y_values), rtol=1e-14, atol=1e-12)
     assert np.allclose(grid, amap.error_grid, rtol=1e-14, atol=0)
     assert rows[9] == [] or not any(rows[9])  # the grid ends where the map ends
     workspace = converted["workspace"]
@@ -191,6 +200,18 @@ def test_solver_formulas_recalculated_by_libreoffice_equal_linear_bounds(
     pids = [p for p in sheet[labels.index("parameter")][2:] if p]
     assert pids == list(robot.tolerances())
     n, m = len(pids), len(project.main.poses)
+    # The variables in the project's angle unit, named in the unit row (the formulas convert).
+    from robotol.core.model import is_angular
+
+    unit = project.display.angle_unit
+    symbols = sheet[labels.index("unit")][2:2 + n]
+    variables = [float(v) for v in sheet[labels.index("half-width h (variable)")][2:2 + n]]
+    for pid, symbol, h in zip(pids, symbols, variables, strict=True):
+        angular = is_angular(robot, pid)
+        assert symbol == (("°" if unit == "deg" else "rad") if angular else "mm"), pid
+        half_width = robot.tolerance(pid).half_width
+        expected = math.degrees(half_width) if angular and unit == "deg" else half_width
+        assert h == pytest.approx(expected, rel=1e-14), pid
     header = labels.index("pose")
     links = robot.with_tolerances({p: (0, 0) for p in pids if p.startswith("q")})
     joints = robot.with_tolerances({p: (0, 0) for p in pids if not p.startswith("q")})
@@ -218,6 +239,7 @@ def test_workbook_resaved_by_libreoffice_imports_to_the_same_project(
         converted: dict[str, object], project: Project) -> None:
     back = read_workbook(converted["resaved"])
     assert back.name == project.name
+    assert back.display == project.display
     assert back.main.radius == project.main.radius
     assert np.allclose(back.main.poses, project.main.poses, rtol=1e-14, atol=1e-15)
     for j0, j1 in zip(project.main.robot.joints, back.main.robot.joints, strict=True):
