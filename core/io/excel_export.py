@@ -26,7 +26,6 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from robotol.core.chain import refuse_chain_robots
 from robotol.core.io import atomic_file
 from robotol.core.io.excel_combinations import (
     CombinationPlan,
@@ -166,7 +165,6 @@ def export_workbook(
     WorkbookMergeError
         Writing over the existing workbook would lose the user's cells (without ``force``).
     """
-    refuse_chain_robots(project, "the workbook")
     target = Path(path)
     if target.suffix.lower() != ".xlsx":
         raise ValueError(f"{target}: an Excel workbook must end in .xlsx")

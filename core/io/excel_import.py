@@ -27,6 +27,8 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from robotol.core.chain import ChainRobot
+from robotol.core.io.excel_read_chain import read_chain_robot_sheet
 from robotol.core.io.excel_read_robots import (
     read_frames_sheet,
     read_poses_sheet,
@@ -40,6 +42,7 @@ from robotol.core.io.excel_read_settings import (
 )
 from robotol.core.io.excel_reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
 from robotol.core.io.excel_schema import (
+    CHAIN_ROBOT,
     DEFAULT_MAX_BYTES,
     DELTA,
     REQUIREMENT,
@@ -249,25 +252,41 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.read_exact()
     settings = read_settings_sheet(reader)
     # A delta-only workbook has no serial sheets (Robot, Requirement, Poses).
-    serial = reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or not reader.has_sheet(DELTA)
-    robot_rows = read_robot_sheet(reader) if serial else {}
+    chained = reader.has_sheet(CHAIN_ROBOT)
+    serial = (reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or chained
+              or not reader.has_sheet(DELTA))
+    # A workbook of chain robots only needs no Robot sheet.
+    robot_rows = read_robot_sheet(reader) if serial and (reader.has_sheet(ROBOT) or not chained) else {}
+    chain_rows = read_chain_robot_sheet(reader) if chained else {}
     requirements = read_requirement_sheet(reader) if serial else {}
     frames = read_frames_sheet(reader)
-    for name, entry in robot_rows.items():
-        if name not in requirements:
-            reader.error(f"{ROBOT}!A{entry.first_row}",
-                         f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
+    for name, entry in chain_rows.items():
+        if name in robot_rows:
+            reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
+                         f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
+    for sheet, rows in ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows)):
+        for name, entry in rows.items():
+            if name not in requirements:
+                reader.error(f"{sheet}!A{entry.first_row}",
+                             f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
     for name, req in requirements.items():
-        if name not in robot_rows:
-            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on the {ROBOT} sheet")
+        if name not in robot_rows and name not in chain_rows:
+            where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
+            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
     reader.raise_if_errors()
     robots: dict[str, SerialRobot] = {}
     for name, req in requirements.items():
-        joints = robot_rows[name].joints
+        frame = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
         try:
+            if name in chain_rows:
+                links = chain_rows[name].joints
+                robots[name] = ChainRobot(name=name, joints=tuple(links[k] for k in sorted(links)),
+                                          tool=req.tool, **frame)
+                continue
+            joints = robot_rows[name].joints
             robots[name] = SerialRobot(
                 name=name, joints=tuple(joints[k] for k in sorted(joints)), convention=req.convention,  # type: ignore[arg-type]
-                tool=req.tool, base=frames.get((name, "base")), flange=frames.get((name, "flange")))
+                tool=req.tool, **frame)
         except ValueError as exc:
             reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
     reader.raise_if_errors()

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from robotol.core.errors import RoboTolError
-from robotol.core.model import PARAMETERS, JointType
+from robotol.core.model import CHAIN_GEOMETRY_PARAMETERS, PARAMETERS, JointType
 from robotol.core.units import MILLIMETRE, angle_symbol
 
 #: Rows of one Excel worksheet (Excel 2007 and later).
@@ -28,6 +28,7 @@ WORKBOOK_VERSION = 1
 
 SETTINGS = "Settings"
 ROBOT = "Robot"
+CHAIN_ROBOT = "Chain robot"
 REQUIREMENT = "Requirement"
 FRAMES = "Frames"
 POSES = "Poses"
@@ -54,6 +55,7 @@ UnitKind = Literal["none", "angle", "length", "joint", "percent"]
 PARAMETER_KIND: dict[str, UnitKind] = {
     "theta": "angle", "d": "length", "a": "length", "alpha": "angle", "beta": "angle",
     "q": "joint",
+    "tx": "length", "ty": "length", "tz": "length", "roll": "angle", "pitch": "angle", "yaw": "angle",
 }
 
 
@@ -134,6 +136,29 @@ def robot_columns() -> list[Column]:
         kind = PARAMETER_KIND[name]
         fmt = "0.000000" if kind != "length" else "0.0000"
         columns += [Column(f"{name} lower", kind, 14, fmt), Column(f"{name} upper", kind, 14, fmt)]
+    return columns
+
+
+#: A chain joint's origin numbers in the Chain robot sheet's order, and its axis columns.
+CHAIN_ORIGIN = CHAIN_GEOMETRY_PARAMETERS
+CHAIN_AXIS = ("axis x", "axis y", "axis z")
+#: A chain joint's tolerance names (robotol.core.chain.CHAIN_PARAMETERS).
+CHAIN_TOLERANCES = (*CHAIN_GEOMETRY_PARAMETERS, "q")
+
+
+def chain_robot_columns() -> list[Column]:
+    """Columns of the Chain robot sheet, in the order they are written."""
+    columns = [Column("robot", width=16), Column("joint", width=7), Column("type", width=11)]
+    columns += [Column(label, width=9, number_format="0.0#####") for label in CHAIN_AXIS]
+    for name in CHAIN_ORIGIN:
+        kind = PARAMETER_KIND[name]
+        columns.append(Column(name, kind, 12, "0.0000" if kind == "length" else "0.000000"))
+    columns += [Column("qmin", "joint", 13, "0.000000"), Column("qmax", "joint", 13, "0.000000")]
+    for name in CHAIN_TOLERANCES:
+        kind = PARAMETER_KIND[name]
+        fmt = "0.0000" if kind == "length" else "0.000000"
+        columns += [Column(f"{name} lower", kind, 14, fmt), Column(f"{name} upper", kind, 14, fmt)]
+    columns.append(Column("order", width=34))
     return columns
 
 

@@ -16,8 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from robotol.core.chain import URDF_ORDER, ChainRobot
 from robotol.core.io.excel_schema import (
     AUTOFIX,
+    CHAIN_ORIGIN,
+    CHAIN_ROBOT,
+    CHAIN_TOLERANCES,
     CONVENTIONS,
     DELTA,
     DELTA_COLUMNS,
@@ -36,6 +40,7 @@ from robotol.core.io.excel_schema import (
     WORKBOOK_VERSION,
     Column,
     angle_factor,
+    chain_robot_columns,
     pose_columns,
     robot_columns,
 )
@@ -148,6 +153,8 @@ def robot_table(project: Project, unit: str = "deg") -> Table:
     rows = []
     for study in project.studies:
         robot = study.robot
+        if isinstance(robot, ChainRobot):  # on the Chain robot sheet
+            continue
         for number, joint in enumerate(robot.joints, start=1):
             row: list[Any] = [robot.name, number, joint.joint_type,
                               angle(joint.theta, unit), joint.d, joint.a, angle(joint.alpha, unit),
@@ -171,9 +178,43 @@ def robot_table(project: Project, unit: str = "deg") -> Table:
                  validations={2: JOINT_TYPES}, angle_unit=unit)
 
 
+def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
+    """The Chain robot sheet of the project's chain robots (angles in ``unit``); None without any."""
+    rows = []
+    for study in project.studies:
+        robot = study.robot
+        if not isinstance(robot, ChainRobot):
+            continue
+        for number, joint in enumerate(robot.chain_joints, start=1):
+            row: list[Any] = [robot.name, number, joint.joint_type, *joint.axis]
+            row += [getattr(joint, n) if PARAMETER_KIND[n] == "length" else angle(getattr(joint, n), unit)
+                    for n in CHAIN_ORIGIN]
+            row += [None, None] if joint.qlim is None else [
+                joint_value(joint.qlim[0], joint.joint_type, unit),
+                joint_value(joint.qlim[1], joint.joint_type, unit)]
+            for name in CHAIN_TOLERANCES:
+                tol = joint.tolerances.get(name)
+                angular = PARAMETER_KIND[name] == "angle" or (name == "q" and joint.joint_type == "revolute")
+                if tol is None:
+                    row += [None, None]
+                elif angular:
+                    row += [angle(tol.lower, unit), angle(tol.upper, unit)]
+                else:
+                    row += [tol.lower, tol.upper]
+            row.append(None if joint.order == URDF_ORDER else " ".join(joint.order))
+            rows.append(row)
+    if not rows:
+        return None
+    return Table(CHAIN_ROBOT, chain_robot_columns(), rows, importable=True, freeze_columns=3,
+                 validations={2: JOINT_TYPES}, angle_unit=unit,
+                 note="Robots in chain (URDF) form: per joint the origin Tx·Ty·Tz·Rz(yaw)·Ry(pitch)·Rx(roll) "
+                      "(or the order given), then the motion about or along the unit axis.")
+
+
 def requirement_table(project: Project) -> Table:
-    """The Requirement sheet: each robot's convention, radius r and tool point (mm)."""
-    rows = [[s.robot.name, s.robot.convention, s.radius, *s.robot.tool] for s in project.studies]
+    """The Requirement sheet: each robot's convention (none for a chain robot), r and tool point (mm)."""
+    rows = [[s.robot.name, None if isinstance(s.robot, ChainRobot) else s.robot.convention, s.radius,
+             *s.robot.tool] for s in project.studies]
     return Table(REQUIREMENT, REQUIREMENT_COLUMNS, rows, importable=True,
                  validations={1: CONVENTIONS})
 
@@ -405,7 +446,8 @@ def pid_order(pid: str) -> tuple[int, int, str]:
     """Sort key of a parameter id: by joint, then by D-H parameter; unknown ids last."""
     try:
         name, index = parse_parameter_id(pid)
-        return (0, index, str(PARAMETERS.index(name)))
+        names = PARAMETERS if name in PARAMETERS else CHAIN_TOLERANCES
+        return (0, index, f"{names.index(name):02d}")
     except ValueError:
         return (1, 0, pid)
 
@@ -414,7 +456,10 @@ def project_tables(project: Project, unit: str = "deg") -> list[Table]:
     """The importable tables of a project, in sheet order (angles in ``unit``)."""
     tables = [settings_table(project, unit)]
     if project.studies or project.delta is None:  # a delta-only project has no serial sheets
-        tables += [robot_table(project, unit), requirement_table(project)]
+        chains = chain_robot_table(project, unit)
+        if chains is None or not all(isinstance(s.robot, ChainRobot) for s in project.studies):
+            tables.append(robot_table(project, unit))
+        tables += [t for t in (chains, requirement_table(project)) if t is not None]
         tables += [t for t in (frames_table(project),) if t is not None]
         tables.append(poses_table(project, unit))
     tables += [t for t in (parameter_settings_table(project, unit), delta_table(project, unit))

@@ -11,7 +11,7 @@ from robotol.app.settings import AppSettings
 from robotol.core.chain import dh_to_chain
 from robotol.core.check import check_study
 from robotol.core.errors import RoboTolError
-from robotol.core.io.excel import export_workbook
+from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample, save_project
 
 
@@ -21,11 +21,10 @@ def chain_project():
     return project.replace_study(0, project.main.with_robot(dh_to_chain(project.main.robot)))
 
 
-def test_the_check_works_and_the_workbook_and_report_refuse(chain_project, tmp_path):
+def test_the_check_and_the_workbook_work_and_the_report_refuses(chain_project, tmp_path):
     assert check_study(chain_project.main, levels=2).passed  # the numerics take chain robots
-    with pytest.raises(RoboTolError, match="the workbook cannot show robots in chain"):
-        export_workbook(chain_project, tmp_path / "a.xlsx")
-    assert not (tmp_path / "a.xlsx").exists()
+    export_workbook(chain_project, tmp_path / "a.xlsx")  # its Chain robot sheet: test_excel_chain.py
+    assert read_workbook(tmp_path / "a.xlsx") == chain_project
     with pytest.raises(RoboTolError, match="the design report cannot show robots in chain"):
         build_report(chain_project)
 
