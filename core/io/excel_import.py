@@ -1,10 +1,11 @@
 """Read a project back from an ``.xlsx`` workbook (any program's, by header name).
 
 Columns are found by their header text in any order; extra columns and
-sheets are ignored; the unit in each header (``[deg]``/``[rad]``,
-``[mm]``/``[m]``, ``[deg|mm]`` for joint variables) converts the values to
-RoboTol's mm and rad. Numbers stored as text are accepted, with a decimal
-point or a decimal comma (``"0,15"``).
+sheets are ignored; the unit in each header (``[°]``/``[deg]``/``[rad]``,
+``[mm]``/``[m]``, ``[°|mm]`` or ``[rad|mm]`` for joint variables) converts the
+values to RoboTol's mm and rad, so any sheet may be edited in either angle unit.
+The Settings sheet's ``angle unit`` becomes the project's display unit. Numbers
+stored as text are accepted, with a decimal point or a decimal comma (``"0,15"``).
 
 Safety: the file's size is checked before it is opened; the workbook is
 read with openpyxl's read-only parser (defusedxml guards the XML), without
@@ -26,6 +27,8 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from robotol.core.chain import ChainRobot
+from robotol.core.io.excel_read_chain import read_chain_robot_sheet
 from robotol.core.io.excel_read_robots import (
     read_frames_sheet,
     read_poses_sheet,
@@ -39,6 +42,7 @@ from robotol.core.io.excel_read_settings import (
 )
 from robotol.core.io.excel_reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
 from robotol.core.io.excel_schema import (
+    CHAIN_ROBOT,
     DEFAULT_MAX_BYTES,
     DELTA,
     REQUIREMENT,
@@ -48,7 +52,14 @@ from robotol.core.io.excel_schema import (
     WorkbookError,
 )
 from robotol.core.io.solver_sheet import read_solver_sheet, solver_tolerances
-from robotol.core.model import AllocationSettings, CheckSettings, Project, RobotStudy, SerialRobot
+from robotol.core.model import (
+    AllocationSettings,
+    CheckSettings,
+    DisplaySettings,
+    Project,
+    RobotStudy,
+    SerialRobot,
+)
 from robotol.core.progress import Cancelled, ProgressCallback, report
 
 #: Uncompressed bytes of all the parts of a workbook RoboTol reads (robot A's full
@@ -241,25 +252,41 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.read_exact()
     settings = read_settings_sheet(reader)
     # A delta-only workbook has no serial sheets (Robot, Requirement, Poses).
-    serial = reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or not reader.has_sheet(DELTA)
-    robot_rows = read_robot_sheet(reader) if serial else {}
+    chained = reader.has_sheet(CHAIN_ROBOT)
+    serial = (reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or chained
+              or not reader.has_sheet(DELTA))
+    # A workbook of chain robots only needs no Robot sheet.
+    robot_rows = read_robot_sheet(reader) if serial and (reader.has_sheet(ROBOT) or not chained) else {}
+    chain_rows = read_chain_robot_sheet(reader) if chained else {}
     requirements = read_requirement_sheet(reader) if serial else {}
     frames = read_frames_sheet(reader)
-    for name, entry in robot_rows.items():
-        if name not in requirements:
-            reader.error(f"{ROBOT}!A{entry.first_row}",
-                         f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
+    for name, entry in chain_rows.items():
+        if name in robot_rows:
+            reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
+                         f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
+    for sheet, rows in ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows)):
+        for name, entry in rows.items():
+            if name not in requirements:
+                reader.error(f"{sheet}!A{entry.first_row}",
+                             f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
     for name, req in requirements.items():
-        if name not in robot_rows:
-            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on the {ROBOT} sheet")
+        if name not in robot_rows and name not in chain_rows:
+            where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
+            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
     reader.raise_if_errors()
     robots: dict[str, SerialRobot] = {}
     for name, req in requirements.items():
-        joints = robot_rows[name].joints
+        frame = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
         try:
+            if name in chain_rows:
+                links = chain_rows[name].joints
+                robots[name] = ChainRobot(name=name, joints=tuple(links[k] for k in sorted(links)),
+                                          tool=req.tool, **frame)
+                continue
+            joints = robot_rows[name].joints
             robots[name] = SerialRobot(
                 name=name, joints=tuple(joints[k] for k in sorted(joints)), convention=req.convention,  # type: ignore[arg-type]
-                tool=req.tool, base=frames.get((name, "base")), flange=frames.get((name, "flange")))
+                tool=req.tool, **frame)
         except ValueError as exc:
             reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
     reader.raise_if_errors()
@@ -293,6 +320,7 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
         reader.error(SETTINGS, str(exc))
         allocation = AllocationSettings()
     with_solver, round_values, found = solver
+    display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
     if with_solver:
         robot_name, halves = read_solver_sheet(reader)
         index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
@@ -301,7 +329,8 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
         else:
             robot = studies[index].robot
             try:
-                tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values)
+                tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values,
+                                                        angle_unit=display.angle_unit)
                 studies[index] = studies[index].with_robot(robot.with_tolerances(tolerances))
                 found.append((robot.name, tuple(changes)))
             except ValueError as exc:
@@ -316,6 +345,6 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.raise_if_errors()
     try:
         return Project(name=settings["name"], studies=tuple(studies), check=check, allocation=allocation,
-                       delta=delta, notes=settings["notes"])
+                       delta=delta, notes=settings["notes"], display=display)
     except ValueError as exc:
         raise WorkbookError(f"{reader.source}: {exc}") from None
