@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
-from robotol.core.errors import RoboTolError
 from robotol.core.model import (
     CHAIN_GEOMETRY_PARAMETERS,
     DHJoint,
