@@ -72,6 +72,8 @@ from robotol.core.scope import survey_phrase
 
 #: Pose views kept (each holds every tool point of its pose).
 CACHED_VIEWS = 3
+#: The summary's first joint column (after pose, max distance, outside, %, verdict, combinations).
+SUMMARY_JOINTS = 6
 
 
 def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetItem:
@@ -342,7 +344,7 @@ class ResultsPanel(QWidget):
         main = QSplitter(Qt.Orientation.Horizontal)
         main.addWidget(left)
         main.addWidget(right)
-        main.setStretchFactor(0, 5)  # the tables get 5/8: the summary's verdict column fits 1280 px
+        main.setStretchFactor(0, 5)  # the tables get 5/8
         main.setStretchFactor(1, 3)
         main.setSizes([1000, 600])
         left.setSizes([300, 600])
@@ -359,8 +361,10 @@ class ResultsPanel(QWidget):
         dof = study.robot.dof
         unit = self._angle_unit
         revolute = [joint.joint_type == "revolute" for joint in study.robot.joints]
-        headers = ["pose", *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof)),
-                   "combinations", "max distance [mm]", "outside", "outside [%]", "verdict"]
+        # The answers first (pose, largest distance, outside, verdict), the pose's joints last: the key
+        # columns stay in view at 1024 px; the joints are on the Poses sheet with every digit.
+        headers = ["pose", "max distance [mm]", "outside", "outside [%]", "verdict", "combinations",
+                   *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof))]
         self.summary.blockSignals(True)
         self.summary.clear()
         self.summary.setColumnCount(len(headers))
@@ -368,22 +372,21 @@ class ResultsPanel(QWidget):
         self.summary.setRowCount(len(result.poses))
         for row, pose in enumerate(result.poses):
             self.summary.setItem(row, 0, _numeric_item(str(row + 1)))
-            for j, value in enumerate(pose.q):
-                shown = units.to_shown(value, revolute[j], unit)
-                # Compact (the Poses sheet has every digit), so the verdict columns fit 1280 px.
-                digits = 2 if revolute[j] and unit == "deg" else 4
-                self.summary.setItem(row, 1 + j, _numeric_item(f"{shown:.{digits}f}", shown))
-            self.summary.setItem(row, dof + 1, _numeric_item(f"{pose.combinations:,}"))
-            self.summary.setItem(row, dof + 2, _numeric_item(f"{pose.max_distance:.6f}", pose.max_distance))
-            self.summary.setItem(row, dof + 3, _numeric_item(f"{pose.outside:,}", pose.outside))
-            self.summary.setItem(row, dof + 4, _numeric_item(f"{pose.outside_percent:.3f}",
-                                                             pose.outside_percent))
+            self.summary.setItem(row, 1, _numeric_item(f"{pose.max_distance:.6f}", pose.max_distance))
+            self.summary.setItem(row, 2, _numeric_item(f"{pose.outside:,}", pose.outside))
+            self.summary.setItem(row, 3, _numeric_item(f"{pose.outside_percent:.3f}",
+                                                       pose.outside_percent))
             verdict = QTableWidgetItem("pass" if pose.passed else "FAIL")
             verdict.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
             verdict.setTextAlignment(Qt.AlignmentFlag.AlignCenter)
             verdict.setForeground(PASS_COLOUR if pose.passed else FAIL_COLOUR)
             verdict.setBackground(PASS_BACKGROUND if pose.passed else FAIL_BACKGROUND)
-            self.summary.setItem(row, dof + 5, verdict)
+            self.summary.setItem(row, 4, verdict)
+            self.summary.setItem(row, 5, _numeric_item(f"{pose.combinations:,}"))
+            for j, value in enumerate(pose.q):
+                shown = units.to_shown(value, revolute[j], unit)
+                digits = 2 if revolute[j] and unit == "deg" else 4  # compact: the Poses sheet has every digit
+                self.summary.setItem(row, SUMMARY_JOINTS + j, _numeric_item(f"{shown:.{digits}f}", shown))
             worst = ", ".join(f"{pid} {dev:+.6g}" for pid, dev in pose.worst.items())
             for column in range(len(headers)):
                 self.summary.item(row, column).setToolTip(f"worst combination: {worst}")

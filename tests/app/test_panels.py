@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PySide6.QtCore import Qt  # noqa: E402
 
+from robotol.app.panels import header_texts  # noqa: E402
 from robotol.app.panels.results_panel import ResultsPanel, sample_result  # noqa: E402
 from robotol.core.check import check_study  # noqa: E402
 from robotol.core.model import is_angular  # noqa: E402
@@ -65,10 +66,11 @@ def test_summary_rows_and_verdict(results_panel, failing_check):
     assert f"{sum(p.outside for p in result.poses):,} of {result.combinations:,}" in panel.verdict.text()
     max_column = next(c for c in range(panel.summary.columnCount())
                       if panel.summary.horizontalHeaderItem(c).text() == "max distance [mm]")
+    verdict_column = header_texts(panel.summary).index("verdict")
     for row, pose in enumerate(result.poses):
         assert float(panel.summary.item(row, max_column).text()) == pytest.approx(pose.max_distance, abs=1e-6)
         assert panel.summary.item(row, max_column).data(VALUE) == pose.max_distance
-        assert panel.summary.item(row, panel.summary.columnCount() - 1).text() == "FAIL"
+        assert panel.summary.item(row, verdict_column).text() == "FAIL"
     # The worst pose is shown first, its worst combination at the top of the table.
     assert panel.current_pose == result.worst_pose
     worst = result.poses[result.worst_pose]

@@ -198,28 +198,63 @@ def test_result_table_copies_its_selection_with_headers(qtbot):
 
 @pytest.fixture(scope="module")
 def results():
-    """A check, a workspace verification and an allocation of robot A, small but real."""
+    """A check, a workspace verification, an allocation and a family transfer of robot A, small but real."""
     from dataclasses import replace
 
     from robotol.core.allocation import allocate
     from robotol.core.check import check_study
+    from robotol.core.similarity import transfer_family
     from robotol.core.workspace import verify_workspace
 
     project = load_project("sample:robot-a")
     study = replace(project.main, poses=project.main.poses[:2])
     verified = verify_workspace(study, samples=200, levels=2, map_steps=9)
+    family = transfer_family(study, load_project("sample:robot-family").studies, levels=2)
     return (study, check_study(study, levels=2, keep_distances=True), verified,
-            allocate(study, project.allocation, levels=2))
+            allocate(study, project.allocation, levels=2), family)
 
 
-@pytest.mark.parametrize("size", [(1024, 700), (1280, 800)])
-def test_the_window_fits_small_screens_with_every_panel_built(qtbot, window, results, size):
-    study, check, verified, allocation = results
+#: The columns that must be in view without scrolling, per tab and table (issue 17 item 4).
+KEY_COLUMNS = {
+    "Results": {"summary": ("pose", "max distance [mm]", "outside", "outside [%]", "verdict")},
+    "Allocation": {"tolerances": ("parameter", "unit", "after", "lower", "upper")},
+    "Transfer": {"family": ("robot", "verdict", "max distance [mm]"),
+                 "working": ("quantity", "value"),
+                 "tolerances": ("parameter", "sample", "final")},
+    "Workspace": {"summary": ("quantity", "value"),
+                  "candidates": ("rank", "max distance [mm]", "verdict", "linear bound [mm]")},
+}
+
+
+def _columns_out_of_view(table, titles):
+    """The titles whose column is not wholly inside the table's shown viewport (unscrolled)."""
+    from robotol.app.panels import header_texts
+
+    header = table.horizontalHeader()
+    shown = table.viewport().visibleRegion().boundingRect()
+    hidden = []
+    for title in titles:
+        column = header_texts(table).index(title)
+        left = header.sectionViewportPosition(column)
+        right = left + header.sectionSize(column)
+        if table.isColumnHidden(column) or left < 0 or right > shown.right() + 1 or shown.width() <= 0:
+            hidden.append(f"{title} ({left}..{right} of {shown.width()} px)")
+    return hidden
+
+
+def _fill_every_panel(window, results):
+    study, check, verified, allocation, family = results
     window.build_result_panels()
     window.sig_check_result_ready.emit(study, check)
     window.sig_workspace_ready.emit(study, verified.workspace)
     window.sig_accuracy_map_ready.emit(verified.accuracy_map)
     window.sig_allocation_ready.emit(allocation)
+    window.sig_transfer_ready.emit(family)
+
+
+@pytest.mark.parametrize("size", [(1024, 700), (1280, 800)])
+def test_the_window_fits_small_screens_with_every_panel_built(qtbot, window, results, size):
+    _fill_every_panel(window, results)
     for name in window.tab_names():
         window.show_tab(name)
     assert window.minimumSizeHint().width() <= 1024
@@ -227,6 +262,32 @@ def test_the_window_fits_small_screens_with_every_panel_built(qtbot, window, res
     window.resize(*size)
     qtbot.waitUntil(lambda: window.size().width() == size[0], timeout=2000)
     assert window.size().height() == size[1]
+
+
+@pytest.mark.parametrize("size", [(1024, 700), (1280, 800)])
+@pytest.mark.parametrize("dark", [False, True])
+def test_key_columns_are_in_view_without_scrolling(qtbot, window, results, size, dark):
+    """Each result table's key columns end inside its viewport: no horizontal scroll needed."""
+    from PySide6.QtWidgets import QApplication
+
+    _fill_every_panel(window, results)
+    if dark:
+        window.action_dark.trigger()
+    window.resize(*size)
+    qtbot.waitUntil(lambda: window.size().width() == size[0], timeout=2000)
+    hidden = {}
+    for tab, tables in KEY_COLUMNS.items():
+        window.show_tab(tab)
+        QApplication.processEvents()
+        panel = window.sheet_view(tab).panel
+        for attribute, titles in tables.items():
+            table = getattr(panel, attribute)
+            assert table.isVisible(), f"{tab}: {attribute} not shown"
+            assert table.horizontalScrollBar().value() == 0
+            out = _columns_out_of_view(table, titles)
+            if out:
+                hidden[f"{tab}.{attribute}"] = out
+    assert not hidden, f"at {size[0]}x{size[1]} these key columns need scrolling: {hidden}"
 
 
 def test_delete_in_split_lower_upper_columns_clears_that_side(qtbot, window):

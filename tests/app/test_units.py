@@ -10,6 +10,7 @@ import pytest
 from PySide6.QtCore import Qt
 
 from robotol.app.cli.check import format_report
+from robotol.app.panels.results_panel import SUMMARY_JOINTS
 from robotol.core import units
 from robotol.core.check import check_study
 from robotol.core.io.project import load_project, project_from_dict, project_to_dict, save_project
@@ -85,12 +86,12 @@ def test_the_unit_setting_reaches_every_table_and_is_undoable(qtbot, window):
         assert not any("°" in h for h in _angle_headers(model)), model.sheet_name
     for panel in (window.allocation_panel.panel, window.transfer_panel.panel, results):
         assert panel._angle_unit == "rad"
-    assert results.summary.horizontalHeaderItem(1).text() == "q1 [rad]"
+    assert results.summary.horizontalHeaderItem(SUMMARY_JOINTS).text() == "q1 [rad]"
     assert results.model.headerData(0, H).endswith("[rad]")
     window.action_undo.trigger()
     assert window.document.project.display.angle_unit == "deg"
     assert window.action_degrees.isChecked()
-    assert results.summary.horizontalHeaderItem(1).text() == "q1 [°]"
+    assert results.summary.horizontalHeaderItem(SUMMARY_JOINTS).text() == "q1 [°]"
     assert all("[°" in h for h in _angle_headers(window.dh_model))
 
 
