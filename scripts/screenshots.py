@@ -11,7 +11,9 @@ delta design), exactly as a user would from the Run menu. Files:
 ``<sample>-<tab>.png``, plus the robot sheet in the dark palette and at a small
 window size (when every tab is taken). ``--sizes`` adds every tab at each of
 :data:`SCREEN_SIZES` (``<sample>-<tab>-1024x700.png``, …), and for robot A also
-in the dark palette (``…-1024x700-dark.png``): the screens the window must fit.
+in the dark palette (``…-1024x700-dark.png``): the screens the window must fit; at
+these sizes a panel's other plot tabs are taken too (``robot-a-results-distances-1024x700.png``).
+``--dark`` takes the dark ones of every sample (to look at them; the README shows robot A's).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from PySide6.QtCore import QEventLoop, QSettings, QTimer  # noqa: E402
-from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
+from PySide6.QtWidgets import QApplication, QMessageBox, QTabWidget  # noqa: E402
 
 SIZE = (1280, 800)
 SMALL = (1024, 640)
@@ -58,7 +60,7 @@ def _slug(text: str) -> str:
 
 
 def _grab_tabs(app: QApplication, window, prefix: str, out: Path, tabs: set[str] | None = None,
-               *, suffix: str = "") -> list[Path]:
+               *, suffix: str = "", plots: bool = False) -> list[Path]:
     saved = []
     for index in range(window.tabs.count()):
         if not window.tabs.isTabVisible(index):
@@ -67,9 +69,31 @@ def _grab_tabs(app: QApplication, window, prefix: str, out: Path, tabs: set[str]
             continue
         window.tabs.setCurrentIndex(index)
         _settle(app)
-        path = out / f"{prefix}-{_slug(window.tabs.tabText(index))}{'-' + suffix if suffix else ''}.png"
+        tab = _slug(window.tabs.tabText(index))
+        path = out / f"{prefix}-{tab}{'-' + suffix if suffix else ''}.png"
         window.grab().save(str(path))
         saved.append(path)
+        if plots:
+            saved += _grab_plot_tabs(app, window, window.tabs.widget(index), f"{prefix}-{tab}", out, suffix)
+    return saved
+
+
+def _grab_plot_tabs(app: QApplication, window, tab, prefix: str, out: Path, suffix: str) -> list[Path]:
+    """The panel's other plot tabs (Distances, Contributions, …), one picture each; the first restored."""
+    plots = getattr(getattr(tab, "panel", None), "plots", None)
+    if not isinstance(plots, QTabWidget) or plots.count() < 2:
+        return []
+    saved, shown = [], plots.currentIndex()
+    for k in range(plots.count()):
+        if k == shown:
+            continue
+        plots.setCurrentIndex(k)
+        _settle(app)
+        path = out / f"{prefix}-{_slug(plots.tabText(k))}{'-' + suffix if suffix else ''}.png"
+        window.grab().save(str(path))
+        saved.append(path)
+    plots.setCurrentIndex(shown)
+    _settle(app)
     return saved
 
 
@@ -84,7 +108,7 @@ def _grab_sizes(app: QApplication, window, name: str, out: Path, tabs: set[str] 
             window.resize(width, height)
             _settle(app)
             suffix = f"{width}x{height}" + ("-dark" if palette else "")
-            saved += _grab_tabs(app, window, name, out, tabs, suffix=suffix)
+            saved += _grab_tabs(app, window, name, out, tabs, suffix=suffix, plots=True)
         if palette:
             window.action_dark.trigger()
     window.resize(*SIZE)
@@ -137,6 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tab", action="append", help="only this tab, e.g. Workspace (repeatable)")
     parser.add_argument("--sizes", action="store_true",
                         help="also every tab at 1024x700 and 1600x1000 (robot A also dark)")
+    parser.add_argument("--dark", action="store_true",
+                        help="with --sizes, every sample also in the dark palette")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -188,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
             window.error_box.close()
         saved += _grab_tabs(app, window, name, out, tabs)
         if args.sizes:
-            saved += _grab_sizes(app, window, name, out, tabs, dark=name == "robot-a")
+            saved += _grab_sizes(app, window, name, out, tabs, dark=args.dark or name == "robot-a")
         if name == "robot-a" and tabs is None:
             window.show_tab("Robot")
             window.action_split.trigger()

@@ -146,7 +146,9 @@ class ResultsPanel(QWidget):
         self.summary.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.summary.verticalHeader().setVisible(False)
         self.summary.setAlternatingRowColors(True)
-        self.summary.horizontalHeader().setStretchLastSection(True)
+        self.summary.setWordWrap(False)
+        # No stretched last column: it is a joint (q6), and a wide one reads as a gap in the table.
+        self.summary.horizontalHeader().setStretchLastSection(False)
 
         self.model = CombinationsModel(self)
         self.table = QTableView()

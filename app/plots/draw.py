@@ -40,7 +40,7 @@ from matplotlib.lines import Line2D
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Path3DCollection
 from numpy.typing import ArrayLike, NDArray
 
-from robotol.app.plots.figure_style import legend_outside, thin_tick_labels
+from robotol.app.plots.figure_style import legend_outside, thin_tick_labels, wrap_axis_label
 
 Array = NDArray[np.float64]
 
@@ -49,9 +49,12 @@ OUTSIDE_COLOUR = "#d62728"
 #: The worst point: orange with a black edge, visible on white and on a dark palette.
 WORST_COLOUR = "#ff9900"
 SPHERE_COLOUR = "#7f7f7f"
+ZERO_COLOUR = "#808080"
 BEFORE_COLOUR = "#9ecae1"
 AFTER_COLOUR = "#08519c"
 
+#: Scale of the 3-D box in its axes: below 1 leaves room for the ΔZ label in a narrow plot.
+SPHERE_ZOOM = 0.8
 #: Most points a 3-D scatter shows (more only slow the drawing down).
 SCATTER_LIMIT = 20_000
 
@@ -206,7 +209,7 @@ def plot_sphere_scatter(
     ax.set_zlabel("ΔZ [mm]")
     artists = SphereScatter(ax, sphere, inside, outside, worst_artist)
     update_sphere_scatter(artists, nominal, points, radius, outside_mask, worst=worst, title=title)
-    ax.legend(loc="upper left", fontsize="small", markerscale=1)
+    legend_outside(ax)  # below the figure: inside, it hides the sphere's top
     return artists
 
 
@@ -236,7 +239,7 @@ def update_sphere_scatter(
     ax.set_xlim(-extent, extent)
     ax.set_ylim(-extent, extent)
     ax.set_zlim(-extent, extent)
-    ax.set_box_aspect((1.0, 1.0, 1.0))
+    ax.set_box_aspect((1.0, 1.0, 1.0), zoom=SPHERE_ZOOM)
     if title is not None:
         ax.set_title(title, fontsize="medium")
 
@@ -380,7 +383,7 @@ def plot_ranked_contributions(ax: Axes, names: Sequence[str], worst_case: ArrayL
     names : sequence of str, length P
     worst_case : array-like, shape (P,)
         One-at-a-time distances (each parameter alone at its worst limit), mm:
-        the bars, as % of their sum, labelled with the value.
+        the bars, as % of their sum; each tick label is the name and its % share.
     linear : array-like, shape (P,)
         ``‖J_k‖ h_k``, mm: drawn as a tick at its % of its own sum.
     """
@@ -395,18 +398,20 @@ def plot_ranked_contributions(ax: Axes, names: Sequence[str], worst_case: ArrayL
         return 100.0 * values[order] / total if total > 0 else np.zeros(len(order))
 
     share, linear_share = percent(wc), percent(lin)
-    positions = np.arange(len(order))
-    bars = ax.barh(positions, share, color=AFTER_COLOUR, height=0.7, label="one at a time")
-    ax.bar_label(bars, labels=[f"{v:.0f} %" for v in share], fontsize="x-small", padding=2)
+    positions = np.arange(len(order), dtype=float)
+    ax.barh(positions, share, color=AFTER_COLOUR, height=0.7, label="one at a time")
     ax.scatter(linear_share, positions, marker="|", s=90, linewidths=1.5, color=BEFORE_COLOUR, zorder=3,
                label="linear")
     ax.plot(np.cumsum(share), positions, color=OUTSIDE_COLOUR, marker="o", markersize=3, linewidth=1.0,
             label="cumulative")
-    ax.set_yticks(positions, [names[i] for i in order])
+    # Each share beside its name: at the bar's end it would sit on the cumulative line.
+    ax.set_yticks(positions, [f"{names[i]}  {v:.0f} %" for i, v in zip(order, share, strict=True)])
     ax.invert_yaxis()
     thin_tick_labels(ax, "y")
     ax.set_xlim(0.0, 105.0)
-    ax.set_xlabel("share of the worst case [%]")
+    spec = ax.get_subplotspec()
+    if spec is None or spec.is_last_row():  # stacked charts share one x label, at the bottom
+        ax.set_xlabel("share of the worst case [%]")
     ax.grid(axis="x", linewidth=0.3, alpha=0.6)
     legend_outside(ax)
     if title is not None:
@@ -476,7 +481,7 @@ def plot_tolerance_bars(
     after_bars = ax.bar(x + (width / 2 if before_arr is not None else 0.0),
                         after_arr[:, 1] - after_arr[:, 0], width, bottom=after_arr[:, 0],
                         color=AFTER_COLOUR, label=labels[1])
-    zero = ax.axhline(0.0, color="black", linewidth=0.6)
+    zero = ax.axhline(0.0, color=ZERO_COLOUR, linewidth=0.8)  # mid-grey: seen on white and dark axes
     ax.set_xticks(x, list(names))
     ax.set_ylabel(f"deviation [{unit}]")
     ax.set_xlim(-0.6, count - 0.4)
@@ -573,7 +578,7 @@ def plot_grouped_bars(
                                  linewidth=1.2, label=name)
     ax.set_xticks(x, list(labels))
     ax.set_xlim(-0.6, count - 0.4)
-    ax.set_ylabel(ylabel)
+    ax.set_ylabel(wrap_axis_label(ylabel))
     if xlabel:
         ax.set_xlabel(xlabel)
     ax.grid(axis="y", linewidth=0.3, alpha=0.6)

@@ -68,19 +68,53 @@ def legend_outside(ax: Axes) -> None:
         legend.remove()
     for handle, label in zip(handles, labels, strict=True):
         entries.setdefault(label, handle)
-    # Rows that fit a narrow plot (about 30 characters each).
-    columns = max(1, min(len(entries), 4, 30 // max(len(label) + 4 for label in entries)))
     figure.legend(list(entries.values()), list(entries), loc="outside lower center",
-                  ncols=columns, fontsize="small", frameon=False)
+                  ncols=legend_columns(list(entries)), fontsize="small", frameon=False,
+                  columnspacing=1.0, handlelength=1.5, handletextpad=0.5)
+
+
+#: Characters a legend row may hold: its entries fit a plot 330 px wide (a 1024 px window).
+LEGEND_ROW_CHARACTERS = 42
+#: What a legend entry costs besides its text (handle, padding, spacing), in characters.
+LEGEND_ENTRY_CHARACTERS = 6
+
+
+def legend_columns(labels: list[str]) -> int:
+    """Columns of a legend below a narrow figure: the most (≤ 4) whose widest entries fit one row."""
+    widths = sorted((len(label) + LEGEND_ENTRY_CHARACTERS for label in labels), reverse=True)
+    columns = 1
+    for n in range(2, min(len(widths), 4) + 1):
+        if sum(widths[:n]) <= LEGEND_ROW_CHARACTERS:
+            columns = n
+    return columns
+
+
+#: Characters of x tick labels (each plus a gap) a narrow plot holds side by side at x-small size.
+X_TICK_CHARACTERS = 40
+#: An axis label longer than this puts its unit on a second line (short, wide charts).
+AXIS_LABEL_CHARACTERS = 16
+
+
+def wrap_axis_label(label: str) -> str:
+    """``"largest distance\n[mm]"`` for a long label with a unit, so a short chart's y label fits."""
+    if len(label) <= AXIS_LABEL_CHARACTERS or " [" not in label:
+        return label
+    head, _, unit = label.rpartition(" [")
+    return f"{head}\n[{unit}"
 
 
 def thin_tick_labels(ax: Axes, axis: str) -> None:
-    """Keep many categorical tick labels apart: a smaller font, and x labels turned 45°."""
+    """Keep many categorical tick labels apart: a smaller font, and long x labels turned 45°.
+
+    Short x labels (pose numbers, parameter ids) stay upright while they fit a
+    narrow plot side by side (:data:`X_TICK_CHARACTERS`).
+    """
     ticks = ax.get_xticklabels() if axis == "x" else ax.get_yticklabels()
     if len(ticks) <= DENSE_TICKS:
         return
     ax.tick_params(axis=axis, labelsize="x-small")
-    if axis == "x":
+    longest = max(len(label.get_text()) for label in ticks)
+    if axis == "x" and len(ticks) * (longest + 1) > X_TICK_CHARACTERS:
         for label in ticks:
             label.set_rotation(45)
             label.set_horizontalalignment("right")

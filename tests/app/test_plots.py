@@ -304,7 +304,9 @@ def test_ranked_contributions_put_the_largest_share_on_top_with_the_cumulative_l
     order = plot_ranked_contributions(ax, names, [0.1, 0.4, 0.2, 0.3], [0.1, 0.35, 0.25, 0.3])
     _render(fig)
     assert [names[i] for i in order] == ["a2", "q4", "q3", "d1"]
-    assert [t.get_text() for t in ax.get_yticklabels()] == ["a2", "q4", "q3", "d1"]
+    # Each name with its share (40 % of the one-at-a-time sum 1.0 mm, …), not a label on the bar.
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["a2  40 %", "q4  30 %", "q3  20 %", "d1  10 %"]
+    assert not [t for t in ax.texts if t.get_text().endswith("%")]
     widths = [p.get_width() for p in ax.containers[0].patches]
     np.testing.assert_allclose(widths, [40.0, 30.0, 20.0, 10.0])
     cumulative = [line for line in ax.get_lines() if line.get_label() == "cumulative"][0]
