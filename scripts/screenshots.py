@@ -12,7 +12,7 @@ delta design), exactly as a user would from the Run menu. Files:
 window size (when every tab is taken). ``--sizes`` adds every tab at each of
 :data:`SCREEN_SIZES` (``<sample>-<tab>-1024x700.png``, …), and for robot A also
 in the dark palette (``…-1024x700-dark.png``): the screens the window must fit; at
-these sizes a panel's other plot tabs are taken too (``robot-a-results-distances-1024x700.png``).
+1024×700 a panel's other plot tabs are taken too (``robot-a-results-distances-1024x700.png``).
 ``--dark`` takes the dark ones of every sample (to look at them; the README shows robot A's).
 """
 
@@ -108,7 +108,8 @@ def _grab_sizes(app: QApplication, window, name: str, out: Path, tabs: set[str] 
             window.resize(width, height)
             _settle(app)
             suffix = f"{width}x{height}" + ("-dark" if palette else "")
-            saved += _grab_tabs(app, window, name, out, tabs, suffix=suffix, plots=True)
+            saved += _grab_tabs(app, window, name, out, tabs, suffix=suffix,
+                                plots=(width, height) == SCREEN_SIZES[0])
         if palette:
             window.action_dark.trigger()
     window.resize(*SIZE)

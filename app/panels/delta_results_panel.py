@@ -80,7 +80,7 @@ class DeltaResultsPanel(QWidget):
         main = QSplitter(Qt.Orientation.Horizontal)
         main.addWidget(left)
         main.addWidget(self.canvas)
-        main.setSizes([850, 650])
+        main.setSizes([950, 550])  # the tables' key columns fit 1024 px; the bars need less
         layout = QVBoxLayout(self)
         layout.addWidget(self.summary)
         layout.addWidget(main, 1)
@@ -141,28 +141,30 @@ class DeltaResultsPanel(QWidget):
         fill_table(self.tolerances, ["tolerance", "t [mm]", "lower [mm]", "upper [mm]", "C_Pd",
                                      share_header, "at bound"], rows)
 
+        # The verdict's columns first (f of both models, pass), the pose and its σ after: they fit 1024 px.
         pose_rows = []
         for k, pose in enumerate(check["poses"]):
-            row: list[Any] = [str(k + 1)]
-            row += [(f"{v:.2f}", v) for v in pose["xyz"]]
-            for model_name in ("centroid", "closed_loop"):
-                row += [(f"{v:.6f}", v) for v in pose["sigma"][model_name]]
             f_gov, f_other = pose["f"][f_key], pose["f"][other_key]
             ratio_k = f_other / f_gov if f_gov > 0 else float("nan")
             passed_k = pose.get("passed", f_gov <= check["f_max"] * (1 + 1e-9))
-            row += [(f"{pose['f']['centroid']:.6f}", pose["f"]["centroid"]),
-                    (f"{pose['f']['closed_loop']:.6f}", pose["f"]["closed_loop"]),
-                    (f"{ratio_k:.2f}", ratio_k),
-                    "pass" if passed_k else "FAIL",
-                    "binding" if k in active_poses else ""]
+            row: list[Any] = [str(k + 1),
+                              (f"{pose['f']['centroid']:.6f}", pose["f"]["centroid"]),
+                              (f"{pose['f']['closed_loop']:.6f}", pose["f"]["closed_loop"]),
+                              (f"{ratio_k:.2f}", ratio_k),
+                              "pass" if passed_k else "FAIL",
+                              "binding" if k in active_poses else ""]
+            row += [(f"{v:.2f}", v) for v in pose["xyz"]]
+            for model_name in ("centroid", "closed_loop"):
+                row += [(f"{v:.6f}", v) for v in pose["sigma"][model_name]]
             pose_rows.append(row)
-        fill_table(self.poses, ["pose", "x [mm]", "y [mm]", "z [mm]",
-                                "σx centroid [mm]", "σy centroid [mm]", "σz centroid [mm]",
-                                "σx closed loop [mm]", "σy closed loop [mm]", "σz closed loop [mm]",
-                                "f centroid [mm]", "f closed loop [mm]",
+        fill_table(self.poses, ["pose", "f centroid [mm]", "f closed loop [mm]",
                                 f"ratio {'Eq. 19' if other_key == 'centroid' else 'loop'} / governing",
                                 f"pass ({'closed loop' if f_key == 'closed_loop' else 'Eq. 19'})",
-                                ""], pose_rows)
+                                "binding", "x [mm]", "y [mm]", "z [mm]",
+                                "σx centroid [mm]", "σy centroid [mm]", "σz centroid [mm]",
+                                "σx closed loop [mm]", "σy closed loop [mm]", "σz closed loop [mm]"],
+                   pose_rows)
+        self.poses.horizontalHeader().setStretchLastSection(False)
         self.poses.setToolTip(f"The {MODEL_LABELS.get(model, model)} decides pass/FAIL; the "
                               f"{MODEL_LABELS.get(other_key, other_key)} is not used for the verdict.")
         self._draw(doc, items, share_pose)

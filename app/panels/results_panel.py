@@ -25,7 +25,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from PySide6.QtCore import QItemSelectionModel, Qt, QTimer, Signal
+from PySide6.QtCore import QEvent, QItemSelectionModel, QObject, Qt, QTimer, Signal
 from PySide6.QtGui import QFont, QShowEvent
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -149,6 +149,10 @@ class ResultsPanel(QWidget):
         self.summary.setWordWrap(False)
         # No stretched last column: it is a joint (q6), and a wide one reads as a gap in the table.
         self.summary.horizontalHeader().setStretchLastSection(False)
+        # Compact rows, as in the combinations table: ten poses in view at 1024 × 700 need no scrolling.
+        self.summary.verticalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Fixed)
+        self.summary.verticalHeader().setDefaultSectionSize(self.fontMetrics().height() + 6)
+        self.summary.viewport().installEventFilter(self)  # the pose shown stays in view on resizes
 
         self.model = CombinationsModel(self)
         self.table = QTableView()
@@ -268,6 +272,15 @@ class ResultsPanel(QWidget):
         """Stop preparing a pose (the window closes)."""
         if self._view_runner is not None:
             self._view_runner.shutdown()
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:
+        if watched is self.summary.viewport() and event.type() == QEvent.Type.Resize:
+            QTimer.singleShot(0, self._keep_pose_in_view)  # once the scroll bars know the new size
+        return super().eventFilter(watched, event)
+
+    def _keep_pose_in_view(self) -> None:
+        if 0 <= self._pose < self.summary.rowCount():
+            self.summary.scrollTo(self.summary.model().index(self._pose, 0))
 
     def showEvent(self, event: QShowEvent) -> None:
         super().showEvent(event)

@@ -37,6 +37,7 @@ from matplotlib.container import BarContainer
 from matplotlib.contour import ContourSet
 from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Path3DCollection
 from numpy.typing import ArrayLike, NDArray
 
@@ -207,6 +208,8 @@ def plot_sphere_scatter(
     ax.set_xlabel("ΔX [mm]")
     ax.set_ylabel("ΔY [mm]")
     ax.set_zlabel("ΔZ [mm]")
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):  # about five ticks: more crowd the foreshortened axes
+        axis.set_major_locator(MaxNLocator(nbins=4))
     artists = SphereScatter(ax, sphere, inside, outside, worst_artist)
     update_sphere_scatter(artists, nominal, points, radius, outside_mask, worst=worst, title=title)
     legend_outside(ax)  # below the figure: inside, it hides the sphere's top

@@ -71,8 +71,13 @@ def _overlapping(labels: list[Text]) -> list[tuple[str, str]]:
             if first.overlaps(second)]
 
 
-def test_sphere_scatter_keeps_its_axis_labels_title_and_legend_inside_a_narrow_plot():
-    figure = _figure(NARROW)
+#: The plot area at 1600 × 1000.
+LARGE = (5.9, 8.1)
+
+
+@pytest.mark.parametrize("size", [NARROW, LARGE])
+def test_sphere_scatter_keeps_its_axis_labels_title_and_legend_inside_a_narrow_plot(size):
+    figure = _figure(size)
     points = np.random.default_rng(0).normal(scale=0.4, size=(400, 3))
     outside = np.linalg.norm(points, axis=1) > 1.0
     artists = plot_sphere_scatter(figure.add_subplot(projection="3d"), np.zeros(3), points, 1.0, outside,
@@ -84,6 +89,12 @@ def test_sphere_scatter_keeps_its_axis_labels_title_and_legend_inside_a_narrow_p
     assert {t.get_text() for t in legend.get_texts()} == {"inside r", "outside r", "worst"}
     drawn = {t.get_text() for t in _drawn_texts(figure)}
     assert {"ΔX [mm]", "ΔY [mm]", "ΔZ [mm]"} <= drawn
+    shown = {id(t) for t in _drawn_texts(figure)}
+    ax = artists.ax
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        ticks = [t for t in axis.get_ticklabels() if id(t) in shown]
+        assert 3 <= len(ticks) <= 6
+        assert not _overlapping(ticks + [axis.label]), axis.label.get_text()
 
 
 def test_stacked_ranked_contributions_of_twelve_parameters_neither_clip_nor_overlap():

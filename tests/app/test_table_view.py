@@ -199,7 +199,6 @@ def test_result_table_copies_its_selection_with_headers(qtbot):
 @pytest.fixture(scope="module")
 def results():
     """A check, a workspace verification, an allocation and a family transfer of robot A, small but real."""
-    from dataclasses import replace
 
     from robotol.core.allocation import allocate
     from robotol.core.check import check_study
@@ -207,7 +206,7 @@ def results():
     from robotol.core.workspace import verify_workspace
 
     project = load_project("sample:robot-a")
-    study = replace(project.main, poses=project.main.poses[:2])
+    study = project.main  # ten poses: more than the summary shows at 1024 x 700
     verified = verify_workspace(study, samples=200, levels=2, map_steps=9)
     family = transfer_family(study, load_project("sample:robot-family").studies, levels=2)
     return (study, check_study(study, levels=2, keep_distances=True), verified,
@@ -268,11 +267,22 @@ def test_the_window_fits_small_screens_with_every_panel_built(qtbot, window, res
 @pytest.mark.parametrize("dark", [False, True])
 def test_key_columns_are_in_view_without_scrolling(qtbot, window, results, size, dark):
     """Each result table's key columns end inside its viewport: no horizontal scroll needed."""
-    from PySide6.QtWidgets import QApplication
-
-    _fill_every_panel(window, results)
     if dark:
         window.action_dark.trigger()
+    try:
+        _check_key_columns_in_view(qtbot, window, results, size)
+    finally:
+        if dark:
+            window.set_dark_palette(False)  # the application's palette outlives the window
+
+
+def _check_key_columns_in_view(qtbot, window, results, size):
+    from PySide6.QtWidgets import QApplication
+
+    window.resize(1600, 1000)  # results arrive on a large screen, the window then shrinks
+    window.show_tab("Results")
+    _fill_every_panel(window, results)
+    qtbot.waitUntil(lambda: window.size().width() == 1600, timeout=2000)
     window.resize(*size)
     qtbot.waitUntil(lambda: window.size().width() == size[0], timeout=2000)
     hidden = {}
@@ -288,6 +298,20 @@ def test_key_columns_are_in_view_without_scrolling(qtbot, window, results, size,
             if out:
                 hidden[f"{tab}.{attribute}"] = out
     assert not hidden, f"at {size[0]}x{size[1]} these key columns need scrolling: {hidden}"
+    # The pose shown (the worst) is a row in view of the summary.
+    window.show_tab("Results")
+    summary = window.results_panel.panel.summary
+    worst = results[1].worst_pose
+    assert summary.currentRow() == worst
+
+    def in_view() -> bool:
+        return summary.viewport().rect().contains(summary.visualRect(summary.model().index(worst, 0)))
+
+    qtbot.waitUntil(in_view, timeout=2000)
+    summary.verticalScrollBar().setValue(0)  # scrolled away (at 1024 x 700), then the window is resized
+    assert in_view() == (size == (1280, 800))
+    window.resize(size[0], size[1] - 20)
+    qtbot.waitUntil(in_view, timeout=2000)
 
 
 def test_delete_in_split_lower_upper_columns_clears_that_side(qtbot, window):
