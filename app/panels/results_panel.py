@@ -25,7 +25,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from PySide6.QtCore import QItemSelectionModel, Qt, QTimer, Signal
+from PySide6.QtCore import QEvent, QItemSelectionModel, QObject, Qt, QTimer, Signal
 from PySide6.QtGui import QFont, QShowEvent
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -72,6 +72,8 @@ from robotol.core.scope import survey_phrase
 
 #: Pose views kept (each holds every tool point of its pose).
 CACHED_VIEWS = 3
+#: The summary's first joint column (after pose, max distance, outside, %, verdict, combinations).
+SUMMARY_JOINTS = 6
 
 
 def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetItem:
@@ -144,7 +146,13 @@ class ResultsPanel(QWidget):
         self.summary.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.summary.verticalHeader().setVisible(False)
         self.summary.setAlternatingRowColors(True)
-        self.summary.horizontalHeader().setStretchLastSection(True)
+        self.summary.setWordWrap(False)
+        # No stretched last column: it is a joint (q6), and a wide one reads as a gap in the table.
+        self.summary.horizontalHeader().setStretchLastSection(False)
+        # Compact rows, as in the combinations table: ten poses in view at 1024 × 700 need no scrolling.
+        self.summary.verticalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Fixed)
+        self.summary.verticalHeader().setDefaultSectionSize(self.fontMetrics().height() + 6)
+        self.summary.viewport().installEventFilter(self)  # the pose shown stays in view on resizes
 
         self.model = CombinationsModel(self)
         self.table = QTableView()
@@ -265,6 +273,15 @@ class ResultsPanel(QWidget):
         if self._view_runner is not None:
             self._view_runner.shutdown()
 
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:
+        if watched is self.summary.viewport() and event.type() == QEvent.Type.Resize:
+            QTimer.singleShot(0, self._keep_pose_in_view)  # once the scroll bars know the new size
+        return super().eventFilter(watched, event)
+
+    def _keep_pose_in_view(self) -> None:
+        if 0 <= self._pose < self.summary.rowCount():
+            self.summary.scrollTo(self.summary.model().index(self._pose, 0))
+
     def showEvent(self, event: QShowEvent) -> None:
         super().showEvent(event)
         owed, self._pose_owed = self._pose_owed, None
@@ -342,7 +359,7 @@ class ResultsPanel(QWidget):
         main = QSplitter(Qt.Orientation.Horizontal)
         main.addWidget(left)
         main.addWidget(right)
-        main.setStretchFactor(0, 5)  # the tables get 5/8: the summary's verdict column fits 1280 px
+        main.setStretchFactor(0, 5)  # the tables get 5/8
         main.setStretchFactor(1, 3)
         main.setSizes([1000, 600])
         left.setSizes([300, 600])
@@ -359,8 +376,10 @@ class ResultsPanel(QWidget):
         dof = study.robot.dof
         unit = self._angle_unit
         revolute = [joint.joint_type == "revolute" for joint in study.robot.joints]
-        headers = ["pose", *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof)),
-                   "combinations", "max distance [mm]", "outside", "outside [%]", "verdict"]
+        # The answers first (pose, largest distance, outside, verdict), the pose's joints last: the key
+        # columns stay in view at 1024 px; the joints are on the Poses sheet with every digit.
+        headers = ["pose", "max distance [mm]", "outside", "outside [%]", "verdict", "combinations",
+                   *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof))]
         self.summary.blockSignals(True)
         self.summary.clear()
         self.summary.setColumnCount(len(headers))
@@ -368,22 +387,21 @@ class ResultsPanel(QWidget):
         self.summary.setRowCount(len(result.poses))
         for row, pose in enumerate(result.poses):
             self.summary.setItem(row, 0, _numeric_item(str(row + 1)))
-            for j, value in enumerate(pose.q):
-                shown = units.to_shown(value, revolute[j], unit)
-                # Compact (the Poses sheet has every digit), so the verdict columns fit 1280 px.
-                digits = 2 if revolute[j] and unit == "deg" else 4
-                self.summary.setItem(row, 1 + j, _numeric_item(f"{shown:.{digits}f}", shown))
-            self.summary.setItem(row, dof + 1, _numeric_item(f"{pose.combinations:,}"))
-            self.summary.setItem(row, dof + 2, _numeric_item(f"{pose.max_distance:.6f}", pose.max_distance))
-            self.summary.setItem(row, dof + 3, _numeric_item(f"{pose.outside:,}", pose.outside))
-            self.summary.setItem(row, dof + 4, _numeric_item(f"{pose.outside_percent:.3f}",
-                                                             pose.outside_percent))
+            self.summary.setItem(row, 1, _numeric_item(f"{pose.max_distance:.6f}", pose.max_distance))
+            self.summary.setItem(row, 2, _numeric_item(f"{pose.outside:,}", pose.outside))
+            self.summary.setItem(row, 3, _numeric_item(f"{pose.outside_percent:.3f}",
+                                                       pose.outside_percent))
             verdict = QTableWidgetItem("pass" if pose.passed else "FAIL")
             verdict.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
             verdict.setTextAlignment(Qt.AlignmentFlag.AlignCenter)
             verdict.setForeground(PASS_COLOUR if pose.passed else FAIL_COLOUR)
             verdict.setBackground(PASS_BACKGROUND if pose.passed else FAIL_BACKGROUND)
-            self.summary.setItem(row, dof + 5, verdict)
+            self.summary.setItem(row, 4, verdict)
+            self.summary.setItem(row, 5, _numeric_item(f"{pose.combinations:,}"))
+            for j, value in enumerate(pose.q):
+                shown = units.to_shown(value, revolute[j], unit)
+                digits = 2 if revolute[j] and unit == "deg" else 4  # compact: the Poses sheet has every digit
+                self.summary.setItem(row, SUMMARY_JOINTS + j, _numeric_item(f"{shown:.{digits}f}", shown))
             worst = ", ".join(f"{pid} {dev:+.6g}" for pid, dev in pose.worst.items())
             for column in range(len(headers)):
                 self.summary.item(row, column).setToolTip(f"worst combination: {worst}")
