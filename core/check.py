@@ -25,6 +25,11 @@ an inner dimension of 5 (a meet-in-the-middle evaluation, exact: nothing is
 linearised, and the small terms keep rounding at ~1e-12 mm). The split is
 chosen to balance the two sides; blocks bound the memory.
 
+With an orientation limit (``max_angle``) the rotation error's trace of every
+combination is again a prefix-times-suffix product, with an inner dimension of 9
+(:mod:`robotol.core.rotation_split`); a combination fails if it lies outside r
+or turns the tool frame by more than the limit.
+
 Units: mm and rad.
 """
 
@@ -42,12 +47,20 @@ from robotol.core.errors import RoboTolError
 from robotol.core.kinematics import (
     chain_motions,
     elementary_matrices,
+    forward,
+    orientation_jacobian,
     parameter_jacobian,
-    tool_position,
 )
 from robotol.core.limits import MAX_LEVELS
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report, wrap_progress
+from robotol.core.rotation_split import (
+    RotationSplit,
+    angle_of_gap,
+    gap_of_angle,
+    rotation_angle,
+    rotation_split,
+)
 
 Array = NDArray[np.float64]
 
@@ -159,6 +172,7 @@ class _SplitChain:
     w: Array  # (Np, 3) w_i
     ds: Array  # (Ns, 3) Δs_j
     e: Array  # (Ns,) |Δs_j|²
+    orientation: RotationSplit | None = None  # the rotation errors' split (with an angle limit)
 
     @property
     def n_prefix(self) -> int:
@@ -207,7 +221,8 @@ def _best_split(sizes: Sequence[int]) -> int:
     return best
 
 
-def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid) -> _SplitChain:
+def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
+                 orientation: bool = False) -> _SplitChain:
     motions = chain_motions(robot)
     variants = _motion_variants(robot, q, grid)
     split = _best_split([len(v) for v in variants])
@@ -227,11 +242,16 @@ def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid) 
     tool_point = tool @ np.array([*robot.tool, 1.0])
     suffix = tool_point[None]
     suffix_nominal = tool_point.copy()
+    suffix_rotations = tool[None, :3, :3]
+    suffix_rotation = tool[:3, :3]
     for k in range(len(motions) - 1, split - 1, -1):
         mats = elementary_matrices(motions[k].kind, motions[k].axis, variants[k])
         suffix = np.einsum("vab,nb->vna", mats, suffix).reshape(-1, 4)
-        suffix_nominal = elementary_matrices(
-            motions[k].kind, motions[k].axis, nominal_values[k]) @ suffix_nominal
+        nominal_matrix = elementary_matrices(motions[k].kind, motions[k].axis, nominal_values[k])
+        suffix_nominal = nominal_matrix @ suffix_nominal
+        if orientation:
+            suffix_rotations = (mats[:, None, :3, :3] @ suffix_rotations[None]).reshape(-1, 3, 3)
+            suffix_rotation = nominal_matrix[:3, :3] @ suffix_rotation
 
     p0 = (prefix_nominal @ suffix_nominal)[:3]
     rotations = prefix[:, :3, :3]
@@ -241,6 +261,8 @@ def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid) 
     return _SplitChain(
         nominal=p0, rotations=rotations, u=u, c=np.einsum("ka,ka->k", w, w), w=w,
         ds=ds, e=np.einsum("ka,ka->k", ds, ds),
+        orientation=rotation_split(rotations, prefix_nominal[:3, :3], suffix_rotations,
+                                   suffix_rotation) if orientation else None,
     )
 
 
@@ -265,6 +287,18 @@ class PoseCheck:
         Nominal tool point, mm.
     distances : ndarray or None
         Distance of every combination (only with ``keep_distances=True``), mm.
+    angle_limit : float or None
+        The orientation limit the check ran with, rad (None: position only; then every
+        angle field is None).
+    max_angle : float or None
+        Largest angle of a combination's tool-frame rotation error ``R_nomᵀ·R``, rad.
+    outside_angle : int or None
+        Combinations turned by more than the limit (``outside`` counts a combination
+        failing either limit once).
+    worst_angle, worst_angle_index : dict, int or None
+        Deviations (mm / rad) and index of the combination with the largest angle.
+    angles : ndarray or None
+        Angle of every combination (``keep_distances=True`` with a limit), rad.
     """
 
     q: tuple[float, ...]
@@ -278,15 +312,21 @@ class PoseCheck:
     worst_point: tuple[float, float, float]
     distances: Array | None = field(default=None, repr=False, compare=False)
     split: tuple[int, int] = (1, 1)
+    angle_limit: float | None = None
+    max_angle: float | None = None
+    outside_angle: int | None = None
+    worst_angle: dict[str, float] | None = None
+    worst_angle_index: int | None = None
+    angles: Array | None = field(default=None, repr=False, compare=False)
 
     @property
     def outside_percent(self) -> float:
-        """Share of the combinations outside r, in percent."""
+        """Share of the combinations outside r (or beyond the angle limit), in percent."""
         return 100.0 * self.outside / self.combinations if self.combinations else 0.0
 
     @property
     def passed(self) -> bool:
-        """True if no combination lies outside r (Eq. 6)."""
+        """True if no combination lies outside r (Eq. 6) or beyond the angle limit."""
         return self.outside == 0
 
     def to_dict(self) -> dict[str, Any]:
@@ -301,6 +341,9 @@ class PoseCheck:
             "worst": dict(self.worst),
             "nominal": list(self.nominal),
             "worst_point": list(self.worst_point),
+            "max_angle": self.max_angle,
+            "outside_angle": self.outside_angle,
+            "worst_angle": None if self.worst_angle is None else dict(self.worst_angle),
         }
 
 
@@ -313,6 +356,8 @@ class CheckResult:
     levels: int
     poses: tuple[PoseCheck, ...]
     parameters: tuple[str, ...] = ()
+    #: The orientation limit, rad (None: position only).
+    angle_limit: float | None = None
 
     @property
     def nothing_to_verify(self) -> bool:
@@ -342,13 +387,31 @@ class CheckResult:
         return int(np.argmax([p.max_distance for p in self.poses])) if self.poses else -1
 
     @property
+    def max_angle(self) -> float | None:
+        """Largest rotation-error angle over all poses, rad (None without an angle limit)."""
+        angles = [p.max_angle for p in self.poses if p.max_angle is not None]
+        return max(angles) if angles else None
+
+    @property
+    def worst_angle_pose(self) -> int | None:
+        """Index of the pose with the largest angle (None without an angle limit)."""
+        angles = [-1.0 if p.max_angle is None else p.max_angle for p in self.poses]
+        return int(np.argmax(angles)) if self.max_angle is not None else None
+
+    @property
+    def outside_angle(self) -> int | None:
+        """Combinations beyond the angle limit, summed over the poses (None without a limit)."""
+        counts = [p.outside_angle for p in self.poses if p.outside_angle is not None]
+        return sum(counts) if counts else None
+
+    @property
     def combinations(self) -> int:
         """Combinations checked, summed over the poses."""
         return sum(p.combinations for p in self.poses)
 
     @property
     def outside(self) -> int:
-        """Combinations outside r, summed over the poses."""
+        """Combinations outside r or beyond the angle limit, summed over the poses."""
         return sum(p.outside for p in self.poses)
 
     def failing_poses(self) -> list[int]:
@@ -364,6 +427,8 @@ class CheckResult:
             "passed": self.passed,
             "verdict": self.verdict,
             "max_distance": self.max_distance,
+            "max_angle": self.max_angle,
+            "angle_limit": self.angle_limit,
             "parameters": list(self.parameters),
             "poses": [p.to_dict() for p in self.poses],
         }
@@ -381,6 +446,7 @@ def scan_pose(
     keep_distances: bool = False,
     max_combinations: int = DEFAULT_MAX_COMBINATIONS,
     progress: ProgressCallback | None = None,
+    max_angle: float | None = None,
 ) -> PoseCheck:
     """Exact combination check at one pose (serial paper Eqs. 5–6).
 
@@ -400,17 +466,28 @@ def scan_pose(
         Refuse with :class:`TooManyCombinations` above this count.
     progress : callable, optional
         ``progress(done, total) -> bool`` in combinations; False cancels.
+    max_angle : float, optional
+        Orientation limit, rad: every combination's tool-frame rotation error is
+        evaluated too, and a combination beyond it counts as outside.
     """
+    if max_angle is not None and not 0 < max_angle <= math.pi:
+        raise ValueError(f"max_angle must be > 0 and <= pi rad, got {max_angle}")
     q_tuple = tuple(float(v) for v in q)
     if len(q_tuple) != robot.dof:
         raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
     grid = combination_grid(robot, levels, max_combinations=max_combinations)
     total = grid.count
-    chain = _split_chain(robot, q_tuple, grid)
+    chain = _split_chain(robot, q_tuple, grid, orientation=max_angle is not None)
     n_p, n_s = chain.n_prefix, chain.n_suffix
     col_block = min(n_s, BLOCK_ELEMENTS)
     row_block = max(1, BLOCK_ELEMENTS // col_block)
     r2 = radius * radius
+    turn = chain.orientation
+    gap_limit = gap_of_angle(max_angle) if max_angle is not None else 0.0
+    best_gap, best_gap_index, outside_angle = -1.0, 0, 0
+    angles = np.empty(total) if keep_distances and turn is not None else None
+    size = min(n_p, row_block) * col_block if turn is not None else 0
+    gap_buffer, flag_buffer = np.empty(size), np.empty((2, size), dtype=bool)
     best = -1.0
     best_index = 0
     outside = 0
@@ -427,17 +504,39 @@ def scan_pose(
                 best = float(d2.flat[flat])
                 i, j = divmod(flat, d2.shape[1])
                 best_index = (rows.start + i) * n_s + cols.start + j
-            outside += int(np.count_nonzero(d2 > r2))
+            if turn is None:
+                outside += int(np.count_nonzero(d2 > r2))
+            else:  # preallocated blocks: a fresh array per block costs more than the product
+                shape = d2.shape
+                gaps = turn.gaps(rows, cols, out=gap_buffer[:d2.size].reshape(shape))
+                flat = int(np.argmax(gaps))
+                if gaps.flat[flat] > best_gap:
+                    best_gap = float(gaps.flat[flat])
+                    i, j = divmod(flat, gaps.shape[1])
+                    best_gap_index = (rows.start + i) * n_s + cols.start + j
+                beyond = np.greater(gaps, gap_limit, out=flag_buffer[0, :d2.size].reshape(shape))
+                outside_angle += int(np.count_nonzero(beyond))
+                far = np.greater(d2, r2, out=flag_buffer[1, :d2.size].reshape(shape))
+                outside += int(np.count_nonzero(np.logical_or(beyond, far, out=beyond)))
+                if angles is not None:
+                    _store(angles, angle_of_gap(gaps), rows, cols, n_p, n_s)
             if distances is not None:
-                block = np.sqrt(d2)
-                if cols.start == 0 and cols.stop == n_s:
-                    distances[rows.start * n_s: rows.stop * n_s] = block.reshape(-1)
-                else:
-                    distances.reshape(n_p, n_s)[rows, cols] = block
+                _store(distances, np.sqrt(d2), rows, cols, n_p, n_s)
             done += d2.size
             report(progress, done, total)
     worst_deviation = grid.deviations([best_index])[0]
     worst_point = chain.points(np.array([best_index]))[0]
+    angle_fields: dict[str, Any] = {}
+    if turn is not None:
+        angle_fields = {
+            "angle_limit": float(max_angle),  # type: ignore[arg-type]
+            "max_angle": float(angle_of_gap(best_gap)),
+            "outside_angle": outside_angle,
+            "worst_angle": {pid: float(v) for pid, v in zip(
+                grid.parameters, grid.deviations([best_gap_index])[0], strict=True)},
+            "worst_angle_index": int(best_gap_index),
+            "angles": angles,
+        }
     return PoseCheck(
         q=q_tuple,
         radius=float(radius),
@@ -450,7 +549,16 @@ def scan_pose(
         worst_point=tuple(float(v) for v in worst_point),  # type: ignore[arg-type]
         distances=distances,
         split=(n_p, n_s),
+        **angle_fields,
     )
+
+
+def _store(values: Array, block: Array, rows: slice, cols: slice, n_p: int, n_s: int) -> None:
+    """Write one block of a per-combination array (C order over prefix × suffix)."""
+    if cols.start == 0 and cols.stop == n_s:
+        values[rows.start * n_s: rows.stop * n_s] = block.reshape(-1)
+    else:
+        values.reshape(n_p, n_s)[rows, cols] = block
 
 
 def combination_points(
@@ -474,7 +582,8 @@ def check_study(
 ) -> CheckResult:
     """Exact combination check at every survey pose of ``study`` (serial paper §VI).
 
-    ``progress`` sees the whole job as 1000 steps; False cancels.
+    ``progress`` sees the whole job as 1000 steps; False cancels. With the study's
+    orientation limit (``study.max_angle``) every combination's angle is checked too.
     """
     if not study.poses:
         raise ValueError(f"robot {study.robot.name!r} has no survey poses to check")
@@ -484,12 +593,13 @@ def check_study(
         scan_pose(
             study.robot, q, study.radius, levels=levels, keep_distances=keep_distances,
             max_combinations=max_combinations, progress=wrap_progress(progress, k / n, (k + 1) / n),
+            max_angle=study.max_angle,
         )
         for k, q in enumerate(study.poses)
     )
     return CheckResult(
         robot=study.robot.name, radius=study.radius, levels=int(levels), poses=poses,
-        parameters=grid.parameters,
+        parameters=grid.parameters, angle_limit=study.max_angle,
     )
 
 
@@ -508,6 +618,12 @@ class MonteCarloResult:
     #: Wilson 95 % confidence interval of the outside fraction.
     outside_interval: tuple[float, float]
     distribution: str
+    #: The orientation limit, rad; with it ``outside`` counts samples failing either limit.
+    angle_limit: float | None = None
+    #: Largest sampled angle of the tool frame's rotation error, rad (None without a limit).
+    max_angle: float | None = None
+    #: Samples turned by more than the limit (None without a limit).
+    outside_angle: int | None = None
 
     @property
     def outside_fraction(self) -> float:
@@ -533,11 +649,13 @@ def monte_carlo(
     seed: int | None = 0,
     chunk: int = 50_000,
     progress: ProgressCallback | None = None,
+    max_angle: float | None = None,
 ) -> MonteCarloResult:
     """Monte Carlo check: each tolerance sampled independently, exact FK per sample.
 
     ``uniform`` draws over the interval; ``normal`` centres a normal on the
-    interval with σ = width/6 (±3σ spans it) and clips to the interval.
+    interval with σ = width/6 (±3σ spans it) and clips to the interval. With
+    ``max_angle`` (rad) each sample's tool-frame rotation angle is checked too.
     """
     if samples < 1:
         raise ValueError(f"samples must be >= 1, got {samples}")
@@ -546,8 +664,12 @@ def monte_carlo(
     rng = np.random.default_rng(seed)
     tolerances = robot.tolerances()
     q_arr = np.asarray(q, dtype=float)
-    p0 = tool_position(robot, q_arr)
+    if max_angle is not None and not 0 < max_angle <= math.pi:
+        raise ValueError(f"max_angle must be > 0 and <= pi rad, got {max_angle}")
+    nominal = forward(robot, q_arr)
+    p0, r0 = nominal[:3, 3], nominal[:3, :3]
     outside, worst, total = 0, 0.0, 0.0
+    outside_angle, worst_angle = 0, 0.0
     done = 0
     while done < samples:
         n = min(chunk, samples - done)
@@ -557,9 +679,15 @@ def monte_carlo(
                 dev[pid] = rng.uniform(tol.lower, tol.upper, n)
             else:
                 dev[pid] = np.clip(rng.normal(tol.center, tol.width / 6.0, n), tol.lower, tol.upper)
-        pts = tool_position(robot, np.broadcast_to(q_arr, (n, robot.dof)), dev)
-        dist = np.linalg.norm(pts - p0, axis=-1)
-        outside += int(np.count_nonzero(dist > radius))
+        frames = forward(robot, np.broadcast_to(q_arr, (n, robot.dof)), dev)
+        dist = np.linalg.norm(frames[:, :3, 3] - p0, axis=-1)
+        beyond = dist > radius
+        if max_angle is not None:
+            angle = rotation_angle(r0.T @ frames[:, :3, :3])
+            outside_angle += int(np.count_nonzero(angle > max_angle))
+            worst_angle = max(worst_angle, float(angle.max()))
+            beyond |= angle > max_angle
+        outside += int(np.count_nonzero(beyond))
         worst = max(worst, float(dist.max()))
         total += float(dist.sum())
         done += n
@@ -567,7 +695,9 @@ def monte_carlo(
     return MonteCarloResult(
         q=tuple(float(v) for v in q), samples=samples, outside=outside, max_distance=worst,
         mean_distance=total / samples, outside_interval=_wilson(outside, samples),
-        distribution=distribution,
+        distribution=distribution, angle_limit=max_angle,
+        max_angle=worst_angle if max_angle is not None else None,
+        outside_angle=outside_angle if max_angle is not None else None,
     )
 
 
@@ -583,7 +713,10 @@ class LinearBounds:
     ``corner_max`` is the exact maximum of ‖J δ‖ over the box's corners (the
     linear model's true worst case, computed when there are at most 20
     parameters); ``per_axis`` = |J c| + Σ|J| h per coordinate; ``rss`` =
-    sqrt(Σ ‖J_k‖² h_k²).
+    sqrt(Σ ‖J_k‖² h_k²). ``angle_worst_case`` = |J_ω c| + Σ_k ‖J_ω,k‖ h_k, rad, is
+    the same bound of the tool frame's rotation angle (J_ω the orientation
+    Jacobian; for symmetric tolerances it is Σ h_k over the angular parameters,
+    which bounds the exact angle too, as rotation angles add at most).
     """
 
     q: tuple[float, ...]
@@ -591,6 +724,7 @@ class LinearBounds:
     corner_max: float | None
     per_axis: tuple[float, float, float]
     rss: float
+    angle_worst_case: float = 0.0
 
 
 def linear_bounds(robot: SerialRobot, q: Sequence[float]) -> LinearBounds:
@@ -598,6 +732,7 @@ def linear_bounds(robot: SerialRobot, q: Sequence[float]) -> LinearBounds:
     tolerances = robot.tolerances()
     ids = list(tolerances)
     jac = parameter_jacobian(robot, q, ids)
+    turn = orientation_jacobian(robot, q, ids)
     centre = np.array([tolerances[p].center for p in ids])
     half = np.array([tolerances[p].half_width for p in ids])
     shift = jac @ centre
@@ -612,4 +747,5 @@ def linear_bounds(robot: SerialRobot, q: Sequence[float]) -> LinearBounds:
         corner_max=corner_max,
         per_axis=tuple(float(v) for v in np.abs(shift) + np.abs(jac) @ half),  # type: ignore[arg-type]
         rss=float(math.sqrt(np.sum((col_norm * half) ** 2))),
+        angle_worst_case=float(np.linalg.norm(turn @ centre) + np.linalg.norm(turn, axis=0) @ half),
     )

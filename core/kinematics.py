@@ -224,6 +224,35 @@ def parameter_jacobian(
     return jac
 
 
+def orientation_jacobian(
+    robot: SerialRobot, q: ArrayLike, param_ids: list[str] | None = None
+) -> Array:
+    """∂(tool-frame rotation)/∂(parameter) as angular velocity in the world frame, analytic.
+
+    Column ``k`` is the world axis of the rotational motion parameter ``k`` adds to
+    (zero for a translation): to first order ``R(δ)·R_nomᵀ = exp([J_ω δ]×)``, so the
+    rotation error's angle is ``‖J_ω δ‖`` (the tool-frame components are ``R_nomᵀ J_ω``).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, len(param_ids))
+        rad per rad for angles, 0 for lengths.
+    """
+    q_arr = _pose_array(robot, q)
+    ids = robot.parameter_ids() if param_ids is None else list(param_ids)
+    frames, _ = _frames_before_motions(robot, q_arr)
+    motions = chain_motions(robot)
+    motion_of = {pid: k for k, motion in enumerate(motions) for pid in motion.param_ids}
+    jac = np.zeros(q_arr.shape[:-1] + (3, len(ids)))
+    for c, pid in enumerate(ids):
+        if pid not in motion_of:
+            robot.nominal(pid)  # raises a clear error for a bad id
+        motion = motions[motion_of[pid]]
+        if motion.kind == "R":
+            jac[..., :, c] = frames[motion_of[pid]][..., :3, motion.axis]
+    return jac
+
+
 def geometric_jacobian(robot: SerialRobot, q: ArrayLike) -> Array:
     """Geometric Jacobian of the tool point: rows (v; ω), columns joints, shape (..., 6, n)."""
     q_arr = _pose_array(robot, q)

@@ -504,17 +504,28 @@ class RobotStudy:
         Radius r of the permitted error sphere around the nominal tool point, mm.
     poses : sequence of joint vectors
         Survey poses, each of length ``robot.dof`` (rad / mm).
+    max_angle : float or None
+        Orientation limit, rad: the largest permitted angle of the tool frame's rotation
+        error ``R_nomᵀ·R`` (``arccos((trace - 1) / 2)``), ``0 < max_angle <= π``; None checks
+        the position only.
     """
 
     robot: SerialRobot
     radius: float
     poses: tuple[tuple[float, ...], ...] = ()
+    max_angle: float | None = None
 
     def __post_init__(self) -> None:
         radius = _check_finite(self.radius, f"robot {self.robot.name!r} radius")
         if radius <= 0:
             raise ValueError(f"robot {self.robot.name!r}: radius must be > 0 mm, got {radius}")
         object.__setattr__(self, "radius", radius)
+        if self.max_angle is not None:
+            limit = _check_finite(self.max_angle, f"robot {self.robot.name!r} orientation limit (max_angle)")
+            if not 0 < limit <= math.pi:
+                raise ValueError(f"robot {self.robot.name!r}: orientation limit (max_angle) must be "
+                                 f"> 0 and <= pi rad, got {limit}")
+            object.__setattr__(self, "max_angle", limit)
         if isinstance(self.poses, (str, Mapping)) or not isinstance(self.poses, Iterable):
             raise ValueError(f"robot {self.robot.name!r}: survey poses must be a list of joint vectors")
         poses = tuple(self.poses)
@@ -531,10 +542,11 @@ class RobotStudy:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, RobotStudy):
             return NotImplemented
-        return (self.robot, self.radius, self.poses) == (other.robot, other.radius, other.poses)
+        return (self.robot, self.radius, self.poses, self.max_angle) == (
+            other.robot, other.radius, other.poses, other.max_angle)
 
     def __hash__(self) -> int:
-        return hash((self.robot, self.radius, self.poses))
+        return hash((self.robot, self.radius, self.poses, self.max_angle))
 
     def with_robot(self, robot: SerialRobot) -> RobotStudy:
         """A copy with ``robot`` instead."""

@@ -6,7 +6,9 @@ outside r pools the poses' counts, with the Wilson score 95 % interval
 (Wilson 1927) of that share. Unlike the exact check this is an estimate: no
 sample outside does not prove that no combination is outside. It runs at any
 number of toleranced parameters, where the exact check's 3^P combinations are
-over the budget. Distances in mm.
+over the budget. With the study's orientation limit each sample's tool-frame rotation
+angle is checked too, and a sample failing either limit counts as outside. Distances
+in mm, angles in rad.
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ class MonteCarloStudy:
     radius: float
     settings: MonteCarloSettings
     poses: tuple[MonteCarloResult, ...]
+    #: The orientation limit, rad (None: position only).
+    angle_limit: float | None = None
 
     @property
     def samples(self) -> int:
@@ -58,7 +62,7 @@ class MonteCarloStudy:
 
     @property
     def outside(self) -> int:
-        """Samples whose tool point lies outside r, over all poses."""
+        """Samples whose tool point lies outside r (or beyond the angle limit), over all poses."""
         return sum(p.outside for p in self.poses)
 
     @property
@@ -75,6 +79,18 @@ class MonteCarloStudy:
     def max_distance(self) -> float:
         """The largest sampled distance from the nominal tool point, mm."""
         return max((p.max_distance for p in self.poses), default=0.0)
+
+    @property
+    def max_angle(self) -> float | None:
+        """The largest sampled rotation-error angle, rad (None without an angle limit)."""
+        angles = [p.max_angle for p in self.poses if p.max_angle is not None]
+        return max(angles) if angles else None
+
+    @property
+    def outside_angle(self) -> int | None:
+        """Samples beyond the angle limit, over all poses (None without a limit)."""
+        counts = [p.outside_angle for p in self.poses if p.outside_angle is not None]
+        return sum(counts) if counts else None
 
     @property
     def worst_pose(self) -> int:
@@ -113,5 +129,7 @@ def monte_carlo_study(study: RobotStudy, settings: MonteCarloSettings | None = N
         seed = None if settings.seed is None else settings.seed + k
         results.append(monte_carlo(study.robot, q, study.radius, samples=settings.samples,
                                    distribution=settings.distribution, seed=seed,
-                                   progress=wrap_progress(progress, k / count, (k + 1) / count)))
-    return MonteCarloStudy(study.robot.name, study.radius, settings, tuple(results))
+                                   progress=wrap_progress(progress, k / count, (k + 1) / count),
+                                   max_angle=study.max_angle))
+    return MonteCarloStudy(study.robot.name, study.radius, settings, tuple(results),
+                           angle_limit=study.max_angle)

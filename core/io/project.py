@@ -9,6 +9,7 @@ Floats are written with ``repr`` precision, so a round trip is exact.
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Sequence
 from importlib.resources import files
@@ -287,6 +288,8 @@ def _study_to_dict(study: RobotStudy) -> dict[str, Any]:
     doc = robot_to_dict(study.robot)
     doc["radius"] = study.radius
     doc["poses"] = [list(q) for q in study.poses]
+    if study.max_angle is not None:
+        doc["max_angle"] = study.max_angle
     return doc
 
 
@@ -298,7 +301,13 @@ def _study_from_dict(doc: Any, where: str) -> RobotStudy:
         poses = _field(doc, "poses", list, [])
         if len(poses) > limits.MAX_POSES:
             raise ValueError(f"{len(poses):,} survey poses, at most {limits.MAX_POSES:,}")
-        return RobotStudy(robot=robot, radius=doc.get("radius", 1.0), poses=tuple(poses))
+        max_angle = doc.get("max_angle")
+        if max_angle is not None and (isinstance(max_angle, bool) or not isinstance(max_angle, (int, float))
+                                      or not 0 < max_angle <= math.pi):
+            raise ValueError(f"robot {robot.name!r}: \"max_angle\" (the orientation limit) must be a "
+                             f"number of rad > 0 and <= pi, got {str(max_angle)[:40]}")
+        return RobotStudy(robot=robot, radius=doc.get("radius", 1.0), poses=tuple(poses),
+                          max_angle=max_angle)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{where}: {exc}") from None
 
