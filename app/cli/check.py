@@ -1,6 +1,11 @@
-"""``robotol check P [--levels L] [--scope survey|workspace] [--workspace [--samples N]] [--json]``.
+"""``robotol check P [--levels L] [--max-angle A] [--scope S] [--workspace [--samples N]] [--json]``.
 
-The exact combination check at the survey poses. In workspace scope (the
+The exact combination check at the survey poses. With an orientation limit (the
+robot's ``max_angle`` in the project file, or ``--max-angle`` in the project's angle
+unit) every combination's tool-frame rotation angle is checked too: the text shows
+the largest angle and the limit, the JSON document ``"max_angle"`` and
+``"angle_limit"`` (rad; null without a limit) and per pose ``"max_angle"``,
+``"outside_angle"`` and ``"worst_angle"``. In workspace scope (the
 project's ``check.scope``; automatic: ``workspace`` when a joint range is given)
 the joint ranges are also certified (:func:`robotol.core.scope.certify_study`):
 ``"passed"`` then means the survey poses and the workspace both hold, and the
@@ -19,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from robotol.app.cli.common import (
@@ -50,6 +56,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--levels", type=int, default=None,
                         help="levels per toleranced parameter (2 = corners, 3 = the paper's)")
     parser.add_argument("--robot", default=None, help="robot of the project to check (default: first)")
+    parser.add_argument("--max-angle", type=float, default=None, metavar="A",
+                        help="orientation limit: the largest permitted rotation of the tool frame, in "
+                             "the project's angle unit (overrides the robot's limit)")
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.add_argument("--workspace", action="store_true",
                         help="also search the joint ranges for the worst pose (screen, exact check, refine)")
@@ -66,6 +75,16 @@ def run(args: argparse.Namespace) -> int:
 
     project = load(args.project)
     _, study = select_study(project, args.project, args.robot)
+    if args.max_angle is not None:
+        unit = project.display.angle_unit
+        if not 0 < units.from_shown(args.max_angle, True, unit) <= math.pi:
+            raise CommandError(f"--max-angle must be > 0 and at most {units.value_text(math.pi, True, unit)} "
+                               f"(in the project's angle unit, {units.angle_symbol(unit)}), "
+                               f"got {args.max_angle:g}")
+        try:
+            study = replace(study, max_angle=units.from_shown(args.max_angle, True, unit))
+        except ValueError as exc:
+            raise CommandError(f"--max-angle {args.max_angle:g} {units.angle_symbol(unit)}: {exc}") from None
     scope = study_scope(args, project, study)
     budget, time_limit = certificate_options(args)
     levels = args.levels if args.levels is not None else project.check.levels
@@ -121,6 +140,9 @@ def run(args: argparse.Namespace) -> int:
             print(format_workspace(workspace))
         if certificate is not None:
             print(format_certificate(certificate, passed))
+        if result.angle_limit is not None and (gaps or certificate is not None):
+            print("(The orientation limit is checked at the grid's combinations at the survey poses; "
+                  "the box and workspace lines cover the position only.)")
     if result.nothing_to_verify:
         return EXIT_NOTHING_TO_VERIFY
     return 0 if passed else 1
@@ -149,19 +171,24 @@ def format_report(result: CheckResult, angle_unit: str = "deg", robot: SerialRob
         return (f"Robot {result.robot}: nothing to verify — no parameter carries a tolerance, so no "
                 f"combination deviates from the nominal tool point.\n"
                 "Verdict: NOTHING TO VERIFY (give the robot's tolerances first)")
+    limited = result.angle_limit is not None
+    symbol = units.angle_symbol(angle_unit)
+    limit = f", orientation limit {_angle(result.angle_limit, angle_unit)}" if limited else ""
     lines = [
-        f"Robot {result.robot}: exact check, r = {result.radius:g} mm, {result.levels} levels "
+        f"Robot {result.robot}: exact check, r = {result.radius:g} mm{limit}, {result.levels} levels "
         f"per parameter ({len(result.parameters)} toleranced: {', '.join(result.parameters)})",
         "",
-        f"{'pose':>4}  {'q [' + units.angle_symbol(angle_unit) + ']':<44} {'combinations':>12} "
-        f"{'max dist [mm]':>13} "
-        f"{'outside':>8} {'%':>7}  verdict",
+        f"{'pose':>4}  {'q [' + symbol + ']':<44} {'combinations':>12} "
+        f"{'max dist [mm]':>13} " + (f"{'max angle [' + symbol + ']':>16} " if limited else "")
+        + f"{'outside':>8} {'%':>7}  verdict",
     ]
     for k, pose in enumerate(result.poses, start=1):
         q = " ".join(f"{units.to_shown(v, True, angle_unit):7.{2 if angle_unit == 'deg' else 4}f}"
                      for v in pose.q)
+        angle = f"{units.number(units.to_shown(pose.max_angle, True, angle_unit)):>16} " \
+            if pose.max_angle is not None else ""
         lines.append(
-            f"{k:>4}  {q:<44} {pose.combinations:>12,} {pose.max_distance:>13.6f} "
+            f"{k:>4}  {q:<44} {pose.combinations:>12,} {pose.max_distance:>13.6f} {angle}"
             f"{pose.outside:>8,} {pose.outside_percent:>7.3f}  {'pass' if pose.passed else 'FAIL'}"
         )
     worst = result.poses[result.worst_pose]
@@ -170,11 +197,28 @@ def format_report(result: CheckResult, angle_unit: str = "deg", robot: SerialRob
         f"Largest distance {result.max_distance:.6f} mm at pose {result.worst_pose + 1}; worst "
         f"combination #{worst.worst_index + 1}: "
         + ", ".join(_worst_deviation(p, v, angle_unit, robot) for p, v in worst.worst.items()),
-        f"Verdict: {'PASS' if result.passed else 'FAIL'} at the {len(result.poses)} survey poses — "
-        + ("every combination lies inside the sphere" if result.passed else
-           f"{result.outside:,} combinations lie outside r"),
     ]
+    if result.max_angle is not None and result.worst_angle_pose is not None:
+        turned = result.poses[result.worst_angle_pose]
+        lines.append(
+            f"Largest angle {_angle(result.max_angle, angle_unit)} (limit "
+            f"{_angle(result.angle_limit, angle_unit)}) at pose {result.worst_angle_pose + 1}; worst "
+            f"combination #{(turned.worst_angle_index or 0) + 1}: "
+            + ", ".join(_worst_deviation(p, v, angle_unit, robot)
+                        for p, v in (turned.worst_angle or {}).items()))
+    inside = "inside the sphere and within the angle limit" if limited else "inside the sphere"
+    outside = "lie outside r or beyond the angle limit" if limited else "lie outside r"
+    lines.append(
+        f"Verdict: {'PASS' if result.passed else 'FAIL'} at the {len(result.poses)} survey poses — "
+        + (f"every combination lies {inside}" if result.passed else
+           f"{result.outside:,} combinations {outside}"
+           + (f" ({result.outside_angle:,} beyond the angle limit)" if limited else "")))
     return "\n".join(lines)
+
+
+def _angle(value: float | None, angle_unit: str) -> str:
+    """An angle (rad) in the project's unit with its symbol, to 6 significant digits."""
+    return units.value_text(float(value or 0.0), True, angle_unit)
 
 
 def _worst_deviation(pid: str, value: float, angle_unit: str, robot: SerialRobot | None) -> str:
