@@ -483,7 +483,7 @@ def scan_pose(
     row_block = max(1, BLOCK_ELEMENTS // col_block)
     r2 = radius * radius
     turn = chain.orientation
-    gap_limit = gap_of_angle(max_angle) if max_angle is not None else 0.0
+    gap_limit = gap_of_angle(max_angle) if max_angle is not None and max_angle < math.pi else math.inf
     best_gap, best_gap_index, outside_angle = -1.0, 0, 0
     angles = np.empty(total) if keep_distances and turn is not None else None
     size = min(n_p, row_block) * col_block if turn is not None else 0
