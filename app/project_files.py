@@ -16,7 +16,7 @@ from PySide6.QtWidgets import QFileDialog, QMessageBox
 from robotol.app.autosave import Autosaver, RecoveryFile, offer_recovery, scan_recovery_folder
 from robotol.app.exports import EXCEL_FILTER
 from robotol.core.io.project import ProjectFileError, load_project
-from robotol.core.model import Project, RobotStudy
+from robotol.core.model import Project
 
 if TYPE_CHECKING:
     from typing import Self
@@ -203,7 +203,7 @@ class ProjectFilesMixin:
                 name, k = f"{study.robot.name}-{k}", k + 1
             names.add(name)
             added.append(study if name == study.robot.name else
-                         RobotStudy(replace(study.robot, name=name), study.radius, study.poses))
+                         study.with_robot(replace(study.robot, name=name)))
         self.document.apply(replace(project, studies=project.studies + tuple(added)),
                             f"Add {len(added)} robot(s) from {spec}")
         self.statusBar().showMessage(f"Added {', '.join(s.robot.name for s in added)} to the family", 5000)

@@ -43,6 +43,11 @@ DEGREE = "°"
 # ---- Text helpers (no Qt state)
 
 
+def is_blank(value: Any) -> bool:
+    """True for an entry that means "none" in an optional number cell: empty text or ``none``."""
+    return value is None or (isinstance(value, str) and value.strip().lower() in ("", "none"))
+
+
 def parse_number(text: str) -> float:
     """Parse a typed or pasted number; a decimal comma is accepted.
 
@@ -572,6 +577,17 @@ class CoreTableModel(QAbstractTableModel):
         if kind == ANGLE:
             return self._angle_from_shown(number)
         return number
+
+    def _parse_angle_limit(self, row: int, column: int, value: Any) -> float | None:
+        """An optional angle limit cell: blank is None, else an angle > 0 and at most π (rad)."""
+        if is_blank(value):
+            return None
+        limit = CoreTableModel._parse(self, row, column, value)  # the angle kind: rad
+        if not 0 < limit <= math.pi:
+            raise ValueError(f"the orientation limit must be > 0 and at most "
+                             f"{format_number(self._angle_to_shown(math.pi))} {self._angle_unit_text()} "
+                             f"(empty for none), got {value!r}")
+        return limit
 
     # ---- Private API
 

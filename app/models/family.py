@@ -7,7 +7,7 @@ from typing import Any
 
 from PySide6.QtCore import QObject
 
-from robotol.app.models.base import INTEGER, LENGTH, TEXT, Column, CoreTableModel
+from robotol.app.models.base import ANGLE, INTEGER, LENGTH, TEXT, Column, CoreTableModel
 from robotol.app.project_document import ProjectDocument
 from robotol.core.chain import ChainRobot
 from robotol.core.model import Project, RobotStudy
@@ -18,6 +18,8 @@ _COLUMNS = [
     Column("name", "Robot", TEXT, tip="Robot name (unique in the project)"),
     Column("joints", "Joints", INTEGER, editable=False),
     Column("radius", "r", LENGTH, unit="mm", tip="Permitted error sphere radius of this robot"),
+    Column("max_angle", "Orientation limit", ANGLE,
+           tip="Largest permitted rotation-error angle of the tool frame; empty: the position only"),
     Column("poses", "Poses", INTEGER, editable=False),
     Column("toleranced", "Toleranced", INTEGER, editable=False, tip="Parameters with a tolerance"),
     Column("convention", "Convention", TEXT, editable=False),
@@ -64,11 +66,18 @@ class FamilyModel(CoreTableModel):
             return study.robot.dof
         if key == "radius":
             return float(study.radius)
+        if key == "max_angle":
+            return study.max_angle
         if key == "poses":
             return len(study.poses)
         if key == "toleranced":
             return len(study.robot.tolerances())
         return "chain (URDF)" if isinstance(study.robot, ChainRobot) else study.robot.convention
+
+    def _parse(self, row: int, column: int, value: Any) -> Any:
+        if _COLUMNS[column].key == "max_angle":
+            return self._parse_angle_limit(row, column, value)  # empty: the position only
+        return super()._parse(row, column, value)
 
     def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
         study = project.studies[row]
@@ -76,9 +85,11 @@ class FamilyModel(CoreTableModel):
         if key == "name":
             if not value:
                 raise ValueError("a robot needs a name")
-            study = RobotStudy(replace(study.robot, name=value), study.radius, study.poses)
+            study = study.with_robot(replace(study.robot, name=value))
+        elif key == "max_angle":
+            study = replace(study, max_angle=value)
         else:
-            study = RobotStudy(study.robot, value, study.poses)
+            study = replace(study, radius=value)
         studies = list(project.studies)
         studies[row] = study
         return replace(project, studies=tuple(studies))  # Project re-checks unique names
@@ -95,7 +106,7 @@ class FamilyModel(CoreTableModel):
                 k += 1
             name = f"{template.robot.name}-{k}"
             names.add(name)
-            new.append(RobotStudy(replace(template.robot, name=name), template.radius, template.poses))
+            new.append(template.with_robot(replace(template.robot, name=name)))
         studies = project.studies[:row] + tuple(new) + project.studies[row:]
         return replace(project, studies=studies)
 

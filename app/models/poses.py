@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from PySide6.QtCore import QObject
 
 from robotol.app.models.base import ANGLE, LENGTH, Column, CoreTableModel
 from robotol.app.project_document import ProjectDocument
-from robotol.core.model import Project, RobotStudy
+from robotol.core.model import Project
 
 
 class PosesModel(CoreTableModel):
@@ -68,16 +69,15 @@ class PosesModel(CoreTableModel):
         study = project.studies[self._study_index]
         poses = [list(q) for q in study.poses]
         poses[row][column] = value
-        return project.replace_study(self._study_index, RobotStudy(study.robot, study.radius,
-                                                                   tuple(tuple(q) for q in poses)))
+        return project.replace_study(self._study_index, replace(study, poses=tuple(tuple(q) for q in poses)))
 
     def _insert_rows(self, project: Project, row: int, count: int) -> Project:
         study = project.studies[self._study_index]
         zero = (0.0,) * study.robot.dof
         poses = study.poses[:row] + (zero,) * count + study.poses[row:]
-        return project.replace_study(self._study_index, RobotStudy(study.robot, study.radius, poses))
+        return project.replace_study(self._study_index, replace(study, poses=poses))
 
     def _remove_rows(self, project: Project, row: int, count: int) -> Project:
         study = project.studies[self._study_index]
         poses = study.poses[:row] + study.poses[row + count:]
-        return project.replace_study(self._study_index, RobotStudy(study.robot, study.radius, poses))
+        return project.replace_study(self._study_index, replace(study, poses=poses))

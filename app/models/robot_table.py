@@ -16,7 +16,7 @@ from PySide6.QtCore import QObject
 from robotol.app.models.base import ANGLE, CHOICE, LENGTH, Column, CoreTableModel, format_number, parse_number
 from robotol.app.project_document import ProjectDocument
 from robotol.core.chain import ChainRobot
-from robotol.core.model import PARAMETERS, DHJoint, Project, RobotStudy, SerialRobot, Tolerance
+from robotol.core.model import PARAMETERS, DHJoint, Project, SerialRobot, Tolerance
 
 JOINT_TYPES = ("revolute", "prismatic")
 _SYMBOLS = {"theta": "θ", "d": "d", "a": "a", "alpha": "α", "beta": "β", "q": "q"}
@@ -207,8 +207,7 @@ class DHTableModel(CoreTableModel):
         joints = list(robot.joints)
         joints[row] = joint
         return project.replace_study(self._study_index,
-                                     RobotStudy(replace(robot, joints=tuple(joints)), study.radius,
-                                                study.poses))
+                                     study.with_robot(replace(robot, joints=tuple(joints))))
 
     def _insert_rows(self, project: Project, row: int, count: int) -> Project:
         study = project.studies[self._study_index]
@@ -219,7 +218,7 @@ class DHTableModel(CoreTableModel):
         joints[row:row] = [self._new_joint() for _ in range(count)]
         poses = tuple(q[:row] + (0.0,) * count + q[row:] for q in study.poses)
         return project.replace_study(self._study_index,
-                                     RobotStudy(replace(robot, joints=tuple(joints)), study.radius, poses))
+                                     replace(study, robot=replace(robot, joints=tuple(joints)), poses=poses))
 
     def _remove_rows(self, project: Project, row: int, count: int) -> Project:
         study = project.studies[self._study_index]
@@ -229,7 +228,7 @@ class DHTableModel(CoreTableModel):
         joints = robot.joints[:row] + robot.joints[row + count:]
         poses = tuple(q[:row] + q[row + count:] for q in study.poses)
         return project.replace_study(self._study_index,
-                                     RobotStudy(replace(robot, joints=tuple(joints)), study.radius, poses))
+                                     replace(study, robot=replace(robot, joints=tuple(joints)), poses=poses))
 
     # ---- Hooks of a sheet of another row form (robotol.app.models.chain_table)
 

@@ -15,6 +15,7 @@ from typing import Any
 from PySide6.QtCore import QObject
 
 from robotol.app.models.base import (
+    ANGLE,
     CHOICE,
     INTEGER,
     LENGTH,
@@ -29,6 +30,8 @@ from robotol.core.chain import ChainRobot
 from robotol.core.model import AllocationSettings, CheckSettings, Project, RobotStudy, SerialRobot
 
 YES_NO = ("yes", "no")
+#: The setting of the robot's orientation limit (``RobotStudy.max_angle``; empty for none).
+ORIENTATION_LIMIT = "Orientation limit"
 
 
 @dataclass(frozen=True)
@@ -51,7 +54,12 @@ def _study(project: Project, i: int) -> RobotStudy:
 def _with_study(project: Project, i: int, **changes: Any) -> Project:
     study = project.studies[i]
     robot = changes.pop("robot", study.robot)
-    return project.replace_study(i, RobotStudy(robot, changes.get("radius", study.radius), study.poses))
+    return project.replace_study(i, replace(study, robot=robot, radius=changes.get("radius", study.radius)))
+
+
+def project_with_max_angle(project: Project, i: int, max_angle: float | None) -> Project:
+    """``project`` with study ``i``'s orientation limit set to ``max_angle`` (rad, None for none)."""
+    return project.replace_study(i, replace(project.studies[i], max_angle=max_angle))
 
 
 def _with_robot(project: Project, i: int, **changes: Any) -> Project:
@@ -112,10 +120,9 @@ def _with_robot_name(project: Project, i: int, name: str) -> Project:
     if not name:
         raise ValueError("a robot needs a name")
     # Project() re-validates that the names stay unique.
-    studies = tuple(RobotStudy(replace(s.robot, name=name), s.radius, s.poses) if k == i else s
+    studies = tuple(s.with_robot(replace(s.robot, name=name)) if k == i else s
                     for k, s in enumerate(project.studies))
-    return Project(project.name, studies, project.check, project.allocation, project.delta,
-                   project.notes)
+    return replace(project, studies=studies)
 
 
 SETTINGS: tuple[SettingRow, ...] = (
@@ -129,6 +136,10 @@ SETTINGS: tuple[SettingRow, ...] = (
     SettingRow("Sphere radius r", LENGTH, "mm", lambda p, i: _study(p, i).radius,
                lambda p, i, v: _with_study(p, i, radius=v),
                tip="Permitted error sphere around the nominal tool point (the requirement)"),
+    SettingRow(ORIENTATION_LIMIT, ANGLE, "", lambda p, i: _study(p, i).max_angle,
+               project_with_max_angle,
+               tip="Largest permitted angle of the tool frame's rotation error (ISO 9283 "
+                   "orientation accuracy), in the angle unit; empty: the position only"),
     SettingRow("Tool x", LENGTH, "mm", lambda p, i: _study(p, i).robot.tool[0],
                lambda p, i, v: _with_tool(p, i, 0, v)),
     SettingRow("Tool y", LENGTH, "mm", lambda p, i: _study(p, i).robot.tool[1],
@@ -221,7 +232,7 @@ class SettingsModel(CoreTableModel):
         if column == 0:
             return setting.title
         if column == 2:
-            return setting.unit
+            return self._angle_unit_text() if setting.kind == ANGLE else setting.unit
         value = setting.get(self._obj, self._study_index)
         return float(value) if isinstance(value, float) else value
 
@@ -232,6 +243,11 @@ class SettingsModel(CoreTableModel):
         # A robot in chain form has no D-H convention: its factor order is per joint.
         return not (self._rows[row].title == "D-H convention" and self._obj.studies
                     and isinstance(_study(self._obj, self._study_index).robot, ChainRobot))
+
+    def _parse(self, row: int, column: int, value: Any) -> Any:
+        if self._rows[row].title == ORIENTATION_LIMIT:
+            return self._parse_angle_limit(row, column, value)  # empty: the position only
+        return super()._parse(row, column, value)
 
     def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
         return self._rows[row].set(project, self._study_index, value)

@@ -294,11 +294,14 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     studies = []
     for name, robot in robots.items():
         try:
-            studies.append(RobotStudy(robot, requirements[name].radius, tuple(poses.get(name, []))))
+            studies.append(RobotStudy(robot, requirements[name].radius, tuple(poses.get(name, [])),
+                                      requirements[name].max_angle))
         except ValueError as exc:
             req = requirements[name]
             at_radius = "radius" in str(exc) and req.radius_where
-            where = req.radius_where if at_radius else f"{REQUIREMENT}!A{req.row}"
+            at_limit = "max_angle" in str(exc) and req.max_angle_where
+            where = (req.radius_where if at_radius else req.max_angle_where if at_limit
+                     else f"{REQUIREMENT}!A{req.row}")
             reader.error(where, str(exc))
     reader.raise_if_errors()
     main_robot = studies[0].robot if studies else None

@@ -15,6 +15,7 @@ from robotol.core.io.excel_schema import (
     CONVENTIONS,
     FRAMES,
     JOINT_TYPES,
+    ORIENTATION_LIMIT,
     PARAMETER_KIND,
     POSES,
     REQUIREMENT,
@@ -149,6 +150,10 @@ class RequirementRow:
     tool: tuple[float, float, float]
     #: The radius cell (``Requirement!C2``), for the messages about r.
     radius_where: str = ""
+    #: The orientation limit, rad (None: none, an empty cell or no such column).
+    max_angle: float | None = None
+    #: The orientation limit cell, for the messages about it.
+    max_angle_where: str = ""
 
 
 def read_requirement_sheet(reader: WorkbookReader) -> dict[str, RequirementRow]:
@@ -157,6 +162,7 @@ def read_requirement_sheet(reader: WorkbookReader) -> dict[str, RequirementRow]:
     assert table is not None
     labels = ("radius r", "tool x", "tool y", "tool z")
     units = {label: reader.unit(table, label, "length") for label in labels}
+    limit_unit = reader.unit(table, ORIENTATION_LIMIT, "angle")
     reader.raise_if_errors()
     out: dict[str, RequirementRow] = {}
     for r, row in table.rows:
@@ -173,6 +179,14 @@ def read_requirement_sheet(reader: WorkbookReader) -> dict[str, RequirementRow]:
             else:
                 values.append(reader.number(cell, label, factor=factor))
         radius, x, y, z = values
+        limit_cell = table.cell(row, ORIENTATION_LIMIT)
+        max_angle = None
+        if limit_cell is not None and not limit_cell.empty:
+            max_angle = reader.number(limit_cell, ORIENTATION_LIMIT,
+                                      factor=1.0 if limit_unit is None or limit_unit.angle is None
+                                      else limit_unit.angle)
+            if max_angle is None:
+                continue
         if name is None or radius is None or x is None or y is None or z is None:
             continue
         assert robot_cell is not None  # the name was read from it
@@ -181,7 +195,8 @@ def read_requirement_sheet(reader: WorkbookReader) -> dict[str, RequirementRow]:
             continue
         radius_cell = table.cell(row, "radius r")
         out[name] = RequirementRow(r, convention, radius, (x, y, z),
-                                   radius_cell.where if radius_cell is not None else "")
+                                   radius_cell.where if radius_cell is not None else "", max_angle,
+                                   limit_cell.where if limit_cell is not None else "")
     reader.raise_if_errors()
     return out
 

@@ -162,11 +162,15 @@ def chain_robot_columns() -> list[Column]:
     return columns
 
 
+#: The Requirement column of a robot's orientation limit (``RobotStudy.max_angle``).
+ORIENTATION_LIMIT = "orientation limit"
 REQUIREMENT_COLUMNS = [
     Column("robot", width=16), Column("convention", width=12),
     Column("radius r", "length", 12, "0.0000"),
     Column("tool x", "length", 11, "0.0000"), Column("tool y", "length", 11, "0.0000"),
     Column("tool z", "length", 11, "0.0000"),
+    # The orientation limit (RobotStudy.max_angle), empty for none; absent in older workbooks.
+    Column(ORIENTATION_LIMIT, "angle", 17, "0.000000"),
 ]
 FRAME_COLUMNS = [Column("robot", width=16), Column("frame", width=8)] + [
     Column(f"m{i}{j}", "length" if j == 4 and i < 4 else "none", 11)

@@ -211,12 +211,16 @@ def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
                       "(or the order given), then the motion about or along the unit axis.")
 
 
-def requirement_table(project: Project) -> Table:
-    """The Requirement sheet: each robot's convention (none for a chain robot), r and tool point (mm)."""
+def requirement_table(project: Project, unit: str = "deg") -> Table:
+    """The Requirement sheet: convention (none for a chain robot), r, tool point (mm), orientation limit.
+
+    The orientation limit is in ``unit``, empty for a robot without one.
+    """
     rows = [[s.robot.name, None if isinstance(s.robot, ChainRobot) else s.robot.convention, s.radius,
-             *s.robot.tool] for s in project.studies]
+             *s.robot.tool, None if s.max_angle is None else angle(s.max_angle, unit)]
+            for s in project.studies]
     return Table(REQUIREMENT, REQUIREMENT_COLUMNS, rows, importable=True,
-                 validations={1: CONVENTIONS})
+                 validations={1: CONVENTIONS}, angle_unit=unit)
 
 
 def frames_table(project: Project) -> Table | None:
@@ -354,6 +358,18 @@ def results_table(project: Project, checks: list[Mapping[str, Any]], unit: str =
         Column("worst Pz", "length", 12, "0.0000"),
     ]
     columns += [parameter_column(pid, f"worst {pid}") for pid in params]
+    # The orientation figures, only when a check ran with an orientation limit.
+    oriented = any(doc.get("angle_limit") is not None for doc in checks)
+    if oriented:
+        columns += [Column("orientation limit", "angle", 17, "0.000000"),
+                    Column("max angle", "angle", 14, "0.000000"), Column("outside angle", width=14)]
+
+    def orientation(doc: Mapping[str, Any], pose: Mapping[str, Any]) -> list[Any]:
+        if not oriented:
+            return []
+        limit, largest = doc.get("angle_limit"), pose.get("max_angle")
+        return [None if limit is None else angle(limit, unit),
+                None if largest is None else angle(largest, unit), pose.get("outside_angle")]
 
     def rows() -> Iterator[list[Any]]:
         for doc in checks:
@@ -370,7 +386,7 @@ def results_table(project: Project, checks: list[Mapping[str, Any]], unit: str =
                        pose.get("combinations"), pose.get("max_distance"), pose.get("outside"),
                        pose.get("outside_percent"), pose.get("passed"), *nominal, *worst_point,
                        *(parameter_value(robot, pid, worst[pid], unit) if pid in worst else None
-                         for pid in params)]
+                         for pid in params), *orientation(doc, pose)]
 
     return Table(RESULTS, columns, rows(), freeze_columns=2,
                  outside_column=None, angle_unit=unit)
@@ -459,7 +475,7 @@ def project_tables(project: Project, unit: str = "deg") -> list[Table]:
         chains = chain_robot_table(project, unit)
         if chains is None or not all(isinstance(s.robot, ChainRobot) for s in project.studies):
             tables.append(robot_table(project, unit))
-        tables += [t for t in (chains, requirement_table(project)) if t is not None]
+        tables += [t for t in (chains, requirement_table(project, unit)) if t is not None]
         tables += [t for t in (frames_table(project),) if t is not None]
         tables.append(poses_table(project, unit))
     tables += [t for t in (parameter_settings_table(project, unit), delta_table(project, unit))

@@ -76,7 +76,9 @@ def project(request: pytest.FixtureRequest) -> Project:
     from robotol.core.model import DisplaySettings
 
     sample = load_sample("robot-a")
-    sample = sample.replace_study(0, sample.main.__class__(sample.main.robot, 0.6, sample.main.poses))
+    # With an orientation limit (issue 19 item 3): the Requirement and Results sheets carry angles.
+    sample = sample.replace_study(0, sample.main.__class__(sample.main.robot, 0.6, sample.main.poses,
+                                                           max_angle=math.radians(0.08)))
     return dataclasses.replace(sample, display=DisplaySettings(request.param))
 
 
@@ -142,6 +144,23 @@ def test_libreoffice_reads_the_same_values(converted: dict[str, object], sheet: 
         b = b + [""] * (len(a) - len(b))
         for c, (x, y) in enumerate(zip(a, b, strict=False), start=1):
             assert same(x, y), f"{sheet} row {r} column {c}: RoboTol wrote {x!r}, LibreOffice read {y!r}"
+
+
+def test_libreoffice_reads_the_orientation_figures(converted: dict[str, object], project: Project) -> None:
+    """The Requirement sheet's orientation limit and the Results sheet's max angle per pose, as
+    LibreOffice reads them, are the check's (in the project's angle unit)."""
+    shown = math.degrees if converted["unit"] == "deg" else float
+    symbol = "°" if converted["unit"] == "deg" else "rad"
+    requirement = converted["sheets"]["Requirement"]
+    limit = requirement[0].index(f"orientation limit [{symbol}]")
+    assert float(requirement[1][limit]) == pytest.approx(shown(project.main.max_angle), rel=1e-14)
+    results = converted["sheets"]["Results"]
+    largest = results[0].index(f"max angle [{symbol}]")
+    outside = results[0].index("outside angle")
+    check = converted["check"]
+    assert [float(r[largest]) for r in results[1:]] == pytest.approx(
+        [shown(p.max_angle) for p in check.poses], rel=1e-14)
+    assert [int(r[outside]) for r in results[1:]] == [p.outside_angle for p in check.poses]
 
 
 def test_combinations_sheet_holds_the_exact_points(converted: dict[str, object], project: Project) -> None:
@@ -241,6 +260,7 @@ def test_workbook_resaved_by_libreoffice_imports_to_the_same_project(
     assert back.name == project.name
     assert back.display == project.display
     assert back.main.radius == project.main.radius
+    assert back.main.max_angle == pytest.approx(project.main.max_angle, rel=1e-14)
     assert np.allclose(back.main.poses, project.main.poses, rtol=1e-14, atol=1e-15)
     for j0, j1 in zip(project.main.robot.joints, back.main.robot.joints, strict=True):
         for name in ("theta", "d", "a", "alpha", "beta"):
