@@ -90,7 +90,8 @@ def csv_table(
         plan = plan_combinations(project, checks, combinations or True, combination_levels, None)
         if plan is None:
             raise ValueError("the combinations table needs a serial robot with survey poses")
-        return Table("Combinations", combination_columns(plan.study.robot, plan.parameters),
+        return Table("Combinations", combination_columns(plan.study.robot, plan.parameters,
+                                         plan.study.max_angle is not None),
                      combination_rows(plan, 0, plan.rows, progress))
     sources = {"allocation": allocation, "autofix": autofix, "transfer": transfer,
                "delta-design": delta_design}

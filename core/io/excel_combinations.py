@@ -59,14 +59,36 @@ class CombinationPlan:
     angle_unit: str = "deg"
 
 
-def combination_columns(robot: SerialRobot, parameters: Sequence[str]) -> list[Column]:
-    """``#``, one column per toleranced parameter (angle or mm), the tool point, distance, outside."""
+def combination_columns(robot: SerialRobot, parameters: Sequence[str],
+                        oriented: bool = False) -> list[Column]:
+    """``#``, each toleranced parameter (angle or mm), the tool point, distance, [angle,] outside.
+
+    ``oriented`` (a study with an orientation limit) adds the tool frame's rotation-error angle.
+    """
     columns = [Column("#", width=9)]
     for pid in parameters:
         columns.append(Column(pid, "angle" if is_angular(robot, pid) else "length", 13))
     columns += [Column("Px", "length", 13), Column("Py", "length", 13), Column("Pz", "length", 13),
-                Column("distance", "length", 13), Column("outside", width=8)]
+                Column("distance", "length", 13)]
+    if oriented:
+        columns.append(Column("angle", "angle", 13))
+    columns.append(Column("outside", width=8))
     return columns
+
+
+def combination_angles(robot: SerialRobot, q: Sequence[float], deviations: np.ndarray,
+                       parameters: Sequence[str]) -> np.ndarray:
+    """Angle of each combination's tool-frame rotation error ``R_nomᵀ·R``, rad.
+
+    ``deviations`` (k, P) of ``parameters``; the full transforms by forward kinematics.
+    """
+    from robotol.core.kinematics import forward
+    from robotol.core.rotation_split import rotation_angle
+
+    rotation = forward(robot, np.asarray(q, dtype=float))[:3, :3]
+    frames = forward(robot, np.asarray(q, dtype=float),
+                     {pid: deviations[:, m] for m, pid in enumerate(parameters)})
+    return rotation_angle(np.einsum("ba,kbc->kac", rotation, frames[:, :3, :3]))
 
 
 def combination_rows(
@@ -94,18 +116,24 @@ def combination_rows(
     per_radian = to_shown(1.0, True, plan.angle_unit)
     scale = np.array([per_radian if is_angular(robot, pid) else 1.0 for pid in grid.parameters])
     p0 = tool_position(robot, np.asarray(q, dtype=float))
-    radius = plan.study.radius
+    radius, limit = plan.study.radius, plan.study.max_angle
     total = stop - start
     report(progress, 0, total)
     for c0 in range(start, stop, chunk):
         idx = np.arange(c0, min(stop, c0 + chunk), dtype=np.int64)
         if indices is not None:
             idx = indices[idx]
-        values = (nominal + grid.deviations(idx)) * scale
+        deviations = grid.deviations(idx)
+        values = (nominal + deviations) * scale
         points = combination_points(robot, q, idx, levels=plan.levels)
         distance = np.linalg.norm(points - p0, axis=1)
         outside = distance > radius
-        block = np.column_stack([values, points, distance]).tolist()
+        columns = [values, points, distance]
+        if limit is not None:
+            angles = combination_angles(robot, q, deviations, grid.parameters)
+            outside |= angles > limit
+            columns.append(angles * per_radian)
+        block = np.column_stack(columns).tolist()
         for k, row, out in zip(idx.tolist(), block, outside.tolist(), strict=True):
             yield [k + 1, *row, out]
         report(progress, min(stop, c0 + chunk) - start, total)
@@ -123,7 +151,7 @@ def combination_xml(
     """
     from openpyxl.utils import get_column_letter
 
-    width = len(plan.parameters) + 6
+    width = len(plan.parameters) + 6 + (plan.study.max_angle is not None)
     letters = [get_column_letter(k) for k in range(1, width + 1)]
     number_cells = letters[:-1]
     flag = letters[-1]
@@ -156,14 +184,16 @@ def worst_combinations(
 ) -> tuple[np.ndarray, int]:
     """The ``count`` combinations of ``plan`` farthest from the nominal tool point, worst first.
 
-    Ties go by number; also returns how many of all combinations lie outside r.
+    Ties go by number; also returns how many of all combinations lie outside r (or beyond
+    the orientation limit, when the study has one).
 
     Streams every combination once in chunks; memory holds about ``count + chunk`` distances.
     """
-    from robotol.core.check import combination_points
+    from robotol.core.check import combination_grid, combination_points
     from robotol.core.kinematics import tool_position
 
     robot, q = plan.study.robot, plan.study.poses[plan.pose_index]
+    grid = combination_grid(robot, plan.levels)
     p0 = tool_position(robot, np.asarray(q, dtype=float))
     best_idx = np.empty(0, dtype=np.int64)
     best_dist = np.empty(0)
@@ -172,7 +202,11 @@ def worst_combinations(
     for c0 in range(0, plan.total, chunk):
         idx = np.arange(c0, min(plan.total, c0 + chunk), dtype=np.int64)
         distance = np.linalg.norm(combination_points(robot, q, idx, levels=plan.levels) - p0, axis=1)
-        outside += int(np.count_nonzero(distance > plan.study.radius))
+        beyond = distance > plan.study.radius
+        if plan.study.max_angle is not None:
+            angles = combination_angles(robot, q, grid.deviations(idx), grid.parameters)
+            beyond |= angles > plan.study.max_angle
+        outside += int(np.count_nonzero(beyond))
         best_idx = np.concatenate([best_idx, idx])
         best_dist = np.concatenate([best_dist, distance])
         if best_idx.size > count:
@@ -239,7 +273,7 @@ def write_combination_sheets(
     from openpyxl.utils import get_column_letter
 
     robot = plan.study.robot
-    columns = combination_columns(robot, plan.parameters)
+    columns = combination_columns(robot, plan.parameters, plan.study.max_angle is not None)
     per_sheet = sheet_row_limit - 2  # a note row and the header
     sheets = max(1, math.ceil(plan.rows / per_sheet))
     limited = plan.rows < plan.total and not plan.worst_only
@@ -257,9 +291,14 @@ def write_combination_sheets(
                 f"(q = {q_text} [{write_unit('joint', plan.angle_unit)}]), {plan.levels} levels per "
                 "toleranced parameter, "
                 f"r = {plan.study.radius:g} mm (serial paper Fig. 10). ")
+        if plan.study.max_angle is not None:
+            note += (f"Orientation limit {number(to_shown(plan.study.max_angle, True, plan.angle_unit))} "
+                     f"{write_unit('angle', plan.angle_unit)}: angle is the tool frame's rotation error, "
+                     "outside means beyond r or beyond the limit. ")
         if plan.worst_only:
             note += (f"The {plan.rows:,} WORST of {plan.total:,} combinations (largest distance first, "
-                     f"# is the combination number); {outside:,} of all {plan.total:,} lie outside r. "
+                     f"# is the combination number); {outside:,} of all {plan.total:,} lie outside r"
+                     f"{' or beyond the limit' if plan.study.max_angle is not None else ''}. "
                      "Every row: robotol export --combinations all")
         else:
             note += f"Rows {start + 1:,}-{stop:,} of {plan.total:,}"

@@ -6,6 +6,7 @@ import dataclasses
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from robotol.core.check import check_study
@@ -111,3 +112,37 @@ def test_results_sheet_has_the_angles_only_with_a_limit(tmp_path: Path, unit: st
     export_workbook(plain, tmp_path / "p.xlsx", check=check_study(plain.main, levels=2),
                     combinations=False)
     assert not any("angle" in str(h) for h in cells(tmp_path / "p.xlsx", "Results")[0])
+
+
+def test_combinations_sheet_angles_equal_the_check_and_outside_counts_either_limit(tmp_path: Path) -> None:
+    """Each row's angle (forward kinematics of the full transform) equals the exact check's
+    per-combination angle (the meet-in-the-middle split); outside = beyond r or the limit."""
+    project = load_sample("robot-a")
+    robot = project.main.robot.with_tolerances(
+        {"d1": (-0.15, 0.15), "alpha2": (-0.0004, 0.0002), "q3": (-0.000393, 0.000393),
+         "q5": (-0.0003, 0.0003)}, clear=True)
+    study = dataclasses.replace(project.main.with_robot(robot), max_angle=math.radians(0.03))
+    first = check_study(study, levels=3, keep_distances=True)
+    worst = first.worst_pose
+    angles = first.poses[worst].angles
+    # A limit between the smallest and the largest angle at the worst pose, so both flags occur.
+    study = dataclasses.replace(study, max_angle=float(np.median(angles)))
+    project = project.replace_study(0, study)
+    check = check_study(study, levels=3, keep_distances=True)
+    path = tmp_path / "c.xlsx"
+    export_workbook(project, path, check=check, combination_selection="all")
+    rows = cells(path, "Combinations")
+    header = rows[1]
+    body = rows[2:]
+    assert len(body) == 81
+    column = header.index("angle [°]")
+    pose = check.poses[worst]
+    np.testing.assert_allclose([math.radians(r[column]) for r in body], pose.angles, rtol=1e-9, atol=1e-15)
+    flags = [r[header.index("outside")] for r in body]
+    assert sum(flags) == pose.outside
+    assert 0 < pose.outside_angle < 81
+    # The worst-only table counts the same combinations outside (its note says how many).
+    export_workbook(project, tmp_path / "w.xlsx", check=check, combination_selection="worst",
+                    max_combination_rows=10)
+    note = cells(tmp_path / "w.xlsx", "Combinations")[0][0]
+    assert f"{pose.outside:,} of all 81 lie outside r or beyond the limit" in note
