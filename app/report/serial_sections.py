@@ -60,7 +60,7 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     robot = study.robot
     blocks: list[Block] = [PageBreak(), Heading(f"Serial robot {robot.name}")]
     blocks += robot_blocks(robot, project.display.angle_unit)
-    blocks += requirement_blocks(study, levels)
+    blocks += requirement_blocks(study, levels, project.display.angle_unit)
     before = robot.tolerances()
     final = robot
     span = 0.0
@@ -86,7 +86,7 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
             time_limit=options.time_limit or DEFAULT_TIME_LIMIT, progress=wrap_progress(progress, 0.7, 0.95))
     prior = before if final is not robot else None
     blocks += tolerance_blocks(final, project, prior)
-    blocks += verification_blocks(check)
+    blocks += verification_blocks(check, project.display.angle_unit)
     if certificate is not None:
         blocks += workspace_blocks(certificate)
     if not check.nothing_to_verify:
@@ -95,7 +95,7 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
             blocks += serial_plots(final_study, check, levels, options.scatter_points, prior)
     report(progress, 1, 1)
     record = serial_record(final, project, check, "serial", scope=scope, certificate=certificate,
-                           orientation_limit=getattr(study, "max_angle", None))
+                           orientation_limit=study.max_angle)
     return blocks, record, final
 
 
@@ -142,6 +142,7 @@ def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind
     in workspace scope ``passed`` needs the certificate too and ``"workspace"`` holds it;
     ``"orientation_limit"`` is the requirement's orientation limit (rad), if it sets one."""
     passed = check.passed and (certificate is None or certificate.passed)
+    angle_unit = project.display.angle_unit
     if check.nothing_to_verify:
         achieved = "nothing to verify"
     elif certificate is not None and certificate.upper_bound is not None:
@@ -150,10 +151,15 @@ def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind
         achieved = f"max {check.max_distance:.4f} mm; workspace {certificate.worst.max_distance:.4f} mm"
     else:
         achieved = f"max {check.max_distance:.4f} mm"
+    requirement = f"r = {check.radius:g} mm"
+    if orientation_limit is not None:
+        requirement += f"; angle ≤ {angle_text(orientation_limit, angle_unit)}"
+    if check.max_angle is not None and not check.nothing_to_verify:
+        achieved = achieved.replace(" mm", f" mm, {angle_text(check.max_angle, angle_unit)}", 1)
     record = {
         "name": robot.name, "kind": kind, "passed": passed,
         "verdict": check.verdict if check.nothing_to_verify else ("pass" if passed else "fail"),
-        "requirement": f"r = {check.radius:g} mm",
+        "requirement": requirement,
         "achieved": achieved,
         "radius": check.radius, "max_distance": check.max_distance,
         "cost": tolerance_cost(robot, project.allocation),
@@ -166,7 +172,13 @@ def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind
         record["workspace"] = certificate.to_dict()
     if orientation_limit is not None:
         record["orientation_limit"] = orientation_limit
+        record["max_angle"] = check.max_angle
     return record
+
+
+def angle_text(value: float, angle_unit: str) -> str:
+    """An orientation figure (rad) in the angle unit to 4 significant digits: ``"0.08598°"``."""
+    return units.value_text(value, True, angle_unit, 4)
 
 
 def robot_blocks(robot: SerialRobot, angle_unit: str = "deg") -> list[Block]:
@@ -212,8 +224,9 @@ def robot_blocks(robot: SerialRobot, angle_unit: str = "deg") -> list[Block]:
     return blocks
 
 
-def requirement_blocks(study: RobotStudy, levels: int) -> list[Block]:
-    """The sphere requirement in words and the survey poses (deg / mm)."""
+def requirement_blocks(study: RobotStudy, levels: int, angle_unit: str = "deg") -> list[Block]:
+    """The sphere requirement (and the orientation limit, in ``angle_unit``) in words and the survey
+    poses (deg / mm)."""
     robot = study.robot
     columns = ["pose"] + [f"q{n} [{'deg' if j.joint_type == 'revolute' else 'mm'}]"
                           for n, j in enumerate(robot.joints, start=1)]
@@ -227,6 +240,11 @@ def requirement_blocks(study: RobotStudy, levels: int) -> list[Block]:
             f"nominal position at each of the {len(study.poses)} survey poses, for every combination "
             f"of the toleranced parameters at {levels} levels each "
             f"({spread} deviations; the exact check of the serial paper, Eqs. 5–6).")
+    if study.max_angle is not None:
+        text += (f" The tool frame must also keep its nominal orientation within "
+                 f"{angle_text(study.max_angle, angle_unit)}: the angle of the rotation error "
+                 "R_nomᵀ·R of every combination (the orientation part of ISO 9283 pose accuracy), "
+                 "evaluated for the same combinations.")
     return [Heading("The requirement", 2), Paragraph(text),
             Table(tuple(columns), tuple(rows), caption="Survey poses.")]
 
@@ -264,13 +282,18 @@ def tolerance_blocks(robot: SerialRobot, project: Project,
                   "from nominal).", align=align)]
 
 
-def verification_blocks(check: CheckResult) -> list[Block]:
-    """The exact check's verdict, one row per survey pose, and the worst combination."""
+def verification_blocks(check: CheckResult, angle_unit: str = "deg") -> list[Block]:
+    """The exact check's verdict, one row per survey pose, and the worst combination; with an
+    orientation limit the largest angle and the count beyond the limit too (in ``angle_unit``)."""
+    oriented = check.angle_limit is not None
     rows = []
     for k, pose in enumerate(check.poses, start=1):
-        rows.append((str(k), f"{pose.combinations:,}", f"{pose.max_distance:.6f}",
-                     f"{pose.outside:,}", f"{pose.outside_percent:.3f}",
-                     "pass" if pose.passed else "FAIL"))
+        row = [str(k), f"{pose.combinations:,}", f"{pose.max_distance:.6f}"]
+        if oriented:
+            row += [units.number(units.to_shown(pose.max_angle or 0.0, True, angle_unit), 4),
+                    f"{pose.outside_angle or 0:,}"]
+        row += [f"{pose.outside:,}", f"{pose.outside_percent:.3f}", "pass" if pose.passed else "FAIL"]
+        rows.append(tuple(row))
     scope = scope_phrase(len(check.poses))
     if check.nothing_to_verify:
         return [Heading(f"Verification {scope}", 2),
@@ -280,20 +303,41 @@ def verification_blocks(check: CheckResult) -> list[Block]:
     worst = check.poses[check.worst_pose]
     grid = f"{check.levels}-level grid"
     verdict = (f"PASS {scope} — all {check.combinations:,} combinations ({grid}) lie "
-               f"inside r = {check.radius:g} mm; the largest distance is {check.max_distance:.6f} mm "
+               f"inside r = {check.radius:g} mm{' and within the orientation limit' * oriented}; "
+               f"the largest distance is {check.max_distance:.6f} mm "
                f"({100 * check.max_distance / check.radius:.1f} % of r) at pose {check.worst_pose + 1}."
                if check.passed else
                f"FAIL {scope} — {check.outside:,} of {check.combinations:,} combinations ({grid}) "
-               f"lie outside r = {check.radius:g} mm; the largest distance is "
+               f"lie outside r = {check.radius:g} mm{' or beyond the orientation limit' * oriented}; "
+               "the largest distance is "
                f"{check.max_distance:.6f} mm at pose {check.worst_pose + 1}.")
     worst_text = ("Worst combination (deviations): "
                   + ", ".join(f"{pid} {v:+.6g}" for pid, v in worst.worst.items()) + ".")
+    columns = ["pose", "combinations", "max distance [mm]", "outside", "outside [%]", "verdict"]
+    caption = f"Exact check, {check.levels} levels per parameter."
+    if oriented:
+        verdict += " " + _orientation_sentence(check, angle_unit)
+        columns[3:3] = [units.header("max angle", True, angle_unit), "beyond angle limit"]
+        caption += (f" Outside counts a combination beyond r or beyond the orientation limit "
+                    f"{angle_text(check.angle_limit or 0.0, angle_unit)} once.")
     return [Heading(f"Verification {scope}", 2),
             Paragraph(verdict, "pass" if check.passed else "fail"),
-            Table(("pose", "combinations", "max distance [mm]", "outside", "outside [%]", "verdict"),
-                  tuple(rows), caption=f"Exact check, {check.levels} levels per parameter.",
-                  align="lrrrrl"),
+            Table(tuple(columns), tuple(rows), caption=caption, align="lrr" + "r" * (len(columns) - 4) + "l"),
             Paragraph(worst_text, "note")]
+
+
+def _orientation_sentence(check: CheckResult, angle_unit: str) -> str:
+    """The verdict's orientation part: the largest angle against the limit, and where."""
+    limit, largest = check.angle_limit or 0.0, check.max_angle or 0.0
+    pose = (check.worst_angle_pose or 0) + 1
+    beyond = check.outside_angle or 0
+    if beyond:
+        return (f"The tool frame turns by up to {angle_text(largest, angle_unit)} > the orientation "
+                f"limit {angle_text(limit, angle_unit)} at pose {pose}: {beyond:,} combination(s) "
+                "beyond it.")
+    return (f"The tool frame turns by at most {angle_text(largest, angle_unit)} "
+            f"({100 * largest / limit:.1f} % of the orientation limit {angle_text(limit, angle_unit)}) "
+            f"at pose {pose}.")
 
 
 def allocation_blocks(result: AllocationResult, study: RobotStudy, project: Project) -> list[Block]:

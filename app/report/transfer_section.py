@@ -57,11 +57,11 @@ def transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
         raise ReportError(f"transfer {sample.robot.name} → {target.robot.name}: {exc}") from None
     blocks: list[Block] = [PageBreak(), Heading(f"Transfer to {result.robot.name}")]
     blocks += robot_blocks(target.robot, project.display.angle_unit)
-    blocks += requirement_blocks(result.study, levels)
+    blocks += requirement_blocks(result.study, levels, project.display.angle_unit)
     blocks += _working_blocks(sample, result)
     before = target.robot.tolerances() or None
     blocks += tolerance_blocks(result.robot, project, before)
-    blocks += verification_blocks(result.check)
+    blocks += verification_blocks(result.check, project.display.angle_unit)
     blocks += drawing_blocks(result.study, project, levels)
     if options.plots:
         blocks += serial_plots(result.study, result.check, levels, options.scatter_points, before)
