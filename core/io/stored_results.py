@@ -8,11 +8,13 @@ A project file may carry, beside the project, the results the window last showed
         {"kind": "delta", "robot": "", "inputs": ..., "result": {...}}]}
 
 ``result`` is the result's own ``to_dict()`` (the CLI's JSON; a check's poses also keep
-``worst_index``), ``inputs`` the :func:`inputs_hash` of the project parts it was computed
-from, so a reader can tell whether it still describes the project. Old files have no such
-section; readers that do not know it (:func:`~robotol.core.io.project.load_project`, older
-RoboTols) ignore it. :func:`results_from_dict` and :func:`load_project_and_results` are total:
-any malformed section raises :class:`~robotol.core.io.project.ProjectFileError`.
+``worst_index`` and, with an orientation limit, ``worst_angle_index``; a check stored before
+orientation limits existed reads back as position only), ``inputs`` the :func:`inputs_hash`
+of the project parts it was computed from, so a reader can tell whether it still describes
+the project. Old files have no such section; readers that do not know it
+(:func:`~robotol.core.io.project.load_project`, older RoboTols) ignore it.
+:func:`results_from_dict` and :func:`load_project_and_results` are total: any malformed
+section raises :class:`~robotol.core.io.project.ProjectFileError`.
 """
 
 from __future__ import annotations
@@ -106,6 +108,8 @@ def check_to_dict(check: Any) -> dict[str, Any]:
     doc = check.to_dict()
     for entry, pose in zip(doc["poses"], check.poses, strict=True):
         entry["worst_index"] = int(pose.worst_index)
+        if pose.worst_angle_index is not None:
+            entry["worst_angle_index"] = int(pose.worst_angle_index)
     return doc
 
 
@@ -114,15 +118,41 @@ def check_from_dict(doc: Mapping[str, Any]) -> Any:
     from robotol.core.check import CheckResult, PoseCheck
 
     radius = float(doc["radius"])
+    limit = _optional_number(doc.get("angle_limit"), "angle_limit")
+    if limit is not None and not 0 < limit <= math.pi:
+        raise ValueError(f"\"angle_limit\" must be > 0 and <= pi rad, got {limit}")
+
+    def orientation(p: Mapping[str, Any]) -> dict[str, Any]:
+        if limit is None:
+            return {}
+        worst = p.get("worst_angle")
+        outside = p.get("outside_angle")
+        return {
+            "angle_limit": limit, "max_angle": _optional_number(p.get("max_angle"), "max_angle"),
+            "outside_angle": None if outside is None else int(outside),
+            "worst_angle": None if worst is None else {str(k): float(v) for k, v in dict(worst).items()},
+            "worst_angle_index": None if p.get("worst_angle_index") is None else int(p["worst_angle_index"]),
+        }
+
     poses = tuple(PoseCheck(
         q=tuple(float(v) for v in p["q"]), radius=radius, combinations=int(p["combinations"]),
         max_distance=float(p["max_distance"]), outside=int(p["outside"]),
         worst={str(k): float(v) for k, v in dict(p["worst"]).items()},
         worst_index=int(p.get("worst_index", 0)),
-        nominal=_point(p["nominal"]), worst_point=_point(p["worst_point"]),
+        nominal=_point(p["nominal"]), worst_point=_point(p["worst_point"]), **orientation(p),
     ) for p in doc["poses"])
     return CheckResult(robot=str(doc["robot"]), radius=radius, levels=int(doc["levels"]), poses=poses,
-                       parameters=tuple(str(pid) for pid in doc.get("parameters", ())))
+                       parameters=tuple(str(pid) for pid in doc.get("parameters", ())),
+                       angle_limit=limit)
+
+
+def _optional_number(value: Any, key: str) -> float | None:
+    """A finite number of a stored check (None stays None); ValueError naming ``key`` otherwise."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"\"{key}\" must be a finite number or null, got {str(value)[:40]}")
+    return float(value)
 
 
 def tolerances_of(result: Mapping[str, Any]) -> dict[str, Tolerance]:
