@@ -4,8 +4,9 @@ Each row is one combination of the exact check, numbered from 1 as in the
 workbook's Combinations sheet: every toleranced parameter's deviation from its
 nominal (a joint variable's from its pose value), marked ``(lower)``,
 ``(nominal)`` or ``(upper)`` when it sits at that level, the perturbed tool
-point Px Py Pz, its distance from the nominal point and whether it lies
-outside the permitted sphere. Angles show in the project's unit
+point Px Py Pz, its distance from the nominal point, with an orientation limit
+the angle of the tool frame's rotation error, and whether it lies outside the
+permitted sphere (or turns beyond the limit). Angles show in the project's unit
 (:meth:`CombinationsModel.set_angle_unit`; the header says which), lengths in mm.
 
 Nothing is materialised per cell and no ``QSortFilterProxyModel`` sits on top:
@@ -186,6 +187,9 @@ class CombinationsModel(QAbstractTableModel):
         #: The combinations by distance, largest first, when given by set_pose.
         self._distance_order: NDArray[np.int64] | None = None
         self._blocks: OrderedDict[int, Array] = OrderedDict()
+        #: Every combination's rotation-error angle (rad) and the orientation limit, when checked.
+        self._angles: Array | None = None
+        self._max_angle: float | None = None
 
     # ---- Public API
 
@@ -205,7 +209,8 @@ class CombinationsModel(QAbstractTableModel):
 
     def set_pose(self, robot: SerialRobot, q: Sequence[float], distances: ArrayLike, radius: float,
                  *, levels: int = 3, points: Array | None = None,
-                 order: NDArray[np.int64] | None = None) -> None:
+                 order: NDArray[np.int64] | None = None, angles: ArrayLike | None = None,
+                 max_angle: float | None = None) -> None:
         """Show the combinations of ``robot`` at pose ``q``.
 
         Parameters
@@ -224,6 +229,11 @@ class CombinationsModel(QAbstractTableModel):
             Every combination's tool point, mm, computed beforehand (else per block here).
         order : ndarray of int, shape (N,), optional
             The combinations by distance, largest first (else sorted here).
+        angles : array-like, shape (N,), optional
+            Every combination's rotation-error angle (``PoseCheck.angles``), rad: adds the
+            angle column.
+        max_angle : float, optional
+            The orientation limit, rad: a combination beyond it is outside too.
         """
         grid = combination_grid(robot, levels)
         dist = np.asarray(distances, dtype=float).reshape(-1)
@@ -231,12 +241,17 @@ class CombinationsModel(QAbstractTableModel):
             raise ValueError(
                 f"{dist.size} distances for {grid.count} combinations of robot {robot.name!r} "
                 f"at {levels} levels (was the check run with keep_distances=True?)")
-        columns_change = self._grid is None or grid.parameters != self._grid.parameters
+        turned = None if angles is None else np.asarray(angles, dtype=float).reshape(-1)
+        if turned is not None and turned.size != grid.count:
+            raise ValueError(f"{turned.size} angles for {grid.count} combinations of robot {robot.name!r}")
+        columns_change = (self._grid is None or grid.parameters != self._grid.parameters
+                          or (turned is None) != (self._angles is None))
         if columns_change:
             self._sort_column, self._sort_descending = None, True
         self.beginResetModel()
         self._robot, self._q, self._levels, self._radius = robot, tuple(q), int(levels), float(radius)
         self._grid, self._distances = grid, dist
+        self._angles, self._max_angle = turned, (None if max_angle is None else float(max_angle))
         self._base = np.zeros(len(grid.parameters))  # cells show the deviations
         self._scales = display_scales(robot, grid.parameters, self._angle_unit)
         self._headers = self._build_headers()
@@ -252,6 +267,7 @@ class CombinationsModel(QAbstractTableModel):
         self.beginResetModel()
         self._robot, self._grid = None, None
         self._distances = np.zeros(0)
+        self._angles, self._max_angle = None, None
         self._headers = []
         self._order = np.zeros(0, dtype=np.int64)
         self._all_points = None
@@ -286,8 +302,13 @@ class CombinationsModel(QAbstractTableModel):
         return len(self.parameters) + 3
 
     @property
+    def angle_column(self) -> int | None:
+        """Column of the rotation-error angle (None: the check had no orientation limit)."""
+        return None if self._angles is None else len(self.parameters) + 4
+
+    @property
     def outside_column(self) -> int:
-        return len(self.parameters) + 4
+        return len(self.parameters) + 4 + (self._angles is not None)
 
     @property
     def sort_column(self) -> int:
@@ -349,7 +370,7 @@ class CombinationsModel(QAbstractTableModel):
                         Qt.ItemDataRole.ForegroundRole):
             return None
         values = self._block(row // BLOCK_ROWS)[row % BLOCK_ROWS]
-        outside = bool(values[self.distance_column] > self._radius)
+        outside = bool(self._outside_mask(np.array([self._order[row]]))[0])
         if role == Qt.ItemDataRole.BackgroundRole:
             return _OUTSIDE_BRUSH if outside else None
         if role == Qt.ItemDataRole.ForegroundRole:
@@ -374,6 +395,8 @@ class CombinationsModel(QAbstractTableModel):
             mark = level_mark(level, shape[column], value)
             text = "0" if value == 0 else f"{value:+.6g}"
             return f"{text} ({mark})" if mark else text
+        if column == self.angle_column:
+            return units.number(value, 6)
         return f"{value:.6f}"
 
     def sort(self, column: int, order: Qt.SortOrder = Qt.SortOrder.AscendingOrder) -> None:
@@ -404,7 +427,17 @@ class CombinationsModel(QAbstractTableModel):
             return self._all_points[:, column - n]
         if column == n + 3:
             return self._distances
-        return self._distances > self._radius
+        if column == self.angle_column:
+            return self._angles
+        return self._outside_mask()
+
+    def _outside_mask(self, indices: NDArray[np.int64] | None = None) -> NDArray[np.bool_]:
+        """Outside r, or beyond the orientation limit when there is one, per combination."""
+        pick = slice(None) if indices is None else indices
+        mask = self._distances[pick] > self._radius
+        if self._angles is not None and self._max_angle is not None:
+            mask = mask | (self._angles[pick] > self._max_angle)
+        return mask
 
     def _apply_order(self) -> None:
         self._blocks.clear()
@@ -412,7 +445,7 @@ class CombinationsModel(QAbstractTableModel):
             self._order = np.zeros(0, dtype=np.int64)
             return
         descending = self._sort_descending
-        mask = self._distances > self._radius if self._outside_only else None
+        mask = self._outside_mask() if self._outside_only else None
         if self._distance_order is not None and descending and self.sort_column == self.distance_column:
             order = self._distance_order
             self._order = order if mask is None else order[mask[order]]
@@ -434,6 +467,9 @@ class CombinationsModel(QAbstractTableModel):
         points = (self._all_points[indices] if self._all_points is not None
                   else combination_points(self._robot, self._q, indices, levels=self._levels))
         values = row_values(self._grid, self._base, self._scales, points, self._distances, indices)
+        if self._angles is not None:
+            values = np.hstack([values, self._angles[indices][:, None] * units.to_shown(
+                1.0, True, self._angle_unit)])
         self._blocks[block] = values
         if len(self._blocks) > CACHED_BLOCKS:
             self._blocks.popitem(last=False)
@@ -443,8 +479,9 @@ class CombinationsModel(QAbstractTableModel):
         assert self._robot is not None
         assert self._grid is not None
         return [units.header(f"Δ{pid}", is_angular(self._robot, pid), self._angle_unit)
-                for pid in self._grid.parameters] + ["Px [mm]", "Py [mm]", "Pz [mm]", "distance [mm]",
-                                                     "outside"]
+                for pid in self._grid.parameters] + ["Px [mm]", "Py [mm]", "Pz [mm]", "distance [mm]"] + (
+                    [] if self._angles is None else [units.header("angle", True, self._angle_unit)]
+                ) + ["outside"]
 
     def _header_tooltip(self, section: int) -> str:
         n = len(self.parameters)
@@ -460,4 +497,9 @@ class CombinationsModel(QAbstractTableModel):
             return "perturbed tool point, base frame"
         if section == n + 3:
             return "distance of the perturbed tool point from the nominal one"
+        if section == self.angle_column:
+            return "angle of the tool frame's rotation from its nominal orientation"
+        if self._max_angle is not None:
+            return (f"farther than r = {self._radius:g} mm from the nominal point, or turned by more "
+                    f"than {units.value_text(self._max_angle, True, self._angle_unit)}")
         return f"farther than r = {self._radius:g} mm from the nominal point"
