@@ -116,7 +116,8 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         self.jobs = JobController(self, self)
         self.jobs.sig_workbook_imported.connect(self.open_imported_workbook)
         self._monte_carlo_settings: MonteCarloSettings | None = None
-        self.jobs.sig_monte_carlo_ready.connect(lambda result: show_monte_carlo(self, result))
+        self.jobs.sig_monte_carlo_ready.connect(
+            lambda result: show_monte_carlo(self, result, self.angle_unit))
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
                                 enabled=self.settings.live_check)

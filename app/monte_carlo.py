@@ -19,6 +19,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from robotol.core import units
 from robotol.core.monte_carlo_study import MonteCarloSettings, MonteCarloStudy
 
 #: The largest number of samples per pose the dialog offers.
@@ -64,30 +65,44 @@ class MonteCarloDialog(QDialog):
                                   self.samples.value(), seed)
 
 
-def summary_text(result: MonteCarloStudy) -> str:
-    """The result in a few lines: % outside with its 95 % interval, the largest distance, per pose."""
+def summary_text(result: MonteCarloStudy, angle_unit: str = "deg") -> str:
+    """The result in a few lines: % outside with its 95 % interval, the largest distance, per pose;
+    with an orientation limit the largest sampled angle too (in ``angle_unit``)."""
     low, high = result.outside_interval
-    verdict = ("no sample outside r" if result.outside == 0
-               else f"{result.outside:,} of {result.samples:,} samples outside r")
+    limit = result.angle_limit
+    where = "outside r" if limit is None else "outside r or beyond the orientation limit"
+    verdict = (f"no sample {where}" if result.outside == 0
+               else f"{result.outside:,} of {result.samples:,} samples {where}")
+
+    def angle(value: float | None) -> str:
+        return units.value_text(value or 0.0, True, angle_unit, 4)
+
+    requirement = f"r = {result.radius:g} mm" + ("" if limit is None else f", angle ≤ {angle(limit)}")
     lines = [
         f"Monte Carlo check of robot {result.robot} ({result.settings.distribution}, "
-        f"{result.settings.samples:,} samples per pose, {len(result.poses)} poses, "
-        f"r = {result.radius:g} mm):",
+        f"{result.settings.samples:,} samples per pose, {len(result.poses)} poses, {requirement}):",
         f"{verdict}: {100 * result.outside_fraction:.4g} % outside "
         f"(95 % interval {100 * low:.3g} – {100 * high:.3g} %).",
         f"Largest sampled distance {result.max_distance:.6f} mm at pose {result.worst_pose + 1}.",
+    ]
+    if limit is not None:
+        worst = max(range(len(result.poses)), key=lambda k: result.poses[k].max_angle or 0.0, default=0)
+        lines.append(f"Largest sampled angle {angle(result.max_angle)} at pose {worst + 1} "
+                     f"({result.outside_angle or 0:,} samples beyond {angle(limit)}).")
+    lines += [
         "An estimate: the exact check (Run → Check, at 2 levels for the corners) proves a pass.",
         "",
         *(f"pose {k}: {p.outside:,} outside ({100 * p.outside_fraction:.3g} %), "
           f"max {p.max_distance:.6f} mm, mean {p.mean_distance:.6f} mm"
+          + ("" if limit is None else f", max angle {angle(p.max_angle)}")
           for k, p in enumerate(result.poses, start=1)),
     ]
     return "\n".join(lines)
 
 
-def show_result(parent: QWidget, result: MonteCarloStudy) -> QMessageBox:
+def show_result(parent: QWidget, result: MonteCarloStudy, angle_unit: str = "deg") -> QMessageBox:
     """Show the result in a window-modal box (not blocking); returns it."""
-    box = QMessageBox(QMessageBox.Icon.Information, "Monte Carlo check", summary_text(result),
+    box = QMessageBox(QMessageBox.Icon.Information, "Monte Carlo check", summary_text(result, angle_unit),
                       QMessageBox.StandardButton.Close, parent)
     box.setObjectName("monte_carlo_result")
     box.open()
