@@ -24,8 +24,10 @@ import os
 import stat
 import zipfile
 import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from robotol.core.chain import ChainRobot
 from robotol.core.io.excel_read_chain import read_chain_robot_sheet
@@ -264,7 +266,8 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
         if name in robot_rows:
             reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
                          f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
-    for sheet, rows in ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows)):
+    sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
+    for sheet, rows in sheets:
         for name, entry in rows.items():
             if name not in requirements:
                 reader.error(f"{sheet}!A{entry.first_row}",
@@ -276,7 +279,7 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.raise_if_errors()
     robots: dict[str, SerialRobot] = {}
     for name, req in requirements.items():
-        frame = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
+        frame: dict[str, Any] = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
         try:
             if name in chain_rows:
                 links = chain_rows[name].joints

@@ -48,9 +48,9 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
         return {}
     kinds: dict[str, UnitKind] = {name: PARAMETER_KIND[name] for name in ORIGIN}
     kinds.update({"qmin": "joint", "qmax": "joint"})
-    for name in CHAIN_PARAMETERS:
+    for parameter in CHAIN_PARAMETERS:
         for side in ("lower", "upper"):
-            kinds[f"{name} {side}"] = PARAMETER_KIND[name]
+            kinds[f"{parameter} {side}"] = PARAMETER_KIND[parameter]
     units: dict[str, HeaderUnit | None] = {
         label: reader.unit(table, label, kind) for label, kind in kinds.items()}
     reader.raise_if_errors()
@@ -93,7 +93,7 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
                 reader.error(where, f"robot {name!r} joint {number}: give both qmin and qmax, or neither")
             continue
         try:
-            joint = ChainJoint(joint_type=joint_type, qlim=None if qmin is None else (qmin, qmax),
+            joint = ChainJoint(joint_type=joint_type, qlim=None if qmin is None or qmax is None else (qmin, qmax),
                                tolerances=tolerances, number=number, axis=tuple(axis),  # type: ignore[arg-type]
                                order=order, **origin)  # type: ignore[arg-type]
         except ValueError as exc:

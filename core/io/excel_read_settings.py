@@ -80,11 +80,11 @@ def read_settings_sheet(reader: WorkbookReader) -> dict[str, Any]:
         cell = found["display.angle_unit"]
         text = reader.text(cell, "angle unit", required=False)
         if text is not None:
-            key = {"°": "deg", "deg": "deg", "rad": "rad"}.get(text.strip().lower())
-            if key is None:
+            angle_unit = {"°": "deg", "deg": "deg", "rad": "rad"}.get(text.strip().lower())
+            if angle_unit is None:
                 reader.error(cell.where, f"angle unit must be deg (or °) or rad, got {text!r}")
             else:
-                values["display.angle_unit"] = key
+                values["display.angle_unit"] = angle_unit
     if "allocation.iso_grades" in found:
         v = reader.boolean(found["allocation.iso_grades"], "ISO grades")
         if v is not None:
