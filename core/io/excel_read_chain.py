@@ -93,7 +93,8 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
                 reader.error(where, f"robot {name!r} joint {number}: give both qmin and qmax, or neither")
             continue
         try:
-            joint = ChainJoint(joint_type=joint_type, qlim=None if qmin is None or qmax is None else (qmin, qmax),
+            qlim = None if qmin is None or qmax is None else (qmin, qmax)
+            joint = ChainJoint(joint_type=joint_type, qlim=qlim,
                                tolerances=tolerances, number=number, axis=tuple(axis),  # type: ignore[arg-type]
                                order=order, **origin)  # type: ignore[arg-type]
         except ValueError as exc:
