@@ -199,7 +199,7 @@ class Exports:
                 return export_csv(project, path, "combinations", progress=progress, **options)
             table = csv_table(project, "combinations", progress=progress, **options)
             outside = (row for row in table.rows if row[-1] is True)
-            return write_csv([c.header for c in table.columns], outside, path)
+            return write_csv(table.headers, outside, path)
 
         return f"combinations-pose{pose + 1}{'-outside' if outside_only else ''}", write
 

@@ -267,7 +267,7 @@ def test_results_tables_as_csv(qtbot, open_window, save_dialog, tmp_path):
 
     save_dialog(tmp_path / "combinations.csv")
     _export(qtbot, window, _csv_action(panel.table), "csv")
-    with open(tmp_path / "combinations.csv", newline="", encoding="utf-8") as handle:
+    with open(tmp_path / "combinations.csv", newline="", encoding="utf-8-sig") as handle:
         rows = list(csv.reader(handle))
     assert len(rows) == 1 + 2 ** 12  # header + every combination
     header, rows = rows[0], rows[1:]
@@ -293,7 +293,7 @@ def test_results_tables_as_csv(qtbot, open_window, save_dialog, tmp_path):
 
     save_dialog(tmp_path / "summary")
     _export(qtbot, window, _csv_action(panel.summary), "csv")
-    with open(tmp_path / "summary.csv", newline="", encoding="utf-8") as handle:
+    with open(tmp_path / "summary.csv", newline="", encoding="utf-8-sig") as handle:
         summary = list(csv.DictReader(handle))
     assert [float(r["max distance [mm]"]) for r in summary] == pytest.approx(
         [p.max_distance for p in check.poses], abs=1e-12)
@@ -308,7 +308,7 @@ def test_allocation_steps_as_csv_from_the_table(qtbot, open_window, save_dialog,
     steps = window.allocation_panel.panel.steps
     save_dialog(tmp_path / "steps.csv")
     _export(qtbot, window, _csv_action(steps), "csv")
-    with open(tmp_path / "steps.csv", newline="", encoding="utf-8") as handle:
+    with open(tmp_path / "steps.csv", newline="", encoding="utf-8-sig") as handle:
         rows = list(csv.reader(handle))
     assert rows[0] == header_texts(steps)
     assert len(rows) == 1 + steps.rowCount()
@@ -336,7 +336,7 @@ def test_combinations_csv_filtered_to_the_outside_ones(qtbot, open_window, save_
     calls = save_dialog(tmp_path / "outside.csv")
     _export(qtbot, window, _csv_action(panel.table), "csv")
     assert calls[0][2].endswith(f"-combinations-pose{panel.current_pose + 1}-outside.csv")
-    with open(tmp_path / "outside.csv", newline="", encoding="utf-8") as handle:
+    with open(tmp_path / "outside.csv", newline="", encoding="utf-8-sig") as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == pose.outside == panel.model.rowCount()
     assert all(r["outside"] == "TRUE" and float(r["distance [mm]"]) > study.radius for r in rows)

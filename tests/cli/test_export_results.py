@@ -10,19 +10,24 @@ import openpyxl
 import pytest
 
 from robotol.app.cli import main
+from robotol.core.chain import dh_to_chain
 from robotol.core.io.csv_export import CSV_TABLES
 from robotol.core.io.excel import export_workbook
-from robotol.core.io.project import load_sample
+from robotol.core.io.project import load_sample, save_project
 
 
 def _rows(path: Path) -> list[list[str]]:
-    with path.open(encoding="utf-8", newline="") as handle:
+    with path.open(encoding="utf-8-sig", newline="") as handle:
         return list(csv.reader(handle))
 
 
 @pytest.mark.parametrize("table", CSV_TABLES)
 def test_every_listed_table_works(tmp_path: Path, capsys: pytest.CaptureFixture[str], table: str) -> None:
     project = {"delta-design": "sample:delta", "transfer": "sample:robot-family"}.get(table, "sample:robot-a")
+    if table == "chain-robot":  # robot A in chain form
+        base = load_sample("robot-a")
+        project = str(tmp_path / "chain.robotol.json")
+        save_project(base.replace_study(0, base.main.with_robot(dh_to_chain(base.main.robot))), project)
     out = tmp_path / f"{table}.csv"
     # the family's sample robot has no tolerances: allocate it first; its check has nothing to verify
     extra = ["--allocate", "--no-results"] if table == "transfer" else []

@@ -27,7 +27,7 @@ def test_every_combination_of_robot_a_is_written(tmp_path):
     rows = export_csv(project, path, "combinations", check=check, combinations=worst_pose + 1,
                       combination_levels=3)
     assert rows == 3**12 == 531_441
-    with open(path, newline="", encoding="utf-8") as handle:
+    with open(path, newline="", encoding="utf-8-sig") as handle:
         reader = csv.reader(handle)
         header = next(reader)
         table = [row for _, row in zip(range(rows + 1), reader, strict=False)]
