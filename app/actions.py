@@ -123,6 +123,13 @@ ACTIONS: tuple[ActionSpec, ...] = (
     ActionSpec("shortcuts", "&Keyboard shortcuts", "show_shortcuts", shortcut="Ctrl+F1",
                tip="List the keyboard shortcuts of the window and the sheets"),
     ActionSpec("about", "&About RoboTol", "show_about"),
+    # Robot (robotol.app.robot_conversion)
+    ActionSpec("convert_dh", "Convert to &D-H table…", "convert_to_dh",
+               tip="Replace the chain (URDF) robot by its D-H table (Hayati's beta where axes are "
+                   "parallel), with default tolerances; one undo step", enabled=False),
+    ActionSpec("convert_chain", "Convert to &chain form", "convert_to_chain",
+               tip="Replace the D-H robot by its chain (URDF-style) form, exactly, keeping every "
+                   "tolerance; one undo step", enabled=False),
 )
 
 MENUS: tuple[tuple[str, tuple[str | Submenu, ...]], ...] = (
@@ -131,6 +138,7 @@ MENUS: tuple[tuple[str, tuple[str | Submenu, ...]], ...] = (
                SEPARATOR, "quit")),
     ("&Edit", ("undo", "redo", SEPARATOR, "copy", "paste", SEPARATOR, "insert_rows", "delete_rows",
                SEPARATOR, Submenu("add_robots", "Add family &robots from"))),
+    ("R&obot", ("convert_dh", "convert_chain")),
     ("&View", ("degrees", "radians", SEPARATOR, "split", "dark")),
     ("&Run", ("check", "monte_carlo", "workspace", "allocate", "autofix", "autofix_options", "transfer",
               "delta", SEPARATOR, "apply", "cancel")),

@@ -64,6 +64,7 @@ from robotol.app.monte_carlo import show_result as show_monte_carlo
 from robotol.app.palette import dark_palette
 from robotol.app.project_document import ProjectDocument
 from robotol.app.project_files import DEFAULT_PROJECT, ProjectFilesMixin
+from robotol.app.robot_conversion import RobotConversionMixin
 from robotol.app.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
 from robotol.app.table_view import SheetView, install_result_keys
 from robotol.app.welcome import WelcomeWidget
@@ -78,7 +79,7 @@ from robotol.core.monte_carlo_study import MonteCarloSettings
 WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
 
 
-class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
+class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QMainWindow):
     """The workbench window (see the module docstring).
 
     Its actions are the attributes ``action_<name>`` of the names in
@@ -196,6 +197,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         self.tabs.select_robot(index)  # the Robot tab in the robot's form: D-H or chain
         if self.robot_combo.currentIndex() != index:
             self.robot_combo.setCurrentIndex(index)
+        self.update_conversion_actions()
 
     @property
     def robot_index(self) -> int:
@@ -626,6 +628,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
         self.robot_combo.setEnabled(on_sheets and has_serial)
         for act in (self._robot_label_action, self._robot_combo_action):
             act.setVisible(self._has_project)  # no robot to name before a project is picked
+        self.update_conversion_actions()
 
     def _on_project_changed(self, project: Project) -> None:
         if project.display.angle_unit != self.settings.angle_unit:  # an undo, or another project
@@ -635,6 +638,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
             current = self.robot_index
             self._fill_robot_combo(project)
             self.select_robot(min(current, max(0, len(names) - 1)))
+        self.update_conversion_actions()
         if project.studies:
             warnings = project.studies[min(self.robot_index, len(names) - 1)].robot.parallel_axis_warnings()
             if warnings:
