@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 from PySide6.QtCore import QObject, Signal
 
 from robotol.app.workers import JobRunner
+from robotol.core import units
 from robotol.core.model import Project, RobotStudy
 
 if TYPE_CHECKING:
@@ -595,9 +596,14 @@ class JobController(QObject):
                                checks={**self.results.checks, study.robot.name: (study, check)})
         self.sig_check_result_ready.emit(study, check)
         verdict = check.verdict if check.nothing_to_verify else check.verdict.upper()
+        angle = ""
+        if check.max_angle is not None and check.angle_limit is not None:
+            unit = getattr(self._host, "angle_unit", "deg")
+            angle = (f", largest angle {units.value_text(check.max_angle, True, unit, 4)} "
+                     f"(limit {units.value_text(check.angle_limit, True, unit, 4)})")
         self._host.statusBar().showMessage(
             f"Check of {check.robot}: {verdict}, largest distance {check.max_distance:.6g} mm "
-            f"(r = {check.radius:g} mm), {check.combinations:,} combinations in {seconds:.2f} s")
+            f"(r = {check.radius:g} mm){angle}, {check.combinations:,} combinations in {seconds:.2f} s")
         self._host.show_tab("Results")
 
     def _on_allocation_done(self, result: AllocationResult, seconds: float) -> None:
