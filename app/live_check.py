@@ -25,7 +25,7 @@ from robotol.core.model import RobotStudy
 from robotol.core.scope import survey_phrase
 
 #: Quiet time after an edit before the live check starts, ms.
-DEBOUNCE_MS = 150
+DEBOUNCE_MS = 50
 #: Largest check (combinations × poses) run live; larger ones wait for Run → Check.
 LIVE_MAX_COMBINATIONS = 20_000_000
 #: Distances are kept (for the Results tab's plots) up to this many in total.

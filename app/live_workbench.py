@@ -191,7 +191,6 @@ class LiveWorkbenchMixin:
     def _on_results_panel_built(self, panel: QWidget) -> None:
         """The Results tab prepares poses in the worker, shows each check, and the held one now."""
         panel.prepare_in_worker = True
-        panel.stagger_draws = True
         self.sig_check_result_ready.connect(
             lambda study, check: panel.set_check_result(study, check, self.jobs.views_of(check)))
         held = self.jobs.results.check

@@ -88,10 +88,9 @@ def main(argv: list[str] | None = None) -> int:
     column = next(c for c in range(model.columnCount())
                   if model.headerData(c, Qt.Orientation.Horizontal).startswith("±a"))
     heart.reset()
-    edited = time.perf_counter()
     model.setData(model.index(1, column), "0.5", Qt.ItemDataRole.EditRole)
-    spin_until(lambda: window.live_banner.state == "fail")
-    latency = time.perf_counter() - edited
+    # spin_until's own clock stops when the banner turns (not after its settling time).
+    latency = spin_until(lambda: window.live_banner.state == "fail")
     print(f"{'(a) live check of robot A after an edit':<44} {heart.longest_gap() * 1000:>9.0f} ms  "
           f"edit to verdict {latency * 1000:.0f} ms ({window.live_banner.label.text()})")
     window.document.undo_stack.undo()

@@ -20,19 +20,22 @@ import math
 import sys
 from collections.abc import Callable, Mapping
 from functools import partial
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QLabel, QSplitter, QTabWidget, QVBoxLayout, QWidget
 
 from robotol.app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
-from robotol.app.panels.stale_banner import add_banner, draw_when_visible
+from robotol.app.panels.stale_banner import add_banner
 from robotol.app.plots.canvas import MplCanvas
 from robotol.app.plots.draw import plot_grouped_bars, plot_tolerance_bars
 from robotol.core import units
 from robotol.core.model import RobotStudy, SerialRobot, Tolerance, is_angular
 from robotol.core.scope import survey_phrase
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def _document(result: Any) -> dict[str, Any]:
@@ -209,8 +212,7 @@ class AllocationPanel(QWidget):
         for table in (self.tolerances, self.steps):
             fill_table(table, [], [])
         for canvas in (self.bars_canvas, self.steps_canvas):
-            canvas.figure.clear()
-            draw_when_visible(canvas)
+            canvas.update_figure(lambda figure: figure.clear())
         self._redraw = None
 
     # ---- Private API
@@ -249,8 +251,6 @@ class AllocationPanel(QWidget):
 
     def _draw_bars(self, robot: SerialRobot | None, before: dict[str, tuple[float, float]] | None,
                    after: dict[str, tuple[float, float]], labels: tuple[str, str], title: str) -> None:
-        figure = self.bars_canvas.figure
-        figure.clear()
         pids = list(after)
 
         symbol = units.angle_symbol(self._angle_unit)
@@ -258,21 +258,27 @@ class AllocationPanel(QWidget):
         groups = [([p for p in pids if not _is_angular(robot, p)], units.MILLIMETRE, 1.0, "lengths"),
                   ([p for p in pids if _is_angular(robot, p)], symbol, scale, "angles")]
         groups = [g for g in groups if g[0]]
-        for k, (names, unit, factor, what) in enumerate(groups):
-            ax = figure.add_subplot(len(groups), 1, k + 1)
-            a = np.array([after[p] for p in names]) * factor
-            b = None if before is None else np.array([before.get(p, (0.0, 0.0)) for p in names]) * factor
-            plot_tolerance_bars(ax, b, a, names, unit=unit, labels=labels,
-                                title=f"{title}: {what}" if k == 0 else what)
-        draw_when_visible(self.bars_canvas)
+        charts = [(names, unit, np.array([after[p] for p in names]) * factor,
+                   None if before is None else np.array([before.get(p, (0.0, 0.0)) for p in names]) * factor,
+                   f"{title}: {what}" if k == 0 else what)
+                  for k, (names, unit, factor, what) in enumerate(groups)]
+
+        def build(figure: Figure) -> None:  # in the render thread
+            figure.clear()
+            for k, (names, unit, a, b, chart_title) in enumerate(charts):
+                plot_tolerance_bars(figure.add_subplot(len(charts), 1, k + 1), b, a, names, unit=unit,
+                                    labels=labels, title=chart_title)
+
+        self.bars_canvas.update_figure(build)
 
     def _draw_distances(self, labels: list[str], series: dict[str, list[float]], radius: float,
                         xlabel: str, title: str) -> None:
-        figure = self.steps_canvas.figure
-        figure.clear()
-        plot_grouped_bars(figure.add_subplot(), labels, series, limits={f"r = {radius:g} mm": radius},
-                          ylabel="largest distance [mm]", xlabel=xlabel, title=title)
-        draw_when_visible(self.steps_canvas)
+        def build(figure: Figure) -> None:  # in the render thread
+            figure.clear()
+            plot_grouped_bars(figure.add_subplot(), labels, series, limits={f"r = {radius:g} mm": radius},
+                              ylabel="largest distance [mm]", xlabel=xlabel, title=title)
+
+        self.steps_canvas.update_figure(build)
 
 
 def _is_angular(robot: SerialRobot | None, pid: str) -> bool:

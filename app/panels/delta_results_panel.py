@@ -19,16 +19,20 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Mapping
-from typing import Any
+from functools import partial
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
 
 from robotol.app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
-from robotol.app.panels.stale_banner import add_banner, draw_when_visible
+from robotol.app.panels.stale_banner import add_banner
 from robotol.app.plots.canvas import MplCanvas
 from robotol.app.plots.draw import plot_grouped_bars
 from robotol.core.delta.design import MODEL_LABELS
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: Short names of the seven tolerances t1…t7 (parallel paper Table 2) for axis labels.
 ITEM_SYMBOLS = {"radial_axis": "t1", "radial_bearing": "t2", "thrust_bearing": "t3", "ball": "t4",
@@ -174,40 +178,42 @@ class DeltaResultsPanel(QWidget):
         self.summary.setStyleSheet("")
         fill_table(self.tolerances, [], [])
         fill_table(self.poses, [], [])
-        self.canvas.figure.clear()
-        draw_when_visible(self.canvas)
+        self.canvas.update_figure(lambda figure: figure.clear())
 
     # ---- Private API
 
     def _draw(self, doc: dict[str, Any], items: list[str], share_pose: int | None) -> None:
-        figure = self.canvas.figure
-        figure.clear()
-        labels = [ITEM_SYMBOLS.get(item, item) for item in items]
-        widths = [doc.get("widths", {}).get(i, doc["tolerances"][i][1] - doc["tolerances"][i][0])
-                  for i in items]
-        widths_ax, shares_ax, f_ax = figure.subplots(3, 1)
-        plot_grouped_bars(widths_ax, labels, {"designed width t": widths}, ylabel="t [mm]",
-                          title="designed tolerances (Fig. 8)")
-        shares = doc.get("shares", {})
-        if all(i in shares for i in items):
-            plot_grouped_bars(
-                shares_ax, labels, {"share of f²": [100 * shares[i] for i in items]},
-                ylabel="share [%]",
-                title=f"each tolerance's share of f² at pose {share_pose + 1}" if share_pose is not None
-                else "each tolerance's share of f²")
-        else:
-            shares_ax.set_visible(False)
-        poses = doc["check"]["poses"]
-        loop_governs = doc["check"].get("governing_model", doc["check"].get("model")) != "centroid"
-        eq19 = "Eq. 19 estimate (not used for the verdict)" if loop_governs else "Eq. 19 (governs)"
-        loop = "closed loop (governs)" if loop_governs else "closed loop (not used for the verdict)"
+        self.canvas.update_figure(partial(_draw_design, doc, items, share_pose))
+
+
+def _draw_design(doc: dict[str, Any], items: list[str], share_pose: int | None, figure: Figure) -> None:
+    """The designed widths, their shares of f² and f per pose on ``figure`` (in the render thread)."""
+    figure.clear()
+    labels = [ITEM_SYMBOLS.get(item, item) for item in items]
+    widths = [doc.get("widths", {}).get(i, doc["tolerances"][i][1] - doc["tolerances"][i][0])
+              for i in items]
+    widths_ax, shares_ax, f_ax = figure.subplots(3, 1)
+    plot_grouped_bars(widths_ax, labels, {"designed width t": widths}, ylabel="t [mm]",
+                      title="designed tolerances (Fig. 8)")
+    shares = doc.get("shares", {})
+    if all(i in shares for i in items):
         plot_grouped_bars(
-            f_ax, [str(k + 1) for k in range(len(poses))],
-            {eq19: [p["f"]["centroid"] for p in poses],
-             loop: [p["f"]["closed_loop"] for p in poses]},
-            limits={f"f_max = {doc['check']['f_max']:g} mm": doc["check"]["f_max"]},
-            ylabel="f = |σ| [mm]", xlabel="survey pose", title="f per survey pose (Eq. 21)")
-        draw_when_visible(self.canvas)
+            shares_ax, labels, {"share of f²": [100 * shares[i] for i in items]},
+            ylabel="share [%]",
+            title=f"each tolerance's share of f² at pose {share_pose + 1}" if share_pose is not None
+            else "each tolerance's share of f²")
+    else:
+        shares_ax.set_visible(False)
+    poses = doc["check"]["poses"]
+    loop_governs = doc["check"].get("governing_model", doc["check"].get("model")) != "centroid"
+    eq19 = "Eq. 19 estimate (not used for the verdict)" if loop_governs else "Eq. 19 (governs)"
+    loop = "closed loop (governs)" if loop_governs else "closed loop (not used for the verdict)"
+    plot_grouped_bars(
+        f_ax, [str(k + 1) for k in range(len(poses))],
+        {eq19: [p["f"]["centroid"] for p in poses],
+         loop: [p["f"]["closed_loop"] for p in poses]},
+        limits={f"f_max = {doc['check']['f_max']:g} mm": doc["check"]["f_max"]},
+        ylabel="f = |σ| [mm]", xlabel="survey pose", title="f per survey pose (Eq. 21)")
 
 
 # ---- Stand-alone demo

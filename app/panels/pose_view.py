@@ -3,9 +3,10 @@
 :func:`prepare_pose` computes, for one pose of an exact check, everything the
 Results panel needs beyond the check itself: every combination's tool point and
 the table's default order (for :class:`~robotol.app.models.combinations_model.CombinationsModel`),
-the scatter's down-sample and its points, and each parameter's first-order
-contribution. The window runs it in a worker; the panel then only hands arrays
-to its model and artists.
+the scatter's down-sample and its points, each parameter's first-order
+contribution, and (with the first pose of a check) the contributions over all
+poses. The window runs it in a worker; the panel then only hands arrays to its
+model and artists.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from numpy.typing import NDArray
 from robotol.app.models.combinations_model import visible_order
 from robotol.app.plots.draw import scatter_sample
 from robotol.core.check import CheckResult, combination_points
-from robotol.core.contributions import Contributions, error_contributions
+from robotol.core.contributions import Contributions, contributions_over_poses, error_contributions
 from robotol.core.model import RobotStudy
 
 Array = NDArray[np.float64]
@@ -45,6 +46,9 @@ class PoseView:
     scatter_outside : ndarray of bool, shape (k,)
     contributions : Contributions
         First-order contribution of each toleranced parameter at the pose.
+    over_poses : Contributions or None
+        Each parameter's largest contribution over every survey pose of the study
+        (:func:`~robotol.core.contributions.contributions_over_poses`), when asked for.
     """
 
     pose: int
@@ -53,6 +57,7 @@ class PoseView:
     scatter_points: Array
     scatter_outside: NDArray[np.bool_]
     contributions: Contributions
+    over_poses: Contributions | None = None
 
     def fits(self, study: RobotStudy, result: CheckResult) -> bool:
         """Whether this view belongs to pose :attr:`pose` of ``result`` (sizes agree)."""
@@ -63,8 +68,12 @@ class PoseView:
                                        and self.points.shape[0] == check.distances.size)
 
 
-def prepare_pose(study: RobotStudy, result: CheckResult, pose: int) -> PoseView:
-    """The :class:`PoseView` of pose ``pose`` (from 0) of ``result``, the check of ``study``."""
+def prepare_pose(study: RobotStudy, result: CheckResult, pose: int, *,
+                 over_poses: bool = False) -> PoseView:
+    """The :class:`PoseView` of pose ``pose`` (from 0) of ``result``, the check of ``study``.
+
+    ``over_poses`` also computes the contributions over every pose of the study.
+    """
     check = result.poses[pose]
     robot = study.robot
     points: Array | None = None
@@ -82,11 +91,12 @@ def prepare_pose(study: RobotStudy, result: CheckResult, pose: int) -> PoseView:
         else:
             scatter = combination_points(robot, check.q, indices, levels=result.levels)
         outside = check.distances[indices] > check.radius
-    return PoseView(pose, points, order, scatter, outside, error_contributions(robot, check.q))
+    over = contributions_over_poses(robot, study.poses) if over_poses else None
+    return PoseView(pose, points, order, scatter, outside, error_contributions(robot, check.q), over)
 
 
 def prepare_worst(study: RobotStudy, result: CheckResult) -> dict[int, Any]:
     """``{worst pose: PoseView}``: what the Results tab shows first (empty without poses)."""
     if not result.poses:
         return {}
-    return {result.worst_pose: prepare_pose(study, result, result.worst_pose)}
+    return {result.worst_pose: prepare_pose(study, result, result.worst_pose, over_poses=True)}

@@ -22,10 +22,10 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from PySide6.QtCore import QItemSelectionModel, Qt, QTimer, Signal
+from PySide6.QtCore import QItemSelectionModel, Qt, Signal
 from PySide6.QtGui import QFont, QShowEvent
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -66,9 +66,12 @@ from robotol.app.plots.draw import (
 )
 from robotol.core import units
 from robotol.core.check import CheckResult, PoseCheck
-from robotol.core.contributions import Contributions, contributions_over_poses
+from robotol.core.contributions import Contributions
 from robotol.core.model import RobotStudy
 from robotol.core.scope import survey_phrase
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: Pose views kept (each holds every tool point of its pose).
 CACHED_VIEWS = 3
@@ -125,11 +128,7 @@ class ResultsPanel(QWidget):
         self._views: dict[int, PoseView] = {}
         #: Prepare a pose's view in a worker when it is selected (the window sets it; else here).
         self.prepare_in_worker = False
-        #: Render the plots one per event-loop turn (the window sets it), not all in one.
-        self.stagger_draws = False
-        self._draw_queue: list[MplCanvas] = []
         self._view_runner: Any = None
-        self._draw_owed = False
         #: A pose selected while the panel was hidden, prepared once it is shown.
         self._pose_owed: int | None = None
         self._angle_unit = "deg"
@@ -168,12 +167,12 @@ class ResultsPanel(QWidget):
         self.sphere_canvas = MplCanvas(figsize=(5.0, 4.5))
         self.histogram_canvas = MplCanvas(figsize=(5.0, 3.0))
         self.contributions_canvas = MplCanvas(figsize=(5.0, 3.0))
-        self._sphere = plot_sphere_scatter(
-            self.sphere_canvas.figure.add_subplot(projection="3d"), np.zeros(3), np.zeros((0, 3)),
-            1.0, np.zeros(0, dtype=bool), title="tool points (no check yet)")
-        self._histogram = plot_distance_histogram(
-            self.histogram_canvas.figure.add_subplot(), np.zeros(0), 1.0, title="distances")
-        self.contributions_canvas.figure.add_subplot().set_title("contributions", fontsize="medium")
+        # The artists are built and updated in the render thread (MplCanvas.update_figure).
+        self._sphere: Any = None
+        self._histogram: Any = None
+        self.sphere_canvas.update_figure(self._build_sphere)
+        self.histogram_canvas.update_figure(self._build_histogram)
+        self.contributions_canvas.update_figure(_empty_contributions)
 
         for canvas in self._canvases():
             keep_layout_between_resizes(canvas)
@@ -221,7 +220,7 @@ class ResultsPanel(QWidget):
         self.verdict.setStyleSheet(PASS_STYLE if result.passed else
                                    "" if result.nothing_to_verify else FAIL_STYLE)
         self._fill_summary(study, result)
-        self._over_poses = contributions_over_poses(study.robot, study.poses)
+        self._over_poses = None  # comes with the first pose view (prepared in the worker)
         self._set_enabled(True)
         self._pose = -1
         self.select_pose(result.worst_pose)
@@ -250,15 +249,14 @@ class ResultsPanel(QWidget):
         self.summary.setColumnCount(0)
         self.summary.blockSignals(False)
         self.model.clear()
-        update_sphere_scatter(self._sphere, np.zeros(3), np.zeros((0, 3)), 1.0,
-                              np.zeros(0, dtype=bool), title="tool points (no check yet)")
-        update_distance_histogram(self._histogram, np.zeros(0), 1.0, title="distances")
-        figure = self.contributions_canvas.figure
-        figure.clear()
-        figure.add_subplot().set_title("contributions", fontsize="medium")
+        self.sphere_canvas.update_figure(lambda figure: update_sphere_scatter(
+            self._sphere, np.zeros(3), np.zeros((0, 3)), 1.0, np.zeros(0, dtype=bool),
+            title="tool points (no check yet)"))
+        self.histogram_canvas.update_figure(lambda figure: update_distance_histogram(
+            self._histogram, np.zeros(0), 1.0, title="distances"))
+        self.contributions_canvas.update_figure(_empty_contributions)
         self._over_poses = None
         self._set_enabled(False)
-        self._draw()
 
     def shutdown(self) -> None:
         """Stop preparing a pose (the window closes)."""
@@ -270,8 +268,6 @@ class ResultsPanel(QWidget):
         owed, self._pose_owed = self._pose_owed, None
         if owed is not None and self._result is not None and owed < len(self._result.poses):
             self._show_pose(owed)
-        if self._draw_owed:
-            self._draw()
 
     def select_pose(self, pose: int) -> None:
         """Show pose ``pose`` (0-based) in the combinations table and the plots."""
@@ -406,7 +402,7 @@ class ResultsPanel(QWidget):
                 self._pose_owed = pose
             return
         if view is None:
-            view = prepare_pose(self._study, self._result, pose)
+            view = prepare_pose(self._study, self._result, pose, over_poses=self._over_poses is None)
         self._apply_pose(pose, view)
 
     def _request_view(self, pose: int) -> None:
@@ -420,8 +416,9 @@ class ResultsPanel(QWidget):
         assert study is not None
         assert result is not None
         self.table_caption.setText(f"preparing pose {pose + 1}…  ")
-        self._view_runner.start("pose_view", f"Preparing pose {pose + 1}",
-                                lambda progress: (result, prepare_pose(study, result, pose)))
+        over_poses = self._over_poses is None
+        self._view_runner.start("pose_view", f"Preparing pose {pose + 1}", lambda progress: (
+            result, prepare_pose(study, result, pose, over_poses=over_poses)))
 
     def _on_view_ready(self, kind: str, prepared: tuple[CheckResult, PoseView]) -> None:
         result, view = prepared
@@ -434,6 +431,8 @@ class ResultsPanel(QWidget):
         assert self._result is not None
         assert self._study is not None
         self._views[pose] = view
+        if view.over_poses is not None:
+            self._over_poses = view.over_poses
         while len(self._views) > CACHED_VIEWS:
             oldest = next(k for k in self._views if k not in (pose, self._result.worst_pose))
             del self._views[oldest]
@@ -477,49 +476,44 @@ class ResultsPanel(QWidget):
         shown = len(points)
         # Without distances only the worst combination is known point by point.
         distances = check.distances if check.distances is not None else np.array([check.max_distance])
-        update_sphere_scatter(
-            self._sphere, check.nominal, points, check.radius, outside, worst=check.worst_point,
-            title=f"pose {pose + 1}: {shown:,} of {check.combinations:,} tool points\n"
-                  f"{check.outside:,} outside r = {check.radius:g} mm")
-        update_distance_histogram(self._histogram, distances, check.radius,
-                                  title=histogram_title(pose, check, distances))
+        nominal, radius, worst = check.nominal, check.radius, check.worst_point
+        sphere_title = (f"pose {pose + 1}: {shown:,} of {check.combinations:,} tool points\n"
+                        f"{check.outside:,} outside r = {radius:g} mm")
+        # Each plot is updated and rendered once, in the render thread (the canvases' order);
+        # binning the distances and their statistics happen there too.
+        self.sphere_canvas.update_figure(lambda figure: update_sphere_scatter(
+            self._sphere, nominal, points, radius, outside, worst=worst, title=sphere_title))
+        self.histogram_canvas.update_figure(lambda figure: update_distance_histogram(
+            self._histogram, distances, radius, title=histogram_title(pose, check, distances)))
         self._draw_contributions(pose, view.contributions)
-        self._draw()
-    def _draw(self) -> None:
-        """Redraw the plots once each, now if the panel is shown, else when it is."""
-        self._draw_owed = not self.isVisible()
-        if self._draw_owed:
-            return
-        if not self.stagger_draws:
-            for canvas in self._canvases():
-                canvas.draw_idle()
-            return
-        idle = not self._draw_queue
-        self._draw_queue = list(self._canvases())
-        if idle:
-            QTimer.singleShot(1, self._draw_next)
 
-    def _draw_next(self) -> None:
-        """Render the next plot of the queue, then let the event loop run before the one after."""
-        if not self._draw_queue:
-            return
-        self._draw_queue.pop(0).canvas.draw()
-        if self._draw_queue:
-            QTimer.singleShot(1, self._draw_next)
+    def _build_sphere(self, figure: Figure) -> None:
+        """The empty sphere scatter (in the render thread)."""
+        self._sphere = plot_sphere_scatter(
+            figure.add_subplot(projection="3d"), np.zeros(3), np.zeros((0, 3)), 1.0,
+            np.zeros(0, dtype=bool), title="tool points (no check yet)")
+
+    def _build_histogram(self, figure: Figure) -> None:
+        """The empty histogram (in the render thread)."""
+        self._histogram = plot_distance_histogram(figure.add_subplot(), np.zeros(0), 1.0,
+                                                  title="distances")
 
     def _draw_contributions(self, pose: int, contributions: Contributions) -> None:
         """Ranked shares of the worst case at this pose and over all poses (one at a time, linear)."""
-        figure = self.contributions_canvas.figure
-        figure.clear()
         total = contributions.one_at_a_time.sum()
         panels = [(contributions, f"pose {pose + 1}\n(one at a time: Σ {total:.4f} mm)")]
         if self._over_poses is not None and len(self._over_poses.parameters):
             panels.append((self._over_poses, "all poses\n(each parameter's largest)"))
-        for k, (shown, title) in enumerate(panels, start=1):
-            if not shown.parameters:
-                continue
-            plot_ranked_contributions(figure.add_subplot(len(panels), 1, k), shown.parameters,
-                                      shown.one_at_a_time, shown.values, title=title)
+
+        def build(figure: Figure) -> None:  # in the render thread
+            figure.clear()
+            for k, (shown, title) in enumerate(panels, start=1):
+                if not shown.parameters:
+                    continue
+                plot_ranked_contributions(figure.add_subplot(len(panels), 1, k), shown.parameters,
+                                          shown.one_at_a_time, shown.values, title=title)
+
+        self.contributions_canvas.update_figure(build)
 
     def _on_outside_only(self, checked: bool) -> None:
         self.model.set_outside_only(checked)
@@ -534,6 +528,12 @@ class ResultsPanel(QWidget):
         shown = self.model.rowCount()
         self.table_caption.setText(
             f"{shown:,} of {total:,} shown · {outside:,} outside  ")
+
+
+def _empty_contributions(figure: Figure) -> None:
+    """The contributions plot before a check (in the render thread)."""
+    figure.clear()
+    figure.add_subplot().set_title("contributions", fontsize="medium")
 
 
 # ---- Stand-alone demo

@@ -10,9 +10,7 @@ and its Apply button is disabled.
 
 from __future__ import annotations
 
-from typing import Any
-
-from PySide6.QtCore import QEvent, QObject, Signal
+from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (
     QBoxLayout,
     QGraphicsOpacityEffect,
@@ -107,57 +105,18 @@ def add_banner(layout: QBoxLayout, rerun_text: str, apply_text: str | None = Non
     return banner
 
 
-class _DrawOnShow(QObject):
-    """Event filter: draw a canvas the next time it is shown, once."""
-
-    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt's name
-        if event.type() == QEvent.Type.Show:
-            watched.removeEventFilter(self)
-            watched.draw_idle()  # type: ignore[attr-defined]
-        return False
-
-
 def draw_when_visible(canvas: QWidget) -> None:
-    """``canvas.draw_idle()`` now if it is on screen, else when it is next shown.
+    """Render ``canvas`` (a :class:`~robotol.app.plots.canvas.MplCanvas`) in the render thread.
 
-    A hidden tab's figure is not rendered (a render costs tens of milliseconds of
-    the GUI thread) until the user looks at it.
+    A hidden tab's figure is rendered only once it is shown (the canvas waits by itself).
     """
-    if canvas.isVisible():
-        canvas.draw_idle()  # type: ignore[attr-defined]
-        return
-    hook = getattr(canvas, "_robotol_draw_on_show", None)
-    if hook is None:
-        hook = _DrawOnShow(canvas)
-        canvas._robotol_draw_on_show = hook  # type: ignore[attr-defined]
-    canvas.removeEventFilter(hook)
-    canvas.installEventFilter(hook)
-
-
-class _LayoutOnResize(QObject):
-    """Event filter: lay the figure out again after its canvas is resized."""
-
-    def __init__(self, figure: Any, parent: QObject) -> None:
-        super().__init__(parent)
-        self._figure = figure
-
-    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt's name
-        if event.type() == QEvent.Type.Resize:
-            self._figure.set_layout_engine("constrained")
-        return False
+    canvas.draw_idle()  # type: ignore[attr-defined]
 
 
 def keep_layout_between_resizes(canvas: QWidget) -> None:
-    """Lay ``canvas``'s figure out (constrained layout) on its first draw and after a resize only.
+    """Lay ``canvas``'s figure out (constrained layout) on its first render and after a resize only.
 
     The layout is about half of a render; a plot whose artists are updated in
     place (the Results tab's, pose after pose) keeps the positions it had.
     """
-    figure = canvas.figure  # type: ignore[attr-defined]
-
-    def freeze(event: Any) -> None:
-        if figure.get_layout_engine() is not None:
-            figure.set_layout_engine("none")
-
-    canvas.canvas.mpl_connect("draw_event", freeze)  # type: ignore[attr-defined]
-    canvas.installEventFilter(_LayoutOnResize(figure, canvas))
+    canvas.set_relayout_on_resize(True)  # type: ignore[attr-defined]

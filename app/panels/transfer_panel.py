@@ -16,18 +16,21 @@ bundled family (robots B, B', B'' and D).
 from __future__ import annotations
 
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
 
 from robotol.app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
-from robotol.app.panels.stale_banner import add_banner, draw_when_visible
+from robotol.app.panels.stale_banner import add_banner
 from robotol.app.plots.canvas import MplCanvas
 from robotol.app.plots.draw import plot_grouped_bars
 from robotol.core import units
 from robotol.core.model import Tolerance, is_angular
 from robotol.core.similarity import FamilyResult, TransferResult
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 PROBLEM_SECTIONS = {1: "Problem 1 (§IV.II, k = k_r)", 2: "Problem 2 (§IV.II, k ≠ k_r)",
                     3: "Problem 3 (§V, same structure, not similar)"}
@@ -251,8 +254,7 @@ class TransferPanel(QWidget):
         for table in (self.family, self.working, self.tolerances):
             fill_table(table, [], [])
         self.family_box.setVisible(False)
-        self.canvas.figure.clear()
-        draw_when_visible(self.canvas)
+        self.canvas.update_figure(lambda figure: figure.clear())
 
     # ---- Private API
 
@@ -286,8 +288,6 @@ class TransferPanel(QWidget):
 
     def _draw(self, result: TransferResult) -> None:
         check = result.check
-        figure = self.canvas.figure
-        figure.clear()
         labels = [str(k) for k in range(1, len(check.poses) + 1)]
         series = {f"{result.name}: final": [p.max_distance for p in check.poses]}
         limits = {f"r = {check.radius:g} mm": check.radius}
@@ -296,10 +296,14 @@ class TransferPanel(QWidget):
         if inter is not None and search is not None and len(search.per_pose) == len(labels):
             series = {f"robot {inter.name} ({search.levels} levels)": list(search.per_pose), **series}
             limits[f"r_{inter.name} chosen = {search.chosen:g} mm"] = search.chosen
-        plot_grouped_bars(figure.add_subplot(), labels, series, limits=limits,
-                          ylabel="largest distance [mm]", xlabel="survey pose",
-                          title=f"{result.name}: exact check per survey pose")
-        draw_when_visible(self.canvas)
+        title = f"{result.name}: exact check per survey pose"
+
+        def build(figure: Figure) -> None:  # in the render thread
+            figure.clear()
+            plot_grouped_bars(figure.add_subplot(), labels, series, limits=limits,
+                              ylabel="largest distance [mm]", xlabel="survey pose", title=title)
+
+        self.canvas.update_figure(build)
 
 
 # ---- Stand-alone demo

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
@@ -36,11 +36,14 @@ from PySide6.QtWidgets import (
 )
 
 from robotol.app.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
-from robotol.app.panels.stale_banner import add_banner, draw_when_visible
+from robotol.app.panels.stale_banner import add_banner
 from robotol.app.plots.canvas import MplCanvas
 from robotol.app.plots.draw import AccuracyMapArtists, plot_accuracy_map, update_accuracy_map
 from robotol.core.model import RobotStudy
 from robotol.core.workspace import DEFAULT_MAP_STEPS, DEFAULT_SAMPLES, default_map_joints
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: Quiet time after the last change of a map control before a map is requested, ms.
 MAP_REQUEST_DELAY_MS = 300
@@ -81,7 +84,9 @@ class WorkspacePanel(QWidget):
         self._result: Any = None
         self._map: Any = None
         self._angle_unit = "deg"
+        #: Built and updated in the render thread (see MplCanvas.update_figure).
         self._map_artists: AccuracyMapArtists | None = None
+        self._replot_map = False
 
         self.samples = QSpinBox()
         self.samples.setObjectName("workspace_samples")
@@ -118,8 +123,8 @@ class WorkspacePanel(QWidget):
         self.map_caption = QLabel("")
         self.map_caption.setWordWrap(True)
         self.map_canvas = MplCanvas(figsize=(6.0, 5.0))
-        self._map_ax = self.map_canvas.figure.add_subplot()
-        self._map_ax.set_title("accuracy map (no verification yet)", fontsize="medium")
+        self._map_ax: Any = None
+        self.map_canvas.update_figure(self._empty_map)
 
         self._request_timer = QTimer(self)
         self._request_timer.setSingleShot(True)
@@ -169,18 +174,24 @@ class WorkspacePanel(QWidget):
                  else f"each cell the largest over {amap.samples} settings of the other joints")
         title = (f"q{amap.joint_x} × q{amap.joint_y}: largest {amap.max_error:.4f} mm, "
                  f"r = {amap.radius:g} mm")
-        if self._map_artists is None:
-            self._map_ax.set_title("")
-            self._map_artists = plot_accuracy_map(self._map_ax, amap, worst=worst, worst_label=label,
-                                                  angle_unit=self._angle_unit, title=title)
-        else:
-            update_accuracy_map(self._map_artists, amap, worst=worst, worst_label=label, title=title)
+        angle_unit, replot = self._angle_unit, self._replot_map
+        self._replot_map = False
+
+        def build(figure: Figure) -> None:  # in the render thread, after the builds queued before
+            if replot or self._map_artists is None:
+                figure.clear()
+                self._map_ax = figure.add_subplot()
+                self._map_artists = plot_accuracy_map(self._map_ax, amap, worst=worst, worst_label=label,
+                                                      angle_unit=angle_unit, title=title)
+            else:
+                update_accuracy_map(self._map_artists, amap, worst=worst, worst_label=label, title=title)
+
+        self.map_canvas.update_figure(build)
         cells = amap.error_grid.size
         self.map_caption.setText(
             f"Linear worst-case error ({amap.bound}) on a {amap.x_values.size} × {amap.y_values.size} "
             f"grid, {where}; {amap.exceeding_cells:,} of {cells:,} cells above r. The exact check at "
             "the worst pose is the verdict.")
-        draw_when_visible(self.map_canvas)
 
     def set_stale(self, stale: bool) -> None:
         """Mark the result out of date (the project no longer matches its inputs)."""
@@ -196,12 +207,9 @@ class WorkspacePanel(QWidget):
         for table in (self.summary, self.candidates):
             fill_table(table, [], [])
         self.map_caption.setText("")
-        self.map_canvas.figure.clear()
-        self._map_ax = self.map_canvas.figure.add_subplot()
-        self._map_ax.set_title("accuracy map (no verification yet)", fontsize="medium")
-        self._map_artists = None
+        self._replot_map = False
+        self.map_canvas.update_figure(self._empty_map)
         self._set_map_controls_enabled(False)
-        draw_when_visible(self.map_canvas)
 
     def set_angle_unit(self, unit: str) -> None:
         """Show revolute joint values in ``"deg"`` or ``"rad"``."""
@@ -214,9 +222,7 @@ class WorkspacePanel(QWidget):
             self._fill_summary()
             self._fill_candidates()
         if self._map is not None:
-            self.map_canvas.figure.clear()
-            self._map_ax = self.map_canvas.figure.add_subplot()
-            self._map_artists = None
+            self._replot_map = True  # new axes in the new unit
             self.set_accuracy_map(self._map)
 
     def set_samples(self, samples: int) -> None:
@@ -247,7 +253,15 @@ class WorkspacePanel(QWidget):
 
     @property
     def map_artists(self) -> AccuracyMapArtists | None:
+        """The map's artists once drawn (after ``map_canvas.wait_idle()``), or None."""
         return self._map_artists
+
+    def _empty_map(self, figure: Figure) -> None:
+        """An empty map (in the render thread)."""
+        figure.clear()
+        self._map_ax = figure.add_subplot()
+        self._map_ax.set_title("accuracy map (no verification yet)", fontsize="medium")
+        self._map_artists = None
 
     # ---- Private API
 
