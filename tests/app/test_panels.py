@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
@@ -45,12 +46,20 @@ def results_panel(qapp, failing_check):
     qapp.processEvents()
 
 
+def _settled(qtbot, *canvases) -> None:
+    """Wait until the render thread has built and rendered ``canvases`` (it re-raises their errors)."""
+    qtbot.waitUntil(lambda: all(canvas.idle for canvas in canvases), timeout=30_000)
+    for canvas in canvases:
+        canvas.wait_idle()
+
+
 def _count_draws(panel: ResultsPanel) -> dict[str, list[int]]:
     counts: dict[str, list[int]] = {}
     for name in ("sphere_canvas", "histogram_canvas", "contributions_canvas"):
         canvas = getattr(panel, name).canvas
         counts[name] = []
-        canvas.mpl_connect("draw_event", lambda _event, c=counts[name]: c.append(1))
+        # Each entry: the thread that rendered (never the GUI thread).
+        canvas.mpl_connect("draw_event", lambda _event, c=counts[name]: c.append(threading.get_ident()))
     return counts
 
 
@@ -94,9 +103,20 @@ def test_selecting_another_pose_draws_each_plot_exactly_once(qtbot, results_pane
     with qtbot.waitSignal(panel.sig_pose_selected) as blocker:
         qtbot.mouseClick(panel.summary.viewport(), Qt.MouseButton.LeftButton, pos=rect.center())
     assert blocker.args == [target]
+    canvases = [panel.sphere_canvas, panel.histogram_canvas, panel.contributions_canvas]
     qtbot.wait(300)
+    _settled(qtbot, *canvases)
+    # The plot on screen is rendered once; the plots of the hidden tabs once each when shown.
+    assert panel.plots.currentWidget() is panel.sphere_canvas
+    assert {name: len(c) for name, c in counts.items()} == {
+        "sphere_canvas": 1, "histogram_canvas": 0, "contributions_canvas": 0}
+    for tab in (1, 2, 0):
+        panel.plots.setCurrentIndex(tab)
+        qtbot.wait(50)
+        _settled(qtbot, *canvases)
     assert {name: len(c) for name, c in counts.items()} == {
         "sphere_canvas": 1, "histogram_canvas": 1, "contributions_canvas": 1}
+    assert threading.main_thread().ident not in {t for c in counts.values() for t in c}
     # The plots and the table show the new pose.
     pose = result.poses[target]
     assert panel.current_pose == target
@@ -106,10 +126,11 @@ def test_selecting_another_pose_draws_each_plot_exactly_once(qtbot, results_pane
     assert heights == pose.combinations
 
 
-def test_sphere_scatter_shows_every_outside_point_and_the_worst(results_panel, failing_check):
+def test_sphere_scatter_shows_every_outside_point_and_the_worst(qtbot, results_panel, failing_check):
     from robotol.app.plots.draw import get_scatter3d_offsets
 
     study, result = failing_check
+    _settled(qtbot, results_panel.sphere_canvas)
     pose = result.poses[results_panel.current_pose]
     outside = get_scatter3d_offsets(results_panel._sphere.outside)
     inside = get_scatter3d_offsets(results_panel._sphere.inside)
@@ -154,6 +175,7 @@ def test_clear_and_show_results_without_distances(qtbot, failing_check):
     assert panel.model.rowCount() == 0
     assert not panel.table.isEnabled()
     assert "too many to keep" in panel.table_caption.text()
+    _settled(qtbot, panel.sphere_canvas)
     title = panel.sphere_canvas.figure.axes[0].get_title()
     assert f"{bare.poses[bare.worst_pose].outside:,} outside" in title
 
@@ -199,6 +221,7 @@ def test_allocation_panel_shows_the_allocated_tolerances(qtbot, allocation):
     panel.bars_canvas.canvas.mpl_connect("draw_event", lambda _e: counts.append(1))
     panel.set_allocation(result, before=study.robot.tolerances(), study=study)
     qtbot.wait(200)
+    _settled(qtbot, panel.bars_canvas, panel.steps_canvas)
     assert counts == [1]
     assert panel.summary.text().startswith("PASS" if result.check.passed else "FAIL")
     table = panel.tolerances
@@ -258,6 +281,7 @@ def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
     assert steps.item(steps.rowCount() - 1, distance).data(VALUE) == pytest.approx(
         recheck.max_distance, abs=1e-9)
     # The step plot has one bar per step and the r line.
+    _settled(qtbot, panel.steps_canvas)
     ax = panel.steps_canvas.figure.axes[0]
     heights = [p.get_height() for p in ax.containers[0].patches]
     np.testing.assert_allclose(heights, [s.max_distance for s in result.steps])
@@ -326,6 +350,7 @@ def test_transfer_panel_family_and_problem_3_working(qtbot, family):
     # Eq. 17 for d1: 0.15 · 250/335 = ±0.111940 (the paper's ±0.112).
     assert table.item(rows["d1"], headers.index("robot C")).text() == "±0.11194"
     # The plot: robot C's r per pose (Table 10) and the final check per pose.
+    _settled(qtbot, panel.canvas)
     ax = panel.canvas.figure.axes[0]
     assert len(ax.containers) == 2
     np.testing.assert_allclose([p.get_height() for p in ax.containers[1].patches],
@@ -380,6 +405,7 @@ def test_delta_panel_matches_the_cli_document_and_check(qtbot, delta_design):
         assert poses.item(k, f_closed).data(VALUE) == pytest.approx(pose.f_closed_loop, rel=1e-12)
         assert poses.item(k, f_centroid).data(VALUE) == pytest.approx(pose.f_centroid, rel=1e-12)
     # Fig. 8 bars: the designed widths t1..t7.
+    _settled(qtbot, panel.canvas)
     widths_ax = panel.canvas.figure.axes[0]
     np.testing.assert_allclose([p.get_height() for p in widths_ax.containers[0].patches],
                                delta_design.widths, rtol=1e-12)
@@ -407,6 +433,7 @@ def test_delta_panel_names_the_governing_model(qtbot, delta_design):
     assert text.startswith("PASS by the closed-loop σ model (governs)")
     assert f"paper's Eq. 19 estimate — not used for the verdict, ratio {ratio:.2f}" in text
     # The legends sit below the figure, outside the data (one for all its axes).
+    _settled(qtbot, panel.canvas)
     legend = [t.get_text() for lg in panel.canvas.figure.legends for t in lg.get_texts()]
     assert "closed loop (governs)" in legend
     assert "Eq. 19 estimate (not used for the verdict)" in legend

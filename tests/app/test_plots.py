@@ -223,17 +223,17 @@ def test_tolerance_bars_span_lower_to_upper():
 
 
 def test_canvas_expands_has_a_toolbar_and_exports(qtbot, tmp_path):
-    from matplotlib.backends.backend_qtagg import NavigationToolbar2QT
+    from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg, NavigationToolbar2QT
     from PySide6.QtWidgets import QSizePolicy
 
     from robotol.app.plots.canvas import MplCanvas
 
     canvas = MplCanvas()
     qtbot.addWidget(canvas)
-    assert canvas.canvas.sizePolicy().horizontalPolicy() == QSizePolicy.Policy.Expanding
-    assert canvas.canvas.sizePolicy().verticalPolicy() == QSizePolicy.Policy.Expanding
-    assert isinstance(canvas.toolbar, NavigationToolbar2QT)
-    canvas.figure.add_subplot().plot([0, 1], [math.pi, 0])
+    assert canvas.image.sizePolicy().horizontalPolicy() == QSizePolicy.Policy.Expanding
+    assert canvas.image.sizePolicy().verticalPolicy() == QSizePolicy.Policy.Expanding
+    assert canvas.zoom_button is not None and canvas.save_button is not None
+    canvas.update_figure(lambda figure: figure.add_subplot().plot([0, 1], [math.pi, 0]))
     canvas.show()
     qtbot.waitExposed(canvas)
     magic = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF"}
@@ -244,6 +244,77 @@ def test_canvas_expands_has_a_toolbar_and_exports(qtbot, tmp_path):
     with pytest.raises(ValueError, match=r"plot\.jpg: plots export as png, svg, pdf"):
         canvas.export(tmp_path / "plot.jpg")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plot.pdf", "plot.png", "plot.svg"]
+    # Zoom… opens the figure on a Qt canvas with matplotlib's navigation toolbar (pan, zoom).
+    dialog = canvas.open_zoom()
+    qtbot.waitExposed(dialog)
+    assert dialog.findChild(NavigationToolbar2QT) is not None
+    assert isinstance(canvas.figure.canvas, FigureCanvasQTAgg)
+    renders = canvas.renders
+    canvas.update_figure(lambda figure: figure.axes[0].set_title("changed"))
+    qtbot.wait(100)
+    assert canvas.renders == renders  # the render thread leaves the zoomed figure alone
+    dialog.close()
+    qtbot.waitUntil(lambda: canvas.renders > renders and canvas.idle, timeout=10_000)
+    assert canvas.figure.axes[0].get_title() == "changed"  # queued meanwhile, applied after
+
+
+# ---- Rendering off the GUI thread (issue 15, item 7)
+
+
+def _red_pixels(image) -> int:
+    from PySide6.QtGui import QColor
+
+    step = 4
+    return sum(QColor(image.pixel(x, y)).red() > 200 and QColor(image.pixel(x, y)).green() < 60
+               for x in range(0, image.width(), step) for y in range(0, image.height(), step))
+
+
+def test_figures_are_built_and_rendered_off_the_gui_thread(qtbot):
+    import threading
+
+    from robotol.app.plots.canvas import MplCanvas
+
+    canvas = MplCanvas(toolbar=False)
+    qtbot.addWidget(canvas)
+    canvas.resize(400, 300)
+    built_in, drawn_in = [], []
+    canvas.canvas.mpl_connect("draw_event", lambda _event: drawn_in.append(threading.get_ident()))
+
+    def build(figure):
+        built_in.append(threading.get_ident())
+        figure.add_subplot().plot([0, 1], [0, 1], color="red", linewidth=12)
+
+    canvas.update_figure(build)
+    canvas.wait_idle()
+    assert built_in and not drawn_in  # hidden: built, not rendered
+    canvas.show()
+    qtbot.waitUntil(lambda: canvas.rendered_count == 1, timeout=10_000)
+    main = threading.main_thread().ident
+    assert built_in == [built_in[0]] and built_in[0] != main
+    assert drawn_in and main not in drawn_in and canvas.render_threads == set(drawn_in)
+    image = canvas.image.image
+    assert (image.width(), image.height()) == (canvas.image.width(), canvas.image.height())
+    assert _red_pixels(image) > 20  # the line is in the image on screen
+
+
+def test_a_resize_renders_again_once_at_the_new_size(qtbot):
+    from robotol.app.plots.canvas import MplCanvas
+
+    canvas = MplCanvas(toolbar=False)
+    qtbot.addWidget(canvas)
+    canvas.resize(400, 300)
+    canvas.update_figure(lambda figure: figure.add_subplot().plot([0, 1], [0, 1], color="red", linewidth=12))
+    canvas.show()
+    qtbot.waitUntil(lambda: canvas.rendered_count == 1 and canvas.idle, timeout=10_000)
+    assert canvas.image.image.width() == 400
+    for width in (450, 500, 560, 600):  # a drag (the events come before the debounce ends): one render
+        canvas.resize(width, 320)
+    qtbot.waitUntil(lambda: canvas.rendered_count == 2 and canvas.idle, timeout=10_000)
+    qtbot.wait(300)
+    assert canvas.rendered_count == 2
+    image = canvas.image.image
+    assert (image.width(), image.height()) == (600, 320) == (canvas.image.width(), canvas.image.height())
+    assert _red_pixels(image) > 20
 
 
 # ---- Dark palette (issue 17 item 5)

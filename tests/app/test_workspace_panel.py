@@ -98,6 +98,7 @@ def test_verify_workspace_then_map_other_joints_then_open_another_project(qtbot,
     joint_x, joint_y = default_map_joints(study.robot.dof)
     assert panel.map_joints() == (joint_x, joint_y) == (2, 3)
     expected = accuracy_map(study, joint_x, joint_y, steps=panel.steps.value(), q=result.worst_q)
+    panel.map_canvas.wait_idle()  # the artists are built in the render thread
     drawn = np.asarray(panel.map_artists.image.get_array())
     np.testing.assert_allclose(drawn, expected.error_grid, rtol=0, atol=1e-12)
     marker = panel.map_artists.worst.get_xydata()[0]
@@ -114,6 +115,7 @@ def test_verify_workspace_then_map_other_joints_then_open_another_project(qtbot,
         qtbot.waitUntil(lambda: window.runner.busy, timeout=2000)
     assert requests == [(2, 5, 21)]
     expected = accuracy_map(study, 2, 5, steps=21, q=worst_q)
+    panel.map_canvas.wait_idle()  # the artists are built in the render thread
     drawn = np.asarray(panel.map_artists.image.get_array())
     assert drawn.shape == (21, 21)
     np.testing.assert_allclose(drawn, expected.error_grid, rtol=0, atol=1e-12)
@@ -131,6 +133,7 @@ def test_verify_workspace_then_map_other_joints_then_open_another_project(qtbot,
     qtbot.waitSignal(window.sig_accuracy_map_ready, timeout=30_000).wait()  # the swapped map
     shown, raw = _summary_value(panel, "worst pose q2 [rad]")
     assert float(shown) == pytest.approx(worst_q[1], abs=1e-6)
+    panel.map_canvas.wait_idle()  # the artists are built in the render thread
     assert panel.map_artists.ax.get_xlabel() == "q5 [rad]"
 
     # Another project empties the tab.
