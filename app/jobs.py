@@ -147,7 +147,7 @@ class JobHost(Protocol):
     def statusBar(self) -> QStatusBar: ...  # noqa: N802 - Qt's name
     def show_tab(self, name: str) -> None: ...
     def show_error(self, title: str, message: str) -> None: ...
-    def build_result_panels(self) -> None: ...
+    def build_result_panels(self, *, one_per_turn: bool = False) -> None: ...
 
 
 class JobController(QObject):
@@ -561,6 +561,7 @@ class JobController(QObject):
     def _on_job_started(self, kind: str, label: str) -> None:
         self._job_started_at = time.monotonic()
         self._job_kind = kind
+        self._host.build_result_panels(one_per_turn=True)  # ahead of the result, without a freeze
 
     def _on_busy_changed(self, busy: bool) -> None:
         if not busy:

@@ -360,8 +360,14 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, QMainWindow):
             self.settings.workspace_samples = self._workspace_samples
             self.sig_workspace_samples_changed.emit(self._workspace_samples)
 
-    def build_result_panels(self) -> None:
-        """Build every result tab's panel (a result is about to reach them)."""
+    def build_result_panels(self, *, one_per_turn: bool = False) -> None:
+        """Build every result tab's panel (a result is about to reach them); ``one_per_turn``: ahead
+        of a result, one panel per event-loop turn (robotol.app.lazy_panel.build_one_per_turn)."""
+        if one_per_turn:
+            from robotol.app.lazy_panel import build_one_per_turn
+
+            build_one_per_turn(self.tabs.result_panels())
+            return
         for panel in self.tabs.result_panels():
             panel.build()
 
