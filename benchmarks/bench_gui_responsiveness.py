@@ -7,7 +7,9 @@ between two of its ticks is the longest freeze a user would feel. Measured:
     edit-to-verdict latency (the edit until the banner shows FAIL);
 (b) a workspace search and its accuracy map;
 (c) an allocation, then an auto-fix;
-(d) selecting each pose in the Results summary in turn.
+(d) selecting each pose in the Results summary in turn;
+
+and, first, (0) the idle window: the gaps a loaded machine causes by itself.
 
 Run ``QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui_responsiveness.py``
 (``--samples N`` for the workspace screen). Prints one line per scenario.
@@ -22,11 +24,16 @@ import time
 from collections.abc import Callable
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+if "--blas-threads" not in sys.argv:  # as `robotol` sets it for the window (robotol.app.cli)
+    for _variable in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(_variable, "1")
 
-from PySide6.QtCore import QCoreApplication, QEventLoop, Qt, QTimer  # noqa: E402
+from PySide6.QtCore import QEventLoop, Qt, QTimer  # noqa: E402
 from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
 
 HEARTBEAT_MS = 10
+#: How often :func:`spin_until` looks whether its condition holds, ms.
+POLL_MS = 5
 TIMEOUT_S = 300.0
 
 
@@ -49,21 +56,42 @@ class Heartbeat:
 
 
 def spin_until(done: Callable[[], bool], settle_s: float = 0.3) -> float:
-    """Run the event loop until ``done()``, then ``settle_s`` more (drawing); returns when done, s."""
+    """Run the event loop until ``done()``, then ``settle_s`` more (drawing); returns when done, s.
+
+    A real ``QEventLoop.exec()``, as the application's own loop: Python runs only in
+    the slots and in a poll of ``done()`` every :data:`POLL_MS` (a Python loop around
+    ``processEvents`` would itself compete for the GIL with the worker threads).
+    """
     start = time.perf_counter()
-    while not done():
-        QCoreApplication.processEvents(QEventLoop.ProcessEventsFlag.AllEvents, 5)
-        if time.perf_counter() - start > TIMEOUT_S:
-            raise TimeoutError("the job did not finish")
-    finished = time.perf_counter()
-    while time.perf_counter() - finished < settle_s:
-        QCoreApplication.processEvents(QEventLoop.ProcessEventsFlag.AllEvents, 5)
-    return finished - start
+    loop = QEventLoop()
+    finished: list[float] = []
+
+    def poll() -> None:
+        now = time.perf_counter()
+        if not finished and done():
+            finished.append(now)
+        if finished and now - finished[0] >= settle_s:
+            loop.quit()
+        elif now - start > TIMEOUT_S:
+            loop.quit()
+
+    timer = QTimer()
+    timer.timeout.connect(poll)
+    timer.start(POLL_MS)
+    poll()
+    if loop.isRunning() or not (finished and settle_s <= 0):
+        loop.exec()
+    timer.stop()
+    if not finished:
+        raise TimeoutError("the job did not finish")
+    return finished[0] - start
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=20_000, help="workspace screen poses")
+    parser.add_argument("--blas-threads", action="store_true",
+                        help="leave BLAS its own threads (the window limits it to one)")
     args = parser.parse_args(argv)
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
@@ -80,6 +108,9 @@ def main(argv: list[str] | None = None) -> int:
     heart = Heartbeat()
     spin_until(lambda: not window.live.pending, settle_s=1.0)  # the verdict of the project as opened
     print(f"{'scenario':<44} {'longest gap':>12}  notes")
+    heart.reset()
+    spin_until(lambda: True, settle_s=2.0)
+    print(f"{'(0) idle window, 2 s (the noise floor)':<44} {heart.longest_gap() * 1000:>9.0f} ms")
 
     # (a) a live check after an edit, typed on the Robot sheet
     window.show_tab("Robot")
@@ -128,7 +159,8 @@ def main(argv: list[str] | None = None) -> int:
         gaps.append(heart.longest_gap())
     worst = max(gaps, default=0.0)
     print(f"{'(d) select each pose in the Results summary':<44} {worst * 1000:>9.0f} ms  "
-          f"{len(gaps)} poses, median {sorted(gaps)[len(gaps) // 2] * 1000:.0f} ms")
+          f"{len(gaps)} poses, median {sorted(gaps)[len(gaps) // 2] * 1000:.0f} ms, each "
+          f"{' '.join(f'{g * 1000:.0f}' for g in gaps)}")
 
     window.live.shutdown()
     window.runner.shutdown()

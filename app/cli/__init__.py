@@ -61,6 +61,10 @@ def _uses_xcb() -> bool:
     return bool(os.environ.get("DISPLAY")) and not os.environ.get("WAYLAND_DISPLAY")
 
 
+#: Environment variables that set the BLAS libraries' thread counts (OpenBLAS, MKL).
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def open_gui_or_report(argv: list[str]) -> int:
     """``robotol [PROJECT] [--headless]``: the GUI, or the check report without a display."""
     parser = argparse.ArgumentParser(prog="robotol")
@@ -75,6 +79,11 @@ def open_gui_or_report(argv: list[str]) -> int:
         return int(check_args.run(check_args))
     from robotol.app.cli import system_libraries
 
+    # Before numpy loads: one BLAS thread per caller. The window's worker, render and GUI threads
+    # already share the cores, and OpenBLAS's own threads on top made robot A's live check
+    # 5-10x slower on a busy 2-core machine (benchmarks/bench_gui_responsiveness.py).
+    for variable in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(variable, "1")
     try:
         from robotol.app.main_window import run_gui
     except ImportError as exc:
