@@ -19,8 +19,9 @@ from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import TYPE_CHECKING, Any, Protocol
 
-from PySide6.QtCore import QObject, Signal
+from PySide6.QtCore import QObject, QTimer, Signal
 
+from robotol.app.lazy_panel import import_in_background
 from robotol.app.workers import JobRunner
 from robotol.core.model import Project, RobotStudy
 
@@ -37,6 +38,11 @@ if TYPE_CHECKING:
 #: Distances of every combination are kept for the result plots only up to
 #: this many in total (8 bytes each); above it the check keeps the summary.
 KEEP_DISTANCES_LIMIT = 30_000_000
+#: Modules the jobs import when they first run, loaded in a background thread after the window opens.
+JOB_MODULES = ("robotol.core.workspace", "robotol.core.allocation", "robotol.core.auto_fix",
+               "robotol.core.similarity", "scipy.optimize", "scipy.linalg")
+#: Wait after the window is built before :data:`JOB_MODULES` load (its first check runs first), ms.
+PRELOAD_DELAY_MS = 1500
 #: Title of the error box of a failed job, by job kind.
 FAILURE_TITLES = {
     "check": "Check failed", "allocate": "Allocation failed", "autofix": "Auto-fix failed",
@@ -204,6 +210,9 @@ class JobController(QObject):
             "import_excel": self._on_import_done,
             "monte_carlo": self._on_monte_carlo_done,
         }
+        # The jobs' modules (scipy's optimisers: ~400 modules, 0.5-2 s on a busy machine) load in
+        # the background once the window is up, not in the GUI thread or the first job's worker.
+        QTimer.singleShot(PRELOAD_DELAY_MS, partial(import_in_background, JOB_MODULES))
         runner = self.runner
         runner.sig_job_started.connect(self._on_job_started)
         runner.sig_busy_changed.connect(self._on_busy_changed)
