@@ -752,6 +752,9 @@ def run_gui(path: str | None) -> int:
     _recovered = window.recover_unsaved_work()  # held until the loop ends: extra windows stay open
     if excel:
         QTimer.singleShot(0, partial(window.import_excel, path))
+    from robotol.app.workers import GC_FREEZE_DELAY_MS, freeze_startup_objects
+
+    QTimer.singleShot(GC_FREEZE_DELAY_MS, freeze_startup_objects)  # shorter full collections
     return int(app.exec())
 
 

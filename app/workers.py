@@ -29,6 +29,7 @@ before the window closes. Results reach the GUI only through queued signals.
 
 from __future__ import annotations
 
+import gc
 import threading
 import time
 import warnings
@@ -42,6 +43,19 @@ from robotol.core.progress import Cancelled, ProgressCallback
 
 #: A core job with its inputs bound: it only needs the progress callback.
 Job = Callable[[ProgressCallback], Any]
+#: Wait after the window opens before :func:`freeze_startup_objects` (``run_gui``), ms.
+GC_FREEZE_DELAY_MS = 3000
+
+
+def freeze_startup_objects() -> None:
+    """Move every object alive now into the cyclic GC's permanent generation (:func:`gc.freeze`).
+
+    A full collection holds the GIL, so every thread waits, while it scans every
+    tracked object: 90–220 ms in a window with its results, the longest stalls left
+    (issue 15, item 7). The modules and the window made at startup are not scanned
+    again; reference counting still frees them, only their cycles are kept.
+    """
+    gc.freeze()
 
 
 _job_thread = threading.local()

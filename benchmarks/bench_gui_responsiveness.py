@@ -107,6 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     window.show_tab("Results")
     heart = Heartbeat()
     spin_until(lambda: not window.live.pending, settle_s=1.0)  # the verdict of the project as opened
+    from robotol.app.workers import freeze_startup_objects
+
+    freeze_startup_objects()  # as run_gui does a few seconds after the window opens
     print(f"{'scenario':<44} {'longest gap':>12}  notes")
     heart.reset()
     spin_until(lambda: True, settle_s=2.0)
