@@ -26,6 +26,7 @@ import os
 import queue
 import threading
 import traceback
+import weakref
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -34,7 +35,7 @@ import numpy as np
 import shiboken6
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from PySide6.QtCore import QEvent, QObject, QRect, QSize, Qt, QTimer, Signal
+from PySide6.QtCore import QCoreApplication, QEvent, QObject, QRect, QSize, Qt, QTimer, Signal, Slot
 from PySide6.QtGui import QImage, QPainter, QPaintEvent, QPalette, QResizeEvent, QShowEvent
 from PySide6.QtWidgets import (
     QDialog,
@@ -98,10 +99,37 @@ def render_thread() -> RenderThread:
 
 
 class _Delivery(QObject):
-    """Carries a rendered image from the render thread to the GUI thread (a queued signal)."""
+    """Carries rendered images from the render thread to the GUI thread (a queued signal).
 
-    sig_rendered = Signal(object, int)
-    """``(QImage, generation)``."""
+    One for the process, made in the GUI thread and never deleted: the render
+    thread holds no Qt object of its own, so dropping a canvas's last reference
+    there destroys no QObject in the wrong thread.
+    """
+
+    sig_rendered = Signal(object, object, int)
+    """``(renderer, QImage, generation)``."""
+
+    def __init__(self, parent: QObject | None) -> None:
+        super().__init__(parent)
+        self.sig_rendered.connect(self._deliver, Qt.ConnectionType.QueuedConnection)
+
+    @Slot(object, object, int)
+    def _deliver(self, renderer: _FigureRenderer, image: QImage, generation: int) -> None:
+        canvas = renderer.canvas()
+        if canvas is not None and shiboken6.isValid(canvas):
+            canvas._on_rendered(image, generation)
+
+
+_delivery: _Delivery | None = None
+
+
+def _delivery_object() -> _Delivery:
+    """The process's :class:`_Delivery` (made by a canvas, in the GUI thread), a child of the
+    application so that Qt deletes it with the application, not Python at exit."""
+    global _delivery
+    if _delivery is None or not shiboken6.isValid(_delivery):
+        _delivery = _Delivery(QCoreApplication.instance())
+    return _delivery
 
 
 class _FigureRenderer:
@@ -111,8 +139,10 @@ class _FigureRenderer:
     while the figure is built or rendered.
     """
 
-    def __init__(self, figure: Figure) -> None:
+    def __init__(self, figure: Figure, canvas: MplCanvas) -> None:
         self.figure = figure
+        #: The canvas, weakly: the render thread never keeps a widget alive.
+        self.canvas = weakref.ref(canvas)
         self.state = threading.Condition()
         self.figure_lock = threading.Lock()
         self.builds: list[Build] = []
@@ -130,7 +160,7 @@ class _FigureRenderer:
         self.error: BaseException | None = None
         self.render_threads: set[int] = set()
         self.renders = 0
-        self.delivery = _Delivery()
+        self.delivery = _delivery_object()
 
     # ---- GUI thread
 
@@ -182,8 +212,8 @@ class _FigureRenderer:
                 self.state.notify_all()
         if image is not None:
             try:
-                self.delivery.sig_rendered.emit(image, generation)
-            except RuntimeError:  # the canvas was deleted meanwhile
+                self.delivery.sig_rendered.emit(self, image, generation)
+            except RuntimeError:  # the application is gone (the process exits)
                 pass
 
     def _render(self, size: tuple[int, int], ratio: float) -> QImage:
@@ -272,8 +302,7 @@ class MplCanvas(QWidget):
         QWidget.__init__(self, parent)
         self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
         self.canvas = FigureCanvasAgg(self.figure)
-        self._renderer = _FigureRenderer(self.figure)
-        self._renderer.delivery.sig_rendered.connect(self._on_rendered)
+        self._renderer = _FigureRenderer(self.figure, self)
         self._shown_generation = 0
         self._render_owed = True
         #: Images put on screen (for tests and the benchmark).
@@ -440,7 +469,7 @@ class MplCanvas(QWidget):
             self._resize_timer.start(RESIZE_DEBOUNCE_MS)
 
     def _on_rendered(self, image: QImage, generation: int) -> None:
-        if not shiboken6.isValid(self) or generation < self._shown_generation:
+        if generation < self._shown_generation:
             return
         self._shown_generation = generation
         self.rendered_count += 1
