@@ -232,7 +232,8 @@ def test_canvas_expands_has_a_toolbar_and_exports(qtbot, tmp_path):
     qtbot.addWidget(canvas)
     assert canvas.image.sizePolicy().horizontalPolicy() == QSizePolicy.Policy.Expanding
     assert canvas.image.sizePolicy().verticalPolicy() == QSizePolicy.Policy.Expanding
-    assert canvas.zoom_button is not None and canvas.save_button is not None
+    assert canvas.zoom_button is not None
+    assert canvas.save_button is not None
     canvas.update_figure(lambda figure: figure.add_subplot().plot([0, 1], [math.pi, 0]))
     canvas.show()
     qtbot.waitExposed(canvas)
@@ -286,12 +287,16 @@ def test_figures_are_built_and_rendered_off_the_gui_thread(qtbot):
 
     canvas.update_figure(build)
     canvas.wait_idle()
-    assert built_in and not drawn_in  # hidden: built, not rendered
+    assert built_in  # hidden: built, not rendered
+    assert not drawn_in
     canvas.show()
     qtbot.waitUntil(lambda: canvas.rendered_count == 1, timeout=10_000)
     main = threading.main_thread().ident
-    assert built_in == [built_in[0]] and built_in[0] != main
-    assert drawn_in and main not in drawn_in and canvas.render_threads == set(drawn_in)
+    assert built_in == [built_in[0]]
+    assert built_in[0] != main
+    assert drawn_in
+    assert main not in drawn_in
+    assert canvas.render_threads == set(drawn_in)
     image = canvas.image.image
     assert (image.width(), image.height()) == (canvas.image.width(), canvas.image.height())
     assert _red_pixels(image) > 20  # the line is in the image on screen
