@@ -21,6 +21,7 @@ from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
 
 from robotol.app.workers import JobRunner
+from robotol.core import units
 from robotol.core.model import RobotStudy
 from robotol.core.scope import survey_phrase
 
@@ -44,16 +45,33 @@ class LiveState:
     text: str
 
 
-def live_state_of(check: Any) -> LiveState:
-    """The banner of a finished :class:`~robotol.core.check.CheckResult`."""
+def live_state_of(check: Any, angle_unit: str = "deg") -> LiveState:
+    """The banner of a finished :class:`~robotol.core.check.CheckResult`.
+
+    With an orientation limit the largest angle and the limit follow the distance
+    (in ``angle_unit``): ``FAIL 0.869220 mm at pose 9 (r = 1 mm), 0.08599° > 0.08° at pose 9 — …``.
+    """
     if check.nothing_to_verify:
         return LiveState(NOTHING, f"{check.robot}: nothing to verify — no toleranced parameter")
     if not check.poses:
         return LiveState(NOTHING, f"{check.robot}: no survey pose to check")
     head = "PASS" if check.passed else "FAIL"
-    return LiveState(PASS if check.passed else FAIL,
-                     f"{head} {check.max_distance:.6f} mm at pose {check.worst_pose + 1} "
-                     f"(r = {check.radius:g} mm, {check.robot}, {survey_phrase(len(check.poses))})")
+    state = PASS if check.passed else FAIL
+    distance = f"{head} {check.max_distance:.6f} mm at pose {check.worst_pose + 1}"
+    limit = getattr(check, "angle_limit", None)
+    if limit is None or check.max_angle is None:
+        return LiveState(state, f"{distance} (r = {check.radius:g} mm, {check.robot}, "
+                                f"{survey_phrase(len(check.poses))})")
+    return LiveState(state, f"{distance} (r = {check.radius:g} mm), {angle_verdict(check, angle_unit)} — "
+                            f"{check.robot}, {survey_phrase(len(check.poses))}")
+
+
+def angle_verdict(check: Any, angle_unit: str = "deg") -> str:
+    """``"0.08599° > 0.08° at pose 9"``: a check's largest angle against its orientation limit."""
+    shown = units.value_text(check.max_angle, True, angle_unit, 4)
+    limit = units.value_text(check.angle_limit, True, angle_unit, 4)
+    sign = ">" if check.max_angle > check.angle_limit else "≤"
+    return f"{shown} {sign} {limit} at pose {check.worst_angle_pose + 1}"
 
 
 #: Banner style of each state.
@@ -119,7 +137,8 @@ class LiveChecker(QObject):
 
     ``study()`` returns the robot to check as the project stands (None for
     none), ``settings()`` the check's ``(levels, max_combinations)``, and
-    ``blocked()`` a reason not to check (invalid cells), or "".
+    ``blocked()`` a reason not to check (invalid cells), or "", and ``angle_unit()`` the unit
+    the banner shows an orientation figure in.
     """
 
     sig_state_changed = Signal(object)
@@ -129,9 +148,10 @@ class LiveChecker(QObject):
 
     def __init__(self, study: Callable[[], RobotStudy | None], settings: Callable[[], tuple[int, int]],
                  blocked: Callable[[], str] = lambda: "", parent: QObject | None = None,
-                 *, enabled: bool = True) -> None:
+                 *, enabled: bool = True, angle_unit: Callable[[], str] = lambda: "deg") -> None:
         super().__init__(parent)
         self._study, self._settings, self._blocked = study, settings, blocked
+        self._angle_unit = angle_unit
         self.runner = JobRunner(self)
         self.runner.sig_result_ready.connect(self._on_result)
         self.runner.sig_job_failed.connect(self._on_failed)
@@ -236,7 +256,7 @@ class LiveChecker(QObject):
         study, check = result
         if study != self._study():
             return  # the project moved on meanwhile; its own check is scheduled
-        self._set_state(live_state_of(check))
+        self._set_state(live_state_of(check, self._angle_unit()))
         self.sig_check_ready.emit(study, check)
 
     def _on_failed(self, kind: str, exc: object) -> None:

@@ -189,7 +189,7 @@ class LiveWorkbenchMixin:
     def _on_check_shown(self, study: object, check: object) -> None:
         """An explicit or live check of the shown robot also sets the banner."""
         if study == self._live_study():
-            self.live_banner.set_state(live_state_of(check))
+            self.live_banner.set_state(live_state_of(check, self.angle_unit))
 
     def _on_results_panel_built(self, panel: QWidget) -> None:
         """The Results tab prepares poses in the worker, shows each check, and the held one now."""

@@ -121,7 +121,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             lambda result: show_monte_carlo(self, result, self.angle_unit))
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
-                                enabled=self.settings.live_check)
+                                enabled=self.settings.live_check, angle_unit=lambda: self.angle_unit)
         self.exports = Exports(self, self.jobs)
         self.last_error: str = ""
         self.error_box: QMessageBox | None = None

@@ -43,6 +43,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from robotol.app.live_check import angle_verdict
 from robotol.app.models.combinations_model import CombinationsModel
 from robotol.app.panels import (
     FAIL_BACKGROUND,
@@ -75,7 +76,8 @@ if TYPE_CHECKING:
 
 #: Pose views kept (each holds every tool point of its pose).
 CACHED_VIEWS = 3
-#: The summary's first joint column (after pose, max distance, outside, %, verdict, combinations).
+#: The summary's first joint column (after pose, max distance, outside, %, verdict, combinations);
+#: a check with an orientation limit has two more before it (max angle, outside angle).
 SUMMARY_JOINTS = 6
 
 
@@ -96,8 +98,9 @@ def histogram_title(pose: int, check: PoseCheck, distances: np.ndarray) -> str:
     return f"pose {pose + 1}: max {check.max_distance:.4f} mm\n{percent:.3g} % outside r\n{stats}"
 
 
-def verdict_text(result: CheckResult) -> str:
-    """One line: pass / fail, how many combinations, the largest distance and where."""
+def verdict_text(result: CheckResult, angle_unit: str = "deg") -> str:
+    """One line: pass / fail, how many combinations, the largest distance and where; with an
+    orientation limit the largest angle against the limit too (in ``angle_unit``)."""
     n_poses = len(result.poses)
     if not n_poses:
         return "No survey pose checked."
@@ -107,13 +110,17 @@ def verdict_text(result: CheckResult) -> str:
     worst = result.poses[result.worst_pose]
     outside = result.outside
     head = "PASS" if result.passed else "FAIL"
-    where = (f"every one of {result.combinations:,} combinations lies within r = {result.radius:g} mm"
+    oriented = result.angle_limit is not None and result.max_angle is not None
+    within = f"r = {result.radius:g} mm" + (" and the orientation limit" if oriented else "")
+    beyond = f"r = {result.radius:g} mm" + (" or beyond the orientation limit" if oriented else "")
+    where = (f"every one of {result.combinations:,} combinations lies within {within}"
              if result.passed else
-             f"{outside:,} of {result.combinations:,} combinations lie outside r = {result.radius:g} mm "
+             f"{outside:,} of {result.combinations:,} combinations lie outside {beyond} "
              f"({sum(not p.passed for p in result.poses)} of {n_poses} poses fail)")
+    angle = f"; largest angle {angle_verdict(result, angle_unit)}" if oriented else ""
     return (f"{head} {survey_phrase(n_poses)} — robot {result.robot}, {result.levels} levels per parameter: "
             f"{where}; largest distance {result.max_distance:.6f} mm at pose {result.worst_pose + 1}, "
-            f"combination #{worst.worst_index + 1}.")
+            f"combination #{worst.worst_index + 1}{angle}.")
 
 
 class ResultsPanel(QWidget):
@@ -202,6 +209,7 @@ class ResultsPanel(QWidget):
         self._angle_unit = unit
         self.model.set_angle_unit(unit)
         if self._study is not None and self._result is not None:
+            self.verdict.setText(verdict_text(self._result, unit))
             pose = self._pose
             self._fill_summary(self._study, self._result)
             self.summary.blockSignals(True)
@@ -224,7 +232,7 @@ class ResultsPanel(QWidget):
         self._study, self._result = study, result
         self._views = {k: v for k, v in (views or {}).items() if v.fits(study, result)}
         self._pose_owed = None
-        self.verdict.setText(verdict_text(result))
+        self.verdict.setText(verdict_text(result, self._angle_unit))
         self.verdict.setStyleSheet(PASS_STYLE if result.passed else
                                    "" if result.nothing_to_verify else FAIL_STYLE)
         self._fill_summary(study, result)
@@ -238,7 +246,7 @@ class ResultsPanel(QWidget):
         kind, text = getattr(state, "state", ""), getattr(state, "text", "")
         if kind == "checking":
             self.verdict.setText("checking…" if self._result is None
-                                 else f"checking… (shown: {verdict_text(self._result)})")
+                                 else f"checking… (shown: {verdict_text(self._result, self._angle_unit)})")
             self.verdict.setStyleSheet("color: #666;")
         elif kind in ("over budget", "invalid", "error"):
             shown = "" if self._result is None else " — the tables below show an earlier check"
@@ -374,8 +382,12 @@ class ResultsPanel(QWidget):
         revolute = [joint.joint_type == "revolute" for joint in study.robot.joints]
         # The answers first (pose, largest distance, outside, verdict), the pose's joints last: the key
         # columns stay in view at 1024 px; the joints are on the Poses sheet with every digit.
-        headers = ["pose", "max distance [mm]", "outside", "outside [%]", "verdict", "combinations",
-                   *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof))]
+        # With an orientation limit its two figures follow the distance.
+        oriented = result.angle_limit is not None
+        angles = [units.header("max angle", True, unit), "outside angle"] if oriented else []
+        first_joint = SUMMARY_JOINTS + len(angles)
+        headers = ["pose", "max distance [mm]", *angles, "outside", "outside [%]", "verdict",
+                   "combinations", *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof))]
         self.summary.blockSignals(True)
         self.summary.clear()
         self.summary.setColumnCount(len(headers))
@@ -384,20 +396,27 @@ class ResultsPanel(QWidget):
         for row, pose in enumerate(result.poses):
             self.summary.setItem(row, 0, _numeric_item(str(row + 1)))
             self.summary.setItem(row, 1, _numeric_item(f"{pose.max_distance:.6f}", pose.max_distance))
-            self.summary.setItem(row, 2, _numeric_item(f"{pose.outside:,}", pose.outside))
-            self.summary.setItem(row, 3, _numeric_item(f"{pose.outside_percent:.3f}",
-                                                       pose.outside_percent))
+            c = 2
+            if oriented:
+                largest = units.to_shown(pose.max_angle or 0.0, True, unit)
+                self.summary.setItem(row, 2, _numeric_item(units.number(largest, 6), largest))
+                self.summary.setItem(row, 3, _numeric_item(f"{pose.outside_angle or 0:,}",
+                                                           pose.outside_angle or 0))
+                c = 4
+            self.summary.setItem(row, c, _numeric_item(f"{pose.outside:,}", pose.outside))
+            self.summary.setItem(row, c + 1, _numeric_item(f"{pose.outside_percent:.3f}",
+                                                           pose.outside_percent))
             verdict = QTableWidgetItem("pass" if pose.passed else "FAIL")
             verdict.setFlags(Qt.ItemFlag.ItemIsEnabled | Qt.ItemFlag.ItemIsSelectable)
             verdict.setTextAlignment(Qt.AlignmentFlag.AlignCenter)
             verdict.setForeground(PASS_COLOUR if pose.passed else FAIL_COLOUR)
             verdict.setBackground(PASS_BACKGROUND if pose.passed else FAIL_BACKGROUND)
-            self.summary.setItem(row, 4, verdict)
-            self.summary.setItem(row, 5, _numeric_item(f"{pose.combinations:,}"))
+            self.summary.setItem(row, c + 2, verdict)
+            self.summary.setItem(row, c + 3, _numeric_item(f"{pose.combinations:,}"))
             for j, value in enumerate(pose.q):
                 shown = units.to_shown(value, revolute[j], unit)
                 digits = 2 if revolute[j] and unit == "deg" else 4  # compact: the Poses sheet has every digit
-                self.summary.setItem(row, SUMMARY_JOINTS + j, _numeric_item(f"{shown:.{digits}f}", shown))
+                self.summary.setItem(row, first_joint + j, _numeric_item(f"{shown:.{digits}f}", shown))
             worst = ", ".join(f"{pid} {dev:+.6g}" for pid, dev in pose.worst.items())
             for column in range(len(headers)):
                 self.summary.item(row, column).setToolTip(f"worst combination: {worst}")
@@ -468,7 +487,8 @@ class ResultsPanel(QWidget):
             return
         self._set_enabled(True)
         self.model.set_pose(robot, check.q, check.distances, check.radius, levels=self._result.levels,
-                            points=view.points, order=view.order)
+                            points=view.points, order=view.order, angles=check.angles,
+                            max_angle=check.angle_limit)
         header = self.table.horizontalHeader()
         header.blockSignals(True)
         header.setSortIndicator(self.model.sort_column, Qt.SortOrder.DescendingOrder
