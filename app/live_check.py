@@ -49,7 +49,8 @@ def live_state_of(check: Any, angle_unit: str = "deg") -> LiveState:
     """The banner of a finished :class:`~robotol.core.check.CheckResult`.
 
     With an orientation limit the largest angle and the limit follow the distance
-    (in ``angle_unit``): ``FAIL 0.869220 mm at pose 9 (r = 1 mm), 0.08599° > 0.08° at pose 9 — …``.
+    (in ``angle_unit``): ``FAIL 0.869220 mm, 0.08599° > 0.08° at pose 9 (r = 1 mm, …)``, or
+    ``… mm at pose 3, …° > …° at pose 9 (…)`` when the two are largest at different poses.
     """
     if check.nothing_to_verify:
         return LiveState(NOTHING, f"{check.robot}: nothing to verify — no toleranced parameter")
@@ -57,13 +58,14 @@ def live_state_of(check: Any, angle_unit: str = "deg") -> LiveState:
         return LiveState(NOTHING, f"{check.robot}: no survey pose to check")
     head = "PASS" if check.passed else "FAIL"
     state = PASS if check.passed else FAIL
-    distance = f"{head} {check.max_distance:.6f} mm at pose {check.worst_pose + 1}"
-    limit = getattr(check, "angle_limit", None)
-    if limit is None or check.max_angle is None:
-        return LiveState(state, f"{distance} (r = {check.radius:g} mm, {check.robot}, "
-                                f"{survey_phrase(len(check.poses))})")
-    return LiveState(state, f"{distance} (r = {check.radius:g} mm), {angle_verdict(check, angle_unit)} — "
-                            f"{check.robot}, {survey_phrase(len(check.poses))}")
+    figures = f"{check.max_distance:.6f} mm at pose {check.worst_pose + 1}"
+    if getattr(check, "angle_limit", None) is not None and check.max_angle is not None:
+        if check.worst_angle_pose == check.worst_pose:
+            figures = f"{check.max_distance:.6f} mm, {angle_verdict(check, angle_unit)}"
+        else:
+            figures += f", {angle_verdict(check, angle_unit)}"
+    return LiveState(state, f"{head} {figures} (r = {check.radius:g} mm, {check.robot}, "
+                            f"{survey_phrase(len(check.poses))})")
 
 
 def angle_verdict(check: Any, angle_unit: str = "deg") -> str:

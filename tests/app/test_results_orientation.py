@@ -36,8 +36,9 @@ def test_live_banner_shows_the_angle_against_the_limit(limited):
     pose = check.worst_angle_pose + 1
     state = live_state_of(check)
     assert state.state == FAIL
-    assert state.text.startswith(f"FAIL {check.max_distance:.6f} mm at pose {check.worst_pose + 1} "
-                                 f"(r = 1 mm), {math.degrees(check.max_angle):.4g}° > 0.08° at pose {pose}")
+    assert check.worst_pose + 1 == pose == 9  # both largest at pose 9: one "at pose"
+    assert state.text == (f"FAIL {check.max_distance:.6f} mm, {math.degrees(check.max_angle):.4g}° > "
+                          f"0.08° at pose 9 (r = 1 mm, robot-a, at the 10 survey poses)")
     assert f"{check.max_angle:.4g} rad > {LIMIT:.4g} rad" in live_state_of(check, "rad").text
     loose = dataclasses.replace(study, max_angle=math.radians(0.1))
     passed = live_state_of(check_study(loose, levels=2))
@@ -89,3 +90,13 @@ def test_without_a_limit_the_summary_has_no_angle_columns(qtbot, limited):
     assert headers[SUMMARY_JOINTS] == "q1 [°]"
     assert panel.model.angle_column is None
     assert "angle" not in panel.verdict.text()
+
+
+def test_live_banner_names_both_poses_when_they_differ(limited):
+    _, check = limited
+    poses = list(check.poses)
+    poses[0] = dataclasses.replace(poses[0], max_angle=math.radians(0.09))  # the largest angle at pose 1
+    moved = dataclasses.replace(check, poses=tuple(poses))
+    assert moved.worst_angle_pose == 0 and moved.worst_pose == 8
+    assert live_state_of(moved).text.startswith(
+        f"FAIL {check.max_distance:.6f} mm at pose 9, 0.09° > 0.08° at pose 1 (r = 1 mm")
