@@ -90,12 +90,40 @@ def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetIt
     return item
 
 
+def outside_radius(check: PoseCheck, distances: np.ndarray) -> int | None:
+    """Combinations outside r alone (None when unknown: an orientation limit and no distances).
+
+    Without an orientation limit that is ``check.outside``; with one, ``outside`` also counts
+    the combinations beyond the angle limit, so the distances are counted (render thread).
+    """
+    if check.angle_limit is None:
+        return check.outside
+    if distances.size != check.combinations:
+        return None
+    return int(np.count_nonzero(distances > check.radius))
+
+
+def sphere_title(pose: int, check: PoseCheck, shown: int, distances: np.ndarray) -> str:
+    """Two lines: the tool points shown, and how many lie outside r (and turn beyond the limit)."""
+    head = f"pose {pose + 1}: {shown:,} of {check.combinations:,} tool points\n"
+    beyond_r = outside_radius(check, distances)
+    if check.angle_limit is None:
+        return head + f"{check.outside:,} outside r = {check.radius:g} mm"
+    if beyond_r is None:
+        return head + f"{check.outside:,} outside r = {check.radius:g} mm or beyond the angle limit"
+    return head + (f"{beyond_r:,} outside r = {check.radius:g} mm, "
+                   f"{check.outside_angle or 0:,} beyond the angle limit")
+
+
 def histogram_title(pose: int, check: PoseCheck, distances: np.ndarray) -> str:
     """Three lines: the pose's largest distance, its % outside r, and the distances' mean and σ."""
-    percent = 100.0 * check.outside / check.combinations if check.combinations else 0.0
+    beyond_r = outside_radius(check, distances)
+    outside = check.outside if beyond_r is None else beyond_r
+    percent = 100.0 * outside / check.combinations if check.combinations else 0.0
     stats = (f"mean {float(np.mean(distances)):.4f} mm, σ {float(np.std(distances)):.4f} mm"
              if distances.size > 1 else "only the worst distance is kept")
-    return f"pose {pose + 1}: max {check.max_distance:.4f} mm\n{percent:.3g} % outside r\n{stats}"
+    where = "outside r" if beyond_r is not None else "outside r or beyond the angle limit"
+    return f"pose {pose + 1}: max {check.max_distance:.4f} mm\n{percent:.3g} % {where}\n{stats}"
 
 
 def verdict_text(result: CheckResult, angle_unit: str = "deg") -> str:
@@ -515,12 +543,11 @@ class ResultsPanel(QWidget):
         # Without distances only the worst combination is known point by point.
         distances = check.distances if check.distances is not None else np.array([check.max_distance])
         nominal, radius, worst = check.nominal, check.radius, check.worst_point
-        sphere_title = (f"pose {pose + 1}: {shown:,} of {check.combinations:,} tool points\n"
-                        f"{check.outside:,} outside r = {radius:g} mm")
         # Each plot is updated and rendered once, in the render thread (the canvases' order);
-        # binning the distances and their statistics happen there too.
+        # binning the distances and their statistics (and the counts of the titles) happen there too.
         self.sphere_canvas.update_figure(lambda figure: update_sphere_scatter(
-            self._sphere, nominal, points, radius, outside, worst=worst, title=sphere_title))
+            self._sphere, nominal, points, radius, outside, worst=worst,
+            title=sphere_title(pose, check, shown, distances)))
         self.histogram_canvas.update_figure(lambda figure: update_distance_histogram(
             self._histogram, distances, radius, title=histogram_title(pose, check, distances)))
         self._draw_contributions(pose, view.contributions)

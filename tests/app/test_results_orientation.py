@@ -100,3 +100,16 @@ def test_live_banner_names_both_poses_when_they_differ(limited):
     assert moved.worst_angle_pose == 0 and moved.worst_pose == 8
     assert live_state_of(moved).text.startswith(
         f"FAIL {check.max_distance:.6f} mm at pose 9, 0.09° > 0.08° at pose 1 (r = 1 mm")
+
+
+def test_plot_titles_count_outside_r_apart_from_beyond_the_limit(limited):
+    from robotol.app.panels.results_panel import histogram_title, sphere_title
+
+    _, check = limited
+    pose = check.poses[check.worst_angle_pose]
+    assert pose.outside_angle > 0 and pose.max_distance < pose.radius  # every point inside r
+    title = sphere_title(check.worst_angle_pose, pose, 100, pose.distances)
+    assert title.endswith(f"0 outside r = 1 mm, {pose.outside_angle:,} beyond the angle limit")
+    assert "\n0 % outside r\n" in histogram_title(check.worst_angle_pose, pose, pose.distances)
+    unknown = sphere_title(0, pose, 1, pose.distances[:1])  # no distances kept: the total only
+    assert unknown.endswith(f"{pose.outside:,} outside r = 1 mm or beyond the angle limit")
