@@ -29,7 +29,8 @@ def limited(unit: str = "deg"):
 def test_verdict_and_pose_table_show_the_angle_and_the_limit(unit: str) -> None:
     project = limited(unit)
     expected = check_study(project.main, levels=LEVELS)
-    assert not expected.passed and expected.outside_angle > 0  # robot A turns past 0.08°
+    assert not expected.passed
+    assert expected.outside_angle > 0
     assert expected.max_distance < project.main.radius  # ... while its position passes
     report = build_report(project, TABLES)
     assert report.passed is False

@@ -27,7 +27,8 @@ LIMIT = math.radians(0.08)
 def limited():
     study = dataclasses.replace(load_sample("robot-a").main, max_angle=LIMIT)
     check = check_study(study, levels=2, keep_distances=True)
-    assert not check.passed and check.max_distance < study.radius  # fails on the angle only
+    assert not check.passed
+    assert check.max_distance < study.radius
     return study, check
 
 
@@ -97,7 +98,8 @@ def test_live_banner_names_both_poses_when_they_differ(limited):
     poses = list(check.poses)
     poses[0] = dataclasses.replace(poses[0], max_angle=math.radians(0.09))  # the largest angle at pose 1
     moved = dataclasses.replace(check, poses=tuple(poses))
-    assert moved.worst_angle_pose == 0 and moved.worst_pose == 8
+    assert moved.worst_angle_pose == 0
+    assert moved.worst_pose == 8
     assert live_state_of(moved).text.startswith(
         f"FAIL {check.max_distance:.6f} mm at pose 9, 0.09° > 0.08° at pose 1 (r = 1 mm")
 
@@ -107,7 +109,8 @@ def test_plot_titles_count_outside_r_apart_from_beyond_the_limit(limited):
 
     _, check = limited
     pose = check.poses[check.worst_angle_pose]
-    assert pose.outside_angle > 0 and pose.max_distance < pose.radius  # every point inside r
+    assert pose.outside_angle > 0
+    assert pose.max_distance < pose.radius
     title = sphere_title(check.worst_angle_pose, pose, 100, pose.distances)
     assert title.endswith(f"0 outside r = 1 mm, {pose.outside_angle:,} beyond the angle limit")
     assert "\n0 % outside r\n" in histogram_title(check.worst_angle_pose, pose, pose.distances)

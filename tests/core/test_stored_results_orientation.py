@@ -72,7 +72,8 @@ def test_a_check_stored_without_orientation_still_loads_as_position_only(tmp_pat
     path = tmp_path / "old.robotol.json"
     save_project_with_results(project, [StoredResult("check", "robot-a", "x", doc)], path)
     again = check_from_dict(load_project_and_results(path)[1][0].result)
-    assert again.angle_limit is None and again.max_angle is None
+    assert again.angle_limit is None
+    assert again.max_angle is None
     assert again.max_distance == check.max_distance
 
 
