@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
+from robotol.core import limits
 from robotol.core.model import (
     CHAIN_GEOMETRY_PARAMETERS,
     DHJoint,
@@ -78,6 +79,10 @@ class ChainJoint(DHJoint):
     order : tuple of str
         The seven factors in chain order, each of ``x y z roll pitch yaw q`` once
         (default :data:`URDF_ORDER`).
+    name : str
+        The joint's name (a URDF joint's ``name``), shown beside its number; printable
+        text of at most :data:`~robotol.core.limits.MAX_JOINT_NAME` characters, surrounding
+        spaces dropped, empty for none. Not part of parameter ids.
     joint_type, qlim, tolerances
         As for :class:`~robotol.core.model.DHJoint`; tolerance names from
         :data:`CHAIN_PARAMETERS`. The D-H fields (theta, d, a, alpha, beta) stay 0.
@@ -91,9 +96,11 @@ class ChainJoint(DHJoint):
     yaw: float = 0.0
     axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
     order: tuple[str, ...] = URDF_ORDER
+    name: str = ""
 
     def __post_init__(self) -> None:
         where = f"joint {self.number}" if self.number else "joint"
+        object.__setattr__(self, "name", checked_joint_name(self.name, where))
         for name in CHAIN_GEOMETRY_PARAMETERS:
             object.__setattr__(self, name, _check_finite(getattr(self, name), f"{where} {name}"))
         for name in ("theta", "d", "a", "alpha", "beta"):
@@ -109,7 +116,7 @@ class ChainJoint(DHJoint):
 
     def _key(self) -> tuple[Any, ...]:
         return (*super()._key(), "chain", self.tx, self.ty, self.tz, self.roll, self.pitch, self.yaw,
-                self.axis, self.order)
+                self.axis, self.order, self.name)
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -151,6 +158,26 @@ class ChainRobot(SerialRobot):
 
 
 # ---- Public API
+
+
+def checked_joint_name(value: Any, where: str = "joint") -> str:
+    """``value`` as a joint name: printable text of at most :data:`limits.MAX_JOINT_NAME`
+    characters, surrounding spaces dropped; anything else raises ``ValueError`` naming ``where``."""
+    if not isinstance(value, str):
+        raise ValueError(f"{where}: name must be text, got {_shown(value)}")
+    if len(value) > limits.MAX_JOINT_NAME:
+        raise ValueError(f"{where}: name has {len(value):,} characters, at most "
+                         f"{limits.MAX_JOINT_NAME} (got {_shown(value)})")
+    if not value.isprintable():
+        raise ValueError(f"{where}: name {_shown(value)} contains a control or other "
+                         "non-printable character; names are printable text")
+    return value.strip()
+
+
+def joint_label(joint: DHJoint, number: int) -> str:
+    """``"3"``, or ``"3 elbow_joint"`` for a named chain joint (table row headers)."""
+    name = getattr(joint, "name", "")
+    return f"{number} {name}" if name else str(number)
 
 
 def chain_joint_motions(joint: ChainJoint, index: int) -> list[MotionSpec]:
@@ -245,5 +272,6 @@ def _unit_axis(value: Any, where: str) -> tuple[float, float, float]:
 
 
 __all__ = ["CHAIN_PARAMETERS", "NEGLIGIBLE", "URDF_ORDER", "ChainJoint", "ChainRobot", "MotionSpec",
-           "chain_joint_motions", "dh_to_chain", "with_default_tolerances"]
+           "chain_joint_motions", "checked_joint_name", "dh_to_chain", "joint_label",
+           "with_default_tolerances"]
 

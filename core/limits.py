@@ -30,3 +30,5 @@ MAX_NESTING = 32
 MAX_INTEGER_DIGITS = 20
 #: Characters of a name or note.
 MAX_TEXT = 100_000
+#: Characters of a chain joint's name (a URDF joint name).
+MAX_JOINT_NAME = 100

@@ -2,7 +2,8 @@
 
 A :class:`~robotol.core.chain.ChainJoint` is a fixed origin ``tx ty tz`` [mm],
 ``roll pitch yaw`` [the angle unit], then the motion about or along its unit
-``axis``. Each row holds the robot, joint number, type, the axis, the six origin
+``axis``. Each row holds the robot, joint number, the joint's name (optional; a sheet
+without the column, as older workbooks, reads as unnamed joints), type, the axis, the six origin
 numbers, the joint range, each number's lower and upper deviation
 (``tx lower`` … ``q upper``) and, when it is not URDF's, the factor ``order``
 (seven names separated by spaces). Parameter ids on the result sheets are
@@ -17,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from robotol.core import limits
-from robotol.core.chain import CHAIN_PARAMETERS, URDF_ORDER, ChainJoint
+from robotol.core.chain import CHAIN_PARAMETERS, URDF_ORDER, ChainJoint, checked_joint_name
 from robotol.core.io.excel_reader import ReadCell, WorkbookReader, shown
 from robotol.core.io.excel_schema import (
     CHAIN_AXIS,
@@ -85,10 +86,12 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
         qmin, qmax = value("qmin", "joint", default=None), value("qmax", "joint", default=None)
         where = f"{table.sheet}!{r}:{r}"
         tolerances = _read_tolerances(reader, table, row, name, number, value)
+        joint_name = _joint_name(reader, table.cell(row, "name"), name, number)
         order_cell = table.cell(row, "order")
         order_text = reader.text(order_cell, "order", required=False)
         order = URDF_ORDER if order_text is None else tuple(order_text.replace(",", " ").split())
-        if any(v is None for v in (*origin.values(), *axis)) or (qmin is None) != (qmax is None):
+        if any(v is None for v in (*origin.values(), *axis)) or (qmin is None) != (qmax is None) \
+                or joint_name is None:
             if (qmin is None) != (qmax is None):
                 reader.error(where, f"robot {name!r} joint {number}: give both qmin and qmax, or neither")
             continue
@@ -96,7 +99,7 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
             qlim = None if qmin is None or qmax is None else (qmin, qmax)
             joint = ChainJoint(joint_type=joint_type, qlim=qlim,
                                tolerances=tolerances, number=number, axis=tuple(axis),  # type: ignore[arg-type]
-                               order=order, **origin)  # type: ignore[arg-type]
+                               order=order, name=joint_name, **origin)  # type: ignore[arg-type]
         except ValueError as exc:
             reader.error(where, f"robot {name!r}: {exc}")
             continue
@@ -113,6 +116,19 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
                          f"robot {name!r} lacks joint(s) {', '.join(map(str, missing))}")
     reader.raise_if_errors()
     return robots
+
+
+def _joint_name(reader: WorkbookReader, cell: ReadCell | None, robot: str, number: int) -> str | None:
+    """The joint's name from the ``name`` cell ("" when empty or absent; None, reported, if refused)."""
+    text = reader.text(cell, "joint name", required=False)
+    if text is None:
+        return None if cell is not None and not cell.empty else ""
+    try:
+        return checked_joint_name(text, f"robot {robot!r} joint {number}")
+    except ValueError as exc:
+        assert cell is not None  # the text was read from it
+        reader.error(cell.where, str(exc))
+        return None
 
 
 def _read_tolerances(reader: WorkbookReader, table: Any, row: list[ReadCell], name: str, number: int,

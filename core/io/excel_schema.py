@@ -148,7 +148,8 @@ CHAIN_TOLERANCES = (*CHAIN_GEOMETRY_PARAMETERS, "q")
 
 def chain_robot_columns() -> list[Column]:
     """Columns of the Chain robot sheet, in the order they are written."""
-    columns = [Column("robot", width=16), Column("joint", width=7), Column("type", width=11)]
+    columns = [Column("robot", width=16), Column("joint", width=7), Column("name", width=20),
+               Column("type", width=11)]
     columns += [Column(label, width=9, number_format="0.0#####") for label in CHAIN_AXIS]
     for name in CHAIN_ORIGIN:
         kind = PARAMETER_KIND[name]

@@ -186,7 +186,7 @@ def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
         if not isinstance(robot, ChainRobot):
             continue
         for number, joint in enumerate(robot.chain_joints, start=1):
-            row: list[Any] = [robot.name, number, joint.joint_type, *joint.axis]
+            row: list[Any] = [robot.name, number, joint.name or None, joint.joint_type, *joint.axis]
             row += [getattr(joint, n) if PARAMETER_KIND[n] == "length" else angle(getattr(joint, n), unit)
                     for n in CHAIN_ORIGIN]
             row += [None, None] if joint.qlim is None else [
@@ -205,10 +205,11 @@ def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
             rows.append(row)
     if not rows:
         return None
-    return Table(CHAIN_ROBOT, chain_robot_columns(), rows, importable=True, freeze_columns=3,
-                 validations={2: JOINT_TYPES}, angle_unit=unit,
-                 note="Robots in chain (URDF) form: per joint the origin Tx·Ty·Tz·Rz(yaw)·Ry(pitch)·Rx(roll) "
-                      "(or the order given), then the motion about or along the unit axis.")
+    return Table(CHAIN_ROBOT, chain_robot_columns(), rows, importable=True, freeze_columns=4,
+                 validations={3: JOINT_TYPES}, angle_unit=unit,
+                 note="Robots in chain (URDF) form: per joint its name (optional), the origin "
+                      "Tx·Ty·Tz·Rz(yaw)·Ry(pitch)·Rx(roll) (or the order given), then the motion "
+                      "about or along the unit axis.")
 
 
 def requirement_table(project: Project) -> Table:

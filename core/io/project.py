@@ -209,7 +209,8 @@ def _joint_from_dict(doc: Any, number: int) -> DHJoint:
 
 
 def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, Any]:
-    doc: dict[str, Any] = {"type": joint.joint_type}
+    doc: dict[str, Any] = {"name": joint.name} if joint.name else {}
+    doc["type"] = joint.joint_type
     for name in ("tx", "ty", "tz", "roll", "pitch", "yaw"):
         doc[name] = getattr(joint, name)
     doc["axis"] = list(joint.axis)
@@ -226,7 +227,7 @@ def _chain_joint_from_dict(doc: Any, number: int) -> ChainJoint:
     if not isinstance(doc, dict):
         raise ValueError(f"joint {number}: must be an object with origin fields, "
                          f"got {type(doc).__name__}")
-    known = {"type", "tx", "ty", "tz", "roll", "pitch", "yaw", "axis", "order", "qlim", "tolerances"}
+    known = {"name", "type", "tx", "ty", "tz", "roll", "pitch", "yaw", "axis", "order", "qlim", "tolerances"}
     unknown = set(doc) - known
     if unknown:
         raise ValueError(f"joint {number}: unknown field(s) {', '.join(sorted(map(str, unknown)))[:200]}")
@@ -235,7 +236,7 @@ def _chain_joint_from_dict(doc: Any, number: int) -> ChainJoint:
         roll=doc.get("roll", 0.0), pitch=doc.get("pitch", 0.0), yaw=doc.get("yaw", 0.0),
         axis=doc.get("axis", [0.0, 0.0, 1.0]), order=doc.get("order", URDF_ORDER),
         joint_type=doc.get("type", "revolute"), qlim=doc.get("qlim"),
-        tolerances=doc.get("tolerances", {}), number=number,
+        tolerances=doc.get("tolerances", {}), number=number, name=doc.get("name", ""),
     )
 
 

@@ -32,6 +32,7 @@ from defusedxml import DefusedXmlException
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from robotol.core import limits
 from robotol.core.chain import ChainJoint, ChainRobot, with_default_tolerances
 from robotol.core.errors import RoboTolError
 from robotol.core.model import JointType, Project, RobotStudy
@@ -179,6 +180,7 @@ def import_urdf(
                 tx=xyz[0] * MM_PER_M, ty=xyz[1] * MM_PER_M, tz=xyz[2] * MM_PER_M,
                 roll=rpy[0], pitch=rpy[1], yaw=rpy[2], axis=joint["axis"],
                 joint_type=kind, qlim=qlim, number=len(chain) + 1,
+                name=_joint_name(joint["name"]),
             ))
         except ValueError as exc:
             raise URDFError(f"{where}: {exc}") from None
@@ -306,6 +308,11 @@ def _parse(file: Path) -> Element:
     if root.tag != "robot":
         raise URDFError(f"{file}: not a URDF file (the root element is <{root.tag}>, not <robot>)")
     return root
+
+
+def _joint_name(name: str) -> str:
+    """A URDF joint name as a chain joint's name: printable characters only, cut to the limit."""
+    return "".join(c for c in name if c.isprintable()).strip()[:limits.MAX_JOINT_NAME]
 
 
 def _robot_name(root: Element, file: Path) -> str:

@@ -94,7 +94,7 @@ def test_chain_robot_sheet_holds_each_joint(tmp_path: Path, unit: str) -> None:
     rows = sheet_rows(path, "Chain robot")
     s = "°" if unit == "deg" else "rad"
     header = rows[1]
-    assert header[:14] == ["robot", "joint", "type", "axis x", "axis y", "axis z", "tx [mm]", "ty [mm]",
+    assert header[:15] == ["robot", "joint", "name", "type", "axis x", "axis y", "axis z", "tx [mm]", "ty [mm]",
                            "tz [mm]", f"roll [{s}]", f"pitch [{s}]", f"yaw [{s}]", f"qmin [{s}|mm]",
                            f"qmax [{s}|mm]"]
     assert header[-3:] == [f"q lower [{s}|mm]", f"q upper [{s}|mm]", "order"]
@@ -102,15 +102,16 @@ def test_chain_robot_sheet_holds_each_joint(tmp_path: Path, unit: str) -> None:
     scale = 180 / math.pi if unit == "deg" else 1.0
     for joint, row in zip(robot.chain_joints, rows[2:], strict=True):
         row = row + [None] * (len(header) - len(row))  # a read-only sheet drops trailing blanks
-        assert row[2] == joint.joint_type
-        assert tuple(row[3:6]) == joint.axis
+        assert row[2] == joint.name
+        assert row[3] == joint.joint_type
+        assert tuple(row[4:7]) == joint.axis
         assert row[column["tz [mm]"]] == joint.tz
         assert row[column[f"roll [{s}]"]] == pytest.approx(joint.roll * scale, rel=1e-15, abs=1e-300)
         tol = joint.tolerance("q")
         q_scale = scale if joint.joint_type == "revolute" else 1.0
         assert row[column[f"q upper [{s}|mm]"]] == pytest.approx(tol.upper * q_scale, rel=1e-15)
         assert row[column["order"]] is None  # URDF's order
-    assert rows[-1][2] == "prismatic"
+    assert rows[-1][3] == "prismatic"
     assert rows[-1][column[f"qmax [{s}|mm]"]] == 40.0  # the finger's range, mm
     requirement = sheet_rows(path, "Requirement")
     assert requirement[1][:3] == ["panda-finger", None, 1.0]  # a chain robot has no D-H convention
@@ -172,7 +173,7 @@ def test_an_edited_chain_sheet_imports_its_edits(tmp_path: Path) -> None:
     (("order", 3, "tx ty tz q"), r"Chain robot!3:3: robot 'ur5': joint 1: order must name each of"),
     (("axis z", 3, 0.0), r"Chain robot!3:3: robot 'ur5': joint 1: axis must not be zero"),
     (("tz lower [°]", 3, None), None),
-    (("type", 4, "spherical"), r"Chain robot!C4: joint type must be one of revolute, prismatic"),
+    (("type", 4, "spherical"), r"Chain robot!D4: joint type must be one of revolute, prismatic"),
 ])
 def test_bad_chain_cells_are_named(tmp_path: Path, edit: tuple[str, int, object],
                                    message: str | None) -> None:
@@ -186,7 +187,7 @@ def test_bad_chain_cells_are_named(tmp_path: Path, edit: tuple[str, int, object]
     if message is None:  # a tolerance with only its upper deviation
         col = header.index("tz lower [mm]") + 1
         ws.cell(row, col).value = None
-        message = r"Chain robot!S3:T3: robot 'ur5' joint 1: tz tolerance needs both"
+        message = r"Chain robot!T3:U3: robot 'ur5' joint 1: tz tolerance needs both"
     else:
         ws.cell(row, header.index(label) + 1).value = value
     wb.save(path)
