@@ -1,6 +1,7 @@
 """The chain table sheet: a robot in chain (URDF) form, one row per joint.
 
-Each row is a :class:`~robotol.core.chain.ChainJoint`: the joint type and axis, the
+Each row is a :class:`~robotol.core.chain.ChainJoint`: the joint's name (a URDF
+joint's name, editable, empty for none), the joint type and axis, the
 fixed origin (``tx``, ``ty``, ``tz`` in mm; ``roll``, ``pitch``, ``yaw`` in the
 project's angle unit), the joint range, then a tolerance column per number — the six
 origin numbers and the joint's ``q`` — with the same cells as the D-H table
@@ -33,6 +34,8 @@ _TIPS = {
 
 def _nominal_columns() -> list[Column]:
     columns = [
+        Column("name", "Name", TEXT, tip="The joint's name (e.g. the URDF joint's): printable text, "
+                                         "at most 100 characters; empty for none"),
         Column("type", "Type", CHOICE, choices=JOINT_TYPES, tip="Joint type: revolute or prismatic"),
         Column("axis", "Axis", TEXT, tip="Joint axis in the joint frame: three numbers x y z "
                                          "(stored as a unit vector)"),
@@ -90,6 +93,8 @@ class ChainTableModel(DHTableModel):
 
     def _value(self, row: int, column: int) -> Any:
         key = self._column_specs[column].key
+        if key == "name":
+            return getattr(self._obj.robot.joints[row], "name", "")
         if key == "axis":
             return axis_text(self._obj.robot.joints[row].axis)
         if key == "order":
@@ -106,6 +111,8 @@ class ChainTableModel(DHTableModel):
     def _with_other(self, joint: DHJoint, key: str, value: Any) -> DHJoint:
         if key == "axis":
             return replace(joint, axis=parse_axis(value))
+        if key == "name":
+            return replace(joint, name=value)
         return super()._with_other(joint, key, value)
 
     # ---- Private API

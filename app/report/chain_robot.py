@@ -1,6 +1,7 @@
 """The robot of a report in chain (URDF) form: its chain table in place of the D-H table.
 
-One row per joint: the type and axis, the fixed origin (``tx``, ``ty``, ``tz`` in mm;
+One row per joint: its name (a "name" column only when a joint has one, e.g. a URDF
+joint's), the type and axis, the fixed origin (``tx``, ``ty``, ``tz`` in mm;
 ``roll``, ``pitch``, ``yaw`` in the project's angle unit, URDF's
 ``Tx·Ty·Tz·Rz(yaw)·Ry(pitch)·Rx(roll)``) and the joint range; a "factors" column
 only when a joint multiplies its factors in another order (one converted from D-H).
@@ -24,7 +25,8 @@ def chain_robot_blocks(robot: ChainRobot, angle_unit: str = "deg") -> list[Block
     """The nominal chain table (angles in ``angle_unit``), the tool point and the transforms."""
     joints = robot.chain_joints
     reordered = any(j.order != URDF_ORDER for j in joints)
-    columns = ["joint", "type", "axis", "tx [mm]", "ty [mm]", "tz [mm]",
+    named = any(j.name for j in joints)
+    columns = ["joint", *(["name"] if named else []), "type", "axis", "tx [mm]", "ty [mm]", "tz [mm]",
                *(units.header(name, True, angle_unit) for name in ("roll", "pitch", "yaw")),
                "joint range"]
     if reordered:
@@ -35,7 +37,7 @@ def chain_robot_blocks(robot: ChainRobot, angle_unit: str = "deg") -> list[Block
 
     rows = []
     for n, joint in enumerate(joints, start=1):
-        row = [str(n), joint.joint_type, " ".join(fmt(v, 4) for v in joint.axis),
+        row = [str(n), *([joint.name] if named else []), joint.joint_type, " ".join(fmt(v, 4) for v in joint.axis),
                fmt(joint.tx, DIGITS), fmt(joint.ty, DIGITS), fmt(joint.tz, DIGITS),
                angle(joint.roll), angle(joint.pitch), angle(joint.yaw)]
         if joint.qlim is None:
@@ -58,4 +60,4 @@ def chain_robot_blocks(robot: ChainRobot, angle_unit: str = "deg") -> list[Block
                "(the factors column)." if reordered else ""))
     return [Heading("The robot", 2), Paragraph(text),
             Table(tuple(columns), tuple(rows), caption="Nominal chain table.",
-                  align="lll" + "r" * 6 + "l" + ("l" if reordered else ""))]
+                  align="lll" + ("l" if named else "") + "r" * 6 + "l" + ("l" if reordered else ""))]

@@ -83,12 +83,12 @@ def test_each_sheet_shows_only_its_own_form():
 def test_headers_carry_units_in_the_angle_unit():
     model = ChainTableModel(ProjectDocument(chain_of(load_sample("robot-a"))))
     headers = [model.headerData(c, Qt.Orientation.Horizontal) for c in range(model.columnCount())]
-    assert headers[:10] == ["Type", "Axis", "tx [mm]", "ty [mm]", "tz [mm]", "roll [°]", "pitch [°]",
+    assert headers[:11] == ["Name", "Type", "Axis", "tx [mm]", "ty [mm]", "tz [mm]", "roll [°]", "pitch [°]",
                             "yaw [°]", "q min [°|mm]", "q max [°|mm]"]
-    assert headers[10:] == ["±tx [mm]", "±ty [mm]", "±tz [mm]", "±roll [°]", "±pitch [°]", "±yaw [°]",
+    assert headers[11:] == ["±tx [mm]", "±ty [mm]", "±tz [mm]", "±roll [°]", "±pitch [°]", "±yaw [°]",
                             "±q [°|mm]", "Factors"]
     model.set_angle_unit("rad")
-    assert model.headerData(5, Qt.Orientation.Horizontal) == "roll [rad]"
+    assert model.headerData(6, Qt.Orientation.Horizontal) == "roll [rad]"
 
 
 def test_cells_show_the_dh_numbers_under_their_chain_names():

@@ -78,7 +78,10 @@ def test_an_imported_ur5_report_shows_the_urdf_origins(ur5_report):
              "wrist_2_joint", "wrist_3_joint")
     chain = table(ur5_report, "Nominal chain table.")
     assert "factors" not in chain.columns  # URDF order throughout
+    assert chain.columns[:3] == ("joint", "name", "type")  # the URDF's joint names
     for row, name in zip(chain.rows, names, strict=True):
+        assert row[1] == name
+        row = (row[0], *row[2:])  # the columns of an unnamed chain from here on
         origin = xml[name].find("origin")
         xyz = [1000 * float(v) for v in origin.get("xyz").split()]
         rpy = [math.degrees(float(v)) for v in origin.get("rpy").split()]
@@ -100,6 +103,9 @@ def test_the_report_html_of_a_chain_robot_renders(ur5_report):
     assert "Nominal chain table." in page
     assert re.search(r"<th[^>]*>tx \[mm\]</th>", page)
     assert "ISO 9283" in page
+    for name in ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
+                 "wrist_2_joint", "wrist_3_joint"):
+        assert f"<td class=\"l\">{name}</td>" in page  # a table cell, not the notes
 
 
 def test_the_scope_section_says_what_the_figures_are_in_iso_9283_terms(ur5_report):
