@@ -161,8 +161,11 @@ class ChainRobot(SerialRobot):
 
 
 def checked_joint_name(value: Any, where: str = "joint") -> str:
-    """``value`` as a joint name: printable text of at most :data:`limits.MAX_JOINT_NAME`
-    characters, surrounding spaces dropped; anything else raises ``ValueError`` naming ``where``."""
+    """``value`` as a joint name, surrounding spaces dropped.
+
+    A name is printable text of at most :data:`limits.MAX_JOINT_NAME` characters; anything
+    else raises ``ValueError`` naming ``where`` ("joint 3").
+    """
     if not isinstance(value, str):
         raise ValueError(f"{where}: name must be text, got {_shown(value)}")
     if len(value) > limits.MAX_JOINT_NAME:

@@ -37,7 +37,8 @@ def chain_robot_blocks(robot: ChainRobot, angle_unit: str = "deg") -> list[Block
 
     rows = []
     for n, joint in enumerate(joints, start=1):
-        row = [str(n), *([joint.name] if named else []), joint.joint_type, " ".join(fmt(v, 4) for v in joint.axis),
+        row = [str(n), *([joint.name] if named else []), joint.joint_type,
+               " ".join(fmt(v, 4) for v in joint.axis),
                fmt(joint.tx, DIGITS), fmt(joint.ty, DIGITS), fmt(joint.tz, DIGITS),
                angle(joint.roll), angle(joint.pitch), angle(joint.yaw)]
         if joint.qlim is None:

@@ -94,9 +94,9 @@ def test_chain_robot_sheet_holds_each_joint(tmp_path: Path, unit: str) -> None:
     rows = sheet_rows(path, "Chain robot")
     s = "°" if unit == "deg" else "rad"
     header = rows[1]
-    assert header[:15] == ["robot", "joint", "name", "type", "axis x", "axis y", "axis z", "tx [mm]", "ty [mm]",
-                           "tz [mm]", f"roll [{s}]", f"pitch [{s}]", f"yaw [{s}]", f"qmin [{s}|mm]",
-                           f"qmax [{s}|mm]"]
+    assert header[:15] == ["robot", "joint", "name", "type", "axis x", "axis y", "axis z", "tx [mm]",
+                           "ty [mm]", "tz [mm]", f"roll [{s}]", f"pitch [{s}]", f"yaw [{s}]",
+                           f"qmin [{s}|mm]", f"qmax [{s}|mm]"]
     assert header[-3:] == [f"q lower [{s}|mm]", f"q upper [{s}|mm]", "order"]
     column = {h: k for k, h in enumerate(header)}
     scale = 180 / math.pi if unit == "deg" else 1.0
