@@ -5,13 +5,15 @@ A project file may carry, beside the project, the results the window last showed
     "results": {"version": 1, "items": [
         {"kind": "check", "robot": "robot-a", "inputs": "<sha256>", "result": {...}},
         {"kind": "allocation" | "auto-fix", "robot": ..., "inputs": ..., "result": {...}},
-        {"kind": "delta", "robot": "", "inputs": ..., "result": {...}}]}
+        {"kind": "delta", "robot": "", "inputs": ..., "result": {...}},
+        {"kind": "transfer", "robot": "<sample>", "inputs": ..., "result": {...}},
+        {"kind": "workspace", "robot": ..., "inputs": ..., "result": {...}}]}
 
 ``result`` is the result's own ``to_dict()`` (the CLI's JSON; a check's poses also keep
 ``worst_index``), ``inputs`` the :func:`inputs_hash` of the project parts it was computed
 from, so a reader can tell whether it still describes the project. Old files have no such
 section; readers that do not know it (:func:`~robotol.core.io.project.load_project`, older
-RoboTols) ignore it. :func:`results_from_dict` and :func:`load_project_and_results` are total:
+RoboTols) ignore it, and an item of a kind this reader does not know (a newer file's) is skipped. :func:`results_from_dict` and :func:`load_project_and_results` are total:
 any malformed section raises :class:`~robotol.core.io.project.ProjectFileError`.
 """
 
@@ -22,7 +24,7 @@ import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
@@ -39,7 +41,7 @@ from robotol.core.model import AllocationSettings, CheckSettings, Project, Robot
 
 RESULTS_VERSION = 1
 #: Kinds of stored result.
-KINDS = ("check", "allocation", "auto-fix", "delta")
+KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace")
 #: At most this many stored results (one per kind and robot in practice).
 MAX_ITEMS = 64
 
@@ -56,27 +58,39 @@ class StoredResult:
     def is_current(self, project: Project) -> bool:
         """True when ``project`` still has the inputs this result was computed from."""
         try:
-            return inputs_hash(self.kind, project, self.robot) == self.inputs
-        except ValueError:
+            return inputs_hash(self.kind, project, self.robot, self.result) == self.inputs
+        except (ValueError, KeyError, TypeError):
             return False
 
 
-def inputs_hash(kind: str, project: Project, robot: str) -> str:
+def inputs_hash(kind: str, project: Project, robot: str, result: Mapping[str, Any] | None = None) -> str:
     """SHA-256 (hex) of the parts of ``project`` a result of ``kind`` for ``robot`` depends on.
 
     A check depends on the robot's study and the check's levels; an allocation or
     auto-fix on the study and the check and allocation settings; a delta design on
-    the delta robot. Raises ValueError when the project has no such robot.
+    the delta robot; a transfer on every study (the sample first), the allocation
+    settings and the check's levels; a workspace search on the study, the check's
+    levels and budget and the search's poses and seed, read from its ``result``
+    document. Raises ValueError when the project has no such robot.
     """
     if kind == "delta":
         if project.delta is None:
             raise ValueError("the project has no delta robot")
         return delta_inputs_hash(project.delta)
+    if kind == "transfer":
+        if not project.studies or project.studies[0].robot.name != robot:
+            raise ValueError(f"the project's sample robot is not {robot!r}")
+        return transfer_inputs_hash(project.studies, project.allocation, project.check.levels)
     study = next((s for s in project.studies if s.robot.name == robot), None)
     if study is None:
         raise ValueError(f"the project has no robot {robot!r}")
     if kind == "check":
         return check_inputs_hash(study, project.check.levels)
+    if kind == "workspace":
+        if result is None:
+            raise ValueError("a workspace search's inputs hash needs its result (poses screened, seed)")
+        search = result["workspace"]
+        return workspace_inputs_hash(study, project.check, int(search["screened"]), search["seed"])
     return tolerance_inputs_hash(study, project.allocation, project.check)
 
 
@@ -94,6 +108,20 @@ def tolerance_inputs_hash(study: RobotStudy, allocation: AllocationSettings, che
 def delta_inputs_hash(delta: Any) -> str:
     """:func:`inputs_hash` of a design of the delta robot ``delta``."""
     return _digest({"delta": delta.to_dict()})
+
+
+def transfer_inputs_hash(studies: Sequence[RobotStudy], allocation: AllocationSettings, levels: int) -> str:
+    """:func:`inputs_hash` of a transfer of ``studies[0]`` to ``studies[1:]`` (what ``transfer_family`` reads)."""
+    return _digest({"studies": [_study_to_dict(s) for s in studies],
+                    "allocation": _allocation_to_dict(allocation), "levels": int(levels)})
+
+
+def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int, seed: int | None) -> str:
+    """:func:`inputs_hash` of a workspace search of ``study`` (its robot, joint ranges, r, poses,
+    orientation limit) with the check's levels and budget, ``samples`` poses screened and ``seed``."""
+    return _digest({"study": _study_to_dict(study), "levels": check.levels,
+                    "max_combinations": check.max_combinations, "samples": int(samples),
+                    "seed": None if seed is None else int(seed)})
 
 
 def _digest(inputs: Any) -> str:
@@ -161,6 +189,8 @@ def results_from_dict(doc: Any, source: str = "project") -> tuple[StoredResult, 
         if not isinstance(item, dict):
             raise ProjectFileError(f"{at} must be an object")
         kind, robot, inputs, result = (item.get(key) for key in ("kind", "robot", "inputs", "result"))
+        if isinstance(kind, str) and kind and kind not in KINDS:
+            continue  # a kind of a newer RoboTol: skipped, the rest is read
         if kind not in KINDS:
             raise ProjectFileError(f"{at}: \"kind\" must be one of {', '.join(KINDS)}")
         if not isinstance(robot, str) or not isinstance(inputs, str) or len(inputs) > 128:
@@ -173,7 +203,11 @@ def results_from_dict(doc: Any, source: str = "project") -> tuple[StoredResult, 
             elif kind in ("allocation", "auto-fix"):
                 tolerances_of(result)
                 check_from_dict_like(result.get("check"))
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            elif kind == "transfer":
+                transfer_from_dict(result)
+            elif kind == "workspace":
+                workspace_from_dict(result)
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise ProjectFileError(f"{at}: malformed {kind} result ({type(exc).__name__}: {exc})") from None
         out.append(StoredResult(kind, robot, inputs, result))
     return tuple(out)
@@ -224,6 +258,233 @@ def save_project_with_results(project: Project, results: Sequence[StoredResult],
     if results:
         doc["results"] = results_to_dict(results)
     write_json_atomic(doc, path)
+
+
+# ---- Transfer and workspace results (what the Transfer and Workspace tabs redraw)
+
+
+def transfer_to_dict(family: Any) -> dict[str, Any]:
+    """A FamilyResult's ``to_dict()`` with each target's study (its final tolerances, r, survey
+    poses) and each check's ``worst_index``, so :func:`transfer_from_dict` can read it back."""
+    doc = family.to_dict()
+    for entry, result in zip(doc["robots"], family.results, strict=True):
+        entry["check"] = check_to_dict(result.check)
+        entry["study"] = _study_to_dict(result.study)
+    return json_safe(doc)
+
+
+def transfer_from_dict(doc: Mapping[str, Any]) -> Any:
+    """The :class:`~robotol.core.similarity.FamilyResult` of :func:`transfer_to_dict`'s document.
+
+    Each target's working, checks, study and summary row come back as the Transfer
+    tab shows them; the auto-fix's own steps (``TransferResult.autofix``) do not (None:
+    the working's auto-fix record keeps what it changed). Raises KeyError, TypeError or
+    ValueError on a malformed document.
+    """
+    from robotol.core.similarity import FamilyResult
+
+    robots = doc["robots"]
+    summary = doc["summary"]
+    if not isinstance(robots, list) or not isinstance(summary, list) or len(summary) != len(robots):
+        raise ValueError("\"robots\" and \"summary\" must be lists of the same length")
+    results = tuple(_transfer_result_from_dict(entry, f"robots[{k}]") for k, entry in enumerate(robots))
+    return FamilyResult(sample=str(doc["sample"]), results=results,
+                        summary=tuple(_summary_row(row) for row in summary))
+
+
+def transfer_working_from_dict(doc: Mapping[str, Any]) -> Any:
+    """The :class:`~robotol.core.transfer_working.TransferWorking` of its ``to_dict()``."""
+    from robotol.core.transfer_working import COST_MODEL, FirstApproximation, TransferWorking
+
+    sample, target, first = dict(doc["sample"]), dict(doc["target"]), dict(doc["first_approximation"])
+    inter = doc["intermediate"]
+    return TransferWorking(
+        problem=int(doc["problem"]), sample=str(sample["name"]), sample_radius=float(sample["radius"]),
+        sample_tolerances=_tolerance_map(sample["tolerances"]), target=str(target["name"]),
+        target_radius=float(target["radius"]), similar=_flag(doc["similar"]), k=_number(doc["k"]),
+        kr=_number(doc["kr"]), ratios={str(p): _number(v) for p, v in dict(doc["ratios"]).items()},
+        differences=tuple(str(d) for d in doc["differences"]), rtol=float(doc["rtol"]),
+        m=_optional(doc["m"], float), i1=_optional(doc["i1"], int), i2=_optional(doc["i2"], int),
+        factor=_number(doc["factor"]), joint_rule=str(doc["joint_rule"]), levels=int(doc["levels"]),
+        poses_from=str(doc["poses_from"]),
+        intermediate=None if inter is None else _intermediate_from_dict(dict(inter)),
+        rows=tuple(_scaling_row(row) for row in doc["rows"]),
+        first_approximation=FirstApproximation(_tolerance_map(first["tolerances"]),
+                                               check_from_dict(first["check"])),
+        autofix=_autofix_record(dict(doc["autofix"])),
+        failing_poses=tuple(int(p) for p in doc["failing_poses"]), verdict=str(doc["verdict"]),
+        cost=_number(doc["cost"]), cost_model=str(doc.get("cost_model", COST_MODEL)))
+
+
+def workspace_to_dict(study: RobotStudy, result: Any, amap: Any = None) -> dict[str, Any]:
+    """The study searched, the WorkspaceResult's ``to_dict()`` (its worst pose in full, as a
+    check's pose) and the AccuracyMap's ``to_dict()`` (or None)."""
+    search = result.to_dict()
+    search["worst"] = {**result.worst.to_dict(), "worst_index": int(result.worst.worst_index),
+                       "split": [int(n) for n in result.worst.split]}
+    return json_safe({"study": _study_to_dict(study), "workspace": search,
+                      "accuracy_map": None if amap is None else amap.to_dict()})
+
+
+def workspace_from_dict(doc: Mapping[str, Any]) -> tuple[RobotStudy, Any, Any]:
+    """``(study, WorkspaceResult, AccuracyMap or None)`` of :func:`workspace_to_dict`'s document.
+
+    Raises KeyError, TypeError or ValueError on a malformed document.
+    """
+    from robotol.core.io.project import _study_from_dict
+    from robotol.core.workspace import WorkspaceCandidate, WorkspaceResult
+
+    study = _study_from_dict(doc["study"], "\"study\"")
+    search = dict(doc["workspace"])
+    radius, levels = float(search["radius"]), int(search["levels"])
+    worst = check_from_dict({"robot": str(search["robot"]), "radius": radius, "levels": levels,
+                             "poses": [search["worst"]]}).poses[0]
+    split_a, split_b = (int(n) for n in search["worst"].get("split", (1, 1)))
+    worst = replace(worst, split=(split_a, split_b))
+    if len(worst.q) != study.robot.dof:
+        raise ValueError(f"the worst pose has {len(worst.q)} joint values, the robot {study.robot.dof}")
+    seed = search["seed"]
+    result = WorkspaceResult(
+        robot=str(search["robot"]), radius=radius, levels=levels, worst=worst,
+        screened=int(search["screened"]), exceeding=int(search["exceeding"]),
+        exceeding_worst_case=int(search["exceeding_worst_case"]), bound=str(search["bound"]),
+        max_bound=_number(search["max_bound"]),
+        candidates=tuple(WorkspaceCandidate(q=tuple(float(v) for v in c["q"]), bound=_number(c["bound"]),
+                                            max_distance=_number(c["max_distance"]), origin=str(c["origin"]))
+                         for c in search["candidates"]),
+        evaluations=int(search["evaluations"]), seed=None if seed is None else int(seed))
+    amap = doc.get("accuracy_map")
+    return study, result, None if amap is None else accuracy_map_from_dict(dict(amap))
+
+
+def accuracy_map_from_dict(doc: Mapping[str, Any]) -> Any:
+    """The :class:`~robotol.core.workspace.AccuracyMap` of its ``to_dict()`` (ValueError if malformed)."""
+    import numpy as np
+
+    from robotol.core.workspace import AccuracyMap
+
+    x = np.array(doc["x_values"], dtype=float)
+    y = np.array(doc["y_values"], dtype=float)
+    grid = np.array(doc["error_grid"], dtype=float)
+    if x.ndim != 1 or y.ndim != 1 or grid.shape != (y.size, x.size):
+        raise ValueError(f"the error grid must be {y.size} × {x.size} values")
+    joint_x, joint_y = int(doc["joint_x"]), int(doc["joint_y"])
+    if joint_x < 1 or joint_y < 1:
+        raise ValueError("the map's joints are numbered from 1")
+    unit_x, unit_y = (str(u) for u in doc["units"])
+    return AccuracyMap(joint_x=joint_x, joint_y=joint_y, x_values=x, y_values=y, error_grid=grid,
+                       radius=float(doc["radius"]), bound=str(doc["bound"]),
+                       fixed_q=tuple(float(v) for v in doc["fixed_q"]), samples=int(doc["samples"]),
+                       units=(unit_x, unit_y), robot=str(doc.get("robot", "")))
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float (a NaN cost, an infinite bound) as None (JSON has none)."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _transfer_result_from_dict(doc: Mapping[str, Any], where: str) -> Any:
+    from robotol.core.io.project import _study_from_dict
+    from robotol.core.similarity import TransferResult
+    from robotol.core.similarity_classification import Classification
+
+    study = _study_from_dict(doc["study"], f"{where}.study")
+    working = transfer_working_from_dict(dict(doc["working"]))
+    if study.robot.name != str(doc["name"]):
+        raise ValueError(f"{where}: the study is of robot {study.robot.name!r}, not {doc['name']!r}")
+    classification = Classification(similar=working.similar, k=working.k, ratios=working.ratios,
+                                    differences=working.differences, rtol=working.rtol)
+    return TransferResult(robot=study.robot, study=study, problem=int(doc["problem"]),
+                          classification=classification, working=working,
+                          first_check=working.first_approximation.check,
+                          check=check_from_dict(doc["check"]), autofix=None, cost=_number(doc["cost"]))
+
+
+def _summary_row(row: Any) -> Mapping[str, Any]:
+    """One family summary row: numbers (None: NaN) where the Transfer tab formats numbers."""
+    from types import MappingProxyType
+
+    out = dict(row)
+    for key in ("radius", "k", "kr", "max_distance", "cost"):
+        if key in out:
+            out[key] = _number(out[key])
+    for key in ("robot", "verdict"):
+        out[key] = str(out.get(key, ""))
+    out["problem"] = int(out["problem"])
+    out["passed"] = _flag(out.get("passed", False))
+    return MappingProxyType(out)
+
+
+def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
+    from robotol.core.transfer_working import IntermediateRobot, RadiusSearch
+
+    search = None
+    if "radius_found" in doc:
+        search = RadiusSearch(found=_number(doc["radius_found"]), chosen=_number(doc["radius_chosen"]),
+                              step=float(doc["radius_step"]), levels=int(doc["radius_levels"]),
+                              per_pose=tuple(_number(v) for v in doc["radius_per_pose"]))
+    return IntermediateRobot(name=str(doc["name"]), robot=str(doc["robot"]), radius=_number(doc["radius"]),
+                             rows=tuple(_scaling_row(row) for row in doc["rows"]),
+                             tolerances=_tolerance_map(doc["tolerances"]), check=check_from_dict(doc["check"]),
+                             radius_search=search)
+
+
+def _scaling_row(doc: Any) -> Any:
+    from robotol.core.transfer_working import ScalingRow
+
+    return ScalingRow(parameter=str(doc["parameter"]), before=_tolerance(doc["from"]),
+                      factor=_number(doc["factor"]), after=_tolerance(doc["to"]), rule=str(doc["rule"]))
+
+
+def _autofix_record(doc: dict[str, Any]) -> Any:
+    from robotol.core.transfer_working import AutofixRecord, ToleranceChange
+
+    return AutofixRecord(
+        needed=_flag(doc["needed"]), applied=_flag(doc["applied"]), steps=int(doc.get("steps", 0)),
+        changed=tuple(ToleranceChange(str(c["parameter"]), _tolerance(c["before"]), _tolerance(c["after"]))
+                      for c in doc.get("changed", ())),
+        cost_before=_optional(doc.get("cost_before"), float), cost_after=_optional(doc.get("cost_after"), float),
+        message=str(doc.get("message", "")))
+
+
+def _tolerance_map(doc: Any) -> dict[str, Tolerance]:
+    return {str(pid): Tolerance(float(lower), float(upper)) for pid, (lower, upper) in dict(doc).items()}
+
+
+def _tolerance(pair: Any) -> Tolerance | None:
+    if pair is None:
+        return None
+    lower, upper = pair
+    return Tolerance(float(lower), float(upper))
+
+
+def _number(value: Any) -> float:
+    """A stored float; None (what :func:`json_safe` made of a NaN or infinity) reads as NaN."""
+    if value is None:
+        return math.nan
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"expected a number, got {str(value)[:40]}")
+    return float(value)
+
+
+def _optional(value: Any, kind: type) -> Any:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"expected a number or null, got {str(value)[:40]}")
+    return kind(value)
+
+
+def _flag(value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"expected true or false, got {str(value)[:40]}")
+    return value
 
 
 def _point(values: Any) -> tuple[float, float, float]:
