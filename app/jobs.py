@@ -135,6 +135,14 @@ class StoredTolerances:
         return dict(self.document)
 
 
+@dataclass(frozen=True)
+class StoredInputs:
+    """The inputs of a result read back out of date from the project file: only their hash is
+    known, and it matches no project (the result stays out of date until it is re-run)."""
+
+    digest: str
+
+
 class JobHost(Protocol):
     """What the controller needs of the window."""
 
@@ -254,7 +262,44 @@ class JobController(QObject):
                 digest = tolerance_inputs_hash(*accepted[0])
             document = {k: v for k, v in result.to_dict().items() if k != "_inputs"}
             stored.append(StoredResult(kind, robot, digest, document))
-        return stored
+        return stored + self._stored_transfer_and_workspace()
+
+    def _stored_transfer_and_workspace(self) -> list[Any]:
+        """The held transfer and workspace search (with its map) as StoredResults, each with the
+        hash of the inputs it was computed from; one that could not be read back is left out."""
+        from robotol.core.io.stored_results import transfer_to_dict, workspace_to_dict
+
+        documents = []
+        if self.results.transfer is not None and "transfer" in self.results.inputs:
+            documents.append(("transfer", transfer_to_dict(self.results.transfer)))
+        if self.results.workspace is not None and "workspace" in self.results.inputs:
+            documents.append(("workspace", workspace_to_dict(*self.results.workspace,
+                                                             self.results.accuracy_map)))
+        return [item for kind, document in documents
+                if (item := self._stored_item(kind, document)) is not None]
+
+    def _stored_item(self, kind: str, document: dict[str, Any]) -> Any:
+        import json
+
+        from robotol.core.io import stored_results as sr
+        from robotol.core.io.project import ProjectFileError
+
+        robot, accepted = self.results.inputs[kind]
+        if not self.is_stale(kind):
+            digest = sr.inputs_hash(kind, self._host.document.project, robot, document)
+        elif isinstance(accepted[0], StoredInputs):
+            digest = accepted[0].digest
+        elif kind == "transfer":
+            digest = sr.transfer_inputs_hash(*accepted[0])
+        else:
+            search = document["workspace"]
+            digest = sr.workspace_inputs_hash(*accepted[0], search["screened"], search["seed"])
+        item = sr.StoredResult(kind, robot, digest, document)
+        try:  # what Save writes must open again
+            sr.results_from_dict(json.loads(json.dumps(sr.results_to_dict([item]), allow_nan=False)))
+        except (ProjectFileError, ValueError, TypeError):
+            return None
+        return item
 
     def restore_results(self, stored: Any) -> None:
         """Show the results a project file held (:meth:`stored_results`), current or out of date."""
@@ -280,7 +325,29 @@ class JobController(QObject):
                 self._host.build_result_panels()
                 (self.sig_allocation_ready if item.kind == "allocation"
                  else self.sig_autofix_ready).emit(item.result)
+            elif item.kind in ("transfer", "workspace"):
+                self._restore_transfer_or_workspace(item, current)
         self.update_staleness()
+
+    def _restore_transfer_or_workspace(self, item: Any, current: bool) -> None:
+        """Hold and show a stored transfer or workspace search (with its map), current or not."""
+        from robotol.core.io.stored_results import transfer_from_dict, workspace_from_dict
+
+        project = self._host.document.project
+        accepted = ((result_inputs(item.kind, project, item.robot),) if current
+                    else (StoredInputs(item.inputs),))
+        inputs = {**self.results.inputs, item.kind: (item.robot, accepted)}
+        self._host.build_result_panels()
+        if item.kind == "transfer":
+            family = transfer_from_dict(item.result)
+            self.results = replace(self.results, transfer=family, inputs=inputs)
+            self.sig_transfer_ready.emit(family)
+            return
+        study, workspace, amap = workspace_from_dict(item.result)
+        self.results = replace(self.results, workspace=(study, workspace), accuracy_map=amap, inputs=inputs)
+        self.sig_workspace_ready.emit(study, workspace)
+        if amap is not None:
+            self.sig_accuracy_map_ready.emit(amap)
 
     def update_staleness(self) -> None:
         """Compare each held result with the project; report the ones whose state changed."""

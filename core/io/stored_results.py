@@ -13,7 +13,8 @@ A project file may carry, beside the project, the results the window last showed
 ``worst_index``), ``inputs`` the :func:`inputs_hash` of the project parts it was computed
 from, so a reader can tell whether it still describes the project. Old files have no such
 section; readers that do not know it (:func:`~robotol.core.io.project.load_project`, older
-RoboTols) ignore it, and an item of a kind this reader does not know (a newer file's) is skipped. :func:`results_from_dict` and :func:`load_project_and_results` are total:
+RoboTols) ignore it, and an item of a kind this reader does not know (a newer file's)
+is skipped. :func:`results_from_dict` and :func:`load_project_and_results` are total:
 any malformed section raises :class:`~robotol.core.io.project.ProjectFileError`.
 """
 
@@ -111,14 +112,17 @@ def delta_inputs_hash(delta: Any) -> str:
 
 
 def transfer_inputs_hash(studies: Sequence[RobotStudy], allocation: AllocationSettings, levels: int) -> str:
-    """:func:`inputs_hash` of a transfer of ``studies[0]`` to ``studies[1:]`` (what ``transfer_family`` reads)."""
+    """:func:`inputs_hash` of a transfer of ``studies[0]`` to ``studies[1:]`` (what the transfer reads)."""
     return _digest({"studies": [_study_to_dict(s) for s in studies],
                     "allocation": _allocation_to_dict(allocation), "levels": int(levels)})
 
 
 def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int, seed: int | None) -> str:
-    """:func:`inputs_hash` of a workspace search of ``study`` (its robot, joint ranges, r, poses,
-    orientation limit) with the check's levels and budget, ``samples`` poses screened and ``seed``."""
+    """:func:`inputs_hash` of a workspace search of ``study``.
+
+    It covers the robot, its joint ranges, r, the poses and the orientation limit, the
+    check's levels and budget, the ``samples`` poses screened and the ``seed``.
+    """
     return _digest({"study": _study_to_dict(study), "levels": check.levels,
                     "max_combinations": check.max_combinations, "samples": int(samples),
                     "seed": None if seed is None else int(seed)})
@@ -264,8 +268,11 @@ def save_project_with_results(project: Project, results: Sequence[StoredResult],
 
 
 def transfer_to_dict(family: Any) -> dict[str, Any]:
-    """A FamilyResult's ``to_dict()`` with each target's study (its final tolerances, r, survey
-    poses) and each check's ``worst_index``, so :func:`transfer_from_dict` can read it back."""
+    """A FamilyResult's ``to_dict()``, each target's study and check in full.
+
+    Each robot's entry also holds its study (final tolerances, r, survey poses) and its
+    check's ``worst_index``, so :func:`transfer_from_dict` can read it back.
+    """
     doc = family.to_dict()
     for entry, result in zip(doc["robots"], family.results, strict=True):
         entry["check"] = check_to_dict(result.check)
@@ -317,8 +324,10 @@ def transfer_working_from_dict(doc: Mapping[str, Any]) -> Any:
 
 
 def workspace_to_dict(study: RobotStudy, result: Any, amap: Any = None) -> dict[str, Any]:
-    """The study searched, the WorkspaceResult's ``to_dict()`` (its worst pose in full, as a
-    check's pose) and the AccuracyMap's ``to_dict()`` (or None)."""
+    """The study searched, the WorkspaceResult's and the AccuracyMap's (or None) ``to_dict()``.
+
+    The search's worst pose is stored in full, as a check's pose is.
+    """
     search = result.to_dict()
     search["worst"] = {**result.worst.to_dict(), "worst_index": int(result.worst.worst_index),
                        "split": [int(n) for n in result.worst.split]}
@@ -431,8 +440,8 @@ def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
                               per_pose=tuple(_number(v) for v in doc["radius_per_pose"]))
     return IntermediateRobot(name=str(doc["name"]), robot=str(doc["robot"]), radius=_number(doc["radius"]),
                              rows=tuple(_scaling_row(row) for row in doc["rows"]),
-                             tolerances=_tolerance_map(doc["tolerances"]), check=check_from_dict(doc["check"]),
-                             radius_search=search)
+                             tolerances=_tolerance_map(doc["tolerances"]),
+                             check=check_from_dict(doc["check"]), radius_search=search)
 
 
 def _scaling_row(doc: Any) -> Any:
@@ -449,8 +458,8 @@ def _autofix_record(doc: dict[str, Any]) -> Any:
         needed=_flag(doc["needed"]), applied=_flag(doc["applied"]), steps=int(doc.get("steps", 0)),
         changed=tuple(ToleranceChange(str(c["parameter"]), _tolerance(c["before"]), _tolerance(c["after"]))
                       for c in doc.get("changed", ())),
-        cost_before=_optional(doc.get("cost_before"), float), cost_after=_optional(doc.get("cost_after"), float),
-        message=str(doc.get("message", "")))
+        cost_before=_optional(doc.get("cost_before"), float),
+        cost_after=_optional(doc.get("cost_after"), float), message=str(doc.get("message", "")))
 
 
 def _tolerance_map(doc: Any) -> dict[str, Tolerance]:
