@@ -325,7 +325,7 @@ def test_a_malformed_results_section_is_refused_and_old_files_still_load(tmp_pat
     assert load_project_and_results(old)[1] == ()
     for bad in ({"version": 1, "items": [{"kind": "check", "robot": "robot-a", "inputs": "x",
                                           "result": {"poses": "no"}}]},
-                {"version": 1, "items": [{"kind": "wat"}]}, {"version": "1"}, [],
+                {"version": 1, "items": [{"kind": 7}]}, {"version": "1"}, [],
                 {"version": 1, "items": [{"kind": "allocation", "robot": "robot-a", "inputs": "x",
                                           "result": {"tolerances": {"d1": [0.1]}}}]}):
         path = tmp_path / "bad.robotol.json"
