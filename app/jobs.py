@@ -347,6 +347,7 @@ class JobController(QObject):
         self.results = replace(self.results, workspace=(study, workspace), accuracy_map=amap, inputs=inputs)
         self.sig_workspace_ready.emit(study, workspace)
         if amap is not None:
+            self._map_request = (amap.joint_x, amap.joint_y, amap.x_values.size)  # a Re-run maps these
             self.sig_accuracy_map_ready.emit(amap)
 
     def update_staleness(self) -> None:
