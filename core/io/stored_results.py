@@ -447,8 +447,11 @@ def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
 def _scaling_row(doc: Any) -> Any:
     from robotol.core.transfer_working import ScalingRow
 
-    return ScalingRow(parameter=str(doc["parameter"]), before=_tolerance(doc["from"]),
-                      factor=_number(doc["factor"]), after=_tolerance(doc["to"]), rule=str(doc["rule"]))
+    before, after = _tolerance(doc["from"]), _tolerance(doc["to"])
+    if before is None or after is None:
+        raise ValueError(f"scaling row {doc['parameter']!r}: \"from\" and \"to\" must be [lower, upper]")
+    return ScalingRow(parameter=str(doc["parameter"]), before=before, factor=_number(doc["factor"]),
+                      after=after, rule=str(doc["rule"]))
 
 
 def _autofix_record(doc: dict[str, Any]) -> Any:
