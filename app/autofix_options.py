@@ -11,13 +11,12 @@ from __future__ import annotations
 from PySide6.QtWidgets import (
     QCheckBox,
     QDialog,
-    QDialogButtonBox,
     QDoubleSpinBox,
     QFormLayout,
-    QLabel,
-    QVBoxLayout,
     QWidget,
 )
+
+from robotol.app.tolerance_defaults import lay_out_form_dialog
 
 #: Largest share of r the loosening may keep in reserve, % (core.auto_fix accepts up to 50 %).
 MAX_MARGIN_PERCENT = 50.0
@@ -42,17 +41,8 @@ class AutofixOptionsDialog(QDialog):
         form = QFormLayout()
         form.addRow(self.loosen)
         form.addRow("Keep in reserve", self.margin)
-        note = QLabel("Narrow only: untick the loosening. The narrowing (Eq. 7) always runs until "
-                      "every combination lies inside r.", self)
-        note.setWordWrap(True)
-        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Ok
-                                   | QDialogButtonBox.StandardButton.Cancel, self)
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(note)
-        layout.addWidget(buttons)
+        lay_out_form_dialog(self, form, "Narrow only: untick the loosening. The narrowing (Eq. 7) "
+                                        "always runs until every combination lies inside r.")
 
     def options(self) -> tuple[bool, float]:
         """``(loosen, margin)`` with the margin as a fraction of r."""

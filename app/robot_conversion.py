@@ -17,26 +17,20 @@ conversions are a few small matrix products, so they run in the GUI thread.
 
 from __future__ import annotations
 
-import math
 import statistics
-from collections.abc import Callable
 from dataclasses import dataclass
 
 from PySide6.QtWidgets import (
     QComboBox,
     QDialog,
-    QDialogButtonBox,
-    QDoubleSpinBox,
     QFormLayout,
-    QLabel,
-    QVBoxLayout,
     QWidget,
 )
 
+from robotol.app.tolerance_defaults import ToleranceDefaultsFields, lay_out_form_dialog
 from robotol.core.chain import ChainRobot, dh_to_chain
 from robotol.core.io.urdf import DEFAULT_TOLERANCES
 from robotol.core.model import RobotStudy, SerialRobot
-from robotol.core.units import angle_symbol
 
 CONVENTIONS = ("standard", "modified")
 #: Status-bar time of a conversion's message (ms).
@@ -82,67 +76,26 @@ class ConvertToDHDialog(QDialog):
         super().__init__(parent)
         self.setWindowTitle(f"Convert {robot_name} to a D-H table")
         self.setObjectName("convert_dh_dialog")
-        self._deg = angle_unit == "deg"
-        self._defaults = dict(defaults)
-        unit = angle_symbol(angle_unit)
         self.convention_combo = QComboBox(self)
         self.convention_combo.setObjectName("dh_convention")
         self.convention_combo.addItems(list(CONVENTIONS))
-        self.length_box = self._spin("dh_length_tol", defaults["length"], "mm", 4)
-        self.angle_box = self._spin("dh_angle_tol", self._shown(defaults["angle"]), unit, 6)
-        self.joint_box = self._spin("dh_joint_tol", self._shown(defaults["joint"]), unit, 6)
-        self._initial = {"length": self.length_box.value(), "angle": self.angle_box.value(),
-                         "joint": self.joint_box.value()}
+        self.tolerances = ToleranceDefaultsFields(self, "dh", defaults, {
+            "length": "± length (d, a, prismatic joints):",
+            "angle": "± angle (θ, α, β):",
+            "joint": "± revolute joint:"}, angle_unit)
         form = QFormLayout()
         form.addRow("Convention:", self.convention_combo)
-        form.addRow("± length (d, a, prismatic joints):", self.length_box)
-        form.addRow("± angle (θ, α, β):", self.angle_box)
-        form.addRow("± revolute joint:", self.joint_box)
-        note = QLabel("The chain's tolerances do not map one-to-one onto D-H numbers, so the D-H "
-                      "table gets these defaults on every non-zero number (and on α, β of each row "
-                      "with Hayati's β). The tool point at every pose stays the same. One undo step.",
-                      self)
-        note.setWordWrap(True)
-        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Ok
-                                   | QDialogButtonBox.StandardButton.Cancel, self)
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(note)
-        layout.addWidget(buttons)
+        self.tolerances.add_rows(form)
+        lay_out_form_dialog(self, form, "The chain's tolerances do not map one-to-one onto D-H "
+                                        "numbers, so the D-H table gets these defaults on every "
+                                        "non-zero number (and on α, β of each row with Hayati's β). "
+                                        "The tool point at every pose stays the same. One undo step.")
 
     # ---- Public API
 
     def choice(self) -> DHConversionChoice:
         """The convention and defaults shown (angles turned into rad)."""
-        return DHConversionChoice(
-            self.convention_combo.currentText(), self._value(self.length_box, "length", float),
-            self._value(self.angle_box, "angle", self._rad), self._value(self.joint_box, "joint", self._rad))
-
-    # ---- Private API
-
-    def _spin(self, name: str, value: float, unit: str, decimals: int) -> QDoubleSpinBox:
-        box = QDoubleSpinBox(self)
-        box.setObjectName(name)
-        box.setDecimals(decimals)
-        box.setRange(0.0, 1e6)
-        box.setSingleStep(10.0 ** -(decimals - 1))
-        box.setSuffix(f" {unit}")
-        box.setValue(value)
-        return box
-
-    def _value(self, box: QDoubleSpinBox, kind: str, to_core: Callable[[float], float]) -> float:
-        """The box's value in core units; the exact prefilled value while the box still shows it."""
-        if box.value() == self._initial[kind]:
-            return self._defaults[kind]
-        return to_core(box.value())
-
-    def _shown(self, rad: float) -> float:
-        return math.degrees(rad) if self._deg else rad
-
-    def _rad(self, shown: float) -> float:
-        return math.radians(shown) if self._deg else shown
+        return DHConversionChoice(self.convention_combo.currentText(), **self.tolerances.values())
 
 
 class RobotConversionMixin:

@@ -94,8 +94,8 @@ def test_ur5_to_dh_keeps_the_tool_point_and_undo_restores_the_chain(window, qtbo
     dialog = seen[0]
     assert dialog.convention_combo.currentText() == "standard"
     assert dialog.choice() == DHConversionChoice("standard", **DEFAULT_TOLERANCES)
-    assert dialog.angle_box.suffix() == " °"
-    assert dialog.angle_box.value() == pytest.approx(math.degrees(DEFAULT_TOLERANCES["angle"]), abs=1e-6)
+    assert dialog.tolerances.boxes["angle"].suffix() == " °"
+    assert dialog.tolerances.boxes["angle"].value() == pytest.approx(math.degrees(DEFAULT_TOLERANCES["angle"]), abs=1e-6)
 
     assert window.document.undo_stack.count() == steps + 1
     converted = window.document.project.main
@@ -141,14 +141,14 @@ def test_modified_convention_and_typed_defaults(window, qtbot):
 
     def edit(dialog):
         dialog.convention_combo.setCurrentText("modified")
-        dialog.length_box.setValue(0.02)
-        dialog.angle_box.setValue(0.0005)
-        dialog.joint_box.setValue(0.0002)
+        dialog.tolerances.boxes["length"].setValue(0.02)
+        dialog.tolerances.boxes["angle"].setValue(0.0005)
+        dialog.tolerances.boxes["joint"].setValue(0.0002)
 
     seen: list = []
     accept_dialog(window, seen, edit)
     assert window.convert_to_dh()
-    assert seen[0].angle_box.suffix() == " rad"
+    assert seen[0].tolerances.boxes["angle"].suffix() == " rad"
     robot = window.document.project.main.robot
     assert robot.convention == "modified"
     assert all(j.tolerances["q"].upper == pytest.approx(0.0002, abs=1e-15) for j in robot.joints)

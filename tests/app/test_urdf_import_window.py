@@ -74,19 +74,19 @@ def test_the_dialog_turns_typed_angle_defaults_into_radians(qtbot):
     dialog = URDFImportDialog("ur5_robot.urdf", links, "deg")
     qtbot.addWidget(dialog)
     assert dialog.choice().defaults == dict(DEFAULT_TOLERANCES)
-    dialog.length_box.setValue(0.02)
-    dialog.angle_box.setValue(0.01)
-    dialog.joint_box.setValue(0.005)
+    dialog.tolerances.boxes["length"].setValue(0.02)
+    dialog.tolerances.boxes["angle"].setValue(0.01)
+    dialog.tolerances.boxes["joint"].setValue(0.005)
     dialog.tip_combo.setCurrentText("ee_link")
     choice = dialog.choice()
     assert choice.tip == "ee_link"
     assert choice.length == 0.02
     assert choice.angle == pytest.approx(math.radians(0.01), rel=1e-12)
     assert choice.joint == pytest.approx(math.radians(0.005), rel=1e-12)
-    assert "°" in dialog.angle_box.suffix()
+    assert "°" in dialog.tolerances.boxes["angle"].suffix()
     rad = URDFImportDialog("ur5_robot.urdf", links, "rad")
     qtbot.addWidget(rad)
-    rad.joint_box.setValue(0.001)
+    rad.tolerances.boxes["joint"].setValue(0.001)
     assert rad.choice().joint == pytest.approx(0.001)
 
 
