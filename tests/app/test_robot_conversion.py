@@ -95,7 +95,8 @@ def test_ur5_to_dh_keeps_the_tool_point_and_undo_restores_the_chain(window, qtbo
     assert dialog.convention_combo.currentText() == "standard"
     assert dialog.choice() == DHConversionChoice("standard", **DEFAULT_TOLERANCES)
     assert dialog.tolerances.boxes["angle"].suffix() == " °"
-    assert dialog.tolerances.boxes["angle"].value() == pytest.approx(math.degrees(DEFAULT_TOLERANCES["angle"]), abs=1e-6)
+    angle_box = dialog.tolerances.boxes["angle"]
+    assert angle_box.value() == pytest.approx(math.degrees(DEFAULT_TOLERANCES["angle"]), abs=1e-6)
 
     assert window.document.undo_stack.count() == steps + 1
     converted = window.document.project.main
