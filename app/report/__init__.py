@@ -25,8 +25,8 @@ no half-written report and an earlier file at that path untouched.
 The plots are the GUI's Qt-free builders (:mod:`robotol.app.plots.draw`) on
 matplotlib's object API (``Figure``, Agg): no pyplot, no Qt, so the CLI, the
 tests and the GUI's worker thread all build the same report.
-Units: mm and rad inside; tables show lengths in mm, angles in degrees for the
-geometry and in rad (with arc-seconds or encoder counts) for tolerances.
+Units: mm and rad inside; tables show lengths in mm and angles in the project's angle
+unit (``Project.display.angle_unit``, formatted by :mod:`robotol.core.units`).
 
 Modules: :mod:`.blocks` (the document model), :mod:`.options`, :mod:`.build`
 (the whole report), :mod:`.serial_sections`, :mod:`.transfer_section`,

@@ -5,12 +5,11 @@ allocation and the auto-fix (:mod:`robotol.core.allocation`, serial paper §III.
 and Eq. 7) when asked for, then the exact combination check
 (:func:`robotol.core.check.check_study`, Eqs. 5–6) — and turns them into blocks.
 The other functions are the building blocks it (and the transfer section) share.
-Units: mm and rad inside; tables show lengths in mm, geometry angles in degrees.
+Units: mm and rad inside; tables show lengths in mm, angles in the project's angle unit.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -225,16 +224,18 @@ def robot_blocks(robot: SerialRobot, angle_unit: str = "deg") -> list[Block]:
 
 
 def requirement_blocks(study: RobotStudy, levels: int, angle_unit: str = "deg") -> list[Block]:
-    """The sphere requirement (and the orientation limit, in ``angle_unit``) in words and the survey
-    poses (deg / mm)."""
+    """The sphere requirement (and the orientation limit) in words and the survey poses (angles in
+    ``angle_unit``, lengths in mm)."""
     robot = study.robot
-    columns = ["pose"] + [f"q{n} [{'deg' if j.joint_type == 'revolute' else 'mm'}]"
-                          for n, j in enumerate(robot.joints, start=1)]
+    revolute = [j.joint_type == "revolute" for j in robot.joints]
+    columns = ["pose"] + [units.header(f"q{n}", angular, angle_unit)
+                          for n, angular in enumerate(revolute, start=1)]
+    digits = {"deg": 2, "rad": 4}[angle_unit]
     rows = []
     for k, q in enumerate(study.poses, start=1):
         rows.append((str(k),) + tuple(
-            fmt(math.degrees(v) if j.joint_type == "revolute" else v, 2, fixed=True)
-            for v, j in zip(q, robot.joints, strict=True)))
+            fmt(units.to_shown(v, angular, angle_unit), digits if angular else 2, fixed=True)
+            for v, angular in zip(q, revolute, strict=True)))
     spread = {2: "lower / upper", 3: "lower / nominal / upper"}.get(levels, "evenly spread")
     text = (f"The tool point must stay within a sphere of radius r = {study.radius:g} mm around its "
             f"nominal position at each of the {len(study.poses)} survey poses, for every combination "
