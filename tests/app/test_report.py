@@ -81,7 +81,9 @@ def test_the_project_angle_unit_reaches_the_report() -> None:
     assert float(cells[1]) == pytest.approx(lower, rel=1e-6)
     assert cells[4] == "rad"
     # The survey poses too: headers in rad, values the poses' own (4 decimals).
-    assert "q1 [rad]" in html and "q1 [°]" not in html and "[deg]" not in html
+    assert "q1 [rad]" in html
+    assert "q1 [°]" not in html
+    assert "[deg]" not in html
     first = project.main.poses[0]
     after = html[html.index("q1 [rad]"):]  # the survey-pose table
     row = re.search(r"<tr><td class=\"l\">1</td>((?:<td class=\"r\">[^<]*</td>){6})</tr>", after)
