@@ -20,13 +20,16 @@ from PySide6.QtWidgets import QApplication, QWidget  # noqa: E402
 
 
 def _settle(app: QApplication, widget: QWidget) -> None:
+    """Let ``widget`` lay out, then wait for its plots' render thread and show their images."""
+    from robotol.app.plots.canvas import MplCanvas
+
     for _ in range(5):
         app.processEvents()
-    for canvas in widget.findChildren(QWidget):
-        draw = getattr(canvas, "draw", None)
-        if canvas.__class__.__name__ == "FigureCanvasQTAgg" and callable(draw):
-            draw()
-    app.processEvents()
+    for canvas in widget.findChildren(MplCanvas):
+        if canvas.isVisible():
+            canvas.wait_idle()
+    for _ in range(5):
+        app.processEvents()
 
 
 def _results(tolerances: str) -> Callable[[], QWidget]:

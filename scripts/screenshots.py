@@ -40,6 +40,17 @@ JOB_TIMEOUT_MS = 120_000
 
 
 def _settle(app: QApplication, rounds: int = 6) -> None:
+    """Let the window lay out, then wait for every shown plot's render thread and show its image."""
+    from robotol.app.plots.canvas import MplCanvas
+
+    for _ in range(rounds):
+        app.processEvents()
+    loop = QEventLoop()  # a pose view may still be prepared in the worker
+    QTimer.singleShot(1500, loop.quit)
+    loop.exec()
+    for widget in app.allWidgets():
+        if isinstance(widget, MplCanvas) and widget.isVisible():
+            widget.wait_idle()
     for _ in range(rounds):
         app.processEvents()
 
