@@ -34,6 +34,14 @@ element-wise absolute value. Why this one:
   linear map), so with the convex cost the problem has one optimum, which GRG
   and SLSQP must both find.
 
+With an orientation limit (``study.max_angle``, rad) each pose adds the same bound of the
+tool frame's rotation angle, ``g_k^ω(h) = ‖ |J_ω,k| h ‖₂ ≤ angle share`` (``J_ω,k`` the
+orientation Jacobian, :func:`robotol.core.kinematics.orientation_jacobian`), and the limit
+is split between the groups as r is (``link_share`` of it for the links, the rest for the
+joints), except that a group none of whose parameters turns the tool (lengths, prismatic
+joints: the rotation error does not depend on them at all) leaves the whole limit to the
+other. Every exact check below then judges both figures.
+
 The exact combination check (:func:`robotol.core.check.check_study`) is then the
 verdict: each group is checked alone (only its own parameters toleranced) and,
 if its exact worst case exceeds its share, all its half-widths are scaled down
@@ -80,7 +88,7 @@ from robotol.core.cost import DEFAULT_SETTINGS, cost_coefficients, cost_of, tole
 from robotol.core.grg import GRGResult
 from robotol.core.group_optimisation import GroupOptimum, optimise_group, surrogate_worst_case
 from robotol.core.iso286 import round_down_to_grade
-from robotol.core.kinematics import parameter_jacobian
+from robotol.core.kinematics import orientation_jacobian, parameter_jacobian
 from robotol.core.model import (
     AllocationSettings,
     RobotStudy,
@@ -120,6 +128,12 @@ class GroupAllocation:
     check : CheckResult
         Exact check of the group alone against its share.
     notes : tuple of str
+    angle_share : float or None
+        The group's share of the orientation limit, rad (None: no limit, or the group does
+        not turn the tool).
+    max_angle : float or None
+        Exact largest rotation angle of the group alone at the final values, rad (with an
+        angle share).
     """
 
     name: str
@@ -132,6 +146,8 @@ class GroupAllocation:
     max_distance: float
     check: CheckResult
     notes: tuple[str, ...] = ()
+    angle_share: float | None = None
+    max_angle: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data of this group (JSON types): parameters, share (mm), solver outcome, tolerances."""
@@ -149,6 +165,10 @@ class GroupAllocation:
             "rounding": dict(self.rounding),
             "max_distance": self.max_distance,
             "notes": list(self.notes),
+            "angle_share": self.angle_share,
+            "max_angle": self.max_angle,
+            "surrogate_angle_max": None if self.optimum.angle_constraint is None else
+            float(np.max(self.optimum.angle_constraint, initial=0.0)),
         }
 
 
@@ -192,6 +212,9 @@ class AllocationResult:
             "check": self.check.to_dict(),
             "cost": self.cost,
             "passed": self.passed,
+            "max_distance": self.check.max_distance,
+            "max_angle": self.check.max_angle,
+            "angle_limit": self.check.angle_limit,
             "groups": {
                 name: group.to_dict()
                 for name, group in (("link", self.link_group), ("joint", self.joint_group))
@@ -238,6 +261,7 @@ def allocate(
     link_ids, joint_ids = parameter_groups(robot)
     link_share = study.radius * settings.link_share
     shares = {"link": link_share, "joint": study.radius - link_share}
+    angle_shares = _angle_shares(study, link_ids, joint_ids, settings)
     phases = {"link": (0.0, 0.35), "joint": (0.35, 0.6)}
     groups: dict[str, GroupAllocation | None] = {"link": None, "joint": None}
     for name, ids in (("link", link_ids), ("joint", joint_ids)):
@@ -246,7 +270,8 @@ def allocate(
         start, end = phases[name]
         groups[name] = _allocate_group(
             study, name, ids, shares[name], settings, poses, levels=levels,
-            max_combinations=max_combinations, progress=wrap_progress(progress, start, end))
+            max_combinations=max_combinations, progress=wrap_progress(progress, start, end),
+            angle_share=angle_shares[name])
     half = {pid: h for g in groups.values() if g is not None for pid, h in g.half_widths.items()}
     tolerances = {pid: Tolerance.symmetric(h) for pid, h in half.items()}
     allocated = robot.with_tolerances(tolerances, clear=True)
@@ -264,6 +289,24 @@ def allocate(
 # ---- Private API
 
 
+def _angle_shares(study: RobotStudy, link_ids: Sequence[str], joint_ids: Sequence[str],
+                  settings: AllocationSettings) -> dict[str, float | None]:
+    """Each group's share of the orientation limit, rad (None: no limit, or the group cannot turn the tool).
+
+    Split as r is (``link_share`` for the links); a group without an angular parameter
+    leaves the whole limit to the other.
+    """
+    if study.max_angle is None:
+        return {"link": None, "joint": None}
+    robot = study.robot
+    turns = {name: any(is_angular(robot, pid) for pid in ids)
+             for name, ids in (("link", link_ids), ("joint", joint_ids))}
+    if turns["link"] and turns["joint"]:
+        link = study.max_angle * settings.link_share
+        return {"link": link, "joint": study.max_angle - link}
+    return {name: study.max_angle if turns[name] else None for name in turns}
+
+
 def _allocate_group(
     study: RobotStudy,
     name: str,
@@ -275,15 +318,18 @@ def _allocate_group(
     levels: int,
     max_combinations: int,
     progress: ProgressCallback | None,
+    angle_share: float | None = None,
 ) -> GroupAllocation:
     robot = study.robot
     ids = list(ids)
     bounds = [parameter_bounds(robot, pid, settings) for pid in ids]
     jac = parameter_jacobian(robot, poses, ids)
+    turn = None if angle_share is None else orientation_jacobian(robot, poses, ids)
     coefficients = cost_coefficients(robot, ids, settings)
     try:
         optimum = optimise_group(jac, coefficients, bounds, share,
-                                 progress=wrap_progress(progress, 0.0, 0.3))
+                                 progress=wrap_progress(progress, 0.0, 0.3),
+                                 angle_jacobians=turn, angle_share=angle_share)
     except AllocationError as exc:
         raise AllocationError(f"{name} group ({', '.join(ids)}): {exc}") from None
     lo = dict(zip(ids, (b[0] for b in bounds), strict=True))
@@ -291,12 +337,13 @@ def _allocate_group(
     continuous = dict(zip(ids, map(float, optimum.half_widths), strict=True))
     notes: list[str] = []
     group = _GroupFit(study, share, lo, levels=levels, max_combinations=max_combinations,
-                      progress=progress)
+                      progress=progress, angle_share=angle_share)
     factor, half, rounding, result = group.fit(continuous, _not_rounded)
     if factor < 1.0:
         notes.append(f"scaled down by {factor:.6g}: the exact worst case exceeded the share")
     if name == "joint" and settings.encoder_counts:
-        half, result, rounding = _round_encoders(half, settings, lo, hi, group.check, jac, ids, notes)
+        effect = _linear_effect(jac, share, turn, angle_share)
+        half, result, rounding = _round_encoders(half, settings, lo, hi, group.check, effect, ids, notes)
     elif name == "link" and (settings.iso_grades or settings.link_grid):
         extra, half, rounding, result = group.fit(
             half, functools.partial(_round_links, robot, settings=settings, lo=lo))
@@ -307,14 +354,30 @@ def _allocate_group(
             notes.append("not rounded (outside the table or tighter than its finest step): "
                          + ", ".join(unrounded))
     if not result.passed:
-        notes.append(f"the group alone still exceeds its share ({result.max_distance:.6g} mm > "
-                     f"{share:.6g} mm) at its tightest values")
+        if result.max_distance > share or angle_share is None:
+            notes.append(f"the group alone still exceeds its share ({result.max_distance:.6g} mm > "
+                         f"{share:.6g} mm) at its tightest values")
+        else:
+            notes.append(f"the group alone still exceeds its share of the orientation limit "
+                         f"({result.max_angle:.6g} rad > {angle_share:.6g} rad) at its tightest values")
     report(progress, 1, 1)
     return GroupAllocation(
         name=name, parameters=tuple(ids), share=share, optimum=optimum, factor=factor,
         half_widths=half, rounding=rounding, max_distance=result.max_distance, check=result,
-        notes=tuple(notes),
+        notes=tuple(notes), angle_share=angle_share, max_angle=result.max_angle,
     )
+
+
+def _linear_effect(jac: Array, share: float, turn: Array | None, angle_share: float | None) -> Array:
+    """Each parameter's largest first-order effect over the poses.
+
+    ‖J_k‖ (mm), or with an angle share the larger of ‖J_k‖/share and ‖J_ω,k‖/angle share
+    (fractions of the shares).
+    """
+    col = np.linalg.norm(jac, axis=1).max(axis=0)
+    if turn is None or angle_share is None:
+        return col
+    return np.maximum(col / share, np.linalg.norm(turn, axis=1).max(axis=0) / angle_share)
 
 
 #: Half-widths and their rounding labels (``"IT8"``, ``"grid 0.01"``) by parameter id.
@@ -325,14 +388,24 @@ class _GroupFit:
     """Exact checks of one group alone against its share, and its common scale-down factor.
 
     Check number k reports progress as the k-th of ``2 * FIT_MAXITER`` equal phases
-    of the group's last 70 %.
+    of the group's last 70 %. With an angle share the checks judge the rotation angle
+    too, and the factor search follows ``max(distance, angle · share / angle share)``
+    (mm): the worse of the two figures, as a fraction of its share, times the share.
     """
 
     def __init__(self, study: RobotStudy, share: float, lo: Mapping[str, float], *, levels: int,
-                 max_combinations: int, progress: ProgressCallback | None) -> None:
+                 max_combinations: int, progress: ProgressCallback | None,
+                 angle_share: float | None = None) -> None:
         self.study, self.share, self.lo = study, share, lo
         self.levels, self.max_combinations, self.progress = levels, max_combinations, progress
+        self.angle_share = angle_share
         self.count = 0
+
+    def value(self, result: CheckResult) -> float:
+        """The figure the factor search drives to the share, mm (the distance without an angle share)."""
+        if self.angle_share is None or result.max_angle is None:
+            return result.max_distance
+        return max(result.max_distance, result.max_angle * self.share / self.angle_share)
 
     def check(self, half: Mapping[str, float]) -> CheckResult:
         """Exact check of the symmetric half-widths ``half`` (mm / rad) against the share."""
@@ -342,7 +415,8 @@ class _GroupFit:
                               0.3 + 0.7 * k / (2 * FIT_MAXITER))
         tolerances = {pid: Tolerance.symmetric(h) for pid, h in half.items()}
         return check_tolerances(self.study, tolerances, self.share, levels=self.levels,
-                                max_combinations=self.max_combinations, progress=phase)
+                                max_combinations=self.max_combinations, progress=phase,
+                                max_angle=self.angle_share)
 
     def fit(self, base: Mapping[str, float], transform: Callable[[dict[str, float]], _Rounded]
             ) -> tuple[float, dict[str, float], dict[str, str], CheckResult]:
@@ -356,14 +430,14 @@ class _GroupFit:
             return 1.0, half, labels, result
         evaluate = functools.partial(self._scaled_trial, base, transform)
         f, _, (half, labels, result) = fit_factor(evaluate, self.share, 0.0, 0.0, None, hi=1.0,
-                                                  value_hi=result.max_distance)
+                                                  value_hi=self.value(result))
         return f, half, labels, result
 
     def _scaled_trial(self, base: Mapping[str, float], transform: Callable[[dict[str, float]], _Rounded],
                       f: float) -> tuple[float, bool, tuple[dict[str, float], dict[str, str], CheckResult]]:
         trial, trial_labels = transform({pid: max(f * h, self.lo[pid]) for pid, h in base.items()})
         res = self.check(trial)
-        return res.max_distance, res.passed, (trial, trial_labels, res)
+        return self.value(res), res.passed, (trial, trial_labels, res)
 
 
 def _not_rounded(half: dict[str, float]) -> _Rounded:
@@ -400,7 +474,7 @@ def _round_encoders(
     lo: Mapping[str, float],
     hi: Mapping[str, float],
     group_check: Callable[[Mapping[str, float]], CheckResult],
-    jac: Array,
+    effects: Array,
     ids: Sequence[str],
     notes: list[str],
 ) -> tuple[dict[str, float], CheckResult, dict[str, str]]:
@@ -432,8 +506,7 @@ def _round_encoders(
         return {pid: resolution[allowed[pid][index[pid]]] for pid in half}
 
     result = group_check(values())
-    col = np.linalg.norm(jac, axis=1).max(axis=0)
-    effect = dict(zip(ids, col, strict=True))
+    effect = dict(zip(ids, effects, strict=True))
     while not result.passed:
         finer = [pid for pid in half if index[pid] > 0]
         if not finer:

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from typing import Any
+from dataclasses import replace
+from typing import Any, Final, Literal
 
 from robotol.core.check import CheckResult, check_study
 from robotol.core.errors import RoboTolError
@@ -33,6 +34,8 @@ DEFAULT_ANGLE_BOUNDS = (2.0 * math.pi / 2**20, 2.0 * math.pi / 1000)
 FIT_REL = 0.002
 #: Most exact checks one common-factor search runs.
 FIT_MAXITER = 40
+#: ``check_tolerances(..., max_angle=STUDY_LIMIT)``: check against the study's own angle limit.
+STUDY_LIMIT: Final = "study"
 
 
 class AllocationError(RoboTolError):
@@ -83,13 +86,18 @@ def check_tolerances(
     levels: int,
     max_combinations: int,
     progress: ProgressCallback | None = None,
+    max_angle: float | None | Literal["study"] = STUDY_LIMIT,
 ) -> CheckResult:
     """Exact check of exactly ``tolerances`` on the study's robot at its poses, against ``radius``.
 
     ``radius`` defaults to the study's r (mm); a group is checked against its share.
+    ``max_angle`` (rad) defaults to the study's orientation limit (None: position only);
+    a group is checked against its share of it.
     """
     robot = study.robot.with_tolerances(dict(tolerances), clear=True)
-    target = RobotStudy(robot, study.radius if radius is None else radius, study.poses)
+    limit = study.max_angle if isinstance(max_angle, str) else max_angle
+    target = replace(study, robot=robot, radius=study.radius if radius is None else radius,
+                     max_angle=limit)
     return check_study(target, levels=levels, max_combinations=max_combinations, progress=progress)
 
 
@@ -168,6 +176,7 @@ def fit_factor(
 
 
 __all__ = [
-    "DEFAULT_ANGLE_BOUNDS", "DEFAULT_LENGTH_BOUNDS", "FIT_MAXITER", "FIT_REL", "AllocationError",
-    "check_tolerances", "encoder_resolution", "fit_factor", "parameter_bounds", "parameter_groups",
+    "DEFAULT_ANGLE_BOUNDS", "DEFAULT_LENGTH_BOUNDS", "FIT_MAXITER", "FIT_REL", "STUDY_LIMIT",
+    "AllocationError", "check_tolerances", "encoder_resolution", "fit_factor", "parameter_bounds",
+    "parameter_groups",
 ]

@@ -254,6 +254,7 @@ def certify_workspace(
     search_samples: int = 20_000,
     seed: int | None = 0,
     progress: ProgressCallback | None = None,
+    max_angle: float | None = None,
 ) -> WorkspaceCertificate:
     """Certify, or refute, ``error ≤ radius`` over the whole joint-range box.
 
@@ -309,7 +310,7 @@ def certify_workspace(
     proven = 0.0  # largest bound of a discarded box
     best = _exact(robot, centre0, radius)
     if search_samples:
-        found = find_worst_pose(RobotStudy(robot, radius), samples=int(search_samples),
+        found = find_worst_pose(RobotStudy(robot, radius, max_angle=max_angle), samples=int(search_samples),
                                 levels=2, seed=seed)
         if found.worst.max_distance > best.max_distance:
             best = found.worst

@@ -6,9 +6,16 @@ In each group the symmetric half-widths ``h`` minimise the reciprocal-power cost
     g_k(h) = ‖ |J_k| h ‖₂ ≤ share
 
 at every survey pose k, with ``J_k`` the (3, n) parameter Jacobian at the pose
-(why this bound: see :mod:`robotol.core.allocation`). The problem is convex and
-smooth for ``h > 0`` and is solved with GRG (:func:`robotol.core.grg.minimize_grg`)
-or, as the independent cross-check, with SciPy's SLSQP.
+(why this bound: see :mod:`robotol.core.allocation`). With an orientation limit each
+pose adds the same bound of the tool frame's rotation angle,
+
+    g_k^ω(h) = ‖ |J_ω,k| h ‖₂ ≤ angle share,
+
+``J_ω,k`` the (3, n) orientation Jacobian (:func:`robotol.core.kinematics.orientation_jacobian`,
+rad per rad; to first order the rotation error's angle is ``‖J_ω δ‖``, so this bounds it over
+the box as ``g_k`` bounds the distance). The problem is convex and smooth for ``h > 0``
+and is solved with GRG (:func:`robotol.core.grg.minimize_grg`) or, as the independent
+cross-check, with SciPy's SLSQP.
 
 Units: mm and rad; half-widths ``h`` (``±h``).
 """
@@ -67,6 +74,9 @@ class GroupOptimum:
     result : GRGResult
         The solver's own report (for ``method="slsqp"`` converted to the same fields).
     method : str
+    angle_constraint : ndarray, shape (P,), or None
+        The surrogate rotation angle ``‖ |J_ω,k| h ‖`` at each pose, rad (None without an
+        angle share).
     """
 
     half_widths: Array
@@ -74,6 +84,7 @@ class GroupOptimum:
     constraint: Array
     result: GRGResult
     method: str
+    angle_constraint: Array | None = None
 
 
 def optimise_group(
@@ -84,8 +95,12 @@ def optimise_group(
     *,
     method: Literal["grg", "slsqp"] = "grg",
     progress: ProgressCallback | None = None,
+    angle_jacobians: Array | None = None,
+    angle_share: float | None = None,
 ) -> GroupOptimum:
     """Minimise ``Σ b_i / (2 h_i)`` subject to ``‖ |J_k| h ‖ <= share`` at every pose.
+
+    With ``angle_jacobians`` and ``angle_share`` also ``‖ |J_ω,k| h ‖ <= angle_share``.
 
     Parameters
     ----------
@@ -101,6 +116,10 @@ def optimise_group(
         ``"grg"`` (the product) or SciPy's SLSQP (the independent cross-check).
     progress : callable, optional
         Per solver iteration; False cancels.
+    angle_jacobians : array-like, shape (P, 3, n), optional
+        Orientation Jacobians at the same poses (rad per rad, 0 for lengths).
+    angle_share : float, optional
+        The group's share of the orientation limit, rad (with ``angle_jacobians``).
 
     Raises
     ------
@@ -126,6 +145,10 @@ def optimise_group(
         raise AllocationError(
             f"even the tightest bounds give a worst case of {at_tightest[k]:.4g} mm at survey pose "
             f"{k + 1}, more than the share of {share:.4g} mm: loosen r or tighten the bounds")
+    turn = _angle_rows(angle_jacobians, angle_share, jac.shape, lo)
+    if turn is not None:
+        return _optimise_both(jac, turn, float(angle_share), b, lo, hi, share,  # type: ignore[arg-type]
+                              method=method, progress=progress)
 
     # Scaled variables x_i = h_i / h_typ_i, h_typ_i = share / max_k ‖J_k[:, i]‖: the
     # half-width that alone would use the whole share. Parameters with no effect at
@@ -176,6 +199,85 @@ def optimise_group(
     return GroupOptimum(
         half_widths=h, cost=float(np.sum(b / (2.0 * h))), constraint=surrogate_worst_case(jac, h),
         result=result, method=method,
+    )
+
+
+def _angle_rows(angle_jacobians: Array | None, angle_share: float | None,
+                shape: tuple[int, ...], lo: Array) -> Array | None:
+    """The orientation Jacobians of the poses where the group turns the tool (None: no angle rows)."""
+    if angle_jacobians is None or angle_share is None:
+        return None
+    turn = np.asarray(angle_jacobians, dtype=float)
+    if turn.shape != shape:
+        raise ValueError(f"angle_jacobians must have shape {shape}, got {turn.shape}")
+    if not angle_share > 0:
+        raise ValueError(f"angle_share must be > 0 rad, got {angle_share}")
+    turning = np.abs(turn).max(axis=(1, 2), initial=0.0) > 0.0
+    if not np.any(turning):
+        return None  # the group cannot turn the tool: the position problem alone
+    at_tightest = surrogate_worst_case(turn, lo)
+    if np.any(at_tightest > angle_share):
+        k = int(np.argmax(at_tightest))
+        raise AllocationError(
+            f"even the tightest bounds give a rotation of {at_tightest[k]:.4g} rad at survey pose "
+            f"{k + 1}, more than the share of {angle_share:.4g} rad of the orientation limit: "
+            "loosen the limit or tighten the bounds")
+    return turn
+
+
+def _optimise_both(jac: Array, turn: Array, angle_share: float, b: Array, lo: Array, hi: Array,
+                   share: float, *, method: str, progress: ProgressCallback | None) -> GroupOptimum:
+    """The group problem with the position rows (per pose, mm) and the angle rows (rad).
+
+    Both kinds of row are divided by their share, so each reads ``1 - g / share >= 0``;
+    the variables are scaled by the half-width that alone would use a whole share (the
+    smaller of the two).
+    """
+    full_turn = turn
+    turn = turn[np.abs(turn).max(axis=(1, 2)) > 0.0]  # only the poses where the group turns the tool
+    col = np.linalg.norm(jac, axis=1).max(axis=0)
+    col_turn = np.linalg.norm(turn, axis=1).max(axis=0)
+    reach = np.maximum(col / share, col_turn / angle_share)  # share used per unit half-width
+    free = reach > 1e-12 * max(float(reach.max(initial=0.0)), 1.0 / share)
+    h = hi.copy()
+    h_typ = 1.0 / reach[free]
+    rows = np.concatenate([np.abs(jac) / share, np.abs(turn) / angle_share])  # (P + P', 3, n)
+    m_mat = rows[:, :, free] * h_typ[None, None, :]
+    fixed_part = rows[:, :, ~free] @ hi[~free]
+    beta = b[free] / 2.0 / h_typ
+    nf = int(free.sum())
+    xlo, xhi = lo[free] / h_typ, hi[free] / h_typ
+    x0 = np.clip(np.full(nf, 1.0 / nf), xlo, xhi)
+    f0 = float(np.sum(beta / x0))
+
+    def objective(x: Array) -> float:
+        return float(np.sum(beta / x)) / f0
+
+    def objective_grad(x: Array) -> Array:
+        return -beta / (x * x) / f0
+
+    def constraint(x: Array) -> Array:
+        return 1.0 - np.linalg.norm(m_mat @ x + fixed_part, axis=-1)
+
+    def constraint_jac(x: Array) -> Array:
+        v = m_mat @ x + fixed_part
+        norm = np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-300)
+        return -np.einsum("pa,pai->pi", v / norm, m_mat)
+
+    box = list(zip(xlo, xhi, strict=True))
+    if method == "grg":
+        result = minimize_grg(objective, x0, jac=objective_grad, bounds=box,
+                              constraints=[{"type": "ineq", "fun": constraint, "jac": constraint_jac}],
+                              tol=1e-9, maxiter=500, progress=progress)
+        x = np.asarray(result.x, dtype=float)
+    elif method == "slsqp":
+        result, x = _slsqp(objective, objective_grad, constraint, constraint_jac, x0, box)
+    else:
+        raise ValueError(f"method must be 'grg' or 'slsqp', got {method!r}")
+    h[free] = np.clip(x, xlo, xhi) * h_typ
+    return GroupOptimum(
+        half_widths=h, cost=float(np.sum(b / (2.0 * h))), constraint=surrogate_worst_case(jac, h),
+        result=result, method=method, angle_constraint=surrogate_worst_case(full_turn, h),
     )
 
 

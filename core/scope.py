@@ -81,7 +81,7 @@ def certify_study(study: RobotStudy, *, levels: int = 3, budget: int = DEFAULT_B
     from robotol.core.certify import certify_workspace
 
     return certify_workspace(study.robot, study.radius, levels=levels, budget=budget,
-                             time_limit=time_limit, progress=progress)
+                             time_limit=time_limit, progress=progress, max_angle=study.max_angle)
 
 
 def workspace_document(certificate: WorkspaceCertificate) -> dict[str, Any]:

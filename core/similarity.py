@@ -343,14 +343,22 @@ class _Survey:
     poses: tuple[tuple[float, ...], ...]
     max_combinations: int
     progress: ProgressCallback | None
+    #: The target's orientation limit, rad (None: position only).
+    max_angle: float | None = None
 
-    def study(self, robot: SerialRobot, radius: float) -> RobotStudy:
-        return RobotStudy(robot=robot, radius=radius, poses=self.poses)
+    def study(self, robot: SerialRobot, radius: float, *, orientation: bool = True) -> RobotStudy:
+        """The study of ``robot`` at ``radius`` (mm); with the target's angle limit unless told not."""
+        return RobotStudy(robot=robot, radius=radius, poses=self.poses,
+                          max_angle=self.max_angle if orientation else None)
 
     def check(self, robot: SerialRobot, radius: float, levels: int, start: float,
-              end: float) -> CheckResult:
-        """Exact check of ``robot`` against ``radius`` (mm), reported as ``start..end`` of the job."""
-        return check_study(self.study(robot, radius), levels=levels,
+              end: float, *, orientation: bool = True) -> CheckResult:
+        """Exact check of ``robot`` against ``radius`` (mm), reported as ``start..end`` of the job.
+
+        ``orientation=False`` checks the position only (the intermediate robots B and C,
+        whose checks find radii).
+        """
+        return check_study(self.study(robot, radius, orientation=orientation), levels=levels,
                            max_combinations=self.max_combinations,
                            progress=wrap_progress(self.progress, start, end))
 
@@ -405,7 +413,7 @@ def _problem_2(sample: RobotStudy, target: RobotStudy, k: float, survey: _Survey
     r_b = sample.radius / k
     b_tolerances, b_rows = size_scaled(sample.robot, target.robot, k)
     b_robot = _intermediate_robot(target.robot, b_tolerances, "B")
-    b_check = survey.check(b_robot, r_b, levels, 0.0, 0.3)
+    b_check = survey.check(b_robot, r_b, levels, 0.0, 0.3, orientation=False)
     steps = divisor_steps(r_b, target.radius, m)
     tolerances, rows, joint_rule = accuracy_scaled(b_tolerances, steps.factor,
                                                    loosen_joints=loosen_joints)
@@ -423,11 +431,11 @@ def _problem_3(sample: RobotStudy, target: RobotStudy, classification: Classific
     c_tolerances, c_rows = size_scaled(sample.robot, target.robot, classification.k,
                                        classification.ratios)
     c_robot = _intermediate_robot(target.robot, c_tolerances, "C")
-    c_scan = survey.check(c_robot, target.radius, radius_levels, 0.0, 0.3)
+    c_scan = survey.check(c_robot, target.radius, radius_levels, 0.0, 0.3, orientation=False)
     r_found = c_scan.max_distance
     r_c = round_up(r_found, radius_step)
     # The same corners judged against the chosen r_C (cheap: 2^n per pose).
-    c_check = survey.check(c_robot, r_c, radius_levels, 0.3, 0.35)
+    c_check = survey.check(c_robot, r_c, radius_levels, 0.3, 0.35, orientation=False)
     steps = divisor_steps(r_c, target.radius, m)
     tolerances, rows, joint_rule = accuracy_scaled(c_tolerances, steps.factor,
                                                    loosen_joints=loosen_joints, equations=(20, 21))
@@ -552,7 +560,8 @@ def transfer(
     kr = accuracy_ratio(sample.radius, target.radius)
     r_target = target.radius
     report(progress, 0, 1000)
-    survey = _Survey(poses=poses, max_combinations=max_combinations, progress=progress)
+    survey = _Survey(poses=poses, max_combinations=max_combinations, progress=progress,
+                     max_angle=target.max_angle)
 
     problem = _problem_number(classification, kr, rtol)
     if problem == 1:

@@ -16,7 +16,7 @@ Units: mm and rad (prismatic joint values in mm).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import robotol.core.allocation
@@ -212,7 +212,7 @@ def allocate_over_workspace(
             from robotol.core.certify import DEFAULT_BUDGET, certify_workspace
 
             certificate = certify_workspace(
-                robot, current.radius, levels=levels,
+                robot, current.radius, levels=levels, max_angle=current.max_angle,
                 budget=DEFAULT_BUDGET if budget is None else budget, time_limit=time_limit)
         cost = getattr(allocation, "cost", getattr(allocation, "cost_after", None))
         history.append(WorkspaceRound(
@@ -236,7 +236,7 @@ def allocate_over_workspace(
         added = len(new)
         # The poses are added to the original study (its starting tolerances), so every round
         # solves the same problem with more survey poses: a cutting-plane loop.
-        current = RobotStudy(study.robot, study.radius, current.poses + tuple(new))
+        current = replace(study, poses=current.poses + tuple(new))
     assert workspace is not None  # rounds >= 1
     report(progress, 1000, 1000)  # the loop may stop before its last round
     return WorkspaceAllocationResult(
