@@ -14,6 +14,16 @@ exact re-check. With ``loosen=True`` a passing set is then loosened by a common
 factor, found by bisection, until its exact worst case lies within 0.5 % below
 r (joint tolerances stay put when encoder resolutions are set).
 
+With an orientation limit (``study.max_angle``) a set fails when a combination lies
+outside r or turns the tool frame by more than the limit. A step while some pose fails on
+the distance narrows as above; a step while the poses fail on the angle only narrows the
+link tolerances ranked by their one-at-a-time rotation angle at the failing poses
+(:func:`robotol.core.contributions.angle_one_at_a_time`): the largest, with every other one
+within one Eq. 7 step of it; lengths do not turn the tool and are left alone. When no link
+can turn it any less, the joint of the largest angle contribution moves to the next finer
+encoder resolution (or takes an Eq. 7 step). The loosening keeps both limits: it stops
+within 0.5 % below ``(1 - margin)·r`` or ``(1 - margin)·max_angle``, whichever comes first.
+
 Units: mm and rad; tolerances are half-widths ``h`` (``±h``) unless named widths.
 """
 
@@ -21,7 +31,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -34,6 +44,7 @@ from robotol.core.allocation_problem import (
     parameter_bounds,
 )
 from robotol.core.check import DEFAULT_MAX_COMBINATIONS, CheckResult
+from robotol.core.contributions import angle_contributions_over_poses
 from robotol.core.cost import DEFAULT_SETTINGS, cost_of, parameter_size, reference_length
 from robotol.core.model import (
     AllocationSettings,
@@ -74,6 +85,8 @@ class AutofixStep:
     passed : bool
     cost : float
     note : str
+    max_angle : float or None
+        Exact largest rotation-error angle over all survey poses, rad (None without a limit).
     """
 
     index: int
@@ -85,6 +98,7 @@ class AutofixStep:
     passed: bool
     cost: float = math.nan
     note: str = ""
+    max_angle: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data of this step (JSON types): action, changed ids, tolerances (mm, rad), distances (mm)."""
@@ -92,6 +106,7 @@ class AutofixStep:
             "index": self.index, "action": self.action, "changed": list(self.changed),
             "tolerances": tolerances_to_dict(self.tolerances), "max_distance": self.max_distance,
             "outside": self.outside, "passed": self.passed, "cost": self.cost, "note": self.note,
+            "max_angle": self.max_angle,
         }
 
 
@@ -136,6 +151,9 @@ class AutofixResult:
             "cost_after": self.cost_after,
             "passed": self.passed,
             "message": self.message,
+            "max_distance": self.check.max_distance,
+            "max_angle": self.check.max_angle,
+            "angle_limit": self.check.angle_limit,
             "steps": [s.to_dict() for s in self.steps],
         }
 
@@ -168,8 +186,8 @@ def autofix(
     loosen : bool
         After passing, loosen by a common factor to just inside r (within 0.5 %).
     margin : float
-        Loosen only to just inside ``(1 - margin) · r``: the share of r kept in reserve
-        (0 to 0.5; 0 = up to r).
+        Loosen only to just inside ``(1 - margin) · r`` (and ``(1 - margin) · max_angle``
+        with an orientation limit): the share kept in reserve (0 to 0.5; 0 = up to r).
     narrow_by : {"absolute", "relative"}
         Which tolerance counts as the loosest: the largest half-width (an angle
         counted as the arc it sweeps at the robot's reference length), or the
@@ -198,24 +216,36 @@ def autofix(
     check = run.recheck("start", ())
     message = ""
     while not check.passed:
-        chosen, note = run.narrow()
+        chosen, note = run.narrow(check)
         if not chosen:
             message = run.stuck_message()
             break
         check = run.recheck("narrow", chosen, note)
     final_check = check
+    angle = _angle_phrase(study.max_angle, margin)
     if check.passed and loosen:
         final_check = run.loosen(check)
         target = "" if margin == 0 else f", kept {100 * margin:g} % of r in reserve"
         message = (f"passes; loosened by a common factor to {final_check.max_distance:.6g} mm "
-                   f"(r = {study.radius:g} mm{target})")
+                   f"(r = {study.radius:g} mm{target}){angle(final_check)}")
     elif check.passed:
-        message = f"passes with {final_check.max_distance:.6g} mm (r = {study.radius:g} mm)"
+        message = (f"passes with {final_check.max_distance:.6g} mm (r = {study.radius:g} mm)"
+                   f"{angle(final_check)}")
     report(progress, 1000, 1000)
     return run.result(final_check, message)
 
 
 # ---- Private API
+
+
+def _angle_phrase(limit: float | None, margin: float) -> Callable[[CheckResult], str]:
+    """``", 0.0061 rad (limit 0.0077 rad)"`` for a check, or ``""`` without a limit."""
+    def phrase(check: CheckResult) -> str:
+        if limit is None or check.max_angle is None:
+            return ""
+        kept = "" if margin == 0 else f", kept {100 * margin:g} % in reserve"
+        return f", {check.max_angle:.6g} rad (limit {limit:.6g} rad{kept})"
+    return phrase
 
 
 class _AutofixRun:
@@ -255,6 +285,8 @@ class _AutofixRun:
         self.done = 0
         #: The loosening stops just inside this worst case, mm (r less the margin kept).
         self.loosen_to = study.radius * (1.0 - margin)
+        #: ... and just inside this rotation angle, rad (None without an orientation limit).
+        self.angle_to = None if study.max_angle is None else study.max_angle * (1.0 - margin)
         self.current: dict[str, Tolerance] = dict(original)
         self.steps: list[AutofixStep] = []
 
@@ -273,7 +305,7 @@ class _AutofixRun:
         self.steps.append(AutofixStep(
             index=len(self.steps), action=action, changed=tuple(changed), tolerances=dict(tolerances),
             max_distance=check.max_distance, outside=check.outside, passed=check.passed,
-            cost=cost_of(self.robot, tolerances, self.settings), note=note))
+            cost=cost_of(self.robot, tolerances, self.settings), note=note, max_angle=check.max_angle))
 
     def recheck(self, action: str, changed: Sequence[str], note: str = "") -> CheckResult:
         """Check the current set and record it as one step."""
@@ -308,8 +340,13 @@ class _AutofixRun:
         self.steps_of[pid] += 1
         self.current[pid] = self.narrowed(pid, self.steps_of[pid])
 
-    def narrow(self) -> tuple[list[str], str]:
-        """One narrowing step: the loosest links, else the loosest joint; ``([], "")`` if none can."""
+    def narrow(self, check: CheckResult | None = None) -> tuple[list[str], str]:
+        """One narrowing step: the loosest links, else the loosest joint; ``([], "")`` if none can.
+
+        When ``check`` fails on the angle only, the links and joints that turn the tool most.
+        """
+        if check is not None and self.fails_on_angle_only(check):
+            return self.narrow_for_angle(check)
         chosen = self.narrow_links()
         if chosen:
             return chosen, f"Eq. 7 step on {', '.join(chosen)} (m = {self.m})"
@@ -352,11 +389,68 @@ class _AutofixRun:
         self.narrow_by_eq7(pid)
         return [pid], f"Eq. 7 step on {pid} (m = {self.m}): the links cannot be narrowed further"
 
+    # -- narrowing for the orientation limit
+
+    @staticmethod
+    def fails_on_angle_only(check: CheckResult) -> bool:
+        """True when no pose has a combination outside r but some turn beyond the angle limit."""
+        return (check.angle_limit is not None and bool(check.outside_angle)
+                and all(p.max_distance <= p.radius for p in check.poses))
+
+    def angle_contributions(self, check: CheckResult, ids: Sequence[str]) -> dict[str, float]:
+        """One-at-a-time rotation angle of each of ``ids`` at its current tolerance, rad.
+
+        The largest over the poses failing on the angle.
+        """
+        poses = [p.q for p in check.poses if p.outside_angle]
+        robot = self.robot.with_tolerances(self.current, clear=True)
+        values = angle_contributions_over_poses(robot, poses, list(ids))
+        return dict(zip(ids, map(float, values), strict=True))
+
+    def narrow_for_angle(self, check: CheckResult) -> tuple[list[str], str]:
+        """Eq. 7 step on the links that turn the tool most, else the joint that does."""
+        links = [pid for pid in self.link_ids if self.can_narrow(pid)]
+        turning = {p: v for p, v in self.angle_contributions(check, links).items() if v > 0.0}
+        if turning:
+            top = max(turning, key=lambda p: turning[p])
+            # one Eq. 7 step takes w0/m off the half-width: the top's angle drops about in proportion
+            drop = turning[top] * (self.original[top].width / self.m) / self.current[top].half_width
+            chosen = [p for p in links if turning.get(p, 0.0) >= turning[top] - drop * (1 - 1e-9)]
+            for pid in chosen:
+                self.narrow_by_eq7(pid)
+            return chosen, (f"Eq. 7 step on {', '.join(chosen)} (m = {self.m}): the largest "
+                            "rotation-angle contribution")
+        return self.narrow_joint_for_angle(check)
+
+    def narrow_joint_for_angle(self, check: CheckResult) -> tuple[list[str], str]:
+        """The joint of the largest angle contribution: next finer encoder resolution, or Eq. 7."""
+        current = self.current
+        if self.encoders:
+            finer = {pid: [e for e in self.encoders
+                           if e < current[pid].half_width * (1 - _SAME) and e >= self.bounds[pid][0]]
+                     for pid in self.joint_ids}
+            movable = [pid for pid in self.joint_ids if finer[pid]]
+        else:
+            movable = [pid for pid in self.joint_ids if self.can_narrow(pid)]
+        turning = {p: v for p, v in self.angle_contributions(check, movable).items() if v > 0.0}
+        if not turning:
+            return [], ""
+        pid = max(turning, key=lambda p: turning[p])
+        if self.encoders:
+            new = max(finer[pid])
+            current[pid] = Tolerance.symmetric(new)
+            return [pid], (f"{pid} to the next finer encoder resolution ±{new:.6g} rad: the largest "
+                           "rotation-angle contribution")
+        self.narrow_by_eq7(pid)
+        return [pid], f"Eq. 7 step on {pid} (m = {self.m}): the largest rotation-angle contribution"
+
     def stuck_message(self) -> str:
         at_bound = ", ".join(sorted(self.original))
-        return (f"cannot bring every combination inside r = {self.study.radius:g} mm: the tolerances "
-                f"({at_bound}) cannot be narrowed further without crossing their tightest "
-                f"bounds; loosen r or the bounds")
+        limit = "" if self.study.max_angle is None else \
+            f" and within the orientation limit {self.study.max_angle:.6g} rad"
+        return (f"cannot bring every combination inside r = {self.study.radius:g} mm{limit}: the "
+                f"tolerances ({at_bound}) cannot be narrowed further without crossing their tightest "
+                f"bounds; loosen r{'' if not limit else ', the limit'} or the bounds")
 
     # -- loosening by a common factor
 
@@ -369,10 +463,10 @@ class _AutofixRun:
         free = [pid for pid in self.current if not (self.encoders and pid in self.joint_ids)]
         base = dict(self.current)
         f_max = max((self.bounds[p][1] / base[p].half_width for p in free), default=1.0)
-        if not (free and f_max > 1.0) or check.max_distance > self.loosen_to:
+        if not (free and f_max > 1.0) or self.value(check) > self.loosen_to:
             return check
         evaluate = functools.partial(self._loosening_trial, base, free)
-        f_best, _, final_check = fit_factor(evaluate, self.loosen_to, 1.0, check.max_distance, check,
+        f_best, _, final_check = fit_factor(evaluate, self.loosen_to, 1.0, self.value(check), check,
                                             f_max=f_max, rel=LOOSEN_REL)
         self.current = self.loosened(base, free, f_best)
         return final_check
@@ -389,7 +483,17 @@ class _AutofixRun:
         tols = self.loosened(base, free, f)
         result = self.check(tols)
         self.record("loosen", free, tols, result, f"common factor {f:.6g}")
-        return result.max_distance, result.passed and result.max_distance <= self.loosen_to, result
+        return self.value(result), result.passed and self.value(result) <= self.loosen_to, result
+
+    def value(self, check: CheckResult) -> float:
+        """What the loosening drives to ``loosen_to``, mm.
+
+        The distance, or with an angle limit ``max(distance, angle · loosen_to / angle_to)``
+        (the worse figure against its target).
+        """
+        if self.angle_to is None or check.max_angle is None:
+            return check.max_distance
+        return max(check.max_distance, check.max_angle * self.loosen_to / self.angle_to)
 
     def result(self, final_check: CheckResult, message: str) -> AutofixResult:
         robot, settings = self.robot, self.settings

@@ -23,6 +23,11 @@ so ``‖J_k‖ h_k`` is parameter k's share of that bound: how far the tool poin
 moves, to first order, when parameter k alone goes from its interval's centre
 to either end. Units: mm.
 
+For the orientation limit the same one-at-a-time measure is taken of the tool frame's
+rotation-error angle (:func:`angle_one_at_a_time`, rad): the exact angle of ``R_nomᵀ·R``
+with parameter k alone at either limit. Lengths and prismatic joints score 0 (they do not
+turn the tool); the auto-fix ranks the parameters by it when a pose fails on the angle.
+
 Moved from ``robotol.app.plots.contributions`` (the numerics belong in core).
 """
 
@@ -34,8 +39,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from robotol.core.kinematics import parameter_jacobian, tool_position
+from robotol.core.kinematics import forward, parameter_jacobian, tool_position
 from robotol.core.model import SerialRobot
+from robotol.core.rotation_split import rotation_angle
 
 Array = NDArray[np.float64]
 
@@ -129,6 +135,41 @@ def one_at_a_time(robot: SerialRobot, q: Sequence[float] | Array, parameters: Se
     points = tool_position(robot, np.broadcast_to(pose, (2 * count, pose.size)), deviations)
     distances = np.linalg.norm(points - nominal, axis=1).reshape(count, 2)
     return distances.max(axis=1)
+
+
+def angle_one_at_a_time(robot: SerialRobot, q: Sequence[float] | Array,
+                        parameters: Sequence[str]) -> Array:
+    """Exact rotation-error angle with each parameter alone at its lower, then upper limit; the larger.
+
+    The angle of ``R_nomᵀ·R`` (the tool frame's rotation error) from one batched forward
+    kinematics call over the 2·P single-parameter deviations; shape (P,), rad.
+    """
+    count = len(parameters)
+    if count == 0:
+        return np.zeros(0)
+    pose = np.asarray(q, dtype=float)
+    deviations = {}
+    for k, pid in enumerate(parameters):
+        tol = robot.tolerance(pid)
+        values = np.zeros(2 * count)
+        values[2 * k], values[2 * k + 1] = tol.lower, tol.upper
+        deviations[pid] = values
+    nominal = forward(robot, pose)[:3, :3]
+    frames = forward(robot, np.broadcast_to(pose, (2 * count, pose.size)), deviations)
+    angles = rotation_angle(nominal.T @ frames[:, :3, :3]).reshape(count, 2)
+    return angles.max(axis=1)
+
+
+def angle_contributions_over_poses(robot: SerialRobot, poses: Sequence[Sequence[float]],
+                                   parameters: Sequence[str] | None = None) -> Array:
+    """Each parameter's largest one-at-a-time rotation angle over ``poses``, rad (zeros for none).
+
+    ``parameters`` defaults to the robot's toleranced ones, in the robot's order.
+    """
+    ids = list(robot.tolerances()) if parameters is None else list(parameters)
+    if not poses or not ids:
+        return np.zeros(len(ids))
+    return np.max([angle_one_at_a_time(robot, q, ids) for q in poses], axis=0)
 
 
 def contributions_over_poses(robot: SerialRobot, poses: Sequence[Sequence[float]]) -> Contributions:

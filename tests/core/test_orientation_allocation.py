@@ -13,14 +13,16 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
-from robotol.core.allocation import allocate, optimise_group, parameter_bounds, surrogate_worst_case
+from robotol.core.allocation import allocate, autofix, optimise_group, parameter_bounds, surrogate_worst_case
 from robotol.core.allocation_problem import check_tolerances
 from robotol.core.check import check_study
+from robotol.core.contributions import angle_contributions_over_poses, angle_one_at_a_time
 from robotol.core.cost import cost_coefficients
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import orientation_jacobian, parameter_jacobian
-from robotol.core.model import AllocationSettings, RobotStudy
+from robotol.core.kinematics import forward, orientation_jacobian, parameter_jacobian
+from robotol.core.model import AllocationSettings, RobotStudy, parse_parameter_id
 from robotol.core.similarity import transfer
 from robotol.core.workspace_allocation import allocate_over_workspace
 from tests.core.test_workspace import planar_3r_robot
@@ -173,3 +175,105 @@ def test_a_limit_the_tightest_bounds_cannot_meet_is_refused():
 
     with pytest.raises(AllocationError, match="orientation limit"):
         allocate(replace(ROBOT_A, max_angle=1e-6))
+
+
+# ---- 3. the auto-fix
+
+
+def brute_angle_one_at_a_time(robot, q, ids):
+    """Rotation angle (scipy) of the tool frame with each parameter alone at either limit (the oracle)."""
+    nominal = forward(robot, q)[:3, :3]
+    out = []
+    for pid in ids:
+        tol = robot.tolerance(pid)
+        angles = [Rotation.from_matrix(nominal.T @ forward(robot, q, {pid: v})[:3, :3]).magnitude()
+                  for v in (tol.lower, tol.upper)]
+        out.append(max(angles))
+    return np.array(out)
+
+
+def test_angle_one_at_a_time_against_scipy_rotations():
+    robot = ROBOT_A.robot.with_tolerances({"alpha2": (-0.001, 0.0004), "theta3": (-0.0002, 0.0003)})
+    ids = list(robot.tolerances())
+    for q in ROBOT_A.poses[:4]:
+        ours = angle_one_at_a_time(robot, q, ids)
+        assert np.allclose(ours, brute_angle_one_at_a_time(robot, q, ids), atol=1e-13, rtol=0)
+        lengths = [k for k, pid in enumerate(ids) if parse_parameter_id(pid)[0] in ("a", "d")]
+        assert np.all(ours[lengths] == 0.0)  # lengths do not turn the tool
+    assert np.allclose(angle_contributions_over_poses(robot, ROBOT_A.poses[:4]),
+                       np.max([brute_angle_one_at_a_time(robot, q, ids) for q in ROBOT_A.poses[:4]], axis=0))
+
+
+def assert_narrowed_by_angle_contribution(study, result, settings):
+    """Every narrowing step changed the parameter(s) of largest angle contribution at its failing poses."""
+    robot = study.robot
+    steps = result.steps
+    narrowed = [s for s in steps if s.action == "narrow"]
+    assert narrowed
+    for before, step in zip(steps, steps[1:], strict=False):
+        if step.action != "narrow":
+            continue
+        assert before.max_distance <= study.radius  # the poses failed on the angle only
+        current = robot.with_tolerances(before.tolerances, clear=True)
+        failing = [p.q for p in check_study(replace(study, robot=current), levels=2).poses if p.outside_angle]
+        ids = list(before.tolerances)
+        oracle = np.max([brute_angle_one_at_a_time(current, q, ids) for q in failing], axis=0)
+        links = [k for k, pid in enumerate(ids) if not pid.startswith("q") and oracle[k] > 0]
+        pool = links or [k for k, pid in enumerate(ids) if pid.startswith("q")]
+        top = ids[max(pool, key=lambda k: oracle[k])]
+        assert top in step.changed
+        assert all(ids[k] in [ids[j] for j in pool] for k in [ids.index(p) for p in step.changed])
+
+
+@pytest.mark.parametrize("encoders", [(), (16000, 20000, 2**17)])
+def test_autofix_of_an_angle_failure_narrows_the_joints_that_turn_the_tool(encoders):
+    study = replace(ROBOT_A, poses=ROBOT_A.poses[:4])
+    limit = 0.75 * check_study(replace(study, max_angle=3.0), levels=2).max_angle
+    study = replace(study, max_angle=limit)
+    assert not check_study(study, levels=2).passed
+    assert check_study(replace(study, max_angle=None), levels=2).passed  # only the angle fails
+    settings = AllocationSettings(encoder_counts=encoders)
+    result = autofix(study, settings, levels=2, margin=0.02)
+    assert result.passed
+    again = check_study(study.with_robot(result.robot), levels=2)  # the oracle: both limits
+    assert again.passed
+    loosened = [s for s in result.steps if s.action == "loosen" and s.tolerances == result.tolerances]
+    if loosened:  # the loosening stops inside both targets, (1 - margin) of each limit
+        assert again.max_angle <= 0.98 * limit * (1 + 1e-12)
+        assert again.max_distance <= 0.98 * study.radius
+        assert max(again.max_angle / (0.98 * limit), again.max_distance / 0.98) >= 1 - 0.006
+    else:
+        assert result.tolerances == [s for s in result.steps if s.action == "narrow"][-1].tolerances
+    assert_narrowed_by_angle_contribution(study, result, settings)
+    # the lengths were never narrowed (they do not turn the tool) and the joints came down
+    for pid in ("d1", "a2"):
+        assert all(s.tolerances[pid] == ROBOT_A.robot.tolerance(pid)
+                   for s in result.steps if s.action == "narrow")
+    doc = result.to_dict()
+    json.dumps(doc, allow_nan=False)
+    assert doc["max_angle"] == result.check.max_angle
+    assert doc["angle_limit"] == limit
+    assert doc["steps"][0]["max_angle"] == result.steps[0].max_angle
+    assert "rad (limit" in result.message
+
+
+def test_autofix_narrows_an_angular_link_tolerance_before_the_joints():
+    robot = ROBOT_A.robot.with_tolerances({"alpha2": (-0.002, 0.002), "alpha4": (-0.0005, 0.0005)})
+    study = RobotStudy(robot, ROBOT_A.radius * 3, ROBOT_A.poses[:3])
+    limit = 0.8 * check_study(replace(study, max_angle=3.0), levels=2).max_angle
+    study = replace(study, max_angle=limit)
+    result = autofix(study, levels=2, loosen=False)
+    assert result.passed
+    assert check_study(study.with_robot(result.robot), levels=2).passed
+    first = next(s for s in result.steps if s.action == "narrow")
+    assert first.changed == ("alpha2",)
+    assert_narrowed_by_angle_contribution(study, result, AllocationSettings())
+    # the joints kept their values while alpha2 could still come down by one step
+    assert result.robot.tolerance("alpha2").half_width < 0.002
+
+
+def test_autofix_that_cannot_meet_the_limit_says_so():
+    study = replace(ROBOT_A, poses=ROBOT_A.poses[:2], max_angle=1e-7)
+    result = autofix(study, AllocationSettings(divisions=4), levels=2)
+    assert not result.passed
+    assert "orientation limit" in result.message
