@@ -28,6 +28,21 @@ centre's linear worst case is second order in w. A triangle version (‖J c‖ +
 expanded the same way) screens boxes first and replaces the corners above
 :data:`MAX_CORNER_PARAMETERS` toleranced parameters.
 
+Orientation
+-----------
+With an orientation limit (``max_angle``) the certificate covers the rotation angle too, by
+a bound that holds at every pose: each toleranced rotation enters the chain as an
+elementary rotation about a fixed axis, so ``R(q, δ) = R(q, 0) · Π_k C_k Rot(δ_k) C_kᵀ``
+(``C_k`` the frames before it) and, the rotation angle being a metric on rotations,
+
+    angle(R(q, 0)ᵀ R(q, δ)) ≤ Σ_k |δ_k| ≤ Σ_k max(|lower_k|, |upper_k|)   (at most π).
+
+If that bound is within the limit the orientation is CERTIFIED over the workspace; if a
+real pose found by the workspace search turns the tool beyond the limit it FAILS; else it
+is UNDECIDED (the bound does not shrink with the boxes: the worst angle found is the
+search's, not a proof). ``verdict`` combines both (FAILS if either fails, CERTIFIED only
+if both are); ``position_verdict`` and ``angle_verdict`` keep them apart.
+
 Invariant joints (:func:`robotol.core.chain_bounds.invariant_joints`: joint 1 under a
 rotation of the whole arm about the base axis, a wrist joint whose axis carries the tool
 point) are fixed at one value, which is exact, not an approximation.
@@ -37,6 +52,7 @@ Units: mm and rad (prismatic joints mm).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -56,6 +72,7 @@ from robotol.core.chain_bounds import (
 )
 from robotol.core.check import PoseCheck, scan_pose
 from robotol.core.errors import RoboTolError
+from robotol.core.kinematics import chain_motions
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report
 from robotol.core.workspace import find_worst_pose
@@ -106,6 +123,15 @@ class WorkspaceCertificate:
     seconds : float
     reason : str
         Why the run stopped.
+    angle_limit : float or None
+        The orientation limit, rad (None: the certificate covers the position only).
+    angle_bound : float or None
+        Proven bound of the rotation-error angle at every pose and deviation, rad.
+    angle_verdict : {"certified", "fails", "undecided"} or None
+    worst_angle : PoseCheck or None
+        The largest rotation angle found at a real pose (the workspace search's), exact check.
+    position_verdict : str
+        The verdict of the position alone (``verdict`` without a limit).
     """
 
     verdict: str
@@ -123,11 +149,24 @@ class WorkspaceCertificate:
     seconds: float
     reason: str
     robot: str = ""
+    angle_limit: float | None = None
+    angle_bound: float | None = None
+    angle_verdict: str | None = None
+    worst_angle: PoseCheck | None = None
+    position_verdict: str = ""
 
     @property
     def passed(self) -> bool:
-        """True only for a certified workspace (a proven bound <= r everywhere)."""
+        """True only for a certified workspace (a proven bound <= r everywhere, and <= the limit)."""
         return self.verdict == "certified"
+
+    @property
+    def failing_q(self) -> tuple[float, ...]:
+        """The pose that makes it fail: the position's worst if that fails, else the angle's."""
+        if self.worst_angle is not None and self.angle_verdict == "fails" \
+                and (self.position_verdict or self.verdict) != "fails":
+            return self.worst_angle.q
+        return self.worst.q
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON data (mm, rad)."""
@@ -153,7 +192,33 @@ class WorkspaceCertificate:
             "seconds": self.seconds,
             "reason": self.reason,
             "robot": self.robot,
+            "position_verdict": self.position_verdict or self.verdict,
+            "angle_limit": self.angle_limit,
+            "angle_bound": self.angle_bound,
+            "angle_verdict": self.angle_verdict,
+            "worst_angle": None if self.worst_angle is None else {
+                "q": list(self.worst_angle.q), "angle": self.worst_angle.max_angle,
+                "deviation": dict(self.worst_angle.worst_angle or {}),
+                "outside": self.worst_angle.outside_angle,
+                "combinations": self.worst_angle.combinations},
         }
+
+
+def rotation_bound(robot: SerialRobot) -> float:
+    """``Σ_k max(|lower_k|, |upper_k|)`` over the toleranced rotations, at most π, rad.
+
+    Bounds the tool frame's rotation-error angle at every pose and every deviation in the
+    tolerance box (see the module docstring).
+    """
+    tolerances = robot.tolerances()
+    total = 0.0
+    for motion in chain_motions(robot):
+        if motion.kind != "R":
+            continue
+        for pid in motion.param_ids:
+            if pid in tolerances:
+                total += max(abs(tolerances[pid].lower), abs(tolerances[pid].upper))
+    return min(total, math.pi)
 
 
 # ---- Box bounds
@@ -279,6 +344,9 @@ def certify_workspace(
         branch and bound (0: none). A failing pose it finds decides FAILS at once.
     seed : int or None
         Seed of that search.
+    max_angle : float, optional
+        Orientation limit, rad: certify the rotation angle too (:func:`rotation_bound`, the
+        search's worst angle); None certifies the position only.
     progress : callable, optional
         ``progress(boxes examined, budget) -> bool``; False cancels (:class:`Cancelled`).
 
@@ -309,11 +377,14 @@ def certify_workspace(
     examined = exceeding = 0
     proven = 0.0  # largest bound of a discarded box
     best = _exact(robot, centre0, radius)
+    angle_found: PoseCheck | None = None
     if search_samples:
         found = find_worst_pose(RobotStudy(robot, radius, max_angle=max_angle), samples=int(search_samples),
                                 levels=2, seed=seed)
-        if found.worst.max_distance > best.max_distance:
-            best = found.worst
+        position = found.worst if found.worst_distance is None else found.worst_distance
+        if position.max_distance > best.max_distance:
+            best = position
+        angle_found = found.worst_angle
     best_linear = -np.inf
     failing: PoseCheck | None = best if best.max_distance > radius else None
     reason = "every box is below r"
@@ -376,13 +447,57 @@ def certify_workspace(
         verdict = "undecided"
         bound = max(proven, float(pending_p.max()))
         gap = bound - worst.max_distance
+    orientation = _Orientation.of(robot, max_angle, angle_found, centre0, radius, levels)
+    position_verdict = verdict
+    verdict = orientation.combined(verdict)
+    if orientation.verdict is not None:
+        reason = f"{reason}; orientation: {orientation.reason}"
     return WorkspaceCertificate(
         verdict=verdict, radius=float(radius), upper_bound=bound, worst=worst,
+        angle_limit=max_angle, angle_bound=orientation.bound, angle_verdict=orientation.verdict,
+        worst_angle=orientation.worst, position_verdict=position_verdict,
         boxes_examined=examined, boxes_left=int(len(pending_p)), exceeding=exceeding, gap=gap,
         fixed_joints=tuple(sorted(i + 1 for i in fixed)), levels=int(levels),
         bound="corner_max" if bounder.corners else "worst_case", rho2=bounder.bounds.rho2,
         seconds=time.perf_counter() - started, reason=reason, robot=robot.name,
     )
+
+
+@dataclass(frozen=True)
+class _Orientation:
+    """The orientation part of a certificate (all None without a limit)."""
+
+    verdict: str | None = None
+    bound: float | None = None
+    worst: PoseCheck | None = None
+    reason: str = ""
+
+    @staticmethod
+    def of(robot: SerialRobot, limit: float | None, found: PoseCheck | None, centre: Array,
+           radius: float, levels: int) -> _Orientation:
+        """The orientation verdict: the rotation bound, else the worst angle found at a real pose."""
+        if limit is None:
+            return _Orientation()
+        q = centre if found is None else np.array(found.q)
+        worst = scan_pose(robot, q, radius, levels=levels, max_angle=limit)
+        bound = rotation_bound(robot)
+        if bound <= limit:
+            return _Orientation("certified", bound, worst,
+                                f"proven bound {bound:.6g} rad <= limit {limit:.6g} rad")
+        if worst.max_angle is not None and worst.max_angle > limit:
+            return _Orientation("fails", bound, worst,
+                                f"a pose turns the tool by {worst.max_angle:.6g} rad > {limit:.6g} rad")
+        return _Orientation("undecided", bound, worst,
+                            f"proven bound {bound:.6g} rad above the limit {limit:.6g} rad; worst "
+                            f"angle found by the workspace search {worst.max_angle:.6g} rad")
+
+    def combined(self, position: str) -> str:
+        """The certificate's verdict from the position's and this one."""
+        if self.verdict is None:
+            return position
+        if "fails" in (position, self.verdict):
+            return "fails"
+        return "certified" if position == self.verdict == "certified" else "undecided"
 
 
 def _exact(robot: SerialRobot, q: Array, radius: float) -> PoseCheck:
@@ -420,4 +535,4 @@ def _polish(robot: SerialRobot, best: PoseCheck, radius: float, free: list[int],
 
 
 __all__ = ["WorkspaceCertificate", "BoxBounds", "BoxBounder", "NothingToVerify",
-           "certify_workspace", "MAX_CORNER_PARAMETERS"]
+           "certify_workspace", "MAX_CORNER_PARAMETERS", "rotation_bound"]

@@ -10,6 +10,10 @@ The workspace verdict of a serial robot is the certificate of
 :func:`robotol.core.certify.certify_workspace`: CERTIFIED (a proven upper bound
 ≤ r over the joint ranges and the continuous tolerance box), FAILS (a real pose
 above r) or UNDECIDED (the budget ran out; the bound and its gap are stated).
+With an orientation limit the certificate covers the rotation angle too
+(:func:`robotol.core.certify.rotation_bound`, a bound at every pose) and its line says
+which: the orientation is CERTIFIED only by that bound; otherwise its scope is the survey
+poses and the workspace search (:data:`ORIENTATION_SEARCHED`), never a proof.
 
 Units: mm and rad.
 """
@@ -29,7 +33,11 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_BUDGET", "DEFAULT_TIME_LIMIT", "SCOPES", "certify_study", "has_joint_ranges",
     "resolve_scope", "survey_phrase", "workspace_document", "workspace_phrase", "workspace_verdict_line",
+    "ORIENTATION_SEARCHED", "orientation_clause",
 ]
+
+#: What an orientation verdict covers when its bound does not prove it over the workspace.
+ORIENTATION_SEARCHED = "survey poses and workspace search"
 
 #: Boxes the certificate may examine by default (robot A, Table 2: certified well within it).
 DEFAULT_BUDGET = 200_000
@@ -97,20 +105,53 @@ def _degrees(q: tuple[float, ...]) -> str:
     return "(" + ", ".join(f"{math.degrees(v):.2f}" for v in q) + ")°"
 
 
-def workspace_verdict_line(certificate: WorkspaceCertificate) -> str:
+def orientation_clause(certificate: WorkspaceCertificate, angle_unit: str = "rad") -> str:
+    """``"; orientation CERTIFIED …"`` (or FAILS / UNDECIDED, with its scope), ``""`` without a limit."""
+    from robotol.core import units
+
+    c = certificate
+    if c.angle_limit is None or c.angle_verdict is None:
+        return ""
+
+    def angle(value: float | None) -> str:
+        return units.value_text(float(value or 0.0), True, angle_unit) + \
+            ("" if angle_unit == "deg" else " rad")
+
+    limit = angle(c.angle_limit)
+    found = c.worst_angle.max_angle if c.worst_angle is not None else None
+    if c.angle_verdict == "certified":
+        return (f"; orientation CERTIFIED {workspace_phrase()}: proven bound {angle(c.angle_bound)} "
+                f"<= limit {limit} at every pose (the sum of the rotation tolerances)")
+    if c.angle_verdict == "fails":
+        q = _degrees(c.worst_angle.q) if c.worst_angle is not None else "?"
+        return f"; orientation FAILS at q = {q}: {angle(found)} > limit {limit}"
+    return (f"; orientation not certified (bound {angle(c.angle_bound)} > limit {limit}): largest "
+            f"angle found {angle(found)} <= limit, scope {ORIENTATION_SEARCHED}")
+
+
+def workspace_verdict_line(certificate: WorkspaceCertificate, angle_unit: str = "rad") -> str:
     """The workspace verdict in one line.
 
     ``CERTIFIED over the workspace (joint ranges) …``, ``FAILS … at q = …`` or
-    ``UNDECIDED: bound … mm above r by … mm``.
+    ``UNDECIDED: bound … mm above r by … mm``; with an orientation limit the position's
+    verdict, then :func:`orientation_clause` (angles in ``angle_unit``).
     """
+    line = _position_line(certificate)
+    if certificate.angle_limit is not None:
+        line = "position " + line + orientation_clause(certificate, angle_unit)
+    return line
+
+
+def _position_line(certificate: WorkspaceCertificate) -> str:
     c = certificate
     r = c.radius
     worst = c.worst
-    if c.verdict == "certified":
+    verdict = c.position_verdict or c.verdict
+    if verdict == "certified":
         return (f"CERTIFIED {workspace_phrase()}: proven bound {c.upper_bound:.6f} mm <= r = {r:g} mm "
                 f"for every pose and every deviation in the tolerance box (worst pose found "
                 f"{worst.max_distance:.6f} mm; {c.boxes_examined:,} boxes)")
-    if c.verdict == "fails":
+    if verdict == "fails":
         return (f"FAILS {workspace_phrase()} at q = {_degrees(worst.q)}: {worst.max_distance:.6f} mm "
                 f"> r = {r:g} mm ({worst.outside:,} of {worst.combinations:,} combinations outside)")
     bound = c.upper_bound if c.upper_bound is not None else float("nan")

@@ -20,6 +20,14 @@ error over two joints:
 :func:`robotol.core.workspace_allocation.allocate_over_workspace` repeats an
 allocation until the search finds no failing pose.
 
+With an orientation limit (``study.max_angle``) the search maximises the normalised
+score ``max(distance / r, angle / max_angle)``, reported in mm as
+``max(distance, angle · r / max_angle)``: the screen takes the larger of the position
+bound and the same linear bound of the rotation angle (from the orientation Jacobian,
+:func:`robotol.core.kinematics.orientation_jacobian`, scaled by ``r / max_angle``), the
+exact checks judge both limits, and the result reports the worst distance and the worst
+angle found, each with its pose.
+
 Units: mm and rad (prismatic joint values in mm).
 """
 
@@ -33,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from robotol.core.check import DEFAULT_MAX_COMBINATIONS, PoseCheck, scan_pose
-from robotol.core.kinematics import parameter_jacobian
+from robotol.core.kinematics import orientation_jacobian, parameter_jacobian
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.workspace_bounds import (
@@ -81,17 +89,21 @@ class WorkspaceCandidate:
     origin : str
         ``"screen"`` (a screened pose), ``"survey"`` (a survey pose of the
         study) or ``"refined"`` (the end of a local search).
+    max_angle : float or None
+        Its exact largest rotation-error angle, rad (None without an orientation limit;
+        with one, ``bound`` is the normalised score's, mm).
     """
 
     q: tuple[float, ...]
     bound: float
     max_distance: float
     origin: str
+    max_angle: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data (JSON types): pose (rad or mm), bound and distance (mm), origin."""
+        """Plain data (JSON types): pose (rad or mm), bound and distance (mm), angle (rad), origin."""
         return {"q": list(self.q), "bound": self.bound, "max_distance": self.max_distance,
-                "origin": self.origin}
+                "origin": self.origin, "max_angle": self.max_angle}
 
 
 @dataclass(frozen=True)
@@ -123,6 +135,13 @@ class WorkspaceResult:
     evaluations : int
         Exact corner checks spent by the local search.
     seed : int or None
+    angle_limit : float or None
+        The orientation limit, rad (None: position only; then the search is the distance's).
+    worst_angle : PoseCheck or None
+        With a limit: the exact check of the pose with the largest rotation angle found.
+    worst_distance : PoseCheck or None
+        With a limit: the exact check of the pose with the largest distance found
+        (``worst`` is the pose of the largest normalised score).
     """
 
     robot: str
@@ -137,6 +156,9 @@ class WorkspaceResult:
     candidates: tuple[WorkspaceCandidate, ...]
     evaluations: int
     seed: int | None
+    angle_limit: float | None = None
+    worst_angle: PoseCheck | None = None
+    worst_distance: PoseCheck | None = None
 
     @property
     def worst_q(self) -> tuple[float, ...]:
@@ -145,8 +167,13 @@ class WorkspaceResult:
 
     @property
     def max_distance(self) -> float:
-        """Exact largest distance at the worst pose found, mm."""
-        return self.worst.max_distance
+        """Exact largest distance found, mm (without a limit: at the worst pose)."""
+        return self.worst.max_distance if self.worst_distance is None else self.worst_distance.max_distance
+
+    @property
+    def max_angle(self) -> float | None:
+        """Exact largest rotation-error angle found, rad (None without an orientation limit)."""
+        return None if self.worst_angle is None else self.worst_angle.max_angle
 
     @property
     def passed(self) -> bool:
@@ -154,8 +181,10 @@ class WorkspaceResult:
         return self.worst.passed
 
     def failing_poses(self) -> list[tuple[float, ...]]:
-        """Poses the search checked exactly and found outside r, worst first."""
-        return [c.q for c in self.candidates if c.max_distance > self.radius]
+        """Poses the search checked exactly and found outside r (or beyond the angle limit), worst first."""
+        limit = self.angle_limit
+        return [c.q for c in self.candidates if c.max_distance > self.radius
+                or (limit is not None and c.max_angle is not None and c.max_angle > limit)]
 
     def to_dict(self) -> dict[str, Any]:
         """The ``"workspace"`` entry of ``robotol check --workspace --json``."""
@@ -171,6 +200,8 @@ class WorkspaceResult:
                 "outside": self.worst.outside,
                 "outside_percent": self.worst.outside_percent,
                 "worst": dict(self.worst.worst),
+                "max_angle": self.worst.max_angle,
+                "outside_angle": self.worst.outside_angle,
             },
             "screened": self.screened,
             "exceeding": self.exceeding,
@@ -180,7 +211,19 @@ class WorkspaceResult:
             "evaluations": self.evaluations,
             "seed": self.seed,
             "candidates": [c.to_dict() for c in self.candidates],
+            "angle_limit": self.angle_limit,
+            "max_distance": self.max_distance,
+            "max_angle": self.max_angle,
+            "worst_distance": _pose_entry(self.worst_distance),
+            "worst_angle": _pose_entry(self.worst_angle),
         }
+
+
+def _pose_entry(check: PoseCheck | None) -> dict[str, Any] | None:
+    """``{"q", "max_distance", "max_angle"}`` of one exact check (None for none)."""
+    if check is None:
+        return None
+    return {"q": list(check.q), "max_distance": check.max_distance, "max_angle": check.max_angle}
 
 
 # ---- Worst-pose search
@@ -197,11 +240,24 @@ class _LinearModel:
     kind: str
     lower: Array
     upper: Array
+    #: ``r / max_angle`` (mm per rad) with an orientation limit: the angle bound's weight in the score.
+    angle_weight: float | None = None
 
     def bound_at(self, q: Array) -> float:
-        """The linear bound at one pose ``q`` (n,), mm."""
-        jac = parameter_jacobian(self.robot, np.asarray(q)[None], self.ids)
-        return float(linear_error(jac, self.centre, self.half, self.kind)[0])
+        """The linear bound (with a limit: of the normalised score) at one pose ``q`` (n,), mm."""
+        pose = np.asarray(q)[None]
+        jac = parameter_jacobian(self.robot, pose, self.ids)
+        value = float(linear_error(jac, self.centre, self.half, self.kind)[0])
+        if self.angle_weight is None:
+            return value
+        turn = orientation_jacobian(self.robot, pose, self.ids)
+        return max(value, self.angle_weight * float(linear_error(turn, self.centre, self.half, self.kind)[0]))
+
+    def score(self, check: PoseCheck) -> float:
+        """The exact score of a check, mm: its distance, or ``max(distance, angle · r / max_angle)``."""
+        if self.angle_weight is None or check.max_angle is None:
+            return check.max_distance
+        return max(check.max_distance, check.max_angle * self.angle_weight)
 
 
 @dataclass(frozen=True)
@@ -246,6 +302,10 @@ def _screen(model: _LinearModel, radius: float, samples: int, pool_size: int,
         q = rng.uniform(model.lower, model.upper, (n, robot.dof))
         jac = parameter_jacobian(robot, q, model.ids)
         triangle = worst_case_bound(jac, centre, half)
+        turn = None
+        if model.angle_weight is not None:
+            turn = orientation_jacobian(robot, q, model.ids)
+            triangle = np.maximum(triangle, model.angle_weight * worst_case_bound(turn, centre, half))
         exceeding_worst_case += int(np.count_nonzero(triangle > radius))
         keep = min(pool_size, n)
         top = np.argpartition(-triangle, keep - 1)[:keep]
@@ -253,6 +313,9 @@ def _screen(model: _LinearModel, radius: float, samples: int, pool_size: int,
             needed = np.union1d(np.flatnonzero(triangle > radius), top)
             score = np.full(n, -np.inf)
             score[needed] = corner_max_bound(jac[needed], centre, half)
+            if turn is not None and model.angle_weight is not None:
+                score[needed] = np.maximum(score[needed], model.angle_weight
+                                           * corner_max_bound(turn[needed], centre, half))
             top = np.argpartition(-score, keep - 1)[:keep]
         else:
             score = triangle
@@ -304,24 +367,31 @@ def _survey_starts(model: _LinearModel, poses: Sequence[Sequence[float]]) -> lis
 Checked = list[tuple[PoseCheck, WorkspaceCandidate]]
 
 
-def _check_exactly(robot: SerialRobot, starts: Sequence[tuple[Array, float, str]], radius: float, *,
-                   levels: int, max_combinations: int, progress: ProgressCallback | None) -> Checked:
+def _check_exactly(model: _LinearModel, starts: Sequence[tuple[Array, float, str]], radius: float, *,
+                   levels: int, max_combinations: int, progress: ProgressCallback | None,
+                   max_angle: float | None = None) -> Checked:
     """Phase 2: the exact check (``scan_pose``, Eqs. 5–6) of every start pose, worst first."""
     checked: Checked = []
     for k, (q, score_k, origin) in enumerate(starts):
-        check = scan_pose(robot, q, radius, levels=levels, max_combinations=max_combinations)
-        checked.append((check, WorkspaceCandidate(check.q, score_k, check.max_distance, origin)))
+        check = scan_pose(model.robot, q, radius, levels=levels, max_combinations=max_combinations,
+                          max_angle=max_angle)
+        checked.append((check, _candidate(check, score_k, origin)))
         report(progress, k + 1, len(starts))
-    checked.sort(key=lambda item: -item[1].max_distance)
+    checked.sort(key=lambda item: -model.score(item[0]))
     return checked
 
 
+def _candidate(check: PoseCheck, bound: float, origin: str) -> WorkspaceCandidate:
+    return WorkspaceCandidate(check.q, bound, check.max_distance, origin, max_angle=check.max_angle)
+
+
 def _refine(
-    robot: SerialRobot, q0: Array, radius: float, lower: Array, upper: Array, *, levels: int,
+    model: _LinearModel, q0: Array, radius: float, lower: Array, upper: Array, *, levels: int,
     max_evaluations: int, max_combinations: int, step: float,
-    progress: ProgressCallback | None,
+    progress: ProgressCallback | None, max_angle: float | None = None,
 ) -> tuple[Array, int]:
-    """Bounded Nelder–Mead on −(exact largest distance at ``levels``) from ``q0``."""
+    """Bounded Nelder–Mead on −(exact largest distance, or score, at ``levels``) from ``q0``."""
+    robot = model.robot
     from scipy.optimize import minimize
 
     evaluations = 0
@@ -339,8 +409,8 @@ def _refine(
     def objective(x: Array) -> float:
         nonlocal evaluations, best
         q = pose(x)
-        distance = scan_pose(robot, q, radius, levels=levels,
-                             max_combinations=max_combinations).max_distance
+        distance = model.score(scan_pose(robot, q, radius, levels=levels,
+                                         max_combinations=max_combinations, max_angle=max_angle))
         evaluations += 1
         if distance > best[0]:
             best = (distance, q)
@@ -366,7 +436,8 @@ def _refine(
 
 def _local_search(model: _LinearModel, checked: Checked, radius: float, *, samples: int, refine: int,
                   refine_levels: int, levels: int, max_evaluations: int, max_combinations: int,
-                  progress: ProgressCallback | None) -> tuple[Checked, int]:
+                  progress: ProgressCallback | None, max_angle: float | None = None
+                  ) -> tuple[Checked, int]:
     """Phase 3: refine the ``refine`` worst checked poses; their end points checked at ``levels``.
 
     Returns the refined candidates and the exact corner checks spent.
@@ -381,14 +452,16 @@ def _local_search(model: _LinearModel, checked: Checked, radius: float, *, sampl
     for k in range(n_refine):
         q_start = np.array(checked[k][0].q)
         q_end, used = _refine(
-            robot, q_start, radius, model.lower, model.upper, levels=refine_levels,
+            model, q_start, radius, model.lower, model.upper, levels=refine_levels,
             max_evaluations=max_evaluations, max_combinations=max_combinations, step=step,
             progress=wrap_progress(progress, 0.6 + 0.38 * k / n_refine, 0.6 + 0.38 * (k + 1) / n_refine),
+            max_angle=max_angle,
         )
         evaluations += used
-        check = scan_pose(robot, q_end, radius, levels=levels, max_combinations=max_combinations)
+        check = scan_pose(robot, q_end, radius, levels=levels, max_combinations=max_combinations,
+                          max_angle=max_angle)
         bound_end = model.bound_at(np.asarray(check.q))
-        refined.append((check, WorkspaceCandidate(check.q, bound_end, check.max_distance, "refined")))
+        refined.append((check, _candidate(check, bound_end, "refined")))
     return refined, evaluations
 
 
@@ -458,7 +531,9 @@ def find_worst_pose(
     samples, candidates, levels = int(samples), int(candidates), int(levels)
     ids, centre, half = tolerance_vectors(robot)
     lower, upper = joint_ranges(robot)
-    model = _LinearModel(robot, ids, centre, half, resolve_bound(bound, len(ids)), lower, upper)
+    limit = study.max_angle
+    model = _LinearModel(robot, ids, centre, half, resolve_bound(bound, len(ids)), lower, upper,
+                         angle_weight=None if limit is None else study.radius / limit)
     rng = np.random.default_rng(seed)
 
     screen = _screen(model, study.radius, samples, max(int(pool), candidates), rng,
@@ -467,21 +542,26 @@ def find_worst_pose(
     starts = [(screen.pool_q[i], float(screen.pool_score[i]), "screen") for i in chosen]
     if include_survey:
         starts += _survey_starts(model, study.poses)
-    checked = _check_exactly(robot, starts, study.radius, levels=levels,
+    checked = _check_exactly(model, starts, study.radius, levels=levels,
                              max_combinations=max_combinations,
-                             progress=wrap_progress(progress, 0.45, 0.6))
+                             progress=wrap_progress(progress, 0.45, 0.6), max_angle=limit)
     refined, evaluations = _local_search(
         model, checked, study.radius, samples=samples, refine=refine, refine_levels=refine_levels,
         levels=levels, max_evaluations=max_evaluations, max_combinations=max_combinations,
-        progress=progress)
-    checked = sorted(checked + refined, key=lambda item: -item[1].max_distance)
+        progress=progress, max_angle=limit)
+    checked = sorted(checked + refined, key=lambda item: -model.score(item[0]))
+    by_angle = by_distance = None
+    if limit is not None:
+        by_angle = max((c for c, _ in checked), key=lambda c: c.max_angle or 0.0)
+        by_distance = max((c for c, _ in checked), key=lambda c: c.max_distance)
     report(progress, 1000, 1000)
     return WorkspaceResult(
         robot=robot.name, radius=study.radius, levels=levels, worst=checked[0][0],
         screened=samples, exceeding=screen.exceeding,
         exceeding_worst_case=screen.exceeding_worst_case, bound=model.kind,
         max_bound=screen.max_bound, candidates=tuple(c for _, c in checked),
-        evaluations=evaluations, seed=seed,
+        evaluations=evaluations, seed=seed, angle_limit=limit, worst_angle=by_angle,
+        worst_distance=by_distance,
     )
 
 

@@ -227,7 +227,7 @@ def allocate_over_workspace(
             break
         known = set(current.poses)
         if certificate is not None:  # the certificate's failing pose is the cut
-            new = [tuple(float(v) for v in certificate.worst.q)]
+            new = [tuple(float(v) for v in certificate.failing_q)]
             new = [q for q in new if q not in known]
         else:
             new = [q for q in workspace.failing_poses() if q not in known][:add_per_round]

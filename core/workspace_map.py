@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from robotol.core.kinematics import parameter_jacobian
+from robotol.core.kinematics import orientation_jacobian, parameter_jacobian
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report
 from robotol.core.workspace_bounds import (
@@ -51,6 +51,11 @@ class AccuracyMap:
         Values of the other joints (used when ``samples == 0``).
     samples : int
         Random settings of the other joints maximised over per cell (0: fixed).
+    angle_grid : ndarray, shape (ny, nx), or None
+        With an orientation limit: the same linear bound of the tool frame's rotation
+        angle, rad (None without a limit).
+    angle_limit : float or None
+        The orientation limit, rad.
     """
 
     joint_x: int
@@ -64,6 +69,22 @@ class AccuracyMap:
     samples: int = 0
     units: tuple[str, str] = ("rad", "rad")
     robot: str = field(default="", compare=False)
+    angle_grid: Array | None = field(default=None, compare=False)
+    angle_limit: float | None = None
+
+    @property
+    def max_angle(self) -> float | None:
+        """Largest linear bound of the rotation angle over the grid, rad (None without a limit)."""
+        if self.angle_grid is None:
+            return None
+        return float(self.angle_grid.max()) if self.angle_grid.size else 0.0
+
+    @property
+    def exceeding_angle_cells(self) -> int | None:
+        """Grid cells whose rotation bound exceeds the limit (None without a limit)."""
+        if self.angle_grid is None or self.angle_limit is None:
+            return None
+        return int(np.count_nonzero(self.angle_grid > self.angle_limit))
 
     @property
     def max_error(self) -> float:
@@ -98,6 +119,11 @@ class AccuracyMap:
             "max_error": self.max_error,
             "worst_cell": list(self.worst_cell),
             "exceeding_cells": self.exceeding_cells,
+            "angle_limit": self.angle_limit,
+            "angle_grid": None if self.angle_grid is None else
+            [[float(v) for v in row] for row in self.angle_grid],
+            "max_angle": self.max_angle,
+            "exceeding_angle_cells": self.exceeding_angle_cells,
         }
 
 
@@ -149,7 +175,8 @@ def accuracy_map(
     Returns
     -------
     AccuracyMap
-        ``error_grid`` has shape (ny, nx), mm.
+        ``error_grid`` has shape (ny, nx), mm; with an orientation limit (``study.max_angle``)
+        also ``angle_grid``, the same bound of the rotation angle, rad.
     """
     robot = study.robot
     ix = _joint_index(robot, joint_x, "joint_x")
@@ -191,6 +218,8 @@ def accuracy_map(
     else:
         other_q = base_q[None]
     grid = np.empty((ys.size, xs.size))
+    limit = study.max_angle
+    angles = None if limit is None else np.empty((ys.size, xs.size))
     report(progress, 0, ys.size)
     for i, y in enumerate(ys):
         poses = np.broadcast_to(other_q, (xs.size,) + other_q.shape).copy()  # (nx, m, n)
@@ -198,6 +227,9 @@ def accuracy_map(
         poses[..., iy] = y
         jac = parameter_jacobian(robot, poses.reshape(-1, robot.dof), ids)
         grid[i] = linear_error(jac, centre, half, kind).reshape(xs.size, -1).max(axis=1)
+        if angles is not None:
+            turn = orientation_jacobian(robot, poses.reshape(-1, robot.dof), ids)
+            angles[i] = linear_error(turn, centre, half, kind).reshape(xs.size, -1).max(axis=1)
         report(progress, i + 1, ys.size)
 
     def unit(index: int) -> str:
@@ -207,6 +239,7 @@ def accuracy_map(
         joint_x=ix + 1, joint_y=iy + 1, x_values=xs, y_values=ys, error_grid=grid,
         radius=study.radius, bound=kind, fixed_q=tuple(float(v) for v in base_q),
         samples=int(samples), units=(unit(ix), unit(iy)), robot=robot.name,
+        angle_grid=angles, angle_limit=limit,
     )
 
 

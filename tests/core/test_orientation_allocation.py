@@ -17,14 +17,18 @@ from scipy.spatial.transform import Rotation
 
 from robotol.core.allocation import allocate, autofix, optimise_group, parameter_bounds, surrogate_worst_case
 from robotol.core.allocation_problem import check_tolerances
-from robotol.core.check import check_study
+from robotol.core.certify import certify_workspace, rotation_bound
+from robotol.core.check import check_study, linear_bounds, scan_pose
 from robotol.core.contributions import angle_contributions_over_poses, angle_one_at_a_time
 from robotol.core.cost import cost_coefficients
 from robotol.core.io.project import load_sample
 from robotol.core.kinematics import forward, orientation_jacobian, parameter_jacobian
 from robotol.core.model import AllocationSettings, RobotStudy, parse_parameter_id
+from robotol.core.scope import ORIENTATION_SEARCHED, workspace_verdict_line
 from robotol.core.similarity import transfer
+from robotol.core.workspace import accuracy_map, find_worst_pose
 from robotol.core.workspace_allocation import allocate_over_workspace
+from robotol.core.workspace_bounds import joint_ranges
 from tests.core.test_workspace import planar_3r_robot
 
 ROBOT_A = load_sample("robot-a").main
@@ -277,3 +281,125 @@ def test_autofix_that_cannot_meet_the_limit_says_so():
     result = autofix(study, AllocationSettings(divisions=4), levels=2)
     assert not result.passed
     assert "orientation limit" in result.message
+
+
+# ---- 4. the workspace search, the map and the certificate
+
+
+@pytest.fixture(scope="module")
+def random_pose_checks():
+    """2,000 random poses of robot A's joint ranges checked exactly at 2 levels (the oracle)."""
+    lower, upper = joint_ranges(ROBOT_A.robot)
+    poses = np.random.default_rng(2026).uniform(lower, upper, (2000, ROBOT_A.robot.dof))
+    return [scan_pose(ROBOT_A.robot, q, ROBOT_A.radius, levels=2, max_angle=0.0014) for q in poses]
+
+
+def test_workspace_search_finds_an_angle_at_least_as_large_as_a_dense_random_sample(random_pose_checks):
+    study = replace(ROBOT_A, max_angle=0.0014)
+    found = find_worst_pose(study, samples=20_000, levels=2, seed=11)
+    sampled = max(c.max_angle for c in random_pose_checks)
+    assert found.angle_limit == 0.0014
+    assert found.max_angle >= sampled * (1 - 1e-12)
+    # it is a real pose, checked exactly (again, independently of the search)
+    again = scan_pose(ROBOT_A.robot, found.worst_angle.q, study.radius, levels=2, max_angle=0.0014)
+    assert again.max_angle == pytest.approx(found.max_angle, rel=1e-12)
+    # the verdict: the limit is below the angle found, so the search fails and names the poses
+    assert not found.passed
+    assert found.worst_angle.q in found.failing_poses()
+    doc = found.to_dict()
+    json.dumps(doc, allow_nan=False)
+    assert doc["max_angle"] == found.max_angle
+    assert doc["worst_angle"]["q"] == list(found.worst_angle.q)
+    assert doc["worst"]["max_angle"] == found.worst.max_angle
+    # the worst pose is the one of the largest normalised score among the candidates
+    score = [max(c.max_distance / study.radius, c.max_angle / 0.0014) for c in found.candidates]
+    assert score[0] == max(score)
+
+
+def test_workspace_search_without_a_limit_reports_no_angle():
+    found = find_worst_pose(ROBOT_A, samples=500, levels=2, seed=1, refine=0)
+    assert found.angle_limit is None
+    assert found.max_angle is None
+    assert found.worst_angle is None
+    assert found.worst_distance is None
+    assert all(c.max_angle is None for c in found.candidates)
+
+
+def test_accuracy_map_angle_grid_is_the_linear_rotation_bound():
+    """Oracle: check.linear_bounds().angle_worst_case (triangle bound from its own Jacobian) per cell."""
+    study = replace(ROBOT_A, max_angle=0.0014)
+    amap = accuracy_map(study, 2, 3, steps=4, bound="worst_case")
+    assert amap.angle_limit == 0.0014
+    base = np.array(amap.fixed_q)
+    for i, y in enumerate(amap.y_values):
+        for j, x in enumerate(amap.x_values):
+            q = base.copy()
+            q[1], q[2] = x, y
+            assert amap.angle_grid[i, j] == pytest.approx(linear_bounds(ROBOT_A.robot, q).angle_worst_case,
+                                                          rel=1e-12)
+    doc = amap.to_dict()
+    assert doc["max_angle"] == amap.max_angle
+    assert doc["exceeding_angle_cells"] == int(np.count_nonzero(amap.angle_grid > 0.0014))
+    plain = accuracy_map(ROBOT_A, 2, 3, steps=4, bound="worst_case")
+    assert plain.angle_grid is None
+    assert np.array_equal(plain.error_grid, amap.error_grid)
+
+
+def test_rotation_bound_holds_at_random_poses_and_deviations():
+    """Brute force: the rotation angle of random deviations in the box at random poses never
+    exceeds Σ max(|lower|, |upper|) over the rotational tolerances."""
+    rng = np.random.default_rng(4)
+    robot = ROBOT_A.robot.with_tolerances({"alpha2": (-0.001, 0.0004), "theta5": (-0.0003, 0.0002)})
+    bound = rotation_bound(robot)
+    tolerances = robot.tolerances()
+    rotational = [pid for pid in tolerances if parse_parameter_id(pid)[0] not in ("a", "d")]
+    assert bound == pytest.approx(sum(max(-tolerances[p].lower, tolerances[p].upper) for p in rotational))
+    lower, upper = joint_ranges(robot)
+    q = rng.uniform(lower, upper, (4000, robot.dof))
+    deviations = {pid: rng.choice([t.lower, t.upper], 4000) * rng.uniform(0.9, 1.0, 4000)
+                  for pid, t in tolerances.items()}
+    nominal = forward(robot, q)[:, :3, :3]
+    turned = forward(robot, q, deviations)[:, :3, :3]
+    angles = Rotation.from_matrix(np.einsum("kba,kbc->kac", nominal, turned)).magnitude()
+    assert angles.max() <= bound
+    assert angles.max() > 0.5 * bound  # not vacuous
+
+
+def test_certificate_covers_the_orientation_only_as_far_as_it_proves():
+    robot = planar_3r_robot()
+    bound = rotation_bound(robot)  # the joint tolerances of q1 and q3
+    roomy = certify_workspace(robot, 1.0, levels=2, budget=20_000, search_samples=500, refine=20,
+                              max_angle=1.5 * bound)
+    assert roomy.angle_verdict == "certified"
+    assert roomy.angle_bound == pytest.approx(bound)
+    assert roomy.verdict == roomy.position_verdict
+    line = workspace_verdict_line(roomy)
+    assert "orientation CERTIFIED" in line
+    # a planar arm's axes are parallel: its rotation error is Σ δ exactly, reached at the corners
+    tight = certify_workspace(robot, 1.0, levels=2, budget=20_000, search_samples=500, refine=20,
+                              max_angle=0.9 * bound)
+    assert tight.angle_verdict == "fails"
+    assert tight.verdict == "fails"
+    assert tight.worst_angle.max_angle == pytest.approx(bound, rel=1e-9)
+    assert tight.failing_q == tight.worst_angle.q or tight.position_verdict == "fails"
+    assert "orientation FAILS" in workspace_verdict_line(tight)
+    doc = tight.to_dict()
+    json.dumps(doc, allow_nan=False)
+    assert doc["angle_verdict"] == "fails"
+    assert doc["worst_angle"]["angle"] == tight.worst_angle.max_angle
+    none = certify_workspace(robot, 1.0, levels=2, budget=20_000, search_samples=500, refine=20)
+    assert none.angle_verdict is None
+    assert "orientation" not in workspace_verdict_line(none)
+
+
+def test_certificate_that_cannot_prove_the_angle_says_its_scope():
+    """Robot A's axes are not parallel: the angle found stays below the sum; between them UNDECIDED."""
+    robot = ROBOT_A.robot
+    bound = rotation_bound(robot)
+    cert = certify_workspace(robot, 5.0, levels=2, budget=2_000, search_samples=2_000, refine=20,
+                             max_angle=0.9999 * bound, time_limit=30)
+    found = cert.worst_angle.max_angle
+    assert found < 0.9999 * bound  # no pose reaches the sum of the tolerances
+    assert cert.angle_verdict == "undecided"
+    assert cert.verdict != "certified"
+    assert ORIENTATION_SEARCHED in workspace_verdict_line(cert)
