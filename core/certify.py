@@ -132,6 +132,8 @@ class WorkspaceCertificate:
         The largest rotation angle found at a real pose (the workspace search's), exact check.
     position_verdict : str
         The verdict of the position alone (``verdict`` without a limit).
+    angle_reason : str
+        How the orientation verdict was reached (rad; ``""`` without a limit).
     """
 
     verdict: str
@@ -154,6 +156,7 @@ class WorkspaceCertificate:
     angle_verdict: str | None = None
     worst_angle: PoseCheck | None = None
     position_verdict: str = ""
+    angle_reason: str = ""
 
     @property
     def passed(self) -> bool:
@@ -196,6 +199,7 @@ class WorkspaceCertificate:
             "angle_limit": self.angle_limit,
             "angle_bound": self.angle_bound,
             "angle_verdict": self.angle_verdict,
+            "angle_reason": self.angle_reason,
             "worst_angle": None if self.worst_angle is None else {
                 "q": list(self.worst_angle.q), "angle": self.worst_angle.max_angle,
                 "deviation": dict(self.worst_angle.worst_angle or {}),
@@ -450,12 +454,10 @@ def certify_workspace(
     orientation = _Orientation.of(robot, max_angle, angle_found, centre0, radius, levels)
     position_verdict = verdict
     verdict = orientation.combined(verdict)
-    if orientation.verdict is not None:
-        reason = f"{reason}; orientation: {orientation.reason}"
     return WorkspaceCertificate(
         verdict=verdict, radius=float(radius), upper_bound=bound, worst=worst,
         angle_limit=max_angle, angle_bound=orientation.bound, angle_verdict=orientation.verdict,
-        worst_angle=orientation.worst, position_verdict=position_verdict,
+        worst_angle=orientation.worst, position_verdict=position_verdict, angle_reason=orientation.reason,
         boxes_examined=examined, boxes_left=int(len(pending_p)), exceeding=exceeding, gap=gap,
         fixed_joints=tuple(sorted(i + 1 for i in fixed)), levels=int(levels),
         bound="corner_max" if bounder.corners else "worst_case", rho2=bounder.bounds.rho2,

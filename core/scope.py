@@ -114,8 +114,7 @@ def orientation_clause(certificate: WorkspaceCertificate, angle_unit: str = "rad
         return ""
 
     def angle(value: float | None) -> str:
-        return units.value_text(float(value or 0.0), True, angle_unit) + \
-            ("" if angle_unit == "deg" else " rad")
+        return units.value_text(float(value or 0.0), True, angle_unit)
 
     limit = angle(c.angle_limit)
     found = c.worst_angle.max_angle if c.worst_angle is not None else None

@@ -45,15 +45,17 @@ class WorkspaceRound:
     tolerances: dict[str, Tolerance]
     certificate: str | None = None
     cost: float | None = None
+    #: Largest rotation angle the round's search found, rad (None without an orientation limit).
+    worst_angle: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data (JSON types) of the round: poses, worst distance (mm), tolerances."""
+        """Plain data (JSON types) of the round: poses, worst distance (mm) and angle (rad), tolerances."""
         return {
             "round": self.round, "poses_added": self.poses_added, "survey_poses": self.survey_poses,
             "worst_q": list(self.worst_q), "worst_distance": self.worst_distance,
             "passed": self.passed, "survey_passed": self.survey_passed,
             "tolerances": tolerances_to_dict(self.tolerances),
-            "certificate": self.certificate, "cost": self.cost,
+            "certificate": self.certificate, "cost": self.cost, "worst_angle": self.worst_angle,
         }
 
 
@@ -221,7 +223,7 @@ def allocate_over_workspace(
             passed=found_passed, survey_passed=survey_passed,
             tolerances=robot.tolerances(),
             certificate=None if certificate is None else certificate.verdict,
-            cost=None if cost is None else float(cost),
+            cost=None if cost is None else float(cost), worst_angle=workspace.max_angle,
         ))
         if found_passed and (certificate is None or certificate.verdict != "fails"):
             break

@@ -19,13 +19,16 @@ from typing import TYPE_CHECKING, Any
 from robotol.app.cli.common import (
     CommandError,
     ProgressBar,
+    add_max_angle_argument,
     add_scope_arguments,
+    angle_text,
     certificate_options,
     load,
     print_json,
     save_output,
     select_study,
     study_scope,
+    with_max_angle,
 )
 from robotol.core import units
 from robotol.core.model import AllocationSettings, Project, RobotStudy, SerialRobot, Tolerance, is_angular
@@ -60,6 +63,7 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.add_argument("-o", "--output", default=None, metavar="OUT",
                         help="write the project with the resulting tolerances to OUT")
+    add_max_angle_argument(parser)
     add_scope_arguments(parser)
 
 
@@ -67,6 +71,7 @@ def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStu
     """The project, the index and study to work on, the settings with overrides, the levels."""
     project = load(args.project)
     index, study = select_study(project, args.project, args.robot)
+    study = with_max_angle(args, project, study)
     levels = args.levels if args.levels is not None else project.check.levels
     if levels < 2:
         raise CommandError(f"--levels must be >= 2, got {levels}")
@@ -122,7 +127,7 @@ def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str
     else:
         print(text(study, settings, result, project.display.angle_unit))
         if loop is not None:
-            print(format_workspace_rounds(loop, len(study.poses)))
+            print(format_workspace_rounds(loop, len(study.poses), project.display.angle_unit))
         if args.output:
             print(f"Wrote {args.output}")
     return 0 if passed else 1
@@ -155,26 +160,37 @@ def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, 
             "verdict": "fails", "upper_bound": None, "screened": loop.workspace.screened,
             "exceeding": loop.workspace.exceeding, "radius": loop.study.radius,
             "worst": {"q": list(worst.q), "distance": worst.max_distance, "deviation": dict(worst.worst),
-                      "outside": worst.outside, "combinations": worst.combinations},
+                      "outside": worst.outside, "combinations": worst.combinations,
+                      "angle": worst.max_angle},
+            "angle_limit": loop.workspace.angle_limit,
             "reason": f"the workspace search still finds a failing pose after {len(loop.rounds)} rounds",
         }
     return doc
 
 
-def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int) -> str:
-    """The cutting-plane rounds and the workspace verdict as text."""
+def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int, angle_unit: str = "rad") -> str:
+    """The cutting-plane rounds and the workspace verdict as text (angles in ``angle_unit``)."""
     from robotol.core.scope import workspace_verdict_line
 
+    limited = loop.workspace.angle_limit is not None
+    symbol = units.angle_symbol(angle_unit)
+    angle_head = f" {'worst angle [' + symbol + ']':>16}" if limited else ""
     lines = ["", f"Workspace rounds (cutting planes; {given} survey poses given):",
-             f"{'round':>5} {'poses':>5} {'worst found [mm]':>16} {'search':>6} {'certificate':>11}"]
+             f"{'round':>5} {'poses':>5} {'worst found [mm]':>16}{angle_head} {'search':>6} "
+             f"{'certificate':>11}"]
     for r in loop.rounds:
-        lines.append(f"{r.round:>5} {r.survey_poses:>5} {r.worst_distance:>16.6f} "
+        angle = f" {units.number(units.to_shown(r.worst_angle or 0.0, True, angle_unit)):>16}" \
+            if limited else ""
+        lines.append(f"{r.round:>5} {r.survey_poses:>5} {r.worst_distance:>16.6f}{angle} "
                      f"{'pass' if r.passed else 'FAIL':>6} {r.certificate or '-':>11}")
     if loop.certificate is not None:
-        lines.append("Workspace verdict: " + workspace_verdict_line(loop.certificate))
+        lines.append("Workspace verdict: " + workspace_verdict_line(loop.certificate, angle_unit))
     else:
+        angle = "" if not limited else \
+            f" and {angle_text(loop.workspace.max_angle, angle_unit)} (limit " \
+            f"{angle_text(loop.workspace.angle_limit, angle_unit)})"
         lines.append(f"Workspace verdict: FAILS over the workspace (joint ranges): the search still finds "
-                     f"{loop.workspace.max_distance:.6f} mm after {len(loop.rounds)} rounds")
+                     f"{loop.workspace.max_distance:.6f} mm{angle} after {len(loop.rounds)} rounds")
     lines.append(f"Verdict (survey poses and workspace): {'PASS' if loop.passed else 'FAIL'}")
     return "\n".join(lines)
 
@@ -200,7 +216,10 @@ def format_report(study: RobotStudy, settings: AllocationSettings, result: Alloc
     """The allocation as a readable table (angles in ``angle_unit``)."""
     robot = study.robot
     lines = [
-        f"Robot {robot.name}: first allocation, r = {study.radius:g} mm, links {settings.link_share:g}·r, "
+        f"Robot {robot.name}: first allocation, r = {study.radius:g} mm"
+        + ("" if study.max_angle is None else
+           f", orientation limit {angle_text(study.max_angle, angle_unit)}")
+        + f", links {settings.link_share:g}·r, "
         f"joints {1 - settings.link_share:g}·r; cost Σ c·size^{settings.cost_exponent:g}/width",
         "",
         f"{'param':<7} {'nominal':>10} {'GRG optimum':>14} {'allocated':>18} {'rounding':>10}",
@@ -223,17 +242,24 @@ def format_report(study: RobotStudy, settings: AllocationSettings, result: Alloc
         if group is None:
             continue
         solver = group.optimum.result
+        turned = "" if group.angle_share is None else \
+            f", rotation {angle_text(group.max_angle, angle_unit)} of " \
+            f"{angle_text(group.angle_share, angle_unit)}"
         lines.append(
             f"{group.name.capitalize()} group: GRG {'converged' if solver.success else 'did not converge'} "
             f"in {solver.nit} iterations; exact worst case alone {group.max_distance:.6f} mm of "
-            f"{group.share:g} mm" + (f" (scaled by {group.factor:.4g})" if group.factor < 1 else ""))
+            f"{group.share:g} mm{turned}" + (f" (scaled by {group.factor:.4g})" if group.factor < 1 else ""))
         lines += [f"  note: {n}" for n in group.notes]
     check = result.check
     outside = check.outside
     lines += [
         f"Combined exact check: {check.combinations:,} combinations at {len(check.poses)} poses, "
         f"largest distance {check.max_distance:.6f} mm at pose {check.worst_pose + 1}, "
-        f"{outside:,} outside r",
+        f"{outside:,} outside r" + ("" if check.angle_limit is None else " or beyond the orientation limit"),
+        *([] if check.angle_limit is None or check.worst_angle_pose is None else [
+            f"Largest angle {angle_text(check.max_angle, angle_unit)} (limit "
+            f"{angle_text(check.angle_limit, angle_unit)}) at pose {check.worst_angle_pose + 1}, "
+            f"{check.outside_angle or 0:,} combinations beyond it"]),
         f"Cost: {result.cost:.6g}",
         f"Verdict: {'PASS' if result.passed else 'FAIL'} {survey_phrase(len(check.poses))}"
         + ("" if result.passed else " (run autofix)"),

@@ -9,6 +9,8 @@ import functools
 from typing import TYPE_CHECKING
 
 from robotol.app.cli.allocate import add_common_arguments, format_tolerances, run_and_report
+from robotol.app.cli.common import angle_text
+from robotol.core import units
 from robotol.core.model import AllocationSettings, RobotStudy
 from robotol.core.scope import survey_phrase
 
@@ -38,21 +40,31 @@ def run(args: argparse.Namespace) -> int:
 def format_report(study: RobotStudy, settings: AllocationSettings, result: AutofixResult,
                   angle_unit: str = "deg") -> str:
     """The auto-fix steps and the final set as a readable table (angles in ``angle_unit``)."""
+    limited = study.max_angle is not None
+    symbol = units.angle_symbol(angle_unit)
     lines = [
-        f"Robot {study.robot.name}: auto-fix, r = {study.radius:g} mm",
+        f"Robot {study.robot.name}: auto-fix, r = {study.radius:g} mm"
+        + (f", orientation limit {angle_text(study.max_angle, angle_unit)}" if limited else ""),
         "",
-        f"{'step':>4}  {'action':<7} {'max dist [mm]':>13} {'outside':>9} {'verdict':<7}  "
-        f"{'cost':>9}  changed",
+        f"{'step':>4}  {'action':<7} {'max dist [mm]':>13} "
+        + (f"{'max angle [' + symbol + ']':>16} " if limited else "")
+        + f"{'outside':>9} {'verdict':<7}  {'cost':>9}  changed",
     ]
     for step in result.steps:
         changed = ", ".join(step.changed) if len(step.changed) <= 6 else f"{len(step.changed)} parameters"
+        angle = f"{units.number(units.to_shown(step.max_angle or 0.0, True, angle_unit)):>16} " \
+            if limited else ""
         lines.append(
-            f"{step.index:>4}  {step.action:<7} {step.max_distance:>13.6f} {step.outside:>9,} "
+            f"{step.index:>4}  {step.action:<7} {step.max_distance:>13.6f} {angle}{step.outside:>9,} "
             f"{'pass' if step.passed else 'FAIL':<7}  {step.cost:>9.5g}  {changed}"
             + (f"  ({step.note})" if step.note else ""))
     lines += ["", "Final tolerances:", *format_tolerances(study.robot, result.tolerances, angle_unit), ""]
+    check = result.check
     lines += [
         f"Largest distance {result.check.max_distance:.6f} mm at pose {result.check.worst_pose + 1}",
+        *([] if check.angle_limit is None or check.worst_angle_pose is None else [
+            f"Largest angle {angle_text(check.max_angle, angle_unit)} (limit "
+            f"{angle_text(check.angle_limit, angle_unit)}) at pose {check.worst_angle_pose + 1}"]),
         f"Cost {result.cost_before:.6g} -> {result.cost_after:.6g}",
         f"Verdict: {'PASS' if result.passed else 'FAIL'} {survey_phrase(len(result.check.poses))} — "
         f"{result.message}",

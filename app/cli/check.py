@@ -24,18 +24,20 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from robotol.app.cli.common import (
     CommandError,
     ProgressBar,
+    add_max_angle_argument,
     add_scope_arguments,
+    angle_text,
     certificate_options,
     load,
     print_json,
     select_study,
     study_scope,
+    with_max_angle,
 )
 from robotol.core import units
 from robotol.core.model import SerialRobot, is_angular
@@ -56,9 +58,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--levels", type=int, default=None,
                         help="levels per toleranced parameter (2 = corners, 3 = the paper's)")
     parser.add_argument("--robot", default=None, help="robot of the project to check (default: first)")
-    parser.add_argument("--max-angle", type=float, default=None, metavar="A",
-                        help="orientation limit: the largest permitted rotation of the tool frame, in "
-                             "the project's angle unit (overrides the robot's limit)")
+    add_max_angle_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.add_argument("--workspace", action="store_true",
                         help="also search the joint ranges for the worst pose (screen, exact check, refine)")
@@ -75,16 +75,7 @@ def run(args: argparse.Namespace) -> int:
 
     project = load(args.project)
     _, study = select_study(project, args.project, args.robot)
-    if args.max_angle is not None:
-        unit = project.display.angle_unit
-        if not 0 < units.from_shown(args.max_angle, True, unit) <= math.pi:
-            raise CommandError(f"--max-angle must be > 0 and at most {units.value_text(math.pi, True, unit)} "
-                               f"(in the project's angle unit, {units.angle_symbol(unit)}), "
-                               f"got {args.max_angle:g}")
-        try:
-            study = replace(study, max_angle=units.from_shown(args.max_angle, True, unit))
-        except ValueError as exc:
-            raise CommandError(f"--max-angle {args.max_angle:g} {units.angle_symbol(unit)}: {exc}") from None
+    study = with_max_angle(args, project, study)
     scope = study_scope(args, project, study)
     budget, time_limit = certificate_options(args)
     levels = args.levels if args.levels is not None else project.check.levels
@@ -137,12 +128,14 @@ def run(args: argparse.Namespace) -> int:
             print(format_box_gap(gaps))
         if workspace is not None:
             print()
-            print(format_workspace(workspace))
+            print(format_workspace(workspace, project.display.angle_unit))
         if certificate is not None:
-            print(format_certificate(certificate, passed))
-        if result.angle_limit is not None and (gaps or certificate is not None):
-            print("(The orientation limit is checked at the grid's combinations at the survey poses; "
-                  "the box and workspace lines cover the position only.)")
+            print(format_certificate(certificate, passed, project.display.angle_unit))
+        if result.angle_limit is not None and gaps:
+            print("(The orientation limit is checked at the grid's combinations at the survey poses"
+                  + ("" if workspace is None and certificate is None else
+                     " and by the workspace lines, which say how far they prove it")
+                  + "; the box line covers the position only.)")
     if result.nothing_to_verify:
         return EXIT_NOTHING_TO_VERIFY
     return 0 if passed else 1
@@ -230,11 +223,30 @@ def _worst_deviation(pid: str, value: float, angle_unit: str, robot: SerialRobot
     return f"{pid} {shown}{symbol}" if symbol == "°" else f"{pid} {shown} {symbol}"
 
 
-def format_workspace(workspace: WorkspaceResult) -> str:
-    """The workspace search as readable lines."""
+def format_workspace(workspace: WorkspaceResult, angle_unit: str = "deg") -> str:
+    """The workspace search as readable lines (with an orientation limit: the worst angle too)."""
     worst = workspace.worst
     q = " ".join(f"{math.degrees(v):7.2f}" for v in worst.q)
     bound = "corner" if workspace.bound == "corner_max" else "triangle"
+    if workspace.angle_limit is not None and workspace.worst_angle is not None:
+        turned = workspace.worst_angle
+        q_angle = " ".join(f"{math.degrees(v):7.2f}" for v in turned.q)
+        limit = angle_text(workspace.angle_limit, angle_unit)
+        return "\n".join([
+            f"Workspace: {workspace.screened:,} random poses over the joint ranges screened by the linear "
+            f"{bound} bounds of the distance and the rotation angle, score max(distance/r, "
+            f"angle/limit) (seed {workspace.seed}); {workspace.exceeding:,} exceed a limit by them",
+            f"Largest distance found {workspace.max_distance:.6f} mm (r = {workspace.radius:g} mm) at "
+            f"q [deg] {' '.join(f'{math.degrees(v):7.2f}' for v in workspace.worst_distance.q)}"
+            if workspace.worst_distance is not None else "",
+            f"Largest angle found {angle_text(workspace.max_angle, angle_unit)} (limit {limit}) at "
+            f"q [deg] {q_angle} ({turned.outside_angle or 0:,} of {turned.combinations:,} "
+            f"combinations beyond the limit, {workspace.levels} levels)",
+            f"Worst pose by the score [deg] {q}",
+            "Workspace search: " + ("no pose beyond r or the orientation limit found (searched, not "
+                                    "certified; --scope workspace certifies)" if workspace.passed else
+                                    "FAIL — a pose beyond r or the orientation limit"),
+        ])
     return "\n".join([
         f"Workspace: {workspace.screened:,} random poses over the joint ranges screened by the linear "
         f"{bound} bound (seed {workspace.seed}); {workspace.exceeding:,} exceed r by it "
@@ -258,11 +270,11 @@ def format_box_gap(gaps: list[GridGap]) -> str:
                "the box is not proven inside r at every survey pose"))
 
 
-def format_certificate(certificate: WorkspaceCertificate, passed: bool) -> str:
-    """The workspace verdict and the combined one."""
+def format_certificate(certificate: WorkspaceCertificate, passed: bool, angle_unit: str = "rad") -> str:
+    """The workspace verdict and the combined one (angles in ``angle_unit``)."""
     from robotol.core.scope import workspace_verdict_line
 
     return "\n".join([
-        "Workspace verdict: " + workspace_verdict_line(certificate),
+        "Workspace verdict: " + workspace_verdict_line(certificate, angle_unit),
         f"Verdict (survey poses and workspace): {'PASS' if passed else 'FAIL'}",
     ])

@@ -118,3 +118,37 @@ class ProgressBar:
                 sys.stderr.write("\n")
             sys.stderr.flush()
         return True
+
+
+def add_max_angle_argument(parser: argparse.ArgumentParser) -> None:
+    """``--max-angle A``: the orientation limit in the project's angle unit (overrides the robot's)."""
+    parser.add_argument("--max-angle", type=float, default=None, metavar="A",
+                        help="orientation limit: the largest permitted rotation of the tool frame, in "
+                             "the project's angle unit (overrides the robot's limit)")
+
+
+def with_max_angle(args: argparse.Namespace, project: Project, study: RobotStudy) -> RobotStudy:
+    """``study`` with ``--max-angle`` (read in the project's angle unit) if given, else as it is."""
+    import math
+    from dataclasses import replace
+
+    from robotol.core import units
+
+    value = getattr(args, "max_angle", None)
+    if value is None:
+        return study
+    unit = project.display.angle_unit
+    if not 0 < units.from_shown(value, True, unit) <= math.pi:
+        raise CommandError(f"--max-angle must be > 0 and at most {units.value_text(math.pi, True, unit)} "
+                           f"(in the project's angle unit, {units.angle_symbol(unit)}), got {value:g}")
+    try:
+        return replace(study, max_angle=units.from_shown(value, True, unit))
+    except ValueError as exc:
+        raise CommandError(f"--max-angle {value:g} {units.angle_symbol(unit)}: {exc}") from None
+
+
+def angle_text(value: float | None, angle_unit: str) -> str:
+    """An angle (rad) in the project's unit with its symbol: ``"0.0859437°"``, ``"0.0015 rad"``."""
+    from robotol.core import units
+
+    return units.value_text(float(value or 0.0), True, angle_unit)
