@@ -16,7 +16,7 @@ Units: mm and rad (prismatic joint values in mm).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import robotol.core.allocation
@@ -45,15 +45,17 @@ class WorkspaceRound:
     tolerances: dict[str, Tolerance]
     certificate: str | None = None
     cost: float | None = None
+    #: Largest rotation angle the round's search found, rad (None without an orientation limit).
+    worst_angle: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data (JSON types) of the round: poses, worst distance (mm), tolerances."""
+        """Plain data (JSON types) of the round: poses, worst distance (mm) and angle (rad), tolerances."""
         return {
             "round": self.round, "poses_added": self.poses_added, "survey_poses": self.survey_poses,
             "worst_q": list(self.worst_q), "worst_distance": self.worst_distance,
             "passed": self.passed, "survey_passed": self.survey_passed,
             "tolerances": tolerances_to_dict(self.tolerances),
-            "certificate": self.certificate, "cost": self.cost,
+            "certificate": self.certificate, "cost": self.cost, "worst_angle": self.worst_angle,
         }
 
 
@@ -212,7 +214,7 @@ def allocate_over_workspace(
             from robotol.core.certify import DEFAULT_BUDGET, certify_workspace
 
             certificate = certify_workspace(
-                robot, current.radius, levels=levels,
+                robot, current.radius, levels=levels, max_angle=current.max_angle,
                 budget=DEFAULT_BUDGET if budget is None else budget, time_limit=time_limit)
         cost = getattr(allocation, "cost", getattr(allocation, "cost_after", None))
         history.append(WorkspaceRound(
@@ -221,13 +223,13 @@ def allocate_over_workspace(
             passed=found_passed, survey_passed=survey_passed,
             tolerances=robot.tolerances(),
             certificate=None if certificate is None else certificate.verdict,
-            cost=None if cost is None else float(cost),
+            cost=None if cost is None else float(cost), worst_angle=workspace.max_angle,
         ))
         if found_passed and (certificate is None or certificate.verdict != "fails"):
             break
         known = set(current.poses)
         if certificate is not None:  # the certificate's failing pose is the cut
-            new = [tuple(float(v) for v in certificate.worst.q)]
+            new = [tuple(float(v) for v in certificate.failing_q)]
             new = [q for q in new if q not in known]
         else:
             new = [q for q in workspace.failing_poses() if q not in known][:add_per_round]
@@ -236,7 +238,7 @@ def allocate_over_workspace(
         added = len(new)
         # The poses are added to the original study (its starting tolerances), so every round
         # solves the same problem with more survey poses: a cutting-plane loop.
-        current = RobotStudy(study.robot, study.radius, current.poses + tuple(new))
+        current = replace(study, poses=current.poses + tuple(new))
     assert workspace is not None  # rounds >= 1
     report(progress, 1000, 1000)  # the loop may stop before its last round
     return WorkspaceAllocationResult(
