@@ -210,7 +210,8 @@ def run(args: argparse.Namespace) -> int:
             from robotol.core.scope import workspace_verdict_line
 
             certificates = _certificates(args, project, levels) if not args.no_results else {}
-            notes = [(f"workspace {name}", workspace_verdict_line(c)) for name, c in certificates.items()]
+            unit = project.display.angle_unit
+            notes = [(f"workspace {name}", workspace_verdict_line(c, unit)) for name, c in certificates.items()]
             try:
                 written = check_and_export(
                     project, out, levels=levels, results=not args.no_results, workspace=workspace,
@@ -231,7 +232,8 @@ def run(args: argparse.Namespace) -> int:
             if kept:
                 print(f"kept your {kept}")
             for name, certificate in certificates.items():
-                print(f"workspace {name}: {workspace_verdict_line(certificate)}")
+                line = workspace_verdict_line(certificate, project.display.angle_unit)
+                print(f"workspace {name}: {line}")
             return _scope_verdicts(args, project, written.checks, levels, certify=False)
     except (ValueError, OSError, RoboTolError) as exc:
         from robotol.core.io.excel_merge import WorkbookMergeError
@@ -345,5 +347,6 @@ def _scope_verdicts(args: argparse.Namespace, project: Project,
             if not check.nothing_to_verify:
                 certificate = certify_study(project.study(check.robot), levels=levels, budget=budget,
                                             time_limit=time_limit)
-                print(f"workspace {check.robot}: {workspace_verdict_line(certificate)}")
+                print(f"workspace {check.robot}: "
+                      f"{workspace_verdict_line(certificate, project.display.angle_unit)}")
     return EXIT_NOTHING_TO_VERIFY if nothing else 0

@@ -87,7 +87,7 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     blocks += tolerance_blocks(final, project, prior)
     blocks += verification_blocks(check, project.display.angle_unit)
     if certificate is not None:
-        blocks += workspace_blocks(certificate)
+        blocks += workspace_blocks(certificate, project.display.angle_unit)
     if not check.nothing_to_verify:
         blocks += drawing_blocks(final_study, project, levels)
         if options.plots:
@@ -120,10 +120,11 @@ def _solve(job: Any, study: RobotStudy, project: Project, levels: int, scope: st
                                    caption="Cutting-plane rounds over the workspace.", align="rrrl")]
 
 
-def workspace_blocks(certificate: WorkspaceCertificate) -> list[Block]:
-    """The workspace certificate's verdict: CERTIFIED, FAILS at a pose, or UNDECIDED with its gap."""
+def workspace_blocks(certificate: WorkspaceCertificate, angle_unit: str = "deg") -> list[Block]:
+    """The workspace certificate's verdict: CERTIFIED, FAILS at a pose, or UNDECIDED with its gap
+    (and the orientation's, angles in ``angle_unit``)."""
     c = certificate
-    text = (workspace_verdict_line(c) + ". "
+    text = (workspace_verdict_line(c, angle_unit) + ". "
             + ("The bound holds for every pose in the joint ranges and every deviation in the "
                "continuous tolerance box (branch and bound over boxes of poses with a rigorous bound "
                "on each)." if c.verdict == "certified" else
