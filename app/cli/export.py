@@ -211,7 +211,8 @@ def run(args: argparse.Namespace) -> int:
 
             certificates = _certificates(args, project, levels) if not args.no_results else {}
             unit = project.display.angle_unit
-            notes = [(f"workspace {name}", workspace_verdict_line(c, unit)) for name, c in certificates.items()]
+            notes = [(f"workspace {name}", workspace_verdict_line(c, unit))
+                     for name, c in certificates.items()]
             try:
                 written = check_and_export(
                     project, out, levels=levels, results=not args.no_results, workspace=workspace,
