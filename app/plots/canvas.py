@@ -9,7 +9,10 @@ touches once the canvas is built:
 * :meth:`MplCanvas.update_figure` queues ``build(figure)`` — panels create and
   update their artists there, with the Qt-free builders of
   :mod:`robotol.app.plots.draw`; the builds run in order, then the figure is
-  rendered once (builds queued meanwhile coalesce into one render);
+  rendered once (builds queued meanwhile coalesce into one render); they are
+  handed to the render thread by a posted event below the window's repaint
+  (:data:`SUBMIT_PRIORITY`): a model reset repaints its table before matplotlib
+  competes with it for the GIL (each cell's ``data()`` needs it);
 * :meth:`MplCanvas.draw_idle` renders again without a change (the palette changed);
 * the RGBA buffer comes back as a ``QImage``, painted scaled to the widget; a
   resize re-renders at the new size after :data:`RESIZE_DEBOUNCE_MS`;
@@ -57,6 +60,11 @@ EXPORT_FORMATS = ("png", "svg", "pdf")
 RESIZE_DEBOUNCE_MS = 120
 #: Longest wait of :meth:`MplCanvas.wait_idle` by default, s.
 WAIT_TIMEOUT_S = 30.0
+#: The posted event that hands a canvas's queued builds to the render thread.
+SUBMIT_EVENT = QEvent.Type(QEvent.registerEventType())
+#: Its priority: below ``Qt.LowEventPriority``, the window's repaint (``UpdateRequest``), so
+#: the GUI thread paints what changed before the render thread competes with it for the GIL.
+SUBMIT_PRIORITY = int(Qt.EventPriority.LowEventPriority.value) - 1
 
 Build = Callable[[Figure], Any]
 
@@ -164,14 +172,18 @@ class _FigureRenderer:
 
     # ---- GUI thread
 
-    def request(self, build: Build | None, *, render: bool) -> None:
+    def request(self, build: Build | None, *, render: bool) -> bool:
+        """Queue ``build`` (and a render); True when the caller must :meth:`submit` this renderer."""
         with self.state:
             if build is not None:
                 self.builds.append(build)
             self.render_wanted = self.render_wanted or render
             if self.queued or self.paused:
-                return
+                return False
             self.queued = True
+        return True
+
+    def submit(self) -> None:
         render_thread().submit(self)
 
     def idle(self) -> bool:
@@ -303,6 +315,7 @@ class MplCanvas(QWidget):
         self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
         self.canvas = FigureCanvasAgg(self.figure)
         self._renderer = _FigureRenderer(self.figure, self)
+        self._submit_posted = False
         self._shown_generation = 0
         self._render_owed = True
         #: Images put on screen (for tests and the benchmark).
@@ -377,6 +390,7 @@ class MplCanvas(QWidget):
 
     def wait_idle(self, timeout: float = WAIT_TIMEOUT_S) -> None:
         """Block until the queued builds and render are done (tests, export); re-raise a build's error."""
+        self._submit_now()
         if not self._renderer.wait_idle(timeout):
             raise TimeoutError(f"the figure was not rendered within {timeout:g} s")
         error, self._renderer.error = self._renderer.error, None
@@ -439,6 +453,12 @@ class MplCanvas(QWidget):
 
     # ---- Qt events
 
+    def event(self, event: QEvent) -> bool:
+        if event.type() == SUBMIT_EVENT:
+            self._submit_now()
+            return True
+        return super().event(event)
+
     def changeEvent(self, event: QEvent) -> None:
         if event.type() in (QEvent.Type.PaletteChange, QEvent.Type.ApplicationPaletteChange):
             self.draw_idle()
@@ -462,7 +482,15 @@ class MplCanvas(QWidget):
             with renderer.state:
                 renderer.size = (self.image.width(), self.image.height())
                 renderer.ratio = float(self.image.devicePixelRatioF())
-        renderer.request(build, render=visible)
+        if renderer.request(build, render=visible) and not self._submit_posted:
+            # Submitted once the window has repainted (see SUBMIT_PRIORITY).
+            self._submit_posted = True
+            QCoreApplication.postEvent(self, QEvent(SUBMIT_EVENT), SUBMIT_PRIORITY)
+
+    def _submit_now(self) -> None:
+        if self._submit_posted:
+            self._submit_posted = False
+            self._renderer.submit()
 
     def _on_resized(self) -> None:
         if self.isVisible():

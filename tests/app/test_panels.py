@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import threading
+import time
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
@@ -41,6 +42,14 @@ def results_panel(qapp, failing_check):
     panel.show()
     for _ in range(20):
         qapp.processEvents()
+    # The first renders settle (the resize debounce, then the render thread) before a test counts draws.
+    canvases = (panel.sphere_canvas, panel.histogram_canvas, panel.contributions_canvas)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and not all(
+            c.idle and not c._resize_timer.isActive() for c in canvases):
+        qapp.processEvents()
+        time.sleep(0.005)
+    qapp.processEvents()
     yield panel
     panel.close()
     panel.deleteLater()

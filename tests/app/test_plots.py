@@ -322,6 +322,44 @@ def test_a_resize_renders_again_once_at_the_new_size(qtbot):
     assert _red_pixels(image) > 20
 
 
+def test_builds_reach_the_render_thread_only_after_the_window_has_repainted(qtbot):
+    """A result's table repaint never competes with its plots' render for the GIL (issue 15 item 7)."""
+    import time
+
+    from PySide6.QtWidgets import QWidget
+
+    from robotol.app.plots.canvas import MplCanvas
+
+    events: list[str] = []
+
+    class Table(QWidget):
+        def paintEvent(self, event):
+            events.append("paint")
+
+    table = Table()
+    qtbot.addWidget(table)
+    table.resize(200, 100)
+    table.show()
+    canvas = MplCanvas(toolbar=False)
+    qtbot.addWidget(canvas)
+    canvas.resize(400, 300)
+    canvas.show()
+    qtbot.waitUntil(lambda: canvas.rendered_count == 1 and canvas.idle, timeout=10_000)
+    qtbot.wait(50)
+    events.clear()
+    table.update()  # as a model reset does, before the panel updates its plots
+    canvas.update_figure(lambda figure: events.append("build"))  # appended in the render thread
+    time.sleep(0.1)  # the render thread is free to run anything it was handed
+    assert events == []
+    assert not canvas.idle
+    qtbot.waitUntil(lambda: canvas.rendered_count == 2 and canvas.idle, timeout=10_000)
+    assert events == ["paint", "build"]
+    # wait_idle hands over builds still waiting for the repaint (no deadlock in tests or export).
+    canvas.update_figure(lambda figure: events.append("built at once"))
+    canvas.wait_idle(timeout=10)
+    assert events[-1] == "built at once"
+
+
 # ---- Dark palette (issue 17 item 5)
 
 
