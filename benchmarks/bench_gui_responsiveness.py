@@ -11,8 +11,10 @@ between two of its ticks is the longest freeze a user would feel. Measured:
 
 and, first, (0) the idle window: the gaps a loaded machine causes by itself.
 
-Run ``QT_QPA_PLATFORM=offscreen python benchmarks/bench_gui_responsiveness.py``
-(``--samples N`` for the workspace screen). Prints one line per scenario.
+Run ``python benchmarks/bench_gui_responsiveness.py`` (``--samples N`` for the
+workspace screen); it draws on the X server of ``$DISPLAY`` (xcb) when there is
+one, e.g. ``xvfb-run -a -s "-screen 0 1600x1000x24" python benchmarks/...``, else
+offscreen; ``QT_QPA_PLATFORM`` overrides. Prints the platform, then one line per scenario.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import sys
 import time
 from collections.abc import Callable
 
-os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+os.environ.setdefault("QT_QPA_PLATFORM", "xcb" if os.environ.get("DISPLAY") else "offscreen")
 if "--blas-threads" not in sys.argv:  # as `robotol` sets it for the window (robotol.app.cli)
     for _variable in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(_variable, "1")
@@ -110,6 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     from robotol.app.workers import freeze_startup_objects
 
     freeze_startup_objects()  # as run_gui does a few seconds after the window opens
+    print(f"platform {app.platformName()}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"{'scenario':<44} {'longest gap':>12}  notes")
     heart.reset()
     spin_until(lambda: True, settle_s=2.0)
