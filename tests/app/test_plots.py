@@ -360,6 +360,20 @@ def test_builds_reach_the_render_thread_only_after_the_window_has_repainted(qtbo
     assert events[-1] == "built at once"
 
 
+def test_the_render_thread_lets_the_gui_thread_have_the_gil_within_a_millisecond(qtbot):
+    import sys
+
+    from robotol.app.plots.canvas import GIL_SWITCH_INTERVAL_S, MplCanvas, render_thread
+
+    canvas = MplCanvas(toolbar=False)
+    qtbot.addWidget(canvas)
+    canvas.update_figure(lambda figure: figure.add_subplot())
+    canvas.wait_idle()
+    assert render_thread().ident is not None
+    assert GIL_SWITCH_INTERVAL_S <= 0.001
+    assert sys.getswitchinterval() <= GIL_SWITCH_INTERVAL_S + 1e-9
+
+
 # ---- Dark palette (issue 17 item 5)
 
 
