@@ -178,7 +178,9 @@ def format_report(result: CheckResult, angle_unit: str = "deg", robot: SerialRob
     for k, pose in enumerate(result.poses, start=1):
         q = " ".join(f"{units.to_shown(v, True, angle_unit):7.{2 if angle_unit == 'deg' else 4}f}"
                      for v in pose.q)
-        angle = f"{units.number(units.to_shown(pose.max_angle, True, angle_unit)):>16} " \
+        # Fixed decimals keep the column aligned: 1e-6° or 1e-8 rad (about 0.02 µm at 1 m).
+        decimals = 6 if angle_unit == "deg" else 8
+        angle = f"{units.to_shown(pose.max_angle, True, angle_unit):>16.{decimals}f} " \
             if pose.max_angle is not None else ""
         lines.append(
             f"{k:>4}  {q:<44} {pose.combinations:>12,} {pose.max_distance:>13.6f} {angle}"
