@@ -314,7 +314,9 @@ class WorkspacePanel(QWidget):
             widget.setEnabled(enabled)
 
     def _fill_joint_combos(self, study: RobotStudy) -> None:
-        names = [f"q{j} ({joint.joint_type})" for j, joint in enumerate(study.robot.joints, start=1)]
+        # Short enough for the combo at 1024 px; a prismatic joint is told by its unit.
+        names = [f"q{j}" + (" [mm]" if joint.joint_type == "prismatic" else "")
+                 for j, joint in enumerate(study.robot.joints, start=1)]
         joint_x, joint_y = default_map_joints(study.robot.dof)
         for combo, joint in ((self.joint_x, joint_x), (self.joint_y, joint_y)):
             combo.blockSignals(True)

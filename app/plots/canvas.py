@@ -85,6 +85,14 @@ class RenderThread:
     def __init__(self) -> None:
         sys.setswitchinterval(min(sys.getswitchinterval(), GIL_SWITCH_INTERVAL_S))
         self._queue: queue.SimpleQueue[_FigureRenderer] = queue.SimpleQueue()
+        self._lock = threading.Lock()
+        self._busy = False
+        #: What the thread is done with (the builds it ran, their renderers): the GUI thread drops
+        #: these references (:meth:`release_spent`), so that when a build's closure held the last
+        #: reference of a widget (a panel's bound method), the widget is destroyed in the GUI
+        #: thread; destroyed here, it crashed the GUI thread (a segfault in CI).
+        self._spent: list[Any] = []
+        self._delivery: _Delivery | None = None
         self._thread = threading.Thread(target=self._run, name="robotol-render", daemon=True)
         self._thread.start()
 
@@ -94,11 +102,33 @@ class RenderThread:
         return self._thread.ident
 
     def submit(self, renderer: _FigureRenderer) -> None:
+        self._delivery = renderer.delivery
         self._queue.put(renderer)
+
+    def release_spent(self) -> None:
+        """Drop, in the calling (GUI) thread, what the render thread is done with; not while it works."""
+        with self._lock:
+            if self._busy:
+                return  # it will ask again when idle (sig_idle)
+            spent, self._spent = self._spent, []
+        del spent
 
     def _run(self) -> None:
         while True:
-            self._queue.get().process()
+            renderer = self._queue.get()
+            with self._lock:
+                self._busy = True
+            renderer.process(self._spent)
+            self._spent.append(renderer)
+            del renderer  # never the last reference: _spent holds one until the GUI thread drops it
+            with self._lock:
+                self._busy = False
+            delivery = self._delivery
+            if delivery is not None:
+                try:
+                    delivery.sig_idle.emit()
+                except RuntimeError:  # the application is gone (the process exits)
+                    pass
 
 
 _render_thread: RenderThread | None = None
@@ -124,10 +154,17 @@ class _Delivery(QObject):
 
     sig_rendered = Signal(object, object, int)
     """``(renderer, QImage, generation)``."""
+    sig_idle = Signal()
+    """The render thread finished a renderer: release what it is done with (in the GUI thread)."""
 
     def __init__(self, parent: QObject | None) -> None:
         super().__init__(parent)
         self.sig_rendered.connect(self._deliver, Qt.ConnectionType.QueuedConnection)
+        self.sig_idle.connect(self._release, Qt.ConnectionType.QueuedConnection)
+
+    @Slot()
+    def _release(self) -> None:
+        render_thread().release_spent()
 
     @Slot(object, object, int)
     def _deliver(self, renderer: _FigureRenderer, image: QImage, generation: int) -> None:
@@ -204,12 +241,14 @@ class _FigureRenderer:
 
     # ---- Render thread
 
-    def process(self) -> None:
+    def process(self, spent: list[Any]) -> None:
+        """Run the queued builds, then render; ``spent`` keeps the builds (see RenderThread._spent)."""
         with self.state:
             self.queued = False
             if self.paused:
                 return
             builds, self.builds = self.builds, []
+            spent.append(builds)
             render, self.render_wanted = self.render_wanted, False
             size, ratio, theme = self.size, self.ratio, dict(self.theme)
             self.busy = True

@@ -302,6 +302,36 @@ def test_figures_are_built_and_rendered_off_the_gui_thread(qtbot):
     assert _red_pixels(image) > 20  # the line is in the image on screen
 
 
+def test_what_a_build_captured_is_released_in_the_gui_thread(qtbot):
+    """A build's closure may hold the last reference of a panel; the render thread never drops it."""
+    import gc
+    import threading
+
+    from PySide6.QtWidgets import QApplication
+
+    from robotol.app.plots.canvas import MplCanvas
+
+    released_in = []
+
+    class Captured:  # stands for a panel (a Python-owned QWidget) that a bound-method build holds
+        def __del__(self):
+            released_in.append(threading.get_ident())
+
+    canvas = MplCanvas(toolbar=False)
+    qtbot.addWidget(canvas)
+    canvas.resize(300, 200)
+    canvas.show()
+    for _ in range(5):
+        captured = Captured()
+        canvas.update_figure(lambda figure, held=captured: figure.clear())
+        del captured  # now only the queued build holds it
+        canvas.wait_idle()
+    qtbot.waitUntil(lambda: len(released_in) == 5, timeout=10_000)
+    QApplication.processEvents()
+    gc.collect()
+    assert released_in == [threading.main_thread().ident] * 5
+
+
 def test_a_resize_renders_again_once_at_the_new_size(qtbot):
     from robotol.app.plots.canvas import MplCanvas
 
