@@ -263,6 +263,7 @@ class _FigureRenderer:
                 if render and size[0] > 0 and size[1] > 0:
                     image = self._render(size, ratio)
         except Exception as exc:  # noqa: BLE001 - kept for wait_idle and printed, never lost
+            spent.append(self.error)  # an unread earlier error's frames may hold a panel: not dropped here
             self.error = exc
             traceback.print_exc()
         finally:
@@ -285,7 +286,7 @@ class _FigureRenderer:
                 figure.set_layout_engine("constrained")
             self.rendered_size = size
         canvas = figure.canvas
-        if not isinstance(canvas, FigureCanvasAgg):  # the zoom window's canvas came and went
+        if type(canvas) is not FigureCanvasAgg:  # the zoom window's Qt canvas (a subclass) came and went
             canvas = FigureCanvasAgg(figure)
         canvas.draw()
         if self.relayout_on_resize and figure.get_layout_engine() is not None:
