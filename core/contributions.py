@@ -125,12 +125,7 @@ def one_at_a_time(robot: SerialRobot, q: Sequence[float] | Array, parameters: Se
     if count == 0:
         return np.zeros(0)
     pose = np.asarray(q, dtype=float)
-    deviations = {}
-    for k, pid in enumerate(parameters):
-        tol = robot.tolerance(pid)
-        values = np.zeros(2 * count)
-        values[2 * k], values[2 * k + 1] = tol.lower, tol.upper
-        deviations[pid] = values
+    deviations = _each_alone_at_its_limits(robot, parameters)
     nominal = tool_position(robot, pose)
     points = tool_position(robot, np.broadcast_to(pose, (2 * count, pose.size)), deviations)
     distances = np.linalg.norm(points - nominal, axis=1).reshape(count, 2)
@@ -148,12 +143,7 @@ def angle_one_at_a_time(robot: SerialRobot, q: Sequence[float] | Array,
     if count == 0:
         return np.zeros(0)
     pose = np.asarray(q, dtype=float)
-    deviations = {}
-    for k, pid in enumerate(parameters):
-        tol = robot.tolerance(pid)
-        values = np.zeros(2 * count)
-        values[2 * k], values[2 * k + 1] = tol.lower, tol.upper
-        deviations[pid] = values
+    deviations = _each_alone_at_its_limits(robot, parameters)
     nominal = forward(robot, pose)[:3, :3]
     frames = forward(robot, np.broadcast_to(pose, (2 * count, pose.size)), deviations)
     angles = rotation_angle(nominal.T @ frames[:, :3, :3]).reshape(count, 2)
@@ -187,3 +177,15 @@ def contributions_over_poses(robot: SerialRobot, poses: Sequence[Sequence[float]
         centre_shift=max(c.centre_shift for c in per_pose),
         one_at_a_time=np.max([c.one_at_a_time for c in per_pose], axis=0),
     )
+
+
+def _each_alone_at_its_limits(robot: SerialRobot, parameters: Sequence[str]) -> dict[str, Array]:
+    """Deviations of 2·P cases: parameter k alone at its lower (case 2k), then upper (2k+1) limit."""
+    count = len(parameters)
+    deviations = {}
+    for k, pid in enumerate(parameters):
+        tol = robot.tolerance(pid)
+        values = np.zeros(2 * count)
+        values[2 * k], values[2 * k + 1] = tol.lower, tol.upper
+        deviations[pid] = values
+    return deviations
