@@ -165,36 +165,9 @@ def optimise_group(
     h_typ = share / col[free]
     m_mat = np.abs(jac[:, :, free]) * (h_typ / share)[None, None, :]  # (P, 3, nf)
     fixed_part = np.abs(jac[:, :, ~free]) @ hi[~free] / share  # (P, 3)
-    beta = b[free] / 2.0 / h_typ
-    x0 = np.full(nf, 1.0 / nf)
     xlo, xhi = lo[free] / h_typ, hi[free] / h_typ
-    x0 = np.clip(x0, xlo, xhi)
-    f0 = float(np.sum(beta / x0))
-
-    def objective(x: Array) -> float:
-        return float(np.sum(beta / x)) / f0
-
-    def objective_grad(x: Array) -> Array:
-        return -beta / (x * x) / f0
-
-    def constraint(x: Array) -> Array:
-        return 1.0 - np.linalg.norm(m_mat @ x + fixed_part, axis=-1)
-
-    def constraint_jac(x: Array) -> Array:
-        v = m_mat @ x + fixed_part  # (P, 3)
-        norm = np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-300)
-        return -np.einsum("pa,pai->pi", v / norm, m_mat)
-
-    box = list(zip(xlo, xhi, strict=True))
-    cons = [{"type": "ineq", "fun": constraint, "jac": constraint_jac}]
-    if method == "grg":
-        result = minimize_grg(objective, x0, jac=objective_grad, bounds=box, constraints=cons,
-                              tol=1e-9, maxiter=500, progress=progress)
-        x = np.asarray(result.x, dtype=float)
-    elif method == "slsqp":
-        result, x = _slsqp(objective, objective_grad, constraint, constraint_jac, x0, box)
-    else:
-        raise ValueError(f"method must be 'grg' or 'slsqp', got {method!r}")
+    result, x = _solve_scaled(m_mat, fixed_part, b[free] / 2.0 / h_typ, xlo, xhi,
+                              method=method, progress=progress)
     h[free] = np.clip(x, xlo, xhi) * h_typ
     return GroupOptimum(
         half_widths=h, cost=float(np.sum(b / (2.0 * h))), constraint=surrogate_worst_case(jac, h),
@@ -244,10 +217,24 @@ def _optimise_both(jac: Array, turn: Array, angle_share: float, b: Array, lo: Ar
     rows = np.concatenate([np.abs(jac) / share, np.abs(turn) / angle_share])  # (P + P', 3, n)
     m_mat = rows[:, :, free] * h_typ[None, None, :]
     fixed_part = rows[:, :, ~free] @ hi[~free]
-    beta = b[free] / 2.0 / h_typ
-    nf = int(free.sum())
     xlo, xhi = lo[free] / h_typ, hi[free] / h_typ
-    x0 = np.clip(np.full(nf, 1.0 / nf), xlo, xhi)
+    result, x = _solve_scaled(m_mat, fixed_part, b[free] / 2.0 / h_typ, xlo, xhi,
+                              method=method, progress=progress)
+    h[free] = np.clip(x, xlo, xhi) * h_typ
+    return GroupOptimum(
+        half_widths=h, cost=float(np.sum(b / (2.0 * h))), constraint=surrogate_worst_case(jac, h),
+        result=result, method=method, angle_constraint=surrogate_worst_case(full_turn, h),
+    )
+
+
+def _solve_scaled(m_mat: Array, fixed_part: Array, beta: Array, xlo: Array, xhi: Array, *,
+                  method: str, progress: ProgressCallback | None) -> tuple[GRGResult, Array]:
+    """Minimise Σ beta/x subject to ‖m_mat·x + fixed_part‖ ≤ 1 per row, xlo ≤ x ≤ xhi.
+
+    The scaled group problem both optimisations share (rows of shares, variables of typical
+    half-widths); GRG, or SciPy's SLSQP as its cross-check. Returns the result and x.
+    """
+    x0 = np.clip(np.full(len(beta), 1.0 / len(beta)), xlo, xhi)
     f0 = float(np.sum(beta / x0))
 
     def objective(x: Array) -> float:
@@ -260,7 +247,7 @@ def _optimise_both(jac: Array, turn: Array, angle_share: float, b: Array, lo: Ar
         return 1.0 - np.linalg.norm(m_mat @ x + fixed_part, axis=-1)
 
     def constraint_jac(x: Array) -> Array:
-        v = m_mat @ x + fixed_part
+        v = m_mat @ x + fixed_part  # (rows, 3)
         norm = np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-300)
         return -np.einsum("pa,pai->pi", v / norm, m_mat)
 
@@ -269,16 +256,10 @@ def _optimise_both(jac: Array, turn: Array, angle_share: float, b: Array, lo: Ar
         result = minimize_grg(objective, x0, jac=objective_grad, bounds=box,
                               constraints=[{"type": "ineq", "fun": constraint, "jac": constraint_jac}],
                               tol=1e-9, maxiter=500, progress=progress)
-        x = np.asarray(result.x, dtype=float)
-    elif method == "slsqp":
-        result, x = _slsqp(objective, objective_grad, constraint, constraint_jac, x0, box)
-    else:
-        raise ValueError(f"method must be 'grg' or 'slsqp', got {method!r}")
-    h[free] = np.clip(x, xlo, xhi) * h_typ
-    return GroupOptimum(
-        half_widths=h, cost=float(np.sum(b / (2.0 * h))), constraint=surrogate_worst_case(jac, h),
-        result=result, method=method, angle_constraint=surrogate_worst_case(full_turn, h),
-    )
+        return result, np.asarray(result.x, dtype=float)
+    if method == "slsqp":
+        return _slsqp(objective, objective_grad, constraint, constraint_jac, x0, box)
+    raise ValueError(f"method must be 'grg' or 'slsqp', got {method!r}")
 
 
 def _slsqp(
