@@ -14,9 +14,9 @@ import tracemalloc
 
 import numpy as np
 
-from robotol.core.check import combination_grid, scan_pose
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
+from robotol.core.serial.check import combination_grid, scan_pose
+from robotol.core.serial.kinematics import tool_position
 
 
 def best_of(fn, repeat: int) -> float:

@@ -21,10 +21,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from robotol.core.check import check_study  # noqa: E402
 from robotol.core.io.excel import export_workbook, read_workbook  # noqa: E402
-from robotol.core.io.excel_combinations import CombinationPlan, combination_rows  # noqa: E402
+from robotol.core.io.excel.combinations import CombinationPlan, combination_rows  # noqa: E402
 from robotol.core.io.project import load_sample  # noqa: E402
+from robotol.core.serial.check import check_study  # noqa: E402
 
 
 def rss_mb() -> float:

@@ -97,8 +97,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
-    from robotol.app.main_window import MainWindow
-    from robotol.app.settings import AppSettings
+    from robotol.app.gui.main_window import MainWindow
+    from robotol.app.gui.settings import AppSettings
 
     settings = AppSettings()
     settings.live_check = True
@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     window.show_tab("Results")
     heart = Heartbeat()
     spin_until(lambda: not window.live.pending, settle_s=1.0)  # the verdict of the project as opened
-    from robotol.app.workers import freeze_startup_objects
+    from robotol.app.gui.workers import freeze_startup_objects
 
     freeze_startup_objects()  # as run_gui does a few seconds after the window opens
     print(f"platform {app.platformName()}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")

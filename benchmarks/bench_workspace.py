@@ -17,10 +17,10 @@ import time
 
 import numpy as np
 
-from robotol.core.check import scan_pose
 from robotol.core.io.project import load_project
 from robotol.core.model import RobotStudy, Tolerance
-from robotol.core.workspace import find_worst_pose
+from robotol.core.serial.check import scan_pose
+from robotol.core.workspace.search import find_worst_pose
 
 # Serial paper Table 11 (§VI.IV, after auto-fix); joint tolerances as Table 2.
 TABLE_11 = {"d1": 0.100, "a1": 0.100, "a2": 0.096, "a3": 0.104, "d4": 0.100, "d6": 0.382}

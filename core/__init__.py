@@ -40,19 +40,19 @@ _EXPORTS: dict[str, str] = {
     "load_sample": "io.project",
     "sample_names": "io.project",
     # checks
-    "check_study": "check",
-    "scan_pose": "check",
-    "monte_carlo": "check",
-    "linear_bounds": "check",
-    "TooManyCombinations": "check",
+    "check_study": "serial.check",
+    "scan_pose": "serial.check",
+    "monte_carlo": "serial.check",
+    "linear_bounds": "serial.check",
+    "TooManyCombinations": "serial.check",
     # allocation, auto-fix, transfer, workspace
-    "allocate": "allocation",
-    "autofix": "auto_fix",
-    "transfer": "similarity",
-    "transfer_family": "similarity",
-    "find_worst_pose": "workspace",
-    "accuracy_map": "workspace",
-    "verify_workspace": "workspace",
+    "allocate": "allocation.first_allocation",
+    "autofix": "allocation.auto_fix",
+    "transfer": "similarity.transfer",
+    "transfer_family": "similarity.transfer",
+    "find_worst_pose": "workspace.search",
+    "accuracy_map": "workspace.search",
+    "verify_workspace": "workspace.search",
     # delta robots
     "DeltaRobot": "delta",
     "design_tolerances": "delta",
@@ -90,9 +90,8 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from robotol.core.allocation import allocate
-    from robotol.core.auto_fix import autofix
-    from robotol.core.check import TooManyCombinations, check_study, linear_bounds, monte_carlo, scan_pose
+    from robotol.core.allocation.auto_fix import autofix
+    from robotol.core.allocation.first_allocation import allocate
     from robotol.core.delta import DeltaRobot, check_design, design_tolerances
     from robotol.core.errors import RoboTolError
     from robotol.core.io.excel import export_workbook, read_workbook
@@ -107,7 +106,14 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
         Tolerance,
     )
     from robotol.core.progress import Cancelled, ProgressCallback, report, wrap_progress
-    from robotol.core.similarity import transfer, transfer_family
-    from robotol.core.workspace import accuracy_map, find_worst_pose, verify_workspace
+    from robotol.core.serial.check import (
+        TooManyCombinations,
+        check_study,
+        linear_bounds,
+        monte_carlo,
+        scan_pose,
+    )
+    from robotol.core.similarity.transfer import transfer, transfer_family
+    from robotol.core.workspace.search import accuracy_map, find_worst_pose, verify_workspace
 
     __version__: str

@@ -7,7 +7,7 @@ from nominal, ``(lower, upper)``; the papers' "δd1 = 0.3" (a width) is
 
 Parameter ids are stable strings ``<name><joint number>`` with the joint
 numbered from 1: ``theta3``, ``d1``, ``a2``, ``alpha4``, ``beta2`` (Hayati) and
-``q3`` for the joint variable. A chain robot (:mod:`robotol.core.chain`) names its
+``q3`` for the joint variable. A chain robot (:mod:`robotol.core.serial.chain`) names its
 origin numbers ``tx3``, ``ty3``, ``tz3``, ``roll3``, ``pitch3``, ``yaw3`` instead.
 """
 
@@ -35,7 +35,7 @@ PARAMETERS = (*GEOMETRY_PARAMETERS, "q")
 #: Names measured in radians (the others are lengths in mm), for a revolute joint.
 ANGULAR_PARAMETERS = frozenset({"theta", "alpha", "beta"})
 LINK_PARAMETERS = frozenset({"d", "a"})
-#: The origin numbers of a chain joint (:class:`robotol.core.chain.ChainJoint`), mm and rad.
+#: The origin numbers of a chain joint (:class:`robotol.core.serial.chain.ChainJoint`), mm and rad.
 CHAIN_GEOMETRY_PARAMETERS = ("tx", "ty", "tz", "roll", "pitch", "yaw")
 CHAIN_ANGULAR_PARAMETERS = frozenset({"roll", "pitch", "yaw"})
 
@@ -565,7 +565,7 @@ class CheckSettings:
     ``max_combinations`` per pose above which the check refuses and suggests
     corners or Monte Carlo; ``scope`` what a verdict covers: ``"survey"`` (the
     survey poses, the papers' procedure), ``"workspace"`` (the joint ranges / the
-    delta's work region) or None (automatic: :func:`robotol.core.scope.resolve_scope`).
+    delta's work region) or None (automatic: :func:`robotol.core.workspace.scope.resolve_scope`).
     """
 
     levels: int = 3

@@ -21,7 +21,7 @@ from PySide6.QtWidgets import QApplication, QWidget  # noqa: E402
 
 def _settle(app: QApplication, widget: QWidget) -> None:
     """Let ``widget`` lay out, then wait for its plots' render thread and show their images."""
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     for _ in range(5):
         app.processEvents()
@@ -34,7 +34,7 @@ def _settle(app: QApplication, widget: QWidget) -> None:
 
 def _results(tolerances: str) -> Callable[[], QWidget]:
     def build() -> QWidget:
-        from robotol.app.panels.results_panel import ResultsPanel, sample_result
+        from robotol.app.gui.panels.results_panel import ResultsPanel, sample_result
 
         panel = ResultsPanel()
         panel.set_check_result(*sample_result(tolerances))
@@ -43,7 +43,7 @@ def _results(tolerances: str) -> Callable[[], QWidget]:
 
 
 def _allocation() -> QWidget:
-    from robotol.app.panels.allocation_panel import AllocationPanel, sample_allocation
+    from robotol.app.gui.panels.allocation_panel import AllocationPanel, sample_allocation
 
     study, result = sample_allocation()
     panel = AllocationPanel()
@@ -53,7 +53,7 @@ def _allocation() -> QWidget:
 
 def _autofix(tab: int) -> Callable[[], QWidget]:
     def build() -> QWidget:
-        from robotol.app.panels.allocation_panel import AllocationPanel, sample_autofix
+        from robotol.app.gui.panels.allocation_panel import AllocationPanel, sample_autofix
 
         study, result = sample_autofix()
         panel = AllocationPanel()
@@ -64,7 +64,7 @@ def _autofix(tab: int) -> Callable[[], QWidget]:
 
 
 def _transfer_d() -> QWidget:
-    from robotol.app.panels.transfer_panel import TransferPanel, sample_transfer
+    from robotol.app.gui.panels.transfer_panel import TransferPanel, sample_transfer
 
     panel = TransferPanel()
     panel.set_transfer(sample_transfer("robot-d"))
@@ -72,7 +72,7 @@ def _transfer_d() -> QWidget:
 
 
 def _family() -> QWidget:
-    from robotol.app.panels.transfer_panel import TransferPanel, sample_family
+    from robotol.app.gui.panels.transfer_panel import TransferPanel, sample_family
 
     panel = TransferPanel()
     panel.set_transfer(sample_family())
@@ -80,7 +80,7 @@ def _family() -> QWidget:
 
 
 def _delta() -> QWidget:
-    from robotol.app.panels.delta_results_panel import DeltaResultsPanel, sample_design
+    from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel, sample_design
 
     panel = DeltaResultsPanel()
     panel.set_design(sample_design())

@@ -41,7 +41,7 @@ JOB_TIMEOUT_MS = 120_000
 
 def _settle(app: QApplication, rounds: int = 6) -> None:
     """Let the window lay out, then wait for every shown plot's render thread and show its image."""
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     for _ in range(rounds):
         app.processEvents()
@@ -142,8 +142,8 @@ def _run(window, action, signal, what: str) -> None:
 
 def _grab_welcome(app: QApplication, out: Path, scratch: Path) -> Path:
     """The start page of ``robotol`` without a project, with two recent projects listed."""
-    from robotol.app.main_window import MainWindow
-    from robotol.app.settings import AppSettings
+    from robotol.app.gui.main_window import MainWindow
+    from robotol.app.gui.settings import AppSettings
     from robotol.core.io.project import load_sample, save_project
 
     settings = AppSettings()
@@ -186,8 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     scratch = Path(tempfile.mkdtemp())
     QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(scratch / "settings"))
 
-    from robotol.app.main_window import MainWindow
-    from robotol.app.settings import AppSettings
+    from robotol.app.gui.main_window import MainWindow
+    from robotol.app.gui.settings import AppSettings
     from robotol.core.io.project import sample_names
 
     app = QApplication.instance() or QApplication(sys.argv[:1])

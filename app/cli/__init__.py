@@ -85,7 +85,7 @@ def open_gui_or_report(argv: list[str]) -> int:
     for variable in BLAS_THREAD_VARIABLES:
         os.environ.setdefault(variable, "1")
     try:
-        from robotol.app.main_window import run_gui
+        from robotol.app.gui.main_window import run_gui
     except ImportError as exc:
         hint = system_libraries.missing_report(str(exc))
         sys.stderr.write(f"robotol: the GUI is not available ({exc}); use --headless\n"

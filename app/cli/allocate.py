@@ -3,8 +3,8 @@
 In survey scope the allocation holds at the survey poses (serial paper §III.II).
 In workspace scope (default when joint ranges are given) it is repeated with the
 worst poses of the joint ranges added as survey poses (cutting planes,
-:func:`robotol.core.workspace_allocation.allocate_over_workspace`) until the
-search finds none failing, then certified (:func:`robotol.core.certify.certify_workspace`);
+:func:`robotol.core.allocation.workspace_allocation.allocate_over_workspace`) until the
+search finds none failing, then certified (:func:`robotol.core.workspace.certificate.certify_workspace`);
 the JSON adds ``"scope"``, ``"workspace"`` (the certificate), ``"workspace_search"``
 and ``"rounds"``, and ``"passed"`` means the survey poses and the workspace hold.
 """
@@ -32,11 +32,11 @@ from robotol.app.cli.common import (
 )
 from robotol.core import units
 from robotol.core.model import AllocationSettings, Project, RobotStudy, SerialRobot, Tolerance, is_angular
-from robotol.core.scope import survey_phrase
+from robotol.core.workspace.scope import survey_phrase
 
 if TYPE_CHECKING:
-    from robotol.core.allocation import AllocationResult
-    from robotol.core.workspace_allocation import WorkspaceAllocationResult
+    from robotol.core.allocation.first_allocation import AllocationResult
+    from robotol.core.allocation.workspace_allocation import WorkspaceAllocationResult
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -137,7 +137,7 @@ def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: Allocat
                     max_combinations: int, budget: int, time_limit: float | None,
                     progress: ProgressBar | None) -> WorkspaceAllocationResult:
     """``job`` in the cutting-plane loop over the joint ranges, then the certificate."""
-    from robotol.core.workspace_allocation import allocate_over_workspace
+    from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 
     def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int, progress: Any) -> Any:
         return job(current, settings, levels=levels, max_combinations=max_combinations, progress=progress)
@@ -170,7 +170,7 @@ def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, 
 
 def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int, angle_unit: str = "rad") -> str:
     """The cutting-plane rounds and the workspace verdict as text (angles in ``angle_unit``)."""
-    from robotol.core.scope import workspace_verdict_line
+    from robotol.core.workspace.scope import workspace_verdict_line
 
     limited = loop.workspace.angle_limit is not None
     symbol = units.angle_symbol(angle_unit)
@@ -196,7 +196,7 @@ def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int, angle_u
 
 
 def run(args: argparse.Namespace) -> int:
-    from robotol.core.allocation import allocate
+    from robotol.core.allocation.first_allocation import allocate
 
     return run_and_report(args, allocate, "allocating", format_report)
 

@@ -12,10 +12,10 @@ from robotol.app.cli.allocate import add_common_arguments, format_tolerances, ru
 from robotol.app.cli.common import angle_text
 from robotol.core import units
 from robotol.core.model import AllocationSettings, RobotStudy
-from robotol.core.scope import survey_phrase
+from robotol.core.workspace.scope import survey_phrase
 
 if TYPE_CHECKING:
-    from robotol.core.allocation import AutofixResult
+    from robotol.core.allocation.first_allocation import AutofixResult
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -30,7 +30,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from robotol.core.allocation import autofix
+    from robotol.core.allocation.first_allocation import autofix
 
     job = functools.partial(autofix, loosen=not args.no_loosen,
                             narrow_by="relative" if args.relative else "absolute")

@@ -7,15 +7,15 @@ the largest angle and the limit, the JSON document ``"max_angle"`` and
 ``"angle_limit"`` (rad; null without a limit) and per pose ``"max_angle"``,
 ``"outside_angle"`` and ``"worst_angle"``. In workspace scope (the
 project's ``check.scope``; automatic: ``workspace`` when a joint range is given)
-the joint ranges are also certified (:func:`robotol.core.scope.certify_study`):
+the joint ranges are also certified (:func:`robotol.core.workspace.scope.certify_study`):
 ``"passed"`` then means the survey poses and the workspace both hold, and the
 JSON document carries ``"workspace": {"verdict": "certified" | "fails" |
 "undecided", "worst", "screened", "exceeding", "upper_bound", ...}``. Every pose
 also carries ``"box_upper_bound"``, a proven bound of the distance over the
-continuous tolerance box (:func:`robotol.core.box_gap.grid_gap`).
+continuous tolerance box (:func:`robotol.core.workspace.box_gap.grid_gap`).
 
 With ``--workspace`` the joint ranges are also searched for the worst pose
-(:func:`robotol.core.workspace.find_worst_pose`); the JSON document then carries a
+(:func:`robotol.core.workspace.search.find_worst_pose`); the JSON document then carries a
 ``"workspace"`` entry beside the survey poses' results, and the exit code is
 non-zero if the workspace's worst pose fails as well as if a survey pose does.
 """
@@ -41,14 +41,14 @@ from robotol.app.cli.common import (
 )
 from robotol.core import units
 from robotol.core.model import SerialRobot, is_angular
-from robotol.core.workspace_defaults import DEFAULT_SAMPLES
+from robotol.core.workspace.defaults import DEFAULT_SAMPLES
+from robotol.core.workspace.scope import workspace_verdict_line
 
 if TYPE_CHECKING:
-    from robotol.core.box_gap import GridGap
-    from robotol.core.certify import WorkspaceCertificate
-    from robotol.core.check import CheckResult
     from robotol.core.model import RobotStudy
-    from robotol.core.workspace import WorkspaceResult
+    from robotol.core.serial.check import CheckResult
+    from robotol.core.workspace.box_gap import GridGap
+    from robotol.core.workspace.search import WorkspaceResult
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -69,9 +69,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from robotol.core.check import check_study
-    from robotol.core.scope import certify_study
-    from robotol.core.workspace import find_worst_pose
+    from robotol.core.verification import verify_study
 
     project = load(args.project)
     _, study = select_study(project, args.project, args.robot)
@@ -86,25 +84,16 @@ def run(args: argparse.Namespace) -> int:
     samples = DEFAULT_SAMPLES if args.samples is None else args.samples
     if samples < 1:
         raise CommandError(f"--samples must be >= 1, got {samples}")
-    certificate = None
     try:
-        result = check_study(study, levels=levels, max_combinations=project.check.max_combinations,
-                             progress=None if args.json else ProgressBar("checking"))
-        workspace = None
-        if args.workspace:
-            workspace = find_worst_pose(
-                study, samples=samples, levels=levels, max_combinations=project.check.max_combinations,
-                progress=None if args.json else ProgressBar("workspace"))
-        gaps = box_gaps(study, result)
-        if scope == "workspace" and not result.nothing_to_verify:
-            certificate = certify_study(study, levels=levels, budget=budget, time_limit=time_limit,
-                                        progress=None if args.json else ProgressBar("certifying"))
+        verification = verify_study(
+            study, scope=scope, levels=levels, max_combinations=project.check.max_combinations,
+            budget=budget, time_limit=time_limit, search_samples=samples if args.workspace else None,
+            progress=None if args.json else ProgressBar("checking"))
     except ValueError as exc:  # TooManyCombinations, no survey poses, ...
         raise CommandError(f"{args.project}: {exc}") from None
+    result, gaps = verification.check, list(verification.gaps)
+    workspace, certificate = verification.search, verification.certificate
     warnings = study.robot.parallel_axis_warnings()
-    passed = result.passed and (workspace is None or workspace.passed)
-    if certificate is not None:
-        passed = passed and certificate.passed
     if args.json:
         doc = result.to_dict()
         doc["warnings"] = warnings
@@ -117,8 +106,11 @@ def run(args: argparse.Namespace) -> int:
             doc["workspace_search" if certificate is not None else "workspace"] = workspace.to_dict()
         if certificate is not None:
             doc["workspace"] = certificate.to_dict()
-            doc["passed"] = passed
-            doc["verdict"] = "pass" if passed else "fail"
+        doc["passed"] = verification.passed
+        if certificate is not None or workspace is not None:
+            doc["verdict"] = {"fails": "fail", "not_proven": "not_proven"}.get(verification.verdict, "pass")
+        doc["combined_verdict"] = verification.verdict
+        doc["headline"] = verification.headline()
         print_json(doc)
     else:
         for warning in warnings:
@@ -130,20 +122,20 @@ def run(args: argparse.Namespace) -> int:
             print()
             print(format_workspace(workspace, project.display.angle_unit))
         if certificate is not None:
-            print(format_certificate(certificate, passed, project.display.angle_unit))
+            print("Workspace verdict: " + workspace_verdict_line(certificate, project.display.angle_unit))
+        if certificate is not None or workspace is not None:
+            print(f"Verdict: {verification.headline()}")
         if result.angle_limit is not None and gaps:
             print("(The orientation limit is checked at the grid's combinations at the survey poses"
                   + ("" if workspace is None and certificate is None else
                      " and by the workspace lines, which say how far they prove it")
                   + "; the box line covers the position only.)")
-    if result.nothing_to_verify:
-        return EXIT_NOTHING_TO_VERIFY
-    return 0 if passed else 1
+    return verification.exit_code
 
 
 def box_gaps(study: RobotStudy, result: CheckResult) -> list[GridGap]:
     """The grid-to-box gap at every survey pose (empty with nothing to verify)."""
-    from robotol.core.box_gap import grid_gap
+    from robotol.core.workspace.box_gap import grid_gap
 
     if result.nothing_to_verify:
         return []
@@ -272,11 +264,3 @@ def format_box_gap(gaps: list[GridGap]) -> str:
                "the box is not proven inside r at every survey pose"))
 
 
-def format_certificate(certificate: WorkspaceCertificate, passed: bool, angle_unit: str = "rad") -> str:
-    """The workspace verdict and the combined one (angles in ``angle_unit``)."""
-    from robotol.core.scope import workspace_verdict_line
-
-    return "\n".join([
-        "Workspace verdict: " + workspace_verdict_line(certificate, angle_unit),
-        f"Verdict (survey poses and workspace): {'PASS' if passed else 'FAIL'}",
-    ])

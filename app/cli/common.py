@@ -78,7 +78,7 @@ def add_scope_arguments(parser: argparse.ArgumentParser, *, certificate: bool = 
 
 def study_scope(args: argparse.Namespace, project: Project, study: RobotStudy | None = None) -> str:
     """The scope of a command: ``--scope``, else the project's setting, else automatic."""
-    from robotol.core.scope import resolve_scope
+    from robotol.core.workspace.scope import resolve_scope
 
     setting = getattr(args, "scope", None) or project.check.scope
     studies = (study,) if study is not None else project.studies
@@ -87,7 +87,7 @@ def study_scope(args: argparse.Namespace, project: Project, study: RobotStudy | 
 
 def certificate_options(args: argparse.Namespace) -> tuple[int, float | None]:
     """``(budget, time limit)`` of the workspace certificate from ``--budget``/``--time-limit``."""
-    from robotol.core.scope import DEFAULT_BUDGET, DEFAULT_TIME_LIMIT
+    from robotol.core.workspace.scope import DEFAULT_BUDGET, DEFAULT_TIME_LIMIT
 
     budget = DEFAULT_BUDGET if getattr(args, "budget", None) is None else args.budget
     limit = DEFAULT_TIME_LIMIT if getattr(args, "time_limit", None) is None else args.time_limit

@@ -7,12 +7,12 @@ fill the Results and Combinations sheets) unless ``--no-results``.
 ``--workspace [--samples N] [--map-joints X,Y] [--map-steps S]`` also searches
 the main robot's joint ranges for the worst pose and maps the linear worst-case
 error over joints X and Y at the worst pose found on an S × S grid
-(:func:`robotol.core.workspace.verify_workspace`, the defaults of
-:mod:`robotol.core.workspace`: N = 100,000 as ``robotol check --workspace``,
+(:func:`robotol.core.workspace.search.verify_workspace`, the defaults of
+:mod:`robotol.core.workspace.search`: N = 100,000 as ``robotol check --workspace``,
 seed 0, joints 2,3, S = 41): the Workspace and Accuracy map sheets.
 
 ``--scope workspace`` (default when joint ranges are given) also certifies every
-checked robot over its joint ranges (:func:`robotol.core.scope.certify_study`) and
+checked robot over its joint ranges (:func:`robotol.core.verification.verify_study`) and
 prints each verdict. The exit code is 0 once the file is written (the verdicts are
 printed), 3 when a robot has nothing to verify (no toleranced parameter).
 
@@ -41,11 +41,12 @@ from robotol.app.cli.common import (
     study_scope,
 )
 from robotol.core.errors import RoboTolError
-from robotol.core.workspace_defaults import DEFAULT_MAP_JOINTS, DEFAULT_MAP_STEPS, DEFAULT_SAMPLES
+from robotol.core.workspace.defaults import DEFAULT_MAP_JOINTS, DEFAULT_MAP_STEPS, DEFAULT_SAMPLES
 
 if TYPE_CHECKING:
-    from robotol.core.check import CheckResult
     from robotol.core.model import Project
+    from robotol.core.serial.check import CheckResult
+    from robotol.core.verification import Verification
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -126,11 +127,11 @@ def parse_map_joints(text: str | None, dof: int) -> tuple[int, int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from robotol.core.check import TooManyCombinations
     from robotol.core.io.check_and_export import check_and_export, complete_checks
     from robotol.core.io.csv_export import export_csv
     from robotol.core.progress import wrap_progress
-    from robotol.core.workspace import verify_workspace
+    from robotol.core.serial.check import TooManyCombinations
+    from robotol.core.workspace.search import verify_workspace
 
     project = load(args.project)
     out = Path(args.out)
@@ -204,18 +205,20 @@ def run(args: argparse.Namespace) -> int:
                               combination_levels=levels, progress=wrap_progress(bar, 0.3, 1.0),
                               **computed)
             print(f"wrote {out} ({table}: {rows:,} rows)")
-            return _scope_verdicts(args, project, checks or (), levels, certify=False)
+            return _scope_verdicts(checks or ())
         else:
             kept = _kept_content(out, args.force)
-            from robotol.core.scope import workspace_verdict_line
+            from robotol.core.workspace.scope import workspace_verdict_line
 
-            certificates = _certificates(args, project, levels) if not args.no_results else {}
+            verifications = _verifications(args, project, levels) if not args.no_results else {}
+            certificates = {name: v.certificate for name, v in verifications.items() if v.certificate}
             unit = project.display.angle_unit
             notes = [(f"workspace {name}", workspace_verdict_line(c, unit))
                      for name, c in certificates.items()]
             try:
                 written = check_and_export(
                     project, out, levels=levels, results=not args.no_results, workspace=workspace,
+                    held_checks={name: v.check for name, v in verifications.items()},
                     accuracy_map=amap, combinations=combinations, combination_selection=selection,
                     max_combination_rows=args.max_combination_rows, solver=not args.no_solver,
                     inputs=_inputs(args.project, out), force=args.force, readme_notes=notes, **computed,
@@ -235,9 +238,9 @@ def run(args: argparse.Namespace) -> int:
             for name, certificate in certificates.items():
                 line = workspace_verdict_line(certificate, project.display.angle_unit)
                 print(f"workspace {name}: {line}")
-            return _scope_verdicts(args, project, written.checks, levels, certify=False)
+            return _scope_verdicts(written.checks)
     except (ValueError, OSError, RoboTolError) as exc:
-        from robotol.core.io.excel_merge import WorkbookMergeError
+        from robotol.core.io.excel.merge import WorkbookMergeError
 
         hint = " (--force writes anyway)" if isinstance(exc, WorkbookMergeError) else ""
         raise CommandError(f"{exc}{hint}") from None
@@ -256,7 +259,7 @@ def _inputs(project: str, out: Path) -> list[str]:
 
 def _kept_content(out: Path, force: bool) -> str:
     """What the export keeps of the workbook it writes over (empty if none)."""
-    from robotol.core.io.excel_merge import WorkbookMergeError, read_user_content
+    from robotol.core.io.excel.merge import WorkbookMergeError, read_user_content
 
     if not out.is_file():
         return ""
@@ -273,10 +276,10 @@ def compute_results(args: argparse.Namespace, project: Project, levels: int) -> 
     ``--transfer`` ask for (at the survey poses), keyed as ``export_workbook`` takes them.
 
     With ``--allocate`` the auto-fix and the transfer start from the allocated tolerances."""
-    from robotol.core.allocation import allocate
-    from robotol.core.auto_fix import autofix
+    from robotol.core.allocation.auto_fix import autofix
+    from robotol.core.allocation.first_allocation import allocate
     from robotol.core.delta import design_tolerances
-    from robotol.core.similarity import transfer_family
+    from robotol.core.similarity.transfer import transfer_family
 
     computed: dict[str, Any] = {"allocation": None, "autofix": None, "transfer": None, "delta_design": None}
     if not (args.allocate or args.autofix or args.transfer is not None):
@@ -313,41 +316,31 @@ def compute_results(args: argparse.Namespace, project: Project, levels: int) -> 
 
 
 def _survey_words(checks: list[CheckResult] | tuple[CheckResult, ...]) -> str:
-    from robotol.core.scope import survey_phrase
+    from robotol.core.workspace.scope import survey_phrase
 
     counts = sorted({len(c.poses) for c in checks})
     return survey_phrase(counts[0]) if len(counts) == 1 else "at their survey poses"
 
 
-def _certificates(args: argparse.Namespace, project: Project, levels: int) -> dict[str, Any]:
-    """In workspace scope, the certificate of every robot with survey poses and tolerances.
+def _verifications(args: argparse.Namespace, project: Project, levels: int) -> dict[str, Verification]:
+    """In workspace scope, the verification of every robot with survey poses and tolerances.
 
     Made before the workbook is written, so its Read me states what was certified.
     """
     if study_scope(args, project) != "workspace":
         return {}
-    from robotol.core.scope import certify_study
+    from robotol.core.verification import verify_study
 
     budget, time_limit = certificate_options(args)
-    return {study.robot.name: certify_study(study, levels=levels, budget=budget, time_limit=time_limit)
+    return {study.robot.name: verify_study(study, scope="workspace", levels=levels,
+                                           max_combinations=project.check.max_combinations,
+                                           budget=budget, time_limit=time_limit, gaps=False)
             for study in project.studies if study.poses and study.robot.tolerances()}
 
 
-def _scope_verdicts(args: argparse.Namespace, project: Project,
-                    checks: list[CheckResult] | tuple[CheckResult, ...], levels: int, *,
-                    certify: bool = True) -> int:
-    """Nothing to verify (exit 3) and, in workspace scope, each robot's certificate, printed."""
-    from robotol.core.scope import certify_study, workspace_verdict_line
-
+def _scope_verdicts(checks: list[CheckResult] | tuple[CheckResult, ...]) -> int:
+    """Nothing to verify (exit 3), printed."""
     nothing = [c.robot for c in checks if c.nothing_to_verify]
     if nothing:
         print(f"nothing to verify for {', '.join(nothing)}: no parameter carries a tolerance")
-    if certify and study_scope(args, project) == "workspace":
-        budget, time_limit = certificate_options(args)
-        for check in checks:
-            if not check.nothing_to_verify:
-                certificate = certify_study(project.study(check.robot), levels=levels, budget=budget,
-                                            time_limit=time_limit)
-                print(f"workspace {check.robot}: "
-                      f"{workspace_verdict_line(certificate, project.display.angle_unit)}")
     return EXIT_NOTHING_TO_VERIFY if nothing else 0

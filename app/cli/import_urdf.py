@@ -5,7 +5,7 @@ reads workbooks). The chain runs from ``--base`` to ``--tip`` (default: the root
 and the only leaf); every non-zero origin number and every joint gets the default
 tolerance of its kind; the survey poses are the middle of the joint ranges and
 ``--poses - 1`` seeded random poses within them. ``--dh [standard|modified]`` writes
-the robot as a D-H table instead (:func:`robotol.core.chain_to_dh.convert_chain_to_dh`:
+the robot as a D-H table instead (:func:`robotol.core.serial.chain_to_dh.convert_chain_to_dh`:
 same tool frame at every pose, Hayati's beta where consecutive axes are parallel, the
 same default tolerances by kind on the D-H numbers).
 """
@@ -47,10 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Import ``args.workbook`` (a URDF path) and write or print the project."""
-    from robotol.core.chain_to_dh import ChainToDHError, convert_chain_to_dh
     from robotol.core.errors import RoboTolError
     from robotol.core.io.project import project_to_dict, save_project
     from robotol.core.io.urdf import URDFError, import_urdf, urdf_project
+    from robotol.core.serial.chain_to_dh import ChainToDHError, convert_chain_to_dh
 
     if args.output is None and not args.json:
         raise CommandError("give -o OUT.robotol.json (or --json to print the project)")

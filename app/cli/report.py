@@ -8,7 +8,7 @@ atomically; the exit code is 0 once it is written (the verdict is in the report,
 on stderr, and with ``--json`` on stdout), 3 when a robot has nothing to verify
 (no toleranced parameter: not a PASS). In workspace scope (``--scope``; default
 when joint ranges are given) every serial verdict also needs the workspace
-certificate (:func:`robotol.core.scope.certify_study`).
+certificate (:func:`robotol.core.workspace.scope.certify_study`).
 """
 
 from __future__ import annotations
@@ -64,8 +64,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from robotol.app.report import FORMATS, ReportError, ReportOptions, build_report, write_report
-    from robotol.core.check import TooManyCombinations
     from robotol.core.progress import Cancelled
+    from robotol.core.serial.check import TooManyCombinations
 
     output = Path(args.output)
     fmt = FORMATS.get(output.suffix.lower())

@@ -36,10 +36,10 @@ from robotol.app.cli.common import (
 from robotol.core.model import Project, RobotStudy, SerialRobot
 
 if TYPE_CHECKING:
+    from robotol.core.allocation.workspace_allocation import WorkspaceAllocationResult
     from robotol.core.model import Tolerance
-    from robotol.core.similarity import FamilyResult, TransferResult
-    from robotol.core.transfer_working import ScalingRow
-    from robotol.core.workspace_allocation import WorkspaceAllocationResult
+    from robotol.core.similarity.transfer import FamilyResult, TransferResult
+    from robotol.core.similarity.working import ScalingRow
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -52,7 +52,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="required radius of the target(s), mm (default: each target's own)")
     parser.add_argument("--levels", type=int, default=None,
                         help="levels of the final exact check (default: P's check setting)")
-    # Defaults None (set in run from robotol.core.similarity): --help must not import scipy.
+    # Defaults None (set in run from robotol.core.similarity.transfer): --help must not import scipy.
     parser.add_argument("--radius-levels", type=int, default=None,
                         help="levels of the check that finds r_C in Problem 3 (default 2: corners)")
     parser.add_argument("--step", type=float, default=None,
@@ -67,7 +67,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from robotol.core.similarity import DEFAULT_RADIUS_LEVELS, DEFAULT_RADIUS_STEP, transfer_family
+    from robotol.core.similarity.transfer import DEFAULT_RADIUS_LEVELS, DEFAULT_RADIUS_STEP, transfer_family
 
     if args.radius_levels is None:
         args.radius_levels = DEFAULT_RADIUS_LEVELS
@@ -136,7 +136,7 @@ def _workspace_autofix(study: RobotStudy, project: Project, levels: int, budget:
                        time_limit: float | None, quiet: bool) -> WorkspaceAllocationResult:
     """The separate, listed step of workspace scope: the target's auto-fix over its joint ranges."""
     from robotol.app.cli.allocate import over_workspace
-    from robotol.core.allocation import autofix
+    from robotol.core.allocation.first_allocation import autofix
 
     bar = None if quiet else ProgressBar(f"workspace {study.robot.name}")
     return over_workspace(autofix, study, project.allocation, levels, project.check.max_combinations,

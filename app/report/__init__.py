@@ -3,9 +3,9 @@
 :func:`build_report` turns a project into a :class:`Report` — a flat list of
 blocks (headings, paragraphs, tables, plots) — after running the numerics the
 report states: the exact combination check of each serial robot
-(:func:`robotol.core.check.check_study`, serial paper Eqs. 5–6), optionally the first
-allocation and the auto-fix (:mod:`robotol.core.allocation`, §III.II and Eq. 7), the
-similarity transfer to the other robots of the project (:mod:`robotol.core.similarity`,
+(:func:`robotol.core.serial.check.check_study`, serial paper Eqs. 5–6), optionally the first
+allocation and the auto-fix (:mod:`robotol.core.allocation.first_allocation`, §III.II and Eq. 7), the
+similarity transfer to the other robots of the project (:mod:`robotol.core.similarity.transfer`,
 Problems 1–3), and for a delta robot the σ check and the cost-minimal design
 (:mod:`robotol.core.delta`, parallel-link paper Eqs. 19–21). Nothing in a report is
 typed in: every number comes from those functions.
@@ -22,7 +22,7 @@ Two renderers share the blocks:
 (a temporary file in the target folder, then ``os.replace``): an error leaves
 no half-written report and an earlier file at that path untouched.
 
-The plots are the GUI's Qt-free builders (:mod:`robotol.app.plots.draw`) on
+The plots are the GUI's Qt-free builders (:mod:`robotol.app.figures.draw`) on
 matplotlib's object API (``Figure``, Agg): no pyplot, no Qt, so the CLI, the
 tests and the GUI's worker thread all build the same report.
 Units: mm and rad inside; tables show lengths in mm and angles in the project's angle

@@ -167,14 +167,20 @@ def _summary_blocks(robots: list[dict[str, Any]]) -> list[Block]:
                                                                         "fail")).upper()))
     passed = all(r["passed"] for r in robots)
     nothing = [r["name"] for r in robots if r.get("verdict") == "nothing to verify"]
+    unproven = [r["name"] for r in robots if r.get("verdict") == "not proven"]
+    failing = [r["name"] for r in robots if not r["passed"] and r["name"] not in unproven + nothing]
     verdict = ("Verdict: every robot in this report meets its requirement with the tolerances listed."
                if passed else
                f"Verdict: nothing to verify for {', '.join(nothing)} — no parameter carries a tolerance."
                if nothing and len(nothing) == len(robots) else
+               f"Verdict: NOT PROVEN over the workspace for {', '.join(unproven)} — no pose above r was "
+               "found, but the certificate's bound stayed above r (see its section)."
+               if unproven and not failing else
                "Verdict: NOT every robot meets its requirement — see the failing rows below.")
+    style = "pass" if passed else "note" if unproven and not failing else "fail"
     return [
         Heading("Summary"),
-        Paragraph(verdict, "pass" if passed else "fail"),
+        Paragraph(verdict, style),
         Table(("robot", "kind", "requirement", "achieved", "cost", "verdict"), tuple(rows),
               caption="One row per robot; the sections below give the working.", align="llrrrl"),
     ]

@@ -1,7 +1,7 @@
 """Table cells of a report: numbers, deviations and a tolerance's manufacturing meaning as text.
 
 Formatting only; the one number looked up here, the ISO 286 grade, comes from
-:func:`robotol.core.iso286.round_down_to_grade`. Units: mm and rad in, text out.
+:func:`robotol.core.allocation.iso286.round_down_to_grade`. Units: mm and rad in, text out.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import math
 from collections.abc import Sequence
 
 from robotol.core import units
-from robotol.core.iso286 import GRADES, grade_label, round_down_to_grade
+from robotol.core.allocation.iso286 import GRADES, grade_label, round_down_to_grade
 from robotol.core.model import SerialRobot, Tolerance, is_angular, parse_parameter_id
 
 __all__ = ["ARCSEC_PER_RAD", "fmt", "fmt_cost", "fmt_dev", "fmt_pair", "fmt_shown_dev", "iso286_grade_text",

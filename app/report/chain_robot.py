@@ -13,7 +13,7 @@ from __future__ import annotations
 from robotol.app.report.blocks import Block, Heading, Paragraph, Table
 from robotol.app.report.cells import fmt
 from robotol.core import units
-from robotol.core.chain import URDF_ORDER, ChainRobot
+from robotol.core.serial.chain import URDF_ORDER, ChainRobot
 
 __all__ = ["DIGITS", "chain_robot_blocks"]
 

@@ -1,12 +1,12 @@
 """The report's plots: :class:`~robotol.app.report.blocks.Plot` blocks drawn by the GUI's builders.
 
-Every chart is one of the Qt-free builders of :mod:`robotol.app.plots.draw` that
+Every chart is one of the Qt-free builders of :mod:`robotol.app.figures.draw` that
 the panels use, on whatever figure the renderer hands over (an Agg ``Figure``
 saved as PNG for HTML, a subfigure of the A4 page for PDF). The numbers come
-from core: the worst pose's distances from :func:`robotol.core.check.scan_pose`,
-the scattered points from :func:`robotol.core.check.combination_points`, and the
+from core: the worst pose's distances from :func:`robotol.core.serial.check.scan_pose`,
+the scattered points from :func:`robotol.core.serial.check.combination_points`, and the
 first-order contributions ``‖J_k‖·h_k`` from
-:func:`robotol.core.contributions.error_contributions` (the results panel's).
+:func:`robotol.core.serial.contributions.error_contributions` (the results panel's).
 Units: mm; angular tolerances in mrad, delta tolerances in µm.
 """
 
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robotol.app.plots.draw import (
+from robotol.app.figures.draw import (
     plot_contributions,
     plot_distance_histogram,
     plot_grouped_bars,
@@ -26,9 +26,9 @@ from robotol.app.plots.draw import (
     scatter_sample,
 )
 from robotol.app.report.blocks import Block, Heading, Plot
-from robotol.core.check import CheckResult, combination_points, scan_pose
-from robotol.core.contributions import error_contributions
 from robotol.core.model import RobotStudy, Tolerance, is_angular
+from robotol.core.serial.check import CheckResult, combination_points, scan_pose
+from robotol.core.serial.contributions import error_contributions
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -13,9 +13,9 @@ project's rounding settings (:class:`robotol.core.model.AllocationSettings`):
 * other angles: to 1 µrad.
 
 The ISO 286 grade shown next to a length is the loosest grade whose width
-fits the *rounded* interval (:func:`robotol.core.iso286.round_down_to_grade`
+fits the *rounded* interval (:func:`robotol.core.allocation.iso286.round_down_to_grade`
 over IT01…IT18), so grade and value agree. :func:`drawing_blocks` then runs the
-same exact check (:func:`robotol.core.check.check_study`) on the rounded values.
+same exact check (:func:`robotol.core.serial.check.check_study`) on the rounded values.
 Units: mm and rad.
 """
 
@@ -27,8 +27,7 @@ from dataclasses import dataclass
 from robotol.app.report.blocks import Block, Heading, Paragraph, Table
 from robotol.app.report.cells import ARCSEC_PER_RAD
 from robotol.app.report.scope import scope_phrase
-from robotol.core.check import check_study
-from robotol.core.iso286 import GRADES, grade_label, round_down_to_grade
+from robotol.core.allocation.iso286 import GRADES, grade_label, round_down_to_grade
 from robotol.core.model import (
     AllocationSettings,
     Project,
@@ -38,6 +37,7 @@ from robotol.core.model import (
     is_angular,
     parse_parameter_id,
 )
+from robotol.core.serial.check import check_study
 
 __all__ = ["ANGLE_STEP", "LENGTH_STEP", "SAME_RESOLUTION", "DrawingValue", "drawing_blocks", "drawing_values"]
 
@@ -46,7 +46,7 @@ LENGTH_STEP = 0.001
 #: Rounding step of an angle without encoder resolutions, rad.
 ANGLE_STEP = 1e-6
 _EPS = 1e-9  # in units of a step: a value already on the step stays
-#: Two encoder resolutions this close (relative) are the same one (as in robotol.core.allocation).
+#: Two encoder resolutions this close (relative) are the same one (as in allocation.first_allocation).
 SAME_RESOLUTION = 1e-3
 
 

@@ -21,14 +21,14 @@ class ReportOptions:
     levels : int, optional
         Levels per toleranced parameter of the exact check (default: the project's).
     allocate : bool
-        Serial: replace the tolerances by :func:`robotol.core.allocation.allocate` (GRG first
+        Serial: replace the tolerances by :func:`robotol.core.allocation.first_allocation.allocate` (GRG first
         allocation, checked). Delta: replace them by the cost-minimal design of
         Eqs. 20–21 (:func:`robotol.core.delta.design_tolerances`).
     autofix : bool
-        Serial: run :func:`robotol.core.allocation.autofix` on the (allocated) tolerances.
+        Serial: run :func:`robotol.core.allocation.first_allocation.autofix` on the (allocated) tolerances.
     transfer : bool
         Transfer the first robot's tolerances to every other robot of the project
-        (:func:`robotol.core.similarity.transfer`) and report the working.
+        (:func:`robotol.core.similarity.transfer.transfer`) and report the working.
     targets : tuple of RobotStudy
         Target robots (with their radii and survey poses) of a transfer from the
         project's first robot, e.g. the robots of another project (``--target T``);
@@ -49,7 +49,7 @@ class ReportOptions:
         What the verdicts cover (default: the project's ``check.scope``, automatic:
         workspace when joint ranges or a delta work region are given).
     budget, time_limit : int, float, optional
-        Boxes and seconds of each workspace certificate (default: :mod:`robotol.core.scope`'s).
+        Boxes and seconds of each workspace certificate (default: :mod:`robotol.core.workspace.scope`'s).
     """
 
     levels: int | None = None

@@ -3,12 +3,12 @@
 A verdict holds at the survey poses (``survey`` scope, the papers' procedure) or
 over the workspace (``workspace`` scope: the joint ranges of a serial robot, the
 work region of a delta robot), per the project setting ``check.scope`` or the
-report's option (:func:`robotol.core.scope.resolve_scope`).
+report's option (:func:`robotol.core.workspace.scope.resolve_scope`).
 """
 
 from __future__ import annotations
 
-from robotol.core.scope import survey_phrase, workspace_phrase
+from robotol.core.workspace.scope import survey_phrase, workspace_phrase
 
 __all__ = ["report_scope_phrase", "scope_phrase"]
 

@@ -1,9 +1,9 @@
 """The sections of a serial robot: the robot, the requirement, allocation and auto-fix, tolerances, check.
 
 :func:`serial_section` runs the numerics a serial section states — the first
-allocation and the auto-fix (:mod:`robotol.core.allocation`, serial paper §III.II
+allocation and the auto-fix (:mod:`robotol.core.allocation.first_allocation`, serial paper §III.II
 and Eq. 7) when asked for, then the exact combination check
-(:func:`robotol.core.check.check_study`, Eqs. 5–6) — and turns them into blocks.
+(:func:`robotol.core.serial.check.check_study`, Eqs. 5–6) — and turns them into blocks.
 The other functions are the building blocks it (and the transfer section) share.
 Units: mm and rad inside; tables show lengths in mm, angles in the project's angle unit.
 """
@@ -21,10 +21,8 @@ from robotol.app.report.drawing import drawing_blocks
 from robotol.app.report.options import ReportOptions
 from robotol.app.report.scope import report_scope_phrase, scope_phrase
 from robotol.core import units
-from robotol.core.allocation import AllocationResult, AutofixResult, allocate, autofix
-from robotol.core.chain import ChainRobot
-from robotol.core.check import CheckResult, check_study
-from robotol.core.cost import cost_of, tolerance_cost
+from robotol.core.allocation.cost import cost_of, tolerance_cost
+from robotol.core.allocation.first_allocation import AllocationResult, AutofixResult, allocate, autofix
 from robotol.core.model import (
     Project,
     RobotStudy,
@@ -35,16 +33,13 @@ from robotol.core.model import (
     tolerances_to_dict,
 )
 from robotol.core.progress import ProgressCallback, report, wrap_progress
-from robotol.core.scope import (
-    DEFAULT_BUDGET,
-    DEFAULT_TIME_LIMIT,
-    certify_study,
-    resolve_scope,
-    workspace_verdict_line,
-)
+from robotol.core.serial.chain import ChainRobot
+from robotol.core.serial.check import CheckResult
+from robotol.core.verification import Verification, verify_study
+from robotol.core.workspace.scope import DEFAULT_BUDGET, resolve_scope, workspace_verdict_line
 
 if TYPE_CHECKING:
-    from robotol.core.certify import WorkspaceCertificate
+    from robotol.core.workspace.certificate import WorkspaceCertificate
 
 __all__ = [
     "allocation_blocks", "autofix_blocks", "requirement_blocks", "robot_blocks", "serial_record",
@@ -76,13 +71,11 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
         blocks += autofix_blocks(fix) + rounds
         span = 0.6
     final_study = study.with_robot(final)
-    check = check_study(final_study, levels=levels, max_combinations=project.check.max_combinations,
-                        progress=wrap_progress(progress, span, 0.7))
-    certificate = None
-    if scope == "workspace" and not check.nothing_to_verify:
-        certificate = certify_study(
-            final_study, levels=levels, budget=options.budget or DEFAULT_BUDGET,
-            time_limit=options.time_limit or DEFAULT_TIME_LIMIT, progress=wrap_progress(progress, 0.7, 0.95))
+    verification = verify_study(final_study, scope=scope, levels=levels,
+                                max_combinations=project.check.max_combinations,
+                                budget=options.budget or DEFAULT_BUDGET, time_limit=options.time_limit,
+                                gaps=False, progress=wrap_progress(progress, span, 0.95))
+    check, certificate = verification.check, verification.certificate
     prior = before if final is not robot else None
     blocks += tolerance_blocks(final, project, prior)
     blocks += verification_blocks(check, project.display.angle_unit)
@@ -94,17 +87,17 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
             blocks += serial_plots(final_study, check, levels, options.scatter_points, prior)
     report(progress, 1, 1)
     record = serial_record(final, project, check, "serial", scope=scope, certificate=certificate,
-                           orientation_limit=study.max_angle)
+                           orientation_limit=study.max_angle, verification=verification)
     return blocks, record, final
 
 
 def _solve(job: Any, study: RobotStudy, project: Project, levels: int, scope: str,
            progress: ProgressCallback | None) -> tuple[Any, list[Block]]:
     """``job`` (allocate / autofix) on the survey poses, or in workspace scope inside the
-    cutting-plane loop (:func:`robotol.core.workspace_allocation.allocate_over_workspace`)."""
+    cutting-plane loop (:func:`robotol.core.allocation.workspace_allocation.allocate_over_workspace`)."""
     if scope != "workspace":
         return job(study, project.allocation, levels=levels, progress=progress), []
-    from robotol.core.workspace_allocation import allocate_over_workspace
+    from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 
     loop = allocate_over_workspace(study, project.allocation, allocator=job, levels=levels,
                                    progress=progress, max_combinations=project.check.max_combinations)
@@ -137,7 +130,8 @@ def workspace_blocks(certificate: WorkspaceCertificate, angle_unit: str = "deg")
 
 def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind: str, *,
                   scope: str = "survey", certificate: WorkspaceCertificate | None = None,
-                  orientation_limit: float | None = None) -> dict[str, Any]:
+                  orientation_limit: float | None = None,
+                  verification: Verification | None = None) -> dict[str, Any]:
     """The summary row of a serial robot (JSON-ready): verdict, requirement, cost, tolerances, check;
     in workspace scope ``passed`` needs the certificate too and ``"workspace"`` holds it;
     ``"orientation_limit"`` is the requirement's orientation limit (rad), if it sets one."""
@@ -158,7 +152,9 @@ def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind
         achieved = achieved.replace(" mm", f" mm, {angle_text(check.max_angle, angle_unit)}", 1)
     record = {
         "name": robot.name, "kind": kind, "passed": passed,
-        "verdict": check.verdict if check.nothing_to_verify else ("pass" if passed else "fail"),
+        "verdict": check.verdict if check.nothing_to_verify else
+        "not proven" if verification is not None and verification.verdict == "not_proven" else
+        ("pass" if passed else "fail"),
         "requirement": requirement,
         "achieved": achieved,
         "radius": check.radius, "max_distance": check.max_distance,

@@ -1,6 +1,6 @@
 """The section of a similarity transfer from the sample robot to a target (serial paper Problems 1–3).
 
-:func:`transfer_section` runs :func:`robotol.core.similarity.transfer` and shows
+:func:`transfer_section` runs :func:`robotol.core.similarity.transfer.transfer` and shows
 its working (size ratio k, accuracy ratio k_r, the intermediate robot of
 Problem 3, the per-parameter scaling), then the target's tolerances and exact
 check like a serial robot's section. Units: mm and rad.
@@ -23,11 +23,11 @@ from robotol.app.report.serial_sections import (
     tolerance_blocks,
     verification_blocks,
 )
-from robotol.core.chain import ChainRobot
 from robotol.core.model import Project, RobotStudy
 from robotol.core.progress import ProgressCallback, report, wrap_progress
-from robotol.core.similarity import StructureMismatch, TransferResult, transfer
-from robotol.core.transfer_working import ScalingRow
+from robotol.core.serial.chain import ChainRobot
+from robotol.core.similarity.transfer import StructureMismatch, TransferResult, transfer
+from robotol.core.similarity.working import ScalingRow
 
 __all__ = ["transfer_section"]
 

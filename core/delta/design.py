@@ -13,7 +13,7 @@ the KKT conditions give the optimum in closed form
 (:func:`kkt_single_constraint`): ``t_i ∝ (a_i / w_i)^{1/3}``.
 
 The design is solved in ``u = ln t`` (convex objective and constraints, good
-scaling) by the generalized reduced gradient solver of :mod:`robotol.core.grg`
+scaling) by the generalized reduced gradient solver of :mod:`robotol.core.optimize.grg`
 (``solver="grg"``) or by SciPy's SLSQP (``solver="slsqp"``) as a cross-check.
 Every design is followed by :func:`check_design`.
 
@@ -137,12 +137,12 @@ def _solve(fun: Callable[[np.ndarray], float], x0: np.ndarray, *,
            jac: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[float, float]],
            constraints: Sequence[dict[str, Any]], solver: str, tol: float, maxiter: int,
            progress: ProgressCallback | None) -> tuple[np.ndarray, bool, str, int, str]:
-    """The one call site of the optimiser: GRG (robotol.core.grg) or SciPy SLSQP.
+    """The one call site of the optimiser: GRG (robotol.core.optimize.grg) or SciPy SLSQP.
 
     Returns ``(x, success, message, iterations, solver_used)``.
     """
     if solver == "grg":
-        from robotol.core.grg import minimize_grg
+        from robotol.core.optimize.grg import minimize_grg
 
         res = minimize_grg(fun, x0, jac=jac, bounds=list(bounds), constraints=tuple(constraints),
                            tol=tol, maxiter=maxiter, progress=progress)
@@ -254,7 +254,7 @@ def design_tolerances(robot: DeltaRobot, *, model: str | None = None, solver: st
     model : {"closed_loop", "centroid"}, optional
         σ model of the constraint; default ``robot.model``.
     solver : {"grg", "slsqp"}
-        ``"grg"`` uses :func:`robotol.core.grg.minimize_grg`; ``"slsqp"`` SciPy's SLSQP
+        ``"grg"`` uses :func:`robotol.core.optimize.grg.minimize_grg`; ``"slsqp"`` SciPy's SLSQP
         (a cross-check).
     tol, maxiter
         Passed to the solver.

@@ -13,11 +13,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from robotol.core import check as exact_check
-from robotol.core.check import CheckResult
 from robotol.core.io.excel import export_workbook
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, wrap_progress
+from robotol.core.serial import check as exact_check
+from robotol.core.serial.check import CheckResult
 
 #: Share of the job's progress bar the missing checks take.
 CHECK_PROGRESS_SHARE = 0.3

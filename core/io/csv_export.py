@@ -1,6 +1,6 @@
 """CSV export of any table of the workbook (one table per file).
 
-The tables are the workbook's sheets (:mod:`robotol.core.io.excel_export`), with the
+The tables are the workbook's sheets (:mod:`robotol.core.io.excel.exporter`), with the
 same headers and units: angles in the project's unit (``display.angle_unit``, ° or
 rad), lengths in mm, the unit in each header (``"theta [°]"``, ``"qmin [rad|mm]"``).
 Chain (URDF) robots have their own table (``chain-robot``, the workbook's Chain robot
@@ -19,9 +19,8 @@ import os
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from robotol.core.chain import ChainRobot
 from robotol.core.io import atomic_file
-from robotol.core.io.excel_export import (
+from robotol.core.io.excel.exporter import (
     FORMULA_PREFIXES,
     Table,
     autofix_table,
@@ -38,9 +37,10 @@ from robotol.core.io.excel_export import (
     settings_table,
     tolerance_rows_table,
 )
-from robotol.core.io.excel_tables import chain_robot_table
+from robotol.core.io.excel.tables import chain_robot_table
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report
+from robotol.core.serial.chain import ChainRobot
 from robotol.core.units import check_angle_unit
 
 #: Table names ``robotol export P OUT.csv --table NAME`` accepts.

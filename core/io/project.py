@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 from robotol.core import limits
-from robotol.core.chain import URDF_ORDER, ChainJoint, ChainRobot
 from robotol.core.errors import RoboTolError
 from robotol.core.io import atomic_file
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
@@ -32,6 +31,7 @@ from robotol.core.model import (
     SerialRobot,
     tolerances_to_dict,
 )
+from robotol.core.serial.chain import URDF_ORDER, ChainJoint, ChainRobot
 
 FORMAT = "robotol-project"
 VERSION = 1

@@ -146,8 +146,8 @@ def check_to_dict(check: Any) -> dict[str, Any]:
 
 
 def check_from_dict(doc: Mapping[str, Any]) -> Any:
-    """The :class:`~robotol.core.check.CheckResult` of :func:`check_to_dict` (without distances)."""
-    from robotol.core.check import CheckResult, PoseCheck
+    """The :class:`~robotol.core.serial.check.CheckResult` of :func:`check_to_dict` (without distances)."""
+    from robotol.core.serial.check import CheckResult, PoseCheck
 
     radius = float(doc["radius"])
     limit = _optional_number(doc.get("angle_limit"), "angle_limit")
@@ -311,14 +311,14 @@ def transfer_to_dict(family: Any) -> dict[str, Any]:
 
 
 def transfer_from_dict(doc: Mapping[str, Any]) -> Any:
-    """The :class:`~robotol.core.similarity.FamilyResult` of :func:`transfer_to_dict`'s document.
+    """The :class:`~robotol.core.similarity.transfer.FamilyResult` of :func:`transfer_to_dict`'s document.
 
     Each target's working, checks, study and summary row come back as the Transfer
     tab shows them; the auto-fix's own steps (``TransferResult.autofix``) do not (None:
     the working's auto-fix record keeps what it changed). Raises KeyError, TypeError or
     ValueError on a malformed document.
     """
-    from robotol.core.similarity import FamilyResult
+    from robotol.core.similarity.transfer import FamilyResult
 
     robots = doc["robots"]
     summary = doc["summary"]
@@ -330,8 +330,8 @@ def transfer_from_dict(doc: Mapping[str, Any]) -> Any:
 
 
 def transfer_working_from_dict(doc: Mapping[str, Any]) -> Any:
-    """The :class:`~robotol.core.transfer_working.TransferWorking` of its ``to_dict()``."""
-    from robotol.core.transfer_working import COST_MODEL, FirstApproximation, TransferWorking
+    """The :class:`~robotol.core.similarity.working.TransferWorking` of its ``to_dict()``."""
+    from robotol.core.similarity.working import COST_MODEL, FirstApproximation, TransferWorking
 
     sample, target, first = dict(doc["sample"]), dict(doc["target"]), dict(doc["first_approximation"])
     inter = doc["intermediate"]
@@ -371,7 +371,7 @@ def workspace_from_dict(doc: Mapping[str, Any]) -> tuple[RobotStudy, Any, Any]:
     Raises KeyError, TypeError or ValueError on a malformed document.
     """
     from robotol.core.io.project import _study_from_dict
-    from robotol.core.workspace import WorkspaceCandidate, WorkspaceResult
+    from robotol.core.workspace.search import WorkspaceCandidate, WorkspaceResult
 
     study = _study_from_dict(doc["study"], "\"study\"")
     search = dict(doc["workspace"])
@@ -397,10 +397,10 @@ def workspace_from_dict(doc: Mapping[str, Any]) -> tuple[RobotStudy, Any, Any]:
 
 
 def accuracy_map_from_dict(doc: Mapping[str, Any]) -> Any:
-    """The :class:`~robotol.core.workspace.AccuracyMap` of its ``to_dict()`` (ValueError if malformed)."""
+    """The :class:`~workspace.search.AccuracyMap` of its ``to_dict()`` (ValueError if malformed)."""
     import numpy as np
 
-    from robotol.core.workspace import AccuracyMap
+    from robotol.core.workspace.search import AccuracyMap
 
     x = np.array(doc["x_values"], dtype=float)
     y = np.array(doc["y_values"], dtype=float)
@@ -430,8 +430,8 @@ def json_safe(value: Any) -> Any:
 
 def _transfer_result_from_dict(doc: Mapping[str, Any], where: str) -> Any:
     from robotol.core.io.project import _study_from_dict
-    from robotol.core.similarity import TransferResult
-    from robotol.core.similarity_classification import Classification
+    from robotol.core.similarity.classification import Classification
+    from robotol.core.similarity.transfer import TransferResult
 
     study = _study_from_dict(doc["study"], f"{where}.study")
     working = transfer_working_from_dict(dict(doc["working"]))
@@ -461,7 +461,7 @@ def _summary_row(row: Any) -> Mapping[str, Any]:
 
 
 def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
-    from robotol.core.transfer_working import IntermediateRobot, RadiusSearch
+    from robotol.core.similarity.working import IntermediateRobot, RadiusSearch
 
     search = None
     if "radius_found" in doc:
@@ -475,7 +475,7 @@ def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
 
 
 def _scaling_row(doc: Any) -> Any:
-    from robotol.core.transfer_working import ScalingRow
+    from robotol.core.similarity.working import ScalingRow
 
     before, after = _tolerance(doc["from"]), _tolerance(doc["to"])
     if before is None or after is None:
@@ -485,7 +485,7 @@ def _scaling_row(doc: Any) -> Any:
 
 
 def _autofix_record(doc: dict[str, Any]) -> Any:
-    from robotol.core.transfer_working import AutofixRecord, ToleranceChange
+    from robotol.core.similarity.working import AutofixRecord, ToleranceChange
 
     return AutofixRecord(
         needed=_flag(doc["needed"]), applied=_flag(doc["applied"]), steps=int(doc.get("steps", 0)),

@@ -1,8 +1,8 @@
-"""URDF import: the chain from a base link to a tip link as a :class:`~robotol.core.chain.ChainRobot`.
+"""URDF import: the chain from a base link to a tip link as a :class:`~robotol.core.serial.chain.ChainRobot`.
 
 A URDF joint is a fixed origin (``<origin xyz rpy>``, metres and radians, the
 rotation ``Rz(yaw)·Ry(pitch)·Rx(roll)``) followed by its motion about or along
-``<axis xyz>`` — one :class:`~robotol.core.chain.ChainJoint` each, lengths turned into
+``<axis xyz>`` — one :class:`~robotol.core.serial.chain.ChainJoint` each, lengths turned into
 mm. Fixed joints are folded into the next movable joint's origin (the trailing ones
 after the last movable joint become the robot's flange); revolute, continuous and
 prismatic joints are kept, their ``<limit lower upper>`` as the joint range
@@ -33,9 +33,9 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from robotol.core import limits
-from robotol.core.chain import ChainJoint, ChainRobot, with_default_tolerances
 from robotol.core.errors import RoboTolError
 from robotol.core.model import JointType, Project, RobotStudy
+from robotol.core.serial.chain import ChainJoint, ChainRobot, with_default_tolerances
 
 #: A URDF file larger than this is refused (bytes); real robot descriptions are far smaller.
 MAX_URDF_BYTES = 64 * 1024 * 1024

@@ -41,7 +41,7 @@ def _isolated_settings(tmp_path_factory):
     folder = tmp_path_factory.mktemp("user")
     QSettings.setDefaultFormat(QSettings.Format.IniFormat)
     QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(folder / "settings"))
-    from robotol.app.settings import AppSettings
+    from robotol.app.gui.settings import AppSettings
 
     settings = AppSettings()
     settings.recovery_folder = folder / "recovery"
@@ -55,8 +55,8 @@ def window(qtbot):
     """The main window on robot A, shown and active (a test file may define its own)."""
     from PySide6.QtWidgets import QMessageBox
 
-    from robotol.app.main_window import MainWindow
-    from robotol.app.settings import AppSettings
+    from robotol.app.gui.main_window import MainWindow
+    from robotol.app.gui.settings import AppSettings
 
     win = MainWindow("sample:robot-a", AppSettings())
     qtbot.addWidget(win)

@@ -5,9 +5,9 @@ from __future__ import annotations
 from PySide6.QtCore import QTimer
 from PySide6.QtWidgets import QApplication, QMessageBox
 
-from robotol.app.autofix_options import AutofixOptionsDialog
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
+from robotol.app.gui.autofix_options import AutofixOptionsDialog
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
 
 LONG_JOB_MS = 120_000
 

@@ -7,7 +7,7 @@ import subprocess
 import sys
 import textwrap
 
-from robotol.app.autosave import UNREADABLE, Autosaver, scan_recovery_folder
+from robotol.app.gui.autosave import UNREADABLE, Autosaver, scan_recovery_folder
 from robotol.core.io.project import load_project, project_to_dict
 
 GOOD = project_to_dict(load_project("sample:robot-a"))
@@ -85,8 +85,8 @@ def test_this_windows_own_copy_is_locked_while_it_lives(qtbot, tmp_path):
 
 def test_the_window_starts_with_malformed_recovery_files_and_says_it_set_them_aside(qtbot, tmp_path):
     """run_gui's start: recover_unsaved_work scans the folder; bad files never stop the window."""
-    from robotol.app.main_window import MainWindow
-    from robotol.app.settings import AppSettings
+    from robotol.app.gui.main_window import MainWindow
+    from robotol.app.gui.settings import AppSettings
 
     folder = tmp_path / "recovery"
     folder.mkdir()

@@ -6,10 +6,10 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.models.chain_table import ChainTableModel
-from robotol.app.project_document import ProjectDocument
-from robotol.app.settings import AppSettings
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.models.chain_table import ChainTableModel
+from robotol.app.gui.project_document import ProjectDocument
+from robotol.app.gui.settings import AppSettings
 from robotol.core.io.project import save_project
 from robotol.core.io.urdf import import_urdf, urdf_project
 from tests.app.test_chain_window import column, type_into

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import pytest
 
-from robotol.core.chain import dh_to_chain
-from robotol.core.check import check_study
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
+from robotol.core.serial.chain import dh_to_chain
+from robotol.core.serial.check import check_study
 
 
 @pytest.fixture

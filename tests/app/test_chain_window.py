@@ -9,14 +9,14 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QAbstractItemView, QLineEdit, QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.models.chain_table import ChainTableModel, parse_axis
-from robotol.app.project_document import ProjectDocument
-from robotol.app.settings import AppSettings
-from robotol.core.chain import ChainRobot, dh_to_chain
-from robotol.core.check import check_study
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.models.chain_table import ChainTableModel, parse_axis
+from robotol.app.gui.project_document import ProjectDocument
+from robotol.app.gui.settings import AppSettings
 from robotol.core.io.project import load_sample, save_project
 from robotol.core.model import RobotStudy
+from robotol.core.serial.chain import ChainRobot, dh_to_chain
+from robotol.core.serial.check import check_study
 
 ROLE = Qt.ItemDataRole
 
@@ -73,7 +73,7 @@ def test_chain_model_passes_qt_model_tester(qtmodeltester, split):
 def test_each_sheet_shows_only_its_own_form():
     dh = ProjectDocument(load_sample("robot-a"))
     assert ChainTableModel(dh).rowCount() == 0
-    from robotol.app.models.robot_table import DHTableModel
+    from robotol.app.gui.models.robot_table import DHTableModel
 
     assert DHTableModel(ProjectDocument(chain_of(load_sample("robot-a")))).rowCount() == 0
     with pytest.raises(ValueError, match="not shown in the Chain table"):
@@ -192,7 +192,7 @@ def test_check_allocate_autofix_and_monte_carlo_run_on_a_chain_robot(qtbot, chai
     with qtbot.waitSignal(window.sig_autofix_ready, timeout=120_000) as blocker:
         window.action_autofix.trigger()
     assert blocker.args[0].check.passed
-    from robotol.core.monte_carlo_study import MonteCarloSettings
+    from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 
     with qtbot.waitSignal(window.jobs.sig_monte_carlo_ready, timeout=60_000) as blocker:
         window.run_monte_carlo(MonteCarloSettings(samples=2000, seed=1))
@@ -264,7 +264,7 @@ def test_workspace_verification_runs_on_a_chain_robot(qtbot, chain_window):
 
 
 def test_an_invalid_chain_cell_survives_autosave_and_recovery(qtbot, chain_window, tmp_path):
-    from robotol.app.autosave import find_recovery_files
+    from robotol.app.gui.autosave import find_recovery_files
 
     window = chain_window
     model = window.chain_model

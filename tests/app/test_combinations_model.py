@@ -11,17 +11,17 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PySide6.QtCore import Qt  # noqa: E402
 
-import robotol.app.models.combinations_model as cm  # noqa: E402
-from robotol.app.models.combinations_model import (  # noqa: E402
+import robotol.app.gui.models.combinations_model as cm  # noqa: E402
+from robotol.app.gui.models.combinations_model import (  # noqa: E402
     BLOCK_ROWS,
     CombinationsModel,
     level_index,
     visible_order,
 )
-from robotol.core.check import combination_grid, scan_pose  # noqa: E402
 from robotol.core.io.project import load_sample  # noqa: E402
-from robotol.core.kinematics import tool_position  # noqa: E402
 from robotol.core.model import DHJoint, SerialRobot, Tolerance, is_angular  # noqa: E402
+from robotol.core.serial.check import combination_grid, scan_pose  # noqa: E402
+from robotol.core.serial.kinematics import tool_position  # noqa: E402
 
 EDIT = Qt.ItemDataRole.EditRole
 DISPLAY = Qt.ItemDataRole.DisplayRole
@@ -160,7 +160,7 @@ def test_filter_shows_exactly_the_outside_combinations(qtbot, robot_a_tight):
 
 
 def test_points_match_forward_kinematics_of_the_shown_deviations(qtbot, robot_a_tight):
-    """Px Py Pz against robotol.core.kinematics.tool_position with deviations read back from the row."""
+    """Px Py Pz against kinematics.tool_position with deviations read back from the row."""
     robot, q, check = robot_a_tight
     model = CombinationsModel()
     model.set_pose(robot, q, check.distances, TIGHT_RADIUS)

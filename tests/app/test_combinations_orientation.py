@@ -12,11 +12,11 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PySide6.QtCore import Qt  # noqa: E402
 
-from robotol.app.models.combinations_model import BLOCK_ROWS, CombinationsModel  # noqa: E402
-from robotol.core.check import scan_pose  # noqa: E402
+from robotol.app.gui.models.combinations_model import BLOCK_ROWS, CombinationsModel  # noqa: E402
 from robotol.core.io.project import load_sample  # noqa: E402
-from robotol.core.kinematics import forward  # noqa: E402
 from robotol.core.model import is_angular  # noqa: E402
+from robotol.core.serial.check import scan_pose  # noqa: E402
+from robotol.core.serial.kinematics import forward  # noqa: E402
 
 EDIT = Qt.ItemDataRole.EditRole
 DISPLAY = Qt.ItemDataRole.DisplayRole

@@ -18,15 +18,15 @@ from openpyxl import load_workbook
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
-import robotol.core.check
-from robotol.app.exports import CSV_ACTION_TEXT
-from robotol.app.main_window import MainWindow
-from robotol.app.panels import header_texts
-from robotol.app.settings import AppSettings
-from robotol.core.check import check_study
+import robotol.core.serial.check
+from robotol.app.gui.exports import CSV_ACTION_TEXT
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.panels import header_texts
+from robotol.app.gui.settings import AppSettings
 from robotol.core.io.project import load_project, save_project
-from robotol.core.kinematics import tool_position
 from robotol.core.model import Tolerance, is_angular
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import tool_position
 
 #: The worker may need this long for robot A's 531,441 combinations (about 10 s here).
 LONG_JOB_MS = 120_000
@@ -136,13 +136,13 @@ def test_excel_export_from_the_menu_runs_the_check_first(qtbot, open_window, sav
 def test_excel_export_uses_this_projects_results_only(qtbot, open_window, save_dialog, tmp_path,
                                                       monkeypatch):
     window = open_window(levels=2)
-    real_check, checks_run = robotol.core.check.check_study, []
+    real_check, checks_run = robotol.core.serial.check.check_study, []
 
     def counting_check(study, **kwargs):
         checks_run.append(study.robot.name)
         return real_check(study, **kwargs)
 
-    monkeypatch.setattr(robotol.core.check, "check_study", counting_check)
+    monkeypatch.setattr(robotol.core.serial.check, "check_study", counting_check)
     _run_check(qtbot, window)
     with qtbot.waitSignal(window.sig_allocation_ready, timeout=LONG_JOB_MS) as blocker:
         window.action_allocate.trigger()
@@ -321,7 +321,7 @@ def test_allocation_steps_as_csv_from_the_table(qtbot, open_window, save_dialog,
 
 
 def test_combinations_csv_filtered_to_the_outside_ones(qtbot, open_window, save_dialog, tmp_path):
-    from robotol.app.panels.results_panel import VI_IV_HALF_WIDTHS
+    from robotol.app.gui.panels.results_panel import VI_IV_HALF_WIDTHS
 
     window = open_window(levels=2)
     project = window.document.project
@@ -345,7 +345,7 @@ def test_combinations_csv_filtered_to_the_outside_ones(qtbot, open_window, save_
 
 def test_excel_export_carries_the_workspace_search_while_the_robot_is_unchanged(
         qtbot, open_window, save_dialog, tmp_path):
-    from robotol.core.workspace import accuracy_map, find_worst_pose
+    from robotol.core.workspace.search import accuracy_map, find_worst_pose
 
     window = open_window(levels=2)
     window.set_workspace_samples(2000)

@@ -6,11 +6,11 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
-from robotol.app import about
-from robotol.app.main_window import MainWindow
-from robotol.app.project_files import with_project_suffix
-from robotol.app.settings import AppSettings
-from robotol.app.welcome import WelcomeWidget, sample_entries
+from robotol.app.gui import about
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.project_files import with_project_suffix
+from robotol.app.gui.settings import AppSettings
+from robotol.app.gui.welcome import WelcomeWidget, sample_entries
 from robotol.core.io.project import load_project
 
 
@@ -84,7 +84,7 @@ def test_help_lists_the_keyboard_shortcuts(qtbot):
 
 
 def test_run_monte_carlo_from_the_window(qtbot):
-    from robotol.core.monte_carlo_study import MonteCarloSettings
+    from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 
     window = _window(qtbot)
     assert window.action_monte_carlo.isEnabled()

@@ -13,9 +13,9 @@ import pytest  # noqa: E402
 from PySide6.QtCore import Qt, QTimer  # noqa: E402
 from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
 
-from robotol.app.about import about_text  # noqa: E402
-from robotol.app.autosave import LOCK_SUFFIX, Autosaver, find_recovery_files, offer_recovery  # noqa: E402
-from robotol.app.welcome import WelcomeWidget  # noqa: E402
+from robotol.app.gui.about import about_text  # noqa: E402
+from robotol.app.gui.autosave import LOCK_SUFFIX, Autosaver, find_recovery_files, offer_recovery  # noqa: E402
+from robotol.app.gui.welcome import WelcomeWidget  # noqa: E402
 from robotol.core.io.project import SAMPLES_DIR, load_project, load_sample, save_project  # noqa: E402
 
 # ---- Welcome page

@@ -19,11 +19,11 @@ from PySide6.QtCore import QSettings, Qt, QTimer
 from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QAbstractItemView, QApplication, QLineEdit, QListWidget, QMessageBox
 
-from robotol.app import main_window
-from robotol.app.about import about_text
-from robotol.app.autosave import find_recovery_files
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import APPLICATION, ORGANIZATION, AppSettings
+from robotol.app.gui import main_window
+from robotol.app.gui.about import about_text
+from robotol.app.gui.autosave import find_recovery_files
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import APPLICATION, ORGANIZATION, AppSettings
 from robotol.core.io.project import load_project, load_sample, save_project
 
 POLL_MS = 20

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
 from robotol.core.io.excel import export_workbook
 from robotol.core.io.project import load_sample
 

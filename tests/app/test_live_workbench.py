@@ -6,9 +6,9 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.live_check import FAIL, PASS
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
+from robotol.app.gui.live_check import FAIL, PASS
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
 from robotol.core.model import Tolerance
 
 LIVE_MS = 30_000
@@ -225,7 +225,7 @@ def test_an_invalid_cell_blocks_check_save_and_export_and_survives_autosave(qtbo
     # The autosave keeps the entry, and recovering the copy brings it back into its cell.
     path = window.autosaver.save_now()
     assert path is not None
-    from robotol.app.autosave import find_recovery_files
+    from robotol.app.gui.autosave import find_recovery_files
 
     recovered = [f for f in find_recovery_files(window.autosaver.folder) if f.path == path]
     assert recovered == []  # this window's own copy is not offered while it lives

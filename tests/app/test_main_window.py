@@ -9,10 +9,10 @@ from PySide6.QtCore import QMimeData, QPoint, Qt, QTimer, QUrl
 from PySide6.QtGui import QDropEvent, QGuiApplication, QPalette
 from PySide6.QtWidgets import QAbstractItemView, QApplication, QLineEdit, QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
-from robotol.core.check import check_study
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
 from robotol.core.io.project import load_project, sample_names, save_project
+from robotol.core.serial.check import check_study
 
 ROLE = Qt.ItemDataRole
 
@@ -362,7 +362,7 @@ def test_result_tabs_hold_the_real_panels(window):
 
 
 def test_run_gui_shows_the_window_and_returns_when_it_closes(qtbot, tmp_path):
-    from robotol.app import main_window
+    from robotol.app.gui import main_window
 
     AppSettings().recovery_folder = tmp_path / "recovery"  # no recovery offer from a real folder
     shown = []

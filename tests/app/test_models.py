@@ -9,12 +9,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 from PySide6.QtCore import Qt
 
-from robotol.app.models.base import from_tsv, full_text, parse_number, to_tsv
-from robotol.app.models.family import FamilyModel
-from robotol.app.models.poses import PosesModel
-from robotol.app.models.robot_table import DHTableModel
-from robotol.app.models.settings_model import SettingsModel
-from robotol.app.project_document import ProjectDocument
+from robotol.app.gui.models.base import from_tsv, full_text, parse_number, to_tsv
+from robotol.app.gui.models.family import FamilyModel
+from robotol.app.gui.models.poses import PosesModel
+from robotol.app.gui.models.robot_table import DHTableModel
+from robotol.app.gui.models.settings_model import SettingsModel
+from robotol.app.gui.project_document import ProjectDocument
 from robotol.core.io.project import load_project
 from robotol.core.model import Tolerance
 
@@ -300,7 +300,7 @@ def delta_document(qapp):
 
 
 def test_delta_models_pass_qt_model_tester(qtmodeltester, delta_document):
-    from robotol.app.models.delta import DeltaFeaturesModel, DeltaGeometryModel, DeltaPosesModel
+    from robotol.app.gui.models.delta import DeltaFeaturesModel, DeltaGeometryModel, DeltaPosesModel
 
     for model in (DeltaGeometryModel(delta_document), DeltaFeaturesModel(delta_document),
                   DeltaPosesModel(delta_document)):
@@ -309,7 +309,7 @@ def test_delta_models_pass_qt_model_tester(qtmodeltester, delta_document):
 
 
 def test_delta_geometry_and_feature_edits_build_a_validated_robot(delta_document):
-    from robotol.app.models.delta import DeltaFeaturesModel, DeltaGeometryModel
+    from robotol.app.gui.models.delta import DeltaFeaturesModel, DeltaGeometryModel
 
     geometry = DeltaGeometryModel(delta_document)
     assert geometry.setData(geometry.index(geometry.row_of("Allowance f max (Eq. 21)"), 1), "0,04")
@@ -331,7 +331,7 @@ def test_delta_geometry_and_feature_edits_build_a_validated_robot(delta_document
 
 
 def test_delta_pose_outside_the_workspace_is_refused(delta_document):
-    from robotol.app.models.delta import DeltaPosesModel
+    from robotol.app.gui.models.delta import DeltaPosesModel
 
     poses = DeltaPosesModel(delta_document)
     before = delta_document.project

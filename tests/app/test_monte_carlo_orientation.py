@@ -5,9 +5,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from robotol.app.monte_carlo import summary_text
+from robotol.app.gui.monte_carlo import summary_text
 from robotol.core.io.project import load_sample
-from robotol.core.monte_carlo_study import MonteCarloSettings, monte_carlo_study
+from robotol.core.serial.monte_carlo_study import MonteCarloSettings, monte_carlo_study
 
 
 def test_summary_shows_the_largest_angle_and_the_limit_in_the_unit() -> None:

@@ -9,11 +9,11 @@ import math
 import pytest
 from PySide6.QtCore import Qt
 
-from robotol.app.models.family import FamilyModel
-from robotol.app.models.poses import PosesModel
-from robotol.app.models.robot_table import DHTableModel
-from robotol.app.models.settings_model import ORIENTATION_LIMIT, SettingsModel
-from robotol.app.project_document import ProjectDocument
+from robotol.app.gui.models.family import FamilyModel
+from robotol.app.gui.models.poses import PosesModel
+from robotol.app.gui.models.robot_table import DHTableModel
+from robotol.app.gui.models.settings_model import ORIENTATION_LIMIT, SettingsModel
+from robotol.app.gui.project_document import ProjectDocument
 from robotol.core.io.project import load_project, save_project
 
 ROLE = Qt.ItemDataRole

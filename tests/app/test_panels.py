@@ -13,13 +13,13 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PySide6.QtCore import Qt  # noqa: E402
 
-from robotol.app.panels import header_texts  # noqa: E402
-from robotol.app.panels.results_panel import ResultsPanel, sample_result  # noqa: E402
-from robotol.core.check import check_study  # noqa: E402
+from robotol.app.gui.panels import header_texts  # noqa: E402
+from robotol.app.gui.panels.results_panel import ResultsPanel, sample_result  # noqa: E402
 from robotol.core.model import is_angular  # noqa: E402
+from robotol.core.serial.check import check_study  # noqa: E402
 
 EDIT = Qt.ItemDataRole.EditRole
-VALUE = Qt.ItemDataRole.UserRole  # robotol.app.panels.VALUE_ROLE: raw numbers of the small tables
+VALUE = Qt.ItemDataRole.UserRole  # robotol.app.gui.panels.VALUE_ROLE: raw numbers of the small tables
 
 
 @pytest.fixture(scope="module")
@@ -138,7 +138,7 @@ def test_selecting_another_pose_draws_each_plot_exactly_once(qtbot, results_pane
 
 
 def test_sphere_scatter_shows_every_outside_point_and_the_worst(qtbot, results_panel, failing_check):
-    from robotol.app.plots.draw import get_scatter3d_offsets
+    from robotol.app.figures.draw import get_scatter3d_offsets
 
     study, result = failing_check
     _settled(qtbot, results_panel.sphere_canvas)
@@ -196,7 +196,7 @@ def test_clear_and_show_results_without_distances(qtbot, failing_check):
 
 @pytest.fixture(scope="module")
 def allocation():
-    from robotol.app.panels.allocation_panel import sample_allocation
+    from robotol.app.gui.panels.allocation_panel import sample_allocation
 
     return sample_allocation()
 
@@ -204,13 +204,13 @@ def allocation():
 @pytest.fixture(scope="module")
 def autofix_two_poses():
     """The §VI.IV auto-fix on robot A's first two survey poses (a few exact re-checks)."""
-    from robotol.app.panels.allocation_panel import sample_autofix
+    from robotol.app.gui.panels.allocation_panel import sample_autofix
 
     return sample_autofix(poses=2)
 
 
 def _column(table, title):
-    from robotol.app.panels import header_texts
+    from robotol.app.gui.panels import header_texts
 
     return header_texts(table).index(title)
 
@@ -220,7 +220,7 @@ def _bar_intervals(container):
 
 
 def test_allocation_panel_shows_the_allocated_tolerances(qtbot, allocation):
-    from robotol.app.panels.allocation_panel import AllocationPanel
+    from robotol.app.gui.panels.allocation_panel import AllocationPanel
     from robotol.core.units import tolerance_text
 
     study, result = allocation
@@ -269,8 +269,8 @@ def test_allocation_panel_shows_the_allocated_tolerances(qtbot, allocation):
 
 
 def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
-    from robotol.app.panels import table_texts
-    from robotol.app.panels.allocation_panel import AllocationPanel
+    from robotol.app.gui.panels import table_texts
+    from robotol.app.gui.panels.allocation_panel import AllocationPanel
 
     study, result = autofix_two_poses
     assert len(result.steps) >= 2
@@ -310,7 +310,7 @@ def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
 
 @pytest.fixture(scope="module")
 def family():
-    from robotol.app.panels.transfer_panel import sample_family
+    from robotol.app.gui.panels.transfer_panel import sample_family
 
     return sample_family()
 
@@ -321,7 +321,7 @@ def _working(panel):
 
 
 def test_transfer_panel_family_and_problem_3_working(qtbot, family):
-    from robotol.app.panels.transfer_panel import TransferPanel
+    from robotol.app.gui.panels.transfer_panel import TransferPanel
     from robotol.core.units import tolerance_text
 
     panel = TransferPanel()
@@ -369,7 +369,7 @@ def test_transfer_panel_family_and_problem_3_working(qtbot, family):
 
 
 def test_transfer_panel_single_result(qtbot, family):
-    from robotol.app.panels.transfer_panel import TransferPanel
+    from robotol.app.gui.panels.transfer_panel import TransferPanel
 
     panel = TransferPanel()
     qtbot.addWidget(panel)
@@ -388,15 +388,15 @@ def test_transfer_panel_single_result(qtbot, family):
 
 @pytest.fixture(scope="module")
 def delta_design():
-    from robotol.app.panels.delta_results_panel import sample_design
+    from robotol.app.gui.panels.delta_results_panel import sample_design
 
     return sample_design()
 
 
 def test_delta_panel_matches_the_cli_document_and_check(qtbot, delta_design):
     from robotol.app.cli.delta_design import build_report
-    from robotol.app.panels import table_texts
-    from robotol.app.panels.delta_results_panel import DeltaResultsPanel
+    from robotol.app.gui.panels import table_texts
+    from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel
     from robotol.core.delta import ITEMS, check_design
     from robotol.core.io.project import load_sample
 
@@ -432,7 +432,7 @@ def test_delta_panel_matches_the_cli_document_and_check(qtbot, delta_design):
 
 
 def test_delta_panel_names_the_governing_model(qtbot, delta_design):
-    from robotol.app.panels.delta_results_panel import DeltaResultsPanel
+    from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel
     from robotol.core.delta import check_design
 
     panel = DeltaResultsPanel()
@@ -452,7 +452,7 @@ def test_delta_panel_names_the_governing_model(qtbot, delta_design):
 
 def test_combinations_are_numbered_from_1_as_the_workbook_row(results_panel, failing_check):
     """The worst combination's row header, the verdict and the workbook's "#" name the same number."""
-    from robotol.core.io.excel_combinations import CombinationPlan, combination_rows
+    from robotol.core.io.excel.combinations import CombinationPlan, combination_rows
 
     study, result = failing_check
     panel = results_panel

@@ -12,14 +12,14 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.text import Text
 
-from robotol.app.plots.draw import (
+from robotol.app.figures.draw import (
     plot_distance_histogram,
     plot_grouped_bars,
     plot_ranked_contributions,
     plot_sphere_scatter,
     plot_tolerance_bars,
 )
-from robotol.app.plots.figure_style import legend_columns, legend_outside, thin_tick_labels, wrap_axis_label
+from robotol.app.figures.figure_style import legend_columns, legend_outside, thin_tick_labels, wrap_axis_label
 
 #: The plot area beside the tables in a 1024 × 700 window, inches at 100 dpi.
 NARROW = (3.3, 4.8)

@@ -13,7 +13,7 @@ import pytest  # noqa: E402
 from matplotlib.colors import to_rgba  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from robotol.app.plots.draw import (  # noqa: E402
+from robotol.app.figures.draw import (  # noqa: E402
     INSIDE_COLOUR,
     OUTSIDE_COLOUR,
     get_scatter3d_offsets,
@@ -28,10 +28,10 @@ from robotol.app.plots.draw import (  # noqa: E402
     update_sphere_scatter,
     update_tolerance_bars,
 )
-from robotol.core.check import linear_bounds  # noqa: E402
-from robotol.core.contributions import error_contributions  # noqa: E402
 from robotol.core.io.project import load_sample  # noqa: E402
-from robotol.core.kinematics import tool_position  # noqa: E402
+from robotol.core.serial.check import linear_bounds  # noqa: E402
+from robotol.core.serial.contributions import error_contributions  # noqa: E402
+from robotol.core.serial.kinematics import tool_position  # noqa: E402
 
 
 def _render(fig: Figure) -> None:
@@ -226,7 +226,7 @@ def test_canvas_expands_has_a_toolbar_and_exports(qtbot, tmp_path):
     from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg, NavigationToolbar2QT
     from PySide6.QtWidgets import QSizePolicy
 
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     canvas = MplCanvas()
     qtbot.addWidget(canvas)
@@ -273,7 +273,7 @@ def _red_pixels(image) -> int:
 def test_figures_are_built_and_rendered_off_the_gui_thread(qtbot):
     import threading
 
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     canvas = MplCanvas(toolbar=False)
     qtbot.addWidget(canvas)
@@ -309,7 +309,7 @@ def test_what_a_build_captured_is_released_in_the_gui_thread(qtbot):
 
     from PySide6.QtWidgets import QApplication
 
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     released_in = []
 
@@ -333,7 +333,7 @@ def test_what_a_build_captured_is_released_in_the_gui_thread(qtbot):
 
 
 def test_a_resize_renders_again_once_at_the_new_size(qtbot):
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     canvas = MplCanvas(toolbar=False)
     qtbot.addWidget(canvas)
@@ -358,7 +358,7 @@ def test_builds_reach_the_render_thread_only_after_the_window_has_repainted(qtbo
 
     from PySide6.QtWidgets import QWidget
 
-    from robotol.app.plots.canvas import MplCanvas
+    from robotol.app.gui.canvas import MplCanvas
 
     events: list[str] = []
 
@@ -393,7 +393,7 @@ def test_builds_reach_the_render_thread_only_after_the_window_has_repainted(qtbo
 def test_the_render_thread_lets_the_gui_thread_have_the_gil_within_a_millisecond(qtbot):
     import sys
 
-    from robotol.app.plots.canvas import GIL_SWITCH_INTERVAL_S, MplCanvas, render_thread
+    from robotol.app.gui.canvas import GIL_SWITCH_INTERVAL_S, MplCanvas, render_thread
 
     canvas = MplCanvas(toolbar=False)
     qtbot.addWidget(canvas)
@@ -413,11 +413,11 @@ def test_plots_and_outside_rows_follow_the_dark_palette(qtbot):
     from PySide6.QtGui import QPalette
     from PySide6.QtWidgets import QApplication
 
-    from robotol.app.models.combinations_model import CombinationsModel
-    from robotol.app.palette import dark_palette
-    from robotol.app.plots.canvas import MplCanvas
-    from robotol.core.check import scan_pose
+    from robotol.app.gui.canvas import MplCanvas
+    from robotol.app.gui.models.combinations_model import CombinationsModel
+    from robotol.app.gui.palette import dark_palette
     from robotol.core.model import DHJoint, SerialRobot, Tolerance
+    from robotol.core.serial.check import scan_pose
 
     app = QApplication.instance()
     light = app.palette()
@@ -454,7 +454,7 @@ def test_plots_and_outside_rows_follow_the_dark_palette(qtbot):
 
 
 def test_ranked_contributions_put_the_largest_share_on_top_with_the_cumulative_line():
-    from robotol.app.plots.draw import plot_ranked_contributions
+    from robotol.app.figures.draw import plot_ranked_contributions
 
     fig = Figure(layout="constrained")
     ax = fig.add_subplot()

@@ -25,9 +25,9 @@ from robotol.app.report import (
     render_pdf,
     write_report,
 )
-from robotol.core.check import check_study
 from robotol.core.io.project import SAMPLES_DIR, load_sample
 from robotol.core.model import Tolerance
+from robotol.core.serial.check import check_study
 
 LEVELS = 2  # corners: 4,096 combinations per pose keep the tests fast
 SMALL = ReportOptions(levels=LEVELS, scatter_points=300, source="sample:robot-a", scope="survey")
@@ -112,7 +112,7 @@ def test_html_is_self_contained(robot_a_html: str) -> None:
 
 def test_iso_grade_column_matches_the_computed_table(robot_a_html: str) -> None:
     # d1 = 335 mm ±0.15: IT10 for 315–400 mm is 230 µm (±0.115) <= ±0.15 < IT11's ±0.18.
-    from robotol.core.iso286 import it_value_um
+    from robotol.core.allocation.iso286 import it_value_um
 
     assert it_value_um(10, 335) / 2e3 <= 0.15 < it_value_um(11, 335) / 2e3
     row = re.search(r"<tr><td class=\"l\">d1</td>(.*?)</tr>", robot_a_html).group(1)
@@ -310,7 +310,7 @@ def test_delta_verdict_names_its_governing_model() -> None:
 
 def test_drawing_values_follow_the_rounding_settings() -> None:
     from robotol.app.report.drawing import drawing_values
-    from robotol.core.iso286 import GRADES, it_value_um, round_down_to_grade
+    from robotol.core.allocation.iso286 import GRADES, it_value_um, round_down_to_grade
     from robotol.core.model import AllocationSettings
 
     robot = load_sample("robot-a").main.robot

@@ -11,11 +11,11 @@ import pytest
 
 from robotol.app.report import Heading, Paragraph, ReportOptions, Table, build_report, render_html
 from robotol.app.report.iso9283 import iso9283_text
-from robotol.core.chain import dh_to_chain
-from robotol.core.check import check_study
 from robotol.core.io.project import load_sample
 from robotol.core.io.urdf import import_urdf, urdf_project
 from robotol.core.model import RobotStudy
+from robotol.core.serial.chain import dh_to_chain
+from robotol.core.serial.check import check_study
 from tests.core.test_urdf import robots_dir
 
 OPTIONS = ReportOptions(levels=2, plots=False, scope="survey")

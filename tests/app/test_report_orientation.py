@@ -10,9 +10,9 @@ from dataclasses import replace
 import pytest
 
 from robotol.app.report import ReportOptions, build_report, render_html
-from robotol.core.check import check_study
 from robotol.core.io.project import load_sample
 from robotol.core.model import DisplaySettings
+from robotol.core.serial.check import check_study
 
 LEVELS = 2
 TABLES = ReportOptions(levels=LEVELS, plots=False, source="sample:robot-a", scope="survey")

@@ -12,11 +12,11 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 import pytest  # noqa: E402
 from PySide6.QtCore import Qt  # noqa: E402
 
-from robotol.app.live_check import FAIL, PASS, live_state_of  # noqa: E402
-from robotol.app.panels import header_texts  # noqa: E402
-from robotol.app.panels.results_panel import SUMMARY_JOINTS, ResultsPanel, verdict_text  # noqa: E402
-from robotol.core.check import check_study  # noqa: E402
+from robotol.app.gui.live_check import FAIL, PASS, live_state_of  # noqa: E402
+from robotol.app.gui.panels import header_texts  # noqa: E402
+from robotol.app.gui.panels.results_panel import SUMMARY_JOINTS, ResultsPanel, verdict_text  # noqa: E402
 from robotol.core.io.project import load_sample  # noqa: E402
+from robotol.core.serial.check import check_study  # noqa: E402
 
 VALUE = Qt.ItemDataRole.UserRole
 EDIT = Qt.ItemDataRole.EditRole
@@ -105,7 +105,7 @@ def test_live_banner_names_both_poses_when_they_differ(limited):
 
 
 def test_plot_titles_count_outside_r_apart_from_beyond_the_limit(limited):
-    from robotol.app.panels.results_panel import histogram_title, sphere_title
+    from robotol.app.gui.panels.results_panel import histogram_title, sphere_title
 
     _, check = limited
     pose = check.poses[check.worst_angle_pose]

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.robot_conversion import ConvertToDHDialog, DHConversionChoice, typical_tolerances
-from robotol.app.settings import AppSettings
-from robotol.app.urdf_import import URDFImportDialog
-from robotol.core.chain import ChainRobot, dh_to_chain
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.robot_conversion import ConvertToDHDialog, DHConversionChoice, typical_tolerances
+from robotol.app.gui.settings import AppSettings
+from robotol.app.gui.urdf_import import URDFImportDialog
 from robotol.core.io.project import load_sample
 from robotol.core.io.urdf import DEFAULT_TOLERANCES
-from robotol.core.kinematics import forward, tool_position
+from robotol.core.serial.chain import ChainRobot, dh_to_chain
+from robotol.core.serial.kinematics import forward, tool_position
 from tests.core.test_urdf import independent_fk, robots_dir
 
 UR5 = "ur_description/urdf/ur5_robot.urdf"

@@ -7,8 +7,8 @@ from dataclasses import replace
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
 
 LONG_MS = 120_000
 

@@ -7,7 +7,7 @@ from PySide6.QtCore import QItemSelection, QItemSelectionModel, Qt
 from PySide6.QtGui import QGuiApplication, QStandardItem, QStandardItemModel
 from PySide6.QtWidgets import QAbstractItemView, QLineEdit, QTableView
 
-from robotol.app.table_view import copy_with_headers, install_result_keys
+from robotol.app.gui.table_view import copy_with_headers, install_result_keys
 from robotol.core.io.project import load_project
 
 ROLE = Qt.ItemDataRole
@@ -200,10 +200,10 @@ def test_result_table_copies_its_selection_with_headers(qtbot):
 def results():
     """A check, a workspace verification, an allocation and a family transfer of robot A, small but real."""
 
-    from robotol.core.allocation import allocate
-    from robotol.core.check import check_study
-    from robotol.core.similarity import transfer_family
-    from robotol.core.workspace import verify_workspace
+    from robotol.core.allocation.first_allocation import allocate
+    from robotol.core.serial.check import check_study
+    from robotol.core.similarity.transfer import transfer_family
+    from robotol.core.workspace.search import verify_workspace
 
     project = load_project("sample:robot-a")
     study = project.main  # ten poses: more than the summary shows at 1024 x 700
@@ -227,7 +227,7 @@ KEY_COLUMNS = {
 
 def _columns_out_of_view(table, titles):
     """The titles whose column is not wholly inside the table's shown viewport (unscrolled)."""
-    from robotol.app.panels import header_texts
+    from robotol.app.gui.panels import header_texts
 
     header = table.horizontalHeader()
     shown = table.viewport().visibleRegion().boundingRect()

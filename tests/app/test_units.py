@@ -10,11 +10,11 @@ import pytest
 from PySide6.QtCore import Qt
 
 from robotol.app.cli.check import format_report
-from robotol.app.panels.results_panel import SUMMARY_JOINTS
+from robotol.app.gui.panels.results_panel import SUMMARY_JOINTS
 from robotol.core import units
-from robotol.core.check import check_study
 from robotol.core.io.project import load_project, project_from_dict, project_to_dict, save_project
 from robotol.core.model import DisplaySettings
+from robotol.core.serial.check import check_study
 
 H = Qt.Orientation.Horizontal
 

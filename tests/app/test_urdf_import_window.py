@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
-from robotol.app.urdf_import import URDFImportChoice, URDFImportDialog
-from robotol.core.chain import ChainRobot
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
+from robotol.app.gui.urdf_import import URDFImportChoice, URDFImportDialog
 from robotol.core.io.urdf import DEFAULT_TOLERANCES, import_urdf, urdf_links
-from robotol.core.kinematics import forward
 from robotol.core.model import RobotStudy
+from robotol.core.serial.chain import ChainRobot
+from robotol.core.serial.kinematics import forward
 from tests.core.test_urdf import independent_fk, robots_dir
 
 UR5 = "ur_description/urdf/ur5_robot.urdf"

@@ -6,8 +6,8 @@ from importlib.resources import files
 
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.main_window import MainWindow
-from robotol.app.settings import AppSettings
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
 
 
 def test_the_guide_installs_with_the_package():

@@ -8,10 +8,10 @@ import warnings
 
 import pytest
 
-from robotol.app.workers import CoreWorker, JobRunner
-from robotol.core.check import check_study
+from robotol.app.gui.workers import CoreWorker, JobRunner
 from robotol.core.io.project import load_project
 from robotol.core.progress import Cancelled, report
+from robotol.core.serial.check import check_study
 
 
 def _counting_job(steps: int, pause: float = 0.0):

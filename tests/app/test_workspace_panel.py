@@ -15,11 +15,11 @@ import pytest
 from matplotlib.figure import Figure
 from PySide6.QtCore import Qt
 
-from robotol.app.panels import VALUE_ROLE, header_texts, table_texts
-from robotol.app.panels.workspace_panel import WorkspacePanel, default_map_joints
-from robotol.app.plots.draw import plot_accuracy_map, update_accuracy_map
-from robotol.core.workspace import DEFAULT_SEED as WORKSPACE_SEED
-from robotol.core.workspace import AccuracyMap, accuracy_map, find_worst_pose
+from robotol.app.figures.draw import plot_accuracy_map, update_accuracy_map
+from robotol.app.gui.panels import VALUE_ROLE, header_texts, table_texts
+from robotol.app.gui.panels.workspace_panel import WorkspacePanel, default_map_joints
+from robotol.core.workspace.search import DEFAULT_SEED as WORKSPACE_SEED
+from robotol.core.workspace.search import AccuracyMap, accuracy_map, find_worst_pose
 
 SMALL_SCREEN = 3_000
 

@@ -10,10 +10,10 @@ from dataclasses import replace
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.allocation import allocate, autofix
-from robotol.core.check import check_study
+from robotol.core.allocation.first_allocation import allocate, autofix
 from robotol.core.io.project import load_project, save_project
 from robotol.core.model import DisplaySettings
+from robotol.core.serial.check import check_study
 
 PROJECT = load_project("sample:robot-a")
 ROBOT_A = PROJECT.main

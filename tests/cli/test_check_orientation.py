@@ -10,9 +10,9 @@ from dataclasses import replace
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.check import check_study
 from robotol.core.io.project import load_project, save_project
 from robotol.core.model import DisplaySettings
+from robotol.core.serial.check import check_study
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.check import check_study, scan_pose
 from robotol.core.io.project import load_project, save_project
-from robotol.core.kinematics import tool_position
+from robotol.core.serial.check import check_study, scan_pose
+from robotol.core.serial.kinematics import tool_position
 
 SAMPLES = 4000
 

@@ -10,9 +10,9 @@ import openpyxl
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.check import check_study
 from robotol.core.io.csv_export import csv_text, export_csv
 from robotol.core.io.project import load_project, load_sample
+from robotol.core.serial.check import check_study
 
 
 def read_csv(path: Path) -> list[list[str]]:

@@ -10,10 +10,10 @@ import openpyxl
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.chain import dh_to_chain
 from robotol.core.io.csv_export import CSV_TABLES
 from robotol.core.io.excel import export_workbook
 from robotol.core.io.project import load_sample, save_project
+from robotol.core.serial.chain import dh_to_chain
 
 
 def _rows(path: Path) -> list[list[str]]:

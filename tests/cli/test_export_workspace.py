@@ -2,7 +2,7 @@
 
 Oracles: the sheets are read back with openpyxl and compared with the result
 objects to full precision; the worst pose read from the sheet is checked again
-by ``robotol.core.check.scan_pose``, and map cells against ``robotol.core.check.linear_bounds``
+by ``robotol.core.serial.check.scan_pose``, and map cells against ``robotol.core.serial.check.linear_bounds``
 (brute-force corners, independent of the workspace module's meet-in-the-middle).
 """
 
@@ -18,7 +18,7 @@ import pytest
 from robotol.app.cli import main
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project, RobotStudy
-from robotol.core.workspace import accuracy_map, find_worst_pose
+from robotol.core.workspace.search import accuracy_map, find_worst_pose
 from tests.workbook_sheets import map_parts, sheet, sheet_names
 
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.chain import ChainRobot
 from robotol.core.io.project import load_project
-from robotol.core.kinematics import forward
+from robotol.core.serial.chain import ChainRobot
+from robotol.core.serial.kinematics import forward
 from tests.core.test_urdf import robots_dir
 
 

@@ -17,8 +17,8 @@ import json
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.check import check_study
 from robotol.core.io.project import load_project, load_sample
+from robotol.core.serial.check import check_study
 
 # ---- §VI.II.I: k = k_r = 2 (Problem 1), Table 4
 

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from robotol.core import Cancelled
-from robotol.core.allocation import (
+from robotol.core.allocation.cost import cost_coefficients, reference_length, tolerance_cost
+from robotol.core.allocation.first_allocation import (
     DEFAULT_ANGLE_BOUNDS,
     DEFAULT_LENGTH_BOUNDS,
     AllocationError,
@@ -21,13 +22,12 @@ from robotol.core.allocation import (
     parameter_groups,
     surrogate_worst_case,
 )
-from robotol.core.allocation_problem import fit_factor as _fit_factor
-from robotol.core.check import check_study
-from robotol.core.cost import cost_coefficients, reference_length, tolerance_cost
+from robotol.core.allocation.iso286 import it_value_um
+from robotol.core.allocation.problem import fit_factor as _fit_factor
 from robotol.core.io.project import load_project, load_sample
-from robotol.core.iso286 import it_value_um
-from robotol.core.kinematics import parameter_jacobian
 from robotol.core.model import AllocationSettings, RobotStudy, Tolerance
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import parameter_jacobian
 from tests.core.random_robots import naive_tool_point, random_robot
 
 ROBOT_A = load_project("sample:robot-a").main
@@ -36,7 +36,7 @@ ENCODERS = (16000, 20000, 2**17)
 
 
 def fd_jacobian(robot, q, ids, step=1e-6):
-    """Central finite differences of the naive FK (independent of robotol.core.kinematics)."""
+    """Central finite differences of the naive FK (independent of robotol.core.serial.kinematics)."""
     cols = []
     for pid in ids:
         plus = naive_tool_point(robot, q, {pid: step})

@@ -22,7 +22,7 @@ def _run(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 def test_every_exported_name_resolves_to_its_module():
-    # A submodule named like an export (say robotol.core.allocation beside the function allocate)
+    # A submodule named like an export (say allocation.first_allocation beside the function allocate)
     # would replace the function on the package as soon as anything imports the submodule.
     importlib.import_module("robotol.core.io.excel")
     for name in rt.__all__:
@@ -37,7 +37,7 @@ def test_every_exported_name_resolves_to_its_module():
 
 def test_import_is_cheap_and_names_load_on_use(tmp_path):
     out = _run("import sys, robotol.core as rt; a = 'numpy' in sys.modules; rt.check_study; "
-               "print(a, 'robotol.core.check' in sys.modules, 'scipy' in sys.modules)", tmp_path)
+               "print(a, 'robotol.core.serial.check' in sys.modules, 'scipy' in sys.modules)", tmp_path)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["False", "True", "False"]
 

@@ -1,4 +1,4 @@
-"""The workspace certificate (core/certify.py), its chain bounds and the grid-to-box gap."""
+"""The workspace certificate (core/workspace/certificate.py), its chain bounds and the grid-to-box gap."""
 
 from __future__ import annotations
 
@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from robotol.core.box_gap import grid_gap
-from robotol.core.certify import BoxBounder, NothingToVerify, certify_workspace
-from robotol.core.chain_bounds import chain_bounds, invariant_joints, jacobian_and_derivatives
-from robotol.core.check import scan_pose
 from robotol.core.io.project import load_project
-from robotol.core.kinematics import parameter_jacobian, tool_position
 from robotol.core.model import DHJoint, SerialRobot, Tolerance
 from robotol.core.progress import Cancelled
+from robotol.core.serial.check import scan_pose
+from robotol.core.serial.kinematics import parameter_jacobian, tool_position
+from robotol.core.workspace.box_gap import grid_gap
+from robotol.core.workspace.certificate import BoxBounder, NothingToVerify, certify_workspace
+from robotol.core.workspace.chain_bounds import chain_bounds, invariant_joints, jacobian_and_derivatives
 from tests.core.random_robots import random_robot
 
 ROBOT_A = load_project("sample:robot-a").main.robot

@@ -17,7 +17,6 @@ import openpyxl
 import pytest
 
 from robotol.core import limits
-from robotol.core.chain import ChainJoint, ChainRobot, dh_to_chain, joint_label
 from robotol.core.io.csv_export import export_csv
 from robotol.core.io.excel import WorkbookError, export_workbook, read_workbook
 from robotol.core.io.project import (
@@ -29,6 +28,7 @@ from robotol.core.io.project import (
 )
 from robotol.core.io.urdf import URDFError, import_urdf, urdf_project
 from robotol.core.model import DisplaySettings, Project
+from robotol.core.serial.chain import ChainJoint, ChainRobot, dh_to_chain, joint_label
 from tests.core.test_urdf import robots_dir
 
 UR5 = "ur_description/urdf/ur5_robot.urdf"

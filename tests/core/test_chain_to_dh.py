@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from robotol.core.chain import ChainJoint, ChainRobot, dh_to_chain
-from robotol.core.chain_to_dh import ChainToDHError, chain_to_dh, convert_chain_to_dh
 from robotol.core.io.urdf import default_poses, import_urdf
-from robotol.core.kinematics import forward
 from robotol.core.model import DHJoint, SerialRobot
+from robotol.core.serial.chain import ChainJoint, ChainRobot, dh_to_chain
+from robotol.core.serial.chain_to_dh import ChainToDHError, chain_to_dh, convert_chain_to_dh
+from robotol.core.serial.kinematics import forward
 from tests.core.random_robots import naive_matrix, random_robot
 from tests.core.test_chain import plain_chain_transform, random_chain, random_pose
 from tests.core.test_urdf import ROBOTS, independent_fk, robots_dir

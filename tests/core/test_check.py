@@ -7,7 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from robotol.core.check import (
+from robotol.core.errors import RoboTolError
+from robotol.core.io.project import load_sample
+from robotol.core.model import DHJoint, RobotStudy, SerialRobot
+from robotol.core.progress import Cancelled
+from robotol.core.serial.check import (
     TooManyCombinations,
     check_study,
     combination_grid,
@@ -16,11 +20,7 @@ from robotol.core.check import (
     monte_carlo,
     scan_pose,
 )
-from robotol.core.errors import RoboTolError
-from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
-from robotol.core.model import DHJoint, RobotStudy, SerialRobot
-from robotol.core.progress import Cancelled
+from robotol.core.serial.kinematics import tool_position
 from tests.core.random_robots import naive_tool_point, random_robot
 
 ROBOT_A = load_sample("robot-a").main
@@ -74,7 +74,7 @@ def test_combination_points_match_fk_of_their_deviations():
 def test_blocked_evaluation_equals_one_block(monkeypatch):
     robot, q = ROBOT_A.robot, ROBOT_A.poses[1]
     whole = scan_pose(robot, q, 0.8, levels=3, keep_distances=True)
-    monkeypatch.setattr("robotol.core.check.BLOCK_ELEMENTS", 1000)  # forces row and column blocks
+    monkeypatch.setattr("robotol.core.serial.check.BLOCK_ELEMENTS", 1000)  # forces row and column blocks
     blocked = scan_pose(robot, q, 0.8, levels=3, keep_distances=True)
     assert blocked.distances == pytest.approx(whole.distances, abs=1e-12)
     assert (blocked.max_distance, blocked.outside, blocked.worst_index) == (

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from openpyxl import load_workbook
 
-from robotol.core.check import check_study
 from robotol.core.io.check_and_export import check_and_export, complete_checks
 from robotol.core.io.project import load_sample
+from robotol.core.serial.check import check_study
 
 
 def test_missing_checks_are_run_and_held_ones_reused(tmp_path):

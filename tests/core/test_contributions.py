@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robotol.core.contributions import contributions_over_poses, error_contributions, one_at_a_time
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
+from robotol.core.serial.contributions import contributions_over_poses, error_contributions, one_at_a_time
+from robotol.core.serial.kinematics import tool_position
 
 
 @pytest.fixture(scope="module")

@@ -11,11 +11,11 @@ import csv
 
 import numpy as np
 
-from robotol.core.check import check_study
 from robotol.core.io.csv_export import export_csv
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
 from robotol.core.model import is_angular, parse_parameter_id
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import tool_position
 
 
 def test_every_combination_of_robot_a_is_written(tmp_path):

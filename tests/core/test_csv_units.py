@@ -15,11 +15,11 @@ from pathlib import Path
 
 import pytest
 
-from robotol.core.chain import dh_to_chain
-from robotol.core.check import check_study
 from robotol.core.io.csv_export import export_csv
 from robotol.core.io.project import load_sample
 from robotol.core.model import DisplaySettings, Project
+from robotol.core.serial.chain import dh_to_chain
+from robotol.core.serial.check import check_study
 
 BOM = b"\xef\xbb\xbf"
 

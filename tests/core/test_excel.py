@@ -12,12 +12,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from robotol.core import Cancelled
-from robotol.core.check import check_study, combination_points, linear_bounds
 from robotol.core.io.excel import EXCEL_MAX_ROWS, WorkbookError, export_workbook, read_workbook
-from robotol.core.io.excel_import import check_workbook_file
+from robotol.core.io.excel.importer import check_workbook_file
+from robotol.core.io.excel.solver_sheet import ROW_COST, ROW_JACOBIAN_HEADER, ROW_PARAMETER, ROW_VARIABLE
 from robotol.core.io.project import load_sample
-from robotol.core.io.solver_sheet import ROW_COST, ROW_JACOBIAN_HEADER, ROW_PARAMETER, ROW_VARIABLE
-from robotol.core.kinematics import parameter_jacobian, tool_position
 from robotol.core.limits import MAX_COMBINATION_BUDGET
 from robotol.core.model import (
     AllocationSettings,
@@ -28,6 +26,8 @@ from robotol.core.model import (
     SerialRobot,
     Tolerance,
 )
+from robotol.core.serial.check import check_study, combination_points, linear_bounds
+from robotol.core.serial.kinematics import parameter_jacobian, tool_position
 
 openpyxl = pytest.importorskip("openpyxl")  # a hard dependency; this never skips in practice
 
@@ -515,7 +515,7 @@ def _evaluate(ws: object, coordinate: str) -> float:
 
 def test_solver_sheet_formulas_match_linear_bounds(tmp_path: Path, robot_a: Project) -> None:
     """The per-axis error formulas, evaluated as written (LibreOffice recalculates them for real
-    in test_libreoffice.py), equal robotol.core.check.linear_bounds' per-axis bound, group by group."""
+    in test_libreoffice.py), equal robotol.core.serial.check.linear_bounds' per-axis bound, group by group."""
     from openpyxl.utils import get_column_letter
 
     path = tmp_path / "solver.xlsx"

@@ -5,7 +5,7 @@ The Chain robot sheet holds each joint's type, axis, origin tx ty tz [mm] / roll
 Oracles: the project as imported from example-robot-data's URDFs (read back bit-exact, in
 degrees and radians), robot A's D-H form (its chain form's Combinations sheet must list the
 same tool points), and LibreOffice's recalculation of the chain robot's Solver sheet against
-robotol.core.check.linear_bounds.
+robotol.core.serial.check.linear_bounds.
 """
 
 from __future__ import annotations
@@ -19,12 +19,12 @@ import numpy as np
 import openpyxl
 import pytest
 
-from robotol.core.chain import ChainRobot, dh_to_chain
-from robotol.core.check import check_study, linear_bounds
 from robotol.core.io.excel import WorkbookError, export_workbook, read_workbook
 from robotol.core.io.project import load_sample, project_to_dict
 from robotol.core.io.urdf import default_poses, read_urdf
 from robotol.core.model import DisplaySettings, Project, RobotStudy, Tolerance
+from robotol.core.serial.chain import ChainRobot, dh_to_chain
+from robotol.core.serial.check import check_study, linear_bounds
 from tests.core.test_libreoffice import CSV_FILTER, convert, recalculating_profile
 from tests.core.test_urdf import robots_dir
 
@@ -214,7 +214,7 @@ def test_chain_solver_sheet_recalculated_by_libreoffice_equals_linear_bounds(
         tmp_path: Path, unit: str) -> None:
     """The Solver sheet of a URDF robot (ids tz1, pitch2, q3 …): LibreOffice's recalculated
     per-axis errors equal core.check.linear_bounds at every pose; the variables import back."""
-    from robotol.core.allocation import allocate
+    from robotol.core.allocation.first_allocation import allocate
 
     project = chain_project(["ur5"], unit)
     study = project.main

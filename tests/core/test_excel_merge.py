@@ -7,11 +7,11 @@ from pathlib import Path
 import openpyxl
 import pytest
 
-from robotol.core.check import check_study
 from robotol.core.io.excel import export_workbook, read_workbook
-from robotol.core.io.excel_merge import COLUMNS_PROPERTY, WorkbookMergeError, read_user_content
+from robotol.core.io.excel.merge import COLUMNS_PROPERTY, WorkbookMergeError, read_user_content
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project
+from robotol.core.serial.check import check_study
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Pins the openpyxl behaviour robotol.core.io.openpyxl_internals relies on.
+"""Pins the openpyxl behaviour robotol.core.io.excel.openpyxl_internals relies on.
 
 If one of these fails after an openpyxl upgrade, fix openpyxl_internals (and
 VERIFIED_OPENPYXL) before anything else: the workbook writer depends on it.
@@ -18,7 +18,7 @@ from openpyxl.cell import WriteOnlyCell
 from openpyxl.formatting.rule import FormulaRule
 from openpyxl.styles import PatternFill
 
-from robotol.core.io.openpyxl_internals import (
+from robotol.core.io.excel.openpyxl_internals import (
     VERIFIED_OPENPYXL,
     discard_sheets,
     set_number_text,
@@ -50,7 +50,7 @@ def _book_with_header(title: str = "Data") -> tuple[Workbook, object]:
 def test_openpyxl_is_a_verified_version() -> None:
     major_minor = ".".join(openpyxl.__version__.split(".")[:2])
     assert major_minor in VERIFIED_OPENPYXL, (
-        f"openpyxl {openpyxl.__version__}: re-check robotol.core.io.openpyxl_internals against it")
+        f"openpyxl {openpyxl.__version__}: re-check robotol.core.io.excel.openpyxl_internals against it")
 
 
 def test_openpyxl_writes_16_digits_and_set_number_text_writes_the_given_text(tmp_path: Path) -> None:
@@ -133,7 +133,7 @@ def test_write_only_sheet_buffers_go_beside_the_atomic_temporary(tmp_path):
     from openpyxl import Workbook
     from openpyxl.worksheet import _writer
 
-    from robotol.core.io.openpyxl_internals import temporary_files_beside
+    from robotol.core.io.excel.openpyxl_internals import temporary_files_beside
 
     tmp = tmp_path / ".book.xlsx.1.abcd.robotol-tmp"
     known = set(_writer.ALL_TEMP_FILES)

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robotol.core.check import check_study
 from robotol.core.io.excel import WorkbookError, export_workbook, read_workbook
 from robotol.core.io.project import load_sample
 from robotol.core.model import DisplaySettings, Project
+from robotol.core.serial.check import check_study
 
 openpyxl = pytest.importorskip("openpyxl")  # a hard dependency; this never skips in practice
 

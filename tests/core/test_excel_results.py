@@ -8,12 +8,12 @@ from pathlib import Path
 import openpyxl
 import pytest
 
-from robotol.core.allocation import allocate, autofix
-from robotol.core.check import check_study
+from robotol.core.allocation.first_allocation import allocate, autofix
 from robotol.core.delta.design import design_tolerances
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
-from robotol.core.similarity import transfer
+from robotol.core.serial.check import check_study
+from robotol.core.similarity.transfer import transfer
 
 
 def sheet_rows(path: Path, name: str) -> list[list[object]]:

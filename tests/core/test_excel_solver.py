@@ -11,13 +11,11 @@ import numpy as np
 import pytest
 
 from robotol.app.cli import main
-from robotol.core.allocation import surrogate_worst_case
-from robotol.core.allocation_problem import encoder_resolution
-from robotol.core.check import linear_bounds
-from robotol.core.cost import tolerance_cost
+from robotol.core.allocation.cost import tolerance_cost
+from robotol.core.allocation.first_allocation import surrogate_worst_case
+from robotol.core.allocation.problem import encoder_resolution
 from robotol.core.io.excel import export_workbook, read_solver_workbook, read_workbook
-from robotol.core.io.project import load_project, load_sample
-from robotol.core.io.solver_sheet import (
+from robotol.core.io.excel.solver_sheet import (
     OBJECTIVE_FILL,
     ROW_COST,
     ROW_JACOBIAN_HEADER,
@@ -27,8 +25,10 @@ from robotol.core.io.solver_sheet import (
     ROW_VARIABLE,
     VARIABLE_FILL,
 )
-from robotol.core.kinematics import parameter_jacobian
+from robotol.core.io.project import load_project, load_sample
 from robotol.core.model import Project, Tolerance
+from robotol.core.serial.check import linear_bounds
+from robotol.core.serial.kinematics import parameter_jacobian
 
 openpyxl = pytest.importorskip("openpyxl")
 

@@ -17,14 +17,14 @@ import numpy as np
 import openpyxl
 import pytest
 
-from robotol.core.allocation import allocate, autofix
-from robotol.core.check import check_study
+from robotol.core.allocation.first_allocation import allocate, autofix
 from robotol.core.delta.design import design_tolerances
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample, project_to_dict
 from robotol.core.model import DisplaySettings, Project, RobotStudy, Tolerance, is_angular
-from robotol.core.similarity import transfer
-from robotol.core.workspace import accuracy_map, find_worst_pose
+from robotol.core.serial.check import check_study
+from robotol.core.similarity.transfer import transfer
+from robotol.core.workspace.search import accuracy_map, find_worst_pose
 from tests.core.random_robots import random_robot
 
 SYMBOL = {"deg": "°", "rad": "rad"}

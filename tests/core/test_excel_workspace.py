@@ -2,7 +2,7 @@
 
 Oracles: the sheets are read back with openpyxl and compared with the result
 objects to full precision; the worst pose read from the sheet is checked again
-by ``robotol.core.check.scan_pose``, and map cells against ``robotol.core.check.linear_bounds``
+by ``robotol.core.serial.check.scan_pose``, and map cells against ``robotol.core.serial.check.linear_bounds``
 (brute-force corners, independent of the workspace module's meet-in-the-middle).
 """
 
@@ -16,11 +16,11 @@ import numpy as np
 import openpyxl
 import pytest
 
-from robotol.core.check import linear_bounds, scan_pose
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project, RobotStudy
-from robotol.core.workspace import AccuracyMap, WorkspaceResult, accuracy_map, find_worst_pose
+from robotol.core.serial.check import linear_bounds, scan_pose
+from robotol.core.workspace.search import AccuracyMap, WorkspaceResult, accuracy_map, find_worst_pose
 from tests.workbook_sheets import map_parts, sheet, sheet_names
 
 #: A short search: few poses, one short local search (the sheet, not the search, is under test).
@@ -116,7 +116,7 @@ def test_accuracy_map_sheet_is_the_grid(exported: tuple[Path, WorkspaceResult, A
     lower, upper = failing.main.robot.joints[1].qrange
     assert math.radians(xs[0]) == pytest.approx(lower, rel=1e-15)
     assert math.radians(xs[-1]) == pytest.approx(upper, rel=1e-15)
-    # Oracle: brute-force corners of robotol.core.check at the cell's pose (rows are q3, columns q2).
+    # Oracle: brute-force corners of robotol.core.serial.check at the cell's pose (rows are q3, columns q2).
     robot = failing.main.robot
     for i, j in ((0, 0), (2, 5), (6, 8), (4, 1)):
         q = list(result.worst_q)

@@ -1,4 +1,4 @@
-"""Tests for :mod:`robotol.core.grg`: closed-form KKT optima, Hock–Schittkowski, SLSQP cross-checks."""
+"""Tests for :mod:`optimize.grg`: closed-form KKT optima, Hock–Schittkowski, SLSQP cross-checks."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize, rosen, rosen_der
 
-from robotol.core.grg import GRGIteration, GRGResult, minimize_grg
+from robotol.core.optimize.grg import GRGIteration, GRGResult, minimize_grg
 from robotol.core.progress import Cancelled
 
 # ---- closed-form KKT optima of  min sum c_i / t_i
@@ -302,7 +302,7 @@ def test_bad_inputs_raise_value_error() -> None:
 
 
 def test_phase1_recovers_when_restoration_fails(monkeypatch: pytest.MonkeyPatch) -> None:
-    import robotol.core.grg as grg
+    import robotol.core.optimize.grg as grg
 
     real = grg._restore_all
     calls = []

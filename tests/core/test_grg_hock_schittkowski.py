@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from robotol.core.grg import minimize_grg
+from robotol.core.optimize.grg import minimize_grg
 
 Array = np.ndarray
 SQRT2 = np.sqrt(2.0)
@@ -232,7 +232,7 @@ def test_nonconvex_problem_no_worse_than_slsqp(problem: HSProblem) -> None:
 def test_basis_holds_the_slacks_of_inactive_rows() -> None:
     """Rows 0 and 2 inactive (slack > 0): their slacks are basic even when far structural
     columns would pivot first; row 1 is active (slack 0) and gets a structural column."""
-    from robotol.core.grg_iteration import choose_basis
+    from robotol.core.optimize.grg_iteration import choose_basis
 
     J = np.array([[1.0, 0.5, -1.0, 0.0, 0.0],
                   [0.3, 1.0, 0.0, -1.0, 0.0],

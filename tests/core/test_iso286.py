@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from robotol.core.iso286 import (
+from robotol.core.allocation.iso286 import (
     GRADES,
     SIZE_RANGES,
     grade_label,

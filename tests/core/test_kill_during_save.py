@@ -82,7 +82,7 @@ def test_a_killed_save_leaves_the_old_or_the_new_file(tmp_path, signum):
 EXPORT_CHILD = textwrap.dedent("""
     import sys
     from dataclasses import replace
-    from robotol.core.check import check_study
+    from robotol.core.serial.check import check_study
     from robotol.core.io.atomic_file import install_signal_cleanup
     from robotol.core.io.excel import export_workbook
     from robotol.core.io.project import load_project

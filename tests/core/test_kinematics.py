@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from robotol.core.conventions import convert, to_modified, to_standard
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import forward, geometric_jacobian, parameter_jacobian, tool_position
+from robotol.core.serial.conventions import convert, to_modified, to_standard
+from robotol.core.serial.kinematics import forward, geometric_jacobian, parameter_jacobian, tool_position
 from tests.core.random_robots import naive_tool_point, random_robot
 
 ROBOT_A = load_sample("robot-a").main.robot

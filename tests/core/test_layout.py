@@ -85,7 +85,7 @@ def _modules_loaded_by(module: str) -> set[str]:
 
 
 def test_cli_report_and_plot_builders_never_import_qt():
-    for module in ("robotol.app.cli", "robotol.app.report", "robotol.app.plots.draw"):
+    for module in ("robotol.app.cli", "robotol.app.report", "robotol.app.figures.draw"):
         loaded = _modules_loaded_by(module)
         assert not {m for m in loaded if m.split(".")[0] in ("PySide6", "shiboken6", "superqt")}, module
 

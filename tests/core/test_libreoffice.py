@@ -2,7 +2,7 @@
 
 LibreOffice opens the workbook, recalculates the Solver sheet's formulas and
 writes every sheet as CSV; those values must equal RoboTol's (the linearised
-errors of robotol.core.check.linear_bounds included). A workbook re-saved by
+errors of robotol.core.serial.check.linear_bounds included). A workbook re-saved by
 LibreOffice must import to the same project. The workbook carries the
 Workspace and Accuracy map sheets (issue 8), whose numbers LibreOffice must
 read as written. Every test runs on a workbook in degrees and on one in radians (the
@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robotol.core.check import check_study, combination_points, linear_bounds
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project
-from robotol.core.workspace import accuracy_map, find_worst_pose
+from robotol.core.serial.check import check_study, combination_points, linear_bounds
+from robotol.core.workspace.search import accuracy_map, find_worst_pose
 
 CSV_FILTER = 'csv:Text - txt - csv (StarCalc):44,34,76,1,,0,false,true,false,false,false,-1'
 INSTALL = "apt-get update && apt-get install -y libreoffice-calc-nogui"
@@ -177,7 +177,7 @@ def test_combinations_sheet_holds_the_exact_points(converted: dict[str, object],
 
 def test_accuracy_map_read_by_libreoffice_is_the_grid(converted: dict[str, object]) -> None:
     """LibreOffice's Accuracy map sheet: x values along row 2, y values down column A, the
-    error grid of robotol.core.workspace.accuracy_map in the cells; the worst pose on the Workspace sheet."""
+    error grid of search.accuracy_map in the cells; the worst pose on the Workspace sheet."""
     amap = converted["map"]
     rows = converted["sheets"]["Accuracy map"]
     unit = converted["unit"]
@@ -207,11 +207,11 @@ def test_accuracy_map_read_by_libreoffice_is_the_grid(converted: dict[str, objec
 def test_solver_formulas_recalculated_by_libreoffice_equal_linear_bounds(
         converted: dict[str, object], project: Project) -> None:
     """LibreOffice's recalculation of the Solver sheet against RoboTol's own numbers: the per-axis
-    errors (core.check.linear_bounds), the constraint norms (robotol.core.allocation.surrogate_worst_case,
-    what allocate solves) and the objective (robotol.core.cost.tolerance_cost)."""
-    from robotol.core.allocation import surrogate_worst_case
-    from robotol.core.cost import tolerance_cost
-    from robotol.core.kinematics import parameter_jacobian
+    errors (core.check.linear_bounds), the constraint norms (first_allocation.surrogate_worst_case,
+    what allocate solves) and the objective (robotol.core.allocation.cost.tolerance_cost)."""
+    from robotol.core.allocation.cost import tolerance_cost
+    from robotol.core.allocation.first_allocation import surrogate_worst_case
+    from robotol.core.serial.kinematics import parameter_jacobian
 
     sheet = converted["sheets"]["Solver"]
     labels = [row[0] if row else "" for row in sheet]
@@ -276,7 +276,7 @@ def test_solver_cached_values_equal_libreoffice_recalculation(converted: dict[st
     LibreOffice, made to recalculate on load, computes the same numbers."""
     import openpyxl
 
-    from robotol.core.io.solver_sheet import ROW_JACOBIAN_HEADER
+    from robotol.core.io.excel.solver_sheet import ROW_JACOBIAN_HEADER
 
     sheet = converted["sheets"]["Solver"]
     formulas = openpyxl.load_workbook(converted["book"])["Solver"]

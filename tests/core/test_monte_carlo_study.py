@@ -6,9 +6,9 @@ from dataclasses import replace
 
 import pytest
 
-from robotol.core.check import monte_carlo
 from robotol.core.io.project import load_sample
-from robotol.core.monte_carlo_study import MonteCarloSettings, monte_carlo_study, wilson_interval
+from robotol.core.serial.check import monte_carlo
+from robotol.core.serial.monte_carlo_study import MonteCarloSettings, monte_carlo_study, wilson_interval
 
 
 def test_pools_the_poses_each_with_its_own_seed():

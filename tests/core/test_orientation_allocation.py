@@ -15,20 +15,26 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from robotol.core.allocation import allocate, autofix, optimise_group, parameter_bounds, surrogate_worst_case
-from robotol.core.allocation_problem import check_tolerances
-from robotol.core.certify import certify_workspace, rotation_bound
-from robotol.core.check import check_study, linear_bounds, scan_pose
-from robotol.core.contributions import angle_contributions_over_poses, angle_one_at_a_time
-from robotol.core.cost import cost_coefficients
+from robotol.core.allocation.cost import cost_coefficients
+from robotol.core.allocation.first_allocation import (
+    allocate,
+    autofix,
+    optimise_group,
+    parameter_bounds,
+    surrogate_worst_case,
+)
+from robotol.core.allocation.problem import check_tolerances
+from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import forward, orientation_jacobian, parameter_jacobian
 from robotol.core.model import AllocationSettings, RobotStudy, parse_parameter_id
-from robotol.core.scope import ORIENTATION_SEARCHED, workspace_verdict_line
-from robotol.core.similarity import transfer
-from robotol.core.workspace import accuracy_map, find_worst_pose
-from robotol.core.workspace_allocation import allocate_over_workspace
-from robotol.core.workspace_bounds import joint_ranges
+from robotol.core.serial.check import check_study, linear_bounds, scan_pose
+from robotol.core.serial.contributions import angle_contributions_over_poses, angle_one_at_a_time
+from robotol.core.serial.kinematics import forward, orientation_jacobian, parameter_jacobian
+from robotol.core.similarity.transfer import transfer
+from robotol.core.workspace.bounds import joint_ranges
+from robotol.core.workspace.certificate import certify_workspace, rotation_bound
+from robotol.core.workspace.scope import ORIENTATION_SEARCHED, workspace_verdict_line
+from robotol.core.workspace.search import accuracy_map, find_worst_pose
 from tests.core.test_workspace import planar_3r_robot
 
 ROBOT_A = load_sample("robot-a").main
@@ -175,7 +181,7 @@ def test_surrogate_angle_bounds_the_linear_rotation_over_the_corners(limited):
 
 
 def test_a_limit_the_tightest_bounds_cannot_meet_is_refused():
-    from robotol.core.allocation import AllocationError
+    from robotol.core.allocation.first_allocation import AllocationError
 
     with pytest.raises(AllocationError, match="orientation limit"):
         allocate(replace(ROBOT_A, max_angle=1e-6))

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from robotol.core.check import check_study, combination_grid, linear_bounds, monte_carlo, scan_pose
 from robotol.core.io.project import load_sample, project_from_dict, project_to_dict
-from robotol.core.kinematics import forward, orientation_jacobian
 from robotol.core.model import RobotStudy, Tolerance
-from robotol.core.monte_carlo_study import MonteCarloSettings, monte_carlo_study
-from robotol.core.rotation_split import rotation_angle
+from robotol.core.serial.check import check_study, combination_grid, linear_bounds, monte_carlo, scan_pose
+from robotol.core.serial.kinematics import forward, orientation_jacobian
+from robotol.core.serial.monte_carlo_study import MonteCarloSettings, monte_carlo_study
+from robotol.core.serial.rotation_split import rotation_angle
 from tests.core.random_robots import random_robot
 from tests.core.test_chain import random_chain, random_pose
 
@@ -116,7 +116,7 @@ def test_exact_angles_equal_brute_force_on_random_chains(levels):
 def test_blocked_evaluation_gives_the_same_angles(monkeypatch):
     robot, q = ROBOT_A.robot, ROBOT_A.poses[2]
     whole = scan_pose(robot, q, 0.8, keep_distances=True, max_angle=1.2e-3)
-    monkeypatch.setattr("robotol.core.check.BLOCK_ELEMENTS", 1000)  # row and column blocks
+    monkeypatch.setattr("robotol.core.serial.check.BLOCK_ELEMENTS", 1000)  # row and column blocks
     blocked = scan_pose(robot, q, 0.8, keep_distances=True, max_angle=1.2e-3)
     assert np.allclose(blocked.angles, whole.angles, atol=1e-15, rtol=0)
     assert blocked.max_angle == pytest.approx(whole.max_angle, abs=1e-15)

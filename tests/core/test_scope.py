@@ -8,14 +8,14 @@ import json
 import numpy as np
 import pytest
 
-from robotol.core.allocation import autofix
+from robotol.core.allocation.first_allocation import autofix
+from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 from robotol.core.delta import DeltaWorkRegion, design_tolerances
 from robotol.core.delta.model import DeltaRobot
 from robotol.core.delta.work_region import design_over_region, find_worst_f
 from robotol.core.io.project import load_project, project_from_dict, project_to_dict
 from robotol.core.model import CheckSettings, DHJoint, RobotStudy, SerialRobot, Tolerance
-from robotol.core.scope import resolve_scope
-from robotol.core.workspace_allocation import allocate_over_workspace
+from robotol.core.workspace.scope import resolve_scope
 
 
 def test_scope_is_workspace_whenever_joint_ranges_are_given():

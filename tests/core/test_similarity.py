@@ -1,4 +1,4 @@
-"""Tests for :mod:`robotol.core.similarity`: classification (Eqs. 8–9), m/i1/i2 (Eq. 13), scaling rules,
+"""Tests for :mod:`transfer.similarity`: classification (Eqs. 8–9), m/i1/i2 (Eq. 13), scaling rules,
 transfer checks, auto-fix path and families.
 
 The paper's worked numbers (Tables 4–9) and the ``robotol transfer`` CLI are in
@@ -15,12 +15,12 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from robotol.core.check import check_study
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
 from robotol.core.model import DHJoint, RobotStudy, SerialRobot, Tolerance
 from robotol.core.progress import Cancelled
-from robotol.core.similarity import (
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import tool_position
+from robotol.core.similarity.transfer import (
     StructureMismatch,
     accuracy_ratio,
     accuracy_scaled,
@@ -32,7 +32,7 @@ from robotol.core.similarity import (
     transfer,
     transfer_family,
 )
-from robotol.core.transfer_working import AutofixRecord
+from robotol.core.similarity.working import AutofixRecord
 
 TABLE_1 = {"d1": 335.0, "a1": 75.0, "a2": 270.0, "a3": 90.0, "d4": 295.0, "d6": 80.0}
 TABLE_8 = {"d1": 250.0, "a1": 65.0, "a2": 220.0, "a3": 80.0, "d4": 200.0, "d6": 60.0}
@@ -270,7 +270,7 @@ def test_failing_first_approximation_names_the_poses(robot_a):
 
 
 def test_autofix_repairs_a_failing_transfer(robot_a):
-    """Where the first approximation fails, robotol.core.allocation.autofix narrows it until it passes."""
+    """Where the first approximation fails, first_allocation.autofix narrows it until it passes."""
     loose = {pid: t.scaled(1.3) for pid, t in robot_a.robot.tolerances().items()}
     sample = robot_a.with_robot(robot_a.robot.with_tolerances(loose))
     target = load_sample("robot-b").main

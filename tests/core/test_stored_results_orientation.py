@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from robotol.core.check import check_study
 from robotol.core.io.project import ProjectFileError, load_sample
 from robotol.core.io.stored_results import (
     StoredResult,
@@ -19,6 +18,7 @@ from robotol.core.io.stored_results import (
     load_project_and_results,
     save_project_with_results,
 )
+from robotol.core.serial.check import check_study
 
 LIMIT = math.radians(0.08)
 

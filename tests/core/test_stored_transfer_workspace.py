@@ -26,8 +26,8 @@ from robotol.core.io.stored_results import (
     workspace_to_dict,
 )
 from robotol.core.model import AllocationSettings, CheckSettings
-from robotol.core.similarity import transfer_family
-from robotol.core.workspace import verify_workspace
+from robotol.core.similarity.transfer import transfer_family
+from robotol.core.workspace.search import verify_workspace
 
 
 @pytest.fixture(scope="module")

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from robotol.core.chain import ChainRobot
-from robotol.core.check import check_study
 from robotol.core.io.urdf import URDFError, default_poses, import_urdf, read_urdf
-from robotol.core.kinematics import forward
 from robotol.core.model import RobotStudy
+from robotol.core.serial.chain import ChainRobot
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import forward
 
 
 def robots_dir() -> Path:

@@ -159,7 +159,7 @@ def test_special_truncated_and_old_files_get_their_own_message(book, tmp_path):
 
 
 def test_too_many_rows_are_refused_with_the_sheet(book, tmp_path, monkeypatch):
-    from robotol.core.io import excel_reader
+    from robotol.core.io.excel import reader as excel_reader
 
     monkeypatch.setattr(excel_reader, "MAX_SHEET_ROWS", 5)
     with pytest.raises(WorkbookError, match=r"robot-a\.xlsx: [_\w ]+: more than 5 rows"):

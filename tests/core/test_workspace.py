@@ -1,6 +1,6 @@
 """Workspace verification (issue 8): linear bounds, worst-pose search, accuracy map, allocation loop.
 
-Oracles: brute-force corner enumeration (plain loops), ``robotol.core.check.linear_bounds``
+Oracles: brute-force corner enumeration (plain loops), ``robotol.core.serial.check.linear_bounds``
 (its own corner enumeration), a dense grid of exact checks evaluated by batched
 forward kinematics of every corner combination (not the meet-in-the-middle scan),
 and exact checks at random poses.
@@ -17,11 +17,12 @@ import numpy as np
 import pytest
 
 from robotol.core import Cancelled
-from robotol.core.check import check_study, linear_bounds, scan_pose
+from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 from robotol.core.io.project import load_project
-from robotol.core.kinematics import parameter_jacobian, tool_position
 from robotol.core.model import AllocationSettings, DHJoint, RobotStudy, SerialRobot, Tolerance
-from robotol.core.workspace import (
+from robotol.core.serial.check import check_study, linear_bounds, scan_pose
+from robotol.core.serial.kinematics import parameter_jacobian, tool_position
+from robotol.core.workspace.search import (
     DEFAULT_MAP_JOINTS,
     DEFAULT_MAP_STEPS,
     DEFAULT_SAMPLES,
@@ -34,7 +35,6 @@ from robotol.core.workspace import (
     verify_workspace,
     worst_case_bound,
 )
-from robotol.core.workspace_allocation import allocate_over_workspace
 
 # Table 11 of the serial paper (§VI.IV, after auto-fix), joints as Table 2.
 TABLE_11 = {"d1": 0.100, "a1": 0.100, "a2": 0.096, "a3": 0.104, "d4": 0.100, "d6": 0.382}

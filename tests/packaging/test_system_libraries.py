@@ -146,13 +146,13 @@ def test_table_names_the_debian_package_of_each_installed_library() -> None:
 
 
 def test_gui_not_available_names_the_library_and_its_package(monkeypatch, capsys) -> None:
-    broken = types.ModuleType("robotol.app.main_window")
+    broken = types.ModuleType("robotol.app.gui.main_window")
 
     def fail(name: str):
         raise ImportError("libxkbcommon.so.0: cannot open shared object file: No such file or directory")
 
     broken.__getattr__ = fail
-    monkeypatch.setitem(sys.modules, "robotol.app.main_window", broken)
+    monkeypatch.setitem(sys.modules, "robotol.app.gui.main_window", broken)
     monkeypatch.setenv("QT_QPA_PLATFORM", "wayland")  # "a display"
     assert main(["sample:robot-a"]) == 2
     err = capsys.readouterr().err
@@ -165,7 +165,7 @@ def test_gui_not_available_names_the_library_and_its_package(monkeypatch, capsys
 def test_missing_screen_libraries_are_named_before_qt_aborts(monkeypatch, capsys) -> None:
     monkeypatch.setattr(system_libraries, "loadable", lambda soname: soname != "libxcb-cursor.so.0")
     monkeypatch.setenv("QT_QPA_PLATFORM", "xcb")
-    import robotol.app.main_window  # noqa: F401 - importable; the window must not open
+    import robotol.app.gui.main_window  # noqa: F401 - importable; the window must not open
 
     assert main(["sample:robot-a"]) == 2
     err = capsys.readouterr().err

@@ -12,12 +12,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robotol.core.allocation import allocate, autofix
-from robotol.core.check import check_study
-from robotol.core.cost import tolerance_cost
+from robotol.core.allocation.cost import tolerance_cost
+from robotol.core.allocation.first_allocation import allocate, autofix
 from robotol.core.io.project import load_project
-from robotol.core.kinematics import tool_position
 from robotol.core.model import AllocationSettings, Tolerance
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import tool_position
 from tests.core.random_robots import naive_tool_point
 
 ROBOT_A = load_project("sample:robot-a").main

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
 from robotol.core.model import RobotStudy, Tolerance
-from robotol.core.similarity import round_up, transfer
+from robotol.core.serial.kinematics import tool_position
+from robotol.core.similarity.transfer import round_up, transfer
 
 #: Table 2 (deviations): q1–q3, q4–q6 in rad, links in mm.
 TABLE_2 = {"q1": 0.000393, "q2": 0.000393, "q3": 0.000393, "q4": 0.000314, "q5": 0.000314,

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robotol.core.check import check_study
 from robotol.core.io.project import load_sample
-from robotol.core.kinematics import tool_position
 from robotol.core.model import RobotStudy
+from robotol.core.serial.check import check_study
+from robotol.core.serial.kinematics import tool_position
 
 #: Table 10, Dist (max) in mm, poses 1–10.
 TABLE_10 = (0.508852, 0.616425, 0.647996, 0.606309, 0.633535,

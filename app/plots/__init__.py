@@ -1,1 +1,0 @@
-"""Plots: the Qt-free builders (:mod:`.draw`, :mod:`.contributions`) and the canvas."""

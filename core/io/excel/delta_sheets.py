@@ -1,0 +1,166 @@
+"""The delta robot's readable sheets: geometry, features, poses and work region, and its design.
+
+The hidden-free ``Delta`` sheet (``key | type | value | unit`` rows) is what
+:func:`robotol.core.io.excel.read_workbook` reads back; these sheets are written for the
+designer and ignored on import:
+
+=============== ================================================================
+Delta geometry  base radius L1, upper arm L2, lower arm L3, platform radius L4 [mm],
+                motor angle limits θ [° or rad], f_max [mm], tolerance bounds [mm],
+                σ model, C_Pd setting, work region (cylinder radius, z range) [mm]
+Delta features  per item: feature kind, nominal size, lower/upper deviation and
+                width [mm], C_Pd, length / width / axial offset [mm]
+Delta poses     survey poses x, y, z [mm]; with a design, f [mm] (parallel paper
+                Eq. 19) and pass/fail at each
+Delta design    the design (Eqs. 20-21): per item the designed deviations and width
+                [mm], C_Pd and share of f²; the verdict, cost and solver in the note
+=============== ================================================================
+
+Units: mm and rad inside; mm and the project's angle unit (° or rad) in the workbook.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from robotol.core.io.excel.schema import DELTA_DESIGN, Column
+from robotol.core.io.excel.tables import Table, angle, flatten_document
+from robotol.core.units import angle_symbol
+
+DELTA_GEOMETRY = "Delta geometry"
+DELTA_FEATURES = "Delta features"
+DELTA_POSES = "Delta poses"
+
+#: Feature kind of each item (robotol.core.delta.ITEM_KINDS, repeated so io imports no delta code).
+_KIND_OF = {"radial_axis": "cylinder", "radial_bearing": "cylinder", "thrust_bearing": "plane",
+            "ball": "sphere", "socket": "sphere", "link1_length": "dimensional",
+            "link2_length": "dimensional"}
+
+
+def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
+    """The Delta geometry sheet of a ``DeltaRobot``: ``quantity | value | unit`` rows (angles in ``unit``)."""
+    region = getattr(robot, "work_region", None)
+    rows: list[list[Any]] = [
+        ["robot", robot.name, ""],
+        ["base radius L1", robot.L1, "mm"],
+        ["upper arm L2", robot.L2, "mm"],
+        ["lower arm L3", robot.L3, "mm"],
+        ["platform radius L4", robot.L4, "mm"],
+        ["motor angle theta min", angle(robot.theta_limits[0], unit), angle_symbol(unit)],
+        ["motor angle theta max", angle(robot.theta_limits[1], unit), angle_symbol(unit)],
+        ["accuracy f_max", robot.f_max, "mm"],
+        ["tightest width t", robot.t_bounds[0], "mm"],
+        ["loosest width t", robot.t_bounds[1], "mm"],
+        ["sigma model", robot.model, ""],
+        ["C_Pd setting pd", robot.cpd.pd, ""],
+    ]
+    if region is None:
+        rows.append(["work region", "none given (the survey poses only)", ""])
+    else:
+        rows.append(["work region radius", "the whole workspace" if region.radius is None else region.radius,
+                     "" if region.radius is None else "mm"])
+        z = region.z_range
+        for k, label in enumerate(("work region z low", "work region z high")):
+            rows.append([label, "the workspace's" if z is None else z[k], "" if z is None else "mm"])
+    columns = [Column("quantity", width=26), Column("value", width=18), Column("unit", width=8)]
+    return Table(DELTA_GEOMETRY, columns, rows, angle_unit=unit,
+                 note="Delta robot geometry (parallel paper Fig. 1); import reads the Delta sheet, not this.")
+
+
+def delta_features_table(robot: Any) -> Table:
+    """The Delta features sheet: each toleranced feature with its kind, tolerance [mm] and C_Pd."""
+    cpd = robot.c_pd()
+    rows = []
+    for f in robot.features:
+        lower, upper = f.tolerance
+        rows.append([f.item, f.kind, f.size, lower, upper, upper - lower,
+                     cpd.get(f.item), f.length, f.width, f.axial_offset])
+    columns = [Column("feature", width=16), Column("kind", width=12), Column("size", "length"),
+               Column("lower", "length"), Column("upper", "length"), Column("width t", "length"),
+               Column("C_Pd"), Column("length", "length"), Column("width", "length"),
+               Column("axial offset", "length")]
+    return Table(DELTA_FEATURES, columns, rows,
+                 note="Toleranced features (parallel paper Table 1): deviations and width t in mm; C_Pd "
+                      "converts t to the standard deviation of the deviation parameters (Eqs. 3-8).")
+
+
+def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None) -> Table:
+    """The Delta poses sheet: the survey poses [mm] and, with a design document, f and the verdict at each."""
+    checked = list((design or {}).get("check", {}).get("poses") or [])
+    columns = [Column("pose", width=6), Column("x", "length"), Column("y", "length"), Column("z", "length")]
+    if checked:
+        columns += [Column("f", "length"), Column("f centroid", "length"), Column("f closed loop", "length"),
+                    Column("passed", width=8)]
+    rows = []
+    for k, xyz in enumerate(robot.poses):
+        row: list[Any] = [k + 1, *xyz]
+        if k < len(checked):
+            models = checked[k].get("f") if isinstance(checked[k].get("f"), Mapping) else {}
+            row += [checked[k].get("f_governing"), models.get("centroid"), models.get("closed_loop"),
+                    checked[k].get("passed")]
+        rows.append(row)
+    note = "Survey poses of the delta's tool centre point, mm"
+    if checked:
+        note += ("; f = the accuracy measure at each pose after the design (parallel paper Eq. 19) under "
+                 "the governing sigma model, and under each model, mm")
+    return Table(DELTA_POSES, columns, rows, note=note + ".")
+
+
+def delta_design_table(doc: Mapping[str, Any]) -> Table:
+    """The Delta design sheet of a ``DeltaDesignResult.to_dict()``: per item, with the verdict in the note."""
+    check = doc.get("check") or {}
+    tolerances = doc.get("tolerances") or {}
+    widths = doc.get("widths") or {}
+    cpd = doc.get("c_pd") or {}
+    shares = doc.get("shares") or {}
+    rows = []
+    for item, pair in tolerances.items():
+        rows.append([item, _KIND_OF.get(item, ""), pair[0], pair[1], widths.get(item, pair[1] - pair[0]),
+                     cpd.get(item), shares.get(item)])
+    passed = check.get("passed")
+    verdict = "PASS" if passed else "FAIL"
+    worst = check.get("worst_pose")
+    solver = doc.get("solver") or {}
+    note = (f"Delta robot tolerance design (parallel paper Eqs. 19-21). Verdict: {verdict}: largest f = "
+            f"{_number(check.get('max_f'))} mm against f_max = {_number(check.get('f_max'))} mm"
+            f"{'' if worst is None else f' at pose {int(worst) + 1}'} "
+            f"(model {check.get('model', doc.get('model'))}); "
+            f"cost {_number(doc.get('cost'))}; solver {solver.get('name', '')}: {solver.get('message', '')}. "
+            "f at each pose: the Delta poses sheet.")
+    # Below the items, the rest of the result as key | value rows (f per pose: the Delta poses sheet).
+    summary = {k: v for k, v in doc.items() if k not in ("tolerances", "widths", "c_pd", "shares", "check")}
+    summary["check"] = {k: v for k, v in check.items() if k != "poses"}
+    rows.append([None] * 7)
+    rows += [[key, value] for key, _, value in flatten_document(summary)]
+    columns = [Column("item", width=16), Column("kind", width=12), Column("lower", "length"),
+               Column("upper", "length"), Column("width t", "length"), Column("C_Pd"),
+               Column("share of f^2", number_format="0.0%")]
+    return Table(DELTA_DESIGN, columns, rows, note=note)
+
+
+def _number(value: Any) -> str:
+    return f"{value:.6g}" if isinstance(value, (int, float)) and math.isfinite(value) else str(value)
+
+
+#: What each readable sheet holds, for the Read me sheet.
+DESCRIPTIONS = {
+    DELTA_GEOMETRY: "delta geometry L1-L4 [mm], motor angle limits, f_max, work region",
+    DELTA_FEATURES: "toleranced features: kind, size, deviations [mm], C_Pd",
+    DELTA_POSES: "survey poses [mm] and, after a design, f at each [mm]",
+    DELTA_DESIGN: "delta tolerance design (Eqs. 19-21): verdict, widths, C_Pd, shares of f^2",
+}
+
+
+def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg") -> list[Table]:
+    """The readable delta sheets, in order (the design sheet only with a design document)."""
+    tables = [delta_geometry_table(robot, unit), delta_features_table(robot),
+              delta_poses_table(robot, design)]
+    if design is not None:
+        tables.append(delta_design_table(design))
+    return tables
+
+
+__all__ = ["DELTA_FEATURES", "DELTA_GEOMETRY", "DELTA_POSES", "DESCRIPTIONS", "delta_design_table",
+           "delta_features_table", "delta_geometry_table", "delta_poses_table", "delta_tables"]

@@ -1,0 +1,356 @@
+"""Read a project back from an ``.xlsx`` workbook (any program's, by header name).
+
+Columns are found by their header text in any order; extra columns and
+sheets are ignored; the unit in each header (``[°]``/``[deg]``/``[rad]``,
+``[mm]``/``[m]``, ``[°|mm]`` or ``[rad|mm]`` for joint variables) converts the
+values to RoboTol's mm and rad, so any sheet may be edited in either angle unit.
+The Settings sheet's ``angle unit`` becomes the project's display unit. Numbers
+stored as text are accepted, with a decimal point or a decimal comma (``"0,15"``).
+
+Safety: the file's size is checked before it is opened; the workbook is
+read with openpyxl's read-only parser (defusedxml guards the XML), without
+macros (a workbook carrying a VBA project is refused) and without external
+links; no formula is evaluated: a formula in a cell RoboTol reads is an error
+naming the cell. Any error refuses the whole workbook with
+:class:`robotol.core.io.excel.schema.WorkbookError` naming the sheet, the cell and the
+problem; nothing is returned half-read. The cells are read by
+:mod:`robotol.core.io.excel.reader`, the sheets by :mod:`robotol.core.io.excel.read_robots`,
+:mod:`robotol.core.io.excel.read_settings` and :mod:`robotol.core.io.excel.solver_sheet`.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+import zipfile
+import zlib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from robotol.core.io.excel.read_chain import read_chain_robot_sheet
+from robotol.core.io.excel.read_robots import (
+    read_frames_sheet,
+    read_poses_sheet,
+    read_requirement_sheet,
+    read_robot_sheet,
+)
+from robotol.core.io.excel.read_settings import (
+    read_delta_sheet,
+    read_parameter_settings_sheet,
+    read_settings_sheet,
+)
+from robotol.core.io.excel.reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
+from robotol.core.io.excel.schema import (
+    CHAIN_ROBOT,
+    DEFAULT_MAX_BYTES,
+    DELTA,
+    REQUIREMENT,
+    ROBOT,
+    SETTINGS,
+    SOLVER,
+    WorkbookError,
+)
+from robotol.core.io.excel.solver_sheet import read_solver_sheet, solver_tolerances
+from robotol.core.model import (
+    AllocationSettings,
+    CheckSettings,
+    DisplaySettings,
+    Project,
+    RobotStudy,
+    SerialRobot,
+)
+from robotol.core.progress import Cancelled, ProgressCallback, report
+from robotol.core.serial.chain import ChainRobot
+
+#: Uncompressed bytes of all the parts of a workbook RoboTol reads (robot A's full
+#: 48 MB workbook with every combination unpacks to about 600 MB).
+MAX_UNPACKED_BYTES = 1024 * 2**20
+#: A part that inflates more than this many times its compressed size is a zip bomb
+#: (spreadsheet XML compresses 5–30 times; a bomb compresses 1000 times).
+MAX_PACKING_RATIO = 200
+#: Parts smaller than this (unpacked) are not held to the ratio.
+RATIO_EXEMPT_BYTES = 2**20
+_OLE2_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
+_READ_CHUNK = 2**20
+
+
+def check_workbook_file(path: Path, max_bytes: int = DEFAULT_MAX_BYTES) -> None:
+    """Refuse a file before it is parsed.
+
+    Missing, not a regular file, too large, an old ``.xls``, not a complete zip package, a
+    zip bomb (declared or actual sizes), or with macros: each is a :class:`WorkbookError`
+    naming the file. Every part is inflated once, in chunks and with a cap, so a part that
+    lies about its size is caught without ever holding it in memory.
+    """
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise WorkbookError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise WorkbookError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise WorkbookError(f"{path}: not a regular file")
+    if info.st_size > max_bytes:
+        raise WorkbookError(f"{path}: {info.st_size / 1e6:.1f} MB is larger than the "
+                            f"{max_bytes / 1e6:.0f} MB RoboTol imports; remove the combinations "
+                            "sheets or export without them")
+    with open(path, "rb") as handle:
+        magic = handle.read(len(_OLE2_MAGIC))
+    if magic == _OLE2_MAGIC:
+        raise WorkbookError(f"{path}: an old Excel .xls (or encrypted) workbook; save it as .xlsx "
+                            "first")
+    if not zipfile.is_zipfile(path):
+        kind = "damaged or truncated" if magic.startswith(b"PK") else "not an Excel .xlsx workbook:"
+        raise WorkbookError(f"{path}: {kind} (not a complete zip package)")
+    try:
+        with zipfile.ZipFile(path) as package:
+            members = package.infolist()
+            _check_sizes(path, members)
+            for member in members:
+                _inflate_with_cap(path, package, member)
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError, zlib.error,
+            NotImplementedError, RuntimeError) as exc:
+        raise WorkbookError(f"{path}: damaged workbook: {exc}") from None
+    names = [m.filename.lower() for m in members]
+    if any(n.endswith("vbaproject.bin") for n in names):
+        raise WorkbookError(f"{path}: the workbook contains macros (a VBA project); RoboTol never runs "
+                            "or keeps macros: save a copy as .xlsx (without macros) and import that")
+    if "[content_types].xml" not in names or not any(n.startswith("xl/workbook") for n in names):
+        raise WorkbookError(f"{path}: not an Excel workbook (no xl/workbook part)")
+
+
+def _check_sizes(path: Path, members: list[zipfile.ZipInfo]) -> None:
+    """The declared sizes: the total, and each large part's packing ratio."""
+    total = sum(m.file_size for m in members)
+    if total > MAX_UNPACKED_BYTES:
+        raise WorkbookError(f"{path}: unpacks to {total / 1e6:,.0f} MB, more than the "
+                            f"{MAX_UNPACKED_BYTES / 1e6:,.0f} MB RoboTol reads (a zip bomb?)")
+    for member in members:
+        ratio = member.file_size / max(member.compress_size, 1)
+        if member.file_size > RATIO_EXEMPT_BYTES and ratio > MAX_PACKING_RATIO:
+            raise WorkbookError(f"{path}: part {member.filename} inflates {ratio:,.0f} times "
+                                f"(at most {MAX_PACKING_RATIO} for a workbook): a zip bomb")
+
+
+def _inflate_with_cap(path: Path, package: zipfile.ZipFile, member: zipfile.ZipInfo) -> None:
+    """Inflate one part in chunks; refuse it once it exceeds its declared size."""
+    seen = 0
+    with package.open(member) as stream:
+        while chunk := stream.read(_READ_CHUNK):
+            seen += len(chunk)
+            if seen > member.file_size:
+                raise WorkbookError(f"{path}: part {member.filename} is larger than it declares "
+                                    "(a damaged or hostile file)")
+
+
+#: (read the Solver sheet, round its values, where the robot and the changes are appended).
+_SolverRequest = tuple[bool, bool, list[tuple[str, tuple[str, ...]]]]
+
+
+@dataclass(frozen=True)
+class SolverImport:
+    """A project read with the Solver sheet's answer, and what that answer changed.
+
+    Attributes
+    ----------
+    project : Project
+    robot : str
+        The robot whose tolerances were taken from the Solver sheet.
+    changes : tuple of str
+        One line per changed tolerance (``d1: ±0.15 mm -> ±0.1 mm (grid 0.01 mm)``).
+    """
+
+    project: Project
+    robot: str
+    changes: tuple[str, ...]
+
+
+def read_solver_workbook(
+    path: str | os.PathLike[str], *, round_values: bool = False, max_bytes: int = DEFAULT_MAX_BYTES,
+    time_limit: float = IMPORT_TIME_LIMIT, progress: ProgressCallback | None = None,
+) -> SolverImport:
+    """Read a workbook with the Solver sheet's variable cells as the named robot's tolerances.
+
+    ``round_values`` rounds them toward tighter onto the project's encoder counts, ISO
+    grades or link grid (:func:`robotol.core.io.excel.solver_sheet.solver_tolerances`).
+    """
+    found: list[tuple[str, tuple[str, ...]]] = []
+    project = _read_file(path, (True, round_values, found), max_bytes, time_limit, progress)
+    return SolverImport(project, *found[0])
+
+
+def read_workbook(
+    path: str | os.PathLike[str], *, solver: bool = False, max_bytes: int = DEFAULT_MAX_BYTES,
+    time_limit: float = IMPORT_TIME_LIMIT, progress: ProgressCallback | None = None,
+) -> Project:
+    """Read a project from a workbook written by RoboTol or any spreadsheet program.
+
+    Parameters
+    ----------
+    path : path-like
+        An ``.xlsx`` file (not larger than ``max_bytes``).
+    solver : bool
+        Also read the Solver sheet's variable cells (the half-widths Excel Solver
+        found) as tolerances of the robot it names (an asymmetric one keeps its shape;
+        :func:`read_solver_workbook` also reports the changes and can round).
+    max_bytes : int
+        Larger files are refused before they are read.
+    time_limit : float
+        Seconds the reading may take before it is refused.
+    progress : callable, optional
+        ``progress(done, total) -> bool`` while the rows are read; False cancels
+        (:class:`robotol.core.progress.Cancelled`).
+
+    Returns
+    -------
+    Project
+        A new project; nothing else is changed.
+
+    Raises
+    ------
+    WorkbookError
+        Naming the file, the sheet and cell (``Robot!E5``) and the problem.
+    """
+    return _read_file(path, (solver, False, []), max_bytes, time_limit, progress)
+
+
+def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
+               max_bytes: int, time_limit: float, progress: ProgressCallback | None) -> Project:
+    from openpyxl import load_workbook
+
+    file = Path(path)
+    check_workbook_file(file, max_bytes)
+    # openpyxl keeps the zip open while a read-only workbook is read, and leaves it open when it
+    # fails: the handle is ours, so it is closed whatever happens.
+    with open(file, "rb") as handle, open(file, "rb") as cached_handle:
+        try:
+            wb = load_workbook(handle, read_only=True, data_only=False, keep_vba=False, keep_links=False)
+            # The values a spreadsheet program saved for formula cells (a second, lazy reader).
+            cached = load_workbook(cached_handle, read_only=True, data_only=True, keep_vba=False,
+                                   keep_links=False)
+        except Exception as exc:  # noqa: BLE001 - openpyxl raises many kinds on a damaged file
+            raise WorkbookError(f"{file}: cannot open the workbook: {exc}"[:500]) from None
+        reader = WorkbookReader(wb, str(file), time_limit=time_limit, progress=progress, cached=cached)
+        try:
+            project = _read_project(reader, solver)
+        except ReadAborted:
+            reader.raise_if_errors()
+            raise WorkbookError(f"{file}: cannot import") from None  # pragma: no cover
+        except (WorkbookError, Cancelled):
+            raise
+        except Exception as exc:  # noqa: BLE001 - openpyxl parses lazily: a damaged part fails here
+            raise WorkbookError(f"{file}: damaged workbook: {type(exc).__name__}: {exc}"[:500]) from None
+        finally:
+            wb.close()
+            cached.close()
+    report(progress, 1, 1)
+    return project
+
+
+def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
+    """Every sheet read back into one project; raises :class:`WorkbookError` listing the problems."""
+    reader.read_exact()
+    settings = read_settings_sheet(reader)
+    # A delta-only workbook has no serial sheets (Robot, Requirement, Poses).
+    chained = reader.has_sheet(CHAIN_ROBOT)
+    serial = (reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or chained
+              or not reader.has_sheet(DELTA))
+    # A workbook of chain robots only needs no Robot sheet.
+    robot_rows = read_robot_sheet(reader) if serial and (reader.has_sheet(ROBOT) or not chained) else {}
+    chain_rows = read_chain_robot_sheet(reader) if chained else {}
+    requirements = read_requirement_sheet(reader) if serial else {}
+    frames = read_frames_sheet(reader)
+    for name, entry in chain_rows.items():
+        if name in robot_rows:
+            reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
+                         f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
+    sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
+    for sheet, rows in sheets:
+        for name, entry in rows.items():
+            if name not in requirements:
+                reader.error(f"{sheet}!A{entry.first_row}",
+                             f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
+    for name, req in requirements.items():
+        if name not in robot_rows and name not in chain_rows:
+            where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
+            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
+    reader.raise_if_errors()
+    robots: dict[str, SerialRobot] = {}
+    for name, req in requirements.items():
+        frame: dict[str, Any] = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
+        try:
+            if name in chain_rows:
+                links = chain_rows[name].joints
+                robots[name] = ChainRobot(name=name, joints=tuple(links[k] for k in sorted(links)),
+                                          tool=req.tool, **frame)
+                continue
+            joints = robot_rows[name].joints
+            robots[name] = SerialRobot(
+                name=name, joints=tuple(joints[k] for k in sorted(joints)), convention=req.convention,  # type: ignore[arg-type]
+                tool=req.tool, **frame)
+        except ValueError as exc:
+            reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
+    reader.raise_if_errors()
+    poses = read_poses_sheet(reader, robots)
+    studies = []
+    for name, robot in robots.items():
+        try:
+            studies.append(RobotStudy(robot, requirements[name].radius, tuple(poses.get(name, [])),
+                                      requirements[name].max_angle))
+        except ValueError as exc:
+            req = requirements[name]
+            at_radius = "radius" in str(exc) and req.radius_where
+            at_limit = "max_angle" in str(exc) and req.max_angle_where
+            where = (req.radius_where if at_radius else req.max_angle_where if at_limit
+                     else f"{REQUIREMENT}!A{req.row}")
+            reader.error(where, str(exc))
+    reader.raise_if_errors()
+    main_robot = studies[0].robot if studies else None
+    weights, bounds = read_parameter_settings_sheet(reader, main_robot)
+    delta_doc = read_delta_sheet(reader)
+    delta = None
+    if delta_doc is not None:
+        from robotol.core.delta import DeltaRobot
+
+        try:
+            delta = DeltaRobot.from_dict(delta_doc)
+        except (ValueError, TypeError, KeyError) as exc:
+            reader.error(DELTA, f"the delta robot is not valid: {exc}")
+    reader.raise_if_errors()
+    allocation_args = {k.split(".", 1)[1]: v for k, v in settings.items() if k.startswith("allocation.")}
+    try:
+        allocation = AllocationSettings(weights=weights, bounds=bounds, **allocation_args)
+    except ValueError as exc:
+        reader.error(SETTINGS, str(exc))
+        allocation = AllocationSettings()
+    with_solver, round_values, found = solver
+    display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
+    if with_solver:
+        robot_name, halves = read_solver_sheet(reader)
+        index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
+        if index < 0:
+            reader.error(SOLVER, "the workbook has no serial robot for the Solver result")
+        else:
+            robot = studies[index].robot
+            try:
+                tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values,
+                                                        angle_unit=display.angle_unit)
+                studies[index] = studies[index].with_robot(robot.with_tolerances(tolerances))
+                found.append((robot.name, tuple(changes)))
+            except ValueError as exc:
+                reader.error(SOLVER, str(exc))
+    reader.raise_if_errors()
+    try:
+        check = CheckSettings(levels=settings.get("check.levels", 3),
+                              max_combinations=settings.get("check.max_combinations", 200_000_000))
+    except ValueError as exc:
+        reader.error(SETTINGS, str(exc))
+        check = CheckSettings()
+    reader.raise_if_errors()
+    try:
+        return Project(name=settings["name"], studies=tuple(studies), check=check, allocation=allocation,
+                       delta=delta, notes=settings["notes"], display=display)
+    except ValueError as exc:
+        raise WorkbookError(f"{reader.source}: {exc}") from None

@@ -1,0 +1,147 @@
+"""Linear worst-case bounds of the tool point error, batched over poses.
+
+With ``J`` the 3×P parameter Jacobian at a pose, ``c`` the centres and ``h``
+the half-widths of the tolerance intervals, the linearised tool point error
+over the tolerance box is ``J (c + diag(h) s)`` for ``s`` in [-1, 1]^P. Its
+largest norm is attained at a corner (the norm is convex), so
+
+* ``corner_max`` = max over the 2^P sign vectors of ‖J c + J diag(h) s‖ is the
+  linear model's exact worst case, and
+* ``worst_case`` = ‖J c‖ + Σ_k ‖J_k‖ h_k ≥ ``corner_max`` (triangle
+  inequality) costs O(P) per pose.
+
+Both are first-order estimates of the exact distance (the exact check of
+:mod:`robotol.core.serial.check`, serial paper Eqs. 5–6, is the verdict); the
+workspace search (:mod:`robotol.core.workspace.search`) ranks poses by them.
+
+Units: mm and rad (prismatic joint values in mm).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from robotol.core.model import SerialRobot
+
+Array = NDArray[np.float64]
+BoundKind = Literal["auto", "worst_case", "corner_max"]
+
+#: Elements (poses × corners × 3) per block when evaluating ``corner_max``.
+CORNER_BLOCK_ELEMENTS = 1 << 22
+#: Largest number of toleranced parameters for which corners are enumerated at all.
+MAX_CORNER_PARAMETERS = 16
+#: ``bound="auto"`` takes ``corner_max`` up to this many toleranced parameters.
+AUTO_CORNER_PARAMETERS = 14
+
+
+def joint_ranges(robot: SerialRobot) -> tuple[Array, Array]:
+    """Lower and upper ends of every joint's ``qrange``, shape (n,) each (rad / mm)."""
+    lower = np.array([j.qrange[0] for j in robot.joints], dtype=float)
+    upper = np.array([j.qrange[1] for j in robot.joints], dtype=float)
+    return lower, upper
+
+
+def tolerance_vectors(robot: SerialRobot) -> tuple[list[str], Array, Array]:
+    """The toleranced parameter ids, and the centres and half-widths of their intervals (mm / rad)."""
+    tolerances = robot.tolerances()
+    ids = list(tolerances)
+    centre = np.array([tolerances[p].center for p in ids], dtype=float)
+    half = np.array([tolerances[p].half_width for p in ids], dtype=float)
+    return ids, centre, half
+
+
+def corner_signs(count: int) -> Array:
+    """Every sign vector of length ``count``, shape (2^count, count)."""
+    codes = np.arange(1 << count)[:, None] >> np.arange(count)
+    return ((codes & 1) * 2.0 - 1.0).astype(float)
+
+
+def worst_case_bound(jac: Array, centre: Array, half: Array) -> Array:
+    """‖J c‖ + Σ_k ‖J_k‖ h_k for a batch of Jacobians.
+
+    Parameters
+    ----------
+    jac : ndarray, shape (..., 3, P)
+        Parameter Jacobians (mm per mm, mm per rad).
+    centre, half : ndarray, shape (P,)
+        Centres and half-widths of the tolerance intervals (mm / rad).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Upper bound of the linearised error over the tolerance box, mm.
+    """
+    shift = np.linalg.norm(jac @ centre, axis=-1)
+    return shift + np.linalg.norm(jac, axis=-2) @ half
+
+
+def corner_max_bound(jac: Array, centre: Array, half: Array) -> Array:
+    """Maximum over the box's corners of ‖J (c + diag(h) s)‖: the linear model's exact worst case.
+
+    Evaluated meet-in-the-middle: with the parameters split into halves A and
+    B, every corner point is ``a_i + b_j`` (``a_i`` = J c + the A-part of one
+    sign vector, ``b_j`` the B-part), so the 2^P squared norms of a pose are
+    ``|a_i|² + |b_j|² + 2 a_i·b_j``: a (2^|A| × 3)·(3 × 2^|B|) product.
+
+    Parameters
+    ----------
+    jac : ndarray, shape (..., 3, P)
+    centre, half : ndarray, shape (P,)
+
+    Returns
+    -------
+    ndarray, shape (...)
+        mm. Blocks bound the memory to :data:`CORNER_BLOCK_ELEMENTS` elements.
+    """
+    n_param = jac.shape[-1]
+    if n_param > MAX_CORNER_PARAMETERS:
+        raise ValueError(f"corner_max enumerates 2^P corners; P = {n_param} exceeds "
+                         f"{MAX_CORNER_PARAMETERS}, use the worst_case bound")
+    batch = jac.shape[:-2]
+    jac = jac.reshape(-1, 3, n_param)
+    generators = jac * half  # (N, 3, P): column k is J_k h_k
+    shift = jac @ centre  # (N, 3)
+    n_a = n_param // 2
+    signs_a, signs_b = corner_signs(n_a), corner_signs(n_param - n_a)
+    per_pose = len(signs_a) * len(signs_b)
+    block = max(1, CORNER_BLOCK_ELEMENTS // per_pose)
+    out = np.empty(len(jac))
+    for start in range(0, len(jac), block):
+        part = slice(start, start + block)
+        a = generators[part, :, :n_a] @ signs_a.T  # (b, 3, CA)
+        a += shift[part, :, None]
+        b = generators[part, :, n_a:] @ signs_b.T  # (b, 3, CB)
+        d2 = np.matmul(a.transpose(0, 2, 1), 2.0 * b)  # (b, CA, CB)
+        d2 += np.einsum("bxc,bxc->bc", a, a)[:, :, None]
+        d2 += np.einsum("bxc,bxc->bc", b, b)[:, None, :]
+        out[part] = np.sqrt(np.maximum(d2.reshape(len(d2), -1).max(axis=1), 0.0))
+    return out.reshape(batch)
+
+
+def resolve_bound(bound: str, n_param: int, corners_affordable: bool = True) -> str:
+    """``"worst_case"`` or ``"corner_max"`` for ``bound`` and ``n_param`` toleranced parameters."""
+    if bound not in ("auto", "worst_case", "corner_max"):
+        raise ValueError(f"bound must be 'auto', 'worst_case' or 'corner_max', got {bound!r}")
+    if bound == "auto":
+        return "corner_max" if corners_affordable and n_param <= AUTO_CORNER_PARAMETERS else "worst_case"
+    if bound == "corner_max" and n_param > MAX_CORNER_PARAMETERS:
+        raise ValueError(f"bound 'corner_max' needs at most {MAX_CORNER_PARAMETERS} toleranced "
+                         f"parameters, the robot has {n_param}")
+    return bound
+
+
+def linear_error(jac: Array, centre: Array, half: Array, bound: str) -> Array:
+    """The bound ``bound`` (resolved) for a batch of Jacobians (..., 3, P), shape (...), mm."""
+    if bound == "corner_max":
+        return corner_max_bound(jac, centre, half).reshape(jac.shape[:-2])
+    return worst_case_bound(jac, centre, half)
+
+
+__all__ = [
+    "AUTO_CORNER_PARAMETERS", "CORNER_BLOCK_ELEMENTS", "MAX_CORNER_PARAMETERS", "Array", "BoundKind",
+    "corner_max_bound", "corner_signs", "joint_ranges", "linear_error", "resolve_bound",
+    "tolerance_vectors", "worst_case_bound",
+]

@@ -1,0 +1,290 @@
+"""Rigorous derivative bounds of a serial chain's tool point, and its q-invariant joints.
+
+Forward kinematics is a product of elementary motions (:mod:`robotol.core.serial.kinematics`),
+each a rotation about or a translation along a unit axis ``u_m`` through the origin
+``o_m`` of the frame before it. Every toleranced parameter adds to one motion value
+``v_m``, so with ``p`` the tool point (serial paper Eq. 1):
+
+* translation ``m``: ∂p/∂v_m = u_m;  rotation ``m``: ∂p/∂v_m = u_m × (p − o_m).
+* A rotation ``l`` turns everything after it, a translation shifts it. Differentiating
+  once more therefore either turns a vector (its norm is kept), replaces ``p − o`` by
+  ``u × (p − o)``, or gives zero. Every second derivative is bounded by a *lever*
+  Λ_m ≥ ‖p − o_m‖ (rotation pairs) or by 1 (a translation axis turned by an earlier
+  rotation).
+* The lever needs no pose: ``p − o_m`` is the sum of the translations after motion
+  ``m`` (each turned by rotations) plus the flange's tool point, so
+  Λ_m = Σ_{m' ≥ m, translation} max|v_{m'}| + ‖flange · tool‖, with ``max|v|`` taken
+  over the joint range (prismatic joints) and the tolerance box. Λ_m does not grow
+  along the chain.
+
+Hence the constants below (all pose-independent, all sup-bounds over the joint
+ranges and the continuous tolerance box):
+
+* :func:`parameter_hessian_remainder` ρ₂ = ½ Σ_{c,d} m_c m_d H_cd bounds the
+  second-order remainder ‖e(q, δ) − J(q) δ‖ ≤ ρ₂ of the tool point error
+  ``e = p(q, δ) − p(q, 0)`` for every δ in the tolerance box (Taylor with integral
+  remainder), where ``m_c = max(|lower_c|, |upper_c|)`` and H_cd bounds
+  ‖∂²p/∂v_k∂v_l‖: Λ_{max(k,l)} for two rotations, 1 for a rotation before a
+  translation, 0 otherwise.
+* :func:`jacobian_curvature` Ñ_ij = Σ_c m_c N_cij bounds ‖∂²(J(q)δ)/∂q_i∂q_j‖ for
+  every δ in the box (N_cij ≥ sup‖∂²J_c/∂q_i∂q_j‖: Λ_{max(k, k_i, k_j)} for a
+  rotation column with revolute joints, 1 or 0 with a translation involved).
+
+:func:`jacobian_and_derivatives` gives J(q) and ∂J/∂q_i analytically, batched.
+:func:`invariant_joints` finds the joints whose value never changes the error distance.
+
+Units: mm and rad.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from robotol.core.model import SerialRobot
+from robotol.core.serial.kinematics import chain_motions, elementary_matrices, motion_values
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ChainBounds:
+    """Pose-independent data of a toleranced chain for the certificate's bounds.
+
+    Attributes
+    ----------
+    parameters : tuple of str
+        Toleranced parameter ids (the columns), in ``robot.tolerances()`` order.
+    motion_of : tuple of int
+        Motion index of each column.
+    rotation : ndarray of bool, shape (P,)
+        True where the column's motion is a rotation.
+    centre, half, magnitude : ndarray, shape (P,)
+        Interval centres ``c``, half-widths ``h`` and ``m = max(|lower|, |upper|)`` (mm / rad).
+    joint_motion : tuple of int
+        Motion index of each joint's variable ``q``.
+    revolute : ndarray of bool, shape (n,)
+    levers : ndarray, shape (M,)
+        Λ_m ≥ sup ‖p − o_m‖ over the ranges and the tolerance box, mm.
+    rho2 : float
+        ρ₂, the second-order remainder bound in the deviations, mm.
+    """
+
+    parameters: tuple[str, ...]
+    motion_of: tuple[int, ...]
+    rotation: Array
+    centre: Array
+    half: Array
+    magnitude: Array
+    joint_motion: tuple[int, ...]
+    revolute: Array
+    levers: Array
+    rho2: float
+
+
+def _flange_tool_point(robot: SerialRobot) -> Array:
+    frame = np.eye(4) if robot.flange is None else np.array(robot.flange, dtype=float)
+    return (frame @ np.array([*robot.tool, 1.0]))[:3]
+
+
+def chain_bounds(robot: SerialRobot) -> ChainBounds:
+    """The constants of :class:`ChainBounds` for ``robot`` with its tolerances and joint ranges."""
+    motions = chain_motions(robot)
+    tolerances = robot.tolerances()
+    ids = list(tolerances)
+    column_motion = {pid: k for k, m in enumerate(motions) for pid in m.param_ids}
+    motion_of = tuple(column_motion[pid] for pid in ids)
+    dev_max = np.zeros(len(motions))
+    for pid, k in zip(ids, motion_of, strict=True):
+        tol = tolerances[pid]
+        dev_max[k] += max(abs(tol.lower), abs(tol.upper))
+    reach = np.zeros(len(motions) + 1)
+    reach[-1] = float(np.linalg.norm(_flange_tool_point(robot)))
+    for k in range(len(motions) - 1, -1, -1):
+        motion = motions[k]
+        extent = 0.0
+        if motion.kind == "T":
+            nominal = motion.nominal(robot)
+            if "q" in motion.params:
+                lo, hi = robot.joints[motion.joint].qrange
+                extent = max(abs(nominal + lo), abs(nominal + hi))
+            else:
+                extent = abs(nominal)
+            extent += dev_max[k]
+        reach[k] = reach[k + 1] + extent
+    levers = reach[:-1] * (1.0 + 1e-12)
+    rotation = np.array([motions[k].kind == "R" for k in motion_of], dtype=bool)
+    centre = np.array([tolerances[p].center for p in ids], dtype=float)
+    half = np.array([tolerances[p].half_width for p in ids], dtype=float)
+    magnitude = np.array([max(abs(tolerances[p].lower), abs(tolerances[p].upper)) for p in ids])
+    joint_motion = tuple(
+        next(k for k, m in enumerate(motions) if m.joint == i and "q" in m.params)
+        for i in range(robot.dof)
+    )
+    revolute = np.array([j.joint_type == "revolute" for j in robot.joints], dtype=bool)
+    hessian = np.zeros((len(ids), len(ids)))
+    for a, ka in enumerate(motion_of):
+        for b, kb in enumerate(motion_of):
+            k, l = min(ka, kb), max(ka, kb)
+            kind_k, kind_l = motions[k].kind, motions[l].kind
+            if kind_k == "R" and kind_l == "R":
+                hessian[a, b] = levers[l]
+            elif kind_k == "R" and kind_l == "T" and k < l:
+                hessian[a, b] = 1.0
+    rho2 = 0.5 * float(magnitude @ hessian @ magnitude)
+    return ChainBounds(
+        parameters=tuple(ids), motion_of=motion_of, rotation=rotation, centre=centre, half=half,
+        magnitude=magnitude, joint_motion=joint_motion, revolute=revolute, levers=levers,
+        rho2=rho2 * (1.0 + 1e-9),
+    )
+
+
+def parameter_hessian_remainder(robot: SerialRobot) -> float:
+    """ρ₂ (mm): ‖p(q, δ) − p(q, 0) − J(q) δ‖ ≤ ρ₂ for every pose and every δ in the tolerance box."""
+    return chain_bounds(robot).rho2
+
+
+def jacobian_curvature(bounds: ChainBounds, joints: list[int]) -> Array:
+    """Ñ (mm/rad²), shape (f, f): Ñ_ij ≥ sup ‖∂²(J(q) δ)/∂q_i ∂q_j‖ over poses and the box.
+
+    ``joints`` are the 0-based joints varied (the free joints).
+    """
+    f = len(joints)
+    out = np.zeros((f, f))
+    for a, i in enumerate(joints):
+        for b, j in enumerate(joints):
+            ki, kj = bounds.joint_motion[i], bounds.joint_motion[j]
+            ri, rj = bounds.revolute[i], bounds.revolute[j]
+            total = 0.0
+            for c, k in enumerate(bounds.motion_of):
+                if bounds.rotation[c]:
+                    if ri and rj:
+                        n = bounds.levers[max(k, ki, kj)]
+                    elif ri or rj:
+                        # the prismatic one must act after the column's axis, else ∂ = 0
+                        kp = ki if not ri else kj
+                        n = 1.0 if kp >= k else 0.0
+                    else:
+                        n = 0.0
+                else:
+                    n = 1.0 if (ri and rj and ki < k and kj < k) else 0.0
+                total += bounds.magnitude[c] * n
+            out[a, b] = total
+    return out * (1.0 + 1e-9)
+
+
+def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
+    """Frames before every motion, shape (M, ..., 4, 4), and the nominal tool point (..., 3)."""
+    values = motion_values(robot, q)
+    base = np.eye(4) if robot.base is None else np.array(robot.base, dtype=float)
+    transform = np.broadcast_to(base, q.shape[:-1] + (4, 4)).copy()
+    frames = []
+    for motion, value in zip(chain_motions(robot), values, strict=True):
+        frames.append(transform)
+        transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
+    point = transform[..., :3, :3] @ _flange_tool_point(robot) + transform[..., :3, 3]
+    return np.stack(frames), point
+
+
+def jacobian_and_derivatives(
+    robot: SerialRobot, bounds: ChainBounds, q: Array, joints: list[int]
+) -> tuple[Array, Array]:
+    """J(q) (B, 3, P) and ∂J/∂q_i (B, f, 3, P) for the listed joints, analytic.
+
+    ``q`` has shape (B, n). Columns follow ``bounds.parameters``.
+    """
+    motions = chain_motions(robot)
+    frames, p = frames_before_motions(robot, q)
+    axes = np.stack([frames[k][..., :3, motions[k].axis] for k in range(len(motions))])  # (M,B,3)
+    origins = frames[:, ..., :3, 3]  # (M, B, 3)
+    batch = q.shape[0]
+    n_col = len(bounds.parameters)
+    jac = np.empty((batch, 3, n_col))
+    djac = np.zeros((batch, len(joints), 3, n_col))
+    for c, k in enumerate(bounds.motion_of):
+        u = axes[k]
+        lever = p - origins[k]
+        col = np.cross(u, lever) if bounds.rotation[c] else u
+        jac[:, :, c] = col
+        for a, i in enumerate(joints):
+            ki = bounds.joint_motion[i]
+            z = axes[ki]
+            if bounds.revolute[i]:
+                if ki < k:
+                    djac[:, a, :, c] = np.cross(z, col)
+                elif bounds.rotation[c]:
+                    djac[:, a, :, c] = np.cross(u, np.cross(z, p - origins[ki]))
+            elif bounds.rotation[c] and ki >= k:
+                djac[:, a, :, c] = np.cross(u, z)
+    return jac, djac
+
+
+# ---- Invariances
+
+
+def invariant_joints(robot: SerialRobot) -> frozenset[int]:
+    """0-based joints whose value never changes ‖p(q, δ) − p(q, 0)‖, for any δ in the box.
+
+    * **Leading joints.** Write the chain as ``P · M(q_j + ε) · S(δ)`` with ``M`` the
+      joint's motion (a rotation about or a translation along one axis) and ε its
+      deviations. If no motion before ``M`` carries a toleranced parameter, except a
+      run right before it about/along the same axis (these commute with ``M`` and move
+      into ``S``), then ``P`` is one rigid transform for the nominal and every deviated
+      chain, and the distance is ‖M(ε) S(δ) − S(0)‖ for every q_j (and every earlier q).
+      This covers a revolute or prismatic joint 1 with standard D-H and any base, with
+      tolerances on θ1, d1, a1, α1 or q1; in the modified convention only if α1, β1, a1
+      are untoleranced.
+    * **Trailing joints.** If the point carried by the motions after a revolute joint's
+      rotation stays on that rotation's axis for every δ in the box (e.g. the tool on the
+      last axis, or at the wrist centre), the rotation leaves both points in place.
+      The walk from the tool back tracks whether that point is the frame origin, on the
+      local z axis, or anywhere.
+    """
+    motions = chain_motions(robot)
+    toleranced = set(robot.tolerances())
+    moving = [bool(set(m.param_ids) & toleranced) for m in motions]
+    invariant: set[int] = set()
+    for k, motion in enumerate(motions):
+        if "q" not in motion.params:
+            continue
+        before = k - 1
+        while before >= 0 and motions[before].axis == motion.axis:
+            before -= 1
+        if not any(moving[: before + 1]):
+            invariant.add(motion.joint)
+    point = _flange_tool_point(robot)
+    state = "origin" if np.all(point == 0.0) else ("z" if point[0] == 0.0 and point[1] == 0.0 else "any")
+    for k in range(len(motions) - 1, -1, -1):
+        if state == "any":
+            break
+        motion = motions[k]
+        value = motion.nominal(robot)
+        fixed_zero = value == 0.0 and not moving[k] and "q" not in motion.params
+        if motion.kind == "R":
+            if motion.axis == 2:
+                if "q" in motion.params:
+                    invariant.add(motion.joint)
+            elif state == "z" and not fixed_zero:
+                state = "any"
+        else:
+            if motion.axis == 2:
+                if not fixed_zero:
+                    state = "z"
+            elif not fixed_zero:
+                state = "any"
+    return frozenset(invariant)
+
+
+def joint_box(robot: SerialRobot) -> tuple[Array, Array]:
+    """Lower and upper joint values of the workspace (``qrange``: qlim, or ±π), rad / mm."""
+    lower = np.array([j.qrange[0] for j in robot.joints], dtype=float)
+    upper = np.array([j.qrange[1] for j in robot.joints], dtype=float)
+    return lower, upper
+
+
+__all__ = [
+    "ChainBounds", "chain_bounds", "parameter_hessian_remainder", "jacobian_curvature",
+    "frames_before_motions", "jacobian_and_derivatives", "invariant_joints", "joint_box",
+]
