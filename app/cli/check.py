@@ -106,7 +106,8 @@ def run(args: argparse.Namespace) -> int:
             doc["workspace_search" if certificate is not None else "workspace"] = workspace.to_dict()
         if certificate is not None:
             doc["workspace"] = certificate.to_dict()
-        doc["passed"] = verification.passed
+        if certificate is not None:  # in survey scope "passed" stays the survey poses' (contract)
+            doc["passed"] = verification.passed
         if certificate is not None or workspace is not None:
             doc["verdict"] = {"fails": "fail", "not_proven": "not_proven"}.get(verification.verdict, "pass")
         doc["combined_verdict"] = verification.verdict

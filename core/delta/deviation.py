@@ -331,7 +331,7 @@ def deviation_jacobians(geometry: DeltaGeometry, xyz: np.ndarray, *, axial_a: fl
     idx = {n: k for k, n in enumerate(ARM_PARAMETERS)}
     p0 = np.array([geometry.L2, 0.0, 0.0])
     for i in range(3):
-        def ry(v, t=theta[i]):
+        def ry(v: np.ndarray, t: float = theta[i]) -> np.ndarray:
             return (_ry(np.asarray(t), np.asarray(v, dtype=float)))
         m0 = ry(p0)
         dj[i, idx["a_u"]] = ry(_EX)

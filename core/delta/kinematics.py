@@ -126,7 +126,7 @@ def arm_frames() -> tuple[np.ndarray, np.ndarray]:
     return u, v
 
 
-def _as_points(xyz: np.ndarray | list, name: str = "xyz") -> np.ndarray:
+def _as_points(xyz: np.ndarray | list[float] | list[list[float]], name: str = "xyz") -> np.ndarray:
     p = np.asarray(xyz, dtype=float)
     if p.ndim == 0 or p.shape[-1] != 3:
         raise ValueError(f"{name}: expected shape (..., 3), got {p.shape}")

@@ -69,7 +69,11 @@ def test_check_workspace_scope_fails_table_11_at_the_known_pose(tmp_path, capsys
 
 def test_check_undecided_states_the_bound_and_its_gap(capsys):
     code, doc = _json(capsys, ["check", "sample:robot-a", "--json", "--budget", "200"])
-    assert code == 1
+    assert code == 4  # not proven: neither a pass nor a failure (DESIGN.md, exit codes)
+    assert doc["passed"] is False
+    assert doc["combined_verdict"] == "not_proven"
+    assert doc["verdict"] == "not_proven"
+    assert doc["headline"].startswith("NOT PROVEN")
     assert doc["workspace"]["verdict"] == "undecided"
     assert doc["workspace"]["upper_bound"] > 1.0
     main(["check", "sample:robot-a", "--budget", "200"])

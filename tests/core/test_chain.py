@@ -121,7 +121,8 @@ def test_chain_exact_check_equals_brute_force() -> None:
     for trial in range(12):
         robot = random_chain(rng, int(rng.integers(2, 5)))
         q = random_pose(rng, robot)
-        levels = 2 + trial % 2
+        # Three levels on the smaller chains (at most 3^6 = 729 plain products), corners on all.
+        levels = 3 if trial % 2 and robot.dof <= 3 else 2
         grid = combination_grid(robot, levels)
         p0 = plain_chain_transform(robot, q)[:3, 3]
         combos = [dict(zip(grid.parameters, combo, strict=True)) for combo in itertools.product(*grid.levels)]
