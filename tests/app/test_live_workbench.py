@@ -44,7 +44,7 @@ def _wait_verdict(qtbot, window, state):
                     timeout=LIVE_MS)
 
 
-def test_an_edit_that_fails_turns_the_banner_to_fail_without_any_command(qtbot, window):
+def test_an_edit_that_fails_turns_the_banner_to_fail_without_any_command(qtbot, window, tmp_path):
     _wait_verdict(qtbot, window, PASS)
     assert window.live_banner.label.text().startswith("PASS 0.869220 mm")
     assert _set_cell(window.dh_model, 1, "±a", "0.5")
@@ -58,7 +58,7 @@ def test_an_edit_that_fails_turns_the_banner_to_fail_without_any_command(qtbot, 
     panel = window.results_panel.panel
     assert panel.verdict.text().startswith("FAIL")
     window.show_tab("Robot")
-    window.grab().save("/tmp/h11/live_fail.png")
+    assert window.grab().save(str(tmp_path / "live_fail.png"))  # it renders
 
 
 def test_the_setting_turns_live_checking_off(qtbot, window):
@@ -114,7 +114,7 @@ def _widen_d1(window):
         robot.with_tolerances({"d1": Tolerance.symmetric(0.4)}))), "widen d1")
 
 
-def test_an_edit_marks_the_allocation_out_of_date_and_apply_refuses_it(qtbot, window):
+def test_an_edit_marks_the_allocation_out_of_date_and_apply_refuses_it(qtbot, window, tmp_path):
     with qtbot.waitSignal(window.sig_allocation_ready, timeout=LONG_MS):
         window.action_allocate.trigger()
     panel = window.allocation_panel.panel
@@ -133,7 +133,7 @@ def test_an_edit_marks_the_allocation_out_of_date_and_apply_refuses_it(qtbot, wi
     assert window.document.project is before
     window.error_box.close()
     window.show_tab("Allocation")
-    window.grab().save("/tmp/h11/allocation_stale.png")
+    assert window.grab().save(str(tmp_path / "allocation_stale.png"))  # it renders
     window.action_undo.trigger()  # back to the inputs of the result: current again
     assert not panel.banner.stale
     assert window.apply_last_tolerances()
@@ -212,7 +212,7 @@ def test_an_invalid_cell_blocks_check_save_and_export_and_survives_autosave(qtbo
     assert window.tabs.currentWidget() is window.sheet_view("Robot")  # taken to the cell
     assert window.dh_view.currentIndex().row() == 1
     assert window.dh_view.currentIndex().column() == d
-    window.grab().save("/tmp/h11/invalid_cell.png")
+    assert window.grab().save(str(tmp_path / "invalid_cell.png"))  # it renders
     window.error_box.close()
     assert not window.save_as(str(tmp_path / "p.robotol.json"))
     assert "Cannot save" in window.last_error
