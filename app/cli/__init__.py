@@ -104,7 +104,8 @@ def open_gui_or_report(argv: list[str]) -> int:
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
-    commands = set(parser._subparsers._group_actions[0].choices) if parser._subparsers else set()
+    choices = parser._subparsers._group_actions[0].choices if parser._subparsers else None
+    commands = set(choices or ())
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):
         try:
             return open_gui_or_report(argv)

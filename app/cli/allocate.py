@@ -75,7 +75,7 @@ def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStu
     levels = args.levels if args.levels is not None else project.check.levels
     if levels < 2:
         raise CommandError(f"--levels must be >= 2, got {levels}")
-    changes: dict[str, object] = {}
+    changes: dict[str, Any] = {}  # AllocationSettings fields, checked by its __post_init__
     if args.link_share is not None:
         changes["link_share"] = args.link_share
     if args.encoders:

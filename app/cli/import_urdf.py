@@ -16,8 +16,12 @@ import argparse
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from robotol.app.cli.common import CommandError, print_json
+
+if TYPE_CHECKING:
+    from robotol.core.model import SerialRobot
 
 
 def is_urdf(path: str) -> bool:
@@ -68,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
                 "joint": math.radians(args.joint_tol)}
     try:
         imported = import_urdf(args.workbook, args.base, args.tip, defaults)
-        robot = imported.robot
+        robot: SerialRobot = imported.robot
         conversion = None
         if getattr(args, "dh", None) is not None:
             conversion = convert_chain_to_dh(robot, args.dh, **defaults)

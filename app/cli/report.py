@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from robotol.app.cli.check import EXIT_NOTHING_TO_VERIFY
 from robotol.app.cli.common import (
@@ -27,6 +28,9 @@ from robotol.app.cli.common import (
     print_json,
     study_scope,
 )
+
+if TYPE_CHECKING:
+    from robotol.core.model import RobotStudy
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -77,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(f"--levels must be >= 2, got {args.levels}")
     project = load(args.project)
     budget, time_limit = certificate_options(args)
-    targets = ()
+    targets: tuple[RobotStudy, ...] = ()
     if args.target is not None:
         targets = load(args.target).studies
         if not targets:

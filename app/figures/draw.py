@@ -38,6 +38,7 @@ from matplotlib.contour import ContourSet
 from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
+from mpl_toolkits.mplot3d import Axes3D
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Path3DCollection
 from numpy.typing import ArrayLike, NDArray
 
@@ -159,7 +160,7 @@ def sphere_wireframe(centre: ArrayLike, radius: float, meridians: int = 12,
 class SphereScatter:
     """Artists of :func:`plot_sphere_scatter` (updated by :func:`update_sphere_scatter`)."""
 
-    ax: Axes
+    ax: Axes3D
     sphere: Line3DCollection
     inside: Path3DCollection
     outside: Path3DCollection
@@ -167,7 +168,7 @@ class SphereScatter:
 
 
 def plot_sphere_scatter(
-    ax: Axes,
+    ax: Axes3D,
     nominal: ArrayLike,
     points: ArrayLike,
     radius: float,
@@ -541,7 +542,7 @@ LIMIT_COLOURS = ("#d62728", "#7f7f7f", "#9467bd")
 def plot_grouped_bars(
     ax: Axes,
     labels: Sequence[str],
-    series: dict[str, ArrayLike],
+    series: Mapping[str, ArrayLike],
     *,
     limits: dict[str, float] | None = None,
     ylabel: str = "",

@@ -7,7 +7,7 @@ room for what they place outside the axes); :func:`theme_figure` is what
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
@@ -35,7 +35,7 @@ def theme_figure(figure: Figure, *, background: str | None = None, base: str | N
         if zaxis is not None:  # a 3-D axes: its panes and z label
             zaxis.label.set_color(text)
             for axis in (ax.xaxis, ax.yaxis, zaxis):
-                axis.set_pane_color(pane)
+                axis.set_pane_color(pane)  # type: ignore[union-attr]  # Axis3D, untyped
         legend = ax.get_legend()
         if legend is not None:
             legend.get_frame().set_facecolor(base)
@@ -103,7 +103,7 @@ def wrap_axis_label(label: str) -> str:
     return f"{head}\n[{unit}"
 
 
-def thin_tick_labels(ax: Axes, axis: str) -> None:
+def thin_tick_labels(ax: Axes, axis: Literal["x", "y"]) -> None:
     """Keep many categorical tick labels apart: a smaller font, and long x labels turned 45°.
 
     Short x labels (pose numbers, parameter ids) stay upright while they fit a

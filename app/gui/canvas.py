@@ -476,7 +476,8 @@ class MplCanvas(QWidget):
         The render thread leaves the figure alone while the window is open; when
         it closes the figure is rendered here again, zoomed as it was left.
         """
-        from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg, NavigationToolbar2QT
+        from matplotlib.backends.backend_qt import NavigationToolbar2QT
+        from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
 
         renderer = self._renderer
         self.wait_idle()

@@ -64,16 +64,17 @@ class SheetDelegate(QStyledItemDelegate):
 
     def createEditor(self, parent: QWidget, option: QStyleOptionViewItem,
                      index: QModelIndex | QPersistentModelIndex) -> QWidget:
-        model = index.model()
-        kind = model.cell_kind(index.row(), index.column()) if isinstance(model, CoreTableModel) else ""
-        if kind == CHOICE:
+        found = index.model()
+        model = found if isinstance(found, CoreTableModel) else None
+        kind = model.cell_kind(index.row(), index.column()) if model is not None else ""
+        if kind == CHOICE and model is not None:
             combo = QComboBox(parent)
             combo.addItems(list(model.cell_choices(index.row(), index.column())))
             combo.setFrame(False)
             return combo
         editor = QLineEdit(parent)
         editor.setFrame(False)
-        if kind in NUMERIC_KINDS:
+        if kind in NUMERIC_KINDS and model is not None:
             name = model.cell_name(index.row(), index.column())
             editor.setValidator(NumberCharValidator(editor, lambda chars: self.sig_refused.emit(
                 f"{name}: {chars!r} refused — the cell takes a number (digits, sign, "

@@ -88,9 +88,8 @@ class AppSettings:
     def recent_files(self) -> list[str]:
         """Most recent first; files that no longer exist are left out."""
         value = self._qsettings.value("files/recent", [])
-        if isinstance(value, str):
-            value = [value]
-        files = [str(v) for v in (value or []) if v]
+        values = [value] if isinstance(value, str) else value if isinstance(value, list | tuple) else []
+        files = [str(v) for v in values if v]
         return [f for f in files if os.path.exists(f)][:MAX_RECENT_FILES]
 
     def add_recent_file(self, path: str) -> list[str]:

@@ -115,7 +115,8 @@ def _tolerance_blocks(delta: DeltaRobot, original: DeltaRobot | None) -> list[Bl
     rows = []
     for feature in delta.features:
         item_cost = delta_cost(np.array([feature.size]), np.array([feature.width_t]))
-        row = (feature.item, feature.kind, f"{feature.size:g}", fmt_dev(feature.tolerance[0]),
+        row: tuple[str, ...] = (
+               feature.item, feature.kind, f"{feature.size:g}", fmt_dev(feature.tolerance[0]),
                fmt_dev(feature.tolerance[1]), f"{feature.width_t * 1e3:.2f}",
                f"{c_pd[feature.item]:.4g}",
                iso286_grade_text(feature.width_t / 2, feature.size, with_width=False),

@@ -252,13 +252,16 @@ def _min_height(block: Block | None) -> float:
 
 def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> Any:
     from matplotlib.figure import Figure
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
     from matplotlib.lines import Line2D
     from matplotlib.patches import Rectangle
 
     has_plot = any(isinstance(piece.block, Plot) for piece in page)
     fig = Figure(figsize=(PAGE_W, PAGE_H), layout="constrained" if has_plot else None)
     if has_plot:  # lays out the axes inside each plot's subfigure; text is placed by hand
-        fig.get_layout_engine().set(w_pad=0.0, h_pad=0.0, wspace=0.04, hspace=0.0)
+        engine = fig.get_layout_engine()
+        assert isinstance(engine, ConstrainedLayoutEngine)
+        engine.set(w_pad=0.0, h_pad=0.0, wspace=0.04, hspace=0.0)
     top0 = MARGIN_TOP
 
     def fy(y_in: float) -> float:  # inches down from the page top -> figure fraction

@@ -109,6 +109,7 @@ class ChainTableModel(DHTableModel):
         return ChainJoint()
 
     def _with_other(self, joint: DHJoint, key: str, value: Any) -> DHJoint:
+        assert isinstance(joint, ChainJoint)
         if key == "axis":
             return replace(joint, axis=parse_axis(value))
         if key == "name":

@@ -87,12 +87,16 @@ def tolerance_text(lower: float, upper: float, digits: int = 6) -> str:
 
 def table_texts(table: QTableWidget) -> list[list[str]]:
     """Every cell's text, row by row (for tests and exports)."""
-    return [[table.item(r, c).text() if table.item(r, c) else "" for c in range(table.columnCount())]
-            for r in range(table.rowCount())]
+    def text(r: int, c: int) -> str:
+        item = table.item(r, c)
+        return item.text() if item is not None else ""
+
+    return [[text(r, c) for c in range(table.columnCount())] for r in range(table.rowCount())]
 
 
 def header_texts(table: QTableWidget) -> list[str]:
-    return [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
+    items = (table.horizontalHeaderItem(c) for c in range(table.columnCount()))
+    return [item.text() if item is not None else "" for item in items]
 
 
 def show_standalone(build: Callable[[], QWidget], title: str, size: tuple[int, int] = (1500, 950)) -> int:
