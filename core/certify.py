@@ -239,7 +239,7 @@ class BoxBounds:
 
     upper: Array
     linear: Array
-    split: Array
+    split: NDArray[np.intp]  # joint indices, not a float array
 
 
 class BoxBounder:
