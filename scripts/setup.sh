@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Create .venv (rebuilding a broken or half-made one), install RoboTol with its test tools into
-# it, and the system libraries Qt needs (scripts/system-packages.sh).
+# it at exactly the versions of constraints.txt (the lock, scripts/lock.sh), and the system
+# libraries Qt needs (scripts/system-packages.sh).
 #
 #   PYTHON=python3.12 bash scripts/setup.sh    another interpreter (3.11 or newer)
 set -euo pipefail
@@ -9,6 +10,7 @@ PYTHON=${PYTHON:-python3}
 VENV=.venv
 building=$VENV/.robotol-incomplete   # exists while the venv is being made
 stamp=$VENV/.robotol-installed      # the last `pip install -e .[test]` that finished
+LOCK=constraints.txt                 # exact versions of everything installed (scripts/lock.sh)
 
 if ! command -v "$PYTHON" >/dev/null 2>&1; then
   echo "setup: $PYTHON not found; install Python 3.11 or newer (Debian/Ubuntu: sudo apt-get install python3 python3-venv)" >&2
@@ -43,14 +45,17 @@ if [ ! -e "$VENV" ]; then
     echo "       Debian/Ubuntu: sudo apt-get install python3-venv   (or python$pyver-venv), then run this again" >&2
     exit 1
   fi
-  "$VENV/bin/python" -m pip install --upgrade pip
   rm -f "$building" "$stamp"
 fi
 
-# Reinstall only when pyproject.toml changed since the last install that finished.
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-  echo "setup: installing RoboTol and its test tools into $VENV (pip's progress follows)"
-  "$VENV/bin/python" -m pip install -e '.[test]'
+# Reinstall only when pyproject.toml or the lock changed since the last install that finished.
+# First pip itself at the locked version (it knows --build-constraint), then RoboTol with -c:
+# every package at the lock's version, and the build backend (setuptools, in pip's isolated
+# build environment) pinned by the same file.
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ "$LOCK" -nt "$stamp" ]; then
+  echo "setup: installing RoboTol and its test tools into $VENV at the versions of $LOCK (pip's progress follows)"
+  "$VENV/bin/python" -m pip install -c "$LOCK" pip
+  "$VENV/bin/python" -m pip install -c "$LOCK" --build-constraint "$LOCK" -e '.[test]'
   touch "$stamp"
 fi
 

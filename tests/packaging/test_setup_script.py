@@ -1,5 +1,5 @@
-"""``scripts/setup.sh`` heals a broken ``.venv``, names python3-venv when it is missing and shows
-pip's progress.
+"""``scripts/setup.sh`` heals a broken ``.venv``, names python3-venv when it is missing, shows
+pip's progress and installs the lock's versions (again when the lock changes).
 
 The script runs on a copy of the scripts with a stand-in interpreter (a shell script that logs
 its arguments, makes ``-m venv`` folders and answers ``-m pip``), so no real venv is built.
@@ -34,6 +34,8 @@ fi
 exit 3
 """
 
+INSTALL = "-m pip install -c constraints.txt --build-constraint constraints.txt -e .[test]"
+
 pytestmark = pytest.mark.skipif(shutil.which("bash") is None, reason="bash scripts")
 
 
@@ -45,6 +47,7 @@ def checkout(tmp_path: Path) -> Path:
     (tmp_path / "resources").mkdir()
     shutil.copy2(ROOT / "resources" / "system-libraries.txt", tmp_path / "resources")
     shutil.copy2(ROOT / "pyproject.toml", tmp_path)
+    shutil.copy2(ROOT / "constraints.txt", tmp_path)
     fake = tmp_path / "fake-python"
     fake.write_text(FAKE_PYTHON)
     fake.chmod(0o755)
@@ -65,13 +68,25 @@ def test_fresh_setup_shows_pip_progress_and_stamps(checkout: Path) -> None:
     done, calls = setup(checkout)
     assert done.returncode == 0, done.stderr
     assert "-m venv .venv" in calls
-    install = [c for c in calls if c.startswith("-m pip install -e")]
-    assert install == ["-m pip install -e .[test]"]  # no --quiet: pip's own progress shows
+    install = [c for c in calls if c.startswith("-m pip install")]
+    # no --quiet: pip's own progress shows; pip first, then everything at the lock's versions
+    assert install == ["-m pip install -c constraints.txt pip", INSTALL]
     assert (checkout / ".venv" / ".robotol-installed").exists()
     assert not (checkout / ".venv" / ".robotol-incomplete").exists()
     again, calls = setup(checkout)  # nothing to do the second time
     assert again.returncode == 0
     assert not [c for c in calls if "install" in c or "venv" in c]
+
+
+@pytest.mark.parametrize("changed", ["pyproject.toml", "constraints.txt"])
+def test_changed_requirements_or_lock_reinstall(checkout: Path, changed: str) -> None:
+    assert setup(checkout)[0].returncode == 0
+    stamp = checkout / ".venv" / ".robotol-installed"
+    os.utime(checkout / changed, (stamp.stat().st_mtime + 5,) * 2)
+    done, calls = setup(checkout)
+    assert done.returncode == 0, done.stderr
+    assert INSTALL in calls
+    assert "-m venv .venv" not in calls
 
 
 @pytest.mark.parametrize("damage", ["no python", "half made", "no pip"])
@@ -94,7 +109,7 @@ def test_broken_venv_is_rebuilt(checkout: Path, damage: str) -> None:
     assert done.returncode == 0, done.stderr
     assert "broken or half-made" in done.stdout
     assert "-m venv .venv" in calls
-    assert "-m pip install -e .[test]" in calls
+    assert INSTALL in calls
 
 
 def test_missing_venv_module_is_named_with_its_install_command(checkout: Path) -> None:
