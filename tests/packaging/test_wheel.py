@@ -41,7 +41,7 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
             src.mkdir(exist_ok=True)
             shutil.copy2(ROOT / name, src / name)
     done = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--wheel-dir", str(work / "dist"),
-                 str(src)], cwd=work, timeout=300)
+                 "--build-constraint", str(ROOT / "constraints.txt"), str(src)], cwd=work, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
     (path,) = (work / "dist").glob("robotol-*.whl")
     return path
