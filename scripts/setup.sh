@@ -52,11 +52,28 @@ fi
 # First pip itself at the locked version (it knows --build-constraint), then RoboTol with -c:
 # every package at the lock's version, and the build backend (setuptools, in pip's isolated
 # build environment) pinned by the same file.
+#
+# The install is setuptools' strict editable mode: build/__editable__.*/robotol/ links every
+# file of the packages, which gives mypy (and any tool) the installed layout robotol.core and
+# robotol.app. A file added or removed appears only after a reinstall, so the set of package
+# files is remembered beside the stamp and a change of it relinks them (no downloads, seconds).
+editable=(--config-settings editable_mode=strict)
+files_now=$( { find core app resources docs -type f \( -name '*.py' -o -name '*.json' -o -name '*.md' \
+  -o -name '*.txt' -o -name '*.png' -o -name '*.svg' -o -name 'py.typed' \) -not -path '*/__pycache__/*' \
+  2>/dev/null | LC_ALL=C sort || true; } | cksum)
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ "$LOCK" -nt "$stamp" ]; then
   echo "setup: installing RoboTol and its test tools into $VENV at the versions of $LOCK (pip's progress follows)"
   "$VENV/bin/python" -m pip install -c "$LOCK" pip
-  "$VENV/bin/python" -m pip install -c "$LOCK" --build-constraint "$LOCK" -e '.[test]'
-  touch "$stamp"
+  "$VENV/bin/python" -m pip install -c "$LOCK" --build-constraint "$LOCK" "${editable[@]}" -e '.[test]'
+  echo "$files_now" > "$stamp"
+elif [ "$(cat "$stamp")" != "$files_now" ]; then
+  echo "setup: modules were added or removed since the last install; relinking RoboTol into $VENV"
+  if ! relinked=$("$VENV/bin/python" -m pip install -q -c "$LOCK" --build-constraint "$LOCK" --no-deps \
+      "${editable[@]}" -e . 2>&1); then
+    echo "$relinked" >&2
+    exit 1
+  fi
+  echo "$files_now" > "$stamp"
 fi
 
 # Qt's system libraries: installed on Debian/Ubuntu when missing, named elsewhere. The headless

@@ -34,7 +34,8 @@ fi
 exit 3
 """
 
-INSTALL = "-m pip install -c constraints.txt --build-constraint constraints.txt -e .[test]"
+INSTALL = ("-m pip install -c constraints.txt --build-constraint constraints.txt "
+           "--config-settings editable_mode=strict -e .[test]")
 
 pytestmark = pytest.mark.skipif(shutil.which("bash") is None, reason="bash scripts")
 
@@ -87,6 +88,21 @@ def test_changed_requirements_or_lock_reinstall(checkout: Path, changed: str) ->
     assert done.returncode == 0, done.stderr
     assert INSTALL in calls
     assert "-m venv .venv" not in calls
+
+
+def test_a_new_module_is_linked_without_reinstalling_the_tools(checkout: Path) -> None:
+    (checkout / "core").mkdir()
+    (checkout / "core" / "model.py").write_text("")
+    assert setup(checkout)[0].returncode == 0
+    done, calls = setup(checkout)
+    assert not any("-m pip install" in call for call in calls)  # nothing changed: nothing runs
+    (checkout / "core" / "new_module.py").write_text("")
+    done, calls = setup(checkout)
+    assert done.returncode == 0, done.stderr
+    relink = [call for call in calls if "-m pip install" in call]
+    assert len(relink) == 1
+    assert "--no-deps --config-settings editable_mode=strict -e ." in relink[0]
+    assert "relinking" in done.stdout
 
 
 @pytest.mark.parametrize("damage", ["no python", "half made", "no pip"])
