@@ -119,9 +119,10 @@ class Verification:
         if verdict == "not_proven":
             c = self.certificate
             assert c is not None
+            stop = c.reason.split(" (")[0] + ": " if c.reason.startswith("stopped after") else ""
             bound = c.upper_bound if c.upper_bound is not None else float("nan")
             above = 100.0 * (bound - c.radius) / c.radius if c.radius else float("nan")
-            return (f"NOT PROVEN {workspace_phrase()}: bound {bound:.6f} mm, {above:.1f} % above "
+            return (f"{stop}NOT PROVEN {workspace_phrase()}: bound {bound:.4f} mm, {above:.1f} % above "
                     f"r = {c.radius:g} mm; no pose above r found (PASS "
                     f"{survey_phrase(len(self.check.poses))})")
         return f"{'CERTIFIED' if verdict == 'certified' else 'PASS'} {self.scope_phrase}"

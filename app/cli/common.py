@@ -72,8 +72,9 @@ def add_scope_arguments(parser: argparse.ArgumentParser, *, certificate: bool = 
         parser.add_argument("--budget", type=int, default=None, metavar="BOXES",
                             help="boxes the workspace certificate may examine (default 200,000)")
         parser.add_argument("--time-limit", type=float, default=None, metavar="S",
-                            help="seconds the workspace certificate may run before it says "
-                                 "UNDECIDED (default 120)")
+                            help="stop the workspace certificate after S seconds (it then says "
+                                 "\"stopped after S s: NOT PROVEN ...\"); default: no time limit, "
+                                 "the verdict depends on the inputs and --budget only")
 
 
 def study_scope(args: argparse.Namespace, project: Project, study: RobotStudy | None = None) -> str:
@@ -87,13 +88,13 @@ def study_scope(args: argparse.Namespace, project: Project, study: RobotStudy | 
 
 def certificate_options(args: argparse.Namespace) -> tuple[int, float | None]:
     """``(budget, time limit)`` of the workspace certificate from ``--budget``/``--time-limit``."""
-    from robotol.core.workspace.scope import DEFAULT_BUDGET, DEFAULT_TIME_LIMIT
+    from robotol.core.workspace.scope import DEFAULT_BUDGET
 
     budget = DEFAULT_BUDGET if getattr(args, "budget", None) is None else args.budget
-    limit = DEFAULT_TIME_LIMIT if getattr(args, "time_limit", None) is None else args.time_limit
+    limit = getattr(args, "time_limit", None)
     if budget < 1:
         raise CommandError(f"--budget must be >= 1 box, got {budget}")
-    if not limit > 0:
+    if limit is not None and not limit > 0:
         raise CommandError(f"--time-limit must be > 0 s, got {limit:g}")
     return budget, limit
 

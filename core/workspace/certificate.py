@@ -54,36 +54,31 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
 from robotol.core.errors import RoboTolError
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report
 from robotol.core.serial.check import PoseCheck, scan_pose
 from robotol.core.serial.kinematics import chain_motions
-from robotol.core.workspace.chain_bounds import (
-    ChainBounds,
-    chain_bounds,
-    invariant_joints,
-    jacobian_and_derivatives,
-    jacobian_curvature,
-    joint_box,
-)
+from robotol.core.optimize.polish import polish_maximum
+from robotol.core.workspace.bounds import MAX_CORNER_PARAMETERS
+from robotol.core.workspace.box_taylor import BoxBounder, BoxBounds
+from robotol.core.workspace.chain_bounds import invariant_joints, joint_box
 from robotol.core.workspace.search import find_worst_pose
 
 Array = NDArray[np.float64]
 
-#: Above this many toleranced parameters only the triangle bound is used (2^P corners).
-MAX_CORNER_PARAMETERS = 14
-#: Elements of the corner arrays per batch of boxes (memory ≈ 8 bytes × this × ~3).
-BATCH_ELEMENTS = 1 << 21
 DEFAULT_BUDGET = 200_000
+#: A box is settled when its bound is ≤ min(r, (1 + TIGHTNESS) × the worst pose found): the
+#: certified bound then lies within this fraction of the worst pose (or at most r).
+TIGHTNESS = 0.01
+#: Exact corner checks of the polish of the worst pose (before and after the branch and bound).
+POLISH_EVALUATIONS = 150
 
 
 class NothingToVerify(RoboTolError):
@@ -179,11 +174,13 @@ class WorkspaceCertificate:
             "upper_bound": self.upper_bound,
             "worst": {
                 "q": list(self.worst.q),
+                "max_distance": self.worst.max_distance,
                 "distance": self.worst.max_distance,
                 "deviation": dict(self.worst.worst),
                 "outside": self.worst.outside,
                 "combinations": self.worst.combinations,
             },
+            "boxes": self.boxes_examined,
             "screened": self.boxes_examined,
             "exceeding": self.exceeding,
             "boxes_left": self.boxes_left,
@@ -225,90 +222,6 @@ def rotation_bound(robot: SerialRobot) -> float:
     return min(total, math.pi)
 
 
-# ---- Box bounds
-
-
-@dataclass(frozen=True)
-class BoxBounds:
-    """Bounds of a batch of boxes ``centre ± half_width``, mm.
-
-    ``upper`` bounds the error over each box (every pose, every deviation in the
-    continuous tolerance box); ``linear`` is the centre's linear worst case (corner max,
-    or the triangle bound); ``split`` is the joint to bisect next.
-    """
-
-    upper: Array
-    linear: Array
-    split: Array
-
-
-class BoxBounder:
-    """The box bound of the module docstring for one robot (constants computed once)."""
-
-    def __init__(self, robot: SerialRobot, free: Sequence[int], corners: bool | None = None):
-        self.robot = robot
-        self.free = list(free)
-        self.bounds: ChainBounds = chain_bounds(robot)
-        self.curvature = jacobian_curvature(self.bounds, self.free)
-        n_param = len(self.bounds.parameters)
-        self.corners = n_param <= MAX_CORNER_PARAMETERS if corners is None else corners
-        self.signs = self._signs() if self.corners else np.zeros((n_param, 0))
-
-    def _signs(self) -> NDArray[np.float64]:
-        b = self.bounds
-        n_param = len(b.parameters)
-        # a symmetric box: the corners s and -s give the same norms, keep s_0 = +1
-        varied = n_param - 1 if n_param and not np.any(b.centre) else n_param
-        codes = np.arange(1 << varied)[:, None] >> np.arange(varied)
-        signs = ((codes & 1) * 2.0 - 1.0).T.astype(np.float64)
-        if varied < n_param:
-            signs = np.vstack([np.ones((1, signs.shape[1])), signs])
-        return signs
-
-    @property
-    def batch_size(self) -> int:
-        """Boxes evaluated together, sized to keep each batch's arrays bounded."""
-        per_box = (1 + len(self.free)) * 3 * max(1, self.signs.shape[1])
-        return int(max(1, min(4096, BATCH_ELEMENTS // per_box)))
-
-    def evaluate(self, centre: Array, half_width: Array) -> BoxBounds:
-        """Bounds for boxes ``centre ± half_width`` of shape (B, n) (fixed joints: width 0)."""
-        b = self.bounds
-        w = half_width[:, self.free]
-        jac, djac = jacobian_and_derivatives(self.robot, b, centre, self.free)
-        second = 0.5 * np.einsum("bi,ij,bj->b", w, self.curvature, w)
-        col = np.linalg.norm(jac, axis=1)  # (B, P)
-        dcol = np.linalg.norm(djac, axis=2)  # (B, f, P)
-        shift = jac @ b.centre
-        dshift = djac @ b.centre
-        triangle_centre = np.linalg.norm(shift, axis=1) + col @ b.half
-        triangle = (triangle_centre
-                    + np.einsum("bf,bf->b", w, np.linalg.norm(dshift, axis=2) + dcol @ b.half)
-                    + second + b.rho2)
-        sensitivity = dcol @ b.magnitude  # (B, f): bounds ‖∂_j J δ‖
-        split_score = w * (sensitivity + w @ self.curvature)
-        split = np.asarray(self.free)[np.argmax(split_score, axis=1)] if self.free \
-            else np.zeros(len(centre), dtype=int)
-        if not self.corners:
-            return BoxBounds(triangle, triangle_centre, split)
-        upper = triangle.copy()
-        linear = np.empty(len(centre))
-        step = self.batch_size
-        for start in range(0, len(centre), step):
-            part = slice(start, start + step)
-            a = shift[part, :, None] + (jac[part] * b.half) @ self.signs  # (B, 3, K)
-            bb = dshift[part, :, :, None] + (djac[part] * b.half) @ self.signs  # (B, f, 3, K)
-            aa = np.einsum("bxk,bxk->bk", a, a)
-            ab = np.abs(np.einsum("bxk,bfxk->bfk", a, bb))
-            bn = np.sqrt(np.einsum("bfxk,bfxk->bfk", bb, bb))
-            wp = w[part]
-            value = aa + 2.0 * np.einsum("bf,bfk->bk", wp, ab) + np.einsum("bf,bfk->bk", wp, bn) ** 2
-            corner_upper = np.sqrt(value.max(axis=1)) + second[part] + b.rho2
-            upper[part] = np.minimum(triangle[part], corner_upper)
-            linear[part] = np.sqrt(aa.max(axis=1))
-        return BoxBounds(upper * (1.0 + 1e-12), linear, split)
-
-
 # ---- Branch and bound
 
 
@@ -319,13 +232,18 @@ def certify_workspace(
     levels: int = 3,
     budget: int = DEFAULT_BUDGET,
     time_limit: float | None = None,
-    refine: int = 300,
+    refine: int = POLISH_EVALUATIONS,
     search_samples: int = 20_000,
     seed: int | None = 0,
     progress: ProgressCallback | None = None,
     max_angle: float | None = None,
 ) -> WorkspaceCertificate:
     """Certify, or refute, ``error ≤ radius`` over the whole joint-range box.
+
+    The verdict, the bound and the box count are a function of the inputs and ``budget``
+    only: boxes are examined best first (largest parent bound, ties by creation order) in
+    batches of a fixed size, and nothing depends on the clock, except the optional
+    ``time_limit``, the user's stop, which says so in ``reason``.
 
     Parameters
     ----------
@@ -339,10 +257,11 @@ def certify_workspace(
     budget : int
         Most boxes to examine.
     time_limit : float, optional
-        Seconds; the run stops UNDECIDED when it is spent.
+        Seconds after which the user wants the run stopped (None: no limit, the default);
+        a stopped run is UNDECIDED and its reason says "stopped after … s".
     refine : int
-        Exact corner checks of the local search (Nelder–Mead) that polishes the worst
-        pose found.
+        Exact corner checks of each polish of the worst pose found
+        (:func:`robotol.core.optimize.polish.polish_maximum`).
     search_samples : int
         Poses screened by :func:`robotol.core.workspace.search.find_worst_pose` before the
         branch and bound (0: none). A failing pose it finds decides FAILS at once.
@@ -362,9 +281,11 @@ def certify_workspace(
         raise RoboTolError(f"radius must be > 0 mm, got {radius}")
     if int(budget) != budget or budget < 1:
         raise RoboTolError(f"budget must be a positive whole number of boxes, got {budget!r}")
+    if time_limit is not None and not time_limit > 0:
+        raise RoboTolError(f"time limit must be > 0 s, got {time_limit!r}")
     if not robot.tolerances():
         raise NothingToVerify(f"robot {robot.name!r} has no toleranced parameter: nothing to verify")
-    started = time.perf_counter()
+    started = time.monotonic()
     lower, upper = joint_box(robot)
     fixed = invariant_joints(robot)
     free = [i for i in range(robot.dof) if i not in fixed and upper[i] > lower[i]]
@@ -374,12 +295,8 @@ def certify_workspace(
     half0 = np.zeros(robot.dof)
     half0[free] = 0.5 * (upper[free] - lower[free])
     bounder = BoxBounder(robot, free)
+    lo_free, hi_free = lower[free], upper[free]
 
-    pending_c = centre0[None].copy()
-    pending_w = half0[None].copy()
-    pending_p = np.array([np.inf])
-    examined = exceeding = 0
-    proven = 0.0  # largest bound of a discarded box
     best = _exact(robot, centre0, radius)
     angle_found: PoseCheck | None = None
     if search_samples:
@@ -389,28 +306,34 @@ def certify_workspace(
         if position.max_distance > best.max_distance:
             best = position
         angle_found = found.worst_angle
-    best_linear = -np.inf
+    best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
     failing: PoseCheck | None = best if best.max_distance > radius else None
-    reason = "every box is below r"
+
+    pending_c = centre0[None].copy()
+    pending_w = half0[None].copy()
+    pending_p = np.array([np.inf])
+    pending_id = np.array([0], dtype=np.int64)
+    next_id = 1
+    examined = exceeding = 0
+    proven = 0.0  # largest bound of a settled box
+    best_linear = -np.inf
+    reason = "every box is settled"
     report(progress, 0, budget)
     while len(pending_p) and failing is None:
         if examined >= budget:
             reason = f"budget of {budget:,} boxes spent"
             break
-        if time_limit is not None and time.perf_counter() - started > time_limit:
-            reason = f"time limit of {time_limit:g} s spent"
+        if time_limit is not None and time.monotonic() - started > time_limit:
+            reason = f"stopped after {time_limit:g} s (the time limit asked for)"
             break
-        take = min(len(pending_p), max(bounder.batch_size, len(pending_p) // 64), budget - examined)
-        if take < len(pending_p):
-            idx = np.argpartition(-pending_p, take - 1)[:take]
-            keep = np.ones(len(pending_p), dtype=bool)
-            keep[idx] = False
-        else:
-            idx = np.arange(len(pending_p))
-            keep = np.zeros(len(pending_p), dtype=bool)
+        take = min(len(pending_p), bounder.batch_size, budget - examined)
+        order = np.lexsort((pending_id, -pending_p))
+        idx, rest = order[:take], order[take:]
         c, w = pending_c[idx], pending_w[idx]
-        pending_c, pending_w, pending_p = pending_c[keep], pending_w[keep], pending_p[keep]
-        result = bounder.evaluate(c, w)
+        pending_c, pending_w, pending_p, pending_id = (
+            pending_c[rest], pending_w[rest], pending_p[rest], pending_id[rest])
+        settle = min(radius, (1.0 + TIGHTNESS) * best.max_distance)
+        result = bounder.evaluate(c, w, threshold=settle)
         examined += len(c)
         exceeding += int(np.count_nonzero(result.linear > radius))
         top = int(np.argmax(result.linear))
@@ -418,27 +341,28 @@ def certify_workspace(
             best_linear = float(result.linear[top])
             check = _exact(robot, c[top], radius)
             if check.max_distance > best.max_distance:
-                best = check
-            if check.max_distance > radius:
-                failing = check
-        done = result.upper <= radius
+                best = _polish(robot, check, radius, free, lo_free, hi_free, refine)
+            if best.max_distance > radius:
+                failing = best
+        done = result.upper <= settle
         if np.any(done):
             proven = max(proven, float(result.upper[done].max()))
         open_ = ~done
         if np.any(open_):
-            oc, ow, op, os_ = c[open_], w[open_], result.upper[open_], result.split[open_]
+            oc, ow, op, os_ = c[open_], w[open_].copy(), result.upper[open_], result.split[open_]
             rows = np.arange(len(oc))
-            ow = ow.copy()
             ow[rows, os_] *= 0.5
             left, right = oc.copy(), oc.copy()
             left[rows, os_] -= ow[rows, os_]
             right[rows, os_] += ow[rows, os_]
+            ids = next_id + np.arange(2 * len(oc), dtype=np.int64)
+            next_id += 2 * len(oc)
             pending_c = np.concatenate([pending_c, left, right])
             pending_w = np.concatenate([pending_w, ow, ow])
             pending_p = np.concatenate([pending_p, op, op])
+            pending_id = np.concatenate([pending_id, ids])
         report(progress, examined, budget)
 
-    lo_free, hi_free = lower[free], upper[free]
     best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
     worst = scan_pose(robot, best.q, radius, levels=levels)
     if failing is not None or worst.max_distance > radius:
@@ -461,7 +385,7 @@ def certify_workspace(
         boxes_examined=examined, boxes_left=int(len(pending_p)), exceeding=exceeding, gap=gap,
         fixed_joints=tuple(sorted(i + 1 for i in fixed)), levels=int(levels),
         bound="corner_max" if bounder.corners else "worst_case", rho2=bounder.bounds.rho2,
-        seconds=time.perf_counter() - started, reason=reason, robot=robot.name,
+        seconds=time.monotonic() - started, reason=reason, robot=robot.name,
     )
 
 
@@ -509,30 +433,21 @@ def _exact(robot: SerialRobot, q: Array, radius: float) -> PoseCheck:
 
 def _polish(robot: SerialRobot, best: PoseCheck, radius: float, free: list[int],
             lower: Array, upper: Array, evaluations: int) -> PoseCheck:
-    """Nelder–Mead on the exact corner distance over the free joints from ``best``."""
+    """The exact corner distance polished over the free joints from ``best`` (deterministic)."""
     if not free or evaluations < 1:
         return best
     q0 = np.array(best.q)
     found = [best]
 
-    def negative(x: Array) -> float:
+    def distance(x: Array) -> float:
         q = q0.copy()
-        q[free] = np.clip(x, lower, upper)
+        q[free] = x
         check = _exact(robot, q, radius)
         if check.max_distance > found[0].max_distance:
             found[0] = check
-        return -check.max_distance
+        return check.max_distance
 
-    span = np.maximum(upper - lower, 1e-9)
-    x0 = q0[free]
-    simplex = [x0]
-    for k in range(len(free)):
-        step = np.zeros(len(free))
-        step[k] = 0.02 * span[k] * (1.0 if x0[k] + 0.02 * span[k] <= upper[k] else -1.0)
-        simplex.append(x0 + step)
-    minimize(negative, x0, method="Nelder-Mead",
-             options={"maxfev": int(evaluations), "initial_simplex": np.array(simplex),
-                      "xatol": 1e-6, "fatol": 1e-9})
+    polish_maximum(distance, q0[free], lower, upper, max_evaluations=int(evaluations))
     return found[0]
 
 

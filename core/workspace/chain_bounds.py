@@ -33,6 +33,11 @@ ranges and the continuous tolerance box):
 :func:`jacobian_and_derivatives` gives J(q) and ∂J/∂q_i analytically, batched.
 :func:`invariant_joints` finds the joints whose value never changes the error distance.
 
+Floating point: every constant is a sum of at most a few thousand non-negative products of
+inputs, each rounded once; its computed value is within γ_n ≤ n·u/(1 − n·u) < 1e-12 (n ≤ 4000,
+u = 2⁻⁵³) of the exact sum, relatively (no cancellation: all terms are ≥ 0). Multiplying by
+:data:`FP_MARGIN` = 1 + 1e-9 therefore makes each constant at least its exact value.
+
 Units: mm and rad.
 """
 
@@ -47,6 +52,9 @@ from robotol.core.model import SerialRobot
 from robotol.core.serial.kinematics import chain_motions, elementary_matrices, motion_values
 
 Array = NDArray[np.float64]
+
+#: Raises a computed sum of non-negative rounded terms above its exact value (module docstring).
+FP_MARGIN = 1.0 + 1e-9
 
 
 @dataclass(frozen=True)
@@ -114,7 +122,7 @@ def chain_bounds(robot: SerialRobot) -> ChainBounds:
                 extent = abs(nominal)
             extent += dev_max[k]
         reach[k] = reach[k + 1] + extent
-    levers = reach[:-1] * (1.0 + 1e-12)
+    levers = reach[:-1] * FP_MARGIN
     rotation = np.array([motions[k].kind == "R" for k in motion_of], dtype=bool)
     centre = np.array([tolerances[p].center for p in ids], dtype=float)
     half = np.array([tolerances[p].half_width for p in ids], dtype=float)
@@ -137,7 +145,7 @@ def chain_bounds(robot: SerialRobot) -> ChainBounds:
     return ChainBounds(
         parameters=tuple(ids), motion_of=motion_of, rotation=rotation, centre=centre, half=half,
         magnitude=magnitude, joint_motion=joint_motion, revolute=revolute, levers=levers,
-        rho2=rho2 * (1.0 + 1e-9),
+        rho2=rho2 * FP_MARGIN,
     )
 
 
@@ -172,7 +180,7 @@ def jacobian_curvature(bounds: ChainBounds, joints: list[int]) -> Array:
                     n = 1.0 if (ri and rj and ki < k and kj < k) else 0.0
                 total += bounds.magnitude[c] * n
             out[a, b] = total
-    return out * (1.0 + 1e-9)
+    return out * FP_MARGIN
 
 
 def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
@@ -227,53 +235,73 @@ def jacobian_and_derivatives(
 def invariant_joints(robot: SerialRobot) -> frozenset[int]:
     """0-based joints whose value never changes ‖p(q, δ) − p(q, 0)‖, for any δ in the box.
 
-    * **Leading joints.** Write the chain as ``P · M(q_j + ε) · S(δ)`` with ``M`` the
-      joint's motion (a rotation about or a translation along one axis) and ε its
-      deviations. If no motion before ``M`` carries a toleranced parameter, except a
-      run right before it about/along the same axis (these commute with ``M`` and move
-      into ``S``), then ``P`` is one rigid transform for the nominal and every deviated
-      chain, and the distance is ‖M(ε) S(δ) − S(0)‖ for every q_j (and every earlier q).
-      This covers a revolute or prismatic joint 1 with standard D-H and any base, with
-      tolerances on θ1, d1, a1, α1 or q1; in the modified convention only if α1, β1, a1
-      are untoleranced.
-    * **Trailing joints.** If the point carried by the motions after a revolute joint's
-      rotation stays on that rotation's axis for every δ in the box (e.g. the tool on the
-      last axis, or at the wrist centre), the rotation leaves both points in place.
-      The walk from the tool back tracks whether that point is the frame origin, on the
-      local z axis, or anywhere.
+    Found from the chain's algebra (:func:`robotol.core.serial.kinematics.chain_motions`), never by
+    sampling. A motion is an *identity* when its nominal value is 0 and it carries neither a
+    joint variable nor a tolerance: it is the identity for the nominal and every deviated chain.
+
+    * **Leading joints.** Write the chain as ``P · C · M(q_j + ε) · S(δ)`` with ``M`` the joint's
+      motion (a rotation about or a translation along local axis a) and ε its deviations. If
+      every motion of ``C`` is an identity or a motion about/along the same axis a (a rotation
+      about a and a translation along a commute with ``M``, so ``C`` moves into ``S``), and no
+      motion of ``P`` carries a tolerance, then ``P`` is one rigid transform for the nominal and
+      every deviated chain, and the distance is ‖M(ε) C S(δ) − C S(0)‖ for every q_j (and every
+      earlier q). This covers joint 1 with standard D-H and any base, a URDF joint 1 whose
+      origin has zero roll/pitch/yaw steps between its toleranced offsets and its rotation, and
+      the modified convention when α1, β1, a1 are untoleranced.
+    * **Trailing joints.** Walking from the tool point back, track what is known of the point
+      x carried by the motions after motion k, for every δ in the box: it is the origin, or it
+      lies on the line through the origin along a known direction d, or nothing is known. A
+      rotation leaves the origin in place and a rotation about d leaves the line in place; an
+      untoleranced fixed rotation turns d; a translation along b moves the origin onto the
+      line along b, and keeps a line along b; an identity changes nothing. A revolute joint
+      whose rotation's axis passes through x (x the origin, or d its axis) leaves both the
+      nominal and the deviated point in place, so the error does not depend on it (e.g. the
+      tool on the last axis with no tool offset, or a wrist centre).
     """
     motions = chain_motions(robot)
     toleranced = set(robot.tolerances())
     moving = [bool(set(m.param_ids) & toleranced) for m in motions]
+
+    def identity(k: int) -> bool:
+        m = motions[k]
+        return "q" not in m.params and not moving[k] and m.nominal(robot) == 0.0
+
     invariant: set[int] = set()
     for k, motion in enumerate(motions):
         if "q" not in motion.params:
             continue
         before = k - 1
-        while before >= 0 and motions[before].axis == motion.axis:
+        while before >= 0 and (motions[before].axis == motion.axis or identity(before)):
             before -= 1
         if not any(moving[: before + 1]):
             invariant.add(motion.joint)
     point = _flange_tool_point(robot)
-    state = "origin" if np.all(point == 0.0) else ("z" if point[0] == 0.0 and point[1] == 0.0 else "any")
+    direction: Array | None = None
+    state = "origin" if np.all(point == 0.0) else "line"
+    if state == "line":
+        direction = point / np.linalg.norm(point)
     for k in range(len(motions) - 1, -1, -1):
-        if state == "any":
-            break
         motion = motions[k]
-        value = motion.nominal(robot)
-        fixed_zero = value == 0.0 and not moving[k] and "q" not in motion.params
+        if identity(k):
+            continue
+        axis = np.zeros(3)
+        axis[motion.axis] = 1.0
+        on_axis = state == "origin" or (direction is not None and bool(np.all(
+            np.abs(np.cross(direction, axis)) == 0.0)))
         if motion.kind == "R":
-            if motion.axis == 2:
+            if on_axis:
                 if "q" in motion.params:
                     invariant.add(motion.joint)
-            elif state == "z" and not fixed_zero:
-                state = "any"
+                continue
+            if "q" in motion.params or moving[k]:
+                break
+            assert direction is not None
+            direction = elementary_matrices("R", motion.axis, motion.nominal(robot))[:3, :3] @ direction
         else:
-            if motion.axis == 2:
-                if not fixed_zero:
-                    state = "z"
-            elif not fixed_zero:
-                state = "any"
+            if state == "origin":
+                state, direction = "line", axis
+            elif not on_axis:
+                break
     return frozenset(invariant)
 
 

@@ -9,7 +9,8 @@ joint range (any ``qlim``) or a delta work region is given, else ``"survey"``.
 The workspace verdict of a serial robot is the certificate of
 :func:`robotol.core.workspace.certificate.certify_workspace`: CERTIFIED (a proven upper bound
 ≤ r over the joint ranges and the continuous tolerance box), FAILS (a real pose
-above r) or UNDECIDED (the budget ran out; the bound and its gap are stated).
+above r) or NOT PROVEN (undecided: the budget ran out, or the user's time limit stopped it; the
+bound, how far above r it lies and the worst pose found are stated, never as a failure).
 With an orientation limit the certificate covers the rotation angle too
 (:func:`robotol.core.workspace.certificate.rotation_bound`, a bound at every pose) and its line says
 which: the orientation is CERTIFIED only by that bound; otherwise its scope is the survey
@@ -32,7 +33,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_BUDGET", "DEFAULT_TIME_LIMIT", "SCOPES", "certify_study", "has_joint_ranges",
-    "resolve_scope", "survey_phrase", "workspace_document", "workspace_phrase", "workspace_verdict_line",
+    "not_proven_text", "resolve_scope", "survey_phrase", "workspace_document", "workspace_phrase", "workspace_verdict_line",
     "ORIENTATION_SEARCHED", "orientation_clause",
 ]
 
@@ -41,8 +42,9 @@ ORIENTATION_SEARCHED = "survey poses and workspace search"
 
 #: Boxes the certificate may examine by default (robot A, Table 2: certified well within it).
 DEFAULT_BUDGET = 200_000
-#: Seconds the certificate may run by default; when spent the verdict is UNDECIDED with its gap.
-DEFAULT_TIME_LIMIT = 120.0
+#: No time limit by default: the verdict depends on the inputs and the budget only (a limit is the
+#: user's stop, and the verdict then says "stopped after S s").
+DEFAULT_TIME_LIMIT: float | None = None
 
 
 def has_joint_ranges(robot: SerialRobot) -> bool:
@@ -132,7 +134,7 @@ def workspace_verdict_line(certificate: WorkspaceCertificate, angle_unit: str = 
     """The workspace verdict in one line.
 
     ``CERTIFIED over the workspace (joint ranges) …``, ``FAILS … at q = …`` or
-    ``UNDECIDED: bound … mm above r by … mm``; with an orientation limit the position's
+    ``NOT PROVEN …: bound … mm, … % above r`` (:func:`not_proven_text`); with an orientation limit the position's
     verdict, then :func:`orientation_clause` (angles in ``angle_unit``).
     """
     line = _position_line(certificate)
@@ -153,8 +155,20 @@ def _position_line(certificate: WorkspaceCertificate) -> str:
     if verdict == "fails":
         return (f"FAILS {workspace_phrase()} at q = {_degrees(worst.q)}: {worst.max_distance:.6f} mm "
                 f"> r = {r:g} mm ({worst.outside:,} of {worst.combinations:,} combinations outside)")
+    return not_proven_text(c)
+
+
+def not_proven_text(certificate: WorkspaceCertificate) -> str:
+    """``NOT PROVEN: bound 1.0154 mm, 1.5 % above r; no pose above r found`` (with its stop).
+
+    Prefixed by ``stopped after S s:`` when the user's time limit stopped the run.
+    """
+    c = certificate
     bound = c.upper_bound if c.upper_bound is not None else float("nan")
-    return (f"UNDECIDED {workspace_phrase()}: bound {bound:.6f} mm above r = {r:g} mm by "
-            f"{bound - r:.6f} mm; worst pose found {worst.max_distance:.6f} mm at q = "
-            f"{_degrees(worst.q)} (gap {c.gap if c.gap is not None else float('nan'):.6f} mm; "
-            f"{c.reason})")
+    above = 100.0 * (bound - c.radius) / c.radius
+    stop = ""
+    if c.reason.startswith("stopped after"):
+        stop = c.reason.split(" (")[0] + ": "
+    return (f"{stop}NOT PROVEN {workspace_phrase()}: bound {bound:.4f} mm, {above:.1f} % above r = "
+            f"{c.radius:g} mm; no pose above r found (worst {c.worst.max_distance:.6f} mm at q = "
+            f"{_degrees(c.worst.q)}; {c.boxes_examined:,} boxes; {c.reason})")
