@@ -3,11 +3,19 @@
 The design of Eqs. 20–21 (delta paper) constrains ``f = |σ_XE| <= f_max`` at the
 survey poses only. :func:`find_worst_f` samples the work region (the workspace
 within ``theta_limits``, cut by :class:`~robotol.core.delta.model.DeltaWorkRegion`'s
-cylinder), evaluates ``f`` of the current widths at every sample and polishes the
-worst one; :func:`design_over_region` adds the worst poses found as survey poses
-and designs again (cutting planes) until a fresh search finds none above ``f_max``.
+cylinder) and its boundary (the two rims, the side and the two discs, where the maxima
+of ``f`` usually lie), evaluates ``f`` of the current widths at every sample and polishes
+the worst one with :func:`robotol.core.optimize.polish.polish_maximum`.
 
-A search is a lower bound: the poses it finds are real, the absence of a worse
+:func:`design_over_region` designs on the survey poses plus the worst poses found
+(cutting planes), to ``f_max (1 − margin)``, and ends with the proof of
+:func:`robotol.core.delta.region_certificate.certify_region`: CERTIFIED, FAILS (a pose
+above ``f_max``) or NOT PROVEN (``"undecided"``, its bound and gap stated). Poses above the
+design's target that the certificate's search finds are added and the design repeated,
+until it certifies or a stated reason stops it (the rounds are spent, or the certificate's
+worst poses already meet the target so that no cut can help).
+
+A search alone is a lower bound: the poses it finds are real, the absence of a worse
 one is not proven (verdict ``"searched"``, not ``"certified"``).
 
 Units: millimetres and radians.
@@ -23,15 +31,27 @@ import numpy as np
 from robotol.core.delta.deviation import deviation_jacobians, variance_weights
 from robotol.core.delta.kinematics import in_workspace, sample_workspace
 from robotol.core.delta.model import DeltaRobot, DeltaWorkRegion
+from robotol.core.delta.region_certificate import (
+    DEFAULT_REGION_BUDGET,
+    RegionCertificate,
+    certify_region,
+    region_cylinder,
+    region_f,
+)
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 
-__all__ = ["DEFAULT_REGION_SAMPLES", "DeltaRegionDesign", "DeltaRegionSearch", "design_over_region",
+__all__ = ["DEFAULT_DESIGN_MARGIN", "DEFAULT_REGION_SAMPLES", "DeltaRegionDesign", "DeltaRegionSearch", "design_over_region",
            "find_worst_f", "region_of"]
 
 #: Poses of the work region sampled by :func:`find_worst_f`.
 DEFAULT_REGION_SAMPLES = 2000
 #: Relative slack of ``f <= f_max`` (as the survey check's).
 _SLACK = 1e-9
+#: The region design aims at ``f_max (1 − margin)`` at its cut poses, so that the certificate's
+#: bound (which exceeds the true maximum by a little on every cell) can close below ``f_max``.
+DEFAULT_DESIGN_MARGIN = 2e-3
+#: Boundary poses per rim (and per side/disc ring) added to the samples.
+_RIM_POINTS = 720
 
 
 def region_of(robot: DeltaRobot) -> DeltaWorkRegion:
@@ -108,23 +128,36 @@ def _inside(robot: DeltaRobot, region: DeltaWorkRegion, x: np.ndarray) -> bool:
     return bool(in_workspace(robot.geometry, x[None], robot.theta_limits)[0] and region.contains(x))
 
 
+def boundary_points(robot: DeltaRobot, per_rim: int = _RIM_POINTS) -> np.ndarray:
+    """Poses on the region's boundary: both rims, three rings of the side, rings of both discs.
+
+    Deterministic (evenly spaced azimuths, half a step apart from ring to ring), filtered to
+    the θ-limited workspace; shape (m, 3), mm.
+    """
+    radius, zlo, zhi = region_cylinder(robot)
+    az = np.linspace(-np.pi, np.pi, int(per_rim), endpoint=False)
+    rings = [(radius, zlo), (radius, zhi)] + [(radius, zlo + f * (zhi - zlo)) for f in (0.25, 0.5, 0.75)]
+    rings += [(f * radius, z) for f in (0.25, 0.5, 0.75) for z in (zlo, zhi)]
+    pts = []
+    for k, (r, z) in enumerate(rings):
+        a = az + (0.5 * (k % 2)) * (2 * np.pi / per_rim)
+        pts.append(np.stack([r * np.cos(a), r * np.sin(a), np.full_like(a, z)], axis=1))
+    p = np.concatenate(pts)
+    return p[in_workspace(robot.geometry, p, robot.theta_limits)]
+
+
 def _polish(robot: DeltaRobot, region: DeltaWorkRegion, x0: np.ndarray, widths: np.ndarray,
             model: str) -> tuple[np.ndarray, float]:
-    """Nelder–Mead ascent of ``f`` from ``x0`` inside the region (outside counts as −∞)."""
-    from scipy.optimize import minimize
+    """Bounded local ascent of ``f`` from ``x0`` (±10 mm) inside the region (outside counts as −1)."""
+    from robotol.core.optimize.polish import polish_maximum
 
-    t2 = widths**2
-
-    def negative(x: np.ndarray) -> float:
+    def objective(x: np.ndarray) -> float:
         if not _inside(robot, region, x):
-            return 1e9
-        return -float(np.sqrt(_weights(robot, x[None], model)[0] @ t2))
+            return -1.0
+        return float(region_f(robot, x[None], widths=widths, model=model)[0])
 
-    res = minimize(negative, x0, method="Nelder-Mead",
-                   options={"maxfev": 200, "xatol": 1e-3, "fatol": 1e-9, "initial_simplex":
-                            x0 + np.vstack([np.zeros(3), 2.0 * np.eye(3)])})
-    best = res.x if res.fun < negative(x0) else x0
-    return best, -negative(best)
+    res = polish_maximum(objective, x0, x0 - 10.0, x0 + 10.0, max_evaluations=200)
+    return res.x, float(res.value)
 
 
 def find_worst_f(robot: DeltaRobot, *, samples: int = DEFAULT_REGION_SAMPLES, seed: int = 0,
@@ -137,7 +170,8 @@ def find_worst_f(robot: DeltaRobot, *, samples: int = DEFAULT_REGION_SAMPLES, se
     robot : DeltaRobot
         Its tolerances, ``theta_limits`` and ``work_region`` (None: the θ-limited workspace).
     samples : int
-        Uniform random poses of the region (rejection sampling in its cylinder).
+        Uniform random poses of the region (rejection sampling in its cylinder); the
+        boundary poses of :func:`boundary_points` are searched too.
     seed : int
     model : {"closed_loop", "centroid"}, optional
         Governing σ model (default ``robot.model``).
@@ -152,9 +186,10 @@ def find_worst_f(robot: DeltaRobot, *, samples: int = DEFAULT_REGION_SAMPLES, se
     region = region_of(robot)
     points = sample_workspace(robot.geometry, int(samples), seed=seed, theta_limits=robot.theta_limits,
                               radius=region.radius, z_range=region.z_range)
-    weights = _weights(robot, points, model, wrap_progress(progress, 0.0, 0.9))
+    points = np.concatenate([points, boundary_points(robot)])
+    report(progress, 1, 2)
     widths = robot.widths
-    f = np.sqrt(weights @ widths**2)
+    f = region_f(robot, points, widths=widths, model=model)
     order = np.argsort(-f)
     worst, max_f = points[order[0]], float(f[order[0]])
     if polish:
@@ -172,7 +207,7 @@ def find_worst_f(robot: DeltaRobot, *, samples: int = DEFAULT_REGION_SAMPLES, se
 
 @dataclass(frozen=True)
 class DeltaRegionDesign:
-    """The design over the work region: the cutting-plane rounds and the last search.
+    """The design over the work region: the cutting-plane rounds and the certificate.
 
     Attributes
     ----------
@@ -180,73 +215,117 @@ class DeltaRegionDesign:
         With the final tolerances and the *original* survey poses.
     design : DeltaDesignResult
         The last round's design (its robot carries the added poses).
-    search : DeltaRegionSearch
-        A fresh search (another seed) of the final widths.
+    certificate : RegionCertificate
+        The verdict of the final widths over the region (CERTIFIED, FAILS or NOT PROVEN).
     rounds : tuple of dict
-        ``{"round", "poses", "max_f", "passed"}`` per round.
+        ``{"round", "poses", "max_f", "certificate", "added", "passed"}`` per round.
     added_poses : tuple of (x, y, z)
+    margin : float
+        The design aimed at ``f_max (1 − margin)`` at its poses.
+    reason : str
+        Why the loop stopped, in words.
     """
 
     robot: DeltaRobot
     design: Any
-    search: DeltaRegionSearch
+    certificate: RegionCertificate
     rounds: tuple[dict[str, Any], ...]
     added_poses: tuple[tuple[float, float, float], ...]
+    margin: float
+    reason: str
+
+    @property
+    def verdict(self) -> str:
+        """The certificate's verdict: ``"certified"``, ``"fails"`` or ``"undecided"`` (not proven)."""
+        return self.certificate.verdict
 
     @property
     def passed(self) -> bool:
-        """The search over the region found nothing above f_max and the design meets it."""
-        return self.search.passed and all(self.design.f <= self.robot.f_max * (1 + 1e-6))
+        """The region is CERTIFIED and the design meets ``f_max`` at its poses."""
+        return self.certificate.passed and all(self.design.f <= self.robot.f_max * (1 + 1e-6))
 
 
 def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEFAULT_REGION_SAMPLES,
                        add_per_round: int = 3, seed: int = 0, model: str | None = None,
+                       budget: int = DEFAULT_REGION_BUDGET, margin: float = DEFAULT_DESIGN_MARGIN,
                        progress: ProgressCallback | None = None) -> DeltaRegionDesign:
-    """Design the tolerances (Eqs. 20–21) so that ``f <= f_max`` over the work region.
+    """Design the tolerances (Eqs. 20–21) so that ``f <= f_max`` over the work region, and prove it.
 
-    Each round designs on the survey poses plus the poses added so far, searches the
-    region's samples (the variance weights are computed once) and adds the
-    ``add_per_round`` worst poses above ``f_max``; when none is left a fresh search
-    with seed ``seed + 1`` and its local polish decides (its worst pose is added and
-    the loop goes on if it fails).
+    Each round designs on the survey poses plus the poses added so far, to the target
+    ``f_max (1 − margin)``, and screens the region's samples and boundary poses
+    (:func:`boundary_points`); the ``add_per_round`` worst poses above the target are added.
+    When the screen finds none, :func:`~robotol.core.delta.region_certificate.certify_region`
+    decides: CERTIFIED ends the loop; otherwise its polished worst poses (one per first cell,
+    on the rims and faces where they lie) that exceed the target are added and the loop goes
+    on. It stops with a stated reason when the rounds are spent or no pose above the target is
+    left to add (the certificate then says NOT PROVEN with its bound, or FAILS).
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    rounds : int
+        Most designs.
+    samples : int
+        Random poses of the region screened each round (drawn once, ``seed``).
+    add_per_round : int
+    seed : int
+    model : {"closed_loop", "centroid"}, optional
+    budget : int
+        Cells per certificate (see :func:`~robotol.core.delta.region_certificate.certify_region`).
+    margin : float
+        Relative design margin below ``f_max`` (0 <= margin < 1).
+    progress : callable, optional
+
+    Returns
+    -------
+    DeltaRegionDesign
     """
     from robotol.core.delta.design import design_tolerances
 
+    if not 0.0 <= margin < 1.0:
+        raise ValueError(f"margin: expected 0 <= margin < 1, got {margin}")
     model = robot.model if model is None else model
     region = region_of(robot)
     points = sample_workspace(robot.geometry, int(samples), seed=seed, theta_limits=robot.theta_limits,
                               radius=region.radius, z_range=region.z_range)
-    weights = _weights(robot, points, model, wrap_progress(progress, 0.0, 0.4))
+    points = np.concatenate([points, boundary_points(robot)])
+    report(progress, 1, 10)
+    target_robot = replace(robot, f_max=robot.f_max * (1.0 - margin))
+    target = target_robot.f_max * (1 + 1e-6)
     added: list[tuple[float, float, float]] = []
     history: list[dict[str, Any]] = []
-    limit = robot.f_max * (1 + _SLACK)
     design = None
-    search = None
+    certificate: RegionCertificate | None = None
+    reason = f"the budget of {int(rounds)} rounds was spent"
     for k in range(int(rounds)):
-        current = replace(robot, poses=robot.poses + tuple(added))
+        current = replace(target_robot, poses=robot.poses + tuple(added))
         design = design_tolerances(current, model=model,
-                                   progress=wrap_progress(progress, 0.4 + 0.5 * k / rounds,
-                                                          0.4 + 0.5 * (k + 1) / rounds))
-        f = np.sqrt(weights @ design.widths**2)
-        order = np.argsort(-f)
-        new = [tuple(float(v) for v in points[i]) for i in order[:add_per_round] if f[i] > limit]
+                                   progress=wrap_progress(progress, 0.1 + 0.8 * k / rounds,
+                                                          0.1 + 0.8 * (k + 0.5) / rounds))
+        f = region_f(robot, points, widths=design.widths, model=model)
+        order = np.argsort(-f, kind="stable")
+        new = [tuple(float(v) for v in points[i]) for i in order[:add_per_round] if f[i] > target]
+        certificate = None
         if not new:
-            search = find_worst_f(replace(robot, features=design.robot.features), samples=samples,
-                                  seed=seed + 1, model=model)
-            if not search.passed:
-                new = [search.worst_xyz]
+            certificate = certify_region(robot, widths=design.widths, model=model, budget=budget)
+            if certificate.verdict != "certified":
+                new = [p for p, fp in zip(certificate.candidates, certificate.candidate_f, strict=True)
+                       if fp > target and p not in added][:add_per_round]
         history.append({"round": k + 1, "poses": len(current.poses), "max_f": float(f.max()),
-                        "search_max_f": None if search is None or new else search.max_f,
-                        "added": len(new), "passed": not new})
-        if not new:
+                        "certificate": None if certificate is None else certificate.verdict,
+                        "added": len(new), "passed": certificate is not None and certificate.passed})
+        if certificate is not None and certificate.passed:
+            reason = "the certificate proves f <= f_max over the region"
             break
-        search = None
+        if not new:
+            assert certificate is not None
+            reason = ("no pose above the design target is left to add; " + certificate.reason)
+            break
         added += [q for q in new if q not in added]  # type: ignore[misc]
     assert design is not None
-    if search is None:
-        search = find_worst_f(replace(robot, features=design.robot.features), samples=samples,
-                              seed=seed + 1, model=model)
+    if certificate is None:
+        certificate = certify_region(robot, widths=design.widths, model=model, budget=budget)
     report(progress, 1, 1)
     final = replace(robot, features=design.robot.features)
-    return DeltaRegionDesign(robot=final, design=design, search=search, rounds=tuple(history),
-                             added_poses=tuple(added))
+    return DeltaRegionDesign(robot=final, design=design, certificate=certificate, rounds=tuple(history),
+                             added_poses=tuple(added), margin=float(margin), reason=reason)
