@@ -8,9 +8,12 @@ cost, the binding constraint and each tolerance's share of ``f²``.
 In workspace scope (``--scope workspace``; default when the delta robot has a
 ``work_region``) the design is repeated with the worst poses of the work region
 added as survey poses (:func:`robotol.core.delta.work_region.design_over_region`)
-until a fresh search finds none above ``f_max``; the JSON adds ``"scope"``,
-``"workspace"`` (the search: ``"verdict": "fails" | "searched"``, ``"worst"``,
-``"screened"``, ``"exceeding"``), ``"rounds"`` and ``"added_poses"``.
+and ends with the work region's certificate
+(:func:`robotol.core.delta.region_certificate.certify_region`); the JSON adds ``"scope"``,
+``"workspace"`` (``"verdict": "certified" | "fails" | "undecided"``, ``"upper_bound"``,
+``"gap"``, ``"worst"``, ``"cells"``, ``"budget"``, ``"screened"``, ``"exceeding"``,
+``"headline"``), ``"rounds"``, ``"added_poses"``, ``"margin"`` and ``"reason"``. Exit codes
+(DESIGN.md): 0 certified, 1 fails, 4 not proven.
 """
 
 from __future__ import annotations
@@ -47,13 +50,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_scope_arguments(parser, certificate=False)
     parser.add_argument("--samples", type=int, default=None, metavar="N",
                         help="poses of the work region searched in workspace scope (default 2,000)")
+    parser.add_argument("--budget", type=int, default=None, metavar="CELLS",
+                        help="cells the work-region certificate may examine (default 4,000)")
     parser.set_defaults(run=run)
 
 
-def build_report(robot: DeltaRobot, scope: str = "survey",
-                 samples: int | None = None) -> tuple[dict[str, Any], DeltaRobot]:
+def build_report(robot: DeltaRobot, scope: str = "survey", samples: int | None = None,
+                 budget: int | None = None) -> tuple[dict[str, Any], DeltaRobot]:
     """Design and check; returns the JSON document and the robot with the new tolerances."""
     from robotol.core.delta import design_tolerances
+    from robotol.core.delta.region_certificate import DEFAULT_REGION_BUDGET
     from robotol.core.delta.work_region import DEFAULT_REGION_SAMPLES, design_over_region
 
     if scope != "workspace":
@@ -61,16 +67,23 @@ def build_report(robot: DeltaRobot, scope: str = "survey",
         doc = result.to_dict()
         doc["scope"] = scope
         return doc, result.robot
-    region = design_over_region(robot, samples=DEFAULT_REGION_SAMPLES if samples is None else samples)
+    region = design_over_region(robot, samples=DEFAULT_REGION_SAMPLES if samples is None else samples,
+                                budget=DEFAULT_REGION_BUDGET if budget is None else budget)
     doc = region.design.to_dict()
     survey_passed = doc["check"]["passed"]
     doc.update({
-        "scope": scope, "workspace": region.search.to_dict(), "rounds": list(region.rounds),
+        "scope": scope, "workspace": region.certificate.to_dict(), "rounds": list(region.rounds),
         "added_poses": [list(p) for p in region.added_poses], "survey_poses": len(robot.poses),
-        "passed": bool(survey_passed and region.search.passed),
+        "margin": region.margin, "reason": region.reason,
+        "verdict": _VERDICT[region.verdict] if survey_passed else "fail",
+        "passed": bool(survey_passed and region.certificate.passed),
     })
     doc["robot"] = region.robot.name
     return doc, region.robot
+
+
+#: The region's verdict in the JSON ``"verdict"`` key (as ``check``'s: pass, fail, not_proven).
+_VERDICT = {"certified": "pass", "fails": "fail", "undecided": "not_proven"}
 
 
 def _print_table(doc: dict[str, Any]) -> None:
@@ -102,24 +115,27 @@ def _print_table(doc: dict[str, Any]) -> None:
     ws = doc.get("workspace")
     if ws is not None:
         out.write(f"\nWork region ({doc['survey_poses']} survey poses given, {len(doc['added_poses'])} added "
-                  f"in {len(doc['rounds'])} rounds): {ws['screened']:,} poses searched (seed {ws['seed']}), "
-                  f"worst f {ws['worst']['f']:.5f} mm at "
-                  f"({', '.join(f'{v:.1f}' for v in ws['worst']['xyz'])}) mm\n")
-        verdict = ("FAILS over the workspace (the delta's work region)" if ws["verdict"] == "fails" else
-                   "PASSES the search over the workspace (the delta's work region; a search, not a proof)")
-        out.write(f"Workspace verdict: {verdict}\n")
-        out.write(f"Verdict (survey poses and work region): {'PASS' if doc['passed'] else 'FAIL'}\n")
+                  f"in {len(doc['rounds'])} rounds; designed to f_max (1 - {doc['margin']:g})): "
+                  f"{doc['reason']}\n")
+        out.write(f"Work-region verdict: {ws['headline']}\n")
+        word = {"pass": "PASS (CERTIFIED)", "fail": "FAIL", "not_proven": "NOT PROVEN"}[doc["verdict"]]
+        out.write(f"Verdict (survey poses and work region): {word}\n")
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the command; 0 on success, 2 on a bad input, 1 if the design fails its check."""
+    """Run the command; 0 pass or certified, 1 fails, 2 bad input, 4 the work region not proven."""
     project = load(args.project)
     if project.delta is None:
         raise CommandError(f"{args.project}: the project holds no delta robot (key 'delta')")
     scope = study_scope(args, project)
     if args.samples is not None and args.samples < 1:
         raise CommandError(f"--samples must be >= 1, got {args.samples}")
-    doc, designed = build_report(project.delta, scope, args.samples)
+    if args.budget is not None and args.budget < 1:
+        raise CommandError(f"--budget must be >= 1, got {args.budget}")
+    try:
+        doc, designed = build_report(project.delta, scope, args.samples, args.budget)
+    except ValueError as exc:
+        raise CommandError(f"{args.project}: {exc}") from exc
     if not all(math.isfinite(v) for v in doc["widths"].values()):
         sys.stderr.write("robotol delta-design: the solver returned non-finite tolerances\n")
         return 1
@@ -129,4 +145,6 @@ def run(args: argparse.Namespace) -> int:
         print_json(doc)
     else:
         _print_table(doc)
+    if doc.get("verdict") == "not_proven":
+        return 4
     return 0 if doc.get("passed", doc["check"]["passed"]) else 1

@@ -69,7 +69,7 @@ __all__ = ["DEFAULT_REGION_BUDGET", "RegionCertificate", "certify_region", "regi
 Array = NDArray[np.float64]
 
 #: Cells examined by default.
-DEFAULT_REGION_BUDGET = 20_000
+DEFAULT_REGION_BUDGET = 4_000
 #: Relative slack of ``f <= f_max`` (the survey check's :data:`~robotol.core.delta.design.PASS_SLACK`).
 _SLACK = 1e-9
 #: Cells split per batch (vectorised together; the order of splits does not depend on it
@@ -394,8 +394,10 @@ class RegionCertificate:
 
     @property
     def gap(self) -> float | None:
-        """``upper_bound / f_max − 1`` (None without a bound)."""
-        return None if self.upper_bound is None else self.upper_bound / self.f_max - 1.0
+        """``upper_bound / f_max − 1`` (None without a finite bound)."""
+        if self.upper_bound is None or not math.isfinite(self.upper_bound):
+            return None
+        return self.upper_bound / self.f_max - 1.0
 
     def headline(self) -> str:
         """One line: the verdict with its numbers (not proven is never worded as a failure)."""
@@ -408,7 +410,11 @@ class RegionCertificate:
         if self.verdict == "fails":
             return (f"FAILS over the work region: f = {self.worst_f:.5f} mm > f_max {self.f_max} mm "
                     f"at {at} ({self.worst_feature}; {self.cells:,} cells)")
-        gap = 100.0 * (self.gap or 0.0)
+        if self.gap is None:
+            return (f"NOT PROVEN over the work region: no finite bound yet (cells still reach past the "
+                    f"workspace's edge); no pose above f_max {self.f_max} mm found (worst f = "
+                    f"{self.worst_f:.5f} mm at {at}; {self.cells:,} of {self.budget:,} cells)")
+        gap = 100.0 * self.gap
         return (f"NOT PROVEN over the work region: bound {self.upper_bound:.5f} mm, {gap:.2f} % above "
                 f"f_max {self.f_max} mm; no pose above f_max found (worst f = {self.worst_f:.5f} mm at "
                 f"{at}; {self.cells:,} of {self.budget:,} cells)")
@@ -416,8 +422,9 @@ class RegionCertificate:
     def to_dict(self) -> dict[str, Any]:
         """The JSON ``"workspace"`` entry of a delta robot (keys of the search kept)."""
         radius, zlo, zhi = self.cylinder
+        bound = self.upper_bound if self.upper_bound is not None and math.isfinite(self.upper_bound) else None
         return {
-            "verdict": self.verdict, "passed": self.passed, "upper_bound": self.upper_bound,
+            "verdict": self.verdict, "passed": self.passed, "upper_bound": bound,
             "gap": self.gap,
             "worst": {"xyz": list(self.worst_xyz), "f": self.worst_f, "feature": self.worst_feature},
             "f_max": self.f_max, "cells": self.cells, "budget": self.budget,

@@ -327,5 +327,7 @@ def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEF
         certificate = certify_region(robot, widths=design.widths, model=model, budget=budget)
     report(progress, 1, 1)
     final = replace(robot, features=design.robot.features)
+    # the design was made to the target; its check is against the requirement itself
+    design = replace(design, robot=replace(design.robot, f_max=robot.f_max))
     return DeltaRegionDesign(robot=final, design=design, certificate=certificate, rounds=tuple(history),
                              added_poses=tuple(added), margin=float(margin), reason=reason)

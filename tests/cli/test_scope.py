@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
 
 from robotol.app.cli import main
+from robotol.core.delta import DeltaWorkRegion
 from robotol.core.io.project import load_project, save_project
 from robotol.core.model import Tolerance
 
@@ -129,16 +131,38 @@ def test_allocate_in_workspace_scope_loops_and_certifies(tmp_path, capsys):
 
 def test_delta_design_over_the_work_region(tmp_path, capsys):
     code, doc = _json(capsys, ["delta-design", "sample:delta", "--scope", "workspace", "--json",
-                               "--samples", "600"])
+                               "--samples", "600", "--budget", "40"])
     assert doc["scope"] == "workspace"
-    assert code == 0
-    assert doc["passed"] is True
-    assert doc["workspace"]["verdict"] == "searched"
+    assert doc["workspace"]["verdict"] == "undecided"  # 40 cells do not prove the whole workspace
+    assert doc["verdict"] == "not_proven" and code == 4  # DESIGN.md: 4 for not proven
+    assert doc["passed"] is False
+    bound = doc["workspace"]["upper_bound"]
+    assert bound is None or bound > doc["check"]["f_max"]
+    assert doc["workspace"]["headline"].startswith("NOT PROVEN")
     assert doc["workspace"]["worst"]["f"] <= doc["check"]["f_max"] * (1 + 1e-9)
     assert doc["added_poses"]  # the survey poses alone do not hold over the workspace
     code, survey = _json(capsys, ["delta-design", "sample:delta", "--json"])
     assert survey["scope"] == "survey"
     assert doc["cost"] > survey["cost"]
+
+
+def test_delta_design_certifies_a_small_work_region_and_saves_it(tmp_path, capsys):
+    project = load_project("sample:delta")
+    region = dataclasses.replace(project.delta, work_region=DeltaWorkRegion(radius=100.0, z_range=(-820.0, -760.0)))
+    path = tmp_path / "delta.robotol.json"
+    save_project(dataclasses.replace(project, delta=region), path)
+    out = tmp_path / "out.robotol.json"
+    code, doc = _json(capsys, ["delta-design", str(path), "--json", "--samples", "200", "--budget", "2000",
+                               "-o", str(out)])
+    assert doc["scope"] == "workspace"
+    assert doc["workspace"]["verdict"] == "certified" and doc["verdict"] == "pass"
+    assert code == 0 and doc["passed"] is True
+    assert doc["workspace"]["upper_bound"] <= doc["check"]["f_max"] * (1 + 1e-9)
+    assert load_project(str(out)).delta.work_region == region.work_region
+    code = main(["delta-design", str(path), "--samples", "200", "--budget", "2000"])
+    text = capsys.readouterr().out
+    assert code == 0
+    assert "Work-region verdict: CERTIFIED over the work region" in text
 
 
 def test_report_in_workspace_scope_states_the_certificate(tmp_path, capsys):

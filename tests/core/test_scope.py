@@ -74,15 +74,15 @@ def test_worst_f_search_finds_the_survey_design_failing_between_the_poses():
     assert -800.0 <= z <= -600.0
 
 
-def test_design_over_region_holds_at_a_fresh_search():
+def test_design_over_region_ends_with_the_certificates_verdict():
     delta = load_project("sample:delta").delta
     region = dataclasses.replace(delta, work_region=DeltaWorkRegion(radius=250.0))
-    result = design_over_region(region, samples=400)
-    assert result.passed
-    assert result.search.seed == 1  # not the samples the loop designed on
-    assert result.search.max_f <= delta.f_max * (1 + 1e-9)
+    result = design_over_region(region, samples=400, budget=40)
+    assert result.verdict == result.certificate.verdict in ("certified", "undecided")
+    assert result.certificate.worst_f <= delta.f_max * (1 + 1e-9)  # no pose above f_max is left
     assert result.robot.poses == delta.poses  # the added poses are not saved as survey poses
-    assert result.rounds[-1]["passed"]
+    assert result.rounds[-1]["certificate"] == result.verdict
+    assert result.reason
 
 
 def _planar_robot():
