@@ -5,8 +5,12 @@ In workspace scope (default when joint ranges are given) it is repeated with the
 worst poses of the joint ranges added as survey poses (cutting planes,
 :func:`robotol.core.allocation.workspace_allocation.allocate_over_workspace`) until the
 search finds none failing, then certified (:func:`robotol.core.workspace.certificate.certify_workspace`);
-the JSON adds ``"scope"``, ``"workspace"`` (the certificate), ``"workspace_search"``
-and ``"rounds"``, and ``"passed"`` means the survey poses and the workspace hold.
+the JSON adds ``"scope"``, ``"workspace"`` (the certificate), ``"workspace_search"``,
+``"rounds"``, ``"added_poses"``, ``"verdict"`` (``"pass"``, ``"fail"`` or ``"not_proven"``)
+and ``"reason"`` (why the loop stopped), ``"message"`` says the same as the verdict, and
+``"passed"`` means the survey poses and the workspace hold. The loop cuts (adds the failing
+or worst pose as a survey pose) until CERTIFIED or a stated reason; the added poses are saved
+with ``-o``. Exit codes (DESIGN.md): 0 pass or certified, 1 fails, 4 not proven.
 """
 
 from __future__ import annotations
@@ -65,6 +69,9 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write the project with the resulting tolerances to OUT")
     add_max_angle_argument(parser)
     add_scope_arguments(parser)
+    parser.add_argument("--samples", type=int, default=None, metavar="N",
+                        help="random poses of the joint ranges each workspace round searches "
+                             "(default 100,000)")
 
 
 def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStudy, AllocationSettings, int]:
@@ -107,8 +114,11 @@ def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str
     loop = None
     try:
         if scope == "workspace":
+            if args.samples is not None and args.samples < 1:
+                raise CommandError(f"--samples must be >= 1, got {args.samples}")
             loop = over_workspace(job, study, settings, levels, project.check.max_combinations,
-                                   budget, time_limit, None if args.json else ProgressBar(label))
+                                   budget, time_limit, None if args.json else ProgressBar(label),
+                                   samples=args.samples)
             result = loop.allocation
         else:
             result = job(study, settings, levels=levels, max_combinations=project.check.max_combinations,
@@ -116,35 +126,56 @@ def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str
     except ValueError as exc:  # AllocationError, TooManyCombinations, NothingToVerify, ...
         raise CommandError(f"{args.project}: {exc}") from None
     passed = result.passed if loop is None else loop.passed
-    if args.output:
-        save_output(args.output, project.replace_study(index, study.with_robot(result.robot)))
+    if args.output:  # in workspace scope with the poses the loop added (its cuts)
+        saved = study.with_robot(result.robot) if loop is None else loop.study
+        save_output(args.output, project.replace_study(index, saved))
     if args.json:
         doc = {**result.to_dict(), "robot": study.robot.name, "radius": study.radius, "scope": scope}
         if loop is not None:
             doc.update(workspace_entries(loop, len(study.poses)))
             doc["passed"] = passed
+            doc["verdict"] = _JSON_VERDICT[loop.verdict]
+            doc["reason"] = loop.reason
+            if "message" in doc:  # the survey step's words, under the loop's verdict
+                doc["survey_message"] = doc["message"]
+                word = _VERDICT_WORD[loop.verdict]
+                doc["message"] = loop.reason if loop.reason.startswith(word) else f"{word}: {loop.reason}"
         print_json(doc)
     else:
-        print(text(study, settings, result, project.display.angle_unit))
+        body = text(study, settings, result, project.display.angle_unit)
+        if loop is not None:  # the survey step's verdict is not the command's
+            body = "\n".join("Survey-pose verdict: " + line[len("Verdict: "):] if line.startswith("Verdict: ")
+                              else line for line in body.split("\n"))
+        print(body)
         if loop is not None:
             print(format_workspace_rounds(loop, len(study.poses), project.display.angle_unit))
         if args.output:
             print(f"Wrote {args.output}")
+    if loop is not None:
+        return loop.exit_code
     return 0 if passed else 1
+
+
+#: The loop's verdict in the JSON ``"verdict"`` key (as ``check``'s) and in words.
+_JSON_VERDICT = {"certified": "pass", "pass": "pass", "fails": "fail", "not_proven": "not_proven"}
+_VERDICT_WORD = {"certified": "CERTIFIED", "pass": "PASS (searched)", "fails": "FAILS",
+                 "not_proven": "NOT PROVEN"}
 
 
 def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: AllocationSettings, levels: int,
                     max_combinations: int, budget: int, time_limit: float | None,
-                    progress: ProgressBar | None) -> WorkspaceAllocationResult:
+                    progress: ProgressBar | None, samples: int | None = None) -> WorkspaceAllocationResult:
     """``job`` in the cutting-plane loop over the joint ranges, then the certificate."""
     from robotol.core.allocation.workspace_allocation import allocate_over_workspace
+    from robotol.core.workspace.search import DEFAULT_SAMPLES
 
     def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int, progress: Any) -> Any:
         return job(current, settings, levels=levels, max_combinations=max_combinations, progress=progress)
 
     return allocate_over_workspace(study, settings, allocator=solve, levels=levels, progress=progress,
                                    max_combinations=max_combinations, certify=True, budget=budget,
-                                   time_limit=time_limit)
+                                   time_limit=time_limit,
+                                   samples=DEFAULT_SAMPLES if samples is None else samples)
 
 
 def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, Any]:
@@ -191,7 +222,8 @@ def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int, angle_u
             f"{angle_text(loop.workspace.angle_limit, angle_unit)})"
         lines.append(f"Workspace verdict: FAILS over the workspace (joint ranges): the search still finds "
                      f"{loop.workspace.max_distance:.6f} mm{angle} after {len(loop.rounds)} rounds")
-    lines.append(f"Verdict (survey poses and workspace): {'PASS' if loop.passed else 'FAIL'}")
+    lines.append(f"Stopped: {loop.reason}")
+    lines.append(f"Verdict (survey poses and workspace): {_VERDICT_WORD[loop.verdict]}")
     return "\n".join(lines)
 
 

@@ -7,8 +7,10 @@ poses, searches the joint ranges for the worst pose
 adds the worst failing poses found to the survey poses and solves again.
 With ``certify=True`` a round whose search finds no failing pose is then
 certified (:func:`robotol.core.workspace.certificate.certify_workspace`); a FAILS certificate's
-pose is added as a cut like a searched one, and the loop ends on CERTIFIED or
-UNDECIDED.
+pose is added as a cut like a searched one, and so is an UNDECIDED certificate's worst pose.
+The loop ends decided — CERTIFIED — or with a stated reason (:attr:`WorkspaceAllocationResult.reason`):
+the budget of rounds is spent, no new pose is left to add, or a cut leaves the tolerances
+unchanged so that the certificate would only repeat itself (NOT PROVEN, with its bound and gap).
 
 Units: mm and rad (prismatic joint values in mm).
 """
@@ -85,6 +87,25 @@ class WorkspaceAllocationResult:
     workspace: WorkspaceResult
     method: str
     certificate: WorkspaceCertificate | None = None
+    #: Why the loop stopped, in words (the verdict with its numbers).
+    reason: str = ""
+
+    @property
+    def verdict(self) -> str:
+        """The loop's verdict: certified, fails, not_proven (undecided certificate) or pass.
+
+        ``"pass"``: the search found no failing pose and no certificate was asked for.
+        """
+        if not self.rounds or not self.rounds[-1].passed:
+            return "fails"
+        if self.certificate is None:
+            return "pass"
+        return {"certified": "certified", "fails": "fails"}.get(self.certificate.verdict, "not_proven")
+
+    @property
+    def exit_code(self) -> int:
+        """DESIGN.md's exit codes: 0 pass or certified, 1 fails, 4 not proven."""
+        return {"certified": 0, "pass": 0, "fails": 1, "not_proven": 4}[self.verdict]
 
     @property
     def passed(self) -> bool:
@@ -109,6 +130,7 @@ class WorkspaceAllocationResult:
             "rounds": [r.to_dict() for r in self.rounds],
             "workspace": self.workspace.to_dict(),
             **({"certificate": self.certificate.to_dict()} if self.certificate is not None else {}),
+            "verdict": self.verdict, "reason": self.reason,
         }
 
 
@@ -194,6 +216,8 @@ def allocate_over_workspace(
     allocation: Any = None
     workspace: WorkspaceResult | None = None
     certificate: WorkspaceCertificate | None = None
+    undecided: tuple[dict[str, Tolerance], WorkspaceCertificate] | None = None
+    reason = ""
     for k in range(int(rounds)):
         lo, hi = k / rounds, (k + 1) / rounds
         mid = lo + 0.5 * (hi - lo)
@@ -210,12 +234,16 @@ def allocate_over_workspace(
         )
         certificate = None
         found_passed = workspace.passed and survey_passed
+        repeated = False
         if found_passed and certify:
-            from robotol.core.workspace.certificate import DEFAULT_BUDGET, certify_workspace
+            if undecided is not None and undecided[0] == robot.tolerances():
+                certificate, repeated = undecided[1], True   # same tolerances: the same verdict
+            else:
+                from robotol.core.workspace.certificate import DEFAULT_BUDGET, certify_workspace
 
-            certificate = certify_workspace(
-                robot, current.radius, levels=levels, max_angle=current.max_angle,
-                budget=DEFAULT_BUDGET if budget is None else budget, time_limit=time_limit)
+                certificate = certify_workspace(
+                    robot, current.radius, levels=levels, max_angle=current.max_angle,
+                    budget=DEFAULT_BUDGET if budget is None else budget, time_limit=time_limit)
         cost = getattr(allocation, "cost", getattr(allocation, "cost_after", None))
         history.append(WorkspaceRound(
             round=k + 1, poses_added=added, survey_poses=len(current.poses),
@@ -225,27 +253,59 @@ def allocate_over_workspace(
             certificate=None if certificate is None else certificate.verdict,
             cost=None if cost is None else float(cost), worst_angle=workspace.max_angle,
         ))
-        if found_passed and (certificate is None or certificate.verdict != "fails"):
+        if found_passed and certificate is None:
+            reason = "the workspace search finds no failing pose (a search, not a proof)"
+            break
+        if certificate is not None and certificate.verdict == "certified":
+            reason = _certificate_words(certificate)
+            break
+        if repeated:
+            assert certificate is not None
+            reason = (f"{_certificate_words(certificate)}; the cut at the certificate's worst pose "
+                      f"leaves the tolerances unchanged, so another round would repeat it")
             break
         known = set(current.poses)
-        if certificate is not None:  # the certificate's failing pose is the cut
+        if certificate is not None:  # the certificate's failing (or worst) pose is the cut
+            if certificate.verdict == "undecided":
+                undecided = (robot.tolerances(), certificate)
             new = [tuple(float(v) for v in certificate.failing_q)]
             new = [q for q in new if q not in known]
         else:
             new = [q for q in workspace.failing_poses() if q not in known][:add_per_round]
         if not new:
+            reason = ("no new pose is left to add as a cut"
+                      + ("" if certificate is None else f"; {_certificate_words(certificate)}"))
             break
         added = len(new)
         # The poses are added to the original study (its starting tolerances), so every round
         # solves the same problem with more survey poses: a cutting-plane loop.
         current = replace(study, poses=current.poses + tuple(new))
+    else:
+        reason = f"the budget of {int(rounds)} rounds was spent"
+        if certificate is not None:
+            reason = f"{_certificate_words(certificate)}; {reason}"
+        elif workspace is not None and not workspace.passed:
+            reason = (f"FAILS: the search still finds {workspace.max_distance:.6f} mm > "
+                      f"r = {study.radius:g} mm; {reason}")
     assert workspace is not None  # rounds >= 1
     report(progress, 1000, 1000)  # the loop may stop before its last round
     return WorkspaceAllocationResult(
         robot=allocation.robot, study=current.with_robot(allocation.robot), rounds=tuple(history),
         allocation=allocation, workspace=workspace, method=method if allocator is None else "custom",
-        certificate=certificate,
+        certificate=certificate, reason=reason,
     )
+
+
+def _certificate_words(certificate: WorkspaceCertificate) -> str:
+    """The certificate's verdict with its numbers; not proven is never worded as a failure."""
+    c = certificate
+    if c.verdict == "certified":
+        return f"CERTIFIED: proven bound {c.upper_bound:.6f} mm <= r = {c.radius:g} mm"
+    if c.verdict == "fails":
+        return f"FAILS: {c.worst.max_distance:.6f} mm > r = {c.radius:g} mm at a pose of the workspace"
+    bound = float("nan") if c.upper_bound is None else float(c.upper_bound)
+    return (f"NOT PROVEN: bound {bound:.6f} mm, {100.0 * (bound / c.radius - 1.0):.2f} % above "
+            f"r = {c.radius:g} mm; no pose above r found (worst {c.worst.max_distance:.6f} mm)")
 
 
 __all__ = ["Allocator", "WorkspaceAllocationResult", "WorkspaceRound", "allocate_over_workspace"]

@@ -343,8 +343,8 @@ class RegionCertificate:
     ----------
     verdict : str
         ``"certified"`` (every cell's bound within ``f_max``), ``"fails"`` (a pose of the region
-        with ``f > f_max``) or ``"undecided"`` (the budget of cells ran out first: NOT PROVEN, worded so, never as a
-        failure).
+        with ``f > f_max``) or ``"undecided"`` (the budget of cells ran out first: NOT PROVEN,
+        worded so, never as a failure).
     upper_bound : float or None
         Proven ``max f`` over the region (certified), or over what is left (not proven), mm;
         None when it fails.

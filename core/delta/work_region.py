@@ -40,8 +40,8 @@ from robotol.core.delta.region_certificate import (
 )
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 
-__all__ = ["DEFAULT_DESIGN_MARGIN", "DEFAULT_REGION_SAMPLES", "DeltaRegionDesign", "DeltaRegionSearch", "design_over_region",
-           "find_worst_f", "region_of"]
+__all__ = ["DEFAULT_DESIGN_MARGIN", "DEFAULT_REGION_SAMPLES", "DeltaRegionDesign", "DeltaRegionSearch",
+           "boundary_points", "design_over_region", "find_worst_f", "region_of"]
 
 #: Poses of the work region sampled by :func:`find_worst_f`.
 DEFAULT_REGION_SAMPLES = 2000

@@ -126,7 +126,8 @@ def test_allocate_in_workspace_scope_loops_and_certifies(tmp_path, capsys):
     assert doc["rounds"]
     assert doc["workspace"]["verdict"] in ("certified", "undecided", "fails")
     assert doc["passed"] == (doc["check"]["passed"] and doc["workspace"]["verdict"] == "certified")
-    assert code == (0 if doc["passed"] else 1)
+    assert code == {"pass": 0, "fail": 1, "not_proven": 4}[doc["verdict"]]
+    assert doc["reason"]
 
 
 def test_delta_design_over_the_work_region(tmp_path, capsys):
@@ -134,7 +135,8 @@ def test_delta_design_over_the_work_region(tmp_path, capsys):
                                "--samples", "600", "--budget", "40"])
     assert doc["scope"] == "workspace"
     assert doc["workspace"]["verdict"] == "undecided"  # 40 cells do not prove the whole workspace
-    assert doc["verdict"] == "not_proven" and code == 4  # DESIGN.md: 4 for not proven
+    assert doc["verdict"] == "not_proven"
+    assert code == 4
     assert doc["passed"] is False
     bound = doc["workspace"]["upper_bound"]
     assert bound is None or bound > doc["check"]["f_max"]
@@ -148,15 +150,18 @@ def test_delta_design_over_the_work_region(tmp_path, capsys):
 
 def test_delta_design_certifies_a_small_work_region_and_saves_it(tmp_path, capsys):
     project = load_project("sample:delta")
-    region = dataclasses.replace(project.delta, work_region=DeltaWorkRegion(radius=100.0, z_range=(-820.0, -760.0)))
+    cylinder = DeltaWorkRegion(radius=100.0, z_range=(-820.0, -760.0))
+    region = dataclasses.replace(project.delta, work_region=cylinder)
     path = tmp_path / "delta.robotol.json"
     save_project(dataclasses.replace(project, delta=region), path)
     out = tmp_path / "out.robotol.json"
     code, doc = _json(capsys, ["delta-design", str(path), "--json", "--samples", "200", "--budget", "2000",
                                "-o", str(out)])
     assert doc["scope"] == "workspace"
-    assert doc["workspace"]["verdict"] == "certified" and doc["verdict"] == "pass"
-    assert code == 0 and doc["passed"] is True
+    assert doc["workspace"]["verdict"] == "certified"
+    assert doc["verdict"] == "pass"
+    assert code == 0
+    assert doc["passed"] is True
     assert doc["workspace"]["upper_bound"] <= doc["check"]["f_max"] * (1 + 1e-9)
     assert load_project(str(out)).delta.work_region == region.work_region
     code = main(["delta-design", str(path), "--samples", "200", "--budget", "2000"])

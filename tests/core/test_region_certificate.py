@@ -54,7 +54,8 @@ def test_cell_bounds_contain_dense_samples_and_finite_difference_gradients(desig
     for i in range(12):
         pts = lo[i] + rng.random((400, 3)) * (hi[i] - lo[i])
         f2 = rc._f2_points(designed, tables, sig2, pts, model)
-        assert f2.max() <= bound[i] and f2.min() >= box.lo[i]
+        assert f2.max() <= bound[i]
+        assert f2.min() >= box.lo[i]
         # the mean-value bound is not far above the sampled maximum on a small cell
         assert bound[i] <= f2.max() * 1.5
         for j, step in enumerate((1e-4, 1e-7, 1e-4)):
@@ -63,7 +64,8 @@ def test_cell_bounds_contain_dense_samples_and_finite_difference_gradients(desig
             fd = (rc._f2_points(designed, tables, sig2, pts[:20] + e, model)
                   - rc._f2_points(designed, tables, sig2, pts[:20] - e, model)) / (2 * step)
             tol = 1e-6 * np.abs(fd).max() + 1e-12
-            assert np.all(fd >= box.glo[i, j] - tol) and np.all(fd <= box.ghi[i, j] + tol)
+            assert np.all(fd >= box.glo[i, j] - tol)
+            assert np.all(fd <= box.ghi[i, j] + tol)
 
 
 def _scaled(robot, radius, zlo, zhi, fraction):
@@ -92,15 +94,18 @@ def test_a_region_above_f_max_fails_with_a_pose_the_survey_check_fails(designed)
     probe = dataclasses.replace(region.with_tolerances(widths), poses=(cert.worst_xyz,))
     assert check_design(probe).passed is False
     x, y, z = cert.worst_xyz
-    assert math.hypot(x, y) <= 40.0 + 1e-9 and -800.0 <= z <= -770.0
+    assert math.hypot(x, y) <= 40.0 + 1e-9
+    assert -800.0 <= z <= -770.0
 
 
 def test_a_spent_budget_is_not_proven_with_its_bound_never_a_failure(designed):
     region, widths = _scaled(designed, 40.0, -800.0, -770.0, 0.9)
     cert = rc.certify_region(region, widths=widths, budget=60)
     assert cert.verdict == "undecided"
-    assert cert.upper_bound > region.f_max and cert.gap > 0
-    assert cert.headline().startswith("NOT PROVEN") and "FAIL" not in cert.headline()
+    assert cert.upper_bound > region.f_max
+    assert cert.gap > 0
+    assert cert.headline().startswith("NOT PROVEN")
+    assert "FAIL" not in cert.headline()
     assert cert.to_dict()["verdict"] == "undecided"
 
 
