@@ -69,21 +69,7 @@ def build_report(robot: DeltaRobot, scope: str = "survey", samples: int | None =
         return doc, result.robot
     region = design_over_region(robot, samples=DEFAULT_REGION_SAMPLES if samples is None else samples,
                                 budget=DEFAULT_REGION_BUDGET if budget is None else budget)
-    doc = region.design.to_dict()
-    survey_passed = doc["check"]["passed"]
-    doc.update({
-        "scope": scope, "workspace": region.certificate.to_dict(), "rounds": list(region.rounds),
-        "added_poses": [list(p) for p in region.added_poses], "survey_poses": len(robot.poses),
-        "margin": region.margin, "reason": region.reason,
-        "verdict": _VERDICT[region.verdict] if survey_passed else "fail",
-        "passed": bool(survey_passed and region.certificate.passed),
-    })
-    doc["robot"] = region.robot.name
-    return doc, region.robot
-
-
-#: The region's verdict in the JSON ``"verdict"`` key (as ``check``'s: pass, fail, not_proven).
-_VERDICT = {"certified": "pass", "fails": "fail", "undecided": "not_proven"}
+    return region.to_dict(), region.robot
 
 
 def _print_table(doc: dict[str, Any]) -> None:

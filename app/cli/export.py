@@ -278,7 +278,6 @@ def compute_results(args: argparse.Namespace, project: Project, levels: int) -> 
     With ``--allocate`` the auto-fix and the transfer start from the allocated tolerances."""
     from robotol.core.allocation.auto_fix import autofix
     from robotol.core.allocation.first_allocation import allocate
-    from robotol.core.delta import design_tolerances
     from robotol.core.similarity.transfer import transfer_family
 
     computed: dict[str, Any] = {"allocation": None, "autofix": None, "transfer": None, "delta_design": None}
@@ -297,7 +296,7 @@ def compute_results(args: argparse.Namespace, project: Project, levels: int) -> 
                                               max_combinations=budget, progress=ProgressBar("allocating"))
             study = study.with_robot(computed["allocation"].robot)  # fix and transfer what was allocated
         if args.allocate and project.delta is not None:
-            computed["delta_design"] = design_tolerances(project.delta)
+            computed["delta_design"] = _delta_design(args, project)
         if args.autofix and study is not None:
             computed["autofix"] = autofix(study, project.allocation, levels=levels, max_combinations=budget,
                                           progress=ProgressBar("auto-fixing"))
@@ -344,3 +343,15 @@ def _scope_verdicts(checks: list[CheckResult] | tuple[CheckResult, ...]) -> int:
     if nothing:
         print(f"nothing to verify for {', '.join(nothing)}: no parameter carries a tolerance")
     return EXIT_NOTHING_TO_VERIFY if nothing else 0
+
+
+def _delta_design(args: argparse.Namespace, project: Any) -> Any:
+    """The delta design of ``--allocate``: over the work region (with its certificate) in workspace
+    scope, else at the survey poses."""
+    from robotol.core.delta import design_tolerances
+    from robotol.core.delta.work_region import design_over_region
+    from robotol.core.workspace.scope import resolve_scope
+
+    if resolve_scope(getattr(args, "scope", None) or project.check.scope, delta=project.delta) == "workspace":
+        return design_over_region(project.delta)
+    return design_tolerances(project.delta)

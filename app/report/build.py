@@ -81,7 +81,7 @@ def build_report(project: Project, options: ReportOptions | None = None, *,
         robots.append(record)
         done += 1
     if project.delta is not None:
-        section, record = delta_section(project.delta, options, phase())
+        section, record = delta_section(project.delta, options, phase(), scope=project.check.scope)
         blocks += section
         robots.append(record)
         done += 1

@@ -4,7 +4,11 @@
 cost-minimal design of Eqs. 20–21 (:func:`robotol.core.delta.design_tolerances`),
 then the σ check of Eqs. 19 and 21 at every survey pose
 (:func:`robotol.core.delta.check_design`) — and turns them into blocks, one
-named step per subsection. Units: mm (widths t in µm in the tables).
+named step per subsection. In workspace scope (a ``work_region`` given) the design is the
+region design (:func:`robotol.core.delta.work_region.design_over_region`) and the section
+states the region and its certificate (:func:`robotol.core.delta.region_certificate.certify_region`):
+CERTIFIED, FAILS or NOT PROVEN (never coloured as a failure). Units: mm (widths t in µm in the
+tables).
 """
 
 from __future__ import annotations
@@ -30,32 +34,95 @@ from robotol.core.delta import (
 )
 from robotol.core.delta.design import MODEL_LABELS
 from robotol.core.delta.design import cost as delta_cost
+from robotol.core.delta.region_certificate import RegionCertificate, certify_region
+from robotol.core.delta.work_region import DeltaRegionDesign, design_over_region
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 
-__all__ = ["delta_section", "governing_verdict", "reference_model_note"]
+__all__ = ["delta_section", "governing_verdict", "reference_model_note", "region_blocks"]
 
 
-def delta_section(delta: DeltaRobot, options: ReportOptions, progress: ProgressCallback | None
-                  ) -> tuple[list[Block], dict[str, Any]]:
-    """The section of the project's delta robot and its summary record."""
+def delta_section(delta: DeltaRobot, options: ReportOptions, progress: ProgressCallback | None,
+                  scope: str | None = None) -> tuple[list[Block], dict[str, Any]]:
+    """The section of the project's delta robot and its summary record.
+
+    ``scope`` is the setting (``"survey"``, ``"workspace"`` or None: automatic, workspace when
+    the robot has a work region).
+    """
+    from robotol.core.workspace.scope import resolve_scope
+
+    in_region = resolve_scope(options.scope or scope, delta=delta) == "workspace"
     blocks: list[Block] = [PageBreak(), Heading(f"Delta robot {delta.name}")]
     blocks += _robot_blocks(delta)
     blocks += _requirement_blocks(delta)
     original = delta
     design = None
-    if options.allocate:
+    region: DeltaRegionDesign | None = None
+    if options.allocate and in_region:
+        region = design_over_region(delta, progress=wrap_progress(progress, 0.0, 0.6))
+        design = region.design
+        delta = region.robot
+        blocks += _design_blocks(original, design)
+    elif options.allocate:
         design = design_tolerances(delta, progress=wrap_progress(progress, 0.0, 0.6))
         delta = design.robot
         blocks += _design_blocks(original, design)
-    check = check_design(delta, progress=wrap_progress(progress, 0.6, 0.95))
+    check = check_design(delta, progress=wrap_progress(progress, 0.6, 0.8))
+    certificate = None
+    if in_region:
+        certificate = region.certificate if region is not None else \
+            certify_region(delta, progress=wrap_progress(progress, 0.8, 0.95))
     blocks += _tolerance_blocks(delta, original if design is not None else None)
     blocks += _verification_blocks(check)
+    if certificate is not None:
+        blocks += region_blocks(certificate, region)
     blocks += _drawing_blocks(delta)
     if options.plots:
         blocks += delta_plots(original, delta, check, design.shares if design is not None else None,
                               ITEMS)
     report(progress, 1, 1)
-    return blocks, _delta_record(delta, check, designed=design is not None)
+    record = _delta_record(delta, check, designed=design is not None)
+    if certificate is not None:
+        record.update(_region_record(check, certificate))
+    return blocks, record
+
+
+def region_blocks(certificate: RegionCertificate, region: DeltaRegionDesign | None = None) -> list[Block]:
+    """The work region (cylinder ∩ θ-limited workspace) and its certificate's verdict."""
+    radius, zlo, zhi = certificate.cylinder
+    style = {"certified": "pass", "fails": "fail"}.get(certificate.verdict, "note")
+    rows = [("radius R", f"{radius:g} mm"), ("heights z", f"{zlo:g} … {zhi:g} mm"),
+            ("cells examined", f"{certificate.cells:,} of {certificate.budget:,}"),
+            ("proven bound on f", "—" if certificate.gap is None and certificate.verdict != "certified"
+             else f"{certificate.upper_bound:.5f} mm"),
+            ("worst pose found", "(" + ", ".join(f"{v:.1f}" for v in certificate.worst_xyz)
+             + f") mm, f = {certificate.worst_f:.5f} mm ({certificate.worst_feature})")]
+    blocks: list[Block] = [
+        Heading("Verification over the work region", 2),
+        Paragraph("The work region is the cylinder below, within the active-angle range. Its "
+                  "certificate bounds f (Eq. 21) on every cell of a branch and bound over the "
+                  "cylinder (interval arithmetic, mean-value form) and searches every cell, the "
+                  "side, both discs and both rims for the largest f; the verdict depends on the "
+                  "inputs and the budget of cells only."),
+        Table(("quantity", "value"), tuple(rows), caption="The work region and its certificate.",
+              align="ll"),
+        Paragraph(certificate.headline(), style),
+    ]
+    if region is not None:
+        blocks.append(Paragraph(
+            f"Region design: {len(region.added_poses)} poses of the region added to the survey poses "
+            f"in {len(region.rounds)} rounds, designed to f_max (1 − {region.margin:g}); "
+            f"{region.reason}.", "note"))
+    return blocks
+
+
+def _region_record(check: DeltaCheck, certificate: RegionCertificate) -> dict[str, Any]:
+    """The summary keys of the work region: verdict, scope and what was achieved."""
+    verdict = ("fail" if not check.passed or certificate.verdict == "fails" else
+               "pass" if certificate.verdict == "certified" else "not proven")
+    achieved = (f"max f {certificate.upper_bound:.4f} mm (proven)" if certificate.verdict == "certified"
+                else f"max f found {certificate.worst_f:.4f} mm")
+    return {"passed": verdict == "pass", "verdict": verdict, "scope": "over the work region",
+            "achieved": achieved, "workspace": certificate.to_dict()}
 
 
 def _robot_blocks(delta: DeltaRobot) -> list[Block]:

@@ -51,8 +51,10 @@ def _imul(alo: Array, ahi: Array, blo: Array, bhi: Array) -> tuple[Array, Array]
 
 
 def _iscale(c: Array, lo: Array, hi: Array) -> tuple[Array, Array]:
-    """Interval times an exact constant array ``c`` (any sign), rounded outwards."""
-    a, b = c * lo, c * hi
+    """Interval times an exact constant array ``c`` (any sign), rounded outwards (0 × ∞ = 0)."""
+    with np.errstate(invalid="ignore"):
+        a, b = c * lo, c * hi
+    a, b = np.where(np.isnan(a), 0.0, a), np.where(np.isnan(b), 0.0, b)
     return _down(np.minimum(a, b)), _up(np.maximum(a, b))
 
 

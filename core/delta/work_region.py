@@ -244,6 +244,25 @@ class DeltaRegionDesign:
         """The region is CERTIFIED and the design meets ``f_max`` at its poses."""
         return self.certificate.passed and all(self.design.f <= self.robot.f_max * (1 + 1e-6))
 
+    def to_dict(self) -> dict[str, Any]:
+        """The ``delta-design --json`` document in workspace scope: the design, then the region.
+
+        Adds to :meth:`DeltaDesignResult.to_dict` ``"scope"``, ``"workspace"`` (the certificate),
+        ``"rounds"``, ``"added_poses"``, ``"survey_poses"``, ``"margin"``, ``"reason"``,
+        ``"verdict"`` (``"pass"``, ``"fail"`` or ``"not_proven"``) and ``"passed"``.
+        """
+        doc = self.design.to_dict()
+        survey_passed = bool(doc["check"]["passed"])
+        verdict = {"certified": "pass", "fails": "fail"}.get(self.verdict, "not_proven")
+        doc.update({
+            "robot": self.robot.name, "scope": "workspace", "workspace": self.certificate.to_dict(),
+            "rounds": list(self.rounds), "added_poses": [list(p) for p in self.added_poses],
+            "survey_poses": len(self.robot.poses), "margin": self.margin, "reason": self.reason,
+            "verdict": verdict if survey_passed else "fail",
+            "passed": bool(survey_passed and self.certificate.passed),
+        })
+        return doc
+
 
 def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEFAULT_REGION_SAMPLES,
                        add_per_round: int = 3, seed: int = 0, model: str | None = None,

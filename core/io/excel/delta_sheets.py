@@ -13,7 +13,9 @@ Delta features  per item: feature kind, nominal size, lower/upper deviation and
 Delta poses     survey poses x, y, z [mm]; with a design, f [mm] (parallel paper
                 Eq. 19) and pass/fail at each
 Delta design    the design (Eqs. 20-21): per item the designed deviations and width
-                [mm], C_Pd and share of f²; the verdict, cost and solver in the note
+                [mm], C_Pd and share of f²; the verdict, cost and solver in the note;
+                with a work region, a "work region verdict" block (certified / fails /
+                not proven, the proven bound, the worst pose found) and the verdict in the note
 =============== ================================================================
 
 Units: mm and rad inside; mm and the project's angle unit (° or rad) in the workbook.
@@ -129,6 +131,10 @@ def delta_design_table(doc: Mapping[str, Any]) -> Table:
             f"(model {check.get('model', doc.get('model'))}); "
             f"cost {_number(doc.get('cost'))}; solver {solver.get('name', '')}: {solver.get('message', '')}. "
             "f at each pose: the Delta poses sheet.")
+    region = doc.get("workspace") if isinstance(doc.get("workspace"), Mapping) else None
+    if region is not None:
+        note += f" Work region: {region.get('headline', region.get('verdict'))}"
+        rows += [[None] * 7, *_region_rows(region)]
     # Below the items, the rest of the result as key | value rows (f per pose: the Delta poses sheet).
     summary = {k: v for k, v in doc.items() if k not in ("tolerances", "widths", "c_pd", "shares", "check")}
     summary["check"] = {k: v for k, v in check.items() if k != "poses"}
@@ -138,6 +144,32 @@ def delta_design_table(doc: Mapping[str, Any]) -> Table:
                Column("upper", "length"), Column("width t", "length"), Column("C_Pd"),
                Column("share of f^2", number_format="0.0%")]
     return Table(DELTA_DESIGN, columns, rows, note=note)
+
+
+#: The work region's verdict in words (not proven is never worded as a failure).
+_REGION_WORDS = {"certified": "CERTIFIED", "fails": "FAILS", "undecided": "NOT PROVEN"}
+
+
+def _region_rows(region: Mapping[str, Any]) -> list[list[Any]]:
+    """The "work region verdict" block: ``key | value | unit`` rows of the region's certificate."""
+    cylinder = region.get("region") or {}
+    z = cylinder.get("z_range") or [None, None]
+    worst = region.get("worst") or {}
+    xyz = worst.get("xyz") or [None, None, None]
+    return [
+        ["work region verdict", _REGION_WORDS.get(str(region.get("verdict")), region.get("verdict"))],
+        ["work region radius", cylinder.get("radius"), "mm"],
+        ["work region z low", z[0], "mm"],
+        ["work region z high", z[1], "mm"],
+        ["proven bound on f", region.get("upper_bound"), "mm"],
+        ["f_max", region.get("f_max"), "mm"],
+        ["worst pose found x", xyz[0], "mm"],
+        ["worst pose found y", xyz[1], "mm"],
+        ["worst pose found z", xyz[2], "mm"],
+        ["worst f found", worst.get("f"), "mm"],
+        ["cells examined", region.get("cells")],
+        ["cell budget", region.get("budget")],
+    ]
 
 
 def _number(value: Any) -> str:
