@@ -69,7 +69,7 @@ __all__ = ["DEFAULT_REGION_BUDGET", "RegionCertificate", "certify_region", "regi
 Array = NDArray[np.float64]
 
 #: Cells examined by default.
-DEFAULT_REGION_BUDGET = 4_000
+DEFAULT_REGION_BUDGET = 10_000
 #: Relative slack of ``f <= f_max`` (the survey check's :data:`~robotol.core.delta.design.PASS_SLACK`).
 _SLACK = 1e-9
 #: Cells split per batch (vectorised together; the order of splits does not depend on it
@@ -171,9 +171,10 @@ def _f2_interval(robot: DeltaRobot, tables: _Tables, sig2: Array, lower: Array, 
     """
     g = robot.geometry
     n = lower.shape[0]
-    r = IntervalDual.variable(lower[:, 0], upper[:, 0], 0)
-    phi = IntervalDual.variable(lower[:, 1], upper[:, 1], 1)
-    z = IntervalDual.variable(lower[:, 2], upper[:, 2], 2)
+    h = 0.5 * (upper - lower)
+    r = IntervalDual.variable(lower[:, 0], upper[:, 0], 0).with_half_widths(h)
+    phi = IntervalDual.variable(lower[:, 1], upper[:, 1], 1).with_half_widths(h)
+    z = IntervalDual.variable(lower[:, 2], upper[:, 2], 2).with_half_widths(h)
     x = r * phi.cos()
     y = r * phi.sin()
     d = g.L1 - g.L4
@@ -437,13 +438,20 @@ class RegionCertificate:
 
 
 def _initial_cells(radius: float, zlo: float, zhi: float) -> tuple[Array, Array]:
-    """4 (r) × 12 (φ, 30° each, the arms' planes on cell edges) × 2 (z) cells."""
+    """4 (r) × 4 (φ, 30° each over the sector −60° … 60°, arm 1's plane on a cell edge) × 2 (z).
+
+    The sector is enough: the three arms are identical (the same features and σ per
+    parameter, :meth:`DeltaRobot.parameter_sigmas` tiles one row for the three arms) and
+    placed 120° apart, so turning X by 120° about z permutes the arms and leaves f unchanged;
+    the cylinder is turned into itself. Every pose of the region is such a turn of a pose of
+    the sector (tested to 1e-15 relative).
+    """
     rs = np.linspace(0.0, radius, 5)
-    ps = np.linspace(-math.pi, math.pi, 13)
+    ps = np.linspace(-math.pi / 3, math.pi / 3, 5)
     zs = np.linspace(zlo, zhi, 3)
     lo, hi = [], []
     for i in range(4):
-        for j in range(12):
+        for j in range(4):
             for k in range(2):
                 lo.append((rs[i], ps[j], zs[k]))
                 hi.append((rs[i + 1], ps[j + 1], zs[k + 1]))
@@ -533,10 +541,8 @@ def certify_region(robot: DeltaRobot, *, widths: Array | None = None, model: str
 
     def examine(lo: Array, hi: Array, roots: Array) -> None:
         nonlocal cells, poses, seq, failed
-        centre = 0.5 * (lo + hi)
         f2_box, outside = _f2_interval(robot, tables, sig2, lo, hi, model)
-        f2_c, _ = _f2_interval(robot, tables, sig2, centre, centre, model)
-        bound2 = mean_value_upper(f2_c, f2_box, 0.5 * (hi - lo))
+        bound2 = mean_value_upper(f2_box)
         cells += len(lo)
         pts, owner, feat = _probe_points(lo, hi, radius, zlo, zhi)
         xyz = np.stack([pts[:, 0] * np.cos(pts[:, 1]), pts[:, 0] * np.sin(pts[:, 1]), pts[:, 2]], 1)

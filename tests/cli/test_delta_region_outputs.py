@@ -39,7 +39,7 @@ def test_report_states_the_region_and_its_certificate(region_project, tmp_path, 
 def test_a_not_proven_region_is_a_note_never_a_failure():
     delta = design_tolerances(load_project("sample:delta").delta).robot
     region = dataclasses.replace(delta, work_region=DeltaWorkRegion(radius=40.0, z_range=(-800.0, -770.0)))
-    cert = certify_region(region, widths=region.widths * 1.8, budget=40)  # max f ≈ 0.045 mm: unproven
+    cert = certify_region(region, widths=region.widths * 1.95, budget=1)  # the first cells only: unproven
     assert cert.verdict == "undecided"
     verdicts = [b for b in region_blocks(cert) if isinstance(b, Paragraph) and "NOT PROVEN" in b.text]
     assert len(verdicts) == 1

@@ -32,6 +32,17 @@ def _grid(radius, zlo, zhi, nr=21, nphi=121, nz=11):
     return np.stack([r * np.cos(p), r * np.sin(p), z], -1).reshape(-1, 3)
 
 
+def test_f_is_invariant_under_the_120_degree_turn_the_certificate_relies_on(designed):
+    rng = np.random.default_rng(5)
+    pts = np.column_stack([rng.uniform(-300, 300, 30), rng.uniform(-300, 300, 30),
+                           rng.uniform(-850, -550, 30)])
+    c, s = math.cos(2 * math.pi / 3), math.sin(2 * math.pi / 3)
+    turned = pts @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+    for model in ("closed_loop", "centroid"):
+        assert np.allclose(rc.region_f(designed, turned, model=model),
+                           rc.region_f(designed, pts, model=model), rtol=1e-13, atol=0)
+
+
 @pytest.mark.parametrize("model", ["closed_loop", "centroid"])
 def test_region_f_is_the_survey_checks_f(designed, model):
     pts = sample_workspace(designed.geometry, 40, seed=3, theta_limits=designed.theta_limits,
@@ -49,8 +60,10 @@ def test_cell_bounds_contain_dense_samples_and_finite_difference_gradients(desig
     half = np.column_stack([rng.uniform(0.2, 6, 12), rng.uniform(0.001, 0.02, 12), rng.uniform(0.2, 6, 12)])
     lo, hi = centres - half, centres + half
     box, _ = rc._f2_interval(designed, tables, sig2, lo, hi, model)
-    mid, _ = rc._f2_interval(designed, tables, sig2, centres, centres, model)
-    bound = mean_value_upper(mid, box, half)
+    bound = mean_value_upper(box)
+    at_centre = rc._f2_points(designed, tables, sig2, centres, model)
+    assert np.all(box.clo <= at_centre)
+    assert np.all(at_centre <= box.chi)
     for i in range(12):
         pts = lo[i] + rng.random((400, 3)) * (hi[i] - lo[i])
         f2 = rc._f2_points(designed, tables, sig2, pts, model)
@@ -99,8 +112,8 @@ def test_a_region_above_f_max_fails_with_a_pose_the_survey_check_fails(designed)
 
 
 def test_a_spent_budget_is_not_proven_with_its_bound_never_a_failure(designed):
-    region, widths = _scaled(designed, 40.0, -800.0, -770.0, 0.9)
-    cert = rc.certify_region(region, widths=widths, budget=60)
+    region, widths = _scaled(designed, 40.0, -800.0, -770.0, 0.999)
+    cert = rc.certify_region(region, widths=widths, budget=1)   # the 32 first cells only
     assert cert.verdict == "undecided"
     assert cert.upper_bound > region.f_max
     assert cert.gap > 0
