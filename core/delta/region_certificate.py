@@ -164,7 +164,7 @@ def _tables(robot: DeltaRobot) -> _Tables:
 # f² in interval arithmetic (and in floats at points)
 # --------------------------------------------------------------------------------------------
 def _f2_interval(robot: DeltaRobot, tables: _Tables, sig2: Array, lower: Array, upper: Array,
-                 model: str) -> tuple[IntervalDual, Array]:
+                 model: str) -> tuple[IntervalDual, NDArray[np.bool_]]:
     """Enclosure of ``f²`` and its gradient over cells ``[lower, upper]`` in (r, φ, z).
 
     Returns the enclosure and, per cell, a flag "certainly outside the workspace or θ limits".
@@ -462,7 +462,7 @@ _FEATURES = ("interior", "side", "bottom", "top", "bottom rim", "top rim")
 
 
 def _probe_points(lo: Array, hi: Array, radius: float, zlo: float, zhi: float
-                  ) -> tuple[Array, Array, Array]:
+                  ) -> tuple[Array, NDArray[np.int_], NDArray[np.int_]]:
     """Centre of every cell and its projections on the boundary faces and edges it touches.
 
     Returns ``(points (m, 3), owner cell index (m,), feature index (m,))``.
@@ -539,7 +539,7 @@ def certify_region(robot: DeltaRobot, *, widths: Array | None = None, model: str
     failed = False
     proven2 = [0.0]                                             # largest bound² of a closed cell
 
-    def examine(lo: Array, hi: Array, roots: Array) -> None:
+    def examine(lo: Array, hi: Array, roots: NDArray[np.int_]) -> None:
         nonlocal cells, poses, seq, failed
         f2_box, outside = _f2_interval(robot, tables, sig2, lo, hi, model)
         bound2 = mean_value_upper(f2_box)

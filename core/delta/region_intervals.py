@@ -148,7 +148,7 @@ class IntervalDual:
         return IntervalDual(lo, hi, glo, ghi, clo, chi, h)
 
     # -- arithmetic ---------------------------------------------------------------------------
-    def __add__(self, other: IntervalDual | float) -> IntervalDual:
+    def __add__(self, other: IntervalDual | float | Array) -> IntervalDual:
         if not isinstance(other, IntervalDual):
             c = np.asarray(other, dtype=float)
             return self._make(_down(self.lo + c), _up(self.hi + c), self.glo, self.ghi,
@@ -162,7 +162,7 @@ class IntervalDual:
     def __neg__(self) -> IntervalDual:
         return IntervalDual(-self.hi, -self.lo, -self.ghi, -self.glo, -self.chi, -self.clo, self.h)
 
-    def __sub__(self, other: IntervalDual | float) -> IntervalDual:
+    def __sub__(self, other: IntervalDual | float | Array) -> IntervalDual:
         return self + (-other)
 
     def __rsub__(self, other: float) -> IntervalDual:
@@ -261,10 +261,10 @@ class IntervalDual:
         lo, hi = total(self.lo, self.hi)
         glo, ghi = total(self.glo, self.ghi)
         clo, chi = total(self.clo, self.chi)
-        h = np.broadcast_to(self.h, self.lo.shape + (3,)).take(0, axis=axis)
+        h = np.asarray(np.broadcast_to(self.h, self.lo.shape + (3,)).take(0, axis=axis), dtype=float)
         return self._make(lo, hi, glo, ghi, clo, chi, h)
 
-    def __getitem__(self, index: object) -> IntervalDual:
+    def __getitem__(self, index: tuple[slice | None, ...]) -> IntervalDual:
         return IntervalDual(self.lo[index], self.hi[index], self.glo[index], self.ghi[index],
                             self.clo[index], self.chi[index], self.h[index])
 

@@ -323,7 +323,9 @@ def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEF
                                                           0.1 + 0.8 * (k + 0.5) / rounds))
         f = region_f(robot, points, widths=design.widths, model=model)
         order = np.argsort(-f, kind="stable")
-        new = [tuple(float(v) for v in points[i]) for i in order[:add_per_round] if f[i] > target]
+        new: list[tuple[float, float, float]] = [
+            (float(points[i][0]), float(points[i][1]), float(points[i][2]))
+            for i in order[:add_per_round] if f[i] > target]
         certificate = None
         if not new:
             certificate = certify_region(robot, widths=design.widths, model=model, budget=budget)
@@ -340,7 +342,7 @@ def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEF
             assert certificate is not None
             reason = ("no pose above the design target is left to add; " + certificate.reason)
             break
-        added += [q for q in new if q not in added]  # type: ignore[misc]
+        added += [q for q in new if q not in added]
     assert design is not None
     if certificate is None:
         certificate = certify_region(robot, widths=design.widths, model=model, budget=budget)
