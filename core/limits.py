@@ -32,3 +32,18 @@ MAX_INTEGER_DIGITS = 20
 MAX_TEXT = 100_000
 #: Characters of a chain joint's name (a URDF joint name).
 MAX_JOINT_NAME = 100
+
+# ---- Physical plausibility: a value beyond these is a typing or file error, never a robot
+
+#: Largest length anywhere in a robot or a study (D-H d and a, chain origins, tool point,
+#: prismatic joint values and ranges, transform translations, the permitted radius), mm:
+#: 10 km, far beyond any robot, far below where arithmetic overflows.
+MAX_LENGTH_MM = 1e7
+#: Largest angle of a geometry parameter (theta, alpha, beta, roll, pitch, yaw), rad.
+MAX_ANGLE_RAD = 1e3
+#: Largest revolute joint value or range end, rad (about 160 turns of a continuous joint).
+MAX_JOINT_ANGLE_RAD = 1e3
+#: Smallest permitted radius, mm (a picometre; 1e-320 is a denormal, not a requirement).
+MIN_RADIUS_MM = 1e-9
+#: The lowest project file version there is (versions count from 1; ``true`` is not one).
+MIN_FILE_VERSION = 1

@@ -40,7 +40,7 @@ CHAIN_GEOMETRY_PARAMETERS = ("tx", "ty", "tz", "roll", "pitch", "yaw")
 CHAIN_ANGULAR_PARAMETERS = frozenset({"roll", "pitch", "yaw"})
 
 #: Characters a spreadsheet cell cannot hold (XML 1.0 forbids them), also refused in names.
-_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f]")
+_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff]")  # and lone surrogates
 
 _PARAM_ID = re.compile(r"^(theta|d|a|alpha|beta|q|tx|ty|tz|roll|pitch|yaw)([1-9][0-9]*)$")
 
@@ -76,6 +76,15 @@ def _check_finite(value: float, what: str) -> float:
         raise ValueError(f"{what} must be a finite number, got {_shown(value)}") from None
     if not math.isfinite(number):
         raise ValueError(f"{what} must be finite, got {number}")
+    return number
+
+
+def _check_bounded(value: float, what: str, bound: float, unit: str) -> float:
+    """A finite number of magnitude at most ``bound`` (:mod:`robotol.core.limits`), else a ValueError."""
+    number = _check_finite(value, what)
+    if abs(number) > bound:
+        raise ValueError(f"{what} {number:g} {unit} is beyond ±{bound:g} {unit}, "
+                         "which no robot has (a typing or file error?)")
     return number
 
 
@@ -234,15 +243,19 @@ class DHJoint:
     def __post_init__(self) -> None:
         where = f"joint {self.number}" if self.number else "joint"
         for name in GEOMETRY_PARAMETERS:
-            object.__setattr__(self, name, _check_finite(getattr(self, name), f"{where} {name}"))
+            angular = name in ANGULAR_PARAMETERS
+            object.__setattr__(self, name, _check_bounded(
+                getattr(self, name), f"{where} {name}",
+                limits.MAX_ANGLE_RAD if angular else limits.MAX_LENGTH_MM, "rad" if angular else "mm"))
         if not isinstance(self.joint_type, str) or self.joint_type not in ("revolute", "prismatic"):
             raise ValueError(
                 f"{where}: joint type must be 'revolute' or 'prismatic', got {self.joint_type!r}"
             )
         if self.qlim is not None:
             lo, hi = _check_pair(self.qlim, f"{where} joint range (qlim)")
-            lo = _check_finite(lo, f"{where} joint range lower limit")
-            hi = _check_finite(hi, f"{where} joint range upper limit")
+            bound, unit = joint_value_bound(self.joint_type)
+            lo = _check_bounded(lo, f"{where} joint range lower limit", bound, unit)
+            hi = _check_bounded(hi, f"{where} joint range upper limit", bound, unit)
             if lo > hi:
                 raise ValueError(f"{where}: joint range lower limit {lo} exceeds upper limit {hi}")
             object.__setattr__(self, "qlim", (lo, hi))
@@ -360,7 +373,7 @@ class SerialRobot:
             raise ValueError(f"robot {self.name!r}: tool point must have 3 coordinates (x, y, z)")
         object.__setattr__(
             self, "tool",
-            tuple(_check_finite(v, f"robot {self.name!r} tool {axis}")
+            tuple(_check_bounded(v, f"robot {self.name!r} tool {axis}", limits.MAX_LENGTH_MM, "mm")
                   for v, axis in zip(self.tool, "xyz", strict=True)),
         )
         for attr in ("base", "flange"):
@@ -477,7 +490,7 @@ def _check_transform(value: Iterable[Iterable[float]], what: str) -> tuple[tuple
     if not isinstance(value, (list, tuple)) or len(value) != 4 \
             or any(not isinstance(row, (list, tuple)) or len(row) != 4 for row in value):
         raise ValueError(message)
-    return tuple(tuple(_check_finite(v, what) for v in row) for row in value)
+    return tuple(tuple(_check_bounded(v, what, limits.MAX_LENGTH_MM, "mm") for v in row) for row in value)
 
 
 def check_pose(robot: SerialRobot, q: Iterable[float], where: str = "pose") -> tuple[float, ...]:
@@ -489,8 +502,16 @@ def check_pose(robot: SerialRobot, q: Iterable[float], where: str = "pose") -> t
         raise ValueError(
             f"{where}: has {len(q)} joint values, robot {robot.name!r} has {robot.dof} joints"
         )
-    values = tuple(_check_finite(v, f"{where} q{i}") for i, v in enumerate(q, start=1))
+    values = tuple(_check_bounded(v, f"{where} q{i}", *joint_value_bound(joint.joint_type))
+                   for i, (v, joint) in enumerate(zip(q, robot.joints, strict=True), start=1))
     return values
+
+
+def joint_value_bound(joint_type: str) -> tuple[float, str]:
+    """The largest magnitude of a joint value or range end of ``joint_type``, and its unit."""
+    if joint_type == "prismatic":
+        return limits.MAX_LENGTH_MM, "mm"
+    return limits.MAX_JOINT_ANGLE_RAD, "rad"
 
 
 @dataclass(frozen=True, eq=False)
@@ -519,6 +540,10 @@ class RobotStudy:
         radius = _check_finite(self.radius, f"robot {self.robot.name!r} radius")
         if radius <= 0:
             raise ValueError(f"robot {self.robot.name!r}: radius must be > 0 mm, got {radius}")
+        if not limits.MIN_RADIUS_MM <= radius <= limits.MAX_LENGTH_MM:
+            raise ValueError(f"robot {self.robot.name!r}: radius {radius:g} mm is outside "
+                             f"{limits.MIN_RADIUS_MM:g} to {limits.MAX_LENGTH_MM:g} mm, which no "
+                             "requirement has (a typing or file error?)")
         object.__setattr__(self, "radius", radius)
         if self.max_angle is not None:
             limit = _check_finite(self.max_angle, f"robot {self.robot.name!r} orientation limit (max_angle)")

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import errno
 import os
 import secrets
 import signal
@@ -61,7 +62,7 @@ def replacing(path: str | os.PathLike[str], *, inputs: Iterable[str | os.PathLik
         names ``path`` and the reason).
     """
     shown = os.fspath(path)
-    target = _resolve(Path(shown))
+    target = _resolve(Path(shown), shown)
     _refuse_inputs(target, shown, inputs)
     mode = _mode_for(target, shown)
     sweep_stale(target.parent)
@@ -135,17 +136,38 @@ def install_signal_cleanup() -> None:
 # ---- Private API
 
 
-def _resolve(path: Path) -> Path:
-    """The file a write to ``path`` must replace: a symlink's target, else ``path`` itself."""
-    if path.is_symlink():
-        return Path(os.path.realpath(path))
-    return path
+def _resolve(path: Path, shown: str) -> Path:
+    """The file a write to ``path`` must replace: a symlink's target, else ``path`` itself.
+
+    A link that loops (``a -> b -> a``, or a folder on the way that does) is refused with a
+    :class:`FileWriteError` naming ``shown``; a dangling link's target is the file to create.
+    """
+    try:
+        if not path.is_symlink():
+            os.stat(path.parent)  # a looping folder on the way: ELOOP here, not a RuntimeError later
+            return path
+        return Path(os.path.realpath(path, strict=True))
+    except FileNotFoundError:
+        return Path(os.path.realpath(path)) if path.is_symlink() else path
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise FileWriteError(f"cannot write {shown}: it is a symbolic link that loops (it leads "
+                                 "back to itself); remove the link or choose another file") from None
+        raise FileWriteError(f"cannot write {shown}: {exc.strerror or exc}") from None
+
+
+def _same_place(path: Path) -> Path:
+    """``path`` resolved, or as given when it cannot be (a loop, a folder without permission)."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):  # Python 3.11 raises RuntimeError for a symlink loop
+        return path.absolute()
 
 
 def _refuse_inputs(target: Path, shown: str, inputs: Iterable[str | os.PathLike[str]]) -> None:
     for source in inputs:
         source_path = Path(os.fspath(source))
-        same = target.resolve() == source_path.resolve()
+        same = _same_place(target) == _same_place(source_path)
         if not same and target.exists() and source_path.exists():
             with contextlib.suppress(OSError):
                 same = os.path.samefile(target, source_path)

@@ -70,8 +70,11 @@ def project_from_dict(doc: Any, source: str = "project") -> Project:
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ProjectFileError(f"{source}: not a RoboTol project (missing \"format\": \"{FORMAT}\")")
     version = doc.get("version")
-    if not isinstance(version, int):
-        raise ProjectFileError(f"{source}: \"version\" must be an integer")
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise ProjectFileError(f"{source}: \"version\" must be an integer, got {json.dumps(version)[:40]}")
+    if version < limits.MIN_FILE_VERSION:
+        raise ProjectFileError(f"{source}: \"version\" {version} is not a project file version "
+                               f"(versions count from {limits.MIN_FILE_VERSION})")
     if version > VERSION:
         raise ProjectFileError(
             f"{source}: written by a newer RoboTol (file version {version}, this one reads "

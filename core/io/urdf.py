@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -37,8 +38,15 @@ from robotol.core.errors import RoboTolError
 from robotol.core.model import JointType, Project, RobotStudy
 from robotol.core.serial.chain import ChainJoint, ChainRobot, with_default_tolerances
 
-#: A URDF file larger than this is refused (bytes); real robot descriptions are far smaller.
-MAX_URDF_BYTES = 64 * 1024 * 1024
+#: A URDF file larger than this is refused before it is read (bytes); real robot descriptions
+#: (xacro expanded, meshes in their own files) are well under a megabyte.
+MAX_URDF_BYTES = 16 * 1024 * 1024
+#: XML elements a URDF file may hold; counted while it is parsed, so a file of a million tiny
+#: links is refused after reading this many (a 1,000-link robot with visuals has ~20,000).
+MAX_URDF_ELEMENTS = 100_000
+#: Elements whose content the import never reads; emptied as soon as they are parsed.
+_UNREAD = frozenset({"visual", "collision", "inertial", "gazebo", "transmission", "material",
+                     "dynamics", "safety_controller", "calibration"})
 #: Default half-widths: ``length`` mm (origin tx/ty/tz, prismatic q), ``angle`` rad (origin
 #: roll/pitch/yaw), ``joint`` rad (revolute q).
 DEFAULT_TOLERANCES: Mapping[str, float] = {"length": 0.05, "angle": 1e-4, "joint": 1e-4}
@@ -291,12 +299,31 @@ def default_poses(robot: ChainRobot, count: int = 5, seed: int = 0) -> tuple[tup
 
 
 def _parse(file: Path) -> Element:
+    """The root element of ``file``: a regular file within the size and element bounds."""
     try:
-        size = file.stat().st_size
-        if size > MAX_URDF_BYTES:
-            raise URDFError(f"{file}: {size:,} bytes, more than a URDF file may have "
-                            f"({MAX_URDF_BYTES:,})")
-        root = SafeET.parse(file).getroot()
+        info = os.stat(file)
+    except FileNotFoundError:
+        raise URDFError(f"{file}: no such file") from None
+    except OSError as exc:
+        raise URDFError(f"{file}: cannot read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or never end
+        raise URDFError(f"{file}: not a regular file (a URDF import reads a .urdf file)")
+    if info.st_size > MAX_URDF_BYTES:
+        raise URDFError(f"{file}: {info.st_size:,} bytes, more than a URDF file may have "
+                        f"({MAX_URDF_BYTES:,})")
+    root: Element | None = None
+    try:
+        elements = 0
+        for event, element in SafeET.iterparse(str(file), events=("start", "end")):
+            if event == "end":
+                if element.tag in _UNREAD:
+                    element.clear()
+                continue
+            root = element if root is None else root
+            elements += 1
+            if elements > MAX_URDF_ELEMENTS:
+                raise URDFError(f"{file}: more than {MAX_URDF_ELEMENTS:,} XML elements, more than "
+                                "a URDF robot description has")
     except FileNotFoundError:
         raise URDFError(f"{file}: no such file") from None
     except OSError as exc:
@@ -305,6 +332,8 @@ def _parse(file: Path) -> Element:
         raise URDFError(f"{file}: refused unsafe XML ({type(exc).__name__})") from None
     except SafeET.ParseError as exc:
         raise URDFError(f"{file}: not well-formed XML: {exc}") from None
+    if root is None:  # pragma: no cover - the parser refuses a document without an element
+        raise URDFError(f"{file}: not well-formed XML: no element")
     if root.tag != "robot":
         raise URDFError(f"{file}: not a URDF file (the root element is <{root.tag}>, not <robot>)")
     return root
@@ -423,5 +452,5 @@ def _half(defaults: Mapping[str, float], kind: str) -> float:
     return float(value)
 
 
-__all__ = ["DEFAULT_TOLERANCES", "MAX_URDF_BYTES", "TOOL_FRAME_NAMES", "URDFError", "URDFImport",
+__all__ = ["DEFAULT_TOLERANCES", "MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "TOOL_FRAME_NAMES", "URDFError", "URDFImport",
            "URDFLinks", "default_poses", "import_urdf", "read_urdf", "urdf_links", "urdf_project"]

@@ -29,10 +29,12 @@ from typing import Any, Literal
 
 from robotol.core import limits
 from robotol.core.model import (
+    CHAIN_ANGULAR_PARAMETERS,
     CHAIN_GEOMETRY_PARAMETERS,
     DHJoint,
     SerialRobot,
     Tolerance,
+    _check_bounded,
     _check_finite,
     _shown,
 )
@@ -102,7 +104,10 @@ class ChainJoint(DHJoint):
         where = f"joint {self.number}" if self.number else "joint"
         object.__setattr__(self, "name", checked_joint_name(self.name, where))
         for name in CHAIN_GEOMETRY_PARAMETERS:
-            object.__setattr__(self, name, _check_finite(getattr(self, name), f"{where} {name}"))
+            angular = name in CHAIN_ANGULAR_PARAMETERS
+            object.__setattr__(self, name, _check_bounded(
+                getattr(self, name), f"{where} {name}",
+                limits.MAX_ANGLE_RAD if angular else limits.MAX_LENGTH_MM, "rad" if angular else "mm"))
         for name in ("theta", "d", "a", "alpha", "beta"):
             if getattr(self, name) != 0.0:
                 raise ValueError(f"{where}: a chain joint has no D-H {name}; use x y z roll pitch yaw")
