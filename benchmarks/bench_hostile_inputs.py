@@ -87,26 +87,28 @@ def _cli(*args: str) -> tuple[str, str]:
 
 def _shared_strings_workbook(healthy: Path, out: Path, inflated: int = 250 * 10**6) -> None:
     """``healthy`` with a shared-strings part of ``inflated`` bytes that packs about 43 times."""
-    words = [f"w{k:04d}q" for k in range(4000)]
+    strings_type = "application/vnd.openxmlformats-officedocument.spreadsheetml.sharedStrings+xml"
     with zipfile.ZipFile(healthy) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
-        names = src.namelist()
         for item in src.infolist():
-            if item.filename != "xl/sharedStrings.xml":
-                dst.writestr(item, src.read(item.filename))
-        if "xl/sharedStrings.xml" not in names:
-            return  # pragma: no cover - RoboTol's exports carry one
-        original = src.read("xl/sharedStrings.xml").decode("utf-8")
-        head, tail = original.rsplit("</sst>", 1)
+            data = src.read(item.filename)
+            if item.filename == "xl/sharedStrings.xml":
+                continue
+            if item.filename == "[Content_Types].xml" and b"sharedStrings" not in data:
+                data = data.replace(b"</Types>", b'<Override PartName="/xl/sharedStrings.xml" '
+                                    b'ContentType="' + strings_type.encode() + b'"/></Types>')
+            dst.writestr(item, data)
         with dst.open("xl/sharedStrings.xml", "w", force_zip64=True) as part:
-            part.write(head.encode("utf-8"))
+            head = '<?xml version="1.0" encoding="UTF-8"?><sst xmlns="http://schemas.openxmlformats.org/spreadsheetml/2006/main">'
+            part.write(head.encode("ascii"))
             written, k = len(head), 0
             while written < inflated:
-                block = "".join(f"<si><t>{words[(k * 7919 + j * 104729) % 4000]} "
-                                f"{words[(k + j * 31) % 4000]}</t></si>" for j in range(2000))
+                block = "".join(f"<si><t>tolerance of joint {(j * 7919 + k) % 9} link "
+                                f"{(j + k) % 97} side {(j * 13 + k) % 5}</t></si>"
+                                for j in range(2000))
                 part.write(block.encode("ascii"))
                 written += len(block)
                 k += 1
-            part.write(("</sst>" + tail).encode("utf-8"))
+            part.write(b"</sst>")
 
 
 def _many_parts_workbook(healthy: Path, out: Path, parts: int = 1000) -> None:
@@ -140,12 +142,10 @@ def _huge_project(out: Path, megabytes: int = 55, recovery: bool = False) -> Non
 def _long_urdf(out: Path, links: int = 600_001) -> None:
     """A URDF chain of ``links`` links (``links - 1`` revolute joints), about 53 MB."""
     with open(out, "w", encoding="ascii") as handle:
-        handle.write('<robot name="long">\n')
-        for k in range(links):
-            handle.write(f'<link name="l{k}"/>\n')
+        handle.write('<robot name="long">\n<link name="l0"/>\n')
         for k in range(1, links):
             handle.write(f'<joint name="j{k}" type="revolute"><parent link="l{k - 1}"/>'
-                         f'<child link="l{k}"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/></joint>\n')
+                         f'<child link="l{k}"/></joint>\n')
         handle.write("</robot>\n")
 
 
@@ -232,7 +232,10 @@ def main() -> None:
     ]
     base_s, base_mb, _ = _run("workbook", str(healthy))
     print(f"baseline: healthy workbook imported in {base_s:.2f} s, peak {base_mb:.0f} MB")
+    only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else ""
     for label, (kind, arg) in cases:
+        if only not in label:
+            continue
         seconds, mb, outcome = _run(kind, arg)
         over = "" if seconds <= BUDGET_SECONDS and mb <= BUDGET_MB else "  OVER"
         print(f"{label:44s} {seconds:6.2f} s  peak {mb:5.0f} MB  {outcome}{over}", flush=True)

@@ -22,8 +22,14 @@ MAX_COMBINATION_BUDGET = 10**10
 MAX_ENCODER_COUNTS = 2**40
 #: Equal divisions m of Eq. 7.
 MAX_DIVISIONS = 100_000
-#: Size of a project file read from disk, bytes.
-MAX_PROJECT_BYTES = 64 * 2**20
+#: Size of a project file read from disk, bytes (checked before it is read: a 32 MB document
+#: within :data:`MAX_JSON_VALUES` parses in about a second and 200 MB).
+MAX_PROJECT_BYTES = 32 * 2**20
+#: Values (counted as the commas and colons of the text, before parsing) of a project document:
+#: 64 joints × 10,000 survey poses are 640,000; parsed, each costs about 32 bytes.
+MAX_JSON_VALUES = 2_000_000
+#: Objects and arrays (counted as ``{`` and ``[``, before parsing); each costs about 100 bytes.
+MAX_JSON_CONTAINERS = 400_000
 #: Nesting depth of a project document (objects and arrays).
 MAX_NESTING = 32
 #: Digits of an integer in a project document (a float beyond ±1e308 is refused anyway).

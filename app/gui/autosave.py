@@ -23,6 +23,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
+import stat
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +42,10 @@ LOCK_SUFFIX = ".lock"
 #: Subfolder of the recovery folder for files that could not be read.
 UNREADABLE = "unreadable"
 DEFAULT_INTERVAL = 60.0
+#: Recovery copies looked at in one scan (a folder of thousands is not RoboTol's doing).
+MAX_SCANNED_FILES = 200
+#: A QLockFile holds ``pid\napp\nhost\n``; a larger "lock" is not one.
+MAX_LOCK_BYTES = 4096
 #: At most this many refused entries are kept in a recovery file, each text at most this long.
 MAX_PENDING_ENTRIES = 10_000
 MAX_PENDING_TEXT = 10_000
@@ -279,22 +284,66 @@ def scan_recovery_folder(folder: str | os.PathLike[str] | None = None, *,
     folder can stop the window from starting.
     """
     root = Path(folder) if folder is not None else recovery_folder()
-    if not root.is_dir():
+    try:
+        if not root.is_dir():
+            return RecoveryScan([], [])
+        candidates = sorted(root.glob(f"*{SUFFIX}"))[:MAX_SCANNED_FILES]
+    except (OSError, RuntimeError):  # an unreadable or looping folder: nothing to offer
         return RecoveryScan([], [])
-    skip = {Path(p).resolve() for p in exclude}
+    skip = {_resolved(Path(p)) for p in exclude}
     found: list[tuple[float, RecoveryFile]] = []
     set_aside: list[Path] = []
-    for path in sorted(root.glob(f"*{SUFFIX}")):
-        if path.resolve() in skip or path.name.startswith(".") or _owned_by_live_window(path):
+    for path in candidates:
+        if path.name.startswith(".") or _resolved(path) in skip:
+            continue
+        lock = Path(str(path) + LOCK_SUFFIX)
+        garbage = _garbage_lock(lock)
+        if not garbage and _owned_by_live_window(path):
             continue
         try:
-            found.append((path.stat().st_mtime, _read_recovery_file(path)))
-        except (OSError, RoboTolError):
+            found.append((path.lstat().st_mtime, _read_recovery_file(path)))
+        except (OSError, RuntimeError, RoboTolError):
             moved = _set_aside(path, root / UNREADABLE)
             if moved is not None:
                 set_aside.append(moved)
+            garbage = garbage or lock.is_symlink() or lock.exists()
+        if garbage:  # nothing owns it: out of the way, so the copy is no longer "locked"
+            _set_aside(lock, root / UNREADABLE)
     found.sort(key=lambda item: item[0], reverse=True)
     return RecoveryScan([f for _, f in found], set_aside)
+
+
+def _resolved(path: Path) -> Path:
+    """``path`` resolved, or made absolute when it cannot be (a symlink loop)."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):  # Python 3.11 raises RuntimeError for a loop
+        return path.absolute()
+
+
+def _garbage_lock(lock: Path) -> bool:
+    """True for a lock no window can hold: not a regular file, or not ``pid\napp\nhost``.
+
+    QLockFile writes the owner's pid on its first line; a lock that is a folder, a link, a
+    FIFO, or whose first line is not a pid was made by no RoboTol window and never goes
+    stale by itself. Only the first :data:`MAX_LOCK_BYTES` bytes are read.
+    """
+    try:
+        info = lock.lstat()
+    except FileNotFoundError:
+        return False
+    except OSError:
+        return True
+    if not stat.S_ISREG(info.st_mode):
+        return True
+    try:
+        with open(lock, "rb") as handle:
+            head = handle.read(MAX_LOCK_BYTES)
+    except OSError:
+        return True
+    first = head.split(b"\n", 1)[0].strip()
+    pid_line = first.isdigit() and len(first) <= 10 and 0 < int(first) < 2**31
+    return not pid_line or info.st_size > MAX_LOCK_BYTES
 
 
 def find_recovery_files(folder: str | os.PathLike[str] | None = None, *,
@@ -320,10 +369,17 @@ def _read_recovery_file(path: Path) -> RecoveryFile:
 
 
 def _set_aside(path: Path, folder: Path) -> Path | None:
-    """Move an unreadable recovery file out of the way (None if even that fails)."""
+    """Move an unreadable recovery file (or a garbage lock) out of the way (None if even that fails).
+
+    A folder of that name already set aside gets a numbered name beside it.
+    """
     try:
         folder.mkdir(exist_ok=True)
         target = folder / path.name
+        for number in range(1, 100):
+            if not (target.is_dir() and not target.is_symlink()):
+                break
+            target = folder / f"{path.name}.{number}"
         os.replace(path, target)
         return target
     except OSError:

@@ -48,15 +48,38 @@ def read_json(path: str | os.PathLike[str], *, max_bytes: int = limits.MAX_PROJE
         raise BoundedJSONError(f"{shown}: cannot read: {exc.strerror or exc}") from None
     if len(data) > max_bytes:
         raise BoundedJSONError(f"{shown}: more than the {max_bytes:,} bytes a project file may have")
+    check_structure(data, shown)  # on the bytes: refused before a decoded copy is made
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise BoundedJSONError(f"{shown}: not UTF-8 text (byte {exc.start})") from None
+    del data
     return parse_json(text, shown)
+
+
+def check_structure(text: str | bytes, source: str = "document") -> None:
+    """Refuse, before parsing, a document with more values or containers than a project may hold.
+
+    Counts ``,`` and ``:`` (an upper bound of the values) and ``{`` and ``[`` (of the objects
+    and arrays) — characters inside strings too, so the counts only over-estimate. Parsed, a
+    document within :data:`~robotol.core.limits.MAX_JSON_VALUES` and
+    :data:`~robotol.core.limits.MAX_JSON_CONTAINERS` takes at most about 100 MB.
+    """
+    comma, colon, brace, bracket = (",", ":", "{", "[") if isinstance(text, str) else \
+        (b",", b":", b"{", b"[")
+    values = text.count(comma) + text.count(colon)  # type: ignore[arg-type]
+    if values > limits.MAX_JSON_VALUES:
+        raise BoundedJSONError(f"{source}: about {values:,} values, more than the "
+                               f"{limits.MAX_JSON_VALUES:,} a project file may hold")
+    containers = text.count(brace) + text.count(bracket)  # type: ignore[arg-type]
+    if containers > limits.MAX_JSON_CONTAINERS:
+        raise BoundedJSONError(f"{source}: {containers:,} objects and lists, more than the "
+                               f"{limits.MAX_JSON_CONTAINERS:,} a project file may hold")
 
 
 def parse_json(text: str, source: str = "document") -> Any:
     """Parse ``text`` as JSON within the bounds; errors name ``source``."""
+    check_structure(text, source)
     try:
         doc = json.loads(text, parse_int=lambda s: _integer(s, source),
                          parse_float=lambda s: _finite(s, source),
@@ -113,4 +136,4 @@ def _constant(token: str, source: str) -> float:
     raise BoundedJSONError(f"{source}: {token} is not a number RoboTol accepts (values must be finite)")
 
 
-__all__ = ["BoundedJSONError", "parse_json", "read_json"]
+__all__ = ["BoundedJSONError", "check_structure", "parse_json", "read_json"]

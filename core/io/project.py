@@ -20,7 +20,7 @@ from typing import Any
 from robotol.core import limits
 from robotol.core.errors import RoboTolError
 from robotol.core.io import atomic_file
-from robotol.core.io.bounded_json import BoundedJSONError, read_json
+from robotol.core.io.bounded_json import BoundedJSONError, check_structure, read_json
 from robotol.core.model import (
     AllocationSettings,
     CheckSettings,
@@ -157,8 +157,23 @@ def load_sample(name: str) -> Project:
 
 def write_json_atomic(doc: Any, path: str | os.PathLike[str], *,
                       inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
-    """Serialise ``doc`` and replace ``path`` with it in one step (:mod:`.atomic_file`)."""
-    atomic_file.write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", path, inputs=inputs)
+    """Serialise ``doc`` and replace ``path`` with it in one step (:mod:`.atomic_file`).
+
+    A document the reader would refuse (beyond :data:`~robotol.core.limits.MAX_PROJECT_BYTES`
+    or the value counts of :func:`~robotol.core.io.bounded_json.check_structure`) is refused
+    here too (:class:`~robotol.core.io.atomic_file.FileWriteError`): a saved file always opens.
+    """
+    text = json.dumps(doc, indent=1, allow_nan=False) + "\n"
+    size = len(text.encode("utf-8"))
+    try:
+        if size > limits.MAX_PROJECT_BYTES:
+            raise BoundedJSONError(f"{size:,} bytes, more than the {limits.MAX_PROJECT_BYTES:,} a "
+                                   "project file may have")
+        check_structure(text, "the project")
+    except BoundedJSONError as exc:
+        raise atomic_file.FileWriteError(f"cannot write {os.fspath(path)}: {exc}; it could not be "
+                                         "opened again (remove survey poses or stored results)") from None
+    atomic_file.write_text(text, path, inputs=inputs)
 
 
 # ---- Private API

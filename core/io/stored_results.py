@@ -236,7 +236,7 @@ def results_from_dict(doc: Any, source: str = "project") -> tuple[StoredResult, 
                 check_from_dict(result)
             elif kind in ("allocation", "auto-fix"):
                 tolerances_of(result)
-                check_from_dict_like(result.get("check"))
+                check_allocation_document(result, kind)
             elif kind == "transfer":
                 transfer_from_dict(result)
             elif kind == "workspace":
@@ -259,6 +259,87 @@ def check_from_dict_like(doc: Any) -> None:
             raise ValueError(f"\"check\".\"{key}\" must be a finite number")
     if not isinstance(doc.get("poses", []), list):
         raise ValueError("\"check\".\"poses\" must be a list")
+
+
+#: What a reader of a stored allocation or auto-fix (the allocation panel, the report) takes
+#: from it, by key: "number" a finite number, "count" an integer >= 0, "flag" a boolean,
+#: "text" a string, "texts" a list of strings; a "?" suffix allows null or a missing key.
+_CHECK_SUMMARY = {"robot": "text", "radius": "number", "levels": "count", "passed": "flag",
+                  "max_distance": "number", "parameters": "texts"}
+_POSE_SUMMARY = {"max_distance": "number", "outside": "count"}
+_ALLOCATION_FIELDS = {"cost": "number", "groups": "object?"}
+_GROUP_FIELDS = {"parameters": "texts", "share": "number", "max_distance": "number",
+                 "factor": "number", "solver": "object", "rounding": "object?", "notes": "texts?"}
+_SOLVER_FIELDS = {"success": "flag", "nit": "count"}
+_AUTOFIX_FIELDS = {"passed": "flag", "cost_before": "number", "cost_after": "number",
+                   "message": "text?", "steps": "list"}
+_STEP_FIELDS = {"index": "count", "action": "text", "changed": "texts", "max_distance": "number",
+                "outside": "count", "passed": "flag", "cost": "number?", "note": "text?",
+                "tolerances": "object"}
+
+
+def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
+    """Check every field a reader takes from a stored allocation / auto-fix (ValueError naming it).
+
+    The loader calls it, so a document it accepts can be shown: a number is a finite number,
+    a count an integer, a flag a boolean, text a string, whatever the file said.
+    """
+    check = result.get("check")
+    if not isinstance(check, dict):
+        raise ValueError("\"check\" must be an object (the exact check of the allocated tolerances)")
+    _check_fields(check, _CHECK_SUMMARY, "check")
+    poses = check.get("poses")
+    if not isinstance(poses, list):
+        raise ValueError("\"check\".\"poses\" must be a list")
+    for k, pose in enumerate(poses):
+        _check_fields(pose, _POSE_SUMMARY, f"check.poses[{k}]")
+    check_from_dict(check)
+    if kind == "allocation":
+        _check_fields(result, _ALLOCATION_FIELDS, "allocation")
+        for name, group in (result.get("groups") or {}).items():
+            _check_fields(group, _GROUP_FIELDS, f"groups.{name}")
+            _check_fields(group["solver"], _SOLVER_FIELDS, f"groups.{name}.solver")
+    else:
+        _check_fields(result, _AUTOFIX_FIELDS, "auto-fix")
+        for k, step in enumerate(result["steps"]):
+            _check_fields(step, _STEP_FIELDS, f"steps[{k}]")
+            tolerances_of(step)
+
+
+def _check_fields(doc: Any, fields: Mapping[str, str], where: str) -> None:
+    if not isinstance(doc, dict):
+        raise ValueError(f"\"{where}\" must be an object")
+    for key, kind in fields.items():
+        value = doc.get(key)
+        if kind.endswith("?"):
+            if value is None:
+                continue
+            kind = kind[:-1]
+        if not _is_kind(value, kind):
+            shown = json.dumps(value)[:40] if key in doc else "missing"
+            raise ValueError(f"\"{where}.{key}\" must be {_KIND_WORDS[kind]}, got {shown}")
+
+
+_KIND_WORDS = {"number": "a finite number", "count": "a whole number >= 0", "flag": "true or false",
+               "text": "text", "texts": "a list of texts", "object": "an object", "list": "a list"}
+
+
+def _is_kind(value: Any, kind: str) -> bool:
+    if kind == "flag":
+        return isinstance(value, bool)
+    if isinstance(value, bool):
+        return False
+    if kind == "number":
+        return isinstance(value, (int, float)) and math.isfinite(value)
+    if kind == "count":
+        return isinstance(value, int) and value >= 0
+    if kind == "text":
+        return isinstance(value, str)
+    if kind == "texts":
+        return isinstance(value, list) and all(isinstance(v, str) for v in value)
+    if kind == "object":
+        return isinstance(value, dict)
+    return isinstance(value, list)
 
 
 def project_and_results_from_dict(doc: Any, source: str = "project",

@@ -19,8 +19,8 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable, Mapping
-from functools import partial
-from typing import TYPE_CHECKING, Any
+from functools import partial, wraps
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
 from PySide6.QtCore import Qt, Signal
@@ -47,6 +47,23 @@ def _intervals(tolerances: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
     for pid, tol in tolerances.items():
         out[pid] = (tol.lower, tol.upper) if isinstance(tol, Tolerance) else (float(tol[0]), float(tol[1]))
     return out
+
+
+_Show = TypeVar("_Show", bound=Callable[..., None])
+
+
+def _or_cannot_show(show: _Show) -> _Show:
+    """``show``, but a result it cannot read clears the panel and says why instead of raising."""
+    @wraps(show)
+    def guarded(panel: AllocationPanel, *args: Any, **kwargs: Any) -> None:
+        try:
+            show(panel, *args, **kwargs)
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            panel.clear()
+            reason = f"no {exc}" if isinstance(exc, KeyError) else str(exc)
+            panel.summary.setText(f"This stored result cannot be shown ({reason[:200]}); "
+                                  "run the allocation again.")
+    return cast(_Show, guarded)
 
 
 class AllocationPanel(QWidget):
@@ -110,6 +127,7 @@ class AllocationPanel(QWidget):
             if self._redraw is not None:
                 self._redraw()
 
+    @_or_cannot_show
     def set_allocation(self, result: Any, *, before: Mapping[str, Any] | None = None,
                        study: RobotStudy | None = None) -> None:
         """Show a ``robotol.core.allocation.first_allocation.AllocationResult`` (or its ``to_dict()``).
@@ -167,6 +185,7 @@ class AllocationPanel(QWidget):
                              check["radius"], "survey pose",
                              "combined exact check: largest distance per pose")
 
+    @_or_cannot_show
     def set_autofix(self, result: Any, *, study: RobotStudy | None = None) -> None:
         """Show an ``AutofixResult`` (or its ``to_dict()``): one row per re-check."""
         self._redraw = partial(self.set_autofix, result, study=study)
@@ -189,7 +208,8 @@ class AllocationPanel(QWidget):
             (str(s["index"]), s["index"]), s["action"], ", ".join(s["changed"]) or "—",
             (f"{s['max_distance']:.6f}", s["max_distance"]), (f"{s['outside']:,}", s["outside"]),
             "pass" if s["passed"] else "FAIL",
-            (f"{s['cost']:.4g}", s["cost"]) if not math.isnan(s.get("cost", math.nan)) else "",
+            (f"{s['cost']:.4g}", s["cost"]) if isinstance(s.get("cost"), (int, float))
+            and not math.isnan(s["cost"]) else "",
             s.get("note", ""),
         ] for s in steps]
         self.steps_title.setText("Steps of the auto-fix (each an exact re-check at every survey pose)")
