@@ -232,9 +232,9 @@ def main() -> None:
     ]
     base_s, base_mb, _ = _run("workbook", str(healthy))
     print(f"baseline: healthy workbook imported in {base_s:.2f} s, peak {base_mb:.0f} MB")
-    only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else ""
+    only = sys.argv[sys.argv.index("--only") + 1].split(",") if "--only" in sys.argv else [""]
     for label, (kind, arg) in cases:
-        if only not in label:
+        if not any(word in label for word in only):
             continue
         seconds, mb, outcome = _run(kind, arg)
         over = "" if seconds <= BUDGET_SECONDS and mb <= BUDGET_MB else "  OVER"

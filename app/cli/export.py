@@ -142,6 +142,9 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError("--table selects the table of a .csv output; a .xlsx holds every table")
     if not out.parent.exists():
         raise CommandError(f"{out.parent}: no such folder")
+    from robotol.core.io.atomic_file import check_writable
+
+    check_writable(out)  # a looping link or a read-only file: refused before the check runs
     levels = args.levels if args.levels is not None else project.check.levels
     if levels < 2:
         raise CommandError(f"--levels must be >= 2, got {levels}")

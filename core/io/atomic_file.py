@@ -86,6 +86,19 @@ def replacing(path: str | os.PathLike[str], *, inputs: Iterable[str | os.PathLik
             _live.discard(tmp)
 
 
+def check_writable(path: str | os.PathLike[str], *,
+                   inputs: Iterable[str | os.PathLike[str]] = ()) -> None:
+    """Refuse now what :func:`replacing` would refuse at the end (a looping link, a read-only
+    target, a missing folder, one of ``inputs``), so no long computation is spent on it.
+
+    Raises :class:`FileWriteError` naming ``path``; nothing is written.
+    """
+    shown = os.fspath(path)
+    target = _resolve(Path(shown), shown)
+    _refuse_inputs(target, shown, inputs)
+    _mode_for(target, shown)
+
+
 def write_bytes(data: bytes, path: str | os.PathLike[str], *,
                 inputs: Iterable[str | os.PathLike[str]] = ()) -> None:
     """Replace ``path`` by ``data`` atomically (see :func:`replacing`)."""

@@ -41,6 +41,7 @@ from robotol.core.io.excel.read_settings import (
     read_parameter_settings_sheet,
     read_settings_sheet,
 )
+from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words
 from robotol.core.io.excel.reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
 from robotol.core.io.excel.schema import (
     CHAIN_ROBOT,
@@ -72,6 +73,15 @@ MAX_UNPACKED_BYTES = 1024 * 2**20
 MAX_PACKING_RATIO = 200
 #: Parts smaller than this (unpacked) are not held to the ratio.
 RATIO_EXEMPT_BYTES = 2**20
+#: Parts of one workbook (RoboTol's own have about 40; Excel's rarely 200).
+MAX_PARTS = 500
+#: Unpacked bytes of the shared strings, which openpyxl holds in memory whole (about four
+#: times their size): Excel keeps each distinct text once, so real tables are far smaller.
+MAX_SHARED_STRINGS_BYTES = 16 * 2**20
+#: Unpacked bytes of every part but the worksheets (styles, themes, the workbook, pictures…):
+#: these are read whole when the workbook opens; worksheets are streamed, and only the few
+#: sheets RoboTol imports are read at all.
+MAX_EAGER_BYTES = 64 * 2**20
 _OLE2_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
 _READ_CHUNK = 2**20
 
@@ -104,15 +114,19 @@ def check_workbook_file(path: Path, max_bytes: int = DEFAULT_MAX_BYTES) -> None:
     if not zipfile.is_zipfile(path):
         kind = "damaged or truncated" if magic.startswith(b"PK") else "not an Excel .xlsx workbook:"
         raise WorkbookError(f"{path}: {kind} (not a complete zip package)")
+    member: zipfile.ZipInfo | None = None
     try:
         with zipfile.ZipFile(path) as package:
             members = package.infolist()
             _check_sizes(path, members)
             for member in members:
-                _inflate_with_cap(path, package, member)
+                if not _is_worksheet(member.filename):  # read whole at opening: inflated now
+                    _inflate_with_cap(path, package, member)
     except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError, zlib.error,
             NotImplementedError, RuntimeError) as exc:
-        raise WorkbookError(f"{path}: damaged workbook: {exc}") from None
+        part = f" (part {member.filename})" if member is not None else ""
+        raise WorkbookError(f"{path}: damaged workbook{part}: the zip package cannot be unpacked "
+                            f"({exc})") from None
     names = [m.filename.lower() for m in members]
     if any(n.endswith("vbaproject.bin") for n in names):
         raise WorkbookError(f"{path}: the workbook contains macros (a VBA project); RoboTol never runs "
@@ -122,7 +136,22 @@ def check_workbook_file(path: Path, max_bytes: int = DEFAULT_MAX_BYTES) -> None:
 
 
 def _check_sizes(path: Path, members: list[zipfile.ZipInfo]) -> None:
-    """The declared sizes: the total, and each large part's packing ratio."""
+    """The declared sizes: parts, the total, the parts read whole, each large part's packing ratio.
+
+    zipfile never inflates a part beyond its declared size, so these bound what openpyxl reads.
+    """
+    if len(members) > MAX_PARTS:
+        raise WorkbookError(f"{path}: {len(members):,} parts in the package, more than the "
+                            f"{MAX_PARTS:,} a workbook RoboTol reads may have")
+    strings = sum(m.file_size for m in members if m.filename.lower().endswith("sharedstrings.xml"))
+    if strings > MAX_SHARED_STRINGS_BYTES:
+        raise WorkbookError(f"{path}: the shared text table (xl/sharedStrings.xml) unpacks to "
+                            f"{strings / 1e6:,.0f} MB, more than the "
+                            f"{MAX_SHARED_STRINGS_BYTES / 1e6:,.0f} MB RoboTol reads")
+    eager = sum(m.file_size for m in members if not _is_worksheet(m.filename))
+    if eager > MAX_EAGER_BYTES:
+        raise WorkbookError(f"{path}: the parts other than worksheets unpack to {eager / 1e6:,.0f} "
+                            f"MB, more than the {MAX_EAGER_BYTES / 1e6:,.0f} MB RoboTol reads")
     total = sum(m.file_size for m in members)
     if total > MAX_UNPACKED_BYTES:
         raise WorkbookError(f"{path}: unpacks to {total / 1e6:,.0f} MB, more than the "
@@ -132,6 +161,11 @@ def _check_sizes(path: Path, members: list[zipfile.ZipInfo]) -> None:
         if member.file_size > RATIO_EXEMPT_BYTES and ratio > MAX_PACKING_RATIO:
             raise WorkbookError(f"{path}: part {member.filename} inflates {ratio:,.0f} times "
                                 f"(at most {MAX_PACKING_RATIO} for a workbook): a zip bomb")
+
+
+def _is_worksheet(name: str) -> bool:
+    """True for a worksheet part (streamed by openpyxl, and read only if RoboTol imports its sheet)."""
+    return name.startswith("xl/worksheets/") and name.endswith(".xml")
 
 
 def _inflate_with_cap(path: Path, package: zipfile.ZipFile, member: zipfile.ZipInfo) -> None:
@@ -231,7 +265,7 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
             cached = load_workbook(cached_handle, read_only=True, data_only=True, keep_vba=False,
                                    keep_links=False)
         except Exception as exc:  # noqa: BLE001 - openpyxl raises many kinds on a damaged file
-            raise WorkbookError(f"{file}: cannot open the workbook: {exc}"[:500]) from None
+            raise WorkbookError(_damaged(file, "cannot open the workbook", exc)) from None
         reader = WorkbookReader(wb, str(file), time_limit=time_limit, progress=progress, cached=cached)
         try:
             project = _read_project(reader, solver)
@@ -241,12 +275,45 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
         except (WorkbookError, Cancelled):
             raise
         except Exception as exc:  # noqa: BLE001 - openpyxl parses lazily: a damaged part fails here
-            raise WorkbookError(f"{file}: damaged workbook: {type(exc).__name__}: {exc}"[:500]) from None
+            raise WorkbookError(_damaged(file, "damaged workbook", exc)) from None
         finally:
             wb.close()
             cached.close()
     report(progress, 1, 1)
     return project
+
+
+def _damaged(file: Path, head: str, exc: BaseException) -> str:
+    """One line naming the file, the part openpyxl failed in (when its frames show it) and why."""
+    try:
+        with zipfile.ZipFile(file) as package:
+            names = package.namelist()
+    except (OSError, zipfile.BadZipFile):
+        names = []
+    part = failed_part(exc, names)
+    where = f" (part {part}{_sheet_of(file, part)})" if part else ""
+    return f"{file}: {head}{where}: {failure_words(exc)}"[:500]
+
+
+def _sheet_of(file: Path, part: str) -> str:
+    """``, sheet 'Poses'`` for a worksheet part whose sheet the workbook names, else ""."""
+    if not part.startswith("xl/worksheets/"):
+        return ""
+    try:
+        import defusedxml.ElementTree as SafeET  # type: ignore[import-untyped]
+
+        with zipfile.ZipFile(file) as package:
+            rels = SafeET.fromstring(package.read("xl/_rels/workbook.xml.rels"))
+            book = SafeET.fromstring(package.read("xl/workbook.xml"))
+        targets = {r.get("Id"): (r.get("Target") or "").lstrip("/").removeprefix("xl/")
+                   for r in rels}
+        for sheet in book.iter("{http://schemas.openxmlformats.org/spreadsheetml/2006/main}sheet"):
+            rid = sheet.get("{http://schemas.openxmlformats.org/officeDocument/2006/relationships}id")
+            if "xl/" + targets.get(rid, "") == part:
+                return f", sheet {sheet.get('name')!r}"
+    except Exception:  # noqa: BLE001 - a best-effort name in an error message
+        return ""
+    return ""
 
 
 def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:

@@ -213,3 +213,61 @@ def discard_sheets(wb: Workbook) -> None:
                 closing()
             except Exception:  # noqa: BLE001 - best-effort clean-up after a failure
                 pass
+
+
+# ---- Reading: which part failed, in words
+
+
+def worksheet_part(ws: Any) -> str | None:
+    """The package part a read-only worksheet streams from (``xl/worksheets/sheet3.xml``), if known."""
+    path = getattr(ws, "_worksheet_path", None)
+    return str(path).lstrip("/") if path else None
+
+
+def part_size(wb: Any, part: str) -> int | None:
+    """Declared unpacked size of ``part`` in a read-only workbook's package (None if unknown)."""
+    archive = getattr(wb, "_archive", None)
+    try:
+        return int(archive.getinfo(part).file_size)  # type: ignore[union-attr]
+    except (AttributeError, KeyError):
+        return None
+
+
+def failed_part(exc: BaseException, parts: Iterator[str] | list[str]) -> str | None:
+    """The package part openpyxl was reading when it raised ``exc``, when its frames show one.
+
+    openpyxl's readers hold the part's name in a local variable (``path``, ``strings_path``,
+    ``rel.target``…) while they parse it; the innermost frame naming a part of ``parts`` wins.
+    """
+    known = {name.lstrip("/"): name for name in parts}
+    tb = exc.__traceback__
+    frames = []
+    while tb is not None:
+        frames.append(tb.tb_frame)
+        tb = tb.tb_next
+    for frame in reversed(frames):
+        for value in frame.f_locals.values():
+            if isinstance(value, str) and value.lstrip("/") in known:
+                return value.lstrip("/")
+    return None
+
+
+def failure_words(exc: BaseException) -> str:
+    """What openpyxl's exception ``exc`` says about the file, in words a user understands."""
+    message = str(exc)
+    if isinstance(exc, IndexError):
+        return "a cell or a style refers to an entry (a shared text or a style) that does not exist"
+    if isinstance(exc, KeyError):
+        return f"it refers to {message}, which the package does not contain"
+    if isinstance(exc, SyntaxError):  # xml ParseError
+        return f"its XML is not well-formed ({message[:120]})"
+    if isinstance(exc, ValueError) and "invalid literal for int()" in message:
+        return ("a number the file format requires there (a row, a column, a style or a count) "
+                "is not a whole number")
+    if isinstance(exc, TypeError) and message.startswith("expected <class"):
+        kind = message.removeprefix("expected <class '").split("'")[0]
+        noun = {"int": "a whole number", "float": "a number", "str": "text", "bool": "true or false"}
+        return f"an attribute that must be {noun.get(kind, kind)} holds something else"
+    if isinstance(exc, (EOFError, zipfile.BadZipFile)) or type(exc).__name__ == "error":
+        return f"the part cannot be unpacked ({message[:120]})"
+    return f"it is damaged ({type(exc).__name__}: {message[:120]})"

@@ -27,6 +27,7 @@ from robotol.core.io.excel.schema import (
     parse_unit,
     split_header,
 )
+from robotol.core.io.excel.openpyxl_internals import failure_words, part_size, worksheet_part
 from robotol.core.progress import ProgressCallback, report
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
@@ -39,6 +40,9 @@ MAX_LISTED_ERRORS = 12
 #: Rows read from one sheet: every sheet RoboTol imports is far shorter (the survey poses
 #: of all robots at most), and the Combinations sheets are never read.
 MAX_SHEET_ROWS = 200_000
+#: Unpacked bytes of one worksheet RoboTol reads (the Poses sheet of 64 joints × 10,000 poses
+#: is about 30 MB); larger sheets (a Combinations sheet) may be in the file but are not read.
+MAX_READ_SHEET_BYTES = 64 * 2**20
 #: Seconds a whole import may take before it is refused (a hostile file can be slow to parse).
 IMPORT_TIME_LIMIT = 120.0
 #: Rows between two looks at the clock and the progress callback.
@@ -152,10 +156,28 @@ class WorkbookReader:
         program that saved the file computed for it (its cached value); one without a
         cached value keeps its formula, which :meth:`checked` refuses.
         """
-        from openpyxl.utils import get_column_letter
-
         title = self.sheets[normalise_label(name)]
         ws = self.wb[title]
+        part = worksheet_part(ws)
+        size = part_size(self.wb, part) if part is not None else None
+        if size is not None and size > MAX_READ_SHEET_BYTES:
+            raise WorkbookError(f"{self.source}: sheet {title!r} ({part}) unpacks to "
+                                f"{size / 1e6:,.0f} MB, more than the "
+                                f"{MAX_READ_SHEET_BYTES / 1e6:,.0f} MB RoboTol reads from one sheet")
+        last = "its first cell"
+        try:
+            for r, cells in self._rows(ws, title):
+                last = cells[-1].coordinate if cells else f"row {r}"
+                yield r, cells
+        except (ReadAborted, WorkbookError):
+            raise
+        except Exception as exc:  # noqa: BLE001 - openpyxl parses lazily: a damaged part fails here
+            where = f"sheet {title!r}" + (f" ({part})" if part else "")
+            raise WorkbookError(f"{self.source}: {where}, after {last}: {failure_words(exc)}") from None
+
+    def _rows(self, ws: Any, title: str) -> Iterator[tuple[int, list[ReadCell]]]:
+        from openpyxl.utils import get_column_letter
+
         if hasattr(ws, "reset_dimensions"):
             ws.reset_dimensions()  # another program's dimension record may be wrong
         cached_rows: Iterator[Any] = iter(())
