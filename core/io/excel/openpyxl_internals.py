@@ -233,35 +233,56 @@ def part_size(wb: Any, part: str) -> int | None:
         return None
 
 
+#: The part each step of openpyxl's ``ExcelReader.read`` reads (its local ``action``).
+_STEP_PARTS = {"read manifest": "[Content_Types].xml", "read strings": "xl/sharedStrings.xml",
+               "read workbook": "xl/workbook.xml", "read properties": "docProps/core.xml",
+               "read custom properties": "docProps/custom.xml", "read theme": "xl/theme/theme1.xml",
+               "read stylesheet": "xl/styles.xml", "assign names": "xl/workbook.xml", "read worksheets": "xl/workbook.xml"}
+
+
 def failed_part(exc: BaseException, parts: Iterator[str] | list[str]) -> str | None:
     """The package part openpyxl was reading when it raised ``exc``, when its frames show one.
 
     openpyxl's readers hold the part's name in a local variable (``path``, ``strings_path``,
-    ``rel.target``…) while they parse it; the innermost frame naming a part of ``parts`` wins.
+    a relationship's ``target``) while they parse it, and ``ExcelReader.read`` its step in
+    ``action``; the innermost frame that names a part of ``parts`` wins.
     """
     known = {name.lstrip("/"): name for name in parts}
-    tb = exc.__traceback__
+    cause = exc.__cause__ if exc.__cause__ is not None else exc
     frames = []
-    while tb is not None:
-        frames.append(tb.tb_frame)
-        tb = tb.tb_next
+    for error in (cause, exc):
+        tb = error.__traceback__
+        while tb is not None:
+            frames.append(tb.tb_frame)
+            tb = tb.tb_next
+    step = None
     for frame in reversed(frames):
-        for value in frame.f_locals.values():
-            if isinstance(value, str) and value.lstrip("/") in known:
-                return value.lstrip("/")
-    return None
+        for name, value in frame.f_locals.items():
+            target = getattr(value, "target", None) if not isinstance(value, str) else value
+            if isinstance(target, str) and target.lstrip("/") in known:
+                return target.lstrip("/")
+            if step is None and name == "action" and value in _STEP_PARTS \
+                    and frame.f_code.co_name == "read":
+                step = _STEP_PARTS[value]
+    return step
 
 
 def failure_words(exc: BaseException) -> str:
     """What openpyxl's exception ``exc`` says about the file, in words a user understands."""
+    if exc.__cause__ is not None and str(exc).startswith("Unable to read workbook"):
+        exc = exc.__cause__  # openpyxl's wrapper of the real failure
     message = str(exc)
     if isinstance(exc, IndexError):
         return "a cell or a style refers to an entry (a shared text or a style) that does not exist"
     if isinstance(exc, KeyError):
+        if re.fullmatch(r"'rId\w*'", message):
+            return (f"it refers to relationship {message}, which its relationships part "
+                    "(.rels) does not define")
         return f"it refers to {message}, which the package does not contain"
     if isinstance(exc, SyntaxError):  # xml ParseError
         return f"its XML is not well-formed ({message[:120]})"
-    if isinstance(exc, ValueError) and "invalid literal for int()" in message:
+    if isinstance(exc, ValueError) and ("invalid literal for int()" in message
+                                        or "could not convert string to float" in message):
         return ("a number the file format requires there (a row, a column, a style or a count) "
                 "is not a whole number")
     if isinstance(exc, TypeError) and message.startswith("expected <class"):

@@ -28,7 +28,7 @@ from robotol.core.io.excel.schema import (
     split_header,
 )
 from robotol.core.io.excel.openpyxl_internals import failure_words, part_size, worksheet_part
-from robotol.core.progress import ProgressCallback, report
+from robotol.core.progress import Cancelled, ProgressCallback, report
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
 Choice = TypeVar("Choice", bound=str)
@@ -167,9 +167,9 @@ class WorkbookReader:
         last = "its first cell"
         try:
             for r, cells in self._rows(ws, title):
-                last = cells[-1].coordinate if cells else f"row {r}"
+                last = f"cell {cells[-1].coordinate}" if cells else f"row {r}"
                 yield r, cells
-        except (ReadAborted, WorkbookError):
+        except (ReadAborted, WorkbookError, Cancelled):
             raise
         except Exception as exc:  # noqa: BLE001 - openpyxl parses lazily: a damaged part fails here
             where = f"sheet {title!r}" + (f" ({part})" if part else "")
