@@ -201,7 +201,8 @@ def main() -> None:
             (f"shared strings 250 MB ({strings.stat().st_size / 1e6:.1f} MB)", ("workbook", str(strings))),
             (f"1,000 parts of 1 MiB ({parts.stat().st_size / 1e6:.1f} MB)", ("workbook", str(parts))),
             (f"project {project.stat().st_size / 1e6:.0f} MB (valid JSON)", _cli("check", str(project))),
-            (f"URDF {urdf.stat().st_size / 1e6:.0f} MB, 600,001 links", _cli("import", str(urdf), "-o", out_json)),
+            (f"URDF {urdf.stat().st_size / 1e6:.0f} MB, 600,001 links",
+             _cli("import", str(urdf), "-o", out_json)),
             ("recovery copy 55 MB (window start scan)", ("recovery", str(recovery))),
         ]
     limits_urdf = folder / "limits.urdf"

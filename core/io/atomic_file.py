@@ -88,10 +88,10 @@ def replacing(path: str | os.PathLike[str], *, inputs: Iterable[str | os.PathLik
 
 def check_writable(path: str | os.PathLike[str], *,
                    inputs: Iterable[str | os.PathLike[str]] = ()) -> None:
-    """Refuse now what :func:`replacing` would refuse at the end (a looping link, a read-only
-    target, a missing folder, one of ``inputs``), so no long computation is spent on it.
+    """Refuse now what :func:`replacing` would refuse at the end, before any long computation.
 
-    Raises :class:`FileWriteError` naming ``path``; nothing is written.
+    A looping link, a read-only target, a missing folder or one of ``inputs``: raises
+    :class:`FileWriteError` naming ``path``; nothing is written.
     """
     shown = os.fspath(path)
     target = _resolve(Path(shown), shown)

@@ -452,5 +452,6 @@ def _half(defaults: Mapping[str, float], kind: str) -> float:
     return float(value)
 
 
-__all__ = ["DEFAULT_TOLERANCES", "MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "TOOL_FRAME_NAMES", "URDFError", "URDFImport",
-           "URDFLinks", "default_poses", "import_urdf", "read_urdf", "urdf_links", "urdf_project"]
+__all__ = ["DEFAULT_TOLERANCES", "MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "TOOL_FRAME_NAMES", "URDFError",
+           "URDFImport", "URDFLinks", "default_poses", "import_urdf", "read_urdf", "urdf_links",
+           "urdf_project"]

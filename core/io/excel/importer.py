@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words
 from robotol.core.io.excel.read_chain import read_chain_robot_sheet
 from robotol.core.io.excel.read_robots import (
     read_frames_sheet,
@@ -41,7 +42,6 @@ from robotol.core.io.excel.read_settings import (
     read_parameter_settings_sheet,
     read_settings_sheet,
 )
-from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words
 from robotol.core.io.excel.reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
 from robotol.core.io.excel.schema import (
     CHAIN_ROBOT,

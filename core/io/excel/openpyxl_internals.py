@@ -237,7 +237,8 @@ def part_size(wb: Any, part: str) -> int | None:
 _STEP_PARTS = {"read manifest": "[Content_Types].xml", "read strings": "xl/sharedStrings.xml",
                "read workbook": "xl/workbook.xml", "read properties": "docProps/core.xml",
                "read custom properties": "docProps/custom.xml", "read theme": "xl/theme/theme1.xml",
-               "read stylesheet": "xl/styles.xml", "assign names": "xl/workbook.xml", "read worksheets": "xl/workbook.xml"}
+               "read stylesheet": "xl/styles.xml", "assign names": "xl/workbook.xml",
+               "read worksheets": "xl/workbook.xml"}
 
 
 def failed_part(exc: BaseException, parts: Iterator[str] | list[str]) -> str | None:

@@ -15,10 +15,9 @@ each header's unit as on the Robot sheet. The sheet is written by
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 from robotol.core import limits
-from robotol.core.io.excel.reader import ReadCell, WorkbookReader, shown
+from robotol.core.io.excel.reader import ReadCell, WorkbookReader, read_tolerance_columns
 from robotol.core.io.excel.schema import (
     CHAIN_AXIS,
     CHAIN_ORIGIN,
@@ -28,7 +27,6 @@ from robotol.core.io.excel.schema import (
     HeaderUnit,
     UnitKind,
 )
-from robotol.core.model import Tolerance
 from robotol.core.serial.chain import CHAIN_PARAMETERS, URDF_ORDER, ChainJoint, checked_joint_name
 
 ORIGIN, AXIS = CHAIN_ORIGIN, CHAIN_AXIS
@@ -85,7 +83,7 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
             axis = [0.0, 0.0, 1.0]  # no axis given: z, as in URDF (a bad cell is reported where it is read)
         qmin, qmax = value("qmin", "joint", default=None), value("qmax", "joint", default=None)
         where = f"{table.sheet}!{r}:{r}"
-        tolerances = _read_tolerances(reader, table, row, name, number, value)
+        tolerances = read_tolerance_columns(reader, table, row, CHAIN_PARAMETERS, name, number, value)
         joint_name = _joint_name(reader, table.cell(row, "name"), name, number)
         order_cell = table.cell(row, "order")
         order_text = reader.text(order_cell, "order", required=False)
@@ -129,32 +127,3 @@ def _joint_name(reader: WorkbookReader, cell: ReadCell | None, robot: str, numbe
         assert cell is not None  # the text was read from it
         reader.error(cell.where, str(exc))
         return None
-
-
-def _read_tolerances(reader: WorkbookReader, table: Any, row: list[ReadCell], name: str, number: int,
-                     value: Any) -> dict[str, Tolerance]:
-    """The lower/upper deviations of one row (mm, rad), each error named by its cells."""
-    tolerances: dict[str, Tolerance] = {}
-    for pname in CHAIN_PARAMETERS:
-        kind = PARAMETER_KIND[pname]
-        lower = value(f"{pname} lower", kind, default=None)
-        upper = value(f"{pname} upper", kind, default=None)
-        if lower is None and upper is None:
-            continue
-        cells = [table.cell(row, f"{pname} {s}") for s in ("lower", "upper")]
-        present = [c for c in cells if c is not None]
-        span = present[0].where + "".join(f":{c.coordinate}" for c in present[1:])
-        if lower is None or upper is None:
-            if any(c is None or c.empty for c in cells):
-                reader.error(span, f"robot {name!r} joint {number}: {pname} tolerance needs both "
-                                   "the lower and the upper deviation")
-            continue
-        if lower > upper:
-            reader.error(span, f"robot {name!r} joint {number}: {pname} tolerance lower deviation "
-                               f"{shown(present[0].value)} exceeds upper deviation {shown(present[1].value)}")
-            continue
-        try:
-            tolerances[pname] = Tolerance(lower, upper)
-        except ValueError as exc:
-            reader.error(span, f"robot {name!r} joint {number}: {pname} {exc}")
-    return tolerances

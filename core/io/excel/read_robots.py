@@ -10,7 +10,7 @@ import re
 from dataclasses import dataclass, field
 
 from robotol.core import limits
-from robotol.core.io.excel.reader import ReadCell, WorkbookReader, shown
+from robotol.core.io.excel.reader import ReadCell, WorkbookReader, read_tolerance_columns, shown
 from robotol.core.io.excel.schema import (
     CONVENTIONS,
     FRAMES,
@@ -23,7 +23,7 @@ from robotol.core.io.excel.schema import (
     HeaderUnit,
     UnitKind,
 )
-from robotol.core.model import PARAMETERS, DHJoint, SerialRobot, Tolerance
+from robotol.core.model import PARAMETERS, DHJoint, SerialRobot
 
 
 @dataclass
@@ -93,30 +93,7 @@ def read_robot_sheet(reader: WorkbookReader) -> dict[str, RobotRows]:
                 qlim = None
         elif any(range_given) and not all(range_given):  # a bad cell is reported where it is read
             reader.error(where, f"robot {name!r} joint {number}: give both qmin and qmax, or neither")
-        tolerances: dict[str, Tolerance] = {}
-        for pname in PARAMETERS:
-            kind = PARAMETER_KIND[pname]
-            lower = value(f"{pname} lower", kind, default=None)
-            upper = value(f"{pname} upper", kind, default=None)
-            if lower is None and upper is None:
-                continue
-            cells = [table.cell(row, f"{pname} {s}") for s in ("lower", "upper")]
-            present = [c for c in cells if c is not None]
-            span = present[0].where + "".join(f":{c.coordinate}" for c in present[1:])
-            if lower is None or upper is None:
-                if any(c is None or c.empty for c in cells):  # not a bad cell: that one is reported
-                    reader.error(span, f"robot {name!r} joint {number}: {pname} tolerance needs both "
-                                       "the lower and the upper deviation")
-                continue
-            if lower > upper and len(present) == 2:  # in the sheet's units, not mm/rad
-                reader.error(span, f"robot {name!r} joint {number}: {pname} tolerance lower deviation "
-                                   f"{shown(present[0].value)} exceeds upper deviation "
-                                   f"{shown(present[1].value)}")
-                continue
-            try:
-                tolerances[pname] = Tolerance(lower, upper)
-            except ValueError as exc:
-                reader.error(span, f"robot {name!r} joint {number}: {pname} {exc}")
+        tolerances = read_tolerance_columns(reader, table, row, PARAMETERS, name, number, value)
         if any(v is None for v in geometry.values()):
             continue
         try:

@@ -14,12 +14,14 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
+from robotol.core.io.excel.openpyxl_internals import failure_words, part_size, worksheet_part
 from robotol.core.io.excel.schema import (
     EXACT,
+    PARAMETER_KIND,
     HeaderUnit,
     UnitKind,
     WorkbookError,
@@ -27,7 +29,7 @@ from robotol.core.io.excel.schema import (
     parse_unit,
     split_header,
 )
-from robotol.core.io.excel.openpyxl_internals import failure_words, part_size, worksheet_part
+from robotol.core.model import Tolerance
 from robotol.core.progress import Cancelled, ProgressCallback, report
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
@@ -408,6 +410,42 @@ class WorkbookReader:
                     and not isinstance(shown, bool) and not isinstance(exact, bool)
                     and math.isfinite(exact)):
                 self.exact[(sheet.lower(), coordinate.upper())] = (float(shown), float(exact))
+
+
+def read_tolerance_columns(reader: WorkbookReader, table: SheetTable, row: list[ReadCell],
+                           names: Sequence[str], robot: str, number: int,
+                           value: Callable[..., float | None]) -> dict[str, Tolerance]:
+    """The ``NAME lower`` / ``NAME upper`` deviation columns of one joint row (mm, rad).
+
+    The one reader of tolerance columns (the Robot and the Chain robot sheets): ``value(label,
+    kind, default=None)`` reads a cell in the sheet's unit; each problem is collected naming the
+    cells (``Robot!N5:O5``) and the robot's joint; a parameter without either cell has none.
+    """
+    tolerances: dict[str, Tolerance] = {}
+    for pname in names:
+        kind = PARAMETER_KIND[pname]
+        lower = value(f"{pname} lower", kind, default=None)
+        upper = value(f"{pname} upper", kind, default=None)
+        if lower is None and upper is None:
+            continue
+        cells = [table.cell(row, f"{pname} {s}") for s in ("lower", "upper")]
+        present = [c for c in cells if c is not None]
+        span = present[0].where + "".join(f":{c.coordinate}" for c in present[1:])
+        if lower is None or upper is None:
+            if any(c is None or c.empty for c in cells):  # not a bad cell: that one is reported
+                reader.error(span, f"robot {robot!r} joint {number}: {pname} tolerance needs both "
+                                   "the lower and the upper deviation")
+            continue
+        if lower > upper and len(present) == 2:  # in the sheet's units, not mm/rad
+            reader.error(span, f"robot {robot!r} joint {number}: {pname} tolerance lower deviation "
+                               f"{shown(present[0].value)} exceeds upper deviation "
+                               f"{shown(present[1].value)}")
+            continue
+        try:
+            tolerances[pname] = Tolerance(lower, upper)
+        except ValueError as exc:
+            reader.error(span, f"robot {robot!r} joint {number}: {pname} {exc}")
+    return tolerances
 
 
 def shown(value: Any) -> str:
