@@ -82,8 +82,10 @@ def test_7_a_copy_whose_lock_no_window_can_hold_is_offered_and_the_lock_set_asid
         os.symlink(lock_path.name, lock_path)
     scan = scan_recovery_folder(folder)
     assert [f.path for f in scan.files] == [good]
-    assert not lock_path.exists() and not lock_path.is_symlink()
-    assert (folder / UNREADABLE / lock_path.name).is_symlink() or (folder / UNREADABLE / lock_path.name).exists()
+    assert not lock_path.exists()
+    assert not lock_path.is_symlink()
+    aside = folder / UNREADABLE / lock_path.name
+    assert aside.is_symlink() or aside.exists()
 
 
 def test_a_recovery_copy_that_is_a_fifo_is_set_aside_without_blocking(tmp_path):

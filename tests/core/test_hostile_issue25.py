@@ -23,9 +23,14 @@ from robotol.app.cli import main
 from robotol.core import limits
 from robotol.core.io import urdf
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
-from robotol.core.io.excel import WorkbookError, export_workbook, read_workbook
-from robotol.core.io.excel import importer
-from robotol.core.io.project import ProjectFileError, load_project, load_sample, project_from_dict, project_to_dict
+from robotol.core.io.excel import WorkbookError, export_workbook, importer, read_workbook
+from robotol.core.io.project import (
+    ProjectFileError,
+    load_project,
+    load_sample,
+    project_from_dict,
+    project_to_dict,
+)
 from robotol.core.io.stored_results import load_project_and_results
 
 ROBOT_A = project_to_dict(load_sample("robot-a"))
@@ -153,8 +158,9 @@ def _allocation_doc(tmp_path: Path, mutate) -> Path:
     study = RobotStudy(project.main.robot, project.main.radius, project.main.poses[:1])
     result = allocate(study, levels=2).to_dict()
     path = tmp_path / "p.robotol.json"
-    stored = StoredResult("allocation", study.robot.name, inputs_hash("allocation", project, study.robot.name),
-                          json.loads(json.dumps(result, default=float)))
+    digest = inputs_hash("allocation", project, study.robot.name)
+    plain = json.loads(json.dumps(result, default=float))
+    stored = StoredResult("allocation", study.robot.name, digest, plain)
     save_project_with_results(project, [stored], path)
     doc = json.loads(path.read_text())
     mutate(doc["results"]["items"][0]["result"])
@@ -327,7 +333,8 @@ def test_a_missing_shared_text_names_the_sheet_the_part_and_the_cell(book, tmp_p
     with pytest.raises(WorkbookError) as refused:
         read_workbook(bad)
     message = str(refused.value)
-    assert f"sheet 'Robot' ({part})" in message and "shared text" in message
+    assert f"sheet 'Robot' ({part})" in message
+    assert "shared text" in message
     assert not any(word in message for word in RAW_WORDS), message
 
 
@@ -336,7 +343,8 @@ def test_a_non_numeric_style_attribute_names_the_part(book, tmp_path):
     with pytest.raises(WorkbookError) as refused:
         read_workbook(bad)
     message = str(refused.value)
-    assert "(part xl/styles.xml)" in message and "whole number" in message
+    assert "(part xl/styles.xml)" in message
+    assert "whole number" in message
     assert not any(word in message for word in RAW_WORDS), message
 
 
@@ -345,4 +353,5 @@ def test_a_missing_relationship_is_said_in_words(book, tmp_path):
     with pytest.raises(WorkbookError) as refused:
         read_workbook(bad)
     message = str(refused.value)
-    assert "(part xl/workbook.xml)" in message and "relationship 'rId99'" in message
+    assert "(part xl/workbook.xml)" in message
+    assert "relationship 'rId99'" in message
