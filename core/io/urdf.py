@@ -361,17 +361,21 @@ def _joint_of(element: Element, file: Path) -> dict[str, Any]:
     joint_type = element.get("type") or ""
     return {
         "name": name, "type": joint_type, "parent": parent.get("link"), "child": child.get("link"),
-        "xyz": _numbers(origin, "xyz", (0.0, 0.0, 0.0), where),
-        "rpy": _numbers(origin, "rpy", (0.0, 0.0, 0.0), where),
-        "axis": _numbers(axis, "xyz", (1.0, 0.0, 0.0), where),
+        "xyz": _numbers(origin, "xyz", (0.0, 0.0, 0.0), where, _MAX_METRES, "m"),
+        "rpy": _numbers(origin, "rpy", (0.0, 0.0, 0.0), where, limits.MAX_ANGLE_RAD, "rad"),
+        "axis": _numbers(axis, "xyz", (1.0, 0.0, 0.0), where, _MAX_METRES, ""),
         "limit": None if limit is None else (
             _number(limit, "lower", where), _number(limit, "upper", where)),
         "mimic": element.find("mimic") is not None,
     }
 
 
+#: The largest length a URDF may give, metres (:data:`~robotol.core.limits.MAX_LENGTH_MM`).
+_MAX_METRES = limits.MAX_LENGTH_MM / MM_PER_M
+
+
 def _numbers(element: Element | None, attr: str, default: tuple[float, ...],
-             where: str) -> tuple[float, float, float]:
+             where: str, bound: float, unit: str) -> tuple[float, float, float]:
     text = None if element is None else element.get(attr)
     if text is None:
         return (default[0], default[1], default[2])
@@ -382,6 +386,9 @@ def _numbers(element: Element | None, attr: str, default: tuple[float, ...],
         values = []
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise URDFError(f"{where}: {attr}={text[:60]!r} must be 3 finite numbers")
+    if any(abs(v) > bound for v in values):
+        raise URDFError(f"{where}: {attr}={text[:60]!r} is beyond ±{bound:g} {unit}".rstrip()
+                        + ", which no robot has")
     return (values[0], values[1], values[2])
 
 
