@@ -78,7 +78,8 @@ def test_mutated_urdf_imports_or_raises_the_domain_error(tmp_path, data):
     try:
         imported = import_urdf(path, tip="tool")
     except URDFError as exc:
-        assert str(exc).startswith(f"{path}: ") or str(exc).startswith("default ")
+        refusal = str(exc)
+        assert refusal.startswith(f"{path}: ")
         return
     project = urdf_project(imported, path.name)
     saved = tmp_path / "fuzz.robotol.json"
@@ -153,7 +154,8 @@ def test_mutated_stored_results_load_or_raise_the_domain_error(tmp_path, stored_
     try:
         project, results = load_project_and_results(path)
     except ProjectFileError as exc:
-        assert str(exc).startswith(f"{path}: ")
+        refusal = str(exc)
+        assert refusal.startswith(f"{path}: ")
         return
     for result in results:
         if result.kind in ("allocation", "auto-fix"):
