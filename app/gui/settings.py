@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 import os
+import stat
+from pathlib import Path
 
 from PySide6.QtCore import QByteArray, QSettings
 
@@ -21,10 +23,38 @@ DEFAULT_WORKSPACE_SAMPLES = DEFAULT_SAMPLES
 DEFAULT_AUTOSAVE_INTERVAL = DEFAULT_INTERVAL
 
 
+#: A settings file larger than this is not RoboTol's (its own are a few kB): it is set aside.
+MAX_SETTINGS_BYTES = 2**20
+
+
+def set_aside_foreign_settings_file() -> Path | None:
+    """Rename a settings file Qt must not read (huge, a FIFO, a folder) to ``*.unreadable``.
+
+    QSettings reads its whole INI file when it is made, so this looks first (its path comes
+    from a probe of another name, which honours ``QSettings.setPath``). Returns the new name.
+    """
+    probe = QSettings(QSettings.Format.IniFormat, QSettings.Scope.UserScope, ORGANIZATION,
+                      f"{APPLICATION}-path-probe")
+    path = Path(probe.fileName()).with_name(f"{APPLICATION}.ini")
+    try:
+        info = path.stat()
+    except OSError:  # none yet (or a looping link, which Qt reads as empty)
+        return None
+    if stat.S_ISREG(info.st_mode) and info.st_size <= MAX_SETTINGS_BYTES:
+        return None
+    aside = path.with_name(path.name + ".unreadable")
+    try:
+        os.replace(path, aside)
+    except OSError:
+        return None
+    return aside
+
+
 class AppSettings:
     """Typed access to the application's QSettings (an INI file in the user's config folder)."""
 
     def __init__(self) -> None:
+        set_aside_foreign_settings_file()
         self._qsettings = QSettings(QSettings.Format.IniFormat, QSettings.Scope.UserScope,
                                     ORGANIZATION, APPLICATION)
 

@@ -152,3 +152,26 @@ def test_fuzzed_recovery_folders_never_stop_the_scan(tmp_path_factory, states):
     assert len(scan.set_aside) == len(states) - len(good)
     remaining = {p for p in folder.iterdir() if p.name != UNREADABLE}
     assert remaining <= good | {Path(str(p) + LOCK_SUFFIX) for p in good}
+
+
+@pytest.mark.parametrize("kind", ["huge", "fifo", "folder"])
+def test_a_settings_file_qt_must_not_read_is_set_aside(kind):
+    """QSettings reads its whole INI file at once (and would block on a FIFO): looked at first."""
+    from PySide6.QtCore import QSettings
+
+    from robotol.app.gui.settings import APPLICATION, MAX_SETTINGS_BYTES, ORGANIZATION, AppSettings
+
+    path = Path(QSettings(QSettings.Format.IniFormat, QSettings.Scope.UserScope, ORGANIZATION,
+                          APPLICATION).fileName())
+    path.unlink(missing_ok=True)
+    if kind == "huge":
+        with open(path, "wb") as handle:
+            handle.write(b"[view]\nangle_unit=rad\n")
+            handle.truncate(MAX_SETTINGS_BYTES + 1)
+    elif kind == "fifo":
+        os.mkfifo(path)
+    else:
+        path.mkdir()
+    settings = AppSettings()
+    assert settings.angle_unit == "deg"  # started afresh
+    assert Path(str(path) + ".unreadable").exists()
