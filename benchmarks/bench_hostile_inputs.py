@@ -101,7 +101,7 @@ def _shared_strings_workbook(healthy: Path, out: Path, inflated: int = 250 * 10*
             head = '<?xml version="1.0" encoding="UTF-8"?><sst xmlns="http://schemas.openxmlformats.org/spreadsheetml/2006/main">'
             part.write(head.encode("ascii"))
             written, k = len(head), 0
-            while written < inflated:
+            while written < inflated - 200_000:  # blocks of about 100 kB: stay under ``inflated``
                 block = "".join(f"<si><t>tolerance of joint {(j * 7919 + k) % 9} link "
                                 f"{(j + k) % 97} side {(j * 13 + k) % 5}</t></si>"
                                 for j in range(2000))
@@ -121,7 +121,7 @@ def _many_parts_workbook(healthy: Path, out: Path, parts: int = 1000) -> None:
             dst.writestr(f"xl/media/part{k}.xml", filler)
 
 
-def _huge_project(out: Path, megabytes: int = 55, recovery: bool = False) -> None:
+def _huge_project(out: Path, megabytes: float = 55, recovery: bool = False) -> None:
     """A valid JSON project of about ``megabytes`` MB: robot A with a great many survey poses."""
     doc = project_to_dict(load_sample("robot-a"))
     if recovery:
@@ -130,7 +130,7 @@ def _huge_project(out: Path, megabytes: int = 55, recovery: bool = False) -> Non
     text = json.dumps(doc)
     head, tail = text.split('"poses": [', 1)
     tail = tail.split("]]", 1)[1]
-    count = megabytes * 10**6 // (len(pose) + 2)
+    count = int(megabytes * 10**6) // (len(pose) + 2)
     with open(out, "w", encoding="ascii") as handle:
         handle.write(head + '"poses": [')
         handle.write(", ".join([pose] * 1000))
@@ -197,6 +197,28 @@ def main() -> None:
         recovery = folder / "recovery-huge"
         recovery.mkdir()
         _huge_project(recovery / "autosave-1-999999999-1.robotol.json", recovery=True)
+        # The largest inputs the limits let through: what a refusal after parsing costs.
+        from robotol.core import limits
+        from robotol.core.io.excel import importer
+        from robotol.core.io.urdf import MAX_URDF_ELEMENTS
+
+        near = folder / "near.robotol.json"  # just under the value count (and the size)
+        _huge_project(near, megabytes=limits.MAX_JSON_VALUES * 0.95 * 14.5 / 1e6)
+        near_recovery = folder / "recovery-near"
+        near_recovery.mkdir()
+        _huge_project(near_recovery / "autosave-2-999999999-1.robotol.json",
+                      megabytes=limits.MAX_JSON_VALUES * 0.95 * 14.5 / 1e6, recovery=True)
+        near_urdf = folder / "near.urdf"
+        _long_urdf(near_urdf, links=MAX_URDF_ELEMENTS // 4)
+        near_strings = folder / "near-strings.xlsx"
+        _shared_strings_workbook(healthy, near_strings, inflated=importer.MAX_SHARED_STRINGS_BYTES)
+        cases += [
+            (f"at the limit: project {near.stat().st_size / 1e6:.0f} MB", _cli("check", str(near))),
+            ("at the limit: recovery copy", ("recovery", str(near_recovery))),
+            (f"at the limit: URDF of {MAX_URDF_ELEMENTS // 4 * 3:,} elements",
+             _cli("import", str(near_urdf), "-o", out_json)),
+            ("at the limit: shared strings 16 MiB", ("workbook", str(near_strings))),
+        ]
         cases += [
             (f"shared strings 250 MB ({strings.stat().st_size / 1e6:.1f} MB)", ("workbook", str(strings))),
             (f"1,000 parts of 1 MiB ({parts.stat().st_size / 1e6:.1f} MB)", ("workbook", str(parts))),

@@ -11,8 +11,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import stat
-from collections.abc import Iterable
 from typing import Any
 
 from robotol.core import limits
@@ -80,6 +80,10 @@ def check_structure(text: str | bytes, source: str = "document") -> None:
 def parse_json(text: str, source: str = "document") -> Any:
     """Parse ``text`` as JSON within the bounds; errors name ``source``."""
     check_structure(text, source)
+    depth = _max_depth(text)
+    if depth > limits.MAX_NESTING:
+        raise BoundedJSONError(f"{source}: nested {depth} levels deep, at most "
+                               f"{limits.MAX_NESTING} are allowed")
     try:
         doc = json.loads(text, parse_int=lambda s: _integer(s, source),
                          parse_float=lambda s: _finite(s, source),
@@ -89,30 +93,29 @@ def parse_json(text: str, source: str = "document") -> Any:
     except RecursionError:  # the C parser guards its own recursion
         raise BoundedJSONError(f"{source}: nested too deeply (at most {limits.MAX_NESTING} "
                                f"levels are allowed)") from None
-    depth = _max_depth(doc)
-    if depth > limits.MAX_NESTING:
-        raise BoundedJSONError(f"{source}: nested {depth} levels deep, at most "
-                               f"{limits.MAX_NESTING} are allowed")
     return doc
 
 
-def _max_depth(doc: Any) -> int:
-    """Deepest nesting of objects and arrays in a parsed document (iterative, no recursion)."""
-    deepest = 0
-    stack = [(doc, 1)]
-    while stack:
-        node, depth = stack.pop()
-        children: Iterable[Any]
-        if isinstance(node, dict):
-            children = node.values()
-        elif isinstance(node, list):
-            children = node
+#: A JSON string (its escapes included): removed before the brackets are counted.
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+_BRACKETS = re.compile(r"[\[\]{}]")
+
+
+def _max_depth(text: str) -> int:
+    """Deepest nesting of objects and arrays in a JSON text, from its brackets outside strings.
+
+    Run before parsing (no recursion, no parsed tree): the brackets are at most
+    :data:`~robotol.core.limits.MAX_JSON_CONTAINERS` pairs once :func:`check_structure` passed.
+    A text that is not JSON may count wrongly; the parser refuses it anyway.
+    """
+    brackets = _BRACKETS.findall(_STRING.sub("", text))
+    depth = deepest = 0
+    for bracket in brackets:
+        if bracket in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
         else:
-            continue
-        deepest = max(deepest, depth)
-        if depth > limits.MAX_NESTING:
-            return depth
-        stack.extend((child, depth + 1) for child in children)
+            depth -= 1
     return deepest
 
 

@@ -152,6 +152,10 @@ def import_urdf(
         path_joints.append(by_child[link])
         link = by_child[link]["parent"]
     path_joints.reverse()
+    movable = sum(1 for joint in path_joints if joint["type"] != "fixed")
+    if movable > limits.MAX_JOINTS:  # refused before a joint is built
+        raise URDFError(f"{file}: {movable:,} joints between {base!r} and {tip!r}, at most "
+                        f"{limits.MAX_JOINTS} are supported")
 
     chain: list[ChainJoint] = []
     names: list[str] = []
