@@ -20,7 +20,7 @@ from typing import Any
 from robotol.core import limits
 from robotol.core.errors import RoboTolError
 from robotol.core.io import atomic_file
-from robotol.core.io.bounded_json import BoundedJSONError, read_json
+from robotol.core.io.bounded_json import BoundedJSONError, check_structure, read_json
 from robotol.core.model import (
     AllocationSettings,
     CheckSettings,
@@ -70,8 +70,11 @@ def project_from_dict(doc: Any, source: str = "project") -> Project:
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ProjectFileError(f"{source}: not a RoboTol project (missing \"format\": \"{FORMAT}\")")
     version = doc.get("version")
-    if not isinstance(version, int):
-        raise ProjectFileError(f"{source}: \"version\" must be an integer")
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise ProjectFileError(f"{source}: \"version\" must be an integer, got {json.dumps(version)[:40]}")
+    if version < limits.MIN_FILE_VERSION:
+        raise ProjectFileError(f"{source}: \"version\" {version} is not a project file version "
+                               f"(versions count from {limits.MIN_FILE_VERSION})")
     if version > VERSION:
         raise ProjectFileError(
             f"{source}: written by a newer RoboTol (file version {version}, this one reads "
@@ -154,8 +157,23 @@ def load_sample(name: str) -> Project:
 
 def write_json_atomic(doc: Any, path: str | os.PathLike[str], *,
                       inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
-    """Serialise ``doc`` and replace ``path`` with it in one step (:mod:`.atomic_file`)."""
-    atomic_file.write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", path, inputs=inputs)
+    """Serialise ``doc`` and replace ``path`` with it in one step (:mod:`.atomic_file`).
+
+    A document the reader would refuse (beyond :data:`~robotol.core.limits.MAX_PROJECT_BYTES`
+    or the value counts of :func:`~robotol.core.io.bounded_json.check_structure`) is refused
+    here too (:class:`~robotol.core.io.atomic_file.FileWriteError`): a saved file always opens.
+    """
+    text = json.dumps(doc, indent=1, allow_nan=False) + "\n"
+    size = len(text.encode("utf-8"))
+    try:
+        if size > limits.MAX_PROJECT_BYTES:
+            raise BoundedJSONError(f"{size:,} bytes, more than the {limits.MAX_PROJECT_BYTES:,} a "
+                                   "project file may have")
+        check_structure(text, "the project")
+    except BoundedJSONError as exc:
+        raise atomic_file.FileWriteError(f"cannot write {os.fspath(path)}: {exc}; it could not be "
+                                         "opened again (remove survey poses or stored results)") from None
+    atomic_file.write_text(text, path, inputs=inputs)
 
 
 # ---- Private API

@@ -14,12 +14,14 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
+from robotol.core.io.excel.openpyxl_internals import failure_words, part_size, worksheet_part
 from robotol.core.io.excel.schema import (
     EXACT,
+    PARAMETER_KIND,
     HeaderUnit,
     UnitKind,
     WorkbookError,
@@ -27,7 +29,8 @@ from robotol.core.io.excel.schema import (
     parse_unit,
     split_header,
 )
-from robotol.core.progress import ProgressCallback, report
+from robotol.core.model import Tolerance
+from robotol.core.progress import Cancelled, ProgressCallback, report
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
 Choice = TypeVar("Choice", bound=str)
@@ -39,6 +42,9 @@ MAX_LISTED_ERRORS = 12
 #: Rows read from one sheet: every sheet RoboTol imports is far shorter (the survey poses
 #: of all robots at most), and the Combinations sheets are never read.
 MAX_SHEET_ROWS = 200_000
+#: Unpacked bytes of one worksheet RoboTol reads (the Poses sheet of 64 joints × 10,000 poses
+#: is about 30 MB); larger sheets (a Combinations sheet) may be in the file but are not read.
+MAX_READ_SHEET_BYTES = 64 * 2**20
 #: Seconds a whole import may take before it is refused (a hostile file can be slow to parse).
 IMPORT_TIME_LIMIT = 120.0
 #: Rows between two looks at the clock and the progress callback.
@@ -152,10 +158,28 @@ class WorkbookReader:
         program that saved the file computed for it (its cached value); one without a
         cached value keeps its formula, which :meth:`checked` refuses.
         """
-        from openpyxl.utils import get_column_letter
-
         title = self.sheets[normalise_label(name)]
         ws = self.wb[title]
+        part = worksheet_part(ws)
+        size = part_size(self.wb, part) if part is not None else None
+        if size is not None and size > MAX_READ_SHEET_BYTES:
+            raise WorkbookError(f"{self.source}: sheet {title!r} ({part}) unpacks to "
+                                f"{size / 1e6:,.0f} MB, more than the "
+                                f"{MAX_READ_SHEET_BYTES / 1e6:,.0f} MB RoboTol reads from one sheet")
+        last = "its first cell"
+        try:
+            for r, cells in self._rows(ws, title):
+                last = f"cell {cells[-1].coordinate}" if cells else f"row {r}"
+                yield r, cells
+        except (ReadAborted, WorkbookError, Cancelled):
+            raise
+        except Exception as exc:  # noqa: BLE001 - openpyxl parses lazily: a damaged part fails here
+            where = f"sheet {title!r}" + (f" ({part})" if part else "")
+            raise WorkbookError(f"{self.source}: {where}, after {last}: {failure_words(exc)}") from None
+
+    def _rows(self, ws: Any, title: str) -> Iterator[tuple[int, list[ReadCell]]]:
+        from openpyxl.utils import get_column_letter
+
         if hasattr(ws, "reset_dimensions"):
             ws.reset_dimensions()  # another program's dimension record may be wrong
         cached_rows: Iterator[Any] = iter(())
@@ -386,6 +410,42 @@ class WorkbookReader:
                     and not isinstance(shown, bool) and not isinstance(exact, bool)
                     and math.isfinite(exact)):
                 self.exact[(sheet.lower(), coordinate.upper())] = (float(shown), float(exact))
+
+
+def read_tolerance_columns(reader: WorkbookReader, table: SheetTable, row: list[ReadCell],
+                           names: Sequence[str], robot: str, number: int,
+                           value: Callable[..., float | None]) -> dict[str, Tolerance]:
+    """The ``NAME lower`` / ``NAME upper`` deviation columns of one joint row (mm, rad).
+
+    The one reader of tolerance columns (the Robot and the Chain robot sheets): ``value(label,
+    kind, default=None)`` reads a cell in the sheet's unit; each problem is collected naming the
+    cells (``Robot!N5:O5``) and the robot's joint; a parameter without either cell has none.
+    """
+    tolerances: dict[str, Tolerance] = {}
+    for pname in names:
+        kind = PARAMETER_KIND[pname]
+        lower = value(f"{pname} lower", kind, default=None)
+        upper = value(f"{pname} upper", kind, default=None)
+        if lower is None and upper is None:
+            continue
+        cells = [table.cell(row, f"{pname} {s}") for s in ("lower", "upper")]
+        present = [c for c in cells if c is not None]
+        span = present[0].where + "".join(f":{c.coordinate}" for c in present[1:])
+        if lower is None or upper is None:
+            if any(c is None or c.empty for c in cells):  # not a bad cell: that one is reported
+                reader.error(span, f"robot {robot!r} joint {number}: {pname} tolerance needs both "
+                                   "the lower and the upper deviation")
+            continue
+        if lower > upper and len(present) == 2:  # in the sheet's units, not mm/rad
+            reader.error(span, f"robot {robot!r} joint {number}: {pname} tolerance lower deviation "
+                               f"{shown(present[0].value)} exceeds upper deviation "
+                               f"{shown(present[1].value)}")
+            continue
+        try:
+            tolerances[pname] = Tolerance(lower, upper)
+        except ValueError as exc:
+            reader.error(span, f"robot {robot!r} joint {number}: {pname} {exc}")
+    return tolerances
 
 
 def shown(value: Any) -> str:
