@@ -13,10 +13,23 @@ from robotol.core import units
 from robotol.core.allocation.iso286 import GRADES, grade_label, round_down_to_grade
 from robotol.core.model import SerialRobot, Tolerance, is_angular, parse_parameter_id
 
-__all__ = ["ARCSEC_PER_RAD", "fmt", "fmt_cost", "fmt_dev", "fmt_pair", "fmt_shown_dev", "iso286_grade_text",
-           "tolerance_meaning"]
+__all__ = ["ARCSEC_PER_RAD", "encoder_counts_needed", "fmt", "fmt_cost", "fmt_dev", "fmt_pair",
+           "fmt_shown_dev", "iso286_grade_text", "tolerance_meaning"]
 
 ARCSEC_PER_RAD = 180.0 * 3600.0 / math.pi
+#: Relative slack for the last bit of ``2π/N`` computed in floating point (not a tolerance on the tolerance).
+_FLOAT_SLACK = 1e-12
+
+
+def encoder_counts_needed(half_width: float) -> int:
+    """The fewest counts per revolution N whose resolution 2π/N does not exceed ``half_width`` (rad).
+
+    ⌈2π/h⌉; the relative slack of 1e-12 only absorbs the rounding of ``2π/N`` itself, so a
+    tolerance of exactly 2π/16000 needs 16,000 counts (never 15,984 or 16,001).
+    """
+    if not half_width > 0:
+        raise ValueError(f"an encoder resolution needs a positive half-width, got {half_width!r}")
+    return math.ceil(2.0 * math.pi / half_width * (1.0 - _FLOAT_SLACK))
 
 
 def fmt(value: float | None, digits: int = 4, *, fixed: bool = False) -> str:
@@ -68,13 +81,14 @@ def tolerance_meaning(robot: SerialRobot, pid: str, tol: Tolerance) -> str:
     """The manufacturing meaning of a tolerance: ISO 286 grade, encoder counts or arc-seconds."""
     name, _ = parse_parameter_id(pid)
     half = max(abs(tol.lower), abs(tol.upper))
+    if is_angular(robot, pid) and name == "q" and tol.lower <= 0 <= tol.upper:
+        half = min(-tol.lower, tol.upper)  # the encoder must resolve the tighter side
     if is_angular(robot, pid):
         if name == "q":
             if half <= 0:
                 return "—"
-            counts = math.ceil(2.0 * math.pi / half * (1.0 - 1e-12))  # resolution 2π/N <= half
-            return f"encoder ≥ {counts:,} counts/rev"
-        return f"±{half * ARCSEC_PER_RAD:.1f}″"
+            return f"encoder ≥ {encoder_counts_needed(half):,} counts/rev"
+        return f"±{half * ARCSEC_PER_RAD:.1f}″ (arc-seconds, conversion)"
     nominal = abs(robot.nominal(pid)) if name != "q" else 0.0
     if nominal <= 0:
         return "— (zero nominal)"

@@ -82,7 +82,8 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     if certificate is not None:
         blocks += workspace_blocks(certificate, project.display.angle_unit)
     if not check.nothing_to_verify:
-        blocks += drawing_blocks(final_study, project, levels)
+        blocks += drawing_blocks(final_study, project, levels, scope=scope, budget=options.budget,
+                                 time_limit=options.time_limit, verified=verification)
         if options.plots:
             blocks += serial_plots(final_study, check, levels, options.scatter_points, prior)
     report(progress, 1, 1)

@@ -62,7 +62,7 @@ def transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
     before = target.robot.tolerances() or None
     blocks += tolerance_blocks(result.robot, project, before)
     blocks += verification_blocks(result.check, project.display.angle_unit)
-    blocks += drawing_blocks(result.study, project, levels)
+    blocks += drawing_blocks(result.study, project, levels, scope="survey")  # the transfer's check
     if options.plots:
         blocks += serial_plots(result.study, result.check, levels, options.scatter_points, before)
     report(progress, 1, 1)

@@ -347,5 +347,5 @@ def test_report_has_values_for_the_drawing() -> None:
     text = render_html(build_report(load_sample("robot-a"), TABLES))
     part = text.split("Values for the drawing")[1]
     assert "encoder 2π/16000" in part
-    assert "encoder 2π/20000" in part                 # ±0.000314 is 2π/20000 within 0.1 %
-    assert "The same exact check of exactly these values: PASS at the 10 survey poses" in part
+    assert "encoder 2π/20000" not in part             # ±0.000314 < 2π/20000: never widened (issue 26)
+    assert "The same verification of exactly these values: PASS at the 10 survey poses" in part
