@@ -28,6 +28,7 @@ needs.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -235,6 +236,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {out}{verdict}")
             if kept:
                 print(f"kept your {kept}")
+            if written.dropped:
+                print(f"--force dropped {len(written.dropped)} thing(s) of yours:", file=sys.stderr)
+                for item in written.dropped:
+                    print(f"  dropped {item}", file=sys.stderr)
             for name, certificate in certificates.items():
                 line = workspace_verdict_line(certificate, project.display.angle_unit)
                 print(f"workspace {name}: {line}")

@@ -34,11 +34,14 @@ class ExportedWorkbook:
         The check of every robot with survey poses, in project order (empty without results).
     checked_here : int
         How many of them this call ran (the others were given).
+    dropped : tuple of str
+        What of the user's the export dropped (``force=True`` only), in words.
     """
 
     path: str
     checks: tuple[CheckResult, ...]
     checked_here: int
+    dropped: tuple[str, ...] = ()
 
     def summary(self) -> str:
         """``robot-a PASS (0.869220 mm), …`` for a status line."""
@@ -83,9 +86,9 @@ def check_and_export(
                              progress=wrap_progress(progress, 0.0, share))
     if not results:
         export_options["combinations"] = False
-    export_workbook(project, path, check=list(checks) or None, combination_levels=levels,
-                    progress=wrap_progress(progress, share, 1.0), **export_options)
-    return ExportedWorkbook(os.fspath(path), checks, missing)
+    dropped = export_workbook(project, path, check=list(checks) or None, combination_levels=levels,
+                              progress=wrap_progress(progress, share, 1.0), **export_options)
+    return ExportedWorkbook(os.fspath(path), checks, missing, tuple(dropped or ()))
 
 
 def complete_checks(

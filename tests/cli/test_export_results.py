@@ -137,7 +137,7 @@ def test_re_export_keeps_the_users_sheet_and_refuses_losses(tmp_path: Path,
     assert "kept your sheet 'My calc'; column 'comment' of Robot" in out
     assert main(["export", "sample:robot-b", str(book), "--no-results"]) == 2
     err = capsys.readouterr().err
-    assert "would lose 1 cell(s)" in err
+    assert "would lose 1 thing(s)" in err
     assert "Robot!W2 ('joint 1 note')" in err
     assert "--force" in err
     assert main(["export", "sample:robot-b", str(book), "--no-results", "--force"]) == 0

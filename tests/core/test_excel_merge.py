@@ -76,7 +76,7 @@ def test_cells_without_a_row_are_refused_unless_forced(tmp_path: Path, robot_a: 
     _add_user_content(book)
     before = book.read_bytes()
     other = load_sample("robot-b")  # other robot names: the user's rows have no place
-    with pytest.raises(WorkbookMergeError, match=r"would lose 3 cell\(s\).*Robot!W3 \('check a2"):
+    with pytest.raises(WorkbookMergeError, match=r"would lose 3 thing\(s\).*Robot!W3 \('check a2"):
         export_workbook(other, book, combinations=False)
     assert book.read_bytes() == before  # nothing was written
     export_workbook(other, book, combinations=False, force=True)

@@ -101,8 +101,10 @@ def export_workbook(
     force: bool = False,
     readme_notes: Sequence[tuple[str, str]] = (),
     angle_unit: str | None = None,
-) -> None:
+) -> tuple[str, ...]:
     """Write a project, and the results given, to an ``.xlsx`` workbook.
+
+    Returns what of the user's the export dropped (only with ``force``; empty otherwise), in words.
 
     Parameters
     ----------
@@ -183,6 +185,7 @@ def export_workbook(
         except WorkbookMergeError:
             if not force:
                 raise
+            content.lost.append(f"the whole file {target} (not a workbook RoboTol can read)")
     with atomic_file.replacing(target, inputs=inputs) as tmp, temporary_files_beside(tmp):
         book = WorkbookWriter()
         book.project_name = project.name
@@ -193,13 +196,15 @@ def export_workbook(
             _write_all(book, project, checks, plan, allocation, autofix, transfer, delta_design,
                        workspace_doc, map_doc, sheet_row_limit, solver, progress, content.sheets,
                        readme_notes)
-            refuse_lost(content, target, force)
+            dropped = refuse_lost(content, target, force)
+            book.write_user_names(content.names)
             book.record_headers()
             book.save(tmp)
             report(progress, 1000, 1000)
         except BaseException:
             book.discard()
             raise
+    return dropped
 
 
 def stamp_properties(book: WorkbookWriter, project: Project, now: datetime | None = None) -> None:

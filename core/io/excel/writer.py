@@ -22,10 +22,13 @@ import numpy as np
 
 from robotol.core.io.excel.merge import (
     COLUMNS_PROPERTY,
+    EXTENT_PROPERTY,
     ExtraColumns,
     KeptCell,
+    KeptName,
     UserSheet,
     record_columns,
+    record_extents,
     row_key,
 )
 from robotol.core.io.excel.openpyxl_internals import (
@@ -109,6 +112,11 @@ class WorkbookWriter:
         self.user_columns: dict[str, ExtraColumns] = {}
         #: RoboTol's header row and headers of every table sheet written (``RoboTol columns``).
         self.headers_written: dict[str, tuple[int, list[str]]] = {}
+        #: Width of RoboTol's own cells in every row appended, by sheet title (``RoboTol cells``).
+        self.row_widths: dict[str, list[int]] = {}
+        #: Spliced rows of each sheet: (first row, last row, last column), for ``RoboTol cells``.
+        self.spliced_extent: dict[str, tuple[int, int, int]] = {}
+        self._kept_ids: set[int] = set()
         #: Unit of the angles on the free-layout sheets (``"deg"`` or ``"rad"``; set by the export).
         self.angle_unit = "deg"
         #: ``RoboTol 0.1.0`` and the export time (ISO 8601, UTC), for the Read me sheet.
@@ -121,7 +129,26 @@ class WorkbookWriter:
         self.titles.append(title)
         ws = self.wb.create_sheet(title)
         self.page_setup(ws)
+        self._record_widths(ws)
         return ws
+
+    def _record_widths(self, ws: WriteOnlyWorksheet) -> None:
+        """Make ``ws.append`` note the width of RoboTol's own cells of each row (not the user's kept ones)."""
+        widths = self.row_widths.setdefault(ws.title, [])
+        append = ws.append
+        kept = self._kept_ids
+
+        def recording_append(row: Any) -> None:
+            cells = list(row)
+            width = 0
+            for k, cell in enumerate(cells, start=1):
+                if cell is not None and id(cell) not in kept:
+                    width = k
+            widths.append(width)
+            kept.difference_update(id(c) for c in cells)
+            append(cells)
+
+        ws.append = recording_append  # type: ignore[method-assign]
 
     def page_setup(self, ws: WriteOnlyWorksheet, *, landscape: bool = True) -> None:
         """A4, fit to one page wide, narrow margins, header (project, sheet) and footer (page)."""
@@ -302,12 +329,21 @@ class WorkbookWriter:
         value = kept.value
         fmt = None if kept.number_format == "General" else kept.number_format
         if isinstance(value, float) and not isinstance(value, bool):
-            return self.number(ws, value, fmt)
+            return self._mark_kept(ws, self.number(ws, value, fmt), kept)
         if kept.data_type != "f" and isinstance(value, str):
-            return self.text(ws, value)
+            return self._mark_kept(ws, self.text(ws, value), kept)
         cell = WriteOnlyCell(ws, value)
         if fmt is not None:
             cell.number_format = fmt
+        return self._mark_kept(ws, cell, kept)
+
+    def _mark_kept(self, ws: WriteOnlyWorksheet, cell: Any, kept: KeptCell) -> Any:
+        """Note ``cell`` as the user's (not RoboTol's) and give it the user's comment back."""
+        if kept.comment is not None:
+            from openpyxl.comments import Comment
+
+            cell.comment = Comment(kept.comment[0], kept.comment[1] or "")
+        self._kept_ids.add(id(cell))
         return cell
 
     def record_headers(self) -> None:
@@ -316,6 +352,9 @@ class WorkbookWriter:
 
         prop = StringProperty(name=COLUMNS_PROPERTY, value=record_columns(self.headers_written))
         self.wb.custom_doc_props.append(prop)  # type: ignore[attr-defined]
+        extent = StringProperty(name=EXTENT_PROPERTY,
+                                value=record_extents(self.row_widths, self.spliced_extent))
+        self.wb.custom_doc_props.append(extent)  # type: ignore[attr-defined]
 
     def write_user_sheets(self, sheets: Sequence[UserSheet]) -> list[str]:
         """The user's own sheets of the workbook written over, after RoboTol's; returns their titles."""
@@ -326,9 +365,22 @@ class WorkbookWriter:
             ws = self.wb.create_sheet(title)
             ws.sheet_state = sheet.state
             for row in sheet.rows:
-                ws.append([None if c is None else self.kept_cell(ws, c) for c in row])
+                cells = [None if c is None else self.kept_cell(ws, c) for c in row]
+                ws.append(cells)
+                self._kept_ids.difference_update(id(c) for c in cells)
             titles.append(title)
         return titles
+
+    def write_user_names(self, names: Sequence[KeptName]) -> None:
+        """The user's defined names of the workbook written over (global, or local to a user sheet)."""
+        from openpyxl.workbook.defined_name import DefinedName
+
+        for kept in names:
+            name = DefinedName(kept.name, attr_text=kept.text, hidden=kept.hidden or None)
+            if kept.sheet is None:
+                self.wb.defined_names[kept.name] = name
+            elif kept.sheet in self.wb.sheetnames:
+                self.wb[kept.sheet].defined_names[kept.name] = name
 
     def add_spliced_rows(self, title: str, rows: Callable[[], Iterator[str]], last_row: int,
                          last_column: str) -> None:
@@ -337,7 +389,11 @@ class WorkbookWriter:
         They follow the rows appended to it; ``last_row`` and ``last_column``
         bound its cells.
         """
+        from openpyxl.utils import column_index_from_string
+
         self.spliced[title] = (rows, last_row, last_column)
+        first = len(self.row_widths.get(title, ())) + 1
+        self.spliced_extent[title] = (first, last_row, column_index_from_string(last_column))
 
     def add_cached_values(self, title: str, values: dict[str, float]) -> None:
         """Give the formula cells of sheet ``title`` these values (by coordinate) in the saved file."""
