@@ -2,9 +2,11 @@
 
 ``--solver`` also reads the Solver sheet's variable cells (the half-widths Excel
 Solver found) into the robot's tolerances (an asymmetric tolerance keeps its shape)
-and prints what changed; ``--round`` first rounds them toward tighter onto the
-project's encoder counts, ISO grades or link grid. Nothing is written if the workbook
-has an error; the message names the sheet and cell.
+and prints what changed; ``--round`` first rounds those that differ from the project's
+toward tighter onto the project's encoder counts, ISO grades or link grid, naming each.
+A tolerance sheet edited since export that disagrees with the Solver sheet is a conflict:
+the import names each (both cells) and refuses unless ``--prefer solver|sheet`` says which
+wins. Nothing is written if the workbook has an error; the message names the sheet and cell.
 """
 
 from __future__ import annotations
@@ -26,6 +28,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--round", action="store_true",
                         help="with --solver: round Solver's half-widths toward tighter onto the project's "
                              "encoder counts (joints), ISO grades or link grid (lengths)")
+    parser.add_argument("--prefer", choices=("solver", "sheet"), default=None,
+                        help="with --solver: which side wins where the tolerance sheet was edited since "
+                             "export and disagrees with the Solver sheet (without it such a conflict "
+                             "refuses the import)")
     parser.add_argument("--json", action="store_true", help="print the project as one JSON document")
     import_urdf.add_arguments(parser)
     parser.set_defaults(run=run)
@@ -44,10 +50,12 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(f"{Path(args.output).parent}: no such folder")
     if args.round and not args.solver:
         raise CommandError("--round rounds the Solver sheet's values; add --solver")
+    if args.prefer and not args.solver:
+        raise CommandError("--prefer settles conflicts with the Solver sheet; add --solver")
     changes: tuple[str, ...] = ()
     try:
         if args.solver:
-            solved = read_solver_workbook(args.workbook, round_values=args.round)
+            solved = read_solver_workbook(args.workbook, round_values=args.round, prefer=args.prefer)
             project, changes = solved.project, solved.changes
         else:
             project = read_workbook(args.workbook)

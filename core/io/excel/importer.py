@@ -52,7 +52,7 @@ from robotol.core.io.excel.schema import (
     SOLVER,
     WorkbookError,
 )
-from robotol.core.io.excel.solver_sheet import read_solver_sheet, solver_tolerances
+from robotol.core.io.excel.solver_sheet import PREFER, read_solver_sheet, solver_conflicts, solver_tolerances
 from robotol.core.model import (
     AllocationSettings,
     CheckSettings,
@@ -146,7 +146,8 @@ def _inflate_with_cap(path: Path, package: zipfile.ZipFile, member: zipfile.ZipI
 
 
 #: (read the Solver sheet, round its values, where the robot and the changes are appended).
-_SolverRequest = tuple[bool, bool, list[tuple[str, tuple[str, ...]]]]
+# (with the Solver sheet, round, which side wins a conflict, out: [(robot, changes)])
+_SolverRequest = tuple[bool, bool, str | None, list[tuple[str, tuple[str, ...]]]]
 
 
 @dataclass(frozen=True)
@@ -170,14 +171,20 @@ class SolverImport:
 def read_solver_workbook(
     path: str | os.PathLike[str], *, round_values: bool = False, max_bytes: int = DEFAULT_MAX_BYTES,
     time_limit: float = IMPORT_TIME_LIMIT, progress: ProgressCallback | None = None,
+    prefer: str | None = None,
 ) -> SolverImport:
     """Read a workbook with the Solver sheet's variable cells as the named robot's tolerances.
 
-    ``round_values`` rounds them toward tighter onto the project's encoder counts, ISO
-    grades or link grid (:func:`robotol.core.io.excel.solver_sheet.solver_tolerances`).
+    ``round_values`` rounds those that differ from the project's toward tighter onto the
+    project's encoder counts, ISO grades or link grid
+    (:func:`robotol.core.io.excel.solver_sheet.solver_tolerances`). A tolerance sheet edited
+    since export that disagrees with the Solver sheet is a conflict
+    (:func:`robotol.core.io.excel.solver_sheet.solver_conflicts`): without ``prefer``
+    (``"solver"`` or ``"sheet"``: which side wins) that raises :class:`WorkbookError` naming
+    every conflict cell by cell.
     """
     found: list[tuple[str, tuple[str, ...]]] = []
-    project = _read_file(path, (True, round_values, found), max_bytes, time_limit, progress)
+    project = _read_file(path, (True, round_values, prefer, found), max_bytes, time_limit, progress)
     return SolverImport(project, *found[0])
 
 
@@ -213,7 +220,7 @@ def read_workbook(
     WorkbookError
         Naming the file, the sheet and cell (``Robot!E5``) and the problem.
     """
-    return _read_file(path, (solver, False, []), max_bytes, time_limit, progress)
+    return _read_file(path, (solver, False, "solver", []), max_bytes, time_limit, progress)
 
 
 def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
@@ -247,6 +254,24 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
             cached.close()
     report(progress, 1, 1)
     return project
+
+
+def _solver_base(wb: Any, robot: str) -> dict[str, tuple[float, float]] | None:
+    """What the Solver sheet and the tolerance sheet held at export (None: no record of it)."""
+    import json
+
+    from robotol.core.io.excel.merge import SOLVER_BASE_PROPERTY
+
+    for prop in getattr(wb, "custom_doc_props", ()):
+        if getattr(prop, "name", None) == SOLVER_BASE_PROPERTY and isinstance(prop.value, str):
+            try:
+                doc = json.loads(prop.value)
+                if doc.get("robot") != robot:
+                    return None
+                return {str(pid): (float(v[0]), float(v[1])) for pid, v in doc["h"].items()}
+            except (ValueError, TypeError, KeyError, IndexError, AttributeError):
+                return None
+    return None
 
 
 def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
@@ -325,18 +350,31 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     except ValueError as exc:
         reader.error(SETTINGS, str(exc))
         allocation = AllocationSettings()
-    with_solver, round_values, found = solver
+    with_solver, round_values, prefer, found = solver
     display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
     if with_solver:
-        robot_name, halves = read_solver_sheet(reader)
+        solver_cells: dict[str, str] = {}
+        robot_name, halves = read_solver_sheet(reader, solver_cells)
         index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
         if index < 0:
             reader.error(SOLVER, "the workbook has no serial robot for the Solver result")
         else:
             robot = studies[index].robot
+            base = _solver_base(reader.wb, robot.name)
+            sheet_cells = {pid: where for (name, pid), where in reader.tolerance_cells.items()
+                           if name == robot.name}
+            conflicts = solver_conflicts(robot, halves, base, sheet_cells=sheet_cells,
+                                         solver_cells=solver_cells)
+            if conflicts and prefer not in PREFER:
+                raise WorkbookError(
+                    f"{reader.source}: the Solver sheet and the tolerance sheet disagree on "
+                    f"{len(conflicts)} tolerance(s) edited since export: "
+                    + "; ".join(c.text(robot, display.angle_unit) for c in conflicts)
+                    + "; say which wins (--prefer solver or --prefer sheet); nothing was written")
             try:
                 tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values,
-                                                        angle_unit=display.angle_unit)
+                                                        angle_unit=display.angle_unit, conflicts=conflicts,
+                                                        prefer=prefer)
                 studies[index] = studies[index].with_robot(robot.with_tolerances(tolerances))
                 found.append((robot.name, tuple(changes)))
             except ValueError as exc:

@@ -66,6 +66,10 @@ COLUMNS_PROPERTY = "RoboTol columns"
 #: The custom document property that records the cells RoboTol wrote per sheet (runs of rows).
 EXTENT_PROPERTY = "RoboTol cells"
 
+#: The custom document property that records what the Solver sheet and the tolerance sheet held at
+#: export (JSON ``{"robot": name, "h": {pid: [Solver's h, the sheet's half-width]}}``, mm and rad).
+SOLVER_BASE_PROPERTY = "RoboTol solver base"
+
 #: The fill of RoboTol's header cells (``WorkbookWriter.header_fill``).
 HEADER_FILL = "305496"
 
@@ -544,6 +548,6 @@ def record_columns(headers: Mapping[str, tuple[int, Sequence[str]]]) -> str:
                       separators=(",", ":"))
 
 
-__all__ = ["COLUMNS_PROPERTY", "EXTENT_PROPERTY", "ExtraColumns", "KeptCell", "KeptName", "SheetParts",
-           "UserContent", "UserSheet", "WorkbookMergeError", "is_robotol_sheet", "keyed", "read_user_content",
+__all__ = ["COLUMNS_PROPERTY", "EXTENT_PROPERTY", "SOLVER_BASE_PROPERTY", "ExtraColumns", "KeptCell", "KeptName",
+           "SheetParts", "UserContent", "UserSheet", "WorkbookMergeError", "is_robotol_sheet", "keyed", "read_user_content",
            "record_columns", "record_extents", "refuse_lost", "row_key", "scan_package"]

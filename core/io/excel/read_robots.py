@@ -115,6 +115,7 @@ def read_robot_sheet(reader: WorkbookReader) -> dict[str, RobotRows]:
                 continue
             try:
                 tolerances[pname] = Tolerance(lower, upper)
+                reader.tolerance_cells[(name, f"{pname}{number}")] = span
             except ValueError as exc:
                 reader.error(span, f"robot {name!r} joint {number}: {pname} {exc}")
         if any(v is None for v in geometry.values()):

@@ -117,6 +117,8 @@ class WorkbookReader:
         self.errors: list[str] = []
         self.sheets = {normalise_label(name): name for name in workbook.sheetnames}
         self.exact: dict[tuple[str, str], tuple[float, float]] = {}
+        #: Where each tolerance was read, by (robot name, parameter id): ``Robot!H3:I3``.
+        self.tolerance_cells: dict[tuple[str, str], str] = {}
         self._deadline = time.monotonic() + time_limit
         self._time_limit = time_limit
         self._progress = progress

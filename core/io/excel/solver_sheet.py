@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -170,6 +171,10 @@ def write_solver_sheet(
     ws.freeze_panes = f"C{ROW_PARAMETER + 1}"
     model = _SolverModel(book, ws, project, half, jac, angular, layout)
     model.write()
+    # What both sides held at export: a later import tells Solver's answer from an edited sheet.
+    book.solver_base = {"robot": robot.name,
+                        "h": {pid: [repr(float(half[pid])), repr(float(robot.tolerance(pid).half_width))]
+                              for pid in pids}}
     book.add_cached_values(str(ws.title), model.cached)
     _define_solver_names(ws, layout, has_links=bool(model.link_cols), has_joints=bool(model.joint_cols))
     return str(ws.title)
@@ -418,11 +423,12 @@ class _SolverModel:
             self._append(cells)
 
 
-def read_solver_sheet(reader: WorkbookReader) -> tuple[str | None, dict[str, float]]:
+def read_solver_sheet(reader: WorkbookReader, found_at: dict[str, str] | None = None
+                      ) -> tuple[str | None, dict[str, float]]:
     """The robot the Solver sheet names and its variable cells as half-widths (mm, rad).
 
     Rows are found by their label in column A; each parameter's unit row converts
-    its half-width (°, deg, rad, mm or m).
+    its half-width (°, deg, rad, mm or m). ``found_at``, if given, receives where each was read.
     """
     if not reader.has_sheet(SOLVER):
         reader.error(SOLVER, "the workbook has no Solver sheet to import")
@@ -471,38 +477,106 @@ def read_solver_sheet(reader: WorkbookReader) -> tuple[str | None, dict[str, flo
             reader.error(cell.where, f"half-width of {pid} must be >= 0, got {shown(cell.value)}")
             continue
         tolerances[pid] = half
+        if found_at is not None and cell is not None:
+            found_at[pid] = cell.where
     reader.raise_if_errors()
     return robot_name, tolerances
+
+
+#: Two half-widths this close (relative) are the same value: a degree ↔ radian round trip.
+SAME_VALUE = 1e-12
+#: Which side wins a conflict between the Solver sheet and the tolerance sheet.
+PREFER = ("solver", "sheet")
+
+
+def _same(a: float, b: float) -> bool:
+    return abs(a - b) <= SAME_VALUE * max(abs(a), abs(b))
+
+
+@dataclass(frozen=True)
+class SolverConflict:
+    """A parameter whose tolerance sheet was edited since export and disagrees with the Solver sheet.
+
+    ``sheet_cell`` (``Robot!H3:I3``) holds ``sheet`` (mm, rad); ``solver_cell`` (``Solver!C8``)
+    holds the half-width ``solver`` (mm, rad).
+    """
+
+    parameter: str
+    sheet_cell: str
+    solver_cell: str
+    sheet: Tolerance
+    solver: float
+
+    def text(self, robot: SerialRobot, angle_unit: str = "deg") -> str:
+        """``d1: Robot!H3:I3 says ±0.12 mm, Solver!C8 says ±0.15 mm``."""
+        return (f"{self.parameter}: {self.sheet_cell or 'the tolerance sheet'} says "
+                f"{_shown_tolerance(robot, self.parameter, self.sheet, angle_unit)}, "
+                f"{self.solver_cell or 'the Solver sheet'} says "
+                f"{_shown_tolerance(robot, self.parameter, Tolerance.symmetric(self.solver), angle_unit)}")
+
+
+def solver_conflicts(robot: SerialRobot, halves: Mapping[str, float],
+                     base: Mapping[str, tuple[float, float]] | None, *,
+                     sheet_cells: Mapping[str, str] | None = None,
+                     solver_cells: Mapping[str, str] | None = None) -> list[SolverConflict]:
+    """The parameters on which the tolerance sheets and the Solver sheet disagree, cell by cell.
+
+    ``base`` is what both held at export (Solver's h, the sheet's half-width). A sheet left as
+    exported is no conflict: Solver's answer is the news. A sheet edited since (or any sheet, when
+    the workbook has no record of its export) that disagrees with Solver's h is one.
+    """
+    out = []
+    for pid, h in halves.items():
+        current = robot.tolerance(pid)
+        if _same(h, current.half_width):
+            continue
+        exported = (base or {}).get(pid)
+        if exported is not None and _same(current.half_width, exported[1]):
+            continue  # the sheet is as exported: Solver moved
+        out.append(SolverConflict(pid, (sheet_cells or {}).get(pid, ""), (solver_cells or {}).get(pid, ""),
+                                  current, h))
+    return out
 
 
 def solver_tolerances(
     robot: SerialRobot, halves: Mapping[str, float], settings: AllocationSettings, *,
     round_values: bool = False, angle_unit: str = "deg",
+    conflicts: Sequence[SolverConflict] = (), prefer: str | None = None,
 ) -> tuple[dict[str, Tolerance], list[str]]:
     """Solver's half-widths (mm, rad) as the robot's tolerances, and a line for each change.
 
     A tolerance that was asymmetric keeps its shape: both deviations scale by
     ``h / (its half-width)`` (−0.05/+0.15 with h = 0.05 becomes −0.025/+0.075), so a
-    one-sided band stays one-sided; an unchanged h keeps the tolerance exactly.
-    ``round_values`` first rounds each h toward tighter onto the project's settings: a
+    one-sided band stays one-sided. A Solver value equal to the project's (to the last bits of
+    a degree ↔ radian round trip) keeps the project's tolerance bit for bit and is not rounded.
+    ``round_values`` rounds each h that differs toward tighter onto the project's settings: a
     joint's onto the loosest encoder resolution 2π/N not above it (``encoder_counts``),
-    a length onto an ISO 286 grade (``iso_grades``) or down to ``link_grid``. The lines
-    show angles in ``angle_unit``.
+    a length onto an ISO 286 grade (``iso_grades``) or down to ``link_grid``; each line names
+    the rounding. ``conflicts`` (:func:`solver_conflicts`) are settled by ``prefer``:
+    ``"sheet"`` keeps the tolerance sheet's value, ``"solver"`` takes Solver's (the line says so).
+    The lines show angles in ``angle_unit``.
     """
+    if conflicts and prefer not in PREFER:
+        raise ValueError(f"prefer must be one of {', '.join(PREFER)} to settle a conflict, got {prefer!r}")
+    conflicting = {c.parameter: c for c in conflicts}
     out: dict[str, Tolerance] = {}
     changes: list[str] = []
     for pid, h in halves.items():
-        note = ""
+        current = robot.tolerance(pid)
+        conflict = conflicting.get(pid)
+        if _same(h, current.half_width) or (conflict is not None and prefer == "sheet"):
+            out[pid] = current                                # untouched: bit-identical
+            continue
+        note = f"the Solver sheet wins over {conflict.sheet_cell or 'the tolerance sheet'}" \
+            if conflict is not None else ""
         if round_values:
             raw = h
-            h, note = _rounded(robot, pid, h, settings)
-            if note and h != raw:
+            h, rounding = _rounded(robot, pid, h, settings)
+            if rounding and h != raw:
                 solvers = _shown_tolerance(robot, pid, Tolerance.symmetric(raw), angle_unit)
-                note += f", from Solver's {solvers}"
-        current = robot.tolerance(pid)
-        if h == current.half_width:
-            tol = current
-        elif current.half_width > 0 and current.lower != -current.upper:
+                rounding += f", from Solver's {solvers}"
+            note = "; ".join(x for x in (note, rounding) if x)
+        if current.half_width > 0 and current.lower != -current.upper:
             scale = h / current.half_width
             tol = Tolerance(current.lower * scale, current.upper * scale)
             note = "; ".join(x for x in (note, "asymmetry kept") if x)

@@ -23,6 +23,7 @@ import numpy as np
 from robotol.core.io.excel.merge import (
     COLUMNS_PROPERTY,
     EXTENT_PROPERTY,
+    SOLVER_BASE_PROPERTY,
     ExtraColumns,
     KeptCell,
     KeptName,
@@ -117,6 +118,8 @@ class WorkbookWriter:
         #: Spliced rows of each sheet: (first row, last row, last column), for ``RoboTol cells``.
         self.spliced_extent: dict[str, tuple[int, int, int]] = {}
         self._kept_ids: set[int] = set()
+        #: What the Solver sheet and the tolerance sheet held at export (``RoboTol solver base``).
+        self.solver_base: dict[str, Any] | None = None
         #: Unit of the angles on the free-layout sheets (``"deg"`` or ``"rad"``; set by the export).
         self.angle_unit = "deg"
         #: ``RoboTol 0.1.0`` and the export time (ISO 8601, UTC), for the Read me sheet.
@@ -355,6 +358,12 @@ class WorkbookWriter:
         extent = StringProperty(name=EXTENT_PROPERTY,
                                 value=record_extents(self.row_widths, self.spliced_extent))
         self.wb.custom_doc_props.append(extent)  # type: ignore[attr-defined]
+        if self.solver_base is not None:
+            import json
+
+            base = StringProperty(name=SOLVER_BASE_PROPERTY,
+                                  value=json.dumps(self.solver_base, separators=(",", ":")))
+            self.wb.custom_doc_props.append(base)  # type: ignore[attr-defined]
 
     def write_user_sheets(self, sheets: Sequence[UserSheet]) -> list[str]:
         """The user's own sheets of the workbook written over, after RoboTol's; returns their titles."""
