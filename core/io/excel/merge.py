@@ -548,6 +548,8 @@ def record_columns(headers: Mapping[str, tuple[int, Sequence[str]]]) -> str:
                       separators=(",", ":"))
 
 
-__all__ = ["COLUMNS_PROPERTY", "EXTENT_PROPERTY", "SOLVER_BASE_PROPERTY", "ExtraColumns", "KeptCell", "KeptName",
-           "SheetParts", "UserContent", "UserSheet", "WorkbookMergeError", "is_robotol_sheet", "keyed", "read_user_content",
-           "record_columns", "record_extents", "refuse_lost", "row_key", "scan_package"]
+__all__ = [
+    "COLUMNS_PROPERTY", "EXTENT_PROPERTY", "SOLVER_BASE_PROPERTY", "ExtraColumns", "KeptCell", "KeptName",
+    "SheetParts", "UserContent", "UserSheet", "WorkbookMergeError", "is_robotol_sheet", "keyed",
+    "read_user_content", "record_columns", "record_extents", "refuse_lost", "row_key", "scan_package",
+]
