@@ -21,13 +21,14 @@ problem; nothing is returned half-read. The cells are read by
 from __future__ import annotations
 
 import os
+import re
 import stat
 import zipfile
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from robotol.core.io.excel.read_chain import read_chain_robot_sheet
 from robotol.core.io.excel.read_robots import (
@@ -46,6 +47,9 @@ from robotol.core.io.excel.schema import (
     CHAIN_ROBOT,
     DEFAULT_MAX_BYTES,
     DELTA,
+    FRAMES,
+    PARAMETER_SETTINGS,
+    POSES,
     REQUIREMENT,
     ROBOT,
     SETTINGS,
@@ -63,6 +67,8 @@ from robotol.core.model import (
 )
 from robotol.core.progress import Cancelled, ProgressCallback, report
 from robotol.core.serial.chain import ChainRobot
+
+_T = TypeVar("_T")
 
 #: Uncompressed bytes of all the parts of a workbook RoboTol reads (robot A's full
 #: 48 MB workbook with every combination unpacks to about 600 MB).
@@ -274,36 +280,76 @@ def _solver_base(wb: Any, robot: str) -> dict[str, tuple[float, float]] | None:
     return None
 
 
+def _each_sheet(reader: WorkbookReader, failed: set[str], sheet: str, read: Callable[[], _T],
+                default: _T) -> _T:
+    """``read()`` of one sheet with its own list of problems.
+
+    A sheet with problems gives ``default`` (and is noted in ``failed``) so the next sheets are
+    still read, and every problem of the workbook is listed at once, sheet by sheet (issue 26).
+    """
+    earlier, reader.errors = reader.errors, []
+    try:
+        return read()
+    except (WorkbookError, ReadAborted):
+        if not reader.errors:
+            raise
+        failed.add(sheet)
+        return default
+    finally:
+        reader.errors = earlier + reader.errors
+
+
+def _pose_cells(reader: WorkbookReader) -> None:
+    """The Poses sheet's own cell problems (non-numbers), when the robots could not be read."""
+    table = reader.table(POSES, ["robot"], required_sheet=False)
+    if table is None:
+        return
+    for _, row in table.rows:
+        for label in table.columns:
+            if re.fullmatch(r"q\d+", label):
+                reader.number(table.cell(row, label), label)
+
+
 def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
-    """Every sheet read back into one project; raises :class:`WorkbookError` listing the problems."""
+    """Every sheet read back into one project; raises :class:`WorkbookError` listing the problems.
+
+    The problems of every sheet are listed at once.
+    """
     reader.read_exact()
-    settings = read_settings_sheet(reader)
+    failed: set[str] = set()
+    settings: dict[str, Any] = _each_sheet(reader, failed, SETTINGS, lambda: read_settings_sheet(reader), {})
     # A delta-only workbook has no serial sheets (Robot, Requirement, Poses).
     chained = reader.has_sheet(CHAIN_ROBOT)
     serial = (reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or chained
               or not reader.has_sheet(DELTA))
     # A workbook of chain robots only needs no Robot sheet.
-    robot_rows = read_robot_sheet(reader) if serial and (reader.has_sheet(ROBOT) or not chained) else {}
-    chain_rows = read_chain_robot_sheet(reader) if chained else {}
-    requirements = read_requirement_sheet(reader) if serial else {}
-    frames = read_frames_sheet(reader)
-    for name, entry in chain_rows.items():
-        if name in robot_rows:
-            reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
-                         f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
-    sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
-    for sheet, rows in sheets:
-        for name, entry in rows.items():
-            if name not in requirements:
-                reader.error(f"{sheet}!A{entry.first_row}",
-                             f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
-    for name, req in requirements.items():
-        if name not in robot_rows and name not in chain_rows:
-            where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
-            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
-    reader.raise_if_errors()
+    robot_rows = _each_sheet(reader, failed, ROBOT, lambda: read_robot_sheet(reader), {}) \
+        if serial and (reader.has_sheet(ROBOT) or not chained) else {}
+    chain_rows = _each_sheet(reader, failed, CHAIN_ROBOT, lambda: read_chain_robot_sheet(reader), {}) \
+        if chained else {}
+    requirements = _each_sheet(reader, failed, REQUIREMENT, lambda: read_requirement_sheet(reader), {}) \
+        if serial else {}
+    frames = _each_sheet(reader, failed, FRAMES, lambda: read_frames_sheet(reader), {})
+    robots_read = not failed & {ROBOT, CHAIN_ROBOT, REQUIREMENT, FRAMES}
+    listed = len(reader.errors)
+    if robots_read:
+        for name, entry in chain_rows.items():
+            if name in robot_rows:
+                reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
+                             f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
+        sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
+        for sheet, rows in sheets:
+            for name, entry in rows.items():
+                if name not in requirements:
+                    reader.error(f"{sheet}!A{entry.first_row}",
+                                 f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
+        for name, req in requirements.items():
+            if name not in robot_rows and name not in chain_rows:
+                where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
+                reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
     robots: dict[str, SerialRobot] = {}
-    for name, req in requirements.items():
+    robots_read = robots_read and len(reader.errors) == listed  # the sheets agree on the robots
+    for name, req in requirements.items() if robots_read else ():
         frame: dict[str, Any] = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
         try:
             if name in chain_rows:
@@ -317,8 +363,11 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
                 tool=req.tool, **frame)
         except ValueError as exc:
             reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
-    reader.raise_if_errors()
-    poses = read_poses_sheet(reader, robots)
+    if robots_read and len(robots) == len(requirements):
+        poses = _each_sheet(reader, failed, POSES, lambda: read_poses_sheet(reader, robots), {})
+    else:  # the robots are not known: still name the Poses sheet's bad cells
+        _each_sheet(reader, failed, POSES, lambda: _pose_cells(reader), None)
+        poses = {}
     studies = []
     for name, robot in robots.items():
         try:
@@ -331,10 +380,10 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
             where = (req.radius_where if at_radius else req.max_angle_where if at_limit
                      else f"{REQUIREMENT}!A{req.row}")
             reader.error(where, str(exc))
-    reader.raise_if_errors()
     main_robot = studies[0].robot if studies else None
-    weights, bounds = read_parameter_settings_sheet(reader, main_robot)
-    delta_doc = read_delta_sheet(reader)
+    weights, bounds = _each_sheet(reader, failed, PARAMETER_SETTINGS,
+                                  lambda: read_parameter_settings_sheet(reader, main_robot), ({}, {}))
+    delta_doc = _each_sheet(reader, failed, DELTA, lambda: read_delta_sheet(reader), None)
     delta = None
     if delta_doc is not None:
         from robotol.core.delta import DeltaRobot
@@ -354,9 +403,12 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
     if with_solver:
         solver_cells: dict[str, str] = {}
-        robot_name, halves = read_solver_sheet(reader, solver_cells)
+        robot_name, halves = _each_sheet(reader, failed, SOLVER,
+                                         lambda: read_solver_sheet(reader, solver_cells), (None, {}))
         index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
-        if index < 0:
+        if SOLVER in failed or reader.errors:
+            pass  # listed with the others; no conflict is judged on a workbook with problems
+        elif index < 0:
             reader.error(SOLVER, "the workbook has no serial robot for the Solver result")
         else:
             robot = studies[index].robot
