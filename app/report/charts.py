@@ -7,7 +7,7 @@ from core: the worst pose's distances from :func:`robotol.core.serial.check.scan
 the scattered points from :func:`robotol.core.serial.check.combination_points`, and the
 first-order contributions ``‖J_k‖·h_k`` from
 :func:`robotol.core.serial.contributions.error_contributions` (the results panel's).
-Units: mm; angular tolerances in mrad, delta tolerances in µm.
+Units: mm; angular tolerances in the project's angle unit, delta tolerances in µm.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from robotol.app.figures.draw import (
     scatter_sample,
 )
 from robotol.app.report.blocks import Block, Heading, Plot
+from robotol.core import units
 from robotol.core.model import RobotStudy, Tolerance, is_angular
 from robotol.core.serial.check import CheckResult, combination_points, scan_pose
 from robotol.core.serial.contributions import error_contributions
@@ -41,10 +42,11 @@ __all__ = ["delta_plots", "serial_plots", "short_item"]
 
 
 def serial_plots(study: RobotStudy, check: CheckResult, levels: int, scatter_points: int,
-                 before: Mapping[str, Tolerance] | None) -> list[Block]:
+                 before: Mapping[str, Tolerance] | None, angle_unit: str = "rad") -> list[Block]:
     """The check at the worst pose (scatter, histogram), the tolerance intervals and contributions.
 
     ``before``: the tolerances the design started from (drawn beside the final ones), or None.
+    Angular tolerances are drawn in ``angle_unit`` (the project's), with the unit on the axis.
     """
     robot = study.robot
     k = check.worst_pose
@@ -76,13 +78,13 @@ def serial_plots(study: RobotStudy, check: CheckResult, levels: int, scatter_poi
         for n, group in enumerate(groups, start=1):
             ax = fig.add_subplot(1, len(groups), n)
             angular = is_angular(robot, group[0])
-            scale = 1e3 if angular else 1.0
+            scale = units.to_shown(1.0, True, angle_unit) if angular else 1.0
             after = np.array([[tolerances[p].lower, tolerances[p].upper] for p in group]) * scale
             prior = None
             if before is not None:
                 prior = np.array([[before[p].lower, before[p].upper] if p in before else [0.0, 0.0]
                                   for p in group]) * scale
-            plot_tolerance_bars(ax, prior, after, group, unit="mrad" if angular else "mm",
+            plot_tolerance_bars(ax, prior, after, group, unit=units.unit_symbol(angular, angle_unit),
                                 labels=("before", "final"),
                                 title="angles" if angular else "lengths")
 

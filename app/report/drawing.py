@@ -182,6 +182,14 @@ def inward_text(value: float, angular: bool = False, angle_unit: str = "rad",
     return ("+" if shown > 0 else "-") + text
 
 
+def _shown_rule(rule: str, angle_unit: str) -> str:
+    """A rounding rule as shown: in a degree project the 1 µrad step is labelled as a conversion."""
+    if angle_unit != "deg" or "1 µrad" not in rule:
+        return rule
+    step = units.number(math.degrees(ANGLE_STEP), 6)
+    return rule.replace("1 µrad", f"1 µrad (= {step}°, a conversion)")
+
+
 def drawing_blocks(study: RobotStudy, project: Project, levels: int, *, scope: str | None = None,
                    budget: int | None = None, time_limit: float | None = None,
                    verified: Verification | None = None) -> list[Block]:
@@ -199,7 +207,7 @@ def drawing_blocks(study: RobotStudy, project: Project, levels: int, *, scope: s
     symbol = units.angle_symbol(unit)
     rows = tuple((v.parameter, inward_text(v.drawing.lower, v.unit == "rad", unit),
                   inward_text(v.drawing.upper, v.unit == "rad", unit),
-                  symbol if v.unit == "rad" else "mm", v.rule, v.meaning) for v in values)
+                  symbol if v.unit == "rad" else "mm", _shown_rule(v.rule, unit), v.meaning) for v in values)
     rounded = study.robot.with_tolerances({v.parameter: v.drawing for v in values}, clear=True)
     unchanged = all(v.drawing == v.checked for v in values)
     verification = verified if unchanged and verified is not None else verify_study(
@@ -218,8 +226,9 @@ def drawing_blocks(study: RobotStudy, project: Project, levels: int, *, scope: s
         f"lengths to a {settings.link_grid:g} mm grid" if settings.link_grid else "",
         f"joints to encoders of {', '.join(f'{n:,}' for n in settings.encoder_counts)} counts/rev"
         if settings.encoder_counts else "") if part)
+    plain = _shown_rule("none set: lengths to 0.001 mm, angles to 1 µrad", unit)
     text = ("Each tolerance as it goes on the drawing, rounded towards nominal by the project's "
-            f"rounding settings ({how or 'none set: lengths to 0.001 mm, angles to 1 µrad'}); an "
+            f"rounding settings ({how or plain}); an "
             "encoder is used only when its resolution 2π/N is not wider than the checked tolerance. "
             "Printed values are cut towards nominal. The encoder column is ⌈2π/h⌉ of the drawing "
             "value h (a conversion); the ISO 286 column is the loosest grade whose width fits the "

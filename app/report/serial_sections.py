@@ -78,14 +78,15 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     check, certificate = verification.check, verification.certificate
     prior = before if final is not robot else None
     blocks += tolerance_blocks(final, project, prior)
-    blocks += verification_blocks(check, project.display.angle_unit)
+    blocks += verification_blocks(check, project.display.angle_unit, final)
     if certificate is not None:
         blocks += workspace_blocks(certificate, project.display.angle_unit)
     if not check.nothing_to_verify:
         blocks += drawing_blocks(final_study, project, levels, scope=scope, budget=options.budget,
                                  time_limit=options.time_limit, verified=verification)
         if options.plots:
-            blocks += serial_plots(final_study, check, levels, options.scatter_points, prior)
+            blocks += serial_plots(final_study, check, levels, options.scatter_points, prior,
+                                   project.display.angle_unit)
     report(progress, 1, 1)
     record = serial_record(final, project, check, "serial", scope=scope, certificate=certificate,
                            orientation_limit=study.max_angle, verification=verification)
@@ -281,7 +282,8 @@ def tolerance_blocks(robot: SerialRobot, project: Project,
                   "from nominal).", align=align)]
 
 
-def verification_blocks(check: CheckResult, angle_unit: str = "deg") -> list[Block]:
+def verification_blocks(check: CheckResult, angle_unit: str = "deg",
+                        robot: SerialRobot | None = None) -> list[Block]:
     """The exact check's verdict, one row per survey pose, and the worst combination; with an
     orientation limit the largest angle and the count beyond the limit too (in ``angle_unit``)."""
     oriented = check.angle_limit is not None
@@ -311,7 +313,8 @@ def verification_blocks(check: CheckResult, angle_unit: str = "deg") -> list[Blo
                "the largest distance is "
                f"{check.max_distance:.6f} mm at pose {check.worst_pose + 1}.")
     worst_text = ("Worst combination (deviations): "
-                  + ", ".join(f"{pid} {v:+.6g}" for pid, v in worst.worst.items()) + ".")
+                  + ", ".join(_worst_deviation(robot, pid, v, angle_unit) for pid, v in worst.worst.items())
+                  + ".")
     columns = ["pose", "combinations", "max distance [mm]", "outside", "outside [%]", "verdict"]
     caption = f"Exact check, {check.levels} levels per parameter."
     if oriented:
@@ -323,6 +326,18 @@ def verification_blocks(check: CheckResult, angle_unit: str = "deg") -> list[Blo
             Paragraph(verdict, "pass" if check.passed else "fail"),
             Table(tuple(columns), tuple(rows), caption=caption, align="lrr" + "r" * (len(columns) - 4) + "l"),
             Paragraph(worst_text, "note")]
+
+
+def _worst_deviation(robot: SerialRobot | None, pid: str, value: float, angle_unit: str) -> str:
+    """``q1 -0.0225172°`` or ``d1 +0.15 mm``: a deviation in the project's unit, with the unit."""
+    if robot is None:
+        name = parse_parameter_id(pid)[0]
+        angular = name in ("theta", "alpha", "beta", "q")
+    else:
+        angular = is_angular(robot, pid)
+    text = units.deviation_text(value, angular, angle_unit)
+    symbol = units.unit_symbol(angular, angle_unit)
+    return f"{pid} {text}{symbol}" if symbol == units.DEGREE else f"{pid} {text} {symbol}"
 
 
 def _orientation_sentence(check: CheckResult, angle_unit: str) -> str:

@@ -61,10 +61,11 @@ def transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
     blocks += _working_blocks(sample, result)
     before = target.robot.tolerances() or None
     blocks += tolerance_blocks(result.robot, project, before)
-    blocks += verification_blocks(result.check, project.display.angle_unit)
+    blocks += verification_blocks(result.check, project.display.angle_unit, result.robot)
     blocks += drawing_blocks(result.study, project, levels, scope="survey")  # the transfer's check
     if options.plots:
-        blocks += serial_plots(result.study, result.check, levels, options.scatter_points, before)
+        blocks += serial_plots(result.study, result.check, levels, options.scatter_points, before,
+                               project.display.angle_unit)
     report(progress, 1, 1)
     return blocks, serial_record(result.robot, project, result.check,
                                  f"serial (transfer, P{result.problem})",

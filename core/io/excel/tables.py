@@ -271,12 +271,16 @@ def parameter_settings_table(project: Project, unit: str = "deg") -> Table | Non
 def delta_table(project: Project, unit: str = "deg") -> Table | None:
     """The Delta sheet: the delta robot's document flattened to path/value rows; None without one.
 
-    The motor angle limits are in ``unit``, named in the unit column.
+    The motor angle limits are in ``unit``, named in the unit column; the document's own
+    ``units.*`` entries (mm, rad: the unit inside RoboTol) are left out, so that no row says
+    "rad" beside angles shown in degrees (each row's unit column says what it is).
     """
     if project.delta is None:
         return None
     rows = []
     for key, kind, value in flatten_document(project.delta.to_dict()):
+        if key.startswith("units."):
+            continue
         if kind == "number" and key.startswith("theta_limits["):  # the angle unit, as Read me says
             rows.append([key, kind, angle(value, unit), angle_symbol(unit)])
         else:
