@@ -123,8 +123,8 @@ def _draw_f_per_pose(ax: Axes, check: DeltaCheck, *, title: str) -> None:
         ax, [str(k) for k in range(1, len(check.poses) + 1)], series,
         limits={f"f_max = {f_max:g} mm": f_max}, ylabel="f = |σ| [mm]", xlabel="survey pose",
         title=title)
-    # headroom for the legend: in the builder's lower right it hides the last poses' bars
-    ax.set_ylim(0.0, ax.get_ylim()[1] * 1.35)
+    # headroom for the legend's three rows above the tallest bar (the layout test measures it)
+    ax.set_ylim(0.0, ax.get_ylim()[1] * 1.8)
     ax.legend(loc="upper left", fontsize="small")
 
 
@@ -145,7 +145,7 @@ def delta_plots(original: DeltaRobot, final: DeltaRobot, check: DeltaCheck,
         prior = np.column_stack([-widths_before / 2, widths_before / 2]) * 1e3 if designed else None
         plot_tolerance_bars(ax, prior, after, [short_item(i) for i in items], unit="µm",
                             labels=("before", "final"), title="tolerances ±t/2")
-        ax.tick_params(axis="x", labelrotation=45, labelsize="small")
+        ax.tick_params(axis="x", labelrotation=90, labelsize="small")  # seven names never run together
         bx = fig.add_subplot(1, 2, 2)
         if shares is not None:
             plot_contributions(bx, list(items), [100 * shares[i] for i in items], unit="%",

@@ -20,7 +20,7 @@ from typing import Any
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Plot, Report, Table
 from robotol.core.io import atomic_file
 
-__all__ = ["render_pdf"]
+__all__ = ["layout_problems", "render_pdf"]
 
 
 def render_pdf(report: Report, path: str | os.PathLike[str]) -> int:
@@ -66,11 +66,12 @@ class _Placed:
 
 
 @functools.lru_cache(maxsize=4096)
-def _text_width_in(text: str, size: float, bold: bool = False) -> float:
+def _text_width_in(text: str, size: float, bold: bool = False, italic: bool = False) -> float:
     """Width of ``text`` in DejaVu Sans (matplotlib's default font) at ``size`` pt, inches."""
     from matplotlib.font_manager import FontProperties
 
-    prop = FontProperties(size=size, weight="bold" if bold else "normal")
+    prop = FontProperties(size=size, weight="bold" if bold else "normal",
+                          style="italic" if italic else "normal")
     width, _, _ = _text_to_path().get_text_width_height_descent(text, prop, ismath=False)
     return float(width) / 72.0
 
@@ -82,18 +83,27 @@ def _text_to_path() -> Any:
     return TextToPath()
 
 
-def _wrap(text: str, size: float, width: float) -> list[str]:
+def _wrap(text: str, size: float, width: float, bold: bool = False, italic: bool = False) -> list[str]:
+    """``text`` in lines no wider than ``width`` (in) at ``size`` pt, measured in the weight drawn.
+
+    A trial line is first estimated from its words' cached widths; only a line within a few per
+    cent of ``width`` is measured whole (kerning across words is all that differs).
+    """
+    space = _text_width_in("a a", size, bold, italic) - 2 * _text_width_in("a", size, bold, italic)
     lines: list[str] = []
     for paragraph in text.split("\n"):
         words = paragraph.split(" ")
-        line = ""
+        line, estimate = "", 0.0
         for word in words:
             trial = f"{line} {word}" if line else word
-            if line and _text_width_in(trial, size) > width:
+            guess = estimate + (space if line else 0.0) + _text_width_in(word, size, bold, italic)
+            too_wide = guess > width * 1.03 or (guess > width * 0.97
+                                                and _text_width_in(trial, size, bold, italic) > width)
+            if line and too_wide:
                 lines.append(line)
-                line = word
+                line, estimate = word, _text_width_in(word, size, bold, italic)
             else:
-                line = trial
+                line, estimate = trial, guess
         lines.append(line)
     return lines
 
@@ -122,14 +132,18 @@ def _block_pieces(block: Block, space: float) -> list[_Placed]:
         return [_Placed(block, 0.0, size * 2.2 / 72.0)]
     if isinstance(block, Paragraph):
         size = BODY_PT if block.kind in ("body", "pass", "fail") else NOTE_PT
-        inset = 0.18 if block.kind in ("pass", "fail") else 0.0
-        lines = _wrap(block.text, size, TEXT_W - 2 * inset)
+        verdict = block.kind in ("pass", "fail")
+        inset = 0.18 if verdict else 0.0
+        lines = _wrap(block.text, size, TEXT_W - 2 * inset, bold=verdict)  # drawn bold: measured bold
         line_h = size * LINE / 72.0
         pad = 0.14 if inset else 0.06
         per_page = max(1, int((full - pad) / line_h))
         fits = int((space - pad) / line_h)
         if fits >= len(lines):
             return [_Placed(block, 0.0, len(lines) * line_h + pad, lines=tuple(lines))]
+        if verdict and len(lines) <= per_page:  # a verdict box is never split across pages
+            return [_Placed(block, -1.0, 0.0),
+                    _Placed(block, 0.0, len(lines) * line_h + pad, lines=tuple(lines))]
         pieces: list[_Placed] = []
         start = fits if fits >= 2 else 0  # no lone first line at a page foot
         if start:
@@ -143,7 +157,8 @@ def _block_pieces(block: Block, space: float) -> list[_Placed]:
     if isinstance(block, Table):
         size, widths = _table_layout(block)
         row_h = size * 1.9 / 72.0
-        caption_h = (CAPTION_PT * LINE / 72.0 + 0.04) if block.caption else 0.0
+        caption_h = (len(_caption_lines(block.caption)) * CAPTION_PT * LINE / 72.0 + 0.04) \
+            if block.caption else 0.0
         head_h = row_h
         n = len(block.rows)
         pieces = []
@@ -177,12 +192,17 @@ def _block_pieces(block: Block, space: float) -> list[_Placed]:
             pieces.append(_Placed(block, -1.0, 0.0))
             avail = full
     if isinstance(block, Plot):
-        caption_lines = _wrap(block.caption, CAPTION_PT, TEXT_W) if block.caption else []
+        caption_lines = _wrap(block.caption, CAPTION_PT, TEXT_W, italic=True) if block.caption else []
         height = block.height + len(caption_lines) * CAPTION_PT * LINE / 72.0 + 0.15
         if height > space and space < full:
             return [_Placed(block, -1.0, 0.0), _Placed(block, 0.0, height, lines=tuple(caption_lines))]
         return [_Placed(block, 0.0, height, lines=tuple(caption_lines))]
     raise TypeError(f"unknown report block {block!r}")  # pragma: no cover
+
+
+def _caption_lines(caption: str) -> list[str]:
+    """A table caption wrapped to the text width, sized for its "(continued overleaf)" form."""
+    return _wrap(f"{caption} (continued overleaf)", CAPTION_PT, TEXT_W - 0.05, italic=True)
 
 
 def _paginate(report: Report) -> list[list[_Placed]]:
@@ -250,7 +270,13 @@ def _min_height(block: Block | None) -> float:
     return 0.0
 
 
-def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> Any:
+#: A text drawn on a page and the frame it must stay inside: (artist, (x0, x1, top, bottom) in
+#: inches from the page's left and top edges, what the frame is).
+Frame = tuple[Any, tuple[float, float, float, float], str]
+
+
+def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
+               frames: list[Frame] | None = None) -> Any:
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Rectangle
@@ -260,6 +286,12 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
     if has_plot:  # lays out the axes inside each plot's subfigure; text is placed by hand
         fig.get_layout_engine().set(w_pad=0.0, h_pad=0.0, wspace=0.04, hspace=0.0)
     top0 = MARGIN_TOP
+    sheet = (0.0, PAGE_W, 0.0, PAGE_H)
+
+    def framed(artist: Any, frame: tuple[float, float, float, float], what: str) -> Any:
+        if frames is not None:
+            frames.append((artist, frame, what))
+        return artist
 
     def fy(y_in: float) -> float:  # inches down from the page top -> figure fraction
         return 1.0 - y_in / PAGE_H
@@ -273,10 +305,10 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
                               linewidth=width, transform=fig.transFigure))
 
     if number == 1:
-        fig.text(fx(MARGIN_X), fy(top0 + 0.05), report.title, fontsize=19, weight="bold",
-                 va="top", color=COLOURS["text"])
-        fig.text(fx(MARGIN_X), fy(top0 + 0.43), report.subtitle, fontsize=8.5, va="top",
-                 color=COLOURS["note"])
+        framed(fig.text(fx(MARGIN_X), fy(top0 + 0.05), report.title, fontsize=19, weight="bold",
+                        va="top", color=COLOURS["text"]), sheet, "title")
+        framed(fig.text(fx(MARGIN_X), fy(top0 + 0.43), report.subtitle, fontsize=8.5, va="top",
+                        color=COLOURS["note"]), sheet, "subtitle")
         rule(top0 + 0.66, COLOURS["th"], 2.0)
     # footer
     rule(PAGE_H - MARGIN_BOTTOM + 0.25)
@@ -290,8 +322,9 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
         block = piece.block
         if isinstance(block, Heading):
             size = HEADING_PT[block.level]
-            fig.text(fx(MARGIN_X), fy(y + size * 0.7 / 72.0), block.text, fontsize=size,
-                     weight="bold", va="top", color=COLOURS["head"])
+            framed(fig.text(fx(MARGIN_X), fy(y + size * 0.7 / 72.0), block.text, fontsize=size,
+                            weight="bold", va="top", color=COLOURS["head"]),
+                   (MARGIN_X, PAGE_W - MARGIN_X, y, y + piece.height + 0.02), "heading")
             if block.level == 1:
                 rule(y + size * 2.0 / 72.0, COLOURS["rule"], 0.8)
         elif isinstance(block, Paragraph):
@@ -309,12 +342,15 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
                                          transform=fig.transFigure))
             line_h = size * LINE / 72.0
             y_text = y + (0.08 if verdict else 0.02)
+            box = (MARGIN_X + (0.05 if verdict else 0.0), PAGE_W - MARGIN_X, y,
+                   y + piece.height + (0.0 if verdict else 0.05))
             for k, line in enumerate(piece.lines):
-                fig.text(fx(MARGIN_X + inset), fy(y_text + k * line_h), line, fontsize=size,
-                         va="top", weight="bold" if verdict else "normal",
-                         color=COLOURS["note"] if block.kind == "note" else COLOURS["text"])
+                framed(fig.text(fx(MARGIN_X + inset), fy(y_text + k * line_h), line, fontsize=size,
+                                va="top", weight="bold" if verdict else "normal",
+                                color=COLOURS["note"] if block.kind == "note" else COLOURS["text"]),
+                       box, "verdict box" if verdict else "paragraph")
         elif isinstance(block, Table):
-            _draw_table(fig, block, piece, y, fx, fy)
+            _draw_table(fig, block, piece, y, fx, fy, framed)
         elif isinstance(block, Plot):
             bottom = y + block.height
             # a subfigure fills its grid cell, ignoring a grid's margins: frame it with ratios
@@ -324,13 +360,17 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
             sub = fig.add_subfigure(grid[1, 1])
             block.draw(sub)
             for k, line in enumerate(piece.lines):
-                fig.text(fx(MARGIN_X), fy(bottom + 0.06 + k * CAPTION_PT * LINE / 72.0), line,
-                         fontsize=CAPTION_PT, va="top", color=COLOURS["note"], style="italic")
+                framed(fig.text(fx(MARGIN_X), fy(bottom + 0.06 + k * CAPTION_PT * LINE / 72.0), line,
+                                fontsize=CAPTION_PT, va="top", color=COLOURS["note"], style="italic"),
+                       (MARGIN_X, PAGE_W - MARGIN_X, bottom, y + piece.height + 0.05), "plot caption")
+            if frames is not None:
+                frames.append((sub, (MARGIN_X, PAGE_W - MARGIN_X, y, bottom), "plot"))
     return fig
 
 
 def _draw_table(fig: Any, table: Table, piece: _Placed, y: float,
-                fx: Callable[[float], float], fy: Callable[[float], float]) -> None:
+                fx: Callable[[float], float], fy: Callable[[float], float],
+                framed: Callable[[Any, tuple[float, float, float, float], str], Any]) -> None:
     from matplotlib.patches import Rectangle
 
     size, widths = piece.font, piece.widths
@@ -345,15 +385,16 @@ def _draw_table(fig: Any, table: Table, piece: _Placed, y: float,
     def cells(top: float, values: Sequence[str], header: bool) -> None:
         x = x0
         for value, w, align in zip(values, widths, table.align, strict=True):
+            cell = (x, x + w, top, top + row_h)
             if header:
-                fig.text(fx(x + w / 2), fy(top + row_h / 2), value, fontsize=size, va="center",
-                         ha="center", weight="bold", color="white")
+                framed(fig.text(fx(x + w / 2), fy(top + row_h / 2), value, fontsize=size, va="center",
+                                ha="center", weight="bold", color="white"), cell, "table header cell")
             else:
                 tx = x + 0.06 if align == "l" else x + w - 0.06
-                fig.text(fx(tx), fy(top + row_h / 2), value, fontsize=size, va="center",
-                         ha="left" if align == "l" else "right",
-                         color=COLOURS["fail_bar"] if value == "FAIL" else COLOURS["text"],
-                         weight="bold" if value == "FAIL" else "normal")
+                framed(fig.text(fx(tx), fy(top + row_h / 2), value, fontsize=size, va="center",
+                                ha="left" if align == "l" else "right",
+                                color=COLOURS["fail_bar"] if value == "FAIL" else COLOURS["text"],
+                                weight="bold" if value == "FAIL" else "normal"), cell, "table cell")
             x += w
 
     band(y, COLOURS["th"])
@@ -371,5 +412,88 @@ def _draw_table(fig: Any, table: Table, piece: _Placed, y: float,
                           linewidth=0.6, transform=fig.transFigure))
     if table.caption:
         text = table.caption if stop >= len(table.rows) else f"{table.caption} (continued overleaf)"
-        fig.text(fx(x0), fy(end + 0.05), text, fontsize=CAPTION_PT, va="top",
-                 color=COLOURS["note"], style="italic")
+        lines = _wrap(text, CAPTION_PT, TEXT_W - 0.05, italic=True)
+        bottom = y + piece.height + 0.05
+        for k, line in enumerate(lines):
+            framed(fig.text(fx(x0), fy(end + 0.05 + k * CAPTION_PT * LINE / 72.0), line, fontsize=CAPTION_PT,
+                            va="top", color=COLOURS["note"], style="italic"),
+                   (MARGIN_X, PAGE_W - MARGIN_X, end, bottom), "table caption")
+
+
+# ---- layout check: every text inside its frame and the page, no legend on the data
+
+
+#: Resolution the layout check draws at (the PDF itself is vector: its text has no hinting).
+CHECK_DPI = 288
+
+
+def layout_problems(report: Report) -> list[str]:
+    """Every text of the laid-out PDF that leaves its frame or the page, and every plot whose
+    legend covers data, labels or ticks or whose tick labels run together (empty: none).
+
+    The pages are drawn as :func:`render_pdf` draws them and each text is measured by the
+    renderer (its ink extent), so what is checked is what is printed.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    problems: list[str] = []
+    pages = _paginate(report)
+    for number, page in enumerate(pages, start=1):
+        frames: list[Frame] = []
+        fig = _draw_page(report, page, number, len(pages), frames)
+        fig.set_dpi(CHECK_DPI)  # hinting at screen resolution widens small text by whole pixels
+        canvas = FigureCanvasAgg(fig)
+        renderer = canvas.get_renderer()
+        if any(what == "plot" for _, _, what in frames):
+            fig.draw_without_rendering()  # lays out the plots' axes; nothing is rasterised
+        dpi = fig.dpi
+        for artist, (x0, x1, top, bottom), what in frames:
+            if what == "plot":
+                problems += [f"page {number}: {p}" for p in _plot_problems(artist, renderer)]
+                continue
+            box = artist.get_window_extent(renderer)
+            left, right = box.x0 / dpi, box.x1 / dpi
+            upper, lower = PAGE_H - box.y1 / dpi, PAGE_H - box.y0 / dpi
+            slack = 0.01
+            if left < x0 - slack or right > x1 + slack or upper < top - slack or lower > bottom + slack:
+                problems.append(f"page {number}: {what} text {artist.get_text()[:60]!r} spans "
+                                f"x {left:.2f}-{right:.2f} in, y {upper:.2f}-{lower:.2f} in, outside its "
+                                f"frame x {x0:.2f}-{x1:.2f}, y {top:.2f}-{bottom:.2f}")
+            if left < 0 or right > PAGE_W or upper < 0 or lower > PAGE_H:
+                problems.append(f"page {number}: {what} text {artist.get_text()[:60]!r} leaves the page")
+    return problems
+
+
+def _overlap(a: Any, b: Any, pad: float = 0.0) -> bool:
+    return a.x0 < b.x1 - pad and b.x0 < a.x1 - pad and a.y0 < b.y1 - pad and b.y0 < a.y1 - pad
+
+
+def _plot_problems(sub: Any, renderer: Any) -> list[str]:
+    from matplotlib.patches import Rectangle
+
+    out = []
+    for ax in sub.get_children():
+        if not hasattr(ax, "get_xticklabels"):
+            continue
+        title = ax.get_title() or ax.get_xlabel() or "a plot"
+        ticks = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
+        extents = [t.get_window_extent(renderer) for t in ticks]
+        for k in range(1, len(extents)):
+            if _overlap(extents[k - 1], extents[k], pad=0.5):
+                out.append(f"{title!r}: x tick labels {ticks[k - 1].get_text()!r} and "
+                           f"{ticks[k].get_text()!r} run together")
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        frame = legend.get_window_extent(renderer)
+        labels = [ax.xaxis.label, ax.yaxis.label, ax.title, *ticks]
+        for label in labels:
+            shown = label.get_visible() and label.get_text()
+            if shown and _overlap(frame, label.get_window_extent(renderer)):
+                out.append(f"{title!r}: the legend covers {label.get_text()!r}")
+        for patch in ax.patches:
+            if isinstance(patch, Rectangle) and patch.get_visible() and patch.get_height() != 0 \
+                    and _overlap(frame, patch.get_window_extent(renderer), pad=0.5):
+                out.append(f"{title!r}: the legend covers a bar or histogram column")
+                break
+    return out
