@@ -123,6 +123,8 @@ class WorkbookReader:
         self.errors: list[str] = []
         self.sheets = {normalise_label(name): name for name in workbook.sheetnames}
         self.exact: dict[tuple[str, str], tuple[float, float]] = {}
+        #: Where each tolerance was read, by (robot name, parameter id): ``Robot!H3:I3``.
+        self.tolerance_cells: dict[tuple[str, str], str] = {}
         self._deadline = time.monotonic() + time_limit
         self._time_limit = time_limit
         self._progress = progress
@@ -443,6 +445,7 @@ def read_tolerance_columns(reader: WorkbookReader, table: SheetTable, row: list[
             continue
         try:
             tolerances[pname] = Tolerance(lower, upper)
+            reader.tolerance_cells[(robot, f"{pname}{number}")] = span
         except ValueError as exc:
             reader.error(span, f"robot {robot!r} joint {number}: {pname} {exc}")
     return tolerances
