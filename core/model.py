@@ -21,6 +21,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal, SupportsFloat
 
 from robotol.core import limits
+from robotol.core.distributions import StatisticalSettings
 
 if TYPE_CHECKING:
     from robotol.core.delta import DeltaRobot
@@ -703,6 +704,8 @@ class Project:
     delta: DeltaRobot | None = None
     notes: str = ""
     display: DisplaySettings = field(default_factory=DisplaySettings)
+    #: How the toleranced parameters vary in production, and the yield target (issue 28).
+    statistics: StatisticalSettings = field(default_factory=StatisticalSettings)
 
     def __post_init__(self) -> None:
         for attr in ("name", "notes"):
@@ -723,6 +726,8 @@ class Project:
             raise ValueError(f"project {self.name!r}: check and allocation must be their settings objects")
         if not isinstance(self.display, DisplaySettings):
             raise ValueError(f"project {self.name!r}: display must be a DisplaySettings")
+        if not isinstance(self.statistics, StatisticalSettings):
+            raise ValueError(f"project {self.name!r}: statistics must be a StatisticalSettings")
         if not self.studies and self.delta is None:
             raise ValueError(f"project {self.name!r} holds neither a serial robot nor a delta robot")
         names = [s.robot.name for s in self.studies]
@@ -735,8 +740,8 @@ class Project:
         if not isinstance(other, Project):
             return NotImplemented
         return (self.name, self.studies, self.check, self.allocation, self.delta, self.notes,
-                self.display) == (other.name, other.studies, other.check, other.allocation, other.delta,
-                                  other.notes, other.display)
+                self.display, self.statistics) == (other.name, other.studies, other.check, other.allocation,
+                                                   other.delta, other.notes, other.display, other.statistics)
 
     __hash__ = None  # type: ignore[assignment]
 

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from robotol.core import limits
+from robotol.core.distributions import StatisticalSettings
 from robotol.core.errors import RoboTolError
 from robotol.core.io import atomic_file
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
@@ -59,6 +60,8 @@ def project_to_dict(project: Project) -> dict[str, Any]:
         doc["check"]["scope"] = project.check.scope
     doc["allocation"] = _allocation_to_dict(project.allocation)
     doc["display"] = {"angle_unit": project.display.angle_unit}
+    if not project.statistics.is_default:  # absent: the defaults (older files stay byte-identical)
+        doc["statistics"] = project.statistics.to_dict()
     doc["robots"] = [_study_to_dict(s) for s in project.studies]
     if project.delta is not None:
         doc["delta"] = project.delta.to_dict()
@@ -86,6 +89,7 @@ def project_from_dict(doc: Any, source: str = "project") -> Project:
                                           ("levels", "max_combinations", "scope")))
         allocation = _allocation_from_dict(_field(doc, "allocation", dict, {}))
         display = DisplaySettings(**_settings(_field(doc, "display", dict, {}), "display", ("angle_unit",)))
+        statistics = StatisticalSettings.from_dict(_field(doc, "statistics", dict, {}))
         delta = None
         if doc.get("delta") is not None:
             from robotol.core.delta import DeltaRobot
@@ -94,6 +98,7 @@ def project_from_dict(doc: Any, source: str = "project") -> Project:
         return Project(
             name=_field(doc, "name", str, "untitled"), studies=studies, check=check,
             allocation=allocation, delta=delta, notes=_field(doc, "notes", str, ""), display=display,
+            statistics=statistics,
         )
     except ProjectFileError:
         raise
