@@ -43,6 +43,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "allocate", help="first allocation of link and joint tolerances (GRG), then the exact check")
     add_common_arguments(parser)
+    from robotol.app.cli.allocate_yield import add_arguments as add_yield_arguments
+
+    add_yield_arguments(parser)
     parser.set_defaults(run=run)
 
 
@@ -196,8 +199,11 @@ def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int, angle_u
 
 
 def run(args: argparse.Namespace) -> int:
+    from robotol.app.cli.allocate_yield import run_yield, wants_yield
     from robotol.core.allocation.first_allocation import allocate
 
+    if wants_yield(args, load(args.project)):  # --yield Y or the project's target: issue 28
+        return run_yield(args)
     return run_and_report(args, allocate, "allocating", format_report)
 
 

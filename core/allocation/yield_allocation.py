@@ -353,3 +353,75 @@ class _Calibration:
             best = halves
         return best
 
+
+
+@dataclass(frozen=True)
+class WorkspaceYieldResult:
+    """A yield allocation over the workspace: survey poses plus the worst poses of the joint ranges.
+
+    ``allocation`` was made at the study's survey poses and the ``added`` poses (the worst poses
+    the search found in earlier rounds whose yield fell below the target); ``workspace`` is the
+    verification at the worst poses the last search found (new seeds).
+    """
+
+    allocation: YieldAllocationResult
+    workspace: YieldStudy
+    added: tuple[tuple[float, ...], ...]
+    rounds: int
+
+    @property
+    def verdict(self) -> str:
+        """The weaker of the survey and the workspace verdicts."""
+        order = ("below", "consistent", "verified")
+        return min(self.allocation.verdict, self.workspace.meets(self.allocation.target), key=order.index)
+
+    @property
+    def passed(self) -> bool:
+        """True unless the yield is below the target at a survey pose or a worst pose found."""
+        return self.verdict != "below"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The workspace entry of ``"yield"``: the worst poses checked, the poses added, the rounds."""
+        return {"verdict": self.verdict, "poses": [p.to_dict() for p in self.workspace.poses],
+                "added_poses": [list(q) for q in self.added], "rounds": self.rounds,
+                "min_predicted": self.workspace.min_yield}
+
+
+def allocate_for_yield_over_workspace(
+    study: RobotStudy,
+    settings: AllocationSettings,
+    statistics: StatisticalSettings,
+    target: float,
+    *,
+    levels: int = 3,
+    max_combinations: int = DEFAULT_MAX_COMBINATIONS,
+    samples: int = 200_000,
+    worst_poses: int = 3,
+    max_rounds: int = 3,
+    progress: ProgressCallback | None = None,
+    **options: Any,
+) -> WorkspaceYieldResult:
+    """:func:`allocate_for_yield`, then the yield at the ``worst_poses`` worst poses that
+    :func:`robotol.core.workspace.search.find_worst_pose` finds over the joint ranges for the
+    allocated set; a worst pose below the target is added to the poses and the allocation
+    repeated (at most ``max_rounds`` allocations)."""
+    from robotol.core.workspace.search import find_worst_pose
+
+    current = study
+    added: list[tuple[float, ...]] = []
+    worst_case = options.pop("worst_case", None)
+    for n in range(1, max_rounds + 1):
+        phase = wrap_progress(progress, (n - 1) / max_rounds, n / max_rounds)
+        result = allocate_for_yield(current, settings, statistics, target, levels=levels,
+                                    max_combinations=max_combinations, samples=samples,
+                                    worst_case=worst_case, progress=phase, **options)
+        worst_case = result.worst_case if n == 1 else worst_case
+        search = find_worst_pose(result.study, levels=levels, max_combinations=max_combinations)
+        poses = [c.q for c in search.candidates[:worst_poses]] or [search.worst.q]
+        checked = verify_at_poses(result, poses, samples=samples, seed=VERIFY_SEED + 7919 * n)
+        failing = [p.q for p in checked.poses if p.meets(target) == "below"]
+        if not failing or n == max_rounds:
+            return WorkspaceYieldResult(result, checked, tuple(added), n)
+        added += failing
+        current = with_poses(current, failing)
+    raise AssertionError("unreachable")

@@ -1,0 +1,154 @@
+"""``robotol allocate P --yield Y [--distribution normal|uniform|triangular] [--sigmas K]``.
+
+Allocation to a yield target (:mod:`robotol.core.allocation.yield_allocation`): the cheapest
+tolerances of which a predicted fraction Y of robots has the tool point inside r at every pose
+of the scope, verified by an independent Monte Carlo through exact kinematics; beside it the
+worst-case allocation's cost, the saving and the statistical set's exact worst case. JSON adds
+``"yield": {"target", "distribution", "sigmas", "poses": [{"predicted", "interval",
+"samples"}, ...], ...}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from typing import Any
+
+from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output, study_scope
+from robotol.core.distributions import DEFAULT_SIGMAS, SHAPES, StatisticalSettings, ToleranceDistribution
+from robotol.core.model import Project
+
+#: What the yield means, printed with every yield (text and report).
+ASSUMPTIONS = ("deviations independent (no correlations); the yield is the predicted fraction of "
+               "robots built with these laws whose tool point lies inside r (and within the orientation "
+               "limit) at each pose, not a guarantee for any single robot")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--yield``, ``--distribution``, ``--sigmas`` and ``--samples`` of ``allocate``."""
+    parser.add_argument("--yield", dest="yield_target", type=float, default=None, metavar="Y",
+                        help="allocate for a predicted fraction Y of robots inside r at every pose "
+                             "(e.g. 0.9973) instead of the worst case (default: the project's target)")
+    parser.add_argument("--distribution", choices=SHAPES, default=None,
+                        help="law of every toleranced parameter (default: the project's, normal)")
+    parser.add_argument("--sigmas", type=float, default=None, metavar="K",
+                        help="normal law: the tolerance band is ±K σ (default 3, i.e. Cp = 1)")
+    parser.add_argument("--samples", type=int, default=200_000, metavar="N",
+                        help="robots per pose of the verification Monte Carlo (default 200,000)")
+
+
+def wants_yield(args: argparse.Namespace, project: Project) -> bool:
+    """True when ``allocate`` should allocate for a yield (``--yield`` or the project's target)."""
+    return getattr(args, "yield_target", None) is not None or project.statistics.target is not None
+
+
+def statistics_of(args: argparse.Namespace, project: Project) -> tuple[StatisticalSettings, float]:
+    """The project's statistical settings with the command-line overrides, and the target."""
+    stats = project.statistics
+    target = args.yield_target if args.yield_target is not None else stats.target
+    if target is None or not 0.5 <= target < 1.0:
+        raise CommandError(f"--yield must be at least 0.5 and below 1 (e.g. 0.9973), got {target}")
+    if args.sigmas is not None and args.distribution not in (None, "normal"):
+        raise CommandError("--sigmas applies to the normal distribution only")
+    try:
+        if args.distribution is not None or args.sigmas is not None:
+            shape = args.distribution or "normal"
+            sigmas = args.sigmas if args.sigmas is not None else DEFAULT_SIGMAS
+            stats = stats.with_everywhere(ToleranceDistribution(shape, sigmas if shape == "normal" else
+                                                                DEFAULT_SIGMAS))
+    except ValueError as exc:
+        raise CommandError(f"--distribution/--sigmas: {exc}") from None
+    if args.samples < 1000:
+        raise CommandError(f"--samples must be at least 1000 robots per pose, got {args.samples}")
+    return dataclasses.replace(stats, target=float(target)), float(target)
+
+
+def run_yield(args: argparse.Namespace) -> int:
+    """``allocate --yield``: exit 0 when verified or consistent with the target, 1 when below."""
+    from robotol.app.cli.allocate import study_and_settings
+    from robotol.core.allocation.yield_allocation import allocate_for_yield, allocate_for_yield_over_workspace
+
+    project, index, study, settings, levels = study_and_settings(args)
+    stats, target = statistics_of(args, project)
+    scope = study_scope(args, project, study)
+    progress = None if args.json else ProgressBar("allocating for a yield")
+    workspace = None
+    try:
+        if scope == "workspace":
+            workspace = allocate_for_yield_over_workspace(
+                study, settings, stats, target, levels=levels, max_combinations=project.check.max_combinations,
+                samples=args.samples, progress=progress)
+            result = workspace.allocation
+        else:
+            result = allocate_for_yield(study, settings, stats, target, levels=levels,
+                                        max_combinations=project.check.max_combinations, samples=args.samples,
+                                        progress=progress)
+    except ValueError as exc:
+        raise CommandError(f"{args.project}: {exc}") from None
+    passed = result.passed if workspace is None else workspace.passed
+    if args.output:
+        saved = dataclasses.replace(project.replace_study(index, study.with_robot(result.study.robot)),
+                                    statistics=stats)
+        save_output(args.output, saved)
+    if args.json:
+        doc: dict[str, Any] = {**result.to_dict(), "robot": study.robot.name, "radius": study.radius,
+                               "scope": scope, "passed": passed}
+        if workspace is not None:
+            doc["yield"]["workspace"] = workspace.to_dict()
+        doc["yield"]["assumptions"] = ASSUMPTIONS
+        print_json(doc)
+    else:
+        print(format_yield_report(result, project.display.angle_unit))
+        if workspace is not None:
+            print(format_workspace_yield(workspace))
+        if args.output:
+            print(f"Wrote {args.output}")
+    return 0 if passed else 1
+
+
+def format_yield_report(result: Any, angle_unit: str = "deg") -> str:
+    """The yield allocation as text: tolerances beside the worst case's, the poses, the worst case."""
+    from robotol.app.cli.allocate import format_tolerance
+
+    study, robot = result.study, result.study.robot
+    wc = result.worst_case
+    lines = [f"Robot {robot.name}: allocation to a yield of {result.target:.6g} at every survey pose, "
+             f"r = {study.radius:g} mm", f"Distributions: {result.statistics.label()}",
+             f"Assumptions: {ASSUMPTIONS}", "",
+             f"{'param':<7} {'yield target':>20} {'worst case':>20}"]
+    for pid, tol in result.tolerances.items():
+        other = wc.tolerances.get(pid)
+        lines.append(f"{pid:<7} {format_tolerance(robot, pid, tol, angle_unit):>20} "
+                     f"{format_tolerance(robot, pid, other, angle_unit) if other else '-':>20}")
+    lines += ["", f"{'pose':>4} {'yield':>10} {'95 % interval':>25} {'samples':>9} {'method':>19} {'fast est.':>10}"]
+    for k, p in enumerate(result.verification.poses, start=1):
+        low, high = p.interval
+        lines.append(f"{k:>4} {p.yield_:>10.6f} {f'[{low:.6f}, {high:.6f}]':>25} {p.samples:>9,} "
+                     f"{p.method:>19} {1 - p.fast_estimate:>10.6f}")
+    check = result.check
+    beyond = check.max_distance - study.radius
+    lines += [
+        "",
+        f"Verification: independent Monte Carlo (new seeds), {result.verification.samples:,} robots in all; "
+        f"lowest yield {result.verification.min_yield:.6f} at pose {result.verification.worst_pose + 1}: "
+        + {"verified": "the target is met (whole interval above it)",
+           "consistent": "consistent with the target (the interval reaches it)",
+           "below": "BELOW the target"}[result.verdict],
+        f"Exact worst case of this set: {check.max_distance:.6f} mm at pose {check.worst_pose + 1} "
+        + (f"({beyond:.6f} mm outside r; {check.outside:,} of {check.combinations:,} combinations outside)"
+           if beyond > 0 else "(inside r: the set also passes the worst case)"),
+        f"Cost: {result.cost:.6g} (worst-case allocation {wc.cost:.6g}; saving {result.saving:.1f} %)",
+    ]
+    lines += [f"note: {n}" for n in result.notes]
+    return "\n".join(lines)
+
+
+def format_workspace_yield(workspace: Any) -> str:
+    """The yield at the worst poses the workspace search found."""
+    lines = ["", f"Workspace: yield at the {len(workspace.workspace.poses)} worst poses found over the joint "
+                 f"ranges (after {workspace.rounds} allocation round(s), {len(workspace.added)} pose(s) added)"]
+    for p in workspace.workspace.poses:
+        low, high = p.interval
+        lines.append(f"  q = [{', '.join(f'{v:.4f}' for v in p.q)}]: {p.yield_:.6f} [{low:.6f}, {high:.6f}]")
+    lines.append(f"Verdict (survey poses and workspace): {workspace.verdict}")
+    return "\n".join(lines)
