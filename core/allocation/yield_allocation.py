@@ -14,8 +14,8 @@ The constraint is evaluated by the smooth linearised two-moment estimate
 of that estimate to an exact-kinematics Monte Carlo estimate (``calibration_samples`` robots,
 importance sampling where the fraction is small), and re-solved (SLSQP in log half-widths) until
 the Monte Carlo fractions sit at the design target. Joint tolerances restricted to encoder
-resolutions (``settings.encoder_counts``) are then rounded *down* to the nearest 2π/N and fixed,
-and the links re-solved. The result is verified by an independent Monte Carlo of ``samples``
+resolutions (``settings.encoder_counts``) are first solved with the fast model, rounded *down* to
+the nearest 2π/N and fixed; the links are then calibrated. The result is verified by an independent Monte Carlo of ``samples``
 robots per pose with a new seed (stated with its 95 % interval), and its *worst case* is checked
 exactly (:func:`robotol.core.serial.check.check_study`): a statistical set normally has
 combinations outside r; how far outside is reported, never hidden. ``margin`` (default 10 %)
@@ -41,7 +41,13 @@ from robotol.core.distributions import StatisticalSettings, parameter_kind
 from robotol.core.model import AllocationSettings, RobotStudy, Tolerance, tolerances_to_dict
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.serial.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
-from robotol.core.serial.yield_analysis import LinearYieldModel, YieldStudy, pose_yield, study_yield
+from robotol.core.serial.yield_analysis import (
+    LinearYieldModel,
+    YieldStudy,
+    fast_outside_many,
+    pose_yield,
+    study_yield,
+)
 
 Array = NDArray[np.float64]
 
@@ -168,7 +174,7 @@ def allocate_for_yield(
     levels: int = 3,
     max_combinations: int = DEFAULT_MAX_COMBINATIONS,
     samples: int = 200_000,
-    calibration_samples: int = 50_000,
+    calibration_samples: int = 30_000,
     seed: int = 0,
     verify_seed: int = VERIFY_SEED,
     margin: float = 0.1,
@@ -219,22 +225,20 @@ def allocate_for_yield(
     free = np.ones(len(ids), dtype=bool)
     history: list[CalibrationRound] = []
     notes: list[str] = []
-    halves = solver.run(halves, bounds, free, rounds, "continuous", history,
-                        wrap_progress(progress, 0.25, 0.6))
     if settings.encoder_counts:
+        # joints on encoder resolutions: solve the fast model once, round the joints down to 2π/N,
+        # fix them, and calibrate the links only
+        halves = solver.solve(halves, bounds, free)
         steps = sorted(encoder_resolution(n) for n in settings.encoder_counts)
-        rounded = halves.copy()
         for n, pid in enumerate(ids):
             if parameter_kind(pid) == "joint":
                 below = [s for s in steps if s <= halves[n] * (1 + 1e-12)]
-                rounded[n] = below[-1] if below else steps[0]
+                halves[n] = below[-1] if below else steps[0]
                 free[n] = False
-        if free.any() and not np.array_equal(rounded, halves):
-            notes.append("joint tolerances rounded down to encoder resolutions 2π/N, links re-solved")
-            halves = solver.run(rounded, bounds, free, rounds, "encoders", history,
-                                wrap_progress(progress, 0.6, 0.8))
-        else:
-            halves = rounded
+        notes.append("joint tolerances rounded down to encoder resolutions 2π/N and fixed; links calibrated")
+    if free.any():
+        halves = solver.run(halves, bounds, free, rounds, "encoders" if settings.encoder_counts else "continuous",
+                            history, wrap_progress(progress, 0.25, 0.8))
     if settings.link_grid is not None or settings.iso_grades:
         notes.append("link roundings (grid, ISO 286 grades) are not applied to a yield allocation")
     tolerances = {pid: Tolerance.symmetric(float(h)) for pid, h in zip(ids, halves, strict=True)}
@@ -278,8 +282,8 @@ class _Calibration:
         self.counter = 0
 
     def fast(self, halves: Array) -> Array:
-        return np.array([m.outside(self.centres, halves, self.laws, self.study.radius, self.study.max_angle)
-                         for m in self.models])
+        return fast_outside_many(self.models, self.centres, halves, self.laws, self.study.radius,
+                                 self.study.max_angle)
 
     def solve(self, halves: Array, bounds: Array, free: Array) -> Array:
         x0 = np.log(halves[free])
@@ -330,7 +334,7 @@ class _Calibration:
     def run(self, halves: Array, bounds: Array, free: Array, rounds: int, phase: str,
             history: list[CalibrationRound], progress: ProgressCallback | None) -> Array:
         """Solve, measure, correct; stop when the worst pose's Monte Carlo fraction lies within
-        80–105 % of the design target (else keep the last set within 105 %)."""
+        70–105 % of the design target (else keep the last set within 105 %)."""
         best: Array | None = None
         for n in range(rounds):
             halves = self.solve(halves, bounds, free)
@@ -343,7 +347,7 @@ class _Calibration:
             ratio = fractions[worst] / self.design
             if ratio <= 1.05:
                 best = halves
-                if ratio >= 0.8:
+                if ratio >= 0.7:
                     break
             reliable = hits >= 10
             self.correction = np.where(reliable, np.clip(predicted / np.maximum(fractions, 1e-300), 1e-3, 1e3),

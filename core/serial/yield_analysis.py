@@ -39,7 +39,7 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import stats
+from scipy import special, stats
 
 from robotol.core.distributions import StatisticalSettings, ToleranceDistribution
 from robotol.core.model import RobotStudy, SerialRobot, Tolerance
@@ -63,7 +63,7 @@ DEFENSIVE_SHARE = 0.1
 #: Plain Monte Carlo is used when the fast estimate expects at least this many robots outside.
 PLAIN_HITS = 200
 #: Samples per chunk of the exact forward kinematics (bounds memory).
-CHUNK = 100_000
+CHUNK = 20_000
 #: The widenings tried by the pilot runs: normal inflation λ, power-law exponents a.
 _WIDENINGS: dict[str, tuple[float, ...]] = {
     "normal": (1.5, 2.0, 2.6), "uniform": (1.0, 2.0, 4.0), "triangular": (0.0, 1.0, 2.0)}
@@ -134,9 +134,9 @@ class PoseKinematics:
             if step.kind == "M":
                 m = step.matrix
                 assert m is not None
-                p = [m[i, 0] * p[0] + m[i, 1] * p[1] + m[i, 2] * p[2] + m[i, 3] for i in range(3)]
+                p = [_combine(m[i], p, m[i, 3]) for i in range(3)]
                 if rot is not None:
-                    rot = [[m[i, 0] * rot[0][j] + m[i, 1] * rot[1][j] + m[i, 2] * rot[2][j] for j in range(3)]
+                    rot = [[_combine(m[i], [rot[0][j], rot[1][j], rot[2][j]], 0.0) for j in range(3)]
                            for i in range(3)]
                 continue
             value = np.full(n, step.value)
@@ -166,6 +166,21 @@ class PoseKinematics:
             return distance, None
         frob = np.sqrt(np.sum((rot - self.nominal_rotation) ** 2, axis=(1, 2)))
         return distance, 2.0 * np.arcsin(np.minimum(frob / (2.0 * math.sqrt(2.0)), 1.0))
+
+
+def _combine(row: Array, values: list[Array], offset: float) -> Array:
+    """``row[0]·values[0] + row[1]·values[1] + row[2]·values[2] + offset``, skipping zero and unit
+    coefficients (a twist of ±90° is a signed permutation: almost free)."""
+    out: Array | None = None
+    for c in range(3):
+        coefficient = float(row[c])
+        if abs(coefficient) < 1e-15:
+            continue
+        term = values[c] if coefficient == 1.0 else -values[c] if coefficient == -1.0 else coefficient * values[c]
+        out = term if out is None else out + term
+    if out is None:
+        return np.full(values[0].shape, offset)
+    return out + offset if offset != 0.0 else out
 
 
 # ---- Laws: drawing and densities of standardised deviations
@@ -344,6 +359,19 @@ class LinearYieldModel:
         return min(total, 1.0)
 
 
+def fast_outside_many(models: Sequence[LinearYieldModel], centres: Array, half_widths: Array,
+                      laws: Sequence[ToleranceDistribution], radius: float,
+                      max_angle: float | None = None) -> Array:
+    """:meth:`LinearYieldModel.outside` of several poses at once (same parameters), shape (K,)."""
+    mean = centres + half_widths * np.array([law.mean for law in laws])
+    var = half_widths**2 * np.array([law.variance for law in laws])
+    k4 = half_widths**4 * np.array([law.fourth_cumulant for law in laws])
+    total = quadratic_tails(np.stack([m.position for m in models]), mean, var, k4, radius)
+    if max_angle is not None:
+        total = total + quadratic_tails(np.stack([m.orientation for m in models]), mean, var, k4, max_angle)
+    return np.minimum(total, 1.0)
+
+
 def fast_outside(robot: SerialRobot, q: Sequence[float], radius: float, statistics: StatisticalSettings,
                  max_angle: float | None = None) -> float:
     """The linearised two-moment estimate of the fraction of robots outside at ``q``."""
@@ -470,19 +498,25 @@ def clopper_pearson(failing: int, samples: int, confidence: float = 0.95) -> tup
 
 
 def _quadratic_tail(jac: Array, mean: Array, var: Array, k4: Array, limit: float) -> float:
-    """P(|J x|² > limit²) for independent x of the given means, variances and κ4, from a scaled χ²
-    with the exact mean and variance of ``Q = |J x|²`` (Welch–Satterthwaite)."""
+    """P(|J x|² > limit²) for independent x of the given means, variances and κ4 (one pose)."""
+    return float(quadratic_tails(jac[None], mean, var, k4, limit)[0])
+
+
+def quadratic_tails(jac: Array, mean: Array, var: Array, k4: Array, limit: float) -> Array:
+    """P(|J_k x|² > limit²) for each of K Jacobians ``jac`` (K, 3, P), from a scaled χ² ``g·χ²_ν``
+    with the exact mean and variance of ``Q = |J x|²`` (Welch–Satterthwaite):
+    E Q = tr Σ + |μ|², Var Q = 2 tr Σ² + 4 μᵀΣμ + Σ_i κ4_i ‖J_i‖⁴ (μ = J E x, Σ = J diag(var) Jᵀ)."""
     mu = jac @ mean
-    sigma = (jac * var) @ jac.T
-    expect = float(np.trace(sigma) + mu @ mu)
-    column = np.sum(jac * jac, axis=0)
-    variance = float(2.0 * np.sum(sigma * sigma) + 4.0 * mu @ sigma @ mu + np.sum(k4 * column**2))
-    if expect <= 0.0:
-        return 0.0
-    variance = max(variance, 1e-12 * expect * expect)
-    scale = variance / (2.0 * expect)
-    dof = 2.0 * expect * expect / variance
-    return float(stats.chi2.sf(limit * limit / scale, dof))
+    sigma = np.einsum("kip,p,kjp->kij", jac, var, jac)
+    expect = np.einsum("kii->k", sigma) + np.sum(mu * mu, axis=1)
+    column = np.sum(jac * jac, axis=1)
+    variance = (2.0 * np.sum(sigma * sigma, axis=(1, 2)) + 4.0 * np.einsum("ki,kij,kj->k", mu, sigma, mu)
+                + column**2 @ k4)
+    safe = np.maximum(expect, 1e-300)
+    variance = np.maximum(variance, 1e-12 * safe * safe)
+    scale = variance / (2.0 * safe)
+    dof = 2.0 * safe * safe / variance
+    return np.where(expect > 0, special.chdtrc(dof, limit * limit / scale), 0.0)
 
 
 @dataclass(frozen=True)
