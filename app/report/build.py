@@ -19,6 +19,7 @@ from robotol.app.report.delta_section import delta_section
 from robotol.app.report.options import ReportOptions
 from robotol.app.report.serial_sections import serial_section
 from robotol.app.report.transfer_section import transfer_section
+from robotol.app.report.yield_section import yield_section
 from robotol.core import __version__
 from robotol.core.model import Project, RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report, wrap_progress
@@ -71,6 +72,10 @@ def build_report(project: Project, options: ReportOptions | None = None, *,
     for study in studies:
         section, record, sample_robot = serial_section(project, study, options, levels, phase())
         blocks += section
+        statistical, yield_record = yield_section(project, study.with_robot(sample_robot or study.robot))
+        if yield_record is not None:  # the project sets a yield target (issue 28)
+            blocks += statistical
+            record["yield"] = yield_record
         robots.append(record)
         done += 1
     for target in targets:

@@ -17,8 +17,11 @@ Three estimators, all pure numpy and deterministic given a seed:
   (``scipy.stats.beta``) of the fraction outside;
 * **importance sampling** for small fractions (below about 200 / samples): the robots are drawn
   from a *defensive mixture* (Hesterberg 1995) ``g = α f + (1 − α) h`` of the true law ``f`` and a
-  widened one ``h`` (normals inflated by λ; uniform and triangular laws replaced by power laws
-  ``∝ |u|^a`` that favour the band's ends), each failing robot weighted by ``f/g ≤ 1/α``. The
+  widened one ``h``, each failing robot weighted by ``f/g ≤ 1/α``. Normal laws are inflated by λ
+  only in the (at most 3, or 6 with an orientation limit) directions of their standard deviates
+  that move the linearised error (:func:`error_subspace`), so the weights depend on those few
+  coordinates only; uniform and triangular laws are replaced by power laws ``∝ |u|^a`` that favour
+  the band's ends. The
   widening is picked among three by pilot runs (smallest estimated relative variance). The
   interval is the normal one of the weighted mean (its standard error from the sample); with no
   failing robot at all it is ``[0, CP_upper(0, n) / α]``, a bound that holds because every
@@ -66,7 +69,7 @@ PLAIN_HITS = 200
 CHUNK = 20_000
 #: The widenings tried by the pilot runs: normal inflation λ, power-law exponents a.
 _WIDENINGS: dict[str, tuple[float, ...]] = {
-    "normal": (1.5, 2.0, 2.6), "uniform": (1.0, 2.0, 4.0), "triangular": (0.0, 1.0, 2.0)}
+    "normal": (2.0, 3.0, 4.0), "uniform": (1.0, 2.0, 4.0), "triangular": (0.0, 1.0, 2.0)}
 _PILOT_SHARE = 0.1
 
 
@@ -426,7 +429,8 @@ def pose_yield(
     centres = np.array([tols[p].center for p in ids])
     halves = np.array([tols[p].half_width for p in ids])
     laws = [statistics.of(p) for p in ids]
-    fast = LinearYieldModel.at(robot, q, ids).outside(centres, halves, laws, radius, max_angle)
+    model = LinearYieldModel.at(robot, q, ids)
+    fast = model.outside(centres, halves, laws, radius, max_angle)
     if method == "auto":
         method = "monte carlo" if fast * samples >= PLAIN_HITS else "importance sampling"
     kin = PoseKinematics(robot, q, ids)
@@ -454,15 +458,17 @@ def pose_yield(
                          fast, worst, seed)
     if method != "importance sampling":
         raise ValueError(f"method must be 'auto', 'monte carlo' or 'importance sampling', got {method!r}")
+    rows = model.position if max_angle is None else np.vstack([model.position, model.orientation])
+    subspace = error_subspace(rows, halves, laws)
     pilot = max(100, int(samples * _PILOT_SHARE))
     choices = range(3)
     best, best_score = 1, math.inf
     for choice in choices:
-        estimate = _importance_run(rng, laws, choice, pilot, failing, None)
+        estimate = _importance_run(rng, laws, choice, pilot, failing, None, subspace)
         score = estimate.relative_variance
         if score < best_score:
             best, best_score = choice, score
-    main = _importance_run(rng, laws, best, samples, failing, wrap_progress(progress, 0.0, 1.0))
+    main = _importance_run(rng, laws, best, samples, failing, wrap_progress(progress, 0.0, 1.0), subspace)
     widening = float(_WIDENINGS[laws[0].shape][best]) if len({law.shape for law in laws}) == 1 else float(best)
     return PoseYield(q_t, samples, 3 * pilot, main.hits, main.mean, main.interval(), "importance sampling",
                      fast, main.max_distance, seed, widening)
@@ -538,23 +544,55 @@ class _WeightedEstimate:
         return max(0.0, self.mean - half), min(1.0, self.mean + half)
 
 
+def error_subspace(jacobians: Array, half_widths: Array, laws: Sequence[ToleranceDistribution]) -> Array:
+    """Orthonormal basis (m, r) of the directions of the normal laws' standard deviates ``z`` that
+    move the linearised error: the row space of ``J · diag(h / sigmas)`` over the m normal columns
+    (``jacobians`` (rows, P): position, and orientation when limited)."""
+    normal = [k for k, law in enumerate(laws) if law.shape == "normal"]
+    if not normal:
+        return np.zeros((0, 0))
+    scaled = jacobians[:, normal] * (half_widths[normal] / np.array([laws[k].sigmas for k in normal]))
+    _, values, vt = np.linalg.svd(scaled, full_matrices=False)
+    keep = values > 1e-12 * max(float(values.max(initial=0.0)), 1e-300)
+    return np.asarray(vt[keep].T, dtype=float)
+
+
 def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistribution], choice: int, samples: int,
-                    failing: Any, progress: ProgressCallback | None) -> _WeightedEstimate:
-    """``samples`` robots from the defensive mixture with widening number ``choice``."""
+                    failing: Any, progress: ProgressCallback | None, subspace: Array | None = None) -> _WeightedEstimate:
+    """``samples`` robots from the defensive mixture with widening number ``choice``.
+
+    The normal laws are widened by λ only inside ``subspace`` (the directions that move the
+    linearised error, :func:`error_subspace`): their standard deviates become ``z + (λ − 1) V Vᵀ z``,
+    so the density ratio involves only the r ≤ 6 coordinates ``Vᵀ z`` (``−½ (1/λ² − 1)|Vᵀz|² −
+    r log λ``) and the weights stay well behaved whatever the number of parameters. The other laws
+    are replaced by their power-law proposals."""
+    normal = [k for k, law in enumerate(laws) if law.shape == "normal"]
+    other = [k for k, law in enumerate(laws) if law.shape != "normal"]
     total, total_sq, hits, worst, done = 0.0, 0.0, 0, 0.0, 0
     while done < samples:
         n = min(CHUNK, samples - done)
         own = rng.random(n) < DEFENSIVE_SHARE
-        columns, log_ratio = [], np.zeros(n)
-        for law in laws:
+        u = np.empty((n, len(laws)))
+        log_ratio = np.zeros(n)
+        if normal:
+            z = rng.standard_normal((n, len(normal)))
+            lam = _WIDENINGS["normal"][choice]
+            basis = subspace if subspace is not None and subspace.size else np.eye(len(normal))
+            inflate = np.where(own, 0.0, lam - 1.0)
+            z = z + inflate[:, None] * ((z @ basis) @ basis.T)
+            along = z @ basis
+            log_ratio += -0.5 * (1.0 / lam**2 - 1.0) * np.sum(along * along, axis=1) - basis.shape[1] * math.log(lam)
+            for c, k in enumerate(normal):
+                u[:, k] = laws[k].shift + z[:, c] / laws[k].sigmas
+        for k in other:
+            law = laws[k]
             widening = _WIDENINGS[law.shape][choice]
-            u = np.where(own, draw_standard(law, rng, n), draw_standard(law, rng, n, widening))
-            log_ratio += log_density(law, u, widening) - log_density(law, u)
-            columns.append(u)
+            u[:, k] = np.where(own, draw_standard(law, rng, n), draw_standard(law, rng, n, widening))
+            log_ratio += log_density(law, u[:, k], widening) - log_density(law, u[:, k])
         with np.errstate(over="ignore", invalid="ignore"):
             weight = 1.0 / (DEFENSIVE_SHARE + (1.0 - DEFENSIVE_SHARE) * np.exp(np.minimum(log_ratio, 700.0)))
         weight = np.nan_to_num(weight, nan=0.0)
-        bad, top = failing(np.column_stack(columns))
+        bad, top = failing(u)
         values = np.where(bad, weight, 0.0)
         total += float(values.sum())
         total_sq += float(np.sum(values * values))

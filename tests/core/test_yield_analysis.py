@@ -156,3 +156,15 @@ def test_yield_is_deterministic_given_the_seed_and_refuses_bad_input():
         pose_yield(robot, (0.0,), 0.4, NORMAL, samples=10)
     with pytest.raises(ValueError, match="no toleranced parameter"):
         pose_yield(robot.with_tolerances({}, clear=True), (0.0,), 0.4, NORMAL)
+
+
+@pytest.mark.parametrize("stats", [NORMAL, UNIFORM], ids=["normal", "uniform"])
+def test_importance_sampling_agrees_with_plain_monte_carlo_on_robot_a(stats):
+    # Table 2 tripled (the example): 12 parameters, about 0.1-0.3 % outside at pose 9
+    robot = ROBOT_A.robot.with_tolerances({p: t.scaled(3.0) for p, t in ROBOT_A.robot.tolerances().items()})
+    q = ROBOT_A.poses[8]
+    plain = pose_yield(robot, q, 1.0, stats, samples=100_000, seed=1, method="monte carlo")
+    weighted = pose_yield(robot, q, 1.0, stats, samples=30_000, seed=2, method="importance sampling")
+    assert plain.failing > 50
+    assert weighted.outside_interval[0] <= plain.outside_interval[1]
+    assert plain.outside_interval[0] <= weighted.outside_interval[1]

@@ -64,6 +64,7 @@ from robotol.core.io.excel.tables import (
     tolerance_rows_table,
 )
 from robotol.core.io.excel.writer import WorkbookWriter
+from robotol.core.io.excel.yield_sheet import yield_table
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.units import check_angle_unit
@@ -265,6 +266,10 @@ def _write_all(
             ALLOCATION, main_robot, doc.get("tolerances", {}),
             "First allocation (serial paper Eqs. 3-4, GRG) and its settings.", extra, unit))
         contents.append((title, "first allocation"))
+        statistical = yield_table(doc, unit)
+        if statistical is not None:  # an allocation to a yield target (issue 28)
+            title, _ = book.write_table(statistical)
+            contents.append((title, "yield per pose of the allocation to a yield target"))
     if autofix is not None:
         title, _ = book.write_table(autofix_table(project, result_document(autofix), unit))
         contents.append((title, "auto-fix steps (Fig. 2, Eq. 7)"))
