@@ -105,6 +105,9 @@ ACTIONS: tuple[ActionSpec, ...] = (
     ActionSpec("monte_carlo", "&Monte Carlo check…", "run_monte_carlo",
                tip="Sample the tolerances at every survey pose: % outside r with its 95 % interval "
                    "(answers where the exact check is over its budget)"),
+    ActionSpec("yield", "Allocate for a &yield target…", "run_yield_allocation",
+               tip="Cheapest tolerances of which a fraction Y of robots meets r at every pose "
+                   "(independent deviations; verified by Monte Carlo through exact kinematics)"),
     ActionSpec("apply", "Apply allocated tolerances", "apply_last_tolerances",
                tip="Put the last allocation or auto-fix into the project"),
     ActionSpec("cancel", "Cancel", "cancel_job", shortcut=_std.Cancel, tip="Stop the running job",
@@ -140,7 +143,7 @@ MENUS: tuple[tuple[str, tuple[str | Submenu, ...]], ...] = (
                SEPARATOR, Submenu("add_robots", "Add family &robots from"))),
     ("R&obot", ("convert_dh", "convert_chain")),
     ("&View", ("degrees", "radians", SEPARATOR, "split", "dark")),
-    ("&Run", ("check", "monte_carlo", "workspace", "allocate", "autofix", "autofix_options", "transfer",
+    ("&Run", ("check", "monte_carlo", "workspace", "allocate", "yield", "autofix", "autofix_options", "transfer",
               "delta", SEPARATOR, "apply", "cancel")),
     ("&Help", ("welcome", "user_guide", "shortcuts", SEPARATOR, "about")),
 )

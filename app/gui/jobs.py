@@ -58,6 +58,7 @@ FAILURE_TITLES = {
     "export_excel": "Excel export failed", "export_report": "Design report failed",
     "export_csv": "CSV export failed", "import_excel": "Cannot import workbook",
     "monte_carlo": "Monte Carlo check failed",
+    "yield": "Allocation to a yield target failed",
 }
 
 
@@ -196,6 +197,8 @@ class JobController(QObject):
     """``(kind, stale)``: a held result of :data:`TRACKED_KINDS` went out of date or is current."""
     sig_monte_carlo_ready = Signal(object)
     """MonteCarloStudy of a finished Monte Carlo check (robotol.core.serial.monte_carlo_study)."""
+    sig_yield_ready = Signal(object)
+    """YieldAllocationResult of a finished allocation to a yield target (issue 28)."""
 
     def __init__(self, host: JobHost, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -224,6 +227,7 @@ class JobController(QObject):
             "export_csv": partial(self._on_export_done, "csv"),
             "import_excel": self._on_import_done,
             "monte_carlo": self._on_monte_carlo_done,
+            "yield": self._on_yield_done,
         }
         # The jobs' modules (scipy's optimisers: ~400 modules, 0.5-2 s on a busy machine) load in
         # the background once the window is up, not in the GUI thread or the first job's worker.
@@ -765,6 +769,25 @@ class JobController(QObject):
         self.start("monte_carlo", f"Monte Carlo check of {study.robot.name} ({settings.samples:,} samples "
                                   f"× {len(study.poses)} poses)",
                    lambda progress: monte_carlo_study(study, settings, progress))
+
+    def run_yield_allocation(self, statistics: Any, samples: int) -> None:
+        """Allocation of the selected robot to ``statistics.target`` at its survey poses (issue 28)."""
+        study = self._selected_study("allocate")
+        if study is None:
+            return
+        project = self._host.document.project
+        from robotol.core.allocation.yield_allocation import allocate_for_yield
+
+        self.start("yield", f"Allocation of {study.robot.name} to a yield of {statistics.target:.6g}",
+                   lambda progress: allocate_for_yield(
+                       study, project.allocation, statistics, statistics.target, levels=project.check.levels,
+                       max_combinations=project.check.max_combinations, samples=samples, progress=progress))
+
+    def _on_yield_done(self, result: Any, seconds: float) -> None:
+        self.sig_yield_ready.emit(result)
+        self._host.statusBar().showMessage(
+            f"Yield allocation done in {seconds:.2f} s: cost {result.cost:.6g}, saving {result.saving:.1f} % "
+            f"against the worst case; lowest yield {result.verification.min_yield:.6f}", 10_000)
 
     def _on_monte_carlo_done(self, result: Any, seconds: float) -> None:
         self.sig_monte_carlo_ready.emit(result)

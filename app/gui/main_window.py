@@ -119,6 +119,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self._monte_carlo_settings: MonteCarloSettings | None = None
         self.jobs.sig_monte_carlo_ready.connect(
             lambda result: show_monte_carlo(self, result, self.angle_unit))
+        self.jobs.sig_yield_ready.connect(self._show_yield_result)
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
                                 enabled=self.settings.live_check, angle_unit=lambda: self.angle_unit)
@@ -303,6 +304,35 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             settings = dialog.settings()
         self._monte_carlo_settings = settings
         self.jobs.run_monte_carlo(settings)
+
+    def run_yield_allocation(self) -> None:
+        """Run → Allocate for a yield target…: the goal and the laws (kept in the project), then the job."""
+        from robotol.app.gui.yield_allocation import YieldDialog
+
+        if self.refuse_invalid("allocate"):
+            return
+        project = self.document.project
+        dialog = YieldDialog(project.statistics, self)
+        if dialog.exec() != YieldDialog.DialogCode.Accepted:
+            return
+        try:
+            statistics = dialog.statistics()
+        except ValueError as exc:
+            self.show_error("Yield settings", str(exc))
+            return
+        if statistics != project.statistics:
+            self.document.apply(replace(project, statistics=statistics), "Yield settings")
+        if statistics.target is None:
+            self.run_allocate()
+        else:
+            self.jobs.run_yield_allocation(statistics, dialog.samples.value())
+
+    def _show_yield_result(self, result: object) -> None:
+        from robotol.app.gui.yield_allocation import YieldResultDialog
+
+        box = YieldResultDialog(result, self.angle_unit, self)
+        box.show()
+        self._yield_result_box = box
 
     def run_allocate(self) -> None:
         """First allocation of the selected robot."""

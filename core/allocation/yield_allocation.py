@@ -18,7 +18,7 @@ resolutions (``settings.encoder_counts``) are first solved with the fast model, 
 the nearest 2π/N and fixed; the links are then calibrated. The result is verified by an independent Monte Carlo of ``samples``
 robots per pose with a new seed (stated with its 95 % interval), and its *worst case* is checked
 exactly (:func:`robotol.core.serial.check.check_study`): a statistical set normally has
-combinations outside r; how far outside is reported, never hidden. ``margin`` (default 10 %)
+combinations outside r; how far outside is reported, never hidden. ``margin`` (default 20 %)
 keeps the verified fraction below the target despite the calibration's own sampling error.
 Units: mm and rad.
 """
@@ -177,7 +177,7 @@ def allocate_for_yield(
     calibration_samples: int = 30_000,
     seed: int = 0,
     verify_seed: int = VERIFY_SEED,
-    margin: float = 0.1,
+    margin: float = 0.2,
     rounds: int = 6,
     worst_case: AllocationResult | None = None,
     progress: ProgressCallback | None = None,
@@ -323,10 +323,13 @@ class _Calibration:
         robot = self.study.robot.with_tolerances(
             {pid: Tolerance.symmetric(float(h)) for pid, h in zip(self.ids, halves, strict=True)}, clear=True)
         fractions, hits = [], []
-        for k, q in enumerate(self.study.poses):
+        # normal laws: the subspace importance sampling is the sharper estimator at any fraction
+        method = "importance sampling" if all(law.shape == "normal" for law in self.laws) else "auto"
+        for _k, q in enumerate(self.study.poses):
             self.counter += 1
             result = pose_yield(robot, q, self.study.radius, self.statistics, samples=self.samples,
-                                seed=self.seed + 7 * self.counter, max_angle=self.study.max_angle)
+                                seed=self.seed + 7 * self.counter, max_angle=self.study.max_angle,
+                                method=method)
             fractions.append(result.outside)
             hits.append(result.failing)
         return np.array(fractions), np.array(hits)
@@ -334,7 +337,7 @@ class _Calibration:
     def run(self, halves: Array, bounds: Array, free: Array, rounds: int, phase: str,
             history: list[CalibrationRound], progress: ProgressCallback | None) -> Array:
         """Solve, measure, correct; stop when the worst pose's Monte Carlo fraction lies within
-        70–105 % of the design target (else keep the last set within 105 %)."""
+        70–110 % of the design target (else keep the last set within 110 %)."""
         best: Array | None = None
         for n in range(rounds):
             halves = self.solve(halves, bounds, free)
@@ -345,7 +348,7 @@ class _Calibration:
                                             float(fractions[worst]), worst, phase))
             report(progress, n + 1, rounds)
             ratio = fractions[worst] / self.design
-            if ratio <= 1.05:
+            if ratio <= 1.1:  # the largest of the poses' noisy estimates is biased high
                 best = halves
                 if ratio >= 0.7:
                     break
