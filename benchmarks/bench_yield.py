@@ -32,13 +32,15 @@ def main() -> None:
     start = time.perf_counter()
     worst_case = allocate(study, settings)
     wc_s = time.perf_counter() - start
-    print(f"worst-case allocation: cost {worst_case.cost:.2f}, exact worst {worst_case.check.max_distance:.4f} mm, "
+    print(f"worst-case allocation: cost {worst_case.cost:.2f}, "
+          f"exact worst {worst_case.check.max_distance:.4f} mm, "
           f"{wc_s:.2f} s")
     for shape in ("normal", "uniform"):
         stats = StatisticalSettings().with_everywhere(ToleranceDistribution(shape))
         for target in (0.9973, 0.99994):
             start = time.perf_counter()
-            result = allocate_for_yield(study, settings, stats, target, samples=args.samples, worst_case=worst_case)
+            result = allocate_for_yield(study, settings, stats, target, samples=args.samples,
+                                        worst_case=worst_case)
             seconds = time.perf_counter() - start
             v = result.verification
             worst = v.poses[v.worst_pose]
@@ -50,7 +52,7 @@ def main() -> None:
                   f"robots + {worst.pilot_samples:,} pilot; {v.samples:,} in all); exact worst case "
                   f"{result.check.max_distance:.4f} mm; {len(result.calibration)} calibration rounds; "
                   f"{seconds:.1f} s ({seconds / wc_s:.1f}x the worst-case allocation)")
-            print(f"         link half-widths [mm]: " + ", ".join(f"{p} {h:.3f}" for p, h in links.items()))
+            print("         link half-widths [mm]: " + ", ".join(f"{p} {h:.3f}" for p, h in links.items()))
             if target == 0.99994:
                 robot, q = result.study.robot, worst.q
                 plain = pose_yield(robot, q, study.radius, stats, samples=args.samples, seed=99,
@@ -58,10 +60,11 @@ def main() -> None:
                 weighted = pose_yield(robot, q, study.radius, stats, samples=args.samples, seed=99,
                                       method="importance sampling")
                 width = lambda r: r.outside_interval[1] - r.outside_interval[0]  # noqa: E731
-                print(f"         at pose {v.worst_pose + 1}: plain Monte Carlo {plain.failing} of {plain.samples:,}"
-                      f" outside, interval width {width(plain):.2e}; importance sampling {width(weighted):.2e}"
-                      f" ({width(plain) / width(weighted):.1f}x narrower, ≈{(width(plain) / width(weighted))**2:.0f}x"
-                      f" fewer robots for the same width)")
+                ratio = width(plain) / width(weighted)
+                print(f"         at pose {v.worst_pose + 1}: plain Monte Carlo {plain.failing} of "
+                      f"{plain.samples:,} outside, interval width {width(plain):.2e}; importance sampling "
+                      f"{width(weighted):.2e} ({ratio:.1f}x narrower, ≈{ratio**2:.0f}x fewer robots for the "
+                      "same width)")
 
 
 if __name__ == "__main__":

@@ -77,7 +77,8 @@ class ToleranceDistribution:
         object.__setattr__(self, "shift", shift)
 
     @classmethod
-    def from_capability(cls, cp: float, cpk: float | None = None, *, high_side: bool = True) -> ToleranceDistribution:
+    def from_capability(cls, cp: float, cpk: float | None = None, *,
+                        high_side: bool = True) -> ToleranceDistribution:
         """A normal law of process capability ``cp`` (= sigmas/3) and ``cpk`` (default = cp).
 
         ``Cpk = Cp · (1 − |shift|)``; the mean moves towards the upper limit unless
@@ -255,4 +256,5 @@ class StatisticalSettings:
                 target=doc.get("target"))
         except ValueError as exc:
             text = str(exc)
-            raise ValueError(text if text.startswith("\"statistics\"") else f"\"statistics\": {text}") from None
+            prefix = "" if text.startswith("\"statistics\"") else "\"statistics\": "
+            raise ValueError(prefix + text) from None

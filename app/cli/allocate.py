@@ -203,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
     from robotol.core.allocation.first_allocation import allocate
 
     if wants_yield(args, load(args.project)):  # --yield Y or the project's target: issue 28
-        return run_yield(args)
+        return run_yield(args, study_and_settings)
     return run_and_report(args, allocate, "allocating", format_report)
 
 

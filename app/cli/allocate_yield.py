@@ -12,16 +12,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output, study_scope
+from robotol.app.report.yield_text import ASSUMPTIONS, format_workspace_yield, format_yield_report
 from robotol.core.distributions import DEFAULT_SIGMAS, SHAPES, StatisticalSettings, ToleranceDistribution
 from robotol.core.model import Project
-
-#: What the yield means, printed with every yield (text and report).
-ASSUMPTIONS = ("deviations independent (no correlations); the yield is the predicted fraction of "
-               "robots built with these laws whose tool point lies inside r (and within the orientation "
-               "limit) at each pose, not a guarantee for any single robot")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -63,9 +60,11 @@ def statistics_of(args: argparse.Namespace, project: Project) -> tuple[Statistic
     return dataclasses.replace(stats, target=float(target)), float(target)
 
 
-def run_yield(args: argparse.Namespace) -> int:
-    """``allocate --yield``: exit 0 when verified or consistent with the target, 1 when below."""
-    from robotol.app.cli.allocate import study_and_settings
+def run_yield(args: argparse.Namespace, study_and_settings: Callable[[argparse.Namespace], Any]) -> int:
+    """``allocate --yield``: exit 0 when verified or consistent with the target, 1 when below.
+
+    ``study_and_settings(args)`` is ``allocate``'s reading of the project and its overrides.
+    """
     from robotol.core.allocation.yield_allocation import allocate_for_yield, allocate_for_yield_over_workspace
 
     project, index, study, settings, levels = study_and_settings(args)
@@ -76,7 +75,8 @@ def run_yield(args: argparse.Namespace) -> int:
     try:
         if scope == "workspace":
             workspace = allocate_for_yield_over_workspace(
-                study, settings, stats, target, levels=levels, max_combinations=project.check.max_combinations,
+                study, settings, stats, target, levels=levels,
+                max_combinations=project.check.max_combinations,
                 samples=args.samples, progress=progress)
             result = workspace.allocation
         else:
@@ -104,51 +104,3 @@ def run_yield(args: argparse.Namespace) -> int:
         if args.output:
             print(f"Wrote {args.output}")
     return 0 if passed else 1
-
-
-def format_yield_report(result: Any, angle_unit: str = "deg") -> str:
-    """The yield allocation as text: tolerances beside the worst case's, the poses, the worst case."""
-    from robotol.app.cli.allocate import format_tolerance
-
-    study, robot = result.study, result.study.robot
-    wc = result.worst_case
-    lines = [f"Robot {robot.name}: allocation to a yield of {result.target:.6g} at every survey pose, "
-             f"r = {study.radius:g} mm", f"Distributions: {result.statistics.label()}",
-             f"Assumptions: {ASSUMPTIONS}", "",
-             f"{'param':<7} {'yield target':>20} {'worst case':>20}"]
-    for pid, tol in result.tolerances.items():
-        other = wc.tolerances.get(pid)
-        lines.append(f"{pid:<7} {format_tolerance(robot, pid, tol, angle_unit):>20} "
-                     f"{format_tolerance(robot, pid, other, angle_unit) if other else '-':>20}")
-    lines += ["", f"{'pose':>4} {'yield':>10} {'95 % interval':>25} {'samples':>9} {'method':>19} {'fast est.':>10}"]
-    for k, p in enumerate(result.verification.poses, start=1):
-        low, high = p.interval
-        lines.append(f"{k:>4} {p.yield_:>10.6f} {f'[{low:.6f}, {high:.6f}]':>25} {p.samples:>9,} "
-                     f"{p.method:>19} {1 - p.fast_estimate:>10.6f}")
-    check = result.check
-    beyond = check.max_distance - study.radius
-    lines += [
-        "",
-        f"Verification: independent Monte Carlo (new seeds), {result.verification.samples:,} robots in all; "
-        f"lowest yield {result.verification.min_yield:.6f} at pose {result.verification.worst_pose + 1}: "
-        + {"verified": "the target is met (whole interval above it)",
-           "consistent": "consistent with the target (the interval reaches it)",
-           "below": "BELOW the target"}[result.verdict],
-        f"Exact worst case of this set: {check.max_distance:.6f} mm at pose {check.worst_pose + 1} "
-        + (f"({beyond:.6f} mm outside r; {check.outside:,} of {check.combinations:,} combinations outside)"
-           if beyond > 0 else "(inside r: the set also passes the worst case)"),
-        f"Cost: {result.cost:.6g} (worst-case allocation {wc.cost:.6g}; saving {result.saving:.1f} %)",
-    ]
-    lines += [f"note: {n}" for n in result.notes]
-    return "\n".join(lines)
-
-
-def format_workspace_yield(workspace: Any) -> str:
-    """The yield at the worst poses the workspace search found."""
-    lines = ["", f"Workspace: yield at the {len(workspace.workspace.poses)} worst poses found over the joint "
-                 f"ranges (after {workspace.rounds} allocation round(s), {len(workspace.added)} pose(s) added)"]
-    for p in workspace.workspace.poses:
-        low, high = p.interval
-        lines.append(f"  q = [{', '.join(f'{v:.4f}' for v in p.q)}]: {p.yield_:.6f} [{low:.6f}, {high:.6f}]")
-    lines.append(f"Verdict (survey poses and workspace): {workspace.verdict}")
-    return "\n".join(lines)

@@ -143,8 +143,8 @@ MENUS: tuple[tuple[str, tuple[str | Submenu, ...]], ...] = (
                SEPARATOR, Submenu("add_robots", "Add family &robots from"))),
     ("R&obot", ("convert_dh", "convert_chain")),
     ("&View", ("degrees", "radians", SEPARATOR, "split", "dark")),
-    ("&Run", ("check", "monte_carlo", "workspace", "allocate", "yield", "autofix", "autofix_options", "transfer",
-              "delta", SEPARATOR, "apply", "cancel")),
+    ("&Run", ("check", "monte_carlo", "workspace", "allocate", "yield", "autofix", "autofix_options",
+              "transfer", "delta", SEPARATOR, "apply", "cancel")),
     ("&Help", ("welcome", "user_guide", "shortcuts", SEPARATOR, "about")),
 )
 

@@ -124,9 +124,9 @@ class YieldResultDialog(QDialog):
 
     def __init__(self, result: Any, angle_unit: str = "deg", parent: QWidget | None = None) -> None:
         QDialog.__init__(self, parent)
-        from robotol.app.cli.allocate_yield import format_yield_report
         from robotol.app.figures.yield_chart import draw_yield_per_pose
         from robotol.app.gui.canvas import MplCanvas
+        from robotol.app.report.yield_text import format_yield_report
 
         self.setObjectName("yield_result")
         self.setWindowTitle("Allocation to a yield target")

@@ -41,7 +41,8 @@ def yield_section(project: Project, study: RobotStudy,
     target = project.statistics.target
     if target is None or not study.poses or not toleranced(study.robot):
         return [], None
-    result = study_yield(study, project.statistics, samples=REPORT_SAMPLES, seed=REPORT_SEED, progress=progress)
+    result = study_yield(study, project.statistics, samples=REPORT_SAMPLES, seed=REPORT_SEED,
+                         progress=progress)
     return _blocks(result, target, project), _record(result, target)
 
 

@@ -15,11 +15,12 @@ of that estimate to an exact-kinematics Monte Carlo estimate (``calibration_samp
 importance sampling where the fraction is small), and re-solved (SLSQP in log half-widths) until
 the Monte Carlo fractions sit at the design target. Joint tolerances restricted to encoder
 resolutions (``settings.encoder_counts``) are first solved with the fast model, rounded *down* to
-the nearest 2π/N and fixed; the links are then calibrated. The result is verified by an independent Monte Carlo of ``samples``
-robots per pose with a new seed (stated with its 95 % interval), and its *worst case* is checked
-exactly (:func:`robotol.core.serial.check.check_study`): a statistical set normally has
-combinations outside r; how far outside is reported, never hidden. ``margin`` (default 20 %)
-keeps the verified fraction below the target despite the calibration's own sampling error.
+the nearest 2π/N and fixed; the links are then calibrated. The result is verified by an
+independent Monte Carlo of ``samples`` robots per pose with a new seed (stated with its 95 %
+interval), and its *worst case* is checked exactly (:func:`robotol.core.serial.check.check_study`):
+a statistical set normally has combinations outside r; how far outside is reported, never
+hidden. ``margin`` (default 20 %) keeps the verified fraction below the target despite the
+calibration's own sampling error.
 Units: mm and rad.
 """
 
@@ -43,6 +44,7 @@ from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.serial.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
 from robotol.core.serial.yield_analysis import (
     LinearYieldModel,
+    Method,
     YieldStudy,
     fast_outside_many,
     pose_yield,
@@ -220,7 +222,8 @@ def allocate_for_yield(
     models = [LinearYieldModel.at(robot, q, ids) for q in study.poses]
     coefficients = cost_coefficients(robot, ids, settings) / 2.0
     design = (1.0 - target) * (1.0 - margin)
-    solver = _Calibration(study, ids, laws, models, coefficients, design, statistics, calibration_samples, seed)
+    solver = _Calibration(study, ids, laws, models, coefficients, design, statistics, calibration_samples,
+                          seed)
     halves = np.array([start[pid] for pid in ids])
     free = np.ones(len(ids), dtype=bool)
     history: list[CalibrationRound] = []
@@ -237,8 +240,8 @@ def allocate_for_yield(
                 free[n] = False
         notes.append("joint tolerances rounded down to encoder resolutions 2π/N and fixed; links calibrated")
     if free.any():
-        halves = solver.run(halves, bounds, free, rounds, "encoders" if settings.encoder_counts else "continuous",
-                            history, wrap_progress(progress, 0.25, 0.8))
+        phase = "encoders" if settings.encoder_counts else "continuous"
+        halves = solver.run(halves, bounds, free, rounds, phase, history, wrap_progress(progress, 0.25, 0.8))
     if settings.link_grid is not None or settings.iso_grades:
         notes.append("link roundings (grid, ISO 286 grades) are not applied to a yield allocation")
     tolerances = {pid: Tolerance.symmetric(float(h)) for pid, h in zip(ids, halves, strict=True)}
@@ -285,7 +288,7 @@ class _Calibration:
         return fast_outside_many(self.models, self.centres, halves, self.laws, self.study.radius,
                                  self.study.max_angle)
 
-    def solve(self, halves: Array, bounds: Array, free: Array) -> Array:
+    def solve(self, halves: Array, bounds: Array, free: NDArray[np.bool_]) -> Array:
         x0 = np.log(halves[free])
         fixed = halves.copy()
         b = self.coefficients
@@ -299,7 +302,7 @@ class _Calibration:
             return float(np.sum(b / full(x)))
 
         def gradient(x: Array) -> Array:
-            return np.asarray(-(b[free] / np.exp(x)), dtype=float)
+            return np.asarray(-(b[free] / np.exp(x)), dtype=np.float64)
 
         def constraint(x: Array) -> Array:
             p = np.maximum(self.fast(full(x)), 1e-300)
@@ -324,7 +327,7 @@ class _Calibration:
             {pid: Tolerance.symmetric(float(h)) for pid, h in zip(self.ids, halves, strict=True)}, clear=True)
         fractions, hits = [], []
         # normal laws: the subspace importance sampling is the sharper estimator at any fraction
-        method = "importance sampling" if all(law.shape == "normal" for law in self.laws) else "auto"
+        method: Method = "importance sampling" if all(law.shape == "normal" for law in self.laws) else "auto"
         for _k, q in enumerate(self.study.poses):
             self.counter += 1
             result = pose_yield(robot, q, self.study.radius, self.statistics, samples=self.samples,
@@ -334,10 +337,13 @@ class _Calibration:
             hits.append(result.failing)
         return np.array(fractions), np.array(hits)
 
-    def run(self, halves: Array, bounds: Array, free: Array, rounds: int, phase: str,
+    def run(self, halves: Array, bounds: Array, free: NDArray[np.bool_], rounds: int, phase: str,
             history: list[CalibrationRound], progress: ProgressCallback | None) -> Array:
-        """Solve, measure, correct; stop when the worst pose's Monte Carlo fraction lies within
-        70–110 % of the design target (else keep the last set within 110 %)."""
+        """Solve, measure, correct.
+
+        Stop when the worst pose's Monte Carlo fraction lies within
+        70–110 % of the design target (else keep the last set within 110 %).
+        """
         best: Array | None = None
         for n in range(rounds):
             halves = self.solve(halves, bounds, free)
@@ -353,7 +359,8 @@ class _Calibration:
                 if ratio >= 0.7:
                     break
             reliable = hits >= 10
-            self.correction = np.where(reliable, np.clip(predicted / np.maximum(fractions, 1e-300), 1e-3, 1e3),
+            ratios = np.clip(predicted / np.maximum(fractions, 1e-300), 1e-3, 1e3)
+            self.correction = np.where(reliable, ratios,
                                        self.correction)
         if best is None:
             # Never within the design: shrink the last set until the fast model (corrected) says so.
@@ -408,10 +415,13 @@ def allocate_for_yield_over_workspace(
     progress: ProgressCallback | None = None,
     **options: Any,
 ) -> WorkspaceYieldResult:
-    """:func:`allocate_for_yield`, then the yield at the ``worst_poses`` worst poses that
+    """:func:`allocate_for_yield`, then the yield at the workspace's worst poses.
+
+    The yield at the ``worst_poses`` worst poses that
     :func:`robotol.core.workspace.search.find_worst_pose` finds over the joint ranges for the
     allocated set; a worst pose below the target is added to the poses and the allocation
-    repeated (at most ``max_rounds`` allocations)."""
+    repeated (at most ``max_rounds`` allocations).
+    """
     from robotol.core.workspace.search import find_worst_pose
 
     current = study

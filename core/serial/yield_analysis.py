@@ -160,8 +160,10 @@ class PoseKinematics:
         return points, np.stack([np.stack(row, axis=1) for row in rot], axis=1)
 
     def errors(self, deviations: Array, *, angles: bool = False) -> tuple[Array, Array | None]:
-        """Distance of each tool point from the nominal one (mm) and, if ``angles``, the angle (rad)
-        of each tool frame's rotation from the nominal one (``2 asin(‖R − R0‖_F / 2√2)``)."""
+        """Distance of each tool point from the nominal one (mm), and the angles if ``angles``.
+
+        The angle (rad) of each tool frame's rotation from the nominal one (``2 asin(‖R − R0‖_F / 2√2)``).
+        """
         p, rot = self.evaluate(deviations, rotations=angles)
         e = p - self.nominal_point
         distance = np.sqrt(e[:, 0] ** 2 + e[:, 1] ** 2 + e[:, 2] ** 2)
@@ -172,14 +174,19 @@ class PoseKinematics:
 
 
 def _combine(row: Array, values: list[Array], offset: float) -> Array:
-    """``row[0]·values[0] + row[1]·values[1] + row[2]·values[2] + offset``, skipping zero and unit
-    coefficients (a twist of ±90° is a signed permutation: almost free)."""
+    """``row[0]·values[0] + row[1]·values[1] + row[2]·values[2] + offset``.
+
+    Skips zero and unit coefficients (a twist of ±90° is a signed permutation: almost free).
+    """
     out: Array | None = None
     for c in range(3):
         coefficient = float(row[c])
         if abs(coefficient) < 1e-15:
             continue
-        term = values[c] if coefficient == 1.0 else -values[c] if coefficient == -1.0 else coefficient * values[c]
+        if coefficient == 1.0:
+            term = values[c]
+        else:
+            term = -values[c] if coefficient == -1.0 else coefficient * values[c]
         out = term if out is None else out + term
     if out is None:
         return np.full(values[0].shape, offset)
@@ -204,7 +211,7 @@ def draw_standard(law: ToleranceDistribution, rng: np.random.Generator, n: int,
 
 
 def log_density(law: ToleranceDistribution, u: Array, widening: float | None = None) -> Array:
-    """log of the density of ``u`` under ``law`` (or its widened proposal); −inf outside the support."""
+    """Log of the density of ``u`` under ``law`` (or its widened proposal); −inf outside the support."""
     with np.errstate(divide="ignore"):
         if law.shape == "normal":
             scale = (1.0 if widening is None else widening) / law.sigmas
@@ -274,8 +281,11 @@ class PoseYield:
         return 1.0 - self.outside_interval[1], 1.0 - self.outside_interval[0]
 
     def meets(self, target: float) -> str:
-        """``"verified"`` (the whole interval ≥ target), ``"consistent"`` (the interval reaches
-        the target) or ``"below"`` (the whole interval < target)."""
+        """How the interval lies against ``target``.
+
+        ``"verified"`` (the whole interval ≥ target), ``"consistent"`` (the interval reaches
+        the target) or ``"below"`` (the whole interval < target).
+        """
         low, high = self.interval
         return "verified" if low >= target else "consistent" if high >= target else "below"
 
@@ -437,7 +447,7 @@ def pose_yield(
     rng = np.random.default_rng(seed)
     q_t = tuple(float(v) for v in q)
 
-    def failing(u: Array) -> tuple[Array, float]:
+    def failing(u: Array) -> tuple[NDArray[np.bool_], float]:
         dist, angle = kin.errors(centres + halves * u, angles=max_angle is not None)
         bad = dist > radius
         if angle is not None and max_angle is not None:
@@ -469,7 +479,8 @@ def pose_yield(
         if score < best_score:
             best, best_score = choice, score
     main = _importance_run(rng, laws, best, samples, failing, wrap_progress(progress, 0.0, 1.0), subspace)
-    widening = float(_WIDENINGS[laws[0].shape][best]) if len({law.shape for law in laws}) == 1 else float(best)
+    same = len({law.shape for law in laws}) == 1
+    widening = float(_WIDENINGS[laws[0].shape][best]) if same else float(best)
     return PoseYield(q_t, samples, 3 * pilot, main.hits, main.mean, main.interval(), "importance sampling",
                      fast, main.max_distance, seed, widening)
 
@@ -509,9 +520,11 @@ def _quadratic_tail(jac: Array, mean: Array, var: Array, k4: Array, limit: float
 
 
 def quadratic_tails(jac: Array, mean: Array, var: Array, k4: Array, limit: float) -> Array:
-    """P(|J_k x|² > limit²) for each of K Jacobians ``jac`` (K, 3, P), from a scaled χ² ``g·χ²_ν``
-    with the exact mean and variance of ``Q = |J x|²`` (Welch–Satterthwaite):
-    E Q = tr Σ + |μ|², Var Q = 2 tr Σ² + 4 μᵀΣμ + Σ_i κ4_i ‖J_i‖⁴ (μ = J E x, Σ = J diag(var) Jᵀ)."""
+    """P(|J_k x|² > limit²) for each of K Jacobians ``jac`` (K, 3, P).
+
+    From a scaled χ² ``g·χ²_ν`` with the exact mean and variance of ``Q = |J x|²`` (Welch–Satterthwaite):
+    E Q = tr Σ + |μ|², Var Q = 2 tr Σ² + 4 μᵀΣμ + Σ_i κ4_i ‖J_i‖⁴ (μ = J E x, Σ = J diag(var) Jᵀ).
+    """
     mu = jac @ mean
     sigma = np.einsum("kip,p,kjp->kij", jac, var, jac)
     expect = np.einsum("kii->k", sigma) + np.sum(mu * mu, axis=1)
@@ -545,9 +558,12 @@ class _WeightedEstimate:
 
 
 def error_subspace(jacobians: Array, half_widths: Array, laws: Sequence[ToleranceDistribution]) -> Array:
-    """Orthonormal basis (m, r) of the directions of the normal laws' standard deviates ``z`` that
-    move the linearised error: the row space of ``J · diag(h / sigmas)`` over the m normal columns
-    (``jacobians`` (rows, P): position, and orientation when limited)."""
+    """Orthonormal basis (m, r) of the directions that move the linearised error.
+
+    The directions of the normal laws' standard deviates ``z`` that move the linearised error:
+    the row space of ``J · diag(h / sigmas)`` over the m normal columns (``jacobians`` (rows, P):
+    position, and orientation when limited).
+    """
     normal = [k for k, law in enumerate(laws) if law.shape == "normal"]
     if not normal:
         return np.zeros((0, 0))
@@ -557,15 +573,17 @@ def error_subspace(jacobians: Array, half_widths: Array, laws: Sequence[Toleranc
     return np.asarray(vt[keep].T, dtype=float)
 
 
-def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistribution], choice: int, samples: int,
-                    failing: Any, progress: ProgressCallback | None, subspace: Array | None = None) -> _WeightedEstimate:
+def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistribution], choice: int,
+                    samples: int, failing: Any, progress: ProgressCallback | None,
+                    subspace: Array | None = None) -> _WeightedEstimate:
     """``samples`` robots from the defensive mixture with widening number ``choice``.
 
     The normal laws are widened by λ only inside ``subspace`` (the directions that move the
     linearised error, :func:`error_subspace`): their standard deviates become ``z + (λ − 1) V Vᵀ z``,
     so the density ratio involves only the r ≤ 6 coordinates ``Vᵀ z`` (``−½ (1/λ² − 1)|Vᵀz|² −
     r log λ``) and the weights stay well behaved whatever the number of parameters. The other laws
-    are replaced by their power-law proposals."""
+    are replaced by their power-law proposals.
+    """
     normal = [k for k, law in enumerate(laws) if law.shape == "normal"]
     other = [k for k, law in enumerate(laws) if law.shape != "normal"]
     total, total_sq, hits, worst, done = 0.0, 0.0, 0, 0.0, 0
@@ -581,7 +599,8 @@ def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistributi
             inflate = np.where(own, 0.0, lam - 1.0)
             z = z + inflate[:, None] * ((z @ basis) @ basis.T)
             along = z @ basis
-            log_ratio += -0.5 * (1.0 / lam**2 - 1.0) * np.sum(along * along, axis=1) - basis.shape[1] * math.log(lam)
+            log_ratio += (-0.5 * (1.0 / lam**2 - 1.0) * np.sum(along * along, axis=1)
+                          - basis.shape[1] * math.log(lam))
             for c, k in enumerate(normal):
                 u[:, k] = laws[k].shift + z[:, c] / laws[k].sigmas
         for k in other:

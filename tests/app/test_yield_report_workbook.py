@@ -23,15 +23,18 @@ def test_report_section_only_with_a_target_and_states_its_assumptions():
     project = dataclasses.replace(PROJECT, statistics=StatisticalSettings(target=0.99))
     study = dataclasses.replace(TRIPLED, poses=TRIPLED.poses[8:9])
     blocks, record = yield_section(project, study)
-    assert isinstance(blocks[0], Heading) and "Statistical yield" in blocks[0].text
+    assert isinstance(blocks[0], Heading)
+    assert "Statistical yield" in blocks[0].text
     table = next(b for b in blocks if isinstance(b, Table))
     assert len(table.rows) == 1
     text = " ".join(b.text for b in blocks if isinstance(b, Paragraph))
-    assert "independently" in text and "not a guarantee" in text
+    assert "independently" in text
+    assert "not a guarantee" in text
     # the same set, the same pose: the report's yield agrees with a separate run to their intervals
     other = study_yield(study, project.statistics, samples=50_000, seed=12345).poses[0]
     low, high = record["poses"][0]["interval"]
-    assert low <= other.interval[1] and other.interval[0] <= high
+    assert low <= other.interval[1]
+    assert other.interval[0] <= high
 
 
 def test_workbook_yield_sheet(tmp_path):

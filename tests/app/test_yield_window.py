@@ -21,17 +21,20 @@ def test_dialog_edits_the_laws_and_the_goal(qtbot):
     dialog.links.sigmas.setValue(4.0)
     dialog.links.cpk.setValue(1.0)
     law = dialog.statistics().link
-    assert law.cp == 4.0 / 3.0 and abs(law.cpk - 1.0) < 1e-12
+    assert law.cp == 4.0 / 3.0
+    assert abs(law.cpk - 1.0) < 1e-12
     assert not dialog.joints.sigmas.isEnabled()  # uniform: no k
     dialog.worst_case.setChecked(True)
-    assert dialog.statistics().target is None and not dialog.target.isEnabled()
+    assert dialog.statistics().target is None
+    assert not dialog.target.isEnabled()
 
 
 def test_chart_draws_on_agg():
     figure = Figure()
     ax = figure.add_subplot()
     draw_yield_per_pose(ax, [0.002, 0.0], [(0.0018, 0.0022), (0.0, 1e-5)], 0.9973)
-    assert ax.get_yscale() == "log" and len(ax.patches) == 2
+    assert ax.get_yscale() == "log"
+    assert len(ax.patches) == 2
     assert any(abs(line.get_ydata()[0] - 0.0027) < 1e-12 for line in ax.lines)
 
 
@@ -43,7 +46,8 @@ def test_result_box_shows_the_cli_text(qtbot):
     box = YieldResultDialog(result, "deg")
     qtbot.addWidget(box)
     text = box.text.toPlainText()
-    assert "allocation to a yield of 0.99" in text and "Exact worst case of this set" in text
+    assert "allocation to a yield of 0.99" in text
+    assert "Exact worst case of this set" in text
 
 
 def test_window_runs_the_yield_allocation_and_agrees_with_the_cli(qtbot, capsys):
@@ -65,7 +69,8 @@ def test_window_runs_the_yield_allocation_and_agrees_with_the_cli(qtbot, capsys)
         window.jobs.run_yield_allocation(StatisticalSettings(target=0.99), 20_000)
     result = blocker.args[0]
     box = window.findChild(YieldResultDialog, "yield_result")
-    assert box is not None and "saving" in box.text.toPlainText()
+    assert box is not None
+    assert "saving" in box.text.toPlainText()
     box.close()
     qtbot.waitUntil(lambda: not window.runner.busy, timeout=10_000)
     # the CLI on the same project and target: the same set (deterministic), yields within intervals
@@ -74,4 +79,5 @@ def test_window_runs_the_yield_allocation_and_agrees_with_the_cli(qtbot, capsys)
     doc = json.loads(capsys.readouterr().out)
     assert doc["cost"] == result.cost
     for mine, theirs in zip(result.verification.poses, doc["yield"]["poses"], strict=True):
-        assert mine.interval[0] <= theirs["interval"][1] and theirs["interval"][0] <= mine.interval[1]
+        assert mine.interval[0] <= theirs["interval"][1]
+        assert theirs["interval"][0] <= mine.interval[1]

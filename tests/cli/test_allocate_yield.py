@@ -92,14 +92,16 @@ def test_yield_0_9973_cheaper_than_worst_case_and_verified_by_an_independent_ora
     assert code == 0
     doc = json.loads(text)
     block = doc["yield"]
-    assert block["target"] == 0.9973 and block["distribution"] == law
+    assert block["target"] == 0.9973
+    assert block["distribution"] == law
     assert (block["sigmas"] == 3.0) if law == "normal" else block["sigmas"] is None
     assert doc["cost"] < worst_case_cost
     assert block["worst_case_cost"] == pytest.approx(worst_case_cost)
     assert len(block["poses"]) == 10
     for pose in block["poses"]:
         low, high = pose["interval"]
-        assert low <= pose["predicted"] <= high and pose["samples"] == 200_000
+        assert low <= pose["predicted"] <= high
+        assert pose["samples"] == 200_000
         assert high >= 0.9973
     # the written set, sampled by the oracle: the 95 % interval of the fraction outside reaches 0.27 %
     study = load_project(str(out)).main
@@ -121,7 +123,8 @@ def test_yield_0_99994_verified_by_importance_sampling_within_its_distance_to_on
     for pose in block["poses"]:
         low, high = pose["interval"]
         assert high - low <= 1 - 0.99994
-        assert pose["method"] == "importance sampling" and pose["samples"] == 200_000
+        assert pose["method"] == "importance sampling"
+        assert pose["samples"] == 200_000
         assert pose["pilot_samples"] == 60_000
     # an oracle of 500,000 plain robots at the worst pose agrees with the importance sampling
     tolerances = {pid: tuple(v) for pid, v in json.loads(text)["tolerances"].items()}
@@ -132,15 +135,18 @@ def test_yield_0_99994_verified_by_importance_sampling_within_its_distance_to_on
     worst = block["poses"][block["worst_pose"]]
     (low, high), = _oracle(robot, [worst["q"]], 1.0, "normal", robots=500_000, seed=77)
     is_low, is_high = (1 - worst["interval"][1], 1 - worst["interval"][0])
-    assert low <= is_high and is_low <= high
+    assert low <= is_high
+    assert is_low <= high
 
 
 def test_yield_text_output_and_refusals(tmp_path):
     code, text = _run(["allocate", "sample:robot-a", "--scope", "survey", "--yield", "0.99",
                        "--samples", "20000"])
     assert code == 0
-    assert "allocation to a yield of 0.99" in text and "Assumptions: deviations independent" in text
-    assert "Exact worst case of this set" in text and "saving" in text
+    assert "allocation to a yield of 0.99" in text
+    assert "Assumptions: deviations independent" in text
+    assert "Exact worst case of this set" in text
+    assert "saving" in text
     assert main(["allocate", "sample:robot-a", "--yield", "1.5"]) == 2
     assert main(["allocate", "sample:robot-a", "--yield", "0.99", "--distribution", "uniform",
                  "--sigmas", "4"]) == 2

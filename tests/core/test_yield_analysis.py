@@ -80,8 +80,10 @@ def test_statistics_in_the_project_file_round_trip_and_old_files_load():
                                 parameters={"d1": ToleranceDistribution("triangular")}, target=0.9973)
     changed = dataclasses.replace(project, statistics=stats)
     again = project_from_dict(project_to_dict(changed))
-    assert again == changed and again.statistics.of("d1").shape == "triangular"
-    assert again.statistics.of("q2").shape == "uniform" and again.statistics.of("a2").shape == "normal"
+    assert again == changed
+    assert again.statistics.of("d1").shape == "triangular"
+    assert again.statistics.of("q2").shape == "uniform"
+    assert again.statistics.of("a2").shape == "normal"
     bad = project_to_dict(changed)
     bad["statistics"]["link"] = {"shape": "cauchy"}
     with pytest.raises(ValueError, match=r"statistics.*link.*cauchy"):
@@ -137,12 +139,14 @@ def test_uniform_tail_closed_form_importance_sampling():
     h = 0.3
     robot = _planar(h)
     radius = 1.40 * h
-    inside = (h * math.sqrt(radius**2 - h**2) + radius**2 / 2 * (math.pi / 2 - 2 * math.acos(h / radius))) / h**2
+    quarter = h * math.sqrt(radius**2 - h**2) + radius**2 / 2 * (math.pi / 2 - 2 * math.acos(h / radius))
+    inside = quarter / h**2
     exact = 1 - inside
     assert 1e-5 < exact < 1e-3
     result = pose_yield(robot, (0.0,), radius, UNIFORM, samples=60_000, seed=4, method="importance sampling")
     low, high = result.outside_interval
-    assert low <= exact <= high and (high - low) / exact < 0.4
+    assert low <= exact <= high
+    assert (high - low) / exact < 0.4
     plain = pose_yield(robot, (0.0,), radius, UNIFORM, samples=60_000, seed=4, method="monte carlo")
     assert plain.outside_interval[1] - plain.outside_interval[0] > high - low  # the variance reduction
 

@@ -38,8 +38,9 @@ def yield_table(doc: Mapping[str, Any], unit: str = "deg") -> Table | None:
                      pose.get("method", ""), pose.get("fast_estimate"), pose.get("max_distance")])
     exact = block.get("exact_worst_case", {})
     note = (f"Allocation to a yield target {block.get('target')} ({block.get('distribution')}; deviations "
-            f"independent): verdict {block.get('verdict')}; cost {doc.get('cost', 0):.6g} against the worst-case "
-            f"allocation's {block.get('worst_case_cost', 0):.6g} (saving {block.get('saving_percent', 0):.1f} %); "
+            f"independent): verdict {block.get('verdict')}; cost {doc.get('cost', 0):.6g} against the "
+            f"worst-case allocation's {block.get('worst_case_cost', 0):.6g} "
+            f"(saving {block.get('saving_percent', 0):.1f} %); "
             f"exact worst case of this set {exact.get('max_distance', 0):.6f} mm "
             f"({exact.get('beyond_r', 0):.6f} mm beyond r). The yield is a predicted fraction of robots, "
             "not a guarantee for one robot.")
