@@ -321,11 +321,14 @@ class _Calibration:
             x = x - 0.01
         return full(x)
 
-    def measure(self, halves: Array) -> tuple[Array, Array]:
-        """Monte Carlo fraction outside per pose and the failing counts (seeds from ``seed``)."""
+    def measure(self, halves: Array) -> tuple[Array, Array, Array]:
+        """Monte Carlo fraction outside per pose, the failing counts and the intervals' upper ends.
+
+        Seeds from ``seed``.
+        """
         robot = self.study.robot.with_tolerances(
             {pid: Tolerance.symmetric(float(h)) for pid, h in zip(self.ids, halves, strict=True)}, clear=True)
-        fractions, hits = [], []
+        fractions, hits, uppers = [], [], []
         # normal laws: the subspace importance sampling is the sharper estimator at any fraction
         method: Method = "importance sampling" if all(law.shape == "normal" for law in self.laws) else "auto"
         for _k, q in enumerate(self.study.poses):
@@ -335,7 +338,8 @@ class _Calibration:
                                 method=method)
             fractions.append(result.outside)
             hits.append(result.failing)
-        return np.array(fractions), np.array(hits)
+            uppers.append(result.outside_interval[1])
+        return np.array(fractions), np.array(hits), np.array(uppers)
 
     def run(self, halves: Array, bounds: Array, free: NDArray[np.bool_], rounds: int, phase: str,
             history: list[CalibrationRound], progress: ProgressCallback | None) -> Array:
@@ -345,23 +349,31 @@ class _Calibration:
         70–110 % of the design target (else keep the last set within 110 %).
         """
         best: Array | None = None
+        best_cost = math.inf
         for n in range(rounds):
             halves = self.solve(halves, bounds, free)
-            fractions, hits = self.measure(halves)
+            fractions, hits, uppers = self.measure(halves)
             predicted = self.fast(halves)
             worst = int(np.argmax(fractions))
-            history.append(CalibrationRound(len(history) + 1, float(np.sum(self.coefficients / halves)),
-                                            float(fractions[worst]), worst, phase))
+            cost = float(np.sum(self.coefficients / halves))
+            history.append(CalibrationRound(len(history) + 1, cost, float(fractions[worst]), worst, phase))
             report(progress, n + 1, rounds)
             ratio = fractions[worst] / self.design
-            if ratio <= 1.1:  # the largest of the poses' noisy estimates is biased high
-                best = halves
-                if ratio >= 0.7:
-                    break
+            if ratio <= 1.1 and cost < best_cost:  # 1.1: the largest of noisy estimates is biased high
+                best, best_cost = halves, cost
+            if 0.7 <= ratio <= 1.1:
+                break
+            # few failing robots: only the interval's upper end is known, so the correction may
+            # grow to what that bound allows (a conservative step), never shrink
             reliable = hits >= 10
             ratios = np.clip(predicted / np.maximum(fractions, 1e-300), 1e-3, 1e3)
-            self.correction = np.where(reliable, ratios,
-                                       self.correction)
+            bounded = np.maximum(self.correction, np.clip(predicted / np.maximum(uppers, 1e-300), 1e-3, 1e3))
+            updated = np.where(reliable, ratios, bounded)
+            if any(law.shape != "normal" for law in self.laws):
+                # bounded laws: the fraction falls steeply with the half-widths near the band's
+                # corners and the linear model fits it poorly; damp the step (geometric mean)
+                updated = np.sqrt(updated * self.correction)
+            self.correction = updated
         if best is None:
             # Never within the design: shrink the last set until the fast model (corrected) says so.
             best = halves
