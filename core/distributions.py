@@ -123,6 +123,27 @@ class ToleranceDistribution:
         text = f"normal ±{self.sigmas:g}σ"
         return text if self.shift == 0 else f"{text}, mean shift {self.shift:+g}·half-width"
 
+    def to_text(self) -> str:
+        """The workbook's cell text: ``"uniform"``, ``"normal k=3"``, ``"normal k=4 shift=0.25"``."""
+        if self.shape != "normal":
+            return self.shape
+        text = f"normal k={self.sigmas!r}"
+        return text if self.shift == 0 else f"{text} shift={self.shift!r}"
+
+    @classmethod
+    def from_text(cls, text: str) -> ToleranceDistribution:
+        """The law of a cell text (:meth:`to_text`); a ValueError says what is expected."""
+        match = re.fullmatch(r"\s*(normal|uniform|triangular)\s*(?:k\s*=\s*([-+0-9.eE]+))?\s*"
+                             r"(?:shift\s*=\s*([-+0-9.eE]+))?\s*", str(text).lower())
+        if match is None:
+            raise ValueError(f"expected a law such as 'normal k=3', 'normal k=4 shift=0.2', 'uniform' or "
+                             f"'triangular', got {str(text)[:40]!r}")
+        shape, sigmas, shift = match.groups()
+        try:
+            return cls(shape, float(sigmas) if sigmas else DEFAULT_SIGMAS, float(shift) if shift else 0.0)
+        except ValueError as exc:
+            raise ValueError(f"{exc} (in {str(text)[:40]!r})") from None
+
     def to_dict(self) -> dict[str, Any]:
         """``{"shape": ..., "sigmas": ..., "shift": ...}`` (the normal's fields only for a normal)."""
         if self.shape != "normal":

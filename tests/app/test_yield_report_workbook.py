@@ -51,3 +51,26 @@ def test_workbook_yield_sheet(tmp_path):
     assert values[header][1] == "predicted yield"
     assert values[header + 1][:5] == [1, 0.998, 0.9978, 0.9982, 200_000]
     assert any("independent" in str(v) for row in values[:header] for v in row)
+
+
+def test_workbook_settings_round_trip_the_laws_and_the_target(tmp_path):
+    from robotol.core.distributions import ToleranceDistribution
+    from robotol.core.io.excel import read_workbook
+
+    path = tmp_path / "stats.xlsx"
+    export_workbook(PROJECT, path, combinations=False, solver=False)
+    assert read_workbook(path).statistics == StatisticalSettings()  # defaults: no rows, read as defaults
+    stats = StatisticalSettings(link=ToleranceDistribution("normal", 4.0, 0.25),
+                                joint=ToleranceDistribution("uniform"), target=0.99994)
+    export_workbook(dataclasses.replace(PROJECT, statistics=stats), path, combinations=False, solver=False,
+                    keep_user_content=False)
+    assert read_workbook(path).statistics == stats
+    book = openpyxl.load_workbook(path)
+    sheet = book["Settings"]
+    row = next(r for r in sheet.iter_rows() if r[0].value == "link law")
+    row[1].value = "cauchy"
+    book.save(path)
+    import pytest
+
+    with pytest.raises(ValueError, match=r"Settings.*link law.*normal k=3"):
+        read_workbook(path)

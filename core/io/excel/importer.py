@@ -40,6 +40,7 @@ from robotol.core.io.excel.read_settings import (
     read_delta_sheet,
     read_parameter_settings_sheet,
     read_settings_sheet,
+    statistics_of,
 )
 from robotol.core.io.excel.reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
 from robotol.core.io.excel.schema import (
@@ -351,6 +352,7 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.raise_if_errors()
     try:
         return Project(name=settings["name"], studies=tuple(studies), check=check, allocation=allocation,
-                       delta=delta, notes=settings["notes"], display=display)
+                       delta=delta, notes=settings["notes"], display=display,
+                       statistics=statistics_of(settings))
     except ValueError as exc:
         raise WorkbookError(f"{reader.source}: {exc}") from None

@@ -11,12 +11,14 @@ import math
 import re
 from typing import Any
 
+from robotol.core.distributions import StatisticalSettings, ToleranceDistribution
 from robotol.core.io.excel.reader import ReadCell, WorkbookReader, shown
 from robotol.core.io.excel.schema import (
     DELTA,
     PARAMETER_SETTINGS,
     SETTING_ROWS,
     SETTINGS,
+    STATISTICS_ROWS,
     WORKBOOK_VERSION,
     normalise_label,
     parse_unit,
@@ -34,8 +36,8 @@ def read_settings_sheet(reader: WorkbookReader) -> dict[str, Any]:
     """The Settings sheet as ``{attribute path: value}`` (``name``, ``notes``, ``check.levels``, …)."""
     table = reader.table(SETTINGS, ["setting", "value"])
     assert table is not None
-    keys = {normalise_label(label): (key, unit) for label, key, unit in SETTING_ROWS}
-    names = {key: label for label, key, _ in SETTING_ROWS}
+    keys = {normalise_label(label): (key, unit) for label, key, unit in SETTING_ROWS + STATISTICS_ROWS}
+    names = {key: label for label, key, _ in SETTING_ROWS + STATISTICS_ROWS}
     found: dict[str, ReadCell] = {}
     units: dict[str, str] = {}
     for _, row in table.rows:
@@ -107,6 +109,20 @@ def read_settings_sheet(reader: WorkbookReader) -> dict[str, Any]:
                                              f"by commas, got {shown(raw)}")
                     break
         values["allocation.encoder_counts"] = tuple(counts)
+    for key in ("statistics.link", "statistics.joint"):
+        if key in found and not found[key].empty:
+            text = reader.text(found[key], names[key], required=False)
+            try:
+                values[key] = ToleranceDistribution.from_text(text or "")
+            except ValueError as exc:
+                reader.error(found[key].where, f"{names[key]}: {exc}")
+    if "statistics.target" in found:
+        target = reader.number(found["statistics.target"], "yield target", required=False)
+        if target is not None and not 0.5 <= target < 1.0:
+            reader.error(found["statistics.target"].where, f"yield target must be at least 0.5 and below 1, "
+                                                           f"got {target:g}")
+        elif target is not None:
+            values["statistics.target"] = target
     reader.raise_if_errors()
     _check_each_setting(reader, values, found, names)
     reader.raise_if_errors()
@@ -129,6 +145,14 @@ def _check_each_setting(reader: WorkbookReader, values: dict[str, Any], found: d
             if not re.search(rf"\b{re.escape(names[key])}\b", message):
                 message = re.sub(rf"\b{attribute}\b", names[key], message)
             reader.error(found[key].where, message)
+
+
+def statistics_of(values: dict[str, Any]) -> StatisticalSettings:
+    """The project's statistical settings from the Settings sheet's values (defaults when absent)."""
+    default = StatisticalSettings()
+    return StatisticalSettings(link=values.get("statistics.link", default.link),
+                               joint=values.get("statistics.joint", default.joint),
+                               target=values.get("statistics.target"))
 
 
 def read_parameter_settings_sheet(

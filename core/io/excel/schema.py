@@ -208,6 +208,12 @@ SETTING_ROWS: tuple[tuple[str, str, str], ...] = (
     ("divisions m", "allocation.divisions", ""),
     ("angle unit", "display.angle_unit", ""),
 )
+#: Settings rows of statistical tolerancing (issue 28), written only when not the defaults.
+STATISTICS_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("link law", "statistics.link", ""),
+    ("joint law", "statistics.joint", ""),
+    ("yield target", "statistics.target", ""),
+)
 
 
 # ---- Headers and units

@@ -36,6 +36,7 @@ from robotol.core.io.excel.schema import (
     SETTING_ROWS,
     SETTINGS,
     SETTINGS_COLUMNS,
+    STATISTICS_ROWS,
     WORKBOOK_VERSION,
     Column,
     angle_factor,
@@ -144,6 +145,11 @@ def settings_table(project: Project, unit: str | None = None) -> Table:
         "display.angle_unit": project.display.angle_unit if unit is None else unit,
     }
     rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS]
+    stats = project.statistics
+    if not stats.is_default:  # issue 28; per-parameter overrides stay in the project file
+        shown = {"statistics.link": stats.link.to_text(), "statistics.joint": stats.joint.to_text(),
+                 "statistics.target": stats.target}
+        rows += [[label, shown[key], unit] for label, key, unit in STATISTICS_ROWS]
     return Table(SETTINGS, SETTINGS_COLUMNS, rows, importable=True, freeze_columns=1,
                  validations={})
 
