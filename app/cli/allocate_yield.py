@@ -30,12 +30,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="law of every toleranced parameter (default: the project's, normal)")
     parser.add_argument("--sigmas", type=float, default=None, metavar="K",
                         help="normal law: the tolerance band is ±K σ (default 3, i.e. Cp = 1)")
+    parser.add_argument("--worst-case", action="store_true",
+                        help="allocate for the worst case even when the project sets a yield target")
     parser.add_argument("--samples", type=int, default=200_000, metavar="N",
                         help="robots per pose of the verification Monte Carlo (default 200,000)")
 
 
 def wants_yield(args: argparse.Namespace, project: Project) -> bool:
     """True when ``allocate`` should allocate for a yield (``--yield`` or the project's target)."""
+    if getattr(args, "worst_case", False):
+        if getattr(args, "yield_target", None) is not None:
+            raise CommandError("--worst-case and --yield exclude each other")
+        return False
     return getattr(args, "yield_target", None) is not None or project.statistics.target is not None
 
 

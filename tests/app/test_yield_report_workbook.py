@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import openpyxl
+import pytest
 
 from robotol.app.report.blocks import Heading, Paragraph, Table
 from robotol.app.report.yield_section import yield_section
@@ -70,7 +71,5 @@ def test_workbook_settings_round_trip_the_laws_and_the_target(tmp_path):
     row = next(r for r in sheet.iter_rows() if r[0].value == "link law")
     row[1].value = "cauchy"
     book.save(path)
-    import pytest
-
     with pytest.raises(ValueError, match=r"Settings.*link law.*normal k=3"):
         read_workbook(path)

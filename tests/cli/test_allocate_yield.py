@@ -150,3 +150,21 @@ def test_yield_text_output_and_refusals(tmp_path):
     assert main(["allocate", "sample:robot-a", "--yield", "1.5"]) == 2
     assert main(["allocate", "sample:robot-a", "--yield", "0.99", "--distribution", "uniform",
                  "--sigmas", "4"]) == 2
+
+
+def test_project_target_is_the_default_and_worst_case_overrides_it(tmp_path):
+    import dataclasses
+
+    from robotol.core.distributions import StatisticalSettings
+    from robotol.core.io.project import save_project
+
+    path = tmp_path / "p.robotol.json"
+    project = dataclasses.replace(load_project("sample:robot-a"), statistics=StatisticalSettings(target=0.99))
+    save_project(project, path)
+    code, text = _run(["allocate", str(path), "--scope", "survey", "--samples", "5000", "--json"])
+    assert code == 0
+    assert json.loads(text)["yield"]["target"] == 0.99
+    code, text = _run(["allocate", str(path), "--scope", "survey", "--worst-case", "--json"])
+    assert code == 0
+    assert "yield" not in json.loads(text)
+    assert main(["allocate", str(path), "--worst-case", "--yield", "0.9"]) == 2
