@@ -329,8 +329,8 @@ class _Calibration:
         robot = self.study.robot.with_tolerances(
             {pid: Tolerance.symmetric(float(h)) for pid, h in zip(self.ids, halves, strict=True)}, clear=True)
         fractions, hits, uppers = [], [], []
-        # normal laws: the subspace importance sampling is the sharper estimator at any fraction
-        method: Method = "importance sampling" if all(law.shape == "normal" for law in self.laws) else "auto"
+        # the subspace importance sampling is the sharper estimator at these fractions
+        method: Method = "importance sampling"
         for _k, q in enumerate(self.study.poses):
             self.counter += 1
             result = pose_yield(robot, q, self.study.radius, self.statistics, samples=self.samples,

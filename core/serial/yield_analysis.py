@@ -17,11 +17,10 @@ Three estimators, all pure numpy and deterministic given a seed:
   (``scipy.stats.beta``) of the fraction outside;
 * **importance sampling** for small fractions (below about 200 / samples): the robots are drawn
   from a *defensive mixture* (Hesterberg 1995) ``g = α f + (1 − α) h`` of the true law ``f`` and a
-  widened one ``h``, each failing robot weighted by ``f/g ≤ 1/α``. Normal laws are inflated by λ
-  only in the (at most 3, or 6 with an orientation limit) directions of their standard deviates
-  that move the linearised error (:func:`error_subspace`), so the weights depend on those few
-  coordinates only; uniform and triangular laws are replaced by power laws ``∝ |u|^a`` that favour
-  the band's ends. The
+  widened one ``h``, each failing robot weighted by ``f/g ≤ 1/α``. Every law is written as a
+  function of a standard normal (``u = F⁻¹(Φ(z))``, a Gaussian copula), and ``h`` inflates ``z``
+  by λ only in the (at most 3, or 6 with an orientation limit) directions that move the
+  linearised error (:func:`error_subspace`), so the weights depend on those few coordinates only. The
   widening is picked among three by pilot runs (smallest estimated relative variance). The
   interval is the normal one of the weighted mean (its standard error from the sample); with no
   failing robot at all it is ``[0, CP_upper(0, n) / α]``, a bound that holds because every
@@ -67,9 +66,8 @@ DEFENSIVE_SHARE = 0.1
 PLAIN_HITS = 200
 #: Samples per chunk of the exact forward kinematics (bounds memory).
 CHUNK = 20_000
-#: The widenings tried by the pilot runs: normal inflation λ, power-law exponents a.
-_WIDENINGS: dict[str, tuple[float, ...]] = {
-    "normal": (2.0, 3.0, 4.0), "uniform": (1.0, 2.0, 4.0), "triangular": (0.0, 1.0, 2.0)}
+#: The widenings λ of the error subspace tried by the pilot runs.
+_WIDENINGS: tuple[float, ...] = (2.0, 3.0, 4.0)
 _PILOT_SHARE = 0.1
 
 
@@ -196,31 +194,24 @@ def _combine(row: Array, values: list[Array], offset: float) -> Array:
 # ---- Laws: drawing and densities of standardised deviations
 
 
-def draw_standard(law: ToleranceDistribution, rng: np.random.Generator, n: int,
-                  widening: float | None = None) -> Array:
-    """``n`` standardised deviations ``u`` of ``law`` (band [-1, 1]) or of its widened proposal."""
+def draw_standard(law: ToleranceDistribution, rng: np.random.Generator, n: int) -> Array:
+    """``n`` standardised deviations ``u`` of ``law`` (band [-1, 1])."""
     if law.shape == "normal":
-        scale = (1.0 if widening is None else widening) / law.sigmas
-        return rng.normal(law.shift, scale, n)
-    if widening is None:
-        if law.shape == "uniform":
-            return rng.uniform(-1.0, 1.0, n)
-        return rng.triangular(-1.0, 0.0, 1.0, n)
-    magnitude = rng.random(n) ** (1.0 / (widening + 1.0))
-    return np.where(rng.random(n) < 0.5, -magnitude, magnitude)
+        return rng.normal(law.shift, 1.0 / law.sigmas, n)
+    if law.shape == "uniform":
+        return rng.uniform(-1.0, 1.0, n)
+    return rng.triangular(-1.0, 0.0, 1.0, n)
 
 
-def log_density(law: ToleranceDistribution, u: Array, widening: float | None = None) -> Array:
-    """Log of the density of ``u`` under ``law`` (or its widened proposal); −inf outside the support."""
+def log_density(law: ToleranceDistribution, u: Array) -> Array:
+    """Log of the density of ``u`` under ``law``; −inf outside the support."""
     with np.errstate(divide="ignore"):
         if law.shape == "normal":
-            scale = (1.0 if widening is None else widening) / law.sigmas
+            scale = 1.0 / law.sigmas
             z = (u - law.shift) / scale
             return -0.5 * z * z - math.log(scale * math.sqrt(2.0 * math.pi))
         inside = np.abs(u) <= 1.0
-        if widening is not None:
-            value = math.log((widening + 1.0) / 2.0) + widening * np.log(np.abs(u))
-        elif law.shape == "uniform":
+        if law.shape == "uniform":
             value = np.full(u.shape, math.log(0.5))
         else:
             value = np.log(np.maximum(1.0 - np.abs(u), 0.0))
@@ -479,8 +470,7 @@ def pose_yield(
         if score < best_score:
             best, best_score = choice, score
     main = _importance_run(rng, laws, best, samples, failing, wrap_progress(progress, 0.0, 1.0), subspace)
-    same = len({law.shape for law in laws}) == 1
-    widening = float(_WIDENINGS[laws[0].shape][best]) if same else float(best)
+    widening = _WIDENINGS[best]
     return PoseYield(q_t, samples, 3 * pilot, main.hits, main.mean, main.interval(), "importance sampling",
                      fast, main.max_distance, seed, widening)
 
@@ -557,20 +547,32 @@ class _WeightedEstimate:
         return max(0.0, self.mean - half), min(1.0, self.mean + half)
 
 
-def error_subspace(jacobians: Array, half_widths: Array, laws: Sequence[ToleranceDistribution]) -> Array:
-    """Orthonormal basis (m, r) of the directions that move the linearised error.
+def from_standard_normal(law: ToleranceDistribution, z: Array) -> Array:
+    """The law's standardised deviation ``u = F⁻¹(Φ(z))`` of standard normal ``z`` (a Gaussian copula)."""
+    if law.shape == "normal":
+        return law.shift + z / law.sigmas
+    if law.shape == "uniform":
+        return 2.0 * special.ndtr(z) - 1.0
+    low, high = special.ndtr(z), special.ndtr(-z)  # Φ(z) and 1 − Φ(z), each accurate in its tail
+    return np.where(z < 0, -1.0 + np.sqrt(2.0 * low), 1.0 - np.sqrt(2.0 * high))
 
-    The directions of the normal laws' standard deviates ``z`` that move the linearised error:
-    the row space of ``J · diag(h / sigmas)`` over the m normal columns (``jacobians`` (rows, P):
-    position, and orientation when limited).
+
+def _slope_at_zero(law: ToleranceDistribution) -> float:
+    """du/dz of :func:`from_standard_normal` at z = 0: 1/k, 2φ(0), φ(0)."""
+    phi0 = 1.0 / math.sqrt(2.0 * math.pi)
+    return {"normal": 1.0 / law.sigmas, "uniform": 2.0 * phi0, "triangular": phi0}[law.shape]
+
+
+def error_subspace(jacobians: Array, half_widths: Array, laws: Sequence[ToleranceDistribution]) -> Array:
+    """Orthonormal basis (P, r) of the directions of the standard normals ``z`` that move the error.
+
+    The row space of ``J · diag(h · du/dz)`` (``jacobians`` (rows, P): position, and orientation
+    when limited; du/dz of :func:`from_standard_normal` at 0), r ≤ rows.
     """
-    normal = [k for k, law in enumerate(laws) if law.shape == "normal"]
-    if not normal:
-        return np.zeros((0, 0))
-    scaled = jacobians[:, normal] * (half_widths[normal] / np.array([laws[k].sigmas for k in normal]))
+    scaled = jacobians * (half_widths * np.array([_slope_at_zero(law) for law in laws]))
     _, values, vt = np.linalg.svd(scaled, full_matrices=False)
     keep = values > 1e-12 * max(float(values.max(initial=0.0)), 1e-300)
-    return np.asarray(vt[keep].T, dtype=float)
+    return np.asarray(vt[keep].T, dtype=np.float64)
 
 
 def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistribution], choice: int,
@@ -578,36 +580,26 @@ def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistributi
                     subspace: Array | None = None) -> _WeightedEstimate:
     """``samples`` robots from the defensive mixture with widening number ``choice``.
 
-    The normal laws are widened by λ only inside ``subspace`` (the directions that move the
-    linearised error, :func:`error_subspace`): their standard deviates become ``z + (λ − 1) V Vᵀ z``,
-    so the density ratio involves only the r ≤ 6 coordinates ``Vᵀ z`` (``−½ (1/λ² − 1)|Vᵀz|² −
-    r log λ``) and the weights stay well behaved whatever the number of parameters. The other laws
-    are replaced by their power-law proposals.
+    Every law is written as ``u = F⁻¹(Φ(z))`` of a standard normal ``z``
+    (:func:`from_standard_normal`), and the proposal widens ``z`` by λ only inside ``subspace``
+    (the directions that move the linearised error, :func:`error_subspace`):
+    ``z + (λ − 1) V Vᵀ z``. The density ratio, the same in z as in u, involves only the r ≤ 6
+    coordinates ``Vᵀ z`` (``log h/f = −½ (1/λ² − 1)|Vᵀz|² − r log λ``), so the weights stay well
+    behaved whatever the number of parameters.
     """
-    normal = [k for k, law in enumerate(laws) if law.shape == "normal"]
-    other = [k for k, law in enumerate(laws) if law.shape != "normal"]
+    lam = _WIDENINGS[choice]
+    basis = subspace if subspace is not None and subspace.size else np.eye(len(laws))
     total, total_sq, hits, worst, done = 0.0, 0.0, 0, 0.0, 0
     while done < samples:
         n = min(CHUNK, samples - done)
         own = rng.random(n) < DEFENSIVE_SHARE
-        u = np.empty((n, len(laws)))
-        log_ratio = np.zeros(n)
-        if normal:
-            z = rng.standard_normal((n, len(normal)))
-            lam = _WIDENINGS["normal"][choice]
-            basis = subspace if subspace is not None and subspace.size else np.eye(len(normal))
-            inflate = np.where(own, 0.0, lam - 1.0)
-            z = z + inflate[:, None] * ((z @ basis) @ basis.T)
-            along = z @ basis
-            log_ratio += (-0.5 * (1.0 / lam**2 - 1.0) * np.sum(along * along, axis=1)
-                          - basis.shape[1] * math.log(lam))
-            for c, k in enumerate(normal):
-                u[:, k] = laws[k].shift + z[:, c] / laws[k].sigmas
-        for k in other:
-            law = laws[k]
-            widening = _WIDENINGS[law.shape][choice]
-            u[:, k] = np.where(own, draw_standard(law, rng, n), draw_standard(law, rng, n, widening))
-            log_ratio += log_density(law, u[:, k], widening) - log_density(law, u[:, k])
+        z = rng.standard_normal((n, len(laws)))
+        inflate = np.where(own, 0.0, lam - 1.0)
+        z = z + inflate[:, None] * ((z @ basis) @ basis.T)
+        along = z @ basis
+        log_ratio = (-0.5 * (1.0 / lam**2 - 1.0) * np.sum(along * along, axis=1)
+                     - basis.shape[1] * math.log(lam))
+        u = np.column_stack([from_standard_normal(law, z[:, k]) for k, law in enumerate(laws)])
         with np.errstate(over="ignore", invalid="ignore"):
             weight = 1.0 / (DEFENSIVE_SHARE + (1.0 - DEFENSIVE_SHARE) * np.exp(np.minimum(log_ratio, 700.0)))
         weight = np.nan_to_num(weight, nan=0.0)

@@ -17,6 +17,7 @@ from robotol.core.serial.yield_analysis import (
     clopper_pearson,
     draw_standard,
     fast_outside,
+    from_standard_normal,
     log_density,
     pose_yield,
     toleranced,
@@ -51,12 +52,17 @@ def test_law_moments_and_density_against_samples(law):
 
 
 @pytest.mark.parametrize("shape", ["normal", "uniform", "triangular"])
-def test_widened_proposal_density_integrates_to_one(shape):
+def test_gaussian_copula_gives_the_law(shape):
+    from scipy import stats
+
     law = ToleranceDistribution(shape)
-    grid = np.linspace(-6, 6, 600_001)
-    for widening in (1.5, 2.0) if shape == "normal" else (0.0, 1.0, 2.0):
-        dens = np.exp(log_density(law, grid, widening))
-        assert np.trapezoid(dens, grid) == pytest.approx(1.0, abs=2e-3)
+    z = np.linspace(-8, 8, 2001)
+    u = from_standard_normal(law, z)
+    # F(u) = Φ(z): the law's own CDF, written here in closed form
+    cdf = {"normal": lambda v: stats.norm.cdf(v, 0, 1 / 3), "uniform": lambda v: (v + 1) / 2,
+           "triangular": lambda v: np.where(v < 0, (v + 1) ** 2 / 2, 1 - (1 - v) ** 2 / 2)}[shape]
+    assert np.max(np.abs(cdf(u) - stats.norm.cdf(z))) < 1e-9
+    assert np.all(np.diff(u) >= 0)
 
 
 def test_capability_cp_cpk():
