@@ -221,15 +221,36 @@ def _best_split(sizes: Sequence[int]) -> int:
     return best
 
 
-def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
-                 orientation: bool = False) -> _SplitChain:
-    motions = chain_motions(robot)
-    variants = _motion_variants(robot, q, grid)
-    split = _best_split([len(v) for v in variants])
-    nominal_values = [
-        m.nominal(robot) + (q[m.joint] if "q" in m.params else 0.0) for m in motions
-    ]
+@dataclass(frozen=True)
+class _Prefix:
+    """The prefix side of a split: motions ``< split`` applied to the base, every variant."""
 
+    transforms: Array  # (Np, 4, 4) prefix transforms
+    nominal: Array  # (4, 4) nominal prefix transform
+
+
+@dataclass(frozen=True)
+class _Suffix:
+    """The suffix side of a split: motions ``>= split`` applied to the tool point, every variant."""
+
+    points: Array  # (Ns, 4) suffix points (homogeneous)
+    nominal: Array  # (4,) nominal suffix point
+    rotations: Array  # (Ns, 3, 3) suffix rotations (only with ``orientation``; else the tool's)
+    rotation: Array  # (3, 3) nominal suffix rotation
+
+
+def _chain_values(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid
+                  ) -> tuple[list[Array], list[float], int]:
+    """Each motion's variants and nominal value at pose ``q``, and the balanced split index."""
+    variants = _motion_variants(robot, q, grid)
+    nominal_values = [m.nominal(robot) + (q[m.joint] if "q" in m.params else 0.0)
+                      for m in chain_motions(robot)]
+    return variants, nominal_values, _best_split([len(v) for v in variants])
+
+
+def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
+                 split: int) -> _Prefix:
+    motions = chain_motions(robot)
     prefix = np.eye(4)[None] if robot.base is None else np.array(robot.base, dtype=float)[None]
     prefix_nominal = prefix[0].copy()
     for k in range(split):
@@ -237,7 +258,12 @@ def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
         prefix = (prefix[:, None] @ mats[None]).reshape(-1, 4, 4)
         prefix_nominal = prefix_nominal @ elementary_matrices(
             motions[k].kind, motions[k].axis, nominal_values[k])
+    return _Prefix(prefix, prefix_nominal)
 
+
+def _suffix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
+                 split: int, orientation: bool) -> _Suffix:
+    motions = chain_motions(robot)
     tool = np.eye(4) if robot.flange is None else np.array(robot.flange, dtype=float)
     tool_point = tool @ np.array([*robot.tool, 1.0])
     suffix = tool_point[None]
@@ -252,18 +278,29 @@ def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
         if orientation:
             suffix_rotations = (mats[:, None, :3, :3] @ suffix_rotations[None]).reshape(-1, 3, 3)
             suffix_rotation = nominal_matrix[:3, :3] @ suffix_rotation
+    return _Suffix(suffix, suffix_nominal, suffix_rotations, suffix_rotation)
 
-    p0 = (prefix_nominal @ suffix_nominal)[:3]
-    rotations = prefix[:, :3, :3]
-    w = np.einsum("kab,b->ka", rotations, suffix_nominal[:3]) + prefix[:, :3, 3] - p0
+
+def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _SplitChain:
+    """The combination of a prefix and a suffix side (the module docstring's w_i, Δs_j)."""
+    p0 = (prefix.nominal @ suffix.nominal)[:3]
+    rotations = prefix.transforms[:, :3, :3]
+    w = np.einsum("kab,b->ka", rotations, suffix.nominal[:3]) + prefix.transforms[:, :3, 3] - p0
     u = np.einsum("kba,kb->ka", rotations, w)
-    ds = suffix[:, :3] - suffix_nominal[:3]
+    ds = suffix.points[:, :3] - suffix.nominal[:3]
     return _SplitChain(
         nominal=p0, rotations=rotations, u=u, c=np.einsum("ka,ka->k", w, w), w=w,
         ds=ds, e=np.einsum("ka,ka->k", ds, ds),
-        orientation=rotation_split(rotations, prefix_nominal[:3, :3], suffix_rotations,
-                                   suffix_rotation) if orientation else None,
+        orientation=rotation_split(rotations, prefix.nominal[:3, :3], suffix.rotations,
+                                   suffix.rotation) if orientation else None,
     )
+
+
+def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
+                 orientation: bool = False) -> _SplitChain:
+    variants, nominal_values, split = _chain_values(robot, q, grid)
+    return _join(_prefix_side(robot, variants, nominal_values, split),
+                 _suffix_side(robot, variants, nominal_values, split, orientation), orientation)
 
 
 # ---- Results
@@ -476,8 +513,16 @@ def scan_pose(
     if len(q_tuple) != robot.dof:
         raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
     grid = combination_grid(robot, levels, max_combinations=max_combinations)
-    total = grid.count
     chain = _split_chain(robot, q_tuple, grid, orientation=max_angle is not None)
+    return _scan_chain(chain, grid, q_tuple, radius, keep_distances=keep_distances, progress=progress,
+                       max_angle=max_angle)
+
+
+def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float, ...], radius: float,
+                *, keep_distances: bool, progress: ProgressCallback | None,
+                max_angle: float | None) -> PoseCheck:
+    """Every combination of a split chain against r (and the angle limit): the pose's check."""
+    total = grid.count
     n_p, n_s = chain.n_prefix, chain.n_suffix
     col_block = min(n_s, BLOCK_ELEMENTS)
     row_block = max(1, BLOCK_ELEMENTS // col_block)
