@@ -137,7 +137,8 @@ def verify_study(study: RobotStudy, *, scope: str | None = None, levels: int = 3
                  max_combinations: int = DEFAULT_MAX_COMBINATIONS, budget: int = DEFAULT_BUDGET,
                  time_limit: float | None = None, gaps: bool = True, search_samples: int | None = None,
                  check: CheckResult | None = None,
-                 progress: ProgressCallback | None = None) -> Verification:
+                 progress: ProgressCallback | None = None,
+                 certificate_progress: ProgressCallback | None = None) -> Verification:
     """Verify ``study`` in ``scope``: the survey check, the grid-to-box gap, the search, the certificate.
 
     Parameters
@@ -161,6 +162,9 @@ def verify_study(study: RobotStudy, *, scope: str | None = None, levels: int = 3
         The survey check if already computed for this study and ``levels`` (it is then not repeated).
     progress : callable, optional
         ``progress(done, total) -> bool``; returning False cancels (:class:`Cancelled`).
+    certificate_progress : callable, optional
+        Also told the certificate's own ``(boxes examined, budget)`` (the window shows them);
+        returning False cancels too.
     """
     scope = resolve_scope(scope, studies=(study,))
     workspace = scope == "workspace"
@@ -185,6 +189,18 @@ def verify_study(study: RobotStudy, *, scope: str | None = None, levels: int = 3
 
         certificate = certify_workspace(study.robot, study.radius, levels=levels, budget=budget,
                                         time_limit=time_limit, max_angle=study.max_angle,
-                                        progress=wrap_progress(progress, 0.4, 1.0))
+                                        progress=_both(wrap_progress(progress, 0.4, 1.0),
+                                                       certificate_progress))
     report(progress, 1, 1)
     return Verification(scope, check, found_gaps, certificate, search)
+
+
+def _both(first: ProgressCallback | None, second: ProgressCallback | None) -> ProgressCallback | None:
+    """One progress callback telling both (either may be None); False from either cancels."""
+    if first is None or second is None:
+        return first if second is None else second
+
+    def both(done: int, total: int) -> bool:
+        return (first(done, total) is not False) & (second(done, total) is not False)
+
+    return both

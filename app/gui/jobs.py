@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 from PySide6.QtCore import QObject, QTimer, Signal
 
 from robotol.app.gui.lazy_panel import import_in_background
+from robotol.app.gui.live_check import CERTIFICATE_BUDGET, KEEP_DISTANCES_LIMIT
 from robotol.app.gui.workers import JobRunner
 from robotol.core import units
 from robotol.core.model import Project, RobotStudy
@@ -34,11 +35,9 @@ if TYPE_CHECKING:
     from robotol.core.delta import DeltaDesignResult
     from robotol.core.serial.check import CheckResult
     from robotol.core.similarity.transfer import FamilyResult
+    from robotol.core.verification import Verification
     from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
 
-#: Distances of every combination are kept for the result plots only up to
-#: this many in total (8 bytes each); above it the check keeps the summary.
-KEEP_DISTANCES_LIMIT = 30_000_000
 #: Modules the jobs import when they first run, loaded in a background thread after the window opens.
 JOB_MODULES = (
     "robotol.core.workspace.search",
@@ -176,6 +175,8 @@ class JobController(QObject):
 
     sig_check_result_ready = Signal(object, object)
     """``(RobotStudy, CheckResult)`` of a finished check."""
+    sig_verification_ready = Signal(object, object)
+    """``(RobotStudy, Verification)`` of a finished Check: the verdict of the project's scope."""
     sig_allocation_ready = Signal(object)
     """AllocationResult of a finished first allocation."""
     sig_autofix_ready = Signal(object)
@@ -202,6 +203,8 @@ class JobController(QObject):
         self._host = host
         self.runner = JobRunner(self)
         self.results = HeldResults()
+        #: Boxes the workspace certificate of a Check may examine (the CLI's default budget).
+        self.certificate_budget = CERTIFICATE_BUDGET
         self._job_started_at = 0.0
         self._job_kind = ""
         #: The accuracy map last asked for: (joint_x, joint_y, steps), or None for the default.
@@ -407,30 +410,42 @@ class JobController(QObject):
                    lambda progress: (path, read_workbook(path, progress=progress)))
 
     def run_check(self, levels: int | None = None) -> None:
-        """The exact combination check of the selected robot (robotol.core.serial.check.check_study).
+        """Verify the selected robot in the project's scope (robotol.core.verification.verify_study).
 
-        ``levels`` overrides the project's (2 for the corner check the live verdict offers).
+        The use case of ``robotol check``: the exact check at the survey poses, and in workspace
+        scope (the project's ``check.scope``; automatic: when joint ranges exist) the certificate,
+        with the CLI's budget of boxes. ``levels`` overrides the project's (2 for the corners).
         """
         project = self._host.document.project
         study = self._selected_study("check")
         if study is None:
             return
         from robotol.core.serial.check import check_study, combination_grid
+        from robotol.core.verification import verify_study
+        from robotol.core.workspace.scope import resolve_scope
 
         levels = project.check.levels if levels is None else int(levels)
         count = combination_grid(study.robot, levels).count
         keep = count * max(1, len(study.poses)) <= KEEP_DISTANCES_LIMIT
         budget = project.check.max_combinations
+        scope = resolve_scope(project.check.scope, studies=(study,))
 
-        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any]:
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any, Verification]:
             from robotol.app.gui.panels.pose_view import prepare_worst
+            from robotol.core.progress import wrap_progress
 
+            workspace = scope == "workspace"
             check = check_study(study, levels=levels, keep_distances=keep, max_combinations=budget,
-                                progress=progress)
-            return study, check, prepare_worst(study, check)  # the Results tab's first pose, here
+                                progress=wrap_progress(progress, 0.0, 0.2 if workspace else 0.9))
+            verification = verify_study(study, scope=scope, levels=levels, max_combinations=budget,
+                                        budget=self.certificate_budget, time_limit=None, check=check,
+                                        progress=progress)
+            # the Results tab's first pose, here
+            return study, check, prepare_worst(study, check), verification
 
+        what = " and the workspace" if scope == "workspace" else ""
         self.start("check", f"Checking {study.robot.name} ({count:,} combinations × "
-                            f"{len(study.poses)} poses)", job)
+                            f"{len(study.poses)} poses{what})", job)
 
     def views_of(self, check: CheckResult) -> Any:
         """The poses prepared in the worker with ``check`` (``{pose: PoseView}``, maybe empty)."""
@@ -673,8 +688,9 @@ class JobController(QObject):
 
     # ---- Private API: one handler per kind of result
 
-    def _on_check_done(self, result: tuple[RobotStudy, CheckResult, Any], seconds: float) -> None:
-        study, check, views = result
+    def _on_check_done(self, result: tuple[RobotStudy, CheckResult, Any, Verification],
+                       seconds: float) -> None:
+        study, check, views, verification = result
         self._views = (check, views)
         self.results = replace(self.results, check=(study, check),
                                checks={**self.results.checks, study.robot.name: (study, check)})
@@ -685,9 +701,13 @@ class JobController(QObject):
             unit = getattr(self._host, "angle_unit", "deg")
             angle = (f", largest angle {units.value_text(check.max_angle, True, unit, 4)} "
                      f"(limit {units.value_text(check.angle_limit, True, unit, 4)})")
+        scope = "" if verification.scope == "survey" or check.nothing_to_verify else \
+            f"; {verification.headline()}"
         self._host.statusBar().showMessage(
             f"Check of {check.robot}: {verdict}, largest distance {check.max_distance:.6g} mm "
-            f"(r = {check.radius:g} mm){angle}, {check.combinations:,} combinations in {seconds:.2f} s")
+            f"(r = {check.radius:g} mm){angle}, {check.combinations:,} combinations{scope} in "
+            f"{seconds:.2f} s")
+        self.sig_verification_ready.emit(study, verification)
         self._host.show_tab("Results")
 
     def _on_allocation_done(self, result: AllocationResult, seconds: float) -> None:

@@ -1,56 +1,101 @@
-"""The live verdict: the exact check of the shown robot, recomputed as the designer types.
+"""The live verdict: the shown robot verified in its scope, recomputed as the designer types.
 
-:class:`LiveChecker` restarts the exact check (:func:`robotol.core.serial.check.check_study`)
-of the current robot in its own :class:`~robotol.app.gui.workers.JobRunner` a short
-while (:data:`DEBOUNCE_MS`) after every accepted edit of a robot, pose or
-requirement, cancelling the one still running; explicit jobs (allocation,
-workspace, …) run in the window's runner and are never cancelled by it. Its
-state goes out through :attr:`LiveChecker.sig_state_changed` (for the banner)
-and a finished check through :attr:`LiveChecker.sig_check_ready`. A check larger
-than :data:`LIVE_MAX_COMBINATIONS` (or than the project's budget) is not started:
-the state says so and offers the corner check (2 levels).
+:class:`LiveChecker` restarts the verification of the current robot in its own
+:class:`~robotol.app.gui.workers.JobRunner` a short while (:data:`DEBOUNCE_MS`) after every
+accepted edit of a robot, pose, requirement or setting, cancelling the one still running;
+explicit jobs (allocation, workspace, …) run in the window's runner and are never cancelled by it.
+It goes in stages, each in the worker, each shown as soon as it is known:
+
+1. the exact check at the survey poses (:func:`robotol.core.serial.incremental_check.check_study_incremental`:
+   after an edit only the side of the meet-in-the-middle split that holds the edited parameter is
+   rebuilt, then the combination). A grid of at most :data:`LIVE_FAST_COMBINATIONS` runs at once;
+   a larger one first shows the exact verdict of its corners (2 levels, labelled so) and finishes
+   the full grid in the background with its progress, up to the project's budget
+   (``check.max_combinations``, the Settings sheet's). A corner outside r is a combination of
+   every grid, so a corners FAIL is already the verdict;
+2. the verdict of the scope, by the one use case of the CLI
+   (:func:`robotol.core.verification.verify_study`, the project's ``check.scope``; automatic:
+   the workspace when joint ranges exist). In workspace scope, after a passing survey, the
+   certificate runs in the background with its boxes examined, ending CERTIFIED, FAILS (with the
+   pose) or NOT PROVEN (its bound and gap; never worded or coloured as a failure).
+
+Its state goes out through :attr:`LiveChecker.sig_state_changed` (for the banner), a finished
+survey check through :attr:`LiveChecker.sig_check_ready` and the scope's verdict through
+:attr:`LiveChecker.sig_verification_ready`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import QObject, QTimer, Signal
+from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
 
 from robotol.app.gui.workers import JobRunner
 from robotol.core import units
 from robotol.core.model import RobotStudy
-from robotol.core.workspace.scope import survey_phrase
+from robotol.core.workspace.scope import DEFAULT_BUDGET, survey_phrase, workspace_phrase
+
+if TYPE_CHECKING:
+    from robotol.core.serial.check import CheckResult
+    from robotol.core.serial.incremental_check import CheckCache
+    from robotol.core.verification import Verification
 
 #: Quiet time after an edit before the live check starts, ms.
 DEBOUNCE_MS = 50
-#: Largest check (combinations × poses) run live; larger ones wait for Run → Check.
-LIVE_MAX_COMBINATIONS = 20_000_000
-#: Distances are kept (for the Results tab's plots) up to this many in total.
+#: Largest survey check (combinations × poses) run at once after an edit: about 0.1 s of one core
+#: here. A larger grid (within the project's budget) shows its corners' verdict first.
+LIVE_FAST_COMBINATIONS = 10_000_000
+#: Distances of every combination are kept for the result plots only up to
+#: this many in total (8 bytes each); above it the check keeps the summary.
 KEEP_DISTANCES_LIMIT = 30_000_000
+#: Boxes the live certificate may examine: the CLI's default budget, so both say the same.
+CERTIFICATE_BUDGET = DEFAULT_BUDGET
+#: The certificate's box count is shown again after this share of its budget at the most.
+BOX_STEP = 1 / 400
 
 #: Live states: what the banner shows.
 CHECKING, PASS, FAIL, NOTHING, OVER_BUDGET, INVALID, ERROR, OFF = (
     "checking", "pass", "fail", "nothing to verify", "over budget", "invalid", "error", "off")
+#: The survey passed and the grid's rest (``CORNERS``) or the certificate (``CERTIFYING``) runs;
+#: the workspace is proven (``CERTIFIED``) or its bound stayed above r (``NOT_PROVEN``).
+CORNERS, CERTIFYING, CERTIFIED, NOT_PROVEN = "corners", "certifying", "certified", "not proven"
 
 
 @dataclass(frozen=True)
 class LiveState:
-    """What the live verdict banner shows: ``state`` (a module constant) and its text."""
+    """What the live verdict banner shows: ``state`` (a module constant) and its text.
+
+    ``pose`` is the survey pose (from 0) a click on the chip selects, ``q`` a failing pose of the
+    workspace that is not a survey pose (rad / mm), ``tooltip`` the full wording when it differs.
+    """
 
     state: str
     text: str
+    pose: int | None = None
+    q: tuple[float, ...] | None = None
+    tooltip: str = ""
 
 
-def live_state_of(check: Any, angle_unit: str = "deg") -> LiveState:
+@dataclass(frozen=True)
+class LiveSettings:
+    """The project's check settings the live verdict follows (the Settings sheet's)."""
+
+    levels: int
+    max_combinations: int
+    scope: str | None = None
+
+
+def live_state_of(check: Any, angle_unit: str = "deg", *, corners: bool = False) -> LiveState:
     """The banner of a finished :class:`~robotol.core.serial.check.CheckResult`.
 
     With an orientation limit the largest angle and the limit follow the distance
     (in ``angle_unit``): ``FAIL 0.869220 mm, 0.08599° > 0.08° at pose 9 (r = 1 mm, …)``, or
     ``… mm at pose 3, …° > …° at pose 9 (…)`` when the two are largest at different poses.
+    ``corners``: the check is the corners' (2 levels) of a finer grid, and the text says so.
     """
     if check.nothing_to_verify:
         return LiveState(NOTHING, f"{check.robot}: nothing to verify — no toleranced parameter")
@@ -64,8 +109,54 @@ def live_state_of(check: Any, angle_unit: str = "deg") -> LiveState:
             figures = f"{check.max_distance:.6f} mm, {angle_verdict(check, angle_unit)}"
         else:
             figures += f", {angle_verdict(check, angle_unit)}"
+    label = ", corners, 2 levels" if corners else ""
+    pose = check.worst_pose
+    if not check.passed and check.max_distance <= check.radius and check.worst_angle_pose is not None:
+        pose = check.worst_angle_pose  # only the angle fails: its worst pose
     return LiveState(state, f"{head} {figures} (r = {check.radius:g} mm, {check.robot}, "
-                            f"{survey_phrase(len(check.poses))})")
+                            f"{survey_phrase(len(check.poses))}{label})", pose=pose)
+
+
+def short_survey_text(check: Any, *, corners: bool = False) -> str:
+    """``"PASS 0.869220 mm at the 10 survey poses"`` (with ``", corners, 2 levels"``): the survey
+    verdict as the staged states show it, before what still runs."""
+    head = "PASS" if check.passed else "FAIL"
+    label = " (corners, 2 levels)" if corners else ""
+    return f"{head} {check.max_distance:.6f} mm {survey_phrase(len(check.poses))}{label}"
+
+
+def verification_state_of(verification: Verification, angle_unit: str = "deg") -> LiveState:
+    """The banner of a finished :class:`~robotol.core.verification.Verification` (the scope's verdict).
+
+    CERTIFIED and NOT PROVEN state the certificate's bound (NOT PROVEN its gap above r, never as
+    a failure); a workspace FAILS names its pose, which a click on the chip shows.
+    """
+    check = verification.check
+    survey = live_state_of(check, angle_unit)
+    certificate = verification.certificate
+    verdict = verification.verdict
+    if certificate is None or verdict == "nothing" or not check.passed:
+        return survey
+    line = verification.workspace_line(angle_unit) or ""
+    boxes = f"{certificate.boxes_examined:,} boxes"
+    bound = certificate.upper_bound if certificate.upper_bound is not None else float("nan")
+    r = certificate.radius
+    if verdict == "certified":
+        return LiveState(CERTIFIED, f"CERTIFIED over the workspace: bound {bound:.6f} mm ≤ r = {r:g} mm "
+                                    f"({boxes})", pose=survey.pose, tooltip=f"{line}\n{survey.text}")
+    if verdict == "fails":
+        worst = certificate.worst
+        if certificate.angle_limit is not None and certificate.angle_verdict == "fails" \
+                and certificate.worst_angle is not None and certificate.position_verdict != "fails":
+            worst = certificate.worst_angle
+        q = ", ".join(units.value_text(v, True, angle_unit, 4) for v in worst.q)
+        return LiveState(FAIL, f"FAILS over the workspace: {worst.max_distance:.6f} mm at q = ({q}) "
+                               f"(r = {r:g} mm) — click to show the pose",
+                         q=tuple(worst.q), tooltip=line)
+    above = 100.0 * (bound - r) / r
+    return LiveState(NOT_PROVEN, f"NOT PROVEN: bound {bound:.6f} mm, {above:.1f} % above r = {r:g} mm; "
+                                 f"no pose above r found ({boxes})", pose=survey.pose,
+                     tooltip=f"{verification.headline()}\n{line}")
 
 
 def angle_verdict(check: Any, angle_unit: str = "deg") -> str:
@@ -76,9 +167,13 @@ def angle_verdict(check: Any, angle_unit: str = "deg") -> str:
     return f"{shown} {sign} {limit} at pose {check.worst_angle_pose + 1}"
 
 
-#: Banner style of each state.
+#: Banner style of each state. NOT PROVEN is neither green nor red: it is not a failure.
 STATE_STYLES = {
     PASS: "color: white; background: #1a7f37; font-weight: bold; padding: 1px 6px;",
+    CERTIFIED: "color: white; background: #1a7f37; font-weight: bold; padding: 1px 6px;",
+    CERTIFYING: "color: #0d4d21; background: #d3ecd9; font-weight: bold; padding: 1px 6px;",
+    CORNERS: "color: #0d4d21; background: #d3ecd9; font-weight: bold; padding: 1px 6px;",
+    NOT_PROVEN: "color: black; background: #d6e4f0; font-weight: bold; padding: 1px 6px;",
     FAIL: "color: white; background: #b00020; font-weight: bold; padding: 1px 6px;",
     CHECKING: "color: #555; padding: 1px 6px;",
     NOTHING: "color: black; background: #e0e0e0; padding: 1px 6px;",
@@ -87,21 +182,40 @@ STATE_STYLES = {
     ERROR: "color: white; background: #b00020; padding: 1px 6px;",
     OFF: "",
 }
+#: Longest banner text shown in full (the rest in its tooltip).
+MAX_BANNER_CHARS = 100
+
+
+class _ChipLabel(QLabel):
+    """The verdict chip: a label that says when it is clicked."""
+
+    sig_clicked = Signal()
+
+    def mousePressEvent(self, event: QMouseEvent) -> None:  # noqa: N802 - Qt's name
+        self.sig_clicked.emit()
+        super().mousePressEvent(event)
 
 
 class LiveVerdictBanner(QWidget):
-    """The status bar's live verdict: a coloured label and, over budget, "Check corners"."""
+    """The status bar's live verdict: a coloured chip and, over budget, "Check corners".
+
+    A click on the chip asks for its pose (:attr:`sig_pose_requested`).
+    """
 
     sig_corners_requested = Signal()
     """The user asked for the corner check (2 levels) instead of the over-budget one."""
     sig_monte_carlo_requested = Signal()
     """The user asked for a Monte Carlo check instead of the over-budget exact one."""
+    sig_pose_requested = Signal(object)
+    """The chip was clicked: the :class:`LiveState` shown (its ``pose`` or ``q``)."""
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setObjectName("live_verdict")
-        self.label = QLabel("", self)
+        self.label = _ChipLabel("", self)
         self.label.setObjectName("live_verdict_label")
+        self.label.sig_clicked.connect(lambda: self.sig_pose_requested.emit(self.shown))
+        self.shown = LiveState(OFF, "")
         self.corners = QPushButton("Check corners", self)
         self.corners.setObjectName("live_check_corners")
         self.corners.setToolTip("Run the exact check at 2 levels per parameter (the corners)")
@@ -124,31 +238,50 @@ class LiveVerdictBanner(QWidget):
         return str(self.property("live_state") or OFF)
 
     def set_state(self, state: LiveState) -> None:
+        self.shown = state
         self.setProperty("live_state", state.state)
-        text = state.text if len(state.text) <= 90 else state.text[:88] + "…"
+        text = state.text if len(state.text) <= MAX_BANNER_CHARS else state.text[:MAX_BANNER_CHARS - 2] + "…"
         self.label.setText(text)
-        self.label.setToolTip(state.text)
+        tip = state.text if not state.tooltip else f"{state.text}\n\n{state.tooltip}"
+        clickable = state.pose is not None or state.q is not None
+        self.label.setToolTip(tip + ("\n\nClick to select the pose." if clickable else ""))
         self.label.setStyleSheet(STATE_STYLES.get(state.state, ""))
         self.corners.setVisible(state.state == OVER_BUDGET)
         self.monte_carlo.setVisible(state.state == OVER_BUDGET)
         self.setVisible(state.state != OFF or bool(state.text))
 
 
-class LiveChecker(QObject):
-    """Debounced exact check of ``study()`` (see the module docstring).
+@dataclass(frozen=True)
+class _Plan:
+    """One live verification: the study as it stood, its settings and scope, and the grid's size."""
 
-    ``study()`` returns the robot to check as the project stands (None for
-    none), ``settings()`` the check's ``(levels, max_combinations)``, and
-    ``blocked()`` a reason not to check (invalid cells), or "", and ``angle_unit()`` the unit
-    the banner shows an orientation figure in.
+    study: RobotStudy
+    levels: int
+    max_combinations: int
+    scope: str
+    per_pose: int
+    corners_only: bool
+
+
+class LiveChecker(QObject):
+    """Debounced verification of ``study()`` in its scope (see the module docstring).
+
+    ``study()`` returns the robot to check as the project stands (None for none),
+    ``settings()`` its :class:`LiveSettings`, ``blocked()`` a reason not to check (invalid
+    cells), or "", and ``angle_unit()`` the unit the banner shows an angle in.
+    :attr:`certificate_budget` is the boxes the workspace certificate may examine.
     """
 
     sig_state_changed = Signal(object)
     """LiveState of the banner."""
     sig_check_ready = Signal(object, object)
-    """``(RobotStudy, CheckResult)`` of a finished live check."""
+    """``(RobotStudy, CheckResult)`` of a finished live check at the survey poses."""
+    sig_verification_ready = Signal(object, object)
+    """``(RobotStudy, Verification)``: the verdict of the scope (robotol.core.verification)."""
+    _sig_boxes = Signal(int, int, int)
+    """``(run, boxes examined, budget)`` from the worker (queued to the GUI thread)."""
 
-    def __init__(self, study: Callable[[], RobotStudy | None], settings: Callable[[], tuple[int, int]],
+    def __init__(self, study: Callable[[], RobotStudy | None], settings: Callable[[], LiveSettings],
                  blocked: Callable[[], str] = lambda: "", parent: QObject | None = None,
                  *, enabled: bool = True, angle_unit: Callable[[], str] = lambda: "deg") -> None:
         super().__init__(parent)
@@ -157,13 +290,20 @@ class LiveChecker(QObject):
         self.runner = JobRunner(self)
         self.runner.sig_result_ready.connect(self._on_result)
         self.runner.sig_job_failed.connect(self._on_failed)
+        self.runner.sig_progress_changed.connect(self._on_progress)
+        self._sig_boxes.connect(self._on_boxes)
         self._timer = QTimer(self)
         self._timer.setSingleShot(True)
         self._timer.setInterval(DEBOUNCE_MS)
         self._timer.timeout.connect(self.check_now)
         self._enabled = enabled
         self.state = LiveState(OFF, "")
-        self._running_study: RobotStudy | None = None
+        self.certificate_budget = CERTIFICATE_BUDGET
+        #: The survey check's split sides kept from the last check, by levels (incremental_check).
+        self._caches: dict[int, CheckCache] = {}
+        self._plan: _Plan | None = None
+        self._run = 0
+        self._shown: LiveState = self.state  # the verdict the running stage adds its progress to
 
     # ---- Public API
 
@@ -183,7 +323,12 @@ class LiveChecker(QObject):
 
     @property
     def pending(self) -> bool:
-        """True while a check waits for the debounce or runs."""
+        """True while the survey verdict waits for the debounce or runs (not the certificate)."""
+        return self._timer.isActive() or (self.runner.busy and self._stage in ("live_corners", "live_check"))
+
+    @property
+    def proving(self) -> bool:
+        """True while the verdict of the scope is still to come: a stage runs, or the certificate."""
         return self._timer.isActive() or self.runner.busy
 
     def schedule(self) -> None:
@@ -200,7 +345,7 @@ class LiveChecker(QObject):
         self.runner.cancel()
 
     def check_now(self) -> None:
-        """Start the live check at once (cancelling the running one)."""
+        """Start the live verification at once (cancelling the running one)."""
         self._timer.stop()
         if not self._enabled:
             return
@@ -219,47 +364,145 @@ class LiveChecker(QObject):
             self._set_state(LiveState(NOTHING, f"{study.robot.name}: no survey pose to check"))
             return
         from robotol.core.serial.check import combination_grid
+        from robotol.core.workspace.scope import resolve_scope
 
-        levels, budget = self._settings()
+        settings = self._settings()
+        levels, budget = settings.levels, settings.max_combinations
         parameters = len(combination_grid(study.robot, 2).parameters)
         per_pose = levels ** parameters
-        if per_pose > budget or per_pose * len(study.poses) > LIVE_MAX_COMBINATIONS:
+        total = per_pose * len(study.poses)
+        corners = 2 ** parameters
+        scope = resolve_scope(settings.scope, studies=(study,))
+        over = per_pose > budget
+        if over and (levels == 2 or corners > budget):
             self.runner.cancel()
-            corners = 2 ** parameters * len(study.poses)
             self._set_state(LiveState(OVER_BUDGET, (
-                f"{study.robot.name}: {per_pose * len(study.poses):,} combinations at {levels} levels "
-                f"is too large to check live; check the corners (2 levels, {corners:,}) or run a "
-                "Monte Carlo check")))
+                f"{study.robot.name}: {per_pose:,} combinations per pose at {levels} levels exceed the "
+                f"budget of {budget:,} (Settings: Max combinations); run a Monte Carlo check")))
             return
-        keep = per_pose * len(study.poses) <= KEEP_DISTANCES_LIMIT
-        self.start(study, levels, budget, keep)
-
-    def start(self, study: RobotStudy, levels: int, budget: int, keep: bool) -> None:
-        """Run the exact check of ``study`` in the live runner."""
-        from robotol.core.serial.check import check_study
-
-        self._set_state(LiveState(CHECKING, "checking…"))
-        self.runner.start("live_check", f"Checking {study.robot.name}",
-                          lambda progress: (study, check_study(study, levels=levels, keep_distances=keep,
-                                                               max_combinations=budget,
-                                                               progress=progress)))
+        plan = _Plan(study, levels, budget, scope, per_pose, corners_only=over)
+        self._plan = plan
+        if levels > 2 and (over or total > LIVE_FAST_COMBINATIONS):
+            self._start_check(plan, 2)
+        else:
+            self._start_check(plan, levels)
 
     def shutdown(self) -> bool:
         self._timer.stop()
         return self.runner.shutdown()
 
-    # ---- Private API
+    # ---- Private API: the stages
+
+    @property
+    def _stage(self) -> str:
+        return self.runner.kind if self.runner.busy else ""
+
+    def _start_check(self, plan: _Plan, levels: int, *, announce: bool = True) -> None:
+        """The exact check at the survey poses at ``levels`` (2: the corners of a finer grid first)."""
+        from robotol.core.serial.incremental_check import check_study_incremental
+
+        study, budget = plan.study, plan.max_combinations
+        keep = levels ** len(study.robot.tolerances()) * len(study.poses) <= KEEP_DISTANCES_LIMIT
+        cache = self._caches.get(levels)
+        corners = levels != plan.levels
+        final = not corners and (plan.scope == "survey")
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[Any, ...]:
+            check, new_cache = check_study_incremental(study, levels=levels, keep_distances=keep,
+                                                       max_combinations=budget, progress=progress,
+                                                       cache=cache)
+            verification = None
+            if final:  # survey scope: the check is the verdict, worded by the one use case
+                from robotol.core.verification import verify_study
+
+                verification = verify_study(study, scope="survey", levels=levels,
+                                            max_combinations=budget, check=check, gaps=False)
+            return study, check, new_cache, verification
+
+        if announce:
+            self._set_state(LiveState(CHECKING, "checking…"))
+        self.runner.start("live_corners" if corners else "live_check", f"Checking {study.robot.name}", job)
+
+    def _start_verification(self, plan: _Plan, check: CheckResult) -> None:
+        """The verdict of the workspace scope: verify_study with the survey check done, in the worker."""
+        from robotol.core.verification import verify_study
+
+        study, budget = plan.study, self.certificate_budget
+        self._run += 1
+        run, step = self._run, max(1, int(budget * BOX_STEP))
+        told = [-step]
+
+        def boxes(done: int, total: int) -> bool:  # in the worker: tell the GUI thread now and then
+            if done - told[0] >= step or done >= total:
+                told[0] = done
+                self._sig_boxes.emit(run, done, total)
+            return True
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Verification]:
+            return study, verify_study(study, scope=plan.scope, levels=plan.levels,
+                                       max_combinations=plan.max_combinations, budget=budget,
+                                       time_limit=None, gaps=False, check=check, progress=progress,
+                                       certificate_progress=boxes)
+
+        self.runner.start("live_verify", f"Certifying {study.robot.name}", job)
 
     def _set_state(self, state: LiveState) -> None:
         self.state = state
         self.sig_state_changed.emit(state)
 
-    def _on_result(self, kind: str, result: tuple[RobotStudy, Any]) -> None:
-        study, check = result
-        if study != self._study():
+    def _show_with(self, shown: LiveState, progress: str) -> None:
+        """The verdict known so far, with what still runs."""
+        self._shown = shown
+        self._set_state(LiveState(shown.state, f"{shown.text} · {progress}", shown.pose, shown.q,
+                                  shown.tooltip))
+
+    def _on_result(self, kind: str, result: tuple[Any, ...]) -> None:
+        plan = self._plan
+        study = result[0]
+        if plan is None or study != self._study() or study is not plan.study:
             return  # the project moved on meanwhile; its own check is scheduled
-        self._set_state(live_state_of(check, self._angle_unit()))
+        unit = self._angle_unit()
+        if kind == "live_verify":
+            verification = result[1]
+            self._set_state(verification_state_of(verification, unit))
+            self.sig_verification_ready.emit(study, verification)
+            return
+        _, check, cache, verification = result
+        self._caches[check.levels] = cache
         self.sig_check_ready.emit(study, check)
+        if kind == "live_corners":
+            shown = live_state_of(check, unit, corners=True)
+            if plan.corners_only:
+                self._set_state(LiveState(shown.state if shown.state == FAIL else CORNERS, (
+                    f"{shown.text}; the full grid ({plan.per_pose:,} per pose at {plan.levels} levels) "
+                    f"exceeds the budget of {plan.max_combinations:,} (Settings)"), shown.pose))
+                return
+            shown = LiveState(CORNERS if shown.state == PASS else shown.state,
+                              short_survey_text(check, corners=True), shown.pose, tooltip=shown.text)
+            self._start_check(plan, plan.levels, announce=False)
+            self._show_with(shown, f"full grid, {plan.levels} levels: 0 %")
+            return
+        if verification is not None:
+            self._set_state(verification_state_of(verification, unit))
+            self.sig_verification_ready.emit(study, verification)
+            return
+        shown = live_state_of(check, unit)
+        if not check.passed or check.nothing_to_verify:
+            self._set_state(shown)  # FAILS whatever the workspace holds: no certificate needed
+            return
+        self._start_verification(plan, check)
+        self._show_with(LiveState(CERTIFYING, short_survey_text(check), shown.pose, tooltip=shown.text),
+                        f"certifying {workspace_phrase()}: 0 of {self.certificate_budget:,} boxes")
+
+    def _on_progress(self, percent: int) -> None:
+        plan = self._plan
+        if plan is not None and self._stage == "live_check" and self._shown.state in (CORNERS, FAIL) \
+                and self.state.state != CHECKING:
+            self._show_with(self._shown, f"full grid, {plan.levels} levels: {percent} %")
+
+    def _on_boxes(self, run: int, done: int, total: int) -> None:
+        if run == self._run and self._stage == "live_verify":
+            self._show_with(self._shown, f"certifying {workspace_phrase()}: {done:,} of {total:,} boxes")
 
     def _on_failed(self, kind: str, exc: object) -> None:
         self._set_state(LiveState(ERROR, f"check failed: {exc}"))

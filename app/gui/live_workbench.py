@@ -21,11 +21,12 @@ from typing import TYPE_CHECKING
 from PySide6.QtWidgets import QMessageBox, QTableView, QWidget
 
 from robotol.app.gui.autosave import PendingEntry, RecoveryFile
-from robotol.app.gui.live_check import live_state_of
+from robotol.app.gui.live_check import LiveSettings, LiveState, live_state_of, verification_state_of
 from robotol.app.gui.models.base import InvalidCell
 
 if TYPE_CHECKING:
     from robotol.core.model import RobotStudy
+    from robotol.core.verification import Verification
 
 #: Invalid cells a refusal lists by name.
 MAX_LISTED_CELLS = 20
@@ -183,13 +184,37 @@ class LiveWorkbenchMixin:
         self.live_banner.sig_corners_requested.connect(partial(self.run_check, 2))
         self.live_banner.sig_monte_carlo_requested.connect(lambda: self.run_monte_carlo())
         self.jobs.sig_check_result_ready.connect(self._on_check_shown)
+        self.jobs.sig_verification_ready.connect(self._on_verification_shown)
+        self.live_banner.sig_pose_requested.connect(self._select_verdict_pose)
         self.results_panel.connect_when_built((live.sig_state_changed, "set_live_state"))
         self.results_panel.call_when_built(self._on_results_panel_built)
 
     def _on_check_shown(self, study: object, check: object) -> None:
-        """An explicit or live check of the shown robot also sets the banner."""
-        if study == self._live_study():
+        """A check shown with the live verdict off sets the banner (the live one sets its own, an
+        explicit Check its verdict of the scope after it)."""
+        if study == self._live_study() and not self.live.enabled:
             self.live_banner.set_state(live_state_of(check, self.angle_unit))
+
+    def _on_verification_shown(self, study: object, verification: Verification) -> None:
+        """The explicit Check's verdict of the scope (robotol.core.verification) sets the banner."""
+        if study == self._live_study():
+            self.live_banner.set_state(verification_state_of(verification, self.angle_unit))
+
+    def _select_verdict_pose(self, state: LiveState) -> None:
+        """The verdict chip was clicked: select its survey pose in the Results tab, or name its
+        workspace pose (not a survey pose) in the status bar."""
+        if state.pose is not None:
+            self.show_tab("Results")
+            panel = self.results_panel.build()
+            if getattr(panel, "_result", None) is not None and 0 <= state.pose < panel.summary.rowCount():
+                panel.select_pose(state.pose)
+                panel.summary.selectRow(state.pose)
+        elif state.q is not None:
+            from robotol.core import units
+
+            q = ", ".join(units.value_text(v, True, self.angle_unit, 6) for v in state.q)
+            self.statusBar().showMessage(f"Failing pose of the workspace: q = ({q}) — add it on the "
+                                         "Poses sheet to see its combinations", 30_000)
 
     def _on_results_panel_built(self, panel: QWidget) -> None:
         """The Results tab prepares poses in the worker, shows each check, and the held one now."""
@@ -206,9 +231,9 @@ class LiveWorkbenchMixin:
             return None
         return studies[min(self.robot_index, len(studies) - 1)]
 
-    def _live_settings(self) -> tuple[int, int]:
+    def _live_settings(self) -> LiveSettings:
         check = self.document.project.check
-        return check.levels, check.max_combinations
+        return LiveSettings(check.levels, check.max_combinations, check.scope)
 
     def _live_blocked(self) -> str:
         invalid = self.invalid_cells()

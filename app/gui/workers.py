@@ -252,6 +252,11 @@ class JobRunner(QObject):
         return self._worker is not None
 
     @property
+    def kind(self) -> str:
+        """The kind of the running (or last) job."""
+        return self._kind
+
+    @property
     def worker(self) -> CoreWorker | None:
         """The current worker (for tests and the status bar), or None."""
         return self._worker

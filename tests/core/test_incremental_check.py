@@ -38,7 +38,8 @@ def _edit(rng, study):
     pid = sorted(robot.tolerances())[int(rng.integers(len(robot.tolerances())))]
     if rng.random() < 0.5 or pid.startswith("q"):
         tol = robot.tolerances()[pid]
-        return study.with_robot(robot.with_tolerances({pid: Tolerance(tol.lower * 1.5, tol.upper * 2.0)})), pid
+        wider = Tolerance(tol.lower * 1.5, tol.upper * 2.0)
+        return study.with_robot(robot.with_tolerances({pid: wider})), pid
     name, index = robot._locate(pid)
     value = getattr(robot.joints[index], name) + float(rng.uniform(-5, 5))
     return study.with_robot(robot.with_nominal({pid: value})), pid
@@ -74,8 +75,8 @@ def test_an_edit_rebuilds_only_the_side_that_holds_the_parameter():
         edited = study.with_robot(robot.with_tolerances({pid: Tolerance(tol.lower * 0.5, tol.upper * 0.5)}))
         result, after = check_study_incremental(edited, cache=cache)
         _same(result, check_study(edited))
-        built = after.built
-        assert built[side] == n and built[1 - side] == 0, (pid, built)
+        assert after.built[side] == n, (pid, after.built)
+        assert after.built[1 - side] == 0, (pid, after.built)
     unchanged, after = check_study_incremental(study, cache=cache)
     assert after.built == (0, 0)
     _same(unchanged, check_study(study))
