@@ -44,8 +44,9 @@ if TYPE_CHECKING:
     from robotol.core.serial.incremental_check import CheckCache
     from robotol.core.verification import Verification
 
-#: Quiet time after an edit before the live check starts, ms.
-DEBOUNCE_MS = 50
+#: Quiet time after an edit before the live check starts, ms (the edits of one paste or undo
+#: step arrive within one turn of the event loop; a typed cell is one commit).
+DEBOUNCE_MS = 10
 #: Largest survey check (combinations × poses) run at once after an edit: about 0.1 s of one core
 #: here. A larger grid (within the project's budget) shows its corners' verdict first.
 LIVE_FAST_COMBINATIONS = 10_000_000
@@ -54,6 +55,9 @@ LIVE_FAST_COMBINATIONS = 10_000_000
 KEEP_DISTANCES_LIMIT = 30_000_000
 #: Boxes the live certificate may examine: the CLI's default budget, so both say the same.
 CERTIFICATE_BUDGET = DEFAULT_BUDGET
+#: Quiet time after a passing survey verdict before the certificate starts, ms: edits typed in a
+#: row then each get their survey verdict without a certificate started (and stopped) between them.
+CERTIFY_DELAY_MS = 800
 #: The certificate's box count is shown again after this share of its budget at the most.
 BOX_STEP = 1 / 400
 
@@ -246,7 +250,7 @@ class LiveVerdictBanner(QWidget):
         clickable = state.pose is not None or state.q is not None
         self.label.setToolTip(tip + ("\n\nClick to select the pose." if clickable else ""))
         self.label.setStyleSheet(STATE_STYLES.get(state.state, ""))
-        self.corners.setVisible(state.state == OVER_BUDGET)
+        self.corners.setVisible(False)  # the corners come by themselves when they fit the budget
         self.monte_carlo.setVisible(state.state == OVER_BUDGET)
         self.setVisible(state.state != OFF or bool(state.text))
 
@@ -296,6 +300,11 @@ class LiveChecker(QObject):
         self._timer.setSingleShot(True)
         self._timer.setInterval(DEBOUNCE_MS)
         self._timer.timeout.connect(self.check_now)
+        self._proof_timer = QTimer(self)
+        self._proof_timer.setSingleShot(True)
+        self._proof_timer.setInterval(CERTIFY_DELAY_MS)
+        self._proof_timer.timeout.connect(self._start_waiting_verification)
+        self._waiting: tuple[_Plan, CheckResult] | None = None
         self._enabled = enabled
         self.state = LiveState(OFF, "")
         self.certificate_budget = CERTIFICATE_BUDGET
@@ -318,30 +327,35 @@ class LiveChecker(QObject):
             self.schedule()
         else:
             self._timer.stop()
+            self._proof_timer.stop()
             self.runner.cancel()
             self._set_state(LiveState(OFF, "live check off"))
 
     @property
     def pending(self) -> bool:
-        """True while the survey verdict waits for the debounce or runs (not the certificate)."""
-        return self._timer.isActive() or (self.runner.busy and self._stage in ("live_corners", "live_check"))
+        """True while the survey check waits for the debounce or runs, its verdict or the distances of
+        its Results (not the certificate: :attr:`proving`)."""
+        return self._timer.isActive() or (self.runner.busy and self._stage in (
+            "live_corners", "live_check", "live_views"))
 
     @property
     def proving(self) -> bool:
         """True while the verdict of the scope is still to come: a stage runs, or the certificate."""
-        return self._timer.isActive() or self.runner.busy
+        return self._timer.isActive() or self._proof_timer.isActive() or self.runner.busy
 
     def schedule(self) -> None:
         """An edit was accepted: check again once the edits pause (restarts the debounce)."""
         if not self._enabled:
             return
         self.runner.cancel()
+        self._proof_timer.stop()
         self._set_state(LiveState(CHECKING, "checking…"))
         self._timer.start()
 
     def cancel(self) -> None:
         """Stop the pending or running live check (an explicit check replaces it)."""
         self._timer.stop()
+        self._proof_timer.stop()
         self.runner.cancel()
 
     def check_now(self) -> None:
@@ -378,7 +392,7 @@ class LiveChecker(QObject):
             self.runner.cancel()
             self._set_state(LiveState(OVER_BUDGET, (
                 f"{study.robot.name}: {per_pose:,} combinations per pose at {levels} levels exceed the "
-                f"budget of {budget:,} (Settings: Max combinations); run a Monte Carlo check")))
+                f"budget of {budget:,} (Settings: Combination budget); run a Monte Carlo check")))
             return
         plan = _Plan(study, levels, budget, scope, per_pose, corners_only=over)
         self._plan = plan
@@ -389,6 +403,7 @@ class LiveChecker(QObject):
 
     def shutdown(self) -> bool:
         self._timer.stop()
+        self._proof_timer.stop()
         return self.runner.shutdown()
 
     # ---- Private API: the stages
@@ -402,9 +417,10 @@ class LiveChecker(QObject):
         from robotol.core.serial.incremental_check import check_study_incremental
 
         study, budget = plan.study, plan.max_combinations
-        keep = levels ** len(study.robot.tolerances()) * len(study.poses) <= KEEP_DISTANCES_LIMIT
-        cache = self._caches.get(levels)
         corners = levels != plan.levels
+        # The full grid's verdict comes first; its distances (for the Results tab's plots) after it.
+        keep = corners and levels ** len(study.robot.tolerances()) * len(study.poses) <= KEEP_DISTANCES_LIMIT
+        cache = self._caches.get(levels)
         final = not corners and (plan.scope == "survey")
 
         def job(progress: Callable[[int, int], bool]) -> tuple[Any, ...]:
@@ -467,9 +483,35 @@ class LiveChecker(QObject):
             self._set_state(verification_state_of(verification, unit))
             self.sig_verification_ready.emit(study, verification)
             return
+        if kind == "live_views":
+            self.sig_check_ready.emit(study, result[1])
+            return
         _, check, cache, verification = result
         self._caches[check.levels] = cache
-        self.sig_check_ready.emit(study, check)
+        self._on_survey_check(kind, plan, check, verification, unit)
+        # The Results tab, after the banner has its verdict: with the distances when they are kept.
+        if kind == "live_check" and check.combinations <= KEEP_DISTANCES_LIMIT:
+            self._start_views(plan, check.levels)
+        else:
+            self.sig_check_ready.emit(study, check)
+
+    def _start_views(self, plan: _Plan, levels: int) -> None:
+        """The survey check again with every combination's distance kept (its sides are cached)."""
+        from robotol.core.serial.incremental_check import check_study_incremental
+
+        study, budget, cache = plan.study, plan.max_combinations, self._caches.get(levels)
+
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, CheckResult]:
+            return study, check_study_incremental(study, levels=levels, keep_distances=True,
+                                                  max_combinations=budget, progress=progress,
+                                                  cache=cache)[0]
+
+        self.runner.start("live_views", f"Preparing the results of {study.robot.name}", job)
+
+    def _on_survey_check(self, kind: str, plan: _Plan, check: CheckResult,
+                         verification: Verification | None, unit: str) -> None:
+        """Show a finished survey check and start the stage that follows it, if any."""
+        study = plan.study
         if kind == "live_corners":
             shown = live_state_of(check, unit, corners=True)
             if plan.corners_only:
@@ -490,8 +532,20 @@ class LiveChecker(QObject):
         if not check.passed or check.nothing_to_verify:
             self._set_state(shown)  # FAILS whatever the workspace holds: no certificate needed
             return
-        self._start_verification(plan, check)
+        self._waiting = (plan, check)
+        self._proof_timer.start()
         self._show_with(LiveState(CERTIFYING, short_survey_text(check), shown.pose, tooltip=shown.text),
+                        f"the certificate {workspace_phrase()} follows")
+
+    def _start_waiting_verification(self) -> None:
+        if self.runner.busy:  # the Results tab's distances first
+            self._proof_timer.start()
+            return
+        waiting, self._waiting = self._waiting, None
+        if waiting is None or waiting[0].study != self._study():
+            return
+        self._start_verification(*waiting)
+        self._show_with(self._shown,
                         f"certifying {workspace_phrase()}: 0 of {self.certificate_budget:,} boxes")
 
     def _on_progress(self, percent: int) -> None:

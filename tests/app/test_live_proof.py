@@ -103,7 +103,8 @@ def test_the_window_certifies_by_itself_and_an_edit_restarts_the_certificate(qtb
     qtbot.waitUntil(lambda: window.live_banner.state == CERTIFYING and window.live.proving,
                     timeout=LIVE_MS)
     assert window.live_banner.label.text().startswith("PASS ")  # the survey poses hold
-    assert "certifying over the workspace (joint ranges): " in window.live_banner.label.text()
+    qtbot.waitUntil(lambda: "certifying over the workspace (joint ranges): " in
+                    window.live_banner.label.text(), timeout=LIVE_MS)  # the certificate runs
     wait_state(qtbot, window, FAIL)
     text = window.live_banner.label.text()
     assert text.startswith("FAILS over the workspace: ")

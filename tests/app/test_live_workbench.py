@@ -6,19 +6,23 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
-from robotol.app.gui.live_check import FAIL, PASS
+from robotol.app.gui.live_check import CERTIFIED, CERTIFYING, CORNERS, FAIL, NOT_PROVEN, PASS
 from robotol.app.gui.main_window import MainWindow
 from robotol.app.gui.settings import AppSettings
 from robotol.core.model import Tolerance
 
 LIVE_MS = 30_000
 LONG_MS = 120_000
+#: The survey poses pass: robot A's scope is the workspace (it has joint ranges), so the banner
+#: then shows the certificate running or its end.
+SURVEY_PASSES = (PASS, CERTIFYING, NOT_PROVEN, CERTIFIED)
 
 
 @pytest.fixture
 def window(qtbot):
     AppSettings().live_check = True
     win = MainWindow("sample:robot-a", AppSettings())
+    win.live.certificate_budget = 20  # robot A's certificate stops soon (NOT PROVEN), here
     qtbot.addWidget(win)
     win.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
     win.show()
@@ -40,13 +44,14 @@ def _set_cell(model, row, title, text):
 
 
 def _wait_verdict(qtbot, window, state):
-    qtbot.waitUntil(lambda: not window.live.pending and window.live_banner.state == state,
+    states = state if isinstance(state, tuple) else (state,)
+    qtbot.waitUntil(lambda: not window.live.pending and window.live_banner.state in states,
                     timeout=LIVE_MS)
 
 
 def test_an_edit_that_fails_turns_the_banner_to_fail_without_any_command(qtbot, window):
-    _wait_verdict(qtbot, window, PASS)
-    assert window.live_banner.label.text().startswith("PASS 0.869220 mm")
+    _wait_verdict(qtbot, window, SURVEY_PASSES)
+    assert window.live_banner.label.toolTip().startswith("PASS 0.869220 mm")
     assert _set_cell(window.dh_model, 1, "±a", "0.5")
     assert window.live_banner.state == "checking"
     _wait_verdict(qtbot, window, FAIL)
@@ -58,8 +63,7 @@ def test_an_edit_that_fails_turns_the_banner_to_fail_without_any_command(qtbot, 
     panel = window.results_panel.panel
     assert panel.verdict.text().startswith("FAIL")
     window.show_tab("Robot")
-    window.grab().save("/tmp/h11/live_fail.png")
-
+    
 
 def test_the_setting_turns_live_checking_off(qtbot, window):
     window.set_live_check(False)
@@ -81,23 +85,24 @@ def test_a_robot_without_tolerances_is_nothing_to_verify(qtbot, window):
     assert "PASS" not in window.live_banner.label.text()
 
 
-def test_over_budget_the_live_verdict_offers_the_corners(qtbot, window):
+def test_over_budget_the_live_verdict_checks_the_corners_without_a_click(qtbot, window):
     model = window.settings_model
+    model.setData(model.index(model.row_of("Combination budget"), 1), "1000000", Qt.ItemDataRole.EditRole)
     model.setData(model.index(model.row_of("Check levels"), 1), "4", Qt.ItemDataRole.EditRole)
-    _wait_verdict(qtbot, window, "over budget")
-    assert window.live_banner.corners.isVisibleTo(window)
-    with qtbot.waitSignal(window.sig_check_result_ready, timeout=LIVE_MS) as blocker:
-        window.live_banner.corners.click()
-    assert blocker.args[1].levels == 2
+    _wait_verdict(qtbot, window, CORNERS)
+    assert "corners, 2 levels" in window.live_banner.label.toolTip()
+    assert "exceeds the budget of 1,000,000 (Settings)" in window.live_banner.label.toolTip()
+    assert window.jobs.results.check[1].levels == 2
 
 
 def test_over_budget_the_live_verdict_offers_monte_carlo_in_words(qtbot, window):
     model = window.settings_model
-    model.setData(model.index(model.row_of("Check levels"), 1), "4", Qt.ItemDataRole.EditRole)
-    _wait_verdict(qtbot, window, "over budget")
+    model.setData(model.index(model.row_of("Combination budget"), 1), "1000", Qt.ItemDataRole.EditRole)
+    _wait_verdict(qtbot, window, "over budget")  # not even the corners (4,096 per pose) fit
     assert window.live_banner.monte_carlo.isVisibleTo(window)
     assert "--" not in window.live_banner.label.toolTip()  # no command-line advice in the window
-    assert window.live_banner.label.toolTip().endswith("or run a Monte Carlo check")
+    assert "exceed the budget of 1,000 (Settings: Combination budget)" in window.live_banner.label.toolTip()
+    assert window.live_banner.label.toolTip().endswith("run a Monte Carlo check")
     asked = []
     window.run_monte_carlo = lambda settings=None: asked.append(settings)  # the dialog is the user's
     window.live_banner.monte_carlo.click()
@@ -133,7 +138,6 @@ def test_an_edit_marks_the_allocation_out_of_date_and_apply_refuses_it(qtbot, wi
     assert window.document.project is before
     window.error_box.close()
     window.show_tab("Allocation")
-    window.grab().save("/tmp/h11/allocation_stale.png")
     window.action_undo.trigger()  # back to the inputs of the result: current again
     assert not panel.banner.stale
     assert window.apply_last_tolerances()
@@ -212,7 +216,6 @@ def test_an_invalid_cell_blocks_check_save_and_export_and_survives_autosave(qtbo
     assert window.tabs.currentWidget() is window.sheet_view("Robot")  # taken to the cell
     assert window.dh_view.currentIndex().row() == 1
     assert window.dh_view.currentIndex().column() == d
-    window.grab().save("/tmp/h11/invalid_cell.png")
     window.error_box.close()
     assert not window.save_as(str(tmp_path / "p.robotol.json"))
     assert "Cannot save" in window.last_error
@@ -279,7 +282,7 @@ def test_a_paste_past_the_last_joint_asks_first(qtbot, window, answer, joints, p
 
 
 def test_results_come_back_after_save_and_reopen(qtbot, window, tmp_path):
-    _wait_verdict(qtbot, window, PASS)
+    _wait_verdict(qtbot, window, SURVEY_PASSES)
     with qtbot.waitSignal(window.sig_allocation_ready, timeout=LONG_MS) as blocker:
         window.action_allocate.trigger()
     allocation = blocker.args[0]
