@@ -173,6 +173,8 @@ class _SplitChain:
     ds: Array  # (Ns, 3) Δs_j
     e: Array  # (Ns,) |Δs_j|²
     orientation: RotationSplit | None = None  # the rotation errors' split (with an angle limit)
+    left: Array = field(default_factory=lambda: np.zeros((0, 5)))  # (Np, 5) [u_i, c_i, 1]
+    right: Array = field(default_factory=lambda: np.zeros((5, 0)))  # (5, Ns) [2 Δs_j; 1; e_j]
 
     @property
     def n_prefix(self) -> int:
@@ -183,11 +185,12 @@ class _SplitChain:
         return len(self.e)
 
     def squared_distances(self, rows: slice, cols: slice) -> Array:
-        d2 = self.u[rows] @ (2.0 * self.ds[cols].T)
-        d2 += self.c[rows, None]
-        d2 += self.e[None, cols]
-        np.maximum(d2, 0.0, out=d2)
-        return d2
+        """|p_ij - p0|² of a block: one product with an inner dimension of 5 (module docstring).
+
+        Rounding may leave a value a few ulps below 0 where the distance is 0; the callers take
+        ``max(·, 0)`` where it matters (the square root).
+        """
+        return self.left[rows] @ self.right[:, cols]
 
     def points(self, indices: NDArray[np.integer]) -> Array:
         i, j = np.divmod(indices, self.n_suffix)
@@ -288,11 +291,16 @@ def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _Split
     w = np.einsum("kab,b->ka", rotations, suffix.nominal[:3]) + prefix.transforms[:, :3, 3] - p0
     u = np.einsum("kba,kb->ka", rotations, w)
     ds = suffix.points[:, :3] - suffix.nominal[:3]
+    c, e = np.einsum("ka,ka->k", w, w), np.einsum("ka,ka->k", ds, ds)
+    left = np.empty((len(c), 5))
+    left[:, :3], left[:, 3], left[:, 4] = u, c, 1.0
+    right = np.empty((5, len(e)))
+    right[:3], right[3], right[4] = 2.0 * ds.T, 1.0, e
     return _SplitChain(
-        nominal=p0, rotations=rotations, u=u, c=np.einsum("ka,ka->k", w, w), w=w,
-        ds=ds, e=np.einsum("ka,ka->k", ds, ds),
+        nominal=p0, rotations=rotations, u=u, c=c, w=w, ds=ds, e=e,
         orientation=rotation_split(rotations, prefix.nominal[:3, :3], suffix.rotations,
                                    suffix.rotation) if orientation else None,
+        left=left, right=right,
     )
 
 
@@ -566,7 +574,7 @@ def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float,
                 if angles is not None:
                     _store(angles, angle_of_gap(gaps), rows, cols, n_p, n_s)
             if distances is not None:
-                _store(distances, np.sqrt(d2), rows, cols, n_p, n_s)
+                _store(distances, np.sqrt(np.maximum(d2, 0.0, out=d2)), rows, cols, n_p, n_s)
             done += d2.size
             report(progress, done, total)
     worst_deviation = grid.deviations([best_index])[0]
