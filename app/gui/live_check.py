@@ -142,7 +142,7 @@ def verification_state_of(verification: Verification, angle_unit: str = "deg") -
     if certificate is None or verdict == "nothing" or not check.passed:
         return survey
     line = verification.workspace_line(angle_unit) or ""
-    boxes = f"{certificate.boxes_examined:,} boxes"
+    boxes = f"{certificate.boxes_examined:,} box{'es' if certificate.boxes_examined != 1 else ''}"
     bound = certificate.upper_bound if certificate.upper_bound is not None else float("nan")
     r = certificate.radius
     if verdict == "certified":
@@ -516,8 +516,9 @@ class LiveChecker(QObject):
             shown = live_state_of(check, unit, corners=True)
             if plan.corners_only:
                 self._set_state(LiveState(shown.state if shown.state == FAIL else CORNERS, (
-                    f"{shown.text}; the full grid ({plan.per_pose:,} per pose at {plan.levels} levels) "
-                    f"exceeds the budget of {plan.max_combinations:,} (Settings)"), shown.pose))
+                    f"{short_survey_text(check, corners=True)}; {plan.levels} levels "
+                    f"({plan.per_pose:,} per pose) exceed the budget of {plan.max_combinations:,} "
+                    "(Settings)"), shown.pose, tooltip=shown.text))
                 return
             shown = LiveState(CORNERS if shown.state == PASS else shown.state,
                               short_survey_text(check, corners=True), shown.pose, tooltip=shown.text)

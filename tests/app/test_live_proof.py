@@ -199,5 +199,5 @@ def test_over_the_settings_budget_only_the_corners_are_checked_and_labelled(qtbo
     text = window.live_banner.label.toolTip()
     assert text.startswith("PASS 0.")
     assert "corners, 2 levels" in text
-    assert "exceeds the budget of 100,000 (Settings)" in text
+    assert "exceed the budget of 100,000 (Settings)" in text
     assert window.jobs.results.check[1].levels == 2

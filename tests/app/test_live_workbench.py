@@ -91,7 +91,7 @@ def test_over_budget_the_live_verdict_checks_the_corners_without_a_click(qtbot, 
     model.setData(model.index(model.row_of("Check levels"), 1), "4", Qt.ItemDataRole.EditRole)
     _wait_verdict(qtbot, window, CORNERS)
     assert "corners, 2 levels" in window.live_banner.label.toolTip()
-    assert "exceeds the budget of 1,000,000 (Settings)" in window.live_banner.label.toolTip()
+    assert "exceed the budget of 1,000,000 (Settings)" in window.live_banner.label.toolTip()
     assert window.jobs.results.check[1].levels == 2
 
 
