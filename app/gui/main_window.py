@@ -132,6 +132,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         initial, source, path = self._initial_project(project)
         self.document = ProjectDocument(initial, path, self, source=source)
         self.document.results_to_store = self.jobs.stored_results
+        self.document.invalid_to_store = lambda: [entry.to_dict() for entry in self._pending_entries()]
         if path:
             self.document.stored_results = _stored_results_of(path)
 
@@ -260,6 +261,23 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         from robotol.app.gui.user_guide import show_user_guide
 
         self._user_guide = show_user_guide(self)
+
+    # ---- Public API: files
+
+    def save(self) -> bool:
+        """Save, always: invalid cells keep their typed text in the file and come back pink."""
+        return ProjectFilesMixin.save(self) and self._note_invalid_saved()
+
+    def save_as(self, path: str | None = None) -> bool:
+        return ProjectFilesMixin.save_as(self, path) and self._note_invalid_saved()
+
+    def _note_invalid_saved(self) -> bool:
+        count = len(self.invalid_cells())
+        if count:
+            self.statusBar().showMessage(
+                f"Saved {self.document.display_name} with {count} invalid cell{'s' if count != 1 else ''} "
+                "kept as typed; they stay pink until corrected", 8000)
+        return True
 
     # ---- Public API: editing
 

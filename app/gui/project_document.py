@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 
 from robotol.app.gui.undo import CellChange, ProjectEditCommand
-from robotol.core.io.stored_results import StoredResult, load_project_and_results, save_project_with_results
+from robotol.core.io.stored_results import (
+    ProjectFile,
+    StoredResult,
+    load_project_file,
+    save_project_with_results,
+)
 from robotol.core.model import Project
 
 
@@ -43,6 +49,9 @@ class ProjectDocument(QObject):
         self.stored_results: tuple[StoredResult, ...] = ()
         #: ``results_to_store() -> results``: what Save writes beside the project.
         self.results_to_store: Callable[[], Sequence[StoredResult]] = tuple
+        #: ``invalid_to_store() -> entries``: the invalid cells' texts Save writes beside the project
+        #: (the file's ``"invalid_cells"``, see :class:`~robotol.core.io.stored_results.ProjectFile`).
+        self.invalid_to_store: Callable[[], Sequence[Mapping[str, Any]]] = tuple
 
     # ---- Public API
 
@@ -72,9 +81,12 @@ class ProjectDocument(QObject):
 
     def open(self, spec: str) -> None:
         """Load a project file or ``sample:NAME`` (raises ProjectFileError with the reason)."""
-        project, results = load_project_and_results(spec)
+        self.open_loaded(load_project_file(spec), spec)
+
+    def open_loaded(self, loaded: ProjectFile, spec: str) -> None:
+        """Make the project file ``spec`` already read (:func:`load_project_file`) the open project."""
         path = None if spec.startswith("sample:") else os.path.abspath(spec)
-        self.set_project(project, path, source=spec, results=results)
+        self.set_project(loaded.project, path, source=spec, results=loaded.results)
 
     def set_project(self, project: Project, path: str | None, *, source: str = "",
                     dirty: bool = False, results: Sequence[StoredResult] = ()) -> None:
@@ -98,7 +110,7 @@ class ProjectDocument(QObject):
         target = path or self._path
         if not target:
             raise ValueError("the project has no file yet: choose one with Save As")
-        save_project_with_results(self._project, self.results_to_store(), target)
+        save_project_with_results(self._project, self.results_to_store(), target, self.invalid_to_store())
         self._path = os.path.abspath(target)
         self._source = self._path
         self._saved = self._project

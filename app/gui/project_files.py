@@ -8,14 +8,24 @@ file it cannot read or write in an error box, never losing the open project.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
-from PySide6.QtWidgets import QFileDialog, QMessageBox
+from PySide6.QtWidgets import QFileDialog, QMessageBox, QTableView
 
-from robotol.app.gui.autosave import Autosaver, RecoveryFile, offer_recovery, scan_recovery_folder
+from robotol.app.gui.autosave import (
+    Autosaver,
+    PendingEntry,
+    RecoveryFile,
+    offer_recovery,
+    pending_from_list,
+    scan_recovery_folder,
+)
 from robotol.app.gui.exports import EXCEL_FILTER
+from robotol.app.gui.models.base import CoreTableModel
 from robotol.core.io.project import ProjectFileError, load_project
+from robotol.core.io.stored_results import load_project_file
 from robotol.core.model import Project
 
 if TYPE_CHECKING:
@@ -25,6 +35,7 @@ if TYPE_CHECKING:
 
     from robotol.app.gui.project_document import ProjectDocument
     from robotol.app.gui.settings import AppSettings
+    from robotol.app.gui.workbook import WorkbookTabs
     from robotol.app.gui.urdf_import import URDFImportChoice
     from robotol.core.io.urdf import URDFLinks
 
@@ -45,6 +56,8 @@ class ProjectFilesMixin:
     document: ProjectDocument
     settings: AppSettings
     autosaver: Autosaver
+    tabs: WorkbookTabs
+    _sheet_names: dict[int, str]
 
     if TYPE_CHECKING:  # the window's own (defining them here would hide QMainWindow's)
         def statusBar(self) -> QStatusBar: ...  # noqa: N802 - Qt's name
@@ -68,17 +81,32 @@ class ProjectFilesMixin:
         """Open a project file, ``sample:NAME``, or import an ``.xlsx`` workbook."""
         if spec.lower().endswith((".xlsx", ".xlsm")):
             return self.import_excel(spec)
-        if not self.maybe_save():
-            return False
-        try:
-            self.document.open(spec)
+        try:  # read the file first: a file that cannot be opened leaves the open project alone
+            loaded = load_project_file(spec)
         except (ProjectFileError, OSError, ValueError) as exc:
             self.show_error("Cannot open project", str(exc))
             return False
+        if not self.maybe_save():
+            return False
+        self.document.open_loaded(loaded, spec)
+        self.restore_invalid_cells(pending_from_list(list(loaded.invalid_cells)))
         if not spec.startswith("sample:"):
             self.settings.add_recent_file(spec)
         self.statusBar().showMessage(f"Opened {spec}", 3000)
         return True
+
+    def restore_invalid_cells(self, entries: Sequence[PendingEntry]) -> int:
+        """Put the texts a saved or recovered file kept for invalid cells back (pink); how many."""
+        by_name = {name: view.model() for name in set(self._sheet_names.values())  # the sheet shown
+                   if isinstance(view := self.tabs.tab(name), QTableView)}
+        restored = 0
+        for entry in entries:
+            model = by_name.get(entry.sheet)
+            if (isinstance(model, CoreTableModel) and getattr(model, "_study_index", 0) == entry.robot
+                    and entry.row < model.rowCount() and entry.column < model.columnCount()):
+                model.set_pending((entry.row, entry.column), (entry.text, entry.message))
+                restored += 1
+        return restored
 
     def open_dialog(self) -> bool:
         path, _ = QFileDialog.getOpenFileName(
@@ -93,9 +121,9 @@ class ProjectFilesMixin:
                                                   EXCEL_FILTER)
             if not path:
                 return False
-        if not self.maybe_save():
-            return False
-        self.jobs.run_import(path)  # in the worker: a large or hostile workbook never freezes the window
+        # In the worker: a large or hostile workbook never freezes the window; the save prompt
+        # comes once it has been read (open_imported_workbook), never for a file that cannot be.
+        self.jobs.run_import(path)
         return True
 
     def import_urdf(self, path: str | None = None) -> bool:
@@ -145,6 +173,8 @@ class ProjectFilesMixin:
 
     def open_imported_workbook(self, path: str, project: Project) -> None:
         """The project a workbook import read (``JobController.sig_workbook_imported``), unsaved."""
+        if not self.maybe_save():
+            return
         self.document.set_project(project, None, source=os.path.basename(path), dirty=True)
         self.statusBar().showMessage(f"Imported {path}; save it as a project file", 5000)
 

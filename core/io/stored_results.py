@@ -269,11 +269,36 @@ def project_and_results_from_dict(doc: Any, source: str = "project",
     return project, (() if section is None else results_from_dict(section, source))
 
 
+#: The project file's optional top-level list of the typed texts the project could not take
+#: (a spreadsheet saves half-finished work too; the window shows them pink again on reopening).
+INVALID_CELLS_KEY = "invalid_cells"
+
+
+@dataclass(frozen=True)
+class ProjectFile:
+    """What a project file holds: the project, its stored results, and its invalid cells' texts.
+
+    ``invalid_cells`` is the file's ``"invalid_cells"`` list as written (each entry a
+    JSON object: ``sheet``, ``robot``, ``row``, ``column``, ``text``, ``message``); the
+    window validates each entry as it restores it, so a malformed one is skipped, never fatal.
+    """
+
+    project: Project
+    results: tuple[StoredResult, ...] = ()
+    invalid_cells: tuple[Mapping[str, Any], ...] = ()
+
+
 def load_project_and_results(path: str | os.PathLike[str]) -> tuple[Project, tuple[StoredResult, ...]]:
     """Read a project file (or ``sample:NAME``, which has no results) with its stored results."""
+    loaded = load_project_file(path)
+    return loaded.project, loaded.results
+
+
+def load_project_file(path: str | os.PathLike[str]) -> ProjectFile:
+    """Read a project file (or ``sample:NAME``): the project, its results and its invalid cells."""
     text_path = os.fspath(path)
     if text_path.startswith("sample:"):
-        return load_project(text_path), ()
+        return ProjectFile(load_project(text_path))
     try:
         doc = read_json(text_path)
     except FileNotFoundError:
@@ -282,15 +307,25 @@ def load_project_and_results(path: str | os.PathLike[str]) -> tuple[Project, tup
         raise ProjectFileError(f"{text_path}: cannot read: {exc.strerror or exc}") from None
     except BoundedJSONError as exc:
         raise ProjectFileError(str(exc)) from None
-    return project_and_results_from_dict(doc, text_path)
+    project, results = project_and_results_from_dict(doc, text_path)
+    cells = doc.get(INVALID_CELLS_KEY) if isinstance(doc, dict) else None
+    entries = tuple(e for e in cells if isinstance(e, dict)) if isinstance(cells, list) else ()
+    return ProjectFile(project, results, entries)
 
 
 def save_project_with_results(project: Project, results: Sequence[StoredResult],
-                              path: str | os.PathLike[str]) -> None:
-    """Write ``project`` and ``results`` (atomically) to ``path``."""
+                              path: str | os.PathLike[str],
+                              invalid_cells: Sequence[Mapping[str, Any]] = ()) -> None:
+    """Write ``project``, ``results`` and the texts of ``invalid_cells`` (atomically) to ``path``.
+
+    The invalid cells' texts go to the optional ``"invalid_cells"`` list (see :class:`ProjectFile`);
+    a reader that does not know it ignores it and gets the project as its valid values stand.
+    """
     doc = project_to_dict(project)
     if results:
         doc["results"] = results_to_dict(results)
+    if invalid_cells:
+        doc[INVALID_CELLS_KEY] = [dict(entry) for entry in invalid_cells]
     write_json_atomic(doc, path)
 
 

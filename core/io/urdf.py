@@ -199,6 +199,7 @@ def import_urdf(
             angle=_half(default_tolerances, "angle"), joint=_half(default_tolerances, "joint"))
     except ValueError as exc:
         raise URDFError(f"{file}: {exc}") from None
+    _refuse_untoleranced(robot, file, base, tip)
     return URDFImport(robot=robot, joint_names=tuple(names), base=base, tip=tip,
                       folded=tuple(folded))
 
@@ -408,6 +409,41 @@ def _only_leaf(base: str, joints: list[dict[str, Any]], file: Path) -> str:
         raise URDFError(f"{file}: the tree below {base!r} has {len(leaves)} tip links "
                         f"({_listed(leaves)}); give the tip link")
     return leaves[0]
+
+
+#: Poses (a fraction of each joint's range from its middle) at which a toleranced number must move the tip.
+_PROBE_FRACTIONS = (0.0, 0.31, -0.27)
+#: Tip movement (mm per unit of the number) below which a toleranced number counts as moving nothing.
+_NO_MOVEMENT = 1e-9
+
+
+def _refuse_untoleranced(robot: ChainRobot, file: Path, base: str, tip: str) -> None:
+    """Refuse a chain whose check would say "PASS 0.000000 mm" whatever it is made of (issue 27 item 9).
+
+    That is a chain with no toleranced number (every origin number zero and every default 0),
+    or one whose toleranced numbers cannot move the tip point: each column of the analytic
+    parameter Jacobian :func:`~robotol.core.serial.kinematics.parameter_jacobian` is zero at
+    three poses spread over the joint ranges.
+    """
+    from robotol.core.serial.kinematics import parameter_jacobian
+
+    toleranced = list(robot.tolerances())
+    if not toleranced:
+        raise URDFError(f"{file}: no toleranced number between {base!r} and {tip!r}: every origin "
+                        "number is zero and the default tolerances set none, so there is nothing "
+                        "to check")
+    poses = []
+    for fraction in _PROBE_FRACTIONS:
+        pose = []
+        for joint in robot.joints:
+            low, high = joint.qrange
+            pose.append(0.5 * (low + high) + fraction * (high - low))
+        poses.append(pose)
+    jacobian = parameter_jacobian(robot, np.array(poses), toleranced)
+    if not np.any(np.abs(jacobian) > _NO_MOVEMENT):
+        raise URDFError(f"{file}: no toleranced number between {base!r} and {tip!r} moves the tip "
+                        f"(tip {tip!r} lies on every joint axis; toleranced: {', '.join(toleranced)}), "
+                        "so every check would pass at 0 mm; choose another tip link")
 
 
 def _listed(names: Any) -> str:

@@ -214,10 +214,8 @@ def test_an_invalid_cell_blocks_check_save_and_export_and_survives_autosave(qtbo
     assert window.dh_view.currentIndex().column() == d
     window.grab().save("/tmp/h11/invalid_cell.png")
     window.error_box.close()
-    assert not window.save_as(str(tmp_path / "p.robotol.json"))
-    assert "Cannot save" in window.last_error
-    assert not (tmp_path / "p.robotol.json").exists()
-    window.error_box.close()
+    assert window.save_as(str(tmp_path / "half-done.json"))  # Save always works (issue 27 item 8)
+    assert "invalid_cells" in (tmp_path / "half-done.json").read_text(encoding="utf-8")
     assert not window.export_excel(str(tmp_path / "p.xlsx"))
     assert "Cannot export" in window.last_error
     window.error_box.close()

@@ -269,7 +269,7 @@ class DHTableModel(CoreTableModel):
 
     def _parse_tolerance(self, row: int, column: int, value: Any) -> Tolerance:
         if isinstance(value, int | float):
-            return Tolerance.symmetric(self._from_shown(row, column, float(value)))
+            return self._half_width(row, column, float(value))
         text = str(value).strip().replace("\u00b1", "").replace("+/-", "")
         if not text:
             return Tolerance()
@@ -278,7 +278,16 @@ class DHTableModel(CoreTableModel):
             lower = self._from_shown(row, column, parse_number(lower_text))
             upper = self._from_shown(row, column, parse_number(upper_text))
             return Tolerance(lower, upper)
-        return Tolerance.symmetric(self._from_shown(row, column, parse_number(text)))
+        return self._half_width(row, column, parse_number(text))
+
+    def _half_width(self, row: int, column: int, shown: float) -> Tolerance:
+        """``±|shown|``; a negative half-width is taken as its magnitude, and the status bar says so."""
+        if shown < 0:
+            self.sig_edit_rejected.emit(
+                f"{self.cell_name(row, column)}: {format_number(shown)} taken as "
+                f"±{format_number(-shown)} (a ± tolerance is a half-width; type lower/upper, "
+                "e.g. -0.1/0.2, for an asymmetric one)")
+        return Tolerance.symmetric(self._from_shown(row, column, abs(shown)))
 
 
 def tolerance_columns(name: str, symbol: str, kind: str, split: bool) -> list[Column]:

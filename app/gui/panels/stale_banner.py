@@ -4,16 +4,23 @@ drawing a hidden plot only once it is shown.
 A result panel shows a result computed from some inputs (a robot study, the
 settings). When the project no longer matches them the window calls the
 panel's ``set_stale(True)``: :class:`ResultBanner` then says so with a Re-run
-button, the panel's content is dimmed (a :class:`QGraphicsOpacityEffect`),
-and its Apply button is disabled.
+button, the panel's content is dimmed (a :class:`DimOverlay` over each content
+widget paints the window colour at :data:`DIM_ALPHA` over the content's own
+pixels), and its Apply button is disabled.
+
+The dimming is an overlay, not a ``QGraphicsOpacityEffect``: an opacity effect
+composites the content *over whatever the window's backing store last held*
+under an opaque child (the figure images are ``WA_OpaquePaintEvent``), so the
+previously shown tab showed through ("ghost images", issue 27 item 2). The
+overlay paints over the content's own, freshly painted pixels only.
 """
 
 from __future__ import annotations
 
-from PySide6.QtCore import Signal
+from PySide6.QtCore import QEvent, QObject, Qt, Signal
+from PySide6.QtGui import QColor, QPainter, QPaintEvent, QPalette
 from PySide6.QtWidgets import (
     QBoxLayout,
-    QGraphicsOpacityEffect,
     QHBoxLayout,
     QLabel,
     QPushButton,
@@ -22,8 +29,51 @@ from PySide6.QtWidgets import (
 
 #: Opacity of the content of an out-of-date result.
 STALE_OPACITY = 0.35
+#: Alpha (0-255) of the window colour the overlay paints over stale content.
+DIM_ALPHA = round(255 * (1.0 - STALE_OPACITY))
 STALE_TEXT = "Out of date — the robot changed since this result"
 STALE_STYLE = "background: #ffe8a3; color: black; padding: 3px 6px; font-weight: bold;"
+
+
+class DimOverlay(QWidget):
+    """A child over ``target`` that paints the window colour at :data:`DIM_ALPHA`: the target dimmed.
+
+    It follows the target's size, stays above the target's other children, and lets
+    the mouse through (a stale result can still be scrolled and selected).
+    """
+
+    def __init__(self, target: QWidget) -> None:
+        super().__init__(target)
+        self.setObjectName("stale_dim")
+        self.setAttribute(Qt.WidgetAttribute.WA_TransparentForMouseEvents)
+        self.setAttribute(Qt.WidgetAttribute.WA_NoSystemBackground)
+        self.setFocusPolicy(Qt.FocusPolicy.NoFocus)
+        target.installEventFilter(self)
+        self.hide()
+
+    def cover(self, on: bool) -> None:
+        target = self.parentWidget()
+        if target is not None:
+            self.setGeometry(target.rect())
+        self.setVisible(on)
+        if on:
+            self.raise_()
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:
+        if watched is self.parentWidget() and event.type() in (QEvent.Type.Resize, QEvent.Type.ChildAdded):
+            target = self.parentWidget()
+            if target is not None:
+                self.setGeometry(target.rect())
+            if self.isVisible():
+                self.raise_()
+        return False
+
+    def paintEvent(self, event: QPaintEvent) -> None:
+        painter = QPainter(self)
+        colour = QColor(self.palette().color(QPalette.ColorRole.Window))
+        colour.setAlpha(DIM_ALPHA)
+        painter.fillRect(self.rect(), colour)
+        painter.end()
 
 
 class ResultBanner(QWidget):
@@ -57,7 +107,7 @@ class ResultBanner(QWidget):
         layout.addWidget(self.apply)
         self._stale = False
         self._has_result = False
-        self._content: list[QWidget] = []
+        self._content: list[DimOverlay] = []
         self._update()
 
     # ---- Public API
@@ -68,7 +118,7 @@ class ResultBanner(QWidget):
 
     def dims(self, *widgets: QWidget) -> None:
         """Dim ``widgets`` while the result is out of date."""
-        self._content.extend(widgets)
+        self._content.extend(DimOverlay(widget) for widget in widgets)
         self._update()
 
     def set_has_result(self, has_result: bool) -> None:
@@ -89,13 +139,8 @@ class ResultBanner(QWidget):
         self.rerun.setVisible(stale)
         self.apply.setEnabled(self._has_result and not stale)
         self.setVisible(stale or self._has_apply)
-        for widget in self._content:
-            if stale:
-                effect = QGraphicsOpacityEffect(widget)
-                effect.setOpacity(STALE_OPACITY)
-                widget.setGraphicsEffect(effect)
-            else:
-                widget.setGraphicsEffect(None)  # type: ignore[arg-type]
+        for overlay in self._content:
+            overlay.cover(stale)
 
 
 def add_banner(layout: QBoxLayout, rerun_text: str, apply_text: str | None = None) -> ResultBanner:
