@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 
@@ -98,8 +99,12 @@ def main(argv: list[str] | None = None) -> int:
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
     from robotol.app.gui.main_window import MainWindow
-    from robotol.app.gui.settings import AppSettings
+    from robotol.app.gui.settings import AppSettings, use_settings_folder
+    from robotol.app.gui.startup import configure_application
 
+    configure_application(app)  # as run_gui does: the GIL switch interval of the application
+    # The benchmark's settings (its 20,000 workspace poses, the live check) never reach the user's.
+    use_settings_folder(tempfile.mkdtemp(prefix="robotol-bench-"))
     settings = AppSettings()
     settings.live_check = True
     window = MainWindow("sample:robot-a", settings)

@@ -29,7 +29,7 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from PySide6.QtCore import QEventLoop, QSettings, QTimer  # noqa: E402
+from PySide6.QtCore import QEventLoop, QTimer  # noqa: E402
 from PySide6.QtWidgets import QApplication, QMessageBox, QTabWidget  # noqa: E402
 
 SIZE = (1280, 800)
@@ -184,15 +184,14 @@ def main(argv: list[str] | None = None) -> int:
         return tabs is None or tab in tabs
     # Keep the user's own settings (recent files, geometry) and recovery copies untouched.
     scratch = Path(tempfile.mkdtemp())
-    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(scratch / "settings"))
 
     from robotol.app.gui.main_window import MainWindow
-    from robotol.app.gui.settings import AppSettings
+    from robotol.app.gui.settings import AppSettings, use_settings_folder
     from robotol.core.io.project import sample_names
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
     app.setStyle("Fusion")
-    AppSettings().recovery_folder = scratch / "recovery"
+    use_settings_folder(scratch)
     saved: list[Path] = []
     if wanted("Welcome"):
         saved.append(_grab_welcome(app, out, scratch))

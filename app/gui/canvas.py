@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import os
 import queue
-import sys
 import threading
 import traceback
 import weakref
@@ -66,11 +65,8 @@ SUBMIT_EVENT = QEvent.Type(QEvent.registerEventType())
 #: Its priority: below ``Qt.LowEventPriority``, the window's repaint (``UpdateRequest``), so
 #: the GUI thread paints what changed before the render thread competes with it for the GIL.
 SUBMIT_PRIORITY = int(Qt.EventPriority.LowEventPriority.value) - 1
-#: The interpreter's GIL switch interval once the render thread runs, s (Python's default is 5 ms).
-#: A GUI slot waits this long for the GIL held by matplotlib or a job's Python code; 1 ms halves
-#: the stalls of a pose selection (median 33 -> 20 ms on xcb) and of a live check's delivery,
-#: at no measurable cost to the jobs (a thread is asked to switch only when another waits).
-GIL_SWITCH_INTERVAL_S = 0.001
+#: The GIL switch interval is set where the application starts, for every thread alike
+#: (:func:`robotol.app.gui.startup.configure_application`), not by the render thread.
 
 Build = Callable[[Figure], Any]
 
@@ -78,12 +74,16 @@ Build = Callable[[Figure], Any]
 class RenderThread:
     """The process's one matplotlib render thread: renders queued figures one at a time.
 
-    A daemon ``threading.Thread`` started on first use (:func:`render_thread`); it lowers the
-    GIL switch interval to :data:`GIL_SWITCH_INTERVAL_S`.
+    A daemon ``threading.Thread`` started on first use (:func:`render_thread`).
+
+    Why a thread of its own beside the jobs' superqt workers: one figure at a time, in
+    order, for the whole process (matplotlib is not thread-safe, and the builds of a figure
+    must not interleave with another's), where the worker pool runs jobs side by side and a
+    new job cancels the old. Object lifetimes: what a build captured (often a panel's bound
+    method, so a Qt widget) is released in the GUI thread, never here (see ``_spent``).
     """
 
     def __init__(self) -> None:
-        sys.setswitchinterval(min(sys.getswitchinterval(), GIL_SWITCH_INTERVAL_S))
         self._queue: queue.SimpleQueue[_FigureRenderer] = queue.SimpleQueue()
         self._lock = threading.Lock()
         self._busy = False

@@ -9,8 +9,8 @@ copies the unsaved project to a recovery folder every minute (configurable in
 offers what a crashed session left there at the next start. The sheets
 (D-H table, survey poses, settings, family, delta geometry and features) are
 table models over it; the result panels (check, allocation, transfer, delta
-design, workspace) receive results only through this window's ``sig_*_ready``
-signals.
+design, workspace) receive results only through the job controller's ``sig_*_ready``
+signals (which the window names as properties, the same signal objects).
 
 The window is a shell over its parts: the tabs are a
 :class:`~robotol.app.gui.workbook.WorkbookTabs`; its actions, menus and toolbar are
@@ -33,7 +33,7 @@ import sys
 from dataclasses import replace
 from functools import partial
 
-from PySide6.QtCore import QSize, Qt, QTimer, Signal
+from PySide6.QtCore import QSize, Qt, QTimer, Signal, SignalInstance
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent, QGuiApplication
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -66,6 +66,7 @@ from robotol.app.gui.project_document import ProjectDocument
 from robotol.app.gui.project_files import DEFAULT_PROJECT, ProjectFilesMixin
 from robotol.app.gui.robot_conversion import RobotConversionMixin
 from robotol.app.gui.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
+from robotol.app.gui.startup import configure_application
 from robotol.app.gui.table_view import SheetView, install_result_keys
 from robotol.app.gui.welcome import WelcomeWidget
 from robotol.app.gui.workbook import WorkbookTabs
@@ -86,28 +87,55 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
     :data:`robotol.app.gui.actions.ACTIONS` (and ``action_undo``, ``action_redo``).
     """
 
-    sig_check_result_ready = Signal(object, object)
-    """``(RobotStudy, CheckResult)`` of a finished check."""
-    sig_allocation_ready = Signal(object)
-    """AllocationResult of a finished first allocation."""
-    sig_autofix_ready = Signal(object)
-    """AutofixResult of a finished auto-fix."""
-    sig_transfer_ready = Signal(object)
-    """FamilyResult of a finished family transfer."""
-    sig_delta_design_ready = Signal(object)
-    """DeltaDesignResult of a finished delta design."""
-    sig_workspace_ready = Signal(object, object)
-    """``(RobotStudy, WorkspaceResult)`` of a finished workspace verification."""
-    sig_accuracy_map_ready = Signal(object)
-    """AccuracyMap of a finished accuracy map (after a verification or on request)."""
     sig_workspace_samples_changed = Signal(int)
     """Poses the next workspace verification screens."""
     sig_angle_unit_changed = Signal(str)
     """``"deg"`` or ``"rad"``: the unit angles are shown in."""
     sig_results_cleared = Signal()
     """Another project was opened: the result panels empty themselves."""
-    sig_export_ready = Signal(str, str)
-    """``(kind, path)`` of a written export: ``"excel"``, ``"report"`` or ``"csv"``."""
+
+    # The job controller's result signals, named on the window for its parts and tests: the very
+    # same signal objects (connected to, never re-declared and relayed; issue 23 item 4).
+
+    @property
+    def sig_check_result_ready(self) -> SignalInstance:
+        """``(RobotStudy, CheckResult)`` of a finished check (the job controller's own signal)."""
+        return self.jobs.sig_check_result_ready
+
+    @property
+    def sig_allocation_ready(self) -> SignalInstance:
+        """AllocationResult of a finished first allocation."""
+        return self.jobs.sig_allocation_ready
+
+    @property
+    def sig_autofix_ready(self) -> SignalInstance:
+        """AutofixResult of a finished auto-fix."""
+        return self.jobs.sig_autofix_ready
+
+    @property
+    def sig_transfer_ready(self) -> SignalInstance:
+        """FamilyResult of a finished family transfer."""
+        return self.jobs.sig_transfer_ready
+
+    @property
+    def sig_delta_design_ready(self) -> SignalInstance:
+        """DeltaDesignResult of a finished delta design."""
+        return self.jobs.sig_delta_design_ready
+
+    @property
+    def sig_workspace_ready(self) -> SignalInstance:
+        """``(RobotStudy, WorkspaceResult)`` of a finished workspace verification."""
+        return self.jobs.sig_workspace_ready
+
+    @property
+    def sig_accuracy_map_ready(self) -> SignalInstance:
+        """AccuracyMap of a finished accuracy map (after a verification or on request)."""
+        return self.jobs.sig_accuracy_map_ready
+
+    @property
+    def sig_export_ready(self) -> SignalInstance:
+        """``(kind, path)`` of a written export: ``"excel"``, ``"report"`` or ``"csv"``."""
+        return self.jobs.sig_export_ready
 
     def __init__(self, project: str | Project | None = DEFAULT_PROJECT,
                  settings: AppSettings | None = None, parent: QWidget | None = None) -> None:
@@ -560,22 +588,18 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         runner.sig_progress_changed.connect(self.progress_bar.setValue)
         runner.sig_busy_changed.connect(self._on_busy_changed)
         jobs = self.jobs
-        for ready in ("sig_check_result_ready", "sig_allocation_ready", "sig_autofix_ready",
-                      "sig_transfer_ready", "sig_delta_design_ready", "sig_workspace_ready",
-                      "sig_accuracy_map_ready", "sig_export_ready"):
-            getattr(jobs, ready).connect(getattr(self, ready))
-
-        # Results reach the panels only through these signals (connected when a panel is built).
+        # Results reach the panels straight from the job controller's signals (connected when a
+        # panel is built).
         self.results_panel.connect_when_built((self.sig_results_cleared, "clear"))
         self.allocation_panel.connect_when_built(
-            (self.sig_allocation_ready, "set_allocation"), (self.sig_autofix_ready, "set_autofix"),
+            (jobs.sig_allocation_ready, "set_allocation"), (jobs.sig_autofix_ready, "set_autofix"),
             (self.sig_results_cleared, "clear"))
         self.transfer_panel.connect_when_built(
-            (self.sig_transfer_ready, "set_transfer"), (self.sig_results_cleared, "clear"))
+            (jobs.sig_transfer_ready, "set_transfer"), (self.sig_results_cleared, "clear"))
         self.delta_panel.connect_when_built(
-            (self.sig_delta_design_ready, "set_design"), (self.sig_results_cleared, "clear"))
+            (jobs.sig_delta_design_ready, "set_design"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.connect_when_built(
-            (self.sig_workspace_ready, "set_workspace"), (self.sig_accuracy_map_ready, "set_accuracy_map"),
+            (jobs.sig_workspace_ready, "set_workspace"), (jobs.sig_accuracy_map_ready, "set_accuracy_map"),
             (self.sig_workspace_samples_changed, "set_samples"),
             (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
@@ -772,10 +796,7 @@ def run_gui(path: str | None) -> int:
     app = QApplication.instance()
     if not isinstance(app, QApplication):
         app = QApplication(sys.argv[:1])
-    app.setApplicationName("RoboTol")
-    app.setOrganizationName("RoboTol")
-    app.setStyle("Fusion")
-    QGuiApplication.setApplicationDisplayName("RoboTol")
+    configure_application(app)  # names, style and the GIL switch interval, for the whole process
     excel = bool(path) and str(path).lower().endswith((".xlsx", ".xlsm"))
     window = MainWindow(None if excel or not path else path)
     window.show()

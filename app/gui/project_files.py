@@ -35,8 +35,8 @@ if TYPE_CHECKING:
 
     from robotol.app.gui.project_document import ProjectDocument
     from robotol.app.gui.settings import AppSettings
-    from robotol.app.gui.workbook import WorkbookTabs
     from robotol.app.gui.urdf_import import URDFImportChoice
+    from robotol.app.gui.workbook import WorkbookTabs
     from robotol.core.io.urdf import URDFLinks
 
 DEFAULT_PROJECT = "sample:robot-a"

@@ -21,6 +21,21 @@ DEFAULT_WORKSPACE_SAMPLES = DEFAULT_SAMPLES
 DEFAULT_AUTOSAVE_INTERVAL = DEFAULT_INTERVAL
 
 
+def use_settings_folder(folder: str | os.PathLike[str]) -> str:
+    """Keep this process's settings and recovery copies under ``folder``, never the user's own.
+
+    For benchmarks, screenshot scripts and tests (issue 27 item 10): QSettings' user-scope
+    INI files go to ``folder/settings`` and the autosave's recovery copies to
+    ``folder/recovery``. Returns the settings file :class:`AppSettings` now uses.
+    """
+    base = os.fspath(folder)
+    QSettings.setDefaultFormat(QSettings.Format.IniFormat)
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, os.path.join(base, "settings"))
+    settings = AppSettings()
+    settings.recovery_folder = os.path.join(base, "recovery")
+    return settings.file_name
+
+
 class AppSettings:
     """Typed access to the application's QSettings (an INI file in the user's config folder)."""
 

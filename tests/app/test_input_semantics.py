@@ -45,7 +45,9 @@ def test_a_negative_half_width_is_taken_as_its_magnitude_with_a_status_bar_note(
     assert model.setData(model.index(1, column), "-1", Qt.ItemDataRole.EditRole)
     assert win.document.project.main.robot.joints[1].tolerance("d") == Tolerance(-1.0, 1.0)
     message = win.statusBar().currentMessage()
-    assert "joint 2" in message and "-1 taken as ±1" in message and "half-width" in message
+    assert "joint 2" in message
+    assert "-1 taken as ±1" in message
+    assert "half-width" in message
     # A positive value is taken without a note.
     win.statusBar().clearMessage()
     assert model.setData(model.index(1, column), "0.2", Qt.ItemDataRole.EditRole)
@@ -74,7 +76,7 @@ def test_save_with_an_invalid_cell_keeps_its_text_and_reopening_shows_it_pink(qt
         assert other.dh_model.pending(1, column) is not None
         foreground = other.dh_model.data(index, Qt.ItemDataRole.ForegroundRole)
         background = other.dh_model.data(index, Qt.ItemDataRole.BackgroundRole)
-        assert foreground is not None or background is not None  # marked, not plain
+        assert (foreground, background) != (None, None)  # marked, not plain
         assert other.invalid_label.text() == "1 invalid cell"
     finally:
         other.live.shutdown()
@@ -90,7 +92,8 @@ def test_open_reads_the_file_first_and_asks_only_when_it_can_be_opened(win, tmp_
     bad.write_text('{"format": "something-else"}', encoding="utf-8")
     assert not win.open_path(str(bad))
     assert win.asked == []  # never asked about a file it cannot open
-    assert win.shown_errors and "not a RoboTol project" in win.shown_errors[0][1]
+    assert win.shown_errors
+    assert "not a RoboTol project" in win.shown_errors[0][1]
     assert win.document.dirty  # the open project is untouched
     good = tmp_path / "good.robotol.json"
     good.write_text(json.dumps(sample_document("robot-b")), encoding="utf-8")

@@ -390,18 +390,25 @@ def test_builds_reach_the_render_thread_only_after_the_window_has_repainted(qtbo
     assert events[-1] == "built at once"
 
 
-def test_the_render_thread_lets_the_gui_thread_have_the_gil_within_a_millisecond(qtbot):
+def test_the_application_start_lets_the_gui_thread_have_the_gil_within_a_millisecond(qtbot):
+    """Set where the application starts (issue 23 item 6), not by the render thread's constructor."""
     import sys
 
-    from robotol.app.gui.canvas import GIL_SWITCH_INTERVAL_S, MplCanvas, render_thread
+    from PySide6.QtWidgets import QApplication
 
-    canvas = MplCanvas(toolbar=False)
-    qtbot.addWidget(canvas)
-    canvas.update_figure(lambda figure: figure.add_subplot())
-    canvas.wait_idle()
-    assert render_thread().ident is not None
-    assert GIL_SWITCH_INTERVAL_S <= 0.001
-    assert sys.getswitchinterval() <= GIL_SWITCH_INTERVAL_S + 1e-9
+    from robotol.app.gui.startup import GIL_SWITCH_INTERVAL_S, configure_application
+
+    before = sys.getswitchinterval()
+    try:
+        sys.setswitchinterval(0.005)  # Python's default
+        configure_application(QApplication.instance())
+        assert GIL_SWITCH_INTERVAL_S <= 0.001
+        assert sys.getswitchinterval() == pytest.approx(GIL_SWITCH_INTERVAL_S, abs=1e-9)
+        sys.setswitchinterval(0.0005)
+        configure_application(QApplication.instance())
+        assert sys.getswitchinterval() == pytest.approx(0.0005, abs=1e-9)  # never raised
+    finally:
+        sys.setswitchinterval(before)
 
 
 # ---- Dark palette (issue 17 item 5)

@@ -64,7 +64,8 @@ def test_a_stale_panel_shows_its_own_content_dimmed_over_a_previous_tab(qtbot):
     banner.set_stale(True)
     tabs.setCurrentIndex(1)
     qtbot.wait(50)
-    assert banner.stale and content.graphicsEffect() is None
+    assert banner.stale
+    assert content.graphicsEffect() is None
     screen = tabs.screen().grabWindow(tabs.winId()).toImage()
     ratio = screen.devicePixelRatio() or 1.0
     top_left = content.mapTo(tabs, QPoint(0, 0))
@@ -99,7 +100,8 @@ def test_every_result_panel_dims_with_an_overlay_not_an_opacity_effect(qtbot, mo
     panel.banner.set_has_result(True)
     panel.set_stale(True)
     overlays = panel.findChildren(DimOverlay)
-    assert overlays and all(o.isVisible() and o.geometry() == o.parentWidget().rect() for o in overlays)
+    assert overlays
+    assert all(o.isVisible() and o.geometry() == o.parentWidget().rect() for o in overlays)
     assert all(w.graphicsEffect() is None for w in panel.findChildren(QWidget))
     panel.set_stale(False)
     assert not any(o.isVisible() for o in overlays)
