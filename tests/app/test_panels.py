@@ -305,6 +305,54 @@ def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
     assert (table_texts(panel.steps), table_texts(panel.tolerances)) == texts
 
 
+def test_allocation_and_autofix_are_two_results_each_with_a_true_chart_title(qtbot, allocation,
+                                                                           autofix_two_poses):
+    """Issue 27 item 5: an auto-fix never replaces the allocation; each chart says what it draws."""
+    from robotol.app.gui.panels import table_texts
+    from robotol.app.gui.panels.allocation_panel import AllocationPanel
+
+    study, result = allocation
+    fixed_study, fixed = autofix_two_poses
+    panel = AllocationPanel()
+    qtbot.addWidget(panel)
+    panel.resize(1024, 640)
+    panel.show()
+    panel.set_allocation(result, study=study)  # as the window shows it: no "before"
+    allocation_texts = table_texts(panel.allocation_view.tolerances)
+    panel.set_autofix(fixed, study=fixed_study)
+    assert panel.results.currentWidget() is panel.autofix_view
+    assert panel.latest is panel.autofix_view
+    assert table_texts(panel.allocation_view.tolerances) == allocation_texts  # kept, not replaced
+    assert panel.autofix_view.steps.rowCount() == len(fixed.steps)
+    assert panel.results.tabText(0) == "First allocation (earlier)"
+    assert panel.results.tabText(1) == "Auto-fix"
+    assert panel.banner.apply.text() == "Apply auto-fixed tolerances"
+    _settled(qtbot, panel.allocation_view.bars_canvas, panel.autofix_view.bars_canvas)
+
+    def drawn(view):
+        axes = view.bars_canvas.figure.axes
+        return axes[0].get_title(), {c.get_label() for ax in axes for c in ax.containers}
+
+    title, labels = drawn(panel.allocation_view)
+    assert title == "Allocated tolerances: lengths"
+    assert labels == {"allocated"}  # no "before" in the title without before bars
+    title, labels = drawn(panel.autofix_view)
+    assert title == "Before / after auto-fix: lengths"
+    assert labels == {"start", "auto-fixed"}
+    # With the tolerances before, the allocation's chart is before / after, and says so.
+    panel.set_allocation(result, before=study.robot.tolerances(), study=study)
+    _settled(qtbot, panel.allocation_view.bars_canvas)
+    title, labels = drawn(panel.allocation_view)
+    assert title == "Before / after allocation: lengths"
+    assert labels == {"before", "allocated"}
+    assert panel.results.tabText(1) == "Auto-fix (earlier)"
+    assert panel.banner.apply.text() == "Apply allocated tolerances"
+    panel.clear()
+    assert not panel.allocation_view.has_result
+    assert not panel.autofix_view.has_result
+    assert panel.results.tabText(0) == "First allocation"
+
+
 # ---- Transfer panel
 
 

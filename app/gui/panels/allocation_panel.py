@@ -6,7 +6,9 @@
 * :meth:`AllocationPanel.set_autofix` — the auto-fix of
   ``robotol.core.allocation.first_allocation.autofix`` (Eq. 7, Fig. 2, §VI.IV): one row per exact re-check.
 
-Both show the tolerance intervals before and after as bars (lengths in mm,
+Each is a result of its own (:class:`ToleranceResultView`, one tab each in
+:class:`AllocationPanel`): an auto-fix never replaces the allocation. Both show
+the tolerance intervals as bars titled by what they hold (lengths in mm,
 angles in the project's unit, :meth:`AllocationPanel.set_angle_unit`), and the
 largest distance per step (auto-fix) or per survey pose (allocation) against r.
 
@@ -49,17 +51,18 @@ def _intervals(tolerances: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
     return out
 
 
-class AllocationPanel(QWidget):
-    """The outcome of a first allocation or of an auto-fix."""
+class ToleranceResultView(QWidget):
+    """One tolerance result — a first allocation or an auto-fix — with its own tables and charts.
 
-    sig_rerun_requested = Signal()
-    """The result is out of date and the user asks for it again."""
-    sig_apply_requested = Signal()
-    """Put the shown tolerances into the project."""
+    Each result has a view of its own (:class:`AllocationPanel` holds two), so an auto-fix
+    never replaces the allocation it started from, and a chart never shows the other
+    result while its own renders (issue 27 item 5).
+    """
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(self, empty_text: str, parent: QWidget | None = None) -> None:
         QWidget.__init__(self, parent)
-        self.summary = QLabel("No allocation yet.")
+        self.empty_text = empty_text
+        self.summary = QLabel(empty_text)
         self.summary.setWordWrap(True)
         self.tolerances = make_table()
         self.steps = make_table()
@@ -67,9 +70,8 @@ class AllocationPanel(QWidget):
         self.steps_title.setWordWrap(True)  # its long text must not widen the window
         self.bars_canvas = MplCanvas(figsize=(6.0, 4.0))
         self.steps_canvas = MplCanvas(figsize=(6.0, 3.0))
-        self._robot: SerialRobot | None = None
         self._angle_unit = "deg"
-        self._redraw: Callable[[], None] | None = None
+        self.has_result = False
 
         left = QSplitter(Qt.Orientation.Vertical)
         box = QWidget()
@@ -85,7 +87,7 @@ class AllocationPanel(QWidget):
         steps_layout.addWidget(self.steps)
         left.addWidget(steps_box)
         plots = QTabWidget()
-        plots.addTab(self.bars_canvas, "Tolerances before / after")
+        plots.addTab(self.bars_canvas, "Tolerances")
         plots.addTab(self.steps_canvas, "Largest distance")
         self.plots = plots
         main = QSplitter(Qt.Orientation.Horizontal)
@@ -93,22 +95,11 @@ class AllocationPanel(QWidget):
         main.addWidget(plots)
         main.setSizes([800, 700])
         layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.summary)
         layout.addWidget(main, 1)
-        self.banner = add_banner(layout, "Re-run", "Apply allocated tolerances")
-        self.banner.dims(main, self.summary)
-        self.banner.sig_rerun_requested.connect(self.sig_rerun_requested)
-        self.banner.sig_apply_requested.connect(self.sig_apply_requested)
 
     # ---- Public API
-
-    def set_angle_unit(self, unit: str) -> None:
-        """Show angles in ``"deg"`` or ``"rad"`` (the project's unit); redraws what is shown."""
-        units.check_angle_unit(unit)
-        if unit != self._angle_unit:
-            self._angle_unit = unit
-            if self._redraw is not None:
-                self._redraw()
 
     def set_allocation(self, result: Any, *, before: Mapping[str, Any] | None = None,
                        study: RobotStudy | None = None) -> None:
@@ -122,9 +113,8 @@ class AllocationPanel(QWidget):
         study : RobotStudy, optional
             Supplies the nominal values and units (default: ``result.robot``).
         """
-        self._redraw = partial(self.set_allocation, result, before=before, study=study)
         doc = _document(result)
-        self.banner.set_has_result(True)
+        self.has_result = True
         robot = study.robot if study is not None else getattr(result, "robot", None)
         check = doc["check"]
         after = _intervals(doc["tolerances"])
@@ -160,7 +150,7 @@ class AllocationPanel(QWidget):
         fill_table(self.steps, ["step", "action", "changed parameters", "limit [mm]",
                                 "max distance [mm]", "outside", "pass", "scale factor", "notes"], rows)
         self._draw_bars(robot, before_iv, after, ("before", "allocated"),
-                        "first allocation" if before_iv is None else "before / after allocation")
+                        "Allocated tolerances" if before_iv is None else "Before / after allocation")
         poses = check["poses"]
         self._draw_distances([str(k) for k in range(1, len(poses) + 1)],
                              {"max distance": [p["max_distance"] for p in poses]},
@@ -169,9 +159,8 @@ class AllocationPanel(QWidget):
 
     def set_autofix(self, result: Any, *, study: RobotStudy | None = None) -> None:
         """Show an ``AutofixResult`` (or its ``to_dict()``): one row per re-check."""
-        self._redraw = partial(self.set_autofix, result, study=study)
         doc = _document(result)
-        self.banner.set_has_result(True)
+        self.has_result = True
         robot = study.robot if study is not None else getattr(result, "robot", None)
         check = doc["check"]
         steps = doc["steps"]
@@ -195,25 +184,21 @@ class AllocationPanel(QWidget):
         self.steps_title.setText("Steps of the auto-fix (each an exact re-check at every survey pose)")
         fill_table(self.steps, ["step", "action", "changed parameters", "max distance [mm]",
                                 "outside", "pass", "cost", "note"], rows)
-        self._draw_bars(robot, before_iv, after, ("start", "auto-fixed"), "before / after auto-fix")
+        self._draw_bars(robot, before_iv, after, ("start", "auto-fixed"),
+                        "Auto-fixed tolerances" if before_iv is None else "Before / after auto-fix")
         self._draw_distances([str(s["index"]) for s in steps],
                              {"max distance": [s["max_distance"] for s in steps]},
                              check["radius"], "auto-fix step", "largest distance per step")
 
-    def set_stale(self, stale: bool) -> None:
-        """Mark the result out of date (the project no longer matches its inputs)."""
-        self.banner.set_stale(stale)
-
     def clear(self) -> None:
         """Show nothing."""
-        self.banner.set_has_result(False)
-        self.summary.setText("No allocation yet.")
+        self.has_result = False
+        self.summary.setText(self.empty_text)
         self.summary.setStyleSheet("")
         for table in (self.tolerances, self.steps):
             fill_table(table, [], [])
         for canvas in (self.bars_canvas, self.steps_canvas):
             canvas.update_figure(lambda figure: figure.clear())
-        self._redraw = None
 
     # ---- Private API
 
@@ -279,6 +264,112 @@ class AllocationPanel(QWidget):
                               ylabel="largest distance [mm]", xlabel=xlabel, title=title)
 
         self.steps_canvas.update_figure(build)
+
+
+class AllocationPanel(QWidget):
+    """The Allocation tab: the first allocation and the auto-fix, two results side by side in tabs.
+
+    Both stay: an auto-fix no longer replaces the allocation it started from. The
+    result computed last is selected, named in the Apply button, and the one the
+    banner's staleness and Apply refer to (the job controller's "last tolerances").
+    """
+
+    sig_rerun_requested = Signal()
+    """The result is out of date and the user asks for it again."""
+    sig_apply_requested = Signal()
+    """Put the shown tolerances into the project."""
+
+    ALLOCATION_TAB, AUTOFIX_TAB = "First allocation", "Auto-fix"
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        QWidget.__init__(self, parent)
+        self.allocation_view = ToleranceResultView("No allocation yet (Run → Allocate).")
+        self.autofix_view = ToleranceResultView("No auto-fix yet (Run → Auto-fix).")
+        self.results = QTabWidget()
+        self.results.setObjectName("tolerance_results")
+        self.results.addTab(self.allocation_view, self.ALLOCATION_TAB)
+        self.results.addTab(self.autofix_view, self.AUTOFIX_TAB)
+        self._latest: ToleranceResultView = self.allocation_view
+        self._angle_unit = "deg"
+        self._redraw: dict[int, Callable[[], None]] = {}
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.results, 1)
+        self.banner = add_banner(layout, "Re-run", "Apply allocated tolerances")
+        self.banner.dims(self.results)
+        self.banner.sig_rerun_requested.connect(self.sig_rerun_requested)
+        self.banner.sig_apply_requested.connect(self.sig_apply_requested)
+
+    # ---- Public API
+
+    @property
+    def latest(self) -> ToleranceResultView:
+        """The view of the result computed last (the one Apply puts into the project)."""
+        return self._latest
+
+    # The latest result's parts, by the names the panel had when it showed one result.
+    summary = property(lambda self: self._latest.summary)
+    tolerances = property(lambda self: self._latest.tolerances)
+    steps = property(lambda self: self._latest.steps)
+    steps_title = property(lambda self: self._latest.steps_title)
+    bars_canvas = property(lambda self: self._latest.bars_canvas)
+    steps_canvas = property(lambda self: self._latest.steps_canvas)
+    plots = property(lambda self: self._latest.plots)
+
+    def set_angle_unit(self, unit: str) -> None:
+        """Show angles in ``"deg"`` or ``"rad"`` (the project's unit); redraws what is shown."""
+        units.check_angle_unit(unit)
+        if unit != self._angle_unit:
+            self._angle_unit = unit
+            for view in (self.allocation_view, self.autofix_view):
+                view._angle_unit = unit
+            for redraw in list(self._redraw.values()):
+                redraw()
+
+    def set_allocation(self, result: Any, *, before: Mapping[str, Any] | None = None,
+                       study: RobotStudy | None = None) -> None:
+        """Show a first allocation (see :meth:`ToleranceResultView.set_allocation`) in its own tab."""
+        self._redraw[0] = partial(self.allocation_view.set_allocation, result, before=before, study=study)
+        self.allocation_view._angle_unit = self._angle_unit
+        self.allocation_view.set_allocation(result, before=before, study=study)
+        self._became_latest(self.allocation_view, "Apply allocated tolerances")
+
+    def set_autofix(self, result: Any, *, study: RobotStudy | None = None) -> None:
+        """Show an auto-fix (see :meth:`ToleranceResultView.set_autofix`) in its own tab."""
+        self._redraw[1] = partial(self.autofix_view.set_autofix, result, study=study)
+        self.autofix_view._angle_unit = self._angle_unit
+        self.autofix_view.set_autofix(result, study=study)
+        self._became_latest(self.autofix_view, "Apply auto-fixed tolerances")
+
+    def set_stale(self, stale: bool) -> None:
+        """Mark the result out of date (the project no longer matches its inputs)."""
+        self.banner.set_stale(stale)
+
+    def clear(self) -> None:
+        """Show nothing."""
+        self.banner.set_has_result(False)
+        for view in (self.allocation_view, self.autofix_view):
+            view.clear()
+        self._redraw.clear()
+        self._latest = self.allocation_view
+        self._name_tabs()
+
+    # ---- Private API
+
+    def _became_latest(self, view: ToleranceResultView, apply_text: str) -> None:
+        self._latest = view
+        self.banner.set_has_result(True)
+        self.banner.apply.setText(apply_text)
+        self._name_tabs()
+        self.results.setCurrentWidget(view)
+
+    def _name_tabs(self) -> None:
+        """The tab of the result computed first says "earlier" once the other one is newer."""
+        for index, (view, name) in enumerate(((self.allocation_view, self.ALLOCATION_TAB),
+                                              (self.autofix_view, self.AUTOFIX_TAB))):
+            earlier = view.has_result and view is not self._latest
+            self.results.setTabText(index, f"{name} (earlier)" if earlier else name)
+            self.results.setTabToolTip(index, "Computed before the other result; Apply puts in the "
+                                       "newer one" if earlier else "")
 
 
 def _is_angular(robot: SerialRobot | None, pid: str) -> bool:
