@@ -22,7 +22,7 @@ from robotol.core.model import Project
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--yield``, ``--distribution``, ``--sigmas`` and ``--samples`` of ``allocate``."""
+    """``--yield``, ``--distribution``, ``--sigmas`` and ``--yield-samples`` of ``allocate``."""
     parser.add_argument("--yield", dest="yield_target", type=float, default=None, metavar="Y",
                         help="allocate for a predicted fraction Y of robots inside r at every pose "
                              "(e.g. 0.9973) instead of the worst case (default: the project's target)")
@@ -32,8 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="normal law: the tolerance band is ±K σ (default 3, i.e. Cp = 1)")
     parser.add_argument("--worst-case", action="store_true",
                         help="allocate for the worst case even when the project sets a yield target")
-    parser.add_argument("--samples", type=int, default=200_000, metavar="N",
-                        help="robots per pose of the verification Monte Carlo (default 200,000)")
+    parser.add_argument("--yield-samples", type=int, default=200_000, metavar="N",
+                        help="robots per pose of the yield's verification Monte Carlo (default 200,000)")
 
 
 def wants_yield(args: argparse.Namespace, project: Project) -> bool:
@@ -61,8 +61,8 @@ def statistics_of(args: argparse.Namespace, project: Project) -> tuple[Statistic
                                                                 DEFAULT_SIGMAS))
     except ValueError as exc:
         raise CommandError(f"--distribution/--sigmas: {exc}") from None
-    if args.samples < 1000:
-        raise CommandError(f"--samples must be at least 1000 robots per pose, got {args.samples}")
+    if args.yield_samples < 1000:
+        raise CommandError(f"--yield-samples must be at least 1000 robots per pose, got {args.yield_samples}")
     return dataclasses.replace(stats, target=float(target)), float(target)
 
 
@@ -83,11 +83,12 @@ def run_yield(args: argparse.Namespace, study_and_settings: Callable[[argparse.N
             workspace = allocate_for_yield_over_workspace(
                 study, settings, stats, target, levels=levels,
                 max_combinations=project.check.max_combinations,
-                samples=args.samples, progress=progress)
+                samples=args.yield_samples, progress=progress)
             result = workspace.allocation
         else:
             result = allocate_for_yield(study, settings, stats, target, levels=levels,
-                                        max_combinations=project.check.max_combinations, samples=args.samples,
+                                        max_combinations=project.check.max_combinations,
+                                        samples=args.yield_samples,
                                         progress=progress)
     except ValueError as exc:
         raise CommandError(f"{args.project}: {exc}") from None

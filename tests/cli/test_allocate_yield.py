@@ -141,7 +141,7 @@ def test_yield_0_99994_verified_by_importance_sampling_within_its_distance_to_on
 
 def test_yield_text_output_and_refusals(tmp_path):
     code, text = _run(["allocate", "sample:robot-a", "--scope", "survey", "--yield", "0.99",
-                       "--samples", "20000"])
+                       "--yield-samples", "20000"])
     assert code == 0
     assert "allocation to a yield of 0.99" in text
     assert "Assumptions: deviations independent" in text
@@ -161,7 +161,7 @@ def test_project_target_is_the_default_and_worst_case_overrides_it(tmp_path):
     path = tmp_path / "p.robotol.json"
     project = dataclasses.replace(load_project("sample:robot-a"), statistics=StatisticalSettings(target=0.99))
     save_project(project, path)
-    code, text = _run(["allocate", str(path), "--scope", "survey", "--samples", "5000", "--json"])
+    code, text = _run(["allocate", str(path), "--scope", "survey", "--yield-samples", "5000", "--json"])
     assert code == 0
     assert json.loads(text)["yield"]["target"] == 0.99
     code, text = _run(["allocate", str(path), "--scope", "survey", "--worst-case", "--json"])
