@@ -69,6 +69,8 @@ from robotol.app.gui.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
 from robotol.app.gui.table_view import SheetView, install_result_keys
 from robotol.app.gui.welcome import WelcomeWidget
 from robotol.app.gui.workbook import WorkbookTabs
+from robotol.app.gui.yield_allocation import ask_and_run
+from robotol.app.gui.yield_allocation import show_result as show_yield_result
 from robotol.core.io.project import sample_names
 from robotol.core.model import DisplaySettings, Project
 from robotol.core.serial.chain import ChainRobot
@@ -119,7 +121,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self._monte_carlo_settings: MonteCarloSettings | None = None
         self.jobs.sig_monte_carlo_ready.connect(
             lambda result: show_monte_carlo(self, result, self.angle_unit))
-        self.jobs.sig_yield_ready.connect(self._show_yield_result)
+        self.jobs.sig_yield_ready.connect(lambda result: show_yield_result(self, result))
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
                                 enabled=self.settings.live_check, angle_unit=lambda: self.angle_unit)
@@ -306,33 +308,8 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.jobs.run_monte_carlo(settings)
 
     def run_yield_allocation(self) -> None:
-        """Run → Allocate for a yield target…: the goal and the laws (kept in the project), then the job."""
-        from robotol.app.gui.yield_allocation import YieldDialog
-
-        if self.refuse_invalid("allocate"):
-            return
-        project = self.document.project
-        dialog = YieldDialog(project.statistics, self)
-        if dialog.exec() != YieldDialog.DialogCode.Accepted:
-            return
-        try:
-            statistics = dialog.statistics()
-        except ValueError as exc:
-            self.show_error("Yield settings", str(exc))
-            return
-        if statistics != project.statistics:
-            self.document.apply(replace(project, statistics=statistics), "Yield settings")
-        if statistics.target is None:
-            self.run_allocate()
-        else:
-            self.jobs.run_yield_allocation(statistics, dialog.samples.value())
-
-    def _show_yield_result(self, result: object) -> None:
-        from robotol.app.gui.yield_allocation import YieldResultDialog
-
-        box = YieldResultDialog(result, self.angle_unit, self)
-        box.show()
-        self._yield_result_box = box
+        """Run → Allocate for a yield target… (:func:`robotol.app.gui.yield_allocation.ask_and_run`)."""
+        ask_and_run(self)
 
     def run_allocate(self) -> None:
         """First allocation of the selected robot."""

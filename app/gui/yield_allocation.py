@@ -11,6 +11,7 @@ text as ``robotol allocate --yield`` and the yield per pose as a chart.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from PySide6.QtWidgets import (
@@ -148,3 +149,32 @@ class YieldResultDialog(QDialog):
         layout.addWidget(self.chart, 1)
         layout.addWidget(self.text, 1)
         self.resize(820, 720)
+
+
+def ask_and_run(window: Any) -> None:
+    """Run → Allocate for a yield target… in ``window`` (the main window): the dialog, the project's
+    statistical settings (an undoable edit when changed), then the job (or the worst-case allocation)."""
+    if window.refuse_invalid("allocate"):
+        return
+    project = window.document.project
+    dialog = YieldDialog(project.statistics, window)
+    if dialog.exec() != YieldDialog.DialogCode.Accepted:
+        return
+    try:
+        statistics = dialog.statistics()
+    except ValueError as exc:
+        window.show_error("Yield settings", str(exc))
+        return
+    if statistics != project.statistics:
+        window.document.apply(dataclasses.replace(project, statistics=statistics), "Yield settings")
+    if statistics.target is None:
+        window.run_allocate()
+    else:
+        window.jobs.run_yield_allocation(statistics, dialog.samples.value())
+
+
+def show_result(window: QWidget, result: Any) -> YieldResultDialog:
+    """Show a finished allocation to a yield target beside ``window`` (not modal); returns the box."""
+    box = YieldResultDialog(result, getattr(window, "angle_unit", "deg"), window)
+    box.show()
+    return box
