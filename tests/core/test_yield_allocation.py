@@ -41,9 +41,11 @@ def test_workspace_worst_poses_are_added_and_the_result_holds_there():
     result = allocate_for_yield_over_workspace(FOLDED, AllocationSettings(), StatisticalSettings(), 0.99,
                                                samples=20_000, calibration_samples=10_000)
     assert result.added, "the stretched poses of the joint ranges must be added to the folded survey pose"
-    assert result.rounds == 2 and result.verdict in ("verified", "consistent")
+    assert result.rounds == 2
+    assert result.verdict in ("verified", "consistent")
     doc = result.to_dict()
-    assert len(doc["poses"]) == 3 and doc["added_poses"]
+    assert len(doc["poses"]) == 3
+    assert doc["added_poses"]
     tolerances = result.allocation.tolerances
     for q in [*result.allocation.study.poses, *(p.q for p in result.workspace.poses)]:
         low, _high = _oracle_outside(tolerances, q)
