@@ -9,9 +9,11 @@ export QT_QPA_PLATFORM=offscreen
 echo "== lint and docstrings (ruff) and layering contracts (import-linter)"
 .venv/bin/ruff check .
 .venv/bin/lint-imports
-echo "== types of core (mypy)"
+echo "== types of core (strict) and app (mypy)"
 .venv/bin/mypy
 echo "== core and CLI tests with Qt made unimportable (neither may need it)"
-PYTHONPATH=scripts/noqt .venv/bin/python -m pytest -q -c scripts/noqt/pytest.ini --rootdir . tests/core tests/cli "$@"
+# Spread over the machine's cores (pytest-xdist; ROBOTOL_TEST_WORKERS=0 runs them in this process).
+PYTHONPATH=scripts/noqt .venv/bin/python -m pytest -q -n "${ROBOTOL_TEST_WORKERS:-auto}" -c scripts/noqt/pytest.ini \
+  --rootdir . tests/core tests/cli "$@"
 echo "== the GUI, the papers' tables and packaging"
 .venv/bin/python -m pytest -q tests/app tests/paper tests/packaging "$@"
