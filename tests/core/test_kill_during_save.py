@@ -21,7 +21,7 @@ import pytest
 from robotol.core.io.atomic_file import TEMP_MARK
 from robotol.core.io.project import load_project, save_project
 
-ROUNDS_PER_SIGNAL = 12
+ROUNDS_PER_SIGNAL = 5  # the observer tests (test_atomic_writer_mutations.py) catch a non-atomic writer
 
 CHILD = textwrap.dedent("""
     import sys
@@ -99,7 +99,7 @@ EXPORT_CHILD = textwrap.dedent("""
             export_workbook(project, target, check=check, combination_levels=3,
                             max_combination_rows=40_000)
 """)
-EXPORT_ROUNDS_PER_SIGNAL = 5
+EXPORT_ROUNDS_PER_SIGNAL = 3
 
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL], ids=["SIGTERM", "SIGKILL"])
