@@ -327,6 +327,33 @@ def update_distance_histogram(artists: DistanceHistogram, distances: ArrayLike, 
         ax.set_title(title, fontsize="medium")
 
 
+def plot_binned_histogram(ax: Axes, edges: ArrayLike, counts: ArrayLike, radius: float, *,
+                          ylabel: str = "samples", title: str | None = None) -> BarContainer:
+    """Counts already binned (``len(edges) == len(counts) + 1``, mm), r marked, bars beyond r red.
+
+    For a histogram a job has binned (the Monte Carlo check's sampled distances): the
+    same look as :func:`plot_distance_histogram`, counts on a log axis.
+    """
+    edge_arr = np.asarray(edges, dtype=float).reshape(-1)
+    count_arr = np.asarray(counts, dtype=float).reshape(-1)
+    if edge_arr.size != count_arr.size + 1 or count_arr.size < 1:
+        raise ValueError(f"a binned histogram needs one more edge than counts, got {edge_arr.size} "
+                         f"edges and {count_arr.size} counts")
+    colours = [OUTSIDE_COLOUR if left >= radius else INSIDE_COLOUR for left in edge_arr[:-1]]
+    bars = ax.bar(edge_arr[:-1], count_arr, width=np.diff(edge_arr), align="edge", color=colours,
+                  edgecolor="white", linewidth=0.3)
+    ax.axvline(radius, color=OUTSIDE_COLOUR, linestyle="--", linewidth=1.2, label=f"r = {radius:g} mm")
+    ax.set_xlabel("distance from nominal point [mm]")
+    ax.set_ylabel(ylabel)
+    ax.set_yscale("log")
+    ax.set_xlim(0.0, float(edge_arr[-1]))
+    ax.set_ylim(0.8, max(float(count_arr.max(initial=1.0)), 1.0) * 30.0)  # headroom for the legend
+    ax.legend(loc="upper left", fontsize="small")
+    if title is not None:
+        ax.set_title(title, fontsize="medium")
+    return bars
+
+
 # ---- Contributions
 
 

@@ -59,8 +59,7 @@ from robotol.app.gui.jobs import JobController
 from robotol.app.gui.live_check import LiveChecker, LiveVerdictBanner
 from robotol.app.gui.live_workbench import LiveWorkbenchMixin
 from robotol.app.gui.models.base import CoreTableModel
-from robotol.app.gui.monte_carlo import MonteCarloDialog
-from robotol.app.gui.monte_carlo import show_result as show_monte_carlo
+from robotol.app.gui.monte_carlo import MonteCarloDialog, MonteCarloHolder
 from robotol.app.gui.palette import dark_palette
 from robotol.app.gui.project_document import ProjectDocument
 from robotol.app.gui.project_files import DEFAULT_PROJECT, ProjectFilesMixin
@@ -71,7 +70,7 @@ from robotol.app.gui.table_view import SheetView, install_result_keys
 from robotol.app.gui.welcome import WelcomeWidget
 from robotol.app.gui.workbook import WorkbookTabs
 from robotol.core.io.project import sample_names
-from robotol.core.model import DisplaySettings, Project
+from robotol.core.model import DisplaySettings, Project, RobotStudy
 from robotol.core.serial.chain import ChainRobot
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 
@@ -145,8 +144,6 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.jobs = JobController(self, self)
         self.jobs.sig_workbook_imported.connect(self.open_imported_workbook)
         self._monte_carlo_settings: MonteCarloSettings | None = None
-        self.jobs.sig_monte_carlo_ready.connect(
-            lambda result: show_monte_carlo(self, result, self.angle_unit))
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
                                 enabled=self.settings.live_check, angle_unit=lambda: self.angle_unit)
@@ -161,6 +158,9 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.document = ProjectDocument(initial, path, self, source=source)
         self.document.results_to_store = self.jobs.stored_results
         self.document.invalid_to_store = lambda: [entry.to_dict() for entry in self._pending_entries()]
+        #: The Monte Carlo estimate shown in its tab: its inputs, staleness, storing and restoring.
+        self.monte_carlo = MonteCarloHolder(self)
+        self.document.results_to_store = lambda: [*self.jobs.stored_results(), *self.monte_carlo.stored()]
         if path:
             self.document.stored_results = _stored_results_of(path)
 
@@ -348,7 +348,13 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
                 return
             settings = dialog.settings()
         self._monte_carlo_settings = settings
+        self.monte_carlo.started(self.jobs_study())
         self.jobs.run_monte_carlo(settings)
+
+    def jobs_study(self) -> RobotStudy | None:
+        """The study a job of the selected robot runs on (None without a serial robot)."""
+        studies = self.document.project.studies
+        return studies[min(self.robot_index, len(studies) - 1)] if studies else None
 
     def run_allocate(self) -> None:
         """First allocation of the selected robot."""
@@ -503,7 +509,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.family_view = tabs.family_view
         self.results_panel, self.allocation_panel = tabs.results_panel, tabs.allocation_panel
         self.transfer_panel, self.workspace_panel = tabs.transfer_panel, tabs.workspace_panel
-        self.delta_panel = tabs.delta_panel
+        self.delta_panel, self.monte_carlo_panel = tabs.delta_panel, tabs.monte_carlo_panel
         #: The tab name of each sheet model, by id (the tab text may carry an invalid count).
         self._sheet_names = {id(tabs.tab(name).model()): name for name in tabs.tab_names()
                              if isinstance(tabs.tab(name), QTableView)}
@@ -604,9 +610,10 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.workspace_panel,
-                      self.delta_panel):
+                      self.delta_panel, self.monte_carlo_panel):
             panel.call_when_built(self._add_table_exports)
         self.tabs.sig_edit_rejected.connect(self._on_edit_rejected)
+        self.monte_carlo.connect()
         self._connect_workbench()
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel):
             panel.connect_when_built((self.sig_angle_unit_changed, "set_angle_unit"))
@@ -655,6 +662,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self._update_title()
         self.fit_columns()
         self.jobs.restore_results(self.document.stored_results)
+        self.monte_carlo.restore(self.document.stored_results)
 
     def _update_actions(self) -> None:
         """Enable what the open project supports; the start page leaves only files and help."""

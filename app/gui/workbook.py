@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 
 _PANELS = "robotol.app.gui.panels."
 #: Tabs shown only while the project has a serial robot, and only while it has a delta robot.
-SERIAL_TABS = ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer")
+SERIAL_TABS = ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer", "Monte Carlo")
 DELTA_TABS = ("Delta geometry", "Delta features", "Delta poses", "Delta design")
 
 
@@ -64,6 +64,7 @@ class WorkbookTabs(QTabWidget):
         self.allocation_panel = self._add_panel("Allocation", "allocation_panel", "AllocationPanel")
         self.transfer_panel = self._add_panel("Transfer", "transfer_panel", "TransferPanel")
         self.workspace_panel = self._add_panel("Workspace", "workspace_panel", "WorkspacePanel")
+        self.monte_carlo_panel = self._add_panel("Monte Carlo", "monte_carlo_panel", "MonteCarloPanel")
 
         self.delta_geometry_model = DeltaGeometryModel(document, self)
         self.delta_features_model = DeltaFeaturesModel(document, self)
@@ -87,7 +88,7 @@ class WorkbookTabs(QTabWidget):
 
     def result_panels(self) -> list[LazyPanel]:
         return [self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel,
-                self.workspace_panel]
+                self.workspace_panel, self.monte_carlo_panel]
 
     @property
     def robot_model(self) -> DHTableModel:

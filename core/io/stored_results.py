@@ -44,7 +44,7 @@ from robotol.core.model import AllocationSettings, CheckSettings, Project, Robot
 
 RESULTS_VERSION = 1
 #: Kinds of stored result.
-KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace")
+KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace", "monte-carlo")
 #: At most this many stored results (one per kind and robot in practice).
 MAX_ITEMS = 64
 
@@ -89,6 +89,10 @@ def inputs_hash(kind: str, project: Project, robot: str, result: Mapping[str, An
         raise ValueError(f"the project has no robot {robot!r}")
     if kind == "check":
         return check_inputs_hash(study, project.check.levels)
+    if kind == "monte-carlo":
+        if result is None:
+            raise ValueError("a Monte Carlo check's inputs hash needs its result (its settings)")
+        return monte_carlo_inputs_hash(study, result["settings"])
     if kind == "workspace":
         if result is None:
             raise ValueError("a workspace search's inputs hash needs its result (poses screened, seed)")
@@ -128,6 +132,16 @@ def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int,
     return _digest({"study": _study_to_dict(study), "levels": check.levels,
                     "max_combinations": check.max_combinations, "samples": int(samples),
                     "seed": None if seed is None else int(seed)})
+
+
+def monte_carlo_inputs_hash(study: RobotStudy, settings: Mapping[str, Any]) -> str:
+    """:func:`inputs_hash` of a Monte Carlo check of ``study`` with ``settings``.
+
+    It covers the robot, its poses, r and the orientation limit, and the distribution,
+    samples per pose and seed.
+    """
+    return _digest({"study": _study_to_dict(study),
+                    "settings": {key: settings.get(key) for key in ("distribution", "samples", "seed")}})
 
 
 def _digest(inputs: Any) -> str:
@@ -241,6 +255,10 @@ def results_from_dict(doc: Any, source: str = "project") -> tuple[StoredResult, 
                 transfer_from_dict(result)
             elif kind == "workspace":
                 workspace_from_dict(result)
+            elif kind == "monte-carlo":
+                from robotol.core.serial.monte_carlo_study import monte_carlo_study_from_dict
+
+                monte_carlo_study_from_dict(result)
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise ProjectFileError(f"{at}: malformed {kind} result ({type(exc).__name__}: {exc})") from None
         out.append(StoredResult(kind, robot, inputs, result))

@@ -92,10 +92,10 @@ def test_run_monte_carlo_from_the_window(qtbot):
         window.run_monte_carlo(MonteCarloSettings(samples=500, seed=1))
     result = blocker.args[0]
     assert len(result.poses) == len(window.document.project.main.poses)
-    box = window.findChild(QMessageBox, "monte_carlo_result")
-    assert box is not None
-    assert "95 % interval" in box.text()
-    assert "--" not in box.text()  # no command-line advice in the window
-    box.close()
+    panel = window.monte_carlo_panel.panel  # a tab like the other results, no modal box
+    assert panel is not None
+    assert window.tabs.currentWidget() is window.monte_carlo_panel
+    assert "95 %" in panel.summary.text()
+    assert "--" not in panel.summary.text() + panel.note.text()  # no command-line advice in the window
     qtbot.waitUntil(lambda: not window.runner.busy, timeout=10_000)
     window.runner.shutdown()
