@@ -46,8 +46,18 @@ def about_text() -> str:
         f"<p>Licence: {LICENCE}. Built on Python, NumPy, SciPy, matplotlib, openpyxl and Qt for "
         "Python (PySide6).</p>"
         f"<p>Methods from:</p><ul>{papers}</ul>"
-        "<p>See docs/method.md for the equations and the corrections found.</p>"
+        f"<p>See <a href=\"{doc_url('method.md')}\">method.md</a> for the equations and the "
+        "corrections found, and Help → User guide (F1) for the window's workflow.</p>"
     )
+
+
+def doc_url(name: str) -> str:
+    """A ``file:`` URL of the guide ``name`` that installs with the package (``robotol.docs``)."""
+    from importlib.resources import files
+
+    from PySide6.QtCore import QUrl
+
+    return QUrl.fromLocalFile(str(files("robotol.docs") / name)).toString()
 
 
 def show_about(parent: QWidget | None = None) -> None:
