@@ -149,6 +149,8 @@ TOOLBAR: tuple[str, ...] = (
     "new", "open", "save", SEPARATOR, "undo", "redo", SEPARATOR, "@robot", SEPARATOR,
     "check", "workspace", "allocate", "autofix", "transfer", "delta",
 )
+#: Shorter toolbar texts (the menus keep the full ones): the toolbar fits a 1024-pixel window.
+TOOLBAR_TEXTS: dict[str, str] = {"workspace": "Workspace", "transfer": "Transfer", "delta": "Delta"}
 
 
 def build_actions(window: QMainWindow, undo_stack: QUndoStack,
@@ -223,7 +225,10 @@ def build_toolbar(window: QMainWindow, actions: Mapping[str, QAction],
         elif entry.startswith("@"):
             widgets[entry[1:]](toolbar)
         else:
-            toolbar.addAction(actions[entry])
+            action = actions[entry]
+            if entry in TOOLBAR_TEXTS:
+                action.setIconText(TOOLBAR_TEXTS[entry])
+            toolbar.addAction(action)
     window.addToolBar(toolbar)
     return toolbar
 

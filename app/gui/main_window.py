@@ -688,6 +688,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.update_conversion_actions()
 
     def _on_project_changed(self, project: Project) -> None:
+        QTimer.singleShot(0, self._grow_sheet_columns)  # once the sheets show the new values
         if project.display.angle_unit != self.settings.angle_unit:  # an undo, or another project
             self._show_angle_unit(project.display.angle_unit)
         names = [s.robot.name for s in project.studies]
@@ -700,6 +701,13 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             warnings = project.studies[min(self.robot_index, len(names) - 1)].robot.parallel_axis_warnings()
             if warnings:
                 self.statusBar().showMessage("Warning: " + "; ".join(warnings), 15_000)
+
+    def _grow_sheet_columns(self) -> None:
+        """Widen the sheet columns whose new values do not fit (an edit, an Apply): never a cut value."""
+        for name in ("Robot", "Poses", "Family"):
+            view = self.tabs.tab(name)
+            if isinstance(view, SheetView):
+                view.grow_columns()
 
     def _fill_robot_combo(self, project: Project) -> None:
         self.robot_combo.blockSignals(True)

@@ -129,6 +129,24 @@ class SheetView(QTableView):
             width = max(minimum, min(maximum, self.columnWidth(column) + 8))
             self.setColumnWidth(column, max(width, self.column_minimums.get(column, 0)))
 
+    def grow_columns(self, maximum: int = 220) -> None:
+        """Widen (never narrow) the columns whose contents no longer fit, up to ``maximum`` px.
+
+        After an edit or an Apply a value may need more room than the column was fitted to
+        ("±0.199999" where "±0.2" stood): it is shown whole, not cut.
+        """
+        model = self.model()
+        if model is None:
+            return
+        stretch = self.horizontalHeader().stretchLastSection()
+        for column in range(model.columnCount()):
+            if stretch and column == model.columnCount() - 1:
+                continue
+            needed = min(maximum, max(self.sizeHintForColumn(column),
+                                      self.horizontalHeader().sectionSizeHint(column)) + 8)
+            if self.columnWidth(column) < needed:
+                self.setColumnWidth(column, needed)
+
     def copy_selection(self) -> str:
         """Put the selected block on the clipboard as tab-separated text; returns the text.
 

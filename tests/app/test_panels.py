@@ -282,7 +282,7 @@ def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
     distance = _column(steps, "max distance [mm]")
     outside = _column(steps, "outside")
     for row, step in enumerate(result.steps):
-        assert steps.item(row, 1).text() == step.action
+        assert steps.item(row, _column(steps, "action")).text() == step.action
         assert steps.item(row, distance).data(VALUE) == pytest.approx(step.max_distance)
         assert steps.item(row, outside).data(VALUE) == step.outside
         assert steps.item(row, _column(steps, "pass")).text() == ("pass" if step.passed else "FAIL")

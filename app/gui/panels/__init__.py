@@ -25,6 +25,9 @@ FAIL_BACKGROUND = QColor(253, 228, 232)
 #: Verdict banners set their own background, so they read the same in a light and a dark palette.
 PASS_STYLE = ("color: #0f5323; background-color: #dcf5e3; border: 1px solid #1a7f37; "
               "border-radius: 3px; padding: 3px 6px; font-weight: bold;")
+#: Widest a text (non-number) column of a result table starts, px: a long list ("d1, a1, d2, …",
+#: in full in its tooltip) must not push the answer columns after it out of a 1024-pixel window.
+MAX_TEXT_COLUMN_WIDTH = 170
 FAIL_STYLE = ("color: #7a0016; background-color: #fde4e8; border: 1px solid #b00020; "
               "border-radius: 3px; padding: 3px 6px; font-weight: bold;")
 
@@ -75,7 +78,17 @@ def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Seque
                 item.setBackground(FAIL_BACKGROUND)
             table.setItem(r, c, item)
     table.resizeColumnsToContents()
+    last = len(headers) - 1
+    for c in range(len(headers)):
+        numeric = any(_is_number(row[c][1] if isinstance(row[c], tuple) else row[c])
+                      for row in rows if c < len(row))
+        if not numeric and c != last and table.columnWidth(c) > MAX_TEXT_COLUMN_WIDTH:
+            table.setColumnWidth(c, MAX_TEXT_COLUMN_WIDTH)  # elided; the tooltip has the whole text
     table.blockSignals(False)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def tolerance_text(lower: float, upper: float, digits: int = 6) -> str:

@@ -130,25 +130,24 @@ class ToleranceResultView(QWidget):
         rows = []
         for name, group in doc.get("groups", {}).items():
             solver = group["solver"]
-            rows.append([
-                f"{name} group", f"GRG {'converged' if solver['success'] else 'FAILED'}, "
-                f"{solver['nit']} iterations", ", ".join(group["parameters"]),
-                (f"{group['share']:.4f}", group["share"]), (f"{group['max_distance']:.6f}",
-                                                          group["max_distance"]),
+            rows.append([  # the answers first: they stay in view at 1024 px
+                f"{name} group", (f"{group['share']:.4f}", group["share"]),
+                (f"{group['max_distance']:.6f}", group["max_distance"]),
                 "", "pass" if group["max_distance"] <= group["share"] else "FAIL",
-                (f"{group['factor']:.4f}", group["factor"]),
+                f"GRG {'converged' if solver['success'] else 'FAILED'}, {solver['nit']} iterations",
+                ", ".join(group["parameters"]), (f"{group['factor']:.4f}", group["factor"]),
                 "; ".join([*(f"{p}: {r}" for p, r in group.get("rounding", {}).items()),
                            *group.get("notes", [])]),
             ])
         outside = sum(p["outside"] for p in check["poses"])
-        rows.append(["combined", "exact check of both groups", ", ".join(check["parameters"]),
-                     (f"{check['radius']:.4f}", check["radius"]),
+        rows.append(["combined", (f"{check['radius']:.4f}", check["radius"]),
                      (f"{check['max_distance']:.6f}", check["max_distance"]),
-                     (f"{outside:,}", outside), "pass" if check["passed"] else "FAIL", "", ""])
+                     (f"{outside:,}", outside), "pass" if check["passed"] else "FAIL",
+                     "exact check of both groups", ", ".join(check["parameters"]), "", ""])
         self.steps_title.setText("Steps of the allocation (each group alone against its share of r, "
                                  "then both together against r)")
-        fill_table(self.steps, ["step", "action", "changed parameters", "limit [mm]",
-                                "max distance [mm]", "outside", "pass", "scale factor", "notes"], rows)
+        fill_table(self.steps, ["step", "limit [mm]", "max distance [mm]", "outside", "pass", "action",
+                                "changed parameters", "scale factor", "notes"], rows)
         self._draw_bars(robot, before_iv, after, ("before", "allocated"),
                         "Allocated tolerances" if before_iv is None else "Before / after allocation")
         poses = check["poses"]
@@ -174,16 +173,15 @@ class ToleranceResultView(QWidget):
             f"largest distance {check['max_distance']:.6f} mm, r = {check['radius']:g} mm.")
         self.summary.setStyleSheet(PASS_STYLE if doc["passed"] else FAIL_STYLE)
         self._fill_tolerances(robot, after, before_iv, doc)
-        rows = [[
-            (str(s["index"]), s["index"]), s["action"], ", ".join(s["changed"]) or "—",
-            (f"{s['max_distance']:.6f}", s["max_distance"]), (f"{s['outside']:,}", s["outside"]),
-            "pass" if s["passed"] else "FAIL",
+        rows = [[  # the answers first: they stay in view at 1024 px
+            (str(s["index"]), s["index"]), (f"{s['max_distance']:.6f}", s["max_distance"]),
+            (f"{s['outside']:,}", s["outside"]), "pass" if s["passed"] else "FAIL",
             (f"{s['cost']:.4g}", s["cost"]) if not math.isnan(s.get("cost", math.nan)) else "",
-            s.get("note", ""),
+            s["action"], ", ".join(s["changed"]) or "—", s.get("note", ""),
         ] for s in steps]
         self.steps_title.setText("Steps of the auto-fix (each an exact re-check at every survey pose)")
-        fill_table(self.steps, ["step", "action", "changed parameters", "max distance [mm]",
-                                "outside", "pass", "cost", "note"], rows)
+        fill_table(self.steps, ["step", "max distance [mm]", "outside", "pass", "cost", "action",
+                                "changed parameters", "note"], rows)
         self._draw_bars(robot, before_iv, after, ("start", "auto-fixed"),
                         "Auto-fixed tolerances" if before_iv is None else "Before / after auto-fix")
         self._draw_distances([str(s["index"]) for s in steps],

@@ -1,0 +1,92 @@
+"""Readable at 1024×700 (issue 27 item 3): no toolbar overflow, no cut value, the answer columns
+in view. Each test measures text against the space it has, as the chart-layout test does."""
+
+from __future__ import annotations
+
+import pytest
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QMessageBox, QTableView, QToolButton
+
+from robotol.app.gui.main_window import MainWindow
+from robotol.app.gui.settings import AppSettings
+from robotol.core.model import Tolerance
+
+#: Room a cell's text needs beyond its advance (the style's margins), px.
+CELL_PADDING = 6
+
+
+@pytest.fixture
+def window(qtbot):
+    win = MainWindow("sample:robot-a", AppSettings())
+    qtbot.addWidget(win)
+    win.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
+    win.resize(1024, 700)
+    win.show()
+    qtbot.waitExposed(win)
+    yield win
+    win.live.shutdown()
+    win.runner.shutdown()
+    win.autosaver.stop()
+
+
+def _cut_cells(view: QTableView) -> list[str]:
+    model = view.model()
+    metrics = view.fontMetrics()
+    cut = []
+    for row in range(model.rowCount()):
+        for column in range(model.columnCount()):
+            if view.isColumnHidden(column):
+                continue
+            text = model.index(row, column).data(Qt.ItemDataRole.DisplayRole)
+            if text is None:
+                continue
+            if metrics.horizontalAdvance(str(text)) + CELL_PADDING > view.columnWidth(column):
+                cut.append(f"row {row + 1}, column {column + 1}: {text!r} in {view.columnWidth(column)} px")
+    return cut
+
+
+def test_the_toolbar_fits_a_1024_pixel_window(window):
+    extension = window.toolbar.findChild(QToolButton, "qt_toolbar_ext_button")
+    assert extension is None or not extension.isVisible()  # no "»" hiding actions
+    assert window.toolbar.sizeHint().width() <= window.width()
+    for action in window.toolbar.actions():
+        widget = window.toolbar.widgetForAction(action)
+        if widget is not None and action.isVisible():
+            assert widget.isVisible(), action.text()
+
+
+def test_no_robot_value_is_cut_after_an_apply_of_long_values(qtbot, window):
+    study = window.document.project.main
+    wide = {pid: Tolerance.symmetric(0.199999 if not pid.startswith(("q", "alpha", "theta")) else 0.00012499)
+            for pid in study.robot.tolerances()}
+    window.document.apply(window.document.project.replace_study(
+        0, study.with_robot(study.robot.with_tolerances(wide))), "Apply long tolerances")
+    qtbot.wait(50)
+    view = window.sheet_view("Robot")
+    assert "±0.199999" in [view.model().index(r, c).data() for r in range(view.model().rowCount())
+                           for c in range(view.model().columnCount())]
+    assert _cut_cells(view) == []
+    # The full value is in the tooltip and the editor.
+    model = view.model()
+    column = next(c for c in range(model.columnCount())
+                  if model.headerData(c, Qt.Orientation.Horizontal).split(" [")[0] == "±d")
+    assert model.index(0, column).data(Qt.ItemDataRole.ToolTipRole) == "0.199999"
+    assert model.index(0, column).data(Qt.ItemDataRole.EditRole) == pytest.approx(0.199999)
+
+
+def test_the_allocation_steps_show_their_answer_columns_at_1024(qtbot, window):
+    from robotol.app.gui.panels.allocation_panel import sample_allocation
+
+    study, result = sample_allocation()
+    window.show_tab("Allocation")
+    panel = window.allocation_panel.build()
+    panel.set_allocation(result, study=study)
+    qtbot.wait(50)
+    steps = panel.steps
+    headers = [steps.horizontalHeaderItem(c).text() for c in range(steps.columnCount())]
+    viewport = steps.viewport().width()
+    for answer in ("max distance [mm]", "pass"):
+        column = headers.index(answer)
+        right = steps.columnViewportPosition(column) + steps.columnWidth(column)
+        assert right <= viewport, f"{answer!r} ends at {right} px of {viewport}"
+    assert steps.item(0, headers.index("changed parameters")).toolTip()  # elided text, whole in its tooltip
