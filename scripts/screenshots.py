@@ -217,6 +217,14 @@ def main(argv: list[str] | None = None) -> int:
                 _run(window, window.action_workspace, window.sig_accuracy_map_ready, "workspace")
             if (project.main.robot.tolerances() or name == "robot-a") and wanted("Allocation"):
                 _run(window, window.action_allocate, window.sig_allocation_ready, "allocate")
+                if name == "robot-a":  # both results: the allocation stays beside the auto-fix
+                    _run(window, window.action_autofix, window.sig_autofix_ready, "auto-fix")
+            if name == "robot-a" and wanted("Monte Carlo"):
+                from robotol.core.serial.monte_carlo_study import MonteCarloSettings
+
+                window.run_monte_carlo(MonteCarloSettings(samples=100_000, seed=0))
+                if not _wait(window.jobs.sig_monte_carlo_ready, window.runner.sig_job_failed):
+                    print(f"  Monte Carlo: no result ({window.last_error or 'timed out'})")
             if len(window.document.project.studies) > 1 and wanted("Transfer"):
                 _run(window, window.action_transfer, window.sig_transfer_ready, "transfer")
         if project.delta is not None and wanted("Delta design"):

@@ -55,6 +55,7 @@ from robotol.app.gui import about
 from robotol.app.gui.actions import build_actions, build_menus, build_toolbar
 from robotol.app.gui.autosave import Autosaver
 from robotol.app.gui.exports import Exports, add_csv_export_action
+from robotol.app.gui.family_transfer import FamilyTransferMixin
 from robotol.app.gui.jobs import JobController
 from robotol.app.gui.live_check import LiveChecker, LiveVerdictBanner
 from robotol.app.gui.live_workbench import LiveWorkbenchMixin
@@ -79,7 +80,8 @@ from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
 
 
-class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QMainWindow):
+class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, FamilyTransferMixin,
+                 QMainWindow):
     """The workbench window (see the module docstring).
 
     Its actions are the attributes ``action_<name>`` of the names in
@@ -383,7 +385,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         if chains:
             self.show_error("Cannot transfer", "The family transfer compares D-H link lengths (serial "
                             f"paper Eq. 8); {', '.join(chains)} in chain (URDF) form have none.")
-        elif not self.refuse_invalid("transfer"):
+        elif not self.refuse_invalid("transfer") and self._transfer_sample_ready():
             self.jobs.run_transfer()
 
     def run_delta_design(self) -> None:
@@ -609,6 +611,8 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             (self.sig_workspace_samples_changed, "set_samples"),
             (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
+        self.transfer_panel.call_when_built(
+            lambda panel: panel.sig_apply_all_requested.connect(self.apply_transfer_to_all))
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.workspace_panel,
                       self.delta_panel, self.monte_carlo_panel):
             panel.call_when_built(self._add_table_exports)

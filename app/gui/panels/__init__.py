@@ -25,6 +25,8 @@ FAIL_BACKGROUND = QColor(253, 228, 232)
 #: Verdict banners set their own background, so they read the same in a light and a dark palette.
 PASS_STYLE = ("color: #0f5323; background-color: #dcf5e3; border: 1px solid #1a7f37; "
               "border-radius: 3px; padding: 3px 6px; font-weight: bold;")
+#: A transfer's verdict when its auto-fix made it pass (coloured as a pass).
+PASS_AFTER_FIX = "pass after auto-fix"
 #: Widest a text (non-number) column of a result table starts, px: a long list ("d1, a1, d2, …",
 #: in full in its tooltip) must not push the answer columns after it out of a 1024-pixel window.
 MAX_TEXT_COLUMN_WIDTH = 170
@@ -68,9 +70,9 @@ def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Seque
                 item.setText(text if text is not None else f"{value:g}")
                 item.setTextAlignment(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
             item.setToolTip(item.text())
-            if item.text() in ("pass", "FAIL", "yes", "no"):
+            if item.text() in ("pass", "FAIL", "yes", "no", PASS_AFTER_FIX):
                 item.setTextAlignment(Qt.AlignmentFlag.AlignCenter)
-            if item.text() == "pass":
+            if item.text() in ("pass", PASS_AFTER_FIX):
                 item.setForeground(PASS_COLOUR)
                 item.setBackground(PASS_BACKGROUND)
             elif item.text() == "FAIL":

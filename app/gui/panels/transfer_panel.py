@@ -19,7 +19,7 @@ import sys
 from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSplitter, QVBoxLayout, QWidget
 
 from robotol.app.figures.draw import plot_grouped_bars
 from robotol.app.gui.canvas import MplCanvas
@@ -145,6 +145,8 @@ class TransferPanel(QWidget):
     """The result is out of date and the user asks for it again."""
     sig_apply_requested = Signal(str)
     """Put the tolerances transferred to this target robot (by name) into the project."""
+    sig_apply_all_requested = Signal()
+    """Put the tolerances transferred to every target robot into the project (one undo step)."""
 
     def __init__(self, parent: QWidget | None = None) -> None:
         QWidget.__init__(self, parent)
@@ -163,7 +165,15 @@ class TransferPanel(QWidget):
         family_box = QWidget()
         family_layout = QVBoxLayout(family_box)
         family_layout.setContentsMargins(0, 0, 0, 0)
-        family_layout.addWidget(self.family_title)
+        family_bar = QHBoxLayout()
+        family_bar.addWidget(self.family_title, 1)
+        self.apply_all = QPushButton("Apply to all targets")
+        self.apply_all.setObjectName("apply_all_targets")
+        self.apply_all.setToolTip("Put every target robot's transferred tolerances into the project "
+                                  "(one undo step)")
+        self.apply_all.clicked.connect(self.sig_apply_all_requested)
+        family_bar.addWidget(self.apply_all)
+        family_layout.addLayout(family_bar)
         family_layout.addWidget(self.family)
         self.family_box = family_box
 
@@ -210,14 +220,14 @@ class TransferPanel(QWidget):
         self.banner.set_has_result(True)
         if isinstance(result, FamilyResult):
             self._robots = list(result.results)
-            rows = [[
+            rows = [[  # one verdict column: "pass", "pass after auto-fix" or "FAIL"
                 row.get("robot", ""), _number(row.get("radius")), _number(row.get("problem")),
                 _number(row.get("k")), _number(row.get("kr")),
-                "pass" if row.get("passed") else "FAIL", str(row.get("verdict", "")),
+                str(row.get("verdict", "")) or ("pass" if row.get("passed") else "FAIL"),
                 (f"{row['max_distance']:.6f}", row["max_distance"]) if "max_distance" in row else "",
                 _number(row.get("cost")),
             ] for row in result.summary]
-            fill_table(self.family, ["robot", "r [mm]", "problem", "k", "k_r", "pass", "verdict",
+            fill_table(self.family, ["robot", "r [mm]", "problem", "k", "k_r", "verdict",
                                      "max distance [mm]", "cost"], rows)
             self.family_box.setVisible(True)
             passed = result.passed
