@@ -60,7 +60,8 @@ def test_the_histogram_bins_the_distances_an_independent_loop_computes():
             distances.append(float(np.linalg.norm(frame[:3, 3] - nominal)))
     counts, _ = np.histogram(distances, bins=np.array(histogram.edges))
     assert tuple(int(c) for c in counts) == histogram.counts
-    beyond = sum(c for c, left in zip(histogram.counts, histogram.edges, strict=False) if left >= study.radius)
+    beyond = sum(c for c, left in zip(histogram.counts, histogram.edges, strict=False)
+                 if left >= study.radius)
     assert beyond == sum(d >= study.radius for d in distances)
 
 
