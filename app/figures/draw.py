@@ -622,6 +622,24 @@ def plot_grouped_bars(
     return GroupedBars(ax, tuple(labels), bars, lines)
 
 
+def mark_comparison(artists: GroupedBars, values: ArrayLike, label: str) -> Line2D:
+    """A comparison series set apart from the bars: hollow markers over each label, not a bar.
+
+    For a value that does not decide the verdict (the delta's Eq. 19 estimate beside the
+    governing model): it is seen, and read as a comparison, not as the answer.
+    """
+    ax = artists.ax
+    data = np.asarray(values, dtype=float).reshape(-1)
+    if data.size != len(artists.labels):
+        raise ValueError(f"{data.size} comparison values for {len(artists.labels)} labels")
+    (line,) = ax.plot(np.arange(data.size, dtype=float), data, linestyle="none", marker="D",
+                      markersize=5, markerfacecolor="none", markeredgecolor=ZERO_COLOUR, label=label)
+    low, high = ax.get_ylim()
+    ax.set_ylim(low, max(high, float(data.max(initial=0.0)) * 1.15))
+    legend_outside(ax)
+    return line
+
+
 # ---- Accuracy map (workspace heat map)
 
 MAP_COLOURMAP = "viridis"

@@ -498,6 +498,29 @@ def test_delta_panel_names_the_governing_model(qtbot, delta_design):
     assert "Eq. 19 estimate (not used for the verdict)" in legend
 
 
+def test_delta_chart_draws_the_governing_model_and_sets_the_comparison_apart(qtbot, delta_design):
+    """Issue 27 item 7: bars are the verdict's f against f_max; the Eq. 19 estimate is markers."""
+    from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel
+    from robotol.core.delta import check_design
+
+    panel = DeltaResultsPanel()
+    qtbot.addWidget(panel)
+    panel.set_design(delta_design)
+    _settled(qtbot, panel.canvas)
+    f_ax = panel.canvas.figure.axes[2]
+    check = check_design(delta_design.robot)
+    (bars,) = f_ax.containers  # one series of bars: the governing model only
+    assert bars.get_label() == "closed loop (governs)"
+    heights = [p.get_height() for p in bars.patches]
+    np.testing.assert_allclose(heights, [p.f for p in check.poses], rtol=1e-12)
+    assert max(heights) <= check.f_max * (1 + 1e-9)  # the verdict's bars stay under f_max
+    (markers,) = [line for line in f_ax.lines if line.get_label().startswith("Eq. 19")]
+    assert markers.get_linestyle() == "None"  # set apart: markers, not bars
+    np.testing.assert_allclose(markers.get_ydata(), [p.f_eq19 for p in check.poses], rtol=1e-12)
+    assert f_ax.get_ylim()[1] >= max(p.f_eq19 for p in check.poses)  # seen whole
+    assert "closed loop governs" in f_ax.get_title()
+
+
 def test_combinations_are_numbered_from_1_as_the_workbook_row(results_panel, failing_check):
     """The worst combination's row header, the verdict and the workbook's "#" name the same number."""
     from robotol.core.io.excel.combinations import CombinationPlan, combination_rows

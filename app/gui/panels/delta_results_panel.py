@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
 
-from robotol.app.figures.draw import plot_grouped_bars
+from robotol.app.figures.draw import mark_comparison, plot_grouped_bars
 from robotol.app.gui.canvas import MplCanvas
 from robotol.app.gui.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
 from robotol.app.gui.panels.stale_banner import add_banner
@@ -210,12 +210,16 @@ def _draw_design(doc: dict[str, Any], items: list[str], share_pose: int | None, 
     loop_governs = doc["check"].get("governing_model", doc["check"].get("model")) != "centroid"
     eq19 = "Eq. 19 estimate (not used for the verdict)" if loop_governs else "Eq. 19 (governs)"
     loop = "closed loop (governs)" if loop_governs else "closed loop (not used for the verdict)"
-    plot_grouped_bars(
-        f_ax, [str(k + 1) for k in range(len(poses))],
-        {eq19: [p["f"]["centroid"] for p in poses],
-         loop: [p["f"]["closed_loop"] for p in poses]},
+    governing, governing_key = (loop, "closed_loop") if loop_governs else (eq19, "centroid")
+    other, other_key = (eq19, "centroid") if loop_governs else (loop, "closed_loop")
+    # The governing model's f as bars against f_max (the verdict); the other model set apart as
+    # hollow markers, a comparison and not a second answer (issue 27 item 7).
+    bars = plot_grouped_bars(
+        f_ax, [str(k + 1) for k in range(len(poses))], {governing: [p["f"][governing_key] for p in poses]},
         limits={f"f_max = {doc['check']['f_max']:g} mm": doc["check"]["f_max"]},
-        ylabel="f = |σ| [mm]", xlabel="survey pose", title="f per survey pose (Eq. 21)")
+        ylabel="f = |σ| [mm]", xlabel="survey pose",
+        title=f"f per survey pose (Eq. 21), {'closed loop' if loop_governs else 'Eq. 19'} governs")
+    mark_comparison(bars, [p["f"][other_key] for p in poses], other)
 
 
 # ---- Stand-alone demo
