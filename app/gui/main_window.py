@@ -54,6 +54,7 @@ from PySide6.QtWidgets import (
 from robotol.app.gui import about
 from robotol.app.gui.actions import build_actions, build_menus, build_toolbar
 from robotol.app.gui.autosave import Autosaver
+from robotol.app.gui.delta_live import DeltaLiveChecker
 from robotol.app.gui.exports import Exports, add_csv_export_action
 from robotol.app.gui.family_transfer import FamilyTransferMixin
 from robotol.app.gui.jobs import JobController
@@ -159,6 +160,8 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         initial, source, path = self._initial_project(project)
         self.document = ProjectDocument(initial, path, self, source=source)
         self.document.results_to_store = self.jobs.stored_results
+        #: The live verdict of a delta-only project (robotol.app.gui.delta_live).
+        self.delta_live = DeltaLiveChecker(self)
         self.document.invalid_to_store = lambda: [entry.to_dict() for entry in self._pending_entries()]
         #: The Monte Carlo estimate shown in its tab: its inputs, staleness, storing and restoring.
         self.monte_carlo = MonteCarloHolder(self)
@@ -184,6 +187,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
             self.show_welcome()
         self._update_title()
         self.live.schedule()  # the verdict of the project as opened
+        self.delta_live.schedule()
         if isinstance(project, str) and source != project:
             QTimer.singleShot(0, partial(self.show_error, "Cannot open project", self._open_error))
 
@@ -468,6 +472,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
             return
         self.runner.shutdown()
         self.live.shutdown()
+        self.delta_live.shutdown()
         if self.results_panel.panel is not None:
             self.results_panel.panel.shutdown()
         self.autosaver.stop()  # a normal end: no recovery copy is left behind
