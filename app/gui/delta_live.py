@@ -10,6 +10,7 @@ result is dropped); invalid cells block it, as they block every job.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import QObject, QThreadPool, QTimer
@@ -92,9 +93,13 @@ class DeltaLiveChecker(QObject):
         worker = create_worker(check_design, robot, _start_thread=False)
         worker.returned.connect(lambda check: self._done(generation, check))
         worker.errored.connect(lambda exc: self._failed(generation, exc))
-        worker.finished.connect(lambda: self._workers.remove(worker) if worker in self._workers else None)
+        worker.finished.connect(partial(self._forget, worker))
         self._workers.append(worker)
         worker.start()
+
+    def _forget(self, worker: Any, *args: Any) -> None:
+        if worker in self._workers:
+            self._workers.remove(worker)
 
     def _done(self, generation: int, check: Any) -> None:
         if generation == self._generation:

@@ -10,14 +10,14 @@ tolerances in one undo step; issue 27 item 6).
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from PySide6.QtWidgets import QMessageBox
 
 from robotol.core.io.project import load_sample
 
 if TYPE_CHECKING:
-    from PySide6.QtWidgets import QStatusBar
+    from PySide6.QtWidgets import QStatusBar, QWidget
 
     from robotol.app.gui.jobs import JobController
     from robotol.app.gui.project_document import ProjectDocument
@@ -64,7 +64,7 @@ class FamilyTransferMixin:
     def ask_transfer_sample(self, first: str, offered: str) -> bool:
         """Ask to put the solved sample robot ``offered`` first (a modal box; tests replace this)."""
         answer = QMessageBox.question(
-            self,  # type: ignore[arg-type] "Transfer needs a solved sample",
+            cast("QWidget", self), "Transfer needs a solved sample",
             f"The transfer copies the tolerances of the first robot, the sample, to the others; "
             f"{first} has none.\n\nAdd {offered} (sample:{TRANSFER_SAMPLE}, solved in the serial "
             "paper) as the sample robot and transfer? (One undo step.)",
