@@ -518,7 +518,7 @@ def test_delta_chart_draws_the_governing_model_and_sets_the_comparison_apart(qtb
     assert markers.get_linestyle() == "None"  # set apart: markers, not bars
     np.testing.assert_allclose(markers.get_ydata(), [p.f_eq19 for p in check.poses], rtol=1e-12)
     assert f_ax.get_ylim()[1] >= max(p.f_eq19 for p in check.poses)  # seen whole
-    assert "closed loop governs" in f_ax.get_title()
+    assert f_ax.get_title() == "f per pose (Eq. 21): closed loop governs"
 
 
 def test_combinations_are_numbered_from_1_as_the_workbook_row(results_panel, failing_check):

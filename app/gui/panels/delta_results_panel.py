@@ -218,7 +218,7 @@ def _draw_design(doc: dict[str, Any], items: list[str], share_pose: int | None, 
         f_ax, [str(k + 1) for k in range(len(poses))], {governing: [p["f"][governing_key] for p in poses]},
         limits={f"f_max = {doc['check']['f_max']:g} mm": doc["check"]["f_max"]},
         ylabel="f = |σ| [mm]", xlabel="survey pose",
-        title=f"f per survey pose (Eq. 21), {'closed loop' if loop_governs else 'Eq. 19'} governs")
+        title=f"f per pose (Eq. 21): {'closed loop' if loop_governs else 'Eq. 19'} governs")
     mark_comparison(bars, [p["f"][other_key] for p in poses], other)
 
 
