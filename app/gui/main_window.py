@@ -157,6 +157,10 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         #: False while the start page stands in for a project the user has not picked yet.
         self._has_project = True
         self._invalid_total = 0
+        self._grow_timer = QTimer(self)
+        self._grow_timer.setSingleShot(True)
+        self._grow_timer.setInterval(0)
+        self._grow_timer.timeout.connect(self._grow_sheet_columns)
         initial, source, path = self._initial_project(project)
         self.document = ProjectDocument(initial, path, self, source=source)
         self.document.results_to_store = self.jobs.stored_results
@@ -697,7 +701,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         self.update_conversion_actions()
 
     def _on_project_changed(self, project: Project) -> None:
-        QTimer.singleShot(0, self._grow_sheet_columns)  # once the sheets show the new values
+        self._grow_timer.start()  # once the sheets show the new values (the timer dies with the window)
         if project.display.angle_unit != self.settings.angle_unit:  # an undo, or another project
             self._show_angle_unit(project.display.angle_unit)
         names = [s.robot.name for s in project.studies]
