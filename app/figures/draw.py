@@ -328,6 +328,33 @@ def update_distance_histogram(artists: DistanceHistogram, distances: ArrayLike, 
         ax.set_title(title, fontsize="medium")
 
 
+def plot_binned_histogram(ax: Axes, edges: ArrayLike, counts: ArrayLike, radius: float, *,
+                          ylabel: str = "samples", title: str | None = None) -> BarContainer:
+    """Counts already binned (``len(edges) == len(counts) + 1``, mm), r marked, bars beyond r red.
+
+    For a histogram a job has binned (the Monte Carlo check's sampled distances): the
+    same look as :func:`plot_distance_histogram`, counts on a log axis.
+    """
+    edge_arr = np.asarray(edges, dtype=float).reshape(-1)
+    count_arr = np.asarray(counts, dtype=float).reshape(-1)
+    if edge_arr.size != count_arr.size + 1 or count_arr.size < 1:
+        raise ValueError(f"a binned histogram needs one more edge than counts, got {edge_arr.size} "
+                         f"edges and {count_arr.size} counts")
+    colours = [OUTSIDE_COLOUR if left >= radius else INSIDE_COLOUR for left in edge_arr[:-1]]
+    bars = ax.bar(edge_arr[:-1], count_arr, width=np.diff(edge_arr), align="edge", color=colours,
+                  edgecolor="white", linewidth=0.3)
+    ax.axvline(radius, color=OUTSIDE_COLOUR, linestyle="--", linewidth=1.2, label=f"r = {radius:g} mm")
+    ax.set_xlabel("distance from nominal point [mm]")
+    ax.set_ylabel(ylabel)
+    ax.set_yscale("log")
+    ax.set_xlim(0.0, float(edge_arr[-1]))
+    ax.set_ylim(0.8, max(float(count_arr.max(initial=1.0)), 1.0) * 30.0)  # headroom for the legend
+    ax.legend(loc="upper left", fontsize="small")
+    if title is not None:
+        ax.set_title(title, fontsize="medium")
+    return bars
+
+
 # ---- Contributions
 
 
@@ -594,6 +621,24 @@ def plot_grouped_bars(
     top = max([float(v.max(initial=0.0)) for v in arrays.values()] + list((limits or {}).values()) + [0.0])
     ax.set_ylim(0.0, top * 1.15 if top > 0 else 1.0)
     return GroupedBars(ax, tuple(labels), bars, lines)
+
+
+def mark_comparison(artists: GroupedBars, values: ArrayLike, label: str) -> Line2D:
+    """A comparison series set apart from the bars: hollow markers over each label, not a bar.
+
+    For a value that does not decide the verdict (the delta's Eq. 19 estimate beside the
+    governing model): it is seen, and read as a comparison, not as the answer.
+    """
+    ax = artists.ax
+    data = np.asarray(values, dtype=float).reshape(-1)
+    if data.size != len(artists.labels):
+        raise ValueError(f"{data.size} comparison values for {len(artists.labels)} labels")
+    (line,) = ax.plot(np.arange(data.size, dtype=float), data, linestyle="none", marker="D",
+                      markersize=5, markerfacecolor="none", markeredgecolor=ZERO_COLOUR, label=label)
+    low, high = ax.get_ylim()
+    ax.set_ylim(low, max(high, float(data.max(initial=0.0)) * 1.15))
+    legend_outside(ax)
+    return line
 
 
 # ---- Accuracy map (workspace heat map)

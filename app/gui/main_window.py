@@ -54,13 +54,14 @@ from PySide6.QtWidgets import (
 from robotol.app.gui import about
 from robotol.app.gui.actions import build_actions, build_menus, build_toolbar
 from robotol.app.gui.autosave import Autosaver
+from robotol.app.gui.delta_live import DeltaLiveChecker
 from robotol.app.gui.exports import Exports, add_csv_export_action
+from robotol.app.gui.family_transfer import FamilyTransferMixin
 from robotol.app.gui.jobs import JobController
 from robotol.app.gui.live_check import LiveChecker, LiveVerdictBanner
 from robotol.app.gui.live_workbench import LiveWorkbenchMixin
 from robotol.app.gui.models.base import CoreTableModel
-from robotol.app.gui.monte_carlo import MonteCarloDialog
-from robotol.app.gui.monte_carlo import show_result as show_monte_carlo
+from robotol.app.gui.monte_carlo import MonteCarloDialog, MonteCarloHolder
 from robotol.app.gui.palette import dark_palette
 from robotol.app.gui.project_document import ProjectDocument
 from robotol.app.gui.project_files import DEFAULT_PROJECT, ProjectFilesMixin
@@ -73,7 +74,7 @@ from robotol.app.gui.workbook import WorkbookTabs
 from robotol.app.gui.yield_allocation import ask_and_run
 from robotol.app.gui.yield_allocation import show_result as show_yield_result
 from robotol.core.io.project import sample_names
-from robotol.core.model import DisplaySettings, Project
+from robotol.core.model import DisplaySettings, Project, RobotStudy
 from robotol.core.serial.chain import ChainRobot
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 
@@ -82,7 +83,8 @@ from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
 
 
-class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QMainWindow):
+class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, FamilyTransferMixin,
+                 QMainWindow):
     """The workbench window (see the module docstring).
 
     Its actions are the attributes ``action_<name>`` of the names in
@@ -147,8 +149,6 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.jobs = JobController(self, self)
         self.jobs.sig_workbook_imported.connect(self.open_imported_workbook)
         self._monte_carlo_settings: MonteCarloSettings | None = None
-        self.jobs.sig_monte_carlo_ready.connect(
-            lambda result: show_monte_carlo(self, result, self.angle_unit))
         self.jobs.sig_yield_ready.connect(lambda result: show_yield_result(self, result))
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
@@ -160,10 +160,19 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         #: False while the start page stands in for a project the user has not picked yet.
         self._has_project = True
         self._invalid_total = 0
+        self._grow_timer = QTimer(self)
+        self._grow_timer.setSingleShot(True)
+        self._grow_timer.setInterval(0)
+        self._grow_timer.timeout.connect(self._grow_sheet_columns)
         initial, source, path = self._initial_project(project)
         self.document = ProjectDocument(initial, path, self, source=source)
         self.document.results_to_store = self.jobs.stored_results
+        #: The live verdict of a delta-only project (robotol.app.gui.delta_live).
+        self.delta_live = DeltaLiveChecker(self)
         self.document.invalid_to_store = lambda: [entry.to_dict() for entry in self._pending_entries()]
+        #: The Monte Carlo estimate shown in its tab: its inputs, staleness, storing and restoring.
+        self.monte_carlo = MonteCarloHolder(self)
+        self.document.results_to_store = lambda: [*self.jobs.stored_results(), *self.monte_carlo.stored()]
         if path:
             self.document.stored_results = _stored_results_of(path)
 
@@ -185,6 +194,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             self.show_welcome()
         self._update_title()
         self.live.schedule()  # the verdict of the project as opened
+        self.delta_live.schedule()
         if isinstance(project, str) and source != project:
             QTimer.singleShot(0, partial(self.show_error, "Cannot open project", self._open_error))
 
@@ -351,11 +361,17 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
                 return
             settings = dialog.settings()
         self._monte_carlo_settings = settings
+        self.monte_carlo.started(self.jobs_study())
         self.jobs.run_monte_carlo(settings)
 
     def run_yield_allocation(self) -> None:
         """Run → Allocate for a yield target… (:func:`robotol.app.gui.yield_allocation.ask_and_run`)."""
         ask_and_run(self)
+
+    def jobs_study(self) -> RobotStudy | None:
+        """The study a job of the selected robot runs on (None without a serial robot)."""
+        studies = self.document.project.studies
+        return studies[min(self.robot_index, len(studies) - 1)] if studies else None
 
     def run_allocate(self) -> None:
         """First allocation of the selected robot."""
@@ -384,7 +400,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         if chains:
             self.show_error("Cannot transfer", "The family transfer compares D-H link lengths (serial "
                             f"paper Eq. 8); {', '.join(chains)} in chain (URDF) form have none.")
-        elif not self.refuse_invalid("transfer"):
+        elif not self.refuse_invalid("transfer") and self._transfer_sample_ready():
             self.jobs.run_transfer()
 
     def run_delta_design(self) -> None:
@@ -467,6 +483,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             return
         self.runner.shutdown()
         self.live.shutdown()
+        self.delta_live.shutdown()
         if self.results_panel.panel is not None:
             self.results_panel.panel.shutdown()
         self.autosaver.stop()  # a normal end: no recovery copy is left behind
@@ -510,7 +527,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.family_view = tabs.family_view
         self.results_panel, self.allocation_panel = tabs.results_panel, tabs.allocation_panel
         self.transfer_panel, self.workspace_panel = tabs.transfer_panel, tabs.workspace_panel
-        self.delta_panel = tabs.delta_panel
+        self.delta_panel, self.monte_carlo_panel = tabs.delta_panel, tabs.monte_carlo_panel
         #: The tab name of each sheet model, by id (the tab text may carry an invalid count).
         self._sheet_names = {id(tabs.tab(name).model()): name for name in tabs.tab_names()
                              if isinstance(tabs.tab(name), QTableView)}
@@ -610,10 +627,13 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             (self.sig_workspace_samples_changed, "set_samples"),
             (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
+        self.transfer_panel.call_when_built(
+            lambda panel: panel.sig_apply_all_requested.connect(self.apply_transfer_to_all))
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.workspace_panel,
-                      self.delta_panel):
+                      self.delta_panel, self.monte_carlo_panel):
             panel.call_when_built(self._add_table_exports)
         self.tabs.sig_edit_rejected.connect(self._on_edit_rejected)
+        self.monte_carlo.connect()
         self._connect_workbench()
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel):
             panel.connect_when_built((self.sig_angle_unit_changed, "set_angle_unit"))
@@ -662,6 +682,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self._update_title()
         self.fit_columns()
         self.jobs.restore_results(self.document.stored_results)
+        self.monte_carlo.restore(self.document.stored_results)
 
     def _update_actions(self) -> None:
         """Enable what the open project supports; the start page leaves only files and help."""
@@ -687,6 +708,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.update_conversion_actions()
 
     def _on_project_changed(self, project: Project) -> None:
+        self._grow_timer.start()  # once the sheets show the new values (the timer dies with the window)
         if project.display.angle_unit != self.settings.angle_unit:  # an undo, or another project
             self._show_angle_unit(project.display.angle_unit)
         names = [s.robot.name for s in project.studies]
@@ -699,6 +721,13 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             warnings = project.studies[min(self.robot_index, len(names) - 1)].robot.parallel_axis_warnings()
             if warnings:
                 self.statusBar().showMessage("Warning: " + "; ".join(warnings), 15_000)
+
+    def _grow_sheet_columns(self) -> None:
+        """Widen the sheet columns whose new values do not fit (an edit, an Apply): never a cut value."""
+        for name in ("Robot", "Poses", "Family"):
+            view = self.tabs.tab(name)
+            if isinstance(view, SheetView):
+                view.grow_columns()
 
     def _fill_robot_combo(self, project: Project) -> None:
         self.robot_combo.blockSignals(True)
