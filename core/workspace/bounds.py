@@ -31,7 +31,10 @@ BoundKind = Literal["auto", "worst_case", "corner_max"]
 
 #: Elements (poses × corners × 3) per block when evaluating ``corner_max``.
 CORNER_BLOCK_ELEMENTS = 1 << 22
-#: Largest number of toleranced parameters for which corners are enumerated at all.
+#: The one limit of corner enumeration, used everywhere (search, grid gap, certificate): up to
+#: this many toleranced parameters (after merging equal columns in the certificate) the corners
+#: of the tolerance box are enumerated per pose or box; beyond it a single pose still gets the
+#: exact corner maximum by the meet-in-the-middle split of :func:`corner_max_bound`.
 MAX_CORNER_PARAMETERS = 16
 #: ``bound="auto"`` takes ``corner_max`` up to this many toleranced parameters.
 AUTO_CORNER_PARAMETERS = 14
@@ -94,12 +97,10 @@ def corner_max_bound(jac: Array, centre: Array, half: Array) -> Array:
     Returns
     -------
     ndarray, shape (...)
-        mm. Blocks bound the memory to :data:`CORNER_BLOCK_ELEMENTS` elements.
+        mm. Blocks bound the memory to about :data:`CORNER_BLOCK_ELEMENTS` elements, for any P
+        (the work is 2^P per pose: cheap up to ~26 parameters for one pose).
     """
     n_param = jac.shape[-1]
-    if n_param > MAX_CORNER_PARAMETERS:
-        raise ValueError(f"corner_max enumerates 2^P corners; P = {n_param} exceeds "
-                         f"{MAX_CORNER_PARAMETERS}, use the worst_case bound")
     batch = jac.shape[:-2]
     jac = jac.reshape(-1, 3, n_param)
     generators = jac * half  # (N, 3, P): column k is J_k h_k
@@ -108,16 +109,20 @@ def corner_max_bound(jac: Array, centre: Array, half: Array) -> Array:
     signs_a, signs_b = corner_signs(n_a), corner_signs(n_param - n_a)
     per_pose = len(signs_a) * len(signs_b)
     block = max(1, CORNER_BLOCK_ELEMENTS // per_pose)
-    out = np.empty(len(jac))
+    rows_a = max(1, CORNER_BLOCK_ELEMENTS // len(signs_b))  # above ~22 parameters: A in slices too
+    out = np.full(len(jac), -np.inf)
     for start in range(0, len(jac), block):
         part = slice(start, start + block)
-        a = generators[part, :, :n_a] @ signs_a.T  # (b, 3, CA)
-        a += shift[part, :, None]
         b = generators[part, :, n_a:] @ signs_b.T  # (b, 3, CB)
-        d2 = np.matmul(a.transpose(0, 2, 1), 2.0 * b)  # (b, CA, CB)
-        d2 += np.einsum("bxc,bxc->bc", a, a)[:, :, None]
-        d2 += np.einsum("bxc,bxc->bc", b, b)[:, None, :]
-        out[part] = np.sqrt(np.maximum(d2.reshape(len(d2), -1).max(axis=1), 0.0))
+        bb = np.einsum("bxc,bxc->bc", b, b)[:, None, :]
+        for first in range(0, len(signs_a), rows_a):
+            a = generators[part, :, :n_a] @ signs_a[first:first + rows_a].T  # (b, 3, ca)
+            a += shift[part, :, None]
+            d2 = np.matmul(a.transpose(0, 2, 1), 2.0 * b)  # (b, ca, CB)
+            d2 += np.einsum("bxc,bxc->bc", a, a)[:, :, None]
+            d2 += bb
+            out[part] = np.maximum(out[part], d2.reshape(len(d2), -1).max(axis=1))
+    out = np.sqrt(np.maximum(out, 0.0))
     return out.reshape(batch)
 
 

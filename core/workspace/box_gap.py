@@ -28,10 +28,11 @@ from robotol.core.model import SerialRobot
 from robotol.core.serial.check import scan_pose
 from robotol.core.serial.kinematics import parameter_jacobian
 from robotol.core.workspace.chain_bounds import chain_bounds
-from robotol.core.workspace.search import corner_max_bound
+from robotol.core.workspace.bounds import corner_max_bound
 
-#: Largest number of toleranced parameters for which the linear corner max is enumerated.
-MAX_CORNER_PARAMETERS = 16
+#: Above this many toleranced parameters the exact corner maximum of the linear model (meet in the
+#: middle, 2^P per pose) is skipped for the grid gap and only ``grid max + 2ρ₂`` is used.
+GAP_CORNER_PARAMETERS = 26
 
 
 @dataclass(frozen=True)
@@ -46,8 +47,9 @@ class GridGap:
     grid_max : float
         Largest exact distance over the grid (a real value).
     linear_max : float or None
-        Largest first-order distance ‖J δ‖ over the box (at a corner); None above
-        :data:`MAX_CORNER_PARAMETERS` parameters.
+        Largest first-order distance ‖J δ‖ over the box (at a corner, meet in the middle
+        beyond :data:`robotol.core.workspace.bounds.MAX_CORNER_PARAMETERS`); None above
+        :data:`GAP_CORNER_PARAMETERS` parameters.
     remainder : float
         ρ₂, the bound of the second-order remainder over the box.
     box_upper_bound : float
@@ -104,9 +106,10 @@ def grid_gap(robot: SerialRobot, q: Sequence[float], radius: float, levels: int 
     rho2 = bounds.rho2
     upper = check.max_distance + 2.0 * rho2
     linear = None
-    if len(bounds.parameters) <= MAX_CORNER_PARAMETERS:
+    if len(bounds.parameters) <= GAP_CORNER_PARAMETERS:
         jac = parameter_jacobian(robot, np.asarray(q, dtype=float)[None], list(bounds.parameters))
         linear = float(corner_max_bound(jac, bounds.centre, bounds.half)[0])
+        # the corner max is a max of correctly rounded sums of ≤ 3P + 3 terms: ×(1 + 1e-12) covers γ_n
         upper = min(upper, linear * (1.0 + 1e-12) + rho2)
     return GridGap(
         q=check.q, levels=int(levels), grid_max=check.max_distance, linear_max=linear,

@@ -85,6 +85,8 @@ EIGEN_RELATIVE_ERROR = 1e-10
 SUM_RELATIVE_ERROR = 1e-10
 #: (1 + 8u): the last correctly rounded operations of a bound.
 ROUND_UP = 1.0 + 8.0 * 2.0 ** -53
+#: Corners per box that get the Lagrangian bound (the others keep their cheaper, valid bounds).
+REFINED_CORNERS = 48
 #: Elements of the (box, corner, joint, joint) arrays per batch.
 BATCH_ELEMENTS = 1 << 21
 
@@ -391,6 +393,11 @@ class BoxBounder:
         u2 = _root(aa + crude + rest, magnitude) + rho3[:, None] + rho2
         upper = np.minimum(u1, u2)
         need = np.ones_like(upper, dtype=bool) if threshold is None else upper > threshold
+        if threshold is not None and upper.shape[1] > REFINED_CORNERS:
+            # only a box's REFINED_CORNERS highest corners get the Lagrangian bound: if more
+            # corners than that lie above the threshold the box will be split anyway
+            kth = np.partition(upper, upper.shape[1] - REFINED_CORNERS, axis=1)[:, -REFINED_CORNERS]
+            need &= upper >= kth[:, None]
         if np.any(need) and w.shape[1]:
             qp = _lagrangian(gt[need], mt[need])
             better = _root(aa[need] + qp + rest[need], magnitude[need] + np.abs(qp)) \

@@ -76,7 +76,7 @@ Array = NDArray[np.float64]
 DEFAULT_BUDGET = 200_000
 #: A box is settled when its bound is ≤ min(r, (1 + TIGHTNESS) × the worst pose found): the
 #: certified bound then lies within this fraction of the worst pose (or at most r).
-TIGHTNESS = 0.01
+TIGHTNESS = 0.02
 #: Exact corner checks of the polish of the worst pose (before and after the branch and bound).
 POLISH_EVALUATIONS = 150
 
@@ -102,6 +102,8 @@ class WorkspaceCertificate:
         the deviation combination.
     boxes_examined : int
         Boxes whose bound was computed.
+    boxes_to_decide : int
+        Boxes examined when the verdict was reached (the rest tightened the bound).
     boxes_left : int
         Boxes not yet decided when the run stopped (0 when certified).
     exceeding : int
@@ -152,6 +154,7 @@ class WorkspaceCertificate:
     worst_angle: PoseCheck | None = None
     position_verdict: str = ""
     angle_reason: str = ""
+    boxes_to_decide: int = 0
 
     @property
     def passed(self) -> bool:
@@ -181,6 +184,7 @@ class WorkspaceCertificate:
                 "combinations": self.worst.combinations,
             },
             "boxes": self.boxes_examined,
+            "boxes_to_decide": self.boxes_to_decide,
             "screened": self.boxes_examined,
             "exceeding": self.exceeding,
             "boxes_left": self.boxes_left,
@@ -237,6 +241,7 @@ def certify_workspace(
     seed: int | None = 0,
     progress: ProgressCallback | None = None,
     max_angle: float | None = None,
+    tightness: float | None = None,
 ) -> WorkspaceCertificate:
     """Certify, or refute, ``error ≤ radius`` over the whole joint-range box.
 
@@ -272,6 +277,11 @@ def certify_workspace(
         search's worst angle); None certifies the position only.
     progress : callable, optional
         ``progress(boxes examined, budget) -> bool``; False cancels (:class:`Cancelled`).
+    tightness : float, optional
+        After CERTIFIED, keep splitting (within ``budget``) the settled boxes whose bound lies
+        above (1 + tightness) × the worst pose found, so the stated bound comes within that
+        fraction of it; the verdict does not change. None (default): stop at the verdict
+        (the bound is then only known to be ≤ r).
 
     Returns
     -------
@@ -313,67 +323,88 @@ def certify_workspace(
     pending_w = half0[None].copy()
     pending_p = np.array([np.inf])
     pending_id = np.array([0], dtype=np.int64)
+    settled_c, settled_w = np.zeros((0, robot.dof)), np.zeros((0, robot.dof))
+    settled_p, settled_id = np.zeros(0), np.zeros(0, dtype=np.int64)
     next_id = 1
     examined = exceeding = 0
-    proven = 0.0  # largest bound of a settled box
     best_linear = -np.inf
     reason = "every box is settled"
+    decided_after = 0
+    decided = stopped = False
     report(progress, 0, budget)
-    while len(pending_p) and failing is None:
-        if examined >= budget:
-            reason = f"budget of {budget:,} boxes spent"
-            break
-        if time_limit is not None and time.monotonic() - started > time_limit:
-            reason = f"stopped after {time_limit:g} s (the time limit asked for)"
-            break
-        take = min(len(pending_p), bounder.batch_size, budget - examined)
-        order = np.lexsort((pending_id, -pending_p))
-        idx, rest = order[:take], order[take:]
-        c, w = pending_c[idx], pending_w[idx]
-        pending_c, pending_w, pending_p, pending_id = (
-            pending_c[rest], pending_w[rest], pending_p[rest], pending_id[rest])
-        settle = min(radius, (1.0 + TIGHTNESS) * best.max_distance)
-        result = bounder.evaluate(c, w, threshold=settle)
-        examined += len(c)
-        exceeding += int(np.count_nonzero(result.linear > radius))
-        top = int(np.argmax(result.linear))
-        if result.linear[top] > best_linear and result.linear[top] > best.max_distance:
-            best_linear = float(result.linear[top])
-            check = _exact(robot, c[top], radius)
-            if check.max_distance > best.max_distance:
-                best = _polish(robot, check, radius, free, lo_free, hi_free, refine)
-            if best.max_distance > radius:
-                failing = best
-        done = result.upper <= settle
-        if np.any(done):
-            proven = max(proven, float(result.upper[done].max()))
-        open_ = ~done
-        if np.any(open_):
-            oc, ow, op, os_ = c[open_], w[open_].copy(), result.upper[open_], result.split[open_]
-            rows = np.arange(len(oc))
-            ow[rows, os_] *= 0.5
-            left, right = oc.copy(), oc.copy()
-            left[rows, os_] -= ow[rows, os_]
-            right[rows, os_] += ow[rows, os_]
-            ids = next_id + np.arange(2 * len(oc), dtype=np.int64)
-            next_id += 2 * len(oc)
-            pending_c = np.concatenate([pending_c, left, right])
-            pending_w = np.concatenate([pending_w, ow, ow])
-            pending_p = np.concatenate([pending_p, op, op])
-            pending_id = np.concatenate([pending_id, ids])
-        report(progress, examined, budget)
+    for phase in ("decide", "tighten"):
+        if phase == "tighten":
+            decided_after = examined
+            decided = not stopped and failing is None and not len(pending_p)
+            if stopped or failing is not None or len(pending_p) or tightness is None:
+                break
+            loose = settled_p > (1.0 + tightness) * best.max_distance
+            pending_c, pending_w, pending_p, pending_id = (
+                settled_c[loose], settled_w[loose], settled_p[loose], settled_id[loose])
+            settled_c, settled_w, settled_p, settled_id = (
+                settled_c[~loose], settled_w[~loose], settled_p[~loose], settled_id[~loose])
+        while len(pending_p) and failing is None:
+            if examined >= budget:
+                if phase == "decide":
+                    reason = f"budget of {budget:,} boxes spent"
+                stopped = True
+                break
+            if time_limit is not None and examined and time.monotonic() - started > time_limit:
+                if phase == "decide":
+                    reason = f"stopped after {time_limit:g} s (the time limit asked for)"
+                stopped = True
+                break
+            take = min(len(pending_p), bounder.batch_size, budget - examined)
+            order = np.lexsort((pending_id, -pending_p))
+            idx, rest = order[:take], order[take:]
+            c, w, parent, cid = pending_c[idx], pending_w[idx], pending_p[idx], pending_id[idx]
+            pending_c, pending_w, pending_p, pending_id = (
+                pending_c[rest], pending_w[rest], pending_p[rest], pending_id[rest])
+            settle = radius if phase == "decide" else min(radius, (1.0 + (tightness or 0.0)) * best.max_distance)
+            result = bounder.evaluate(c, w, threshold=settle)
+            upper_c = np.minimum(result.upper, parent)  # the parent's bound covers its halves too
+            examined += len(c)
+            exceeding += int(np.count_nonzero(result.linear > radius))
+            top = int(np.argmax(result.linear))
+            if result.linear[top] > best_linear and result.linear[top] > best.max_distance:
+                best_linear = float(result.linear[top])
+                check = _exact(robot, c[top], radius)
+                if check.max_distance > best.max_distance:
+                    best = _polish(robot, check, radius, free, lo_free, hi_free, refine)
+                if best.max_distance > radius:
+                    failing = best
+            done = upper_c <= settle
+            settled_c = np.concatenate([settled_c, c[done]])
+            settled_w = np.concatenate([settled_w, w[done]])
+            settled_p = np.concatenate([settled_p, upper_c[done]])
+            settled_id = np.concatenate([settled_id, cid[done]])
+            open_ = ~done
+            if np.any(open_):
+                oc, ow, op, os_ = c[open_], w[open_].copy(), upper_c[open_], result.split[open_]
+                rows = np.arange(len(oc))
+                ow[rows, os_] *= 0.5
+                left, right = oc.copy(), oc.copy()
+                left[rows, os_] -= ow[rows, os_]
+                right[rows, os_] += ow[rows, os_]
+                ids = next_id + np.arange(2 * len(oc), dtype=np.int64)
+                next_id += 2 * len(oc)
+                pending_c = np.concatenate([pending_c, left, right])
+                pending_w = np.concatenate([pending_w, ow, ow])
+                pending_p = np.concatenate([pending_p, op, op])
+                pending_id = np.concatenate([pending_id, ids])
+            report(progress, examined, budget)
 
     best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
     worst = scan_pose(robot, best.q, radius, levels=levels)
+    bound = max(float(settled_p.max(initial=0.0)), float(pending_p.max(initial=0.0)))
     if failing is not None or worst.max_distance > radius:
         verdict, bound, gap = "fails", None, None
         reason = "a pose exceeds r"
-    elif len(pending_p) == 0:
-        verdict, bound = "certified", proven
+    elif decided:
+        verdict = "certified"
         gap = bound - worst.max_distance
     else:
         verdict = "undecided"
-        bound = max(proven, float(pending_p.max()))
         gap = bound - worst.max_distance
     orientation = _Orientation.of(robot, max_angle, angle_found, centre0, radius, levels)
     position_verdict = verdict
@@ -382,7 +413,7 @@ def certify_workspace(
         verdict=verdict, radius=float(radius), upper_bound=bound, worst=worst,
         angle_limit=max_angle, angle_bound=orientation.bound, angle_verdict=orientation.verdict,
         worst_angle=orientation.worst, position_verdict=position_verdict, angle_reason=orientation.reason,
-        boxes_examined=examined, boxes_left=int(len(pending_p)), exceeding=exceeding, gap=gap,
+        boxes_examined=examined, boxes_to_decide=decided_after, boxes_left=int(len(pending_p)), exceeding=exceeding, gap=gap,
         fixed_joints=tuple(sorted(i + 1 for i in fixed)), levels=int(levels),
         bound="corner_max" if bounder.corners else "worst_case", rho2=bounder.bounds.rho2,
         seconds=time.monotonic() - started, reason=reason, robot=robot.name,

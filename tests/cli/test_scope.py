@@ -69,11 +69,18 @@ def test_check_workspace_scope_fails_table_11_at_the_known_pose(tmp_path, capsys
 
 def test_check_undecided_states_the_bound_and_its_gap(capsys):
     code, doc = _json(capsys, ["check", "sample:robot-a", "--json", "--budget", "200"])
-    assert code == 1
+    assert code == 4                       # not proven: never the failure's exit code 1
     assert doc["workspace"]["verdict"] == "undecided"
+    assert doc["combined_verdict"] == "not_proven"
+    assert doc["workspace"]["boxes"] == 200
+    assert doc["workspace"]["worst"]["max_distance"] < 1.0
     assert doc["workspace"]["upper_bound"] > 1.0
+    assert doc["headline"].startswith("NOT PROVEN over the workspace (joint ranges): bound ")
+    assert "% above r" in doc["headline"] and "FAIL" not in doc["headline"]
     main(["check", "sample:robot-a", "--budget", "200"])
-    assert "UNDECIDED over the workspace (joint ranges): bound" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "NOT PROVEN over the workspace (joint ranges): bound" in out
+    assert "no pose above r found" in out and "FAIL" not in out
 
 
 def test_the_project_setting_chooses_the_scope(tmp_path, capsys):

@@ -221,8 +221,9 @@ def test_robot_a_with_half_its_tolerances_is_certified():
     assert 0.45 < cert.worst.max_distance <= cert.upper_bound <= 1.0
     doc = json.loads(json.dumps(cert.to_dict()))
     assert {"verdict", "upper_bound", "worst", "screened", "exceeding"} <= set(doc)
-    assert set(doc["worst"]) >= {"q", "distance"}
-    assert doc["screened"] == cert.boxes_examined > 0
+    assert set(doc["worst"]) >= {"q", "distance", "max_distance"}
+    assert doc["worst"]["max_distance"] == cert.worst.max_distance
+    assert doc["screened"] == doc["boxes"] == cert.boxes_examined > 0
 
 
 def test_a_small_budget_leaves_the_verdict_undecided_with_a_proven_bound():
@@ -232,6 +233,23 @@ def test_a_small_budget_leaves_the_verdict_undecided_with_a_proven_bound():
     assert cert.gap == pytest.approx(cert.upper_bound - cert.worst.max_distance)
     assert cert.boxes_examined == 200
     assert cert.boxes_left > 0
+
+
+def test_the_verdict_does_not_depend_on_the_clock(monkeypatch):
+    import robotol.core.workspace.certificate as certificate
+
+    robot = _small_robot(np.random.default_rng(7), 3)
+    radius = 1.02 * _brute_max(robot, 9)
+    first = certify_workspace(robot, radius, budget=400, search_samples=300)
+    clock = iter(np.arange(0.0, 1e9, 1e4))   # a machine so loaded that every call is hours later
+    monkeypatch.setattr(certificate.time, "monotonic", lambda: float(next(clock)))
+    second = certify_workspace(robot, radius, budget=400, search_samples=300)
+    assert (first.verdict, first.upper_bound, first.boxes_examined, first.worst.q) == \
+        (second.verdict, second.upper_bound, second.boxes_examined, second.worst.q)
+    stopped = certify_workspace(robot, radius, budget=400, search_samples=300, time_limit=5.0)
+    if stopped.verdict != "certified" or stopped.boxes_examined > 1:
+        assert stopped.verdict == "undecided"
+        assert stopped.reason.startswith("stopped after 5 s")
 
 
 def test_nothing_to_verify_and_cancel():

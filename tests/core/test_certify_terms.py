@@ -240,3 +240,18 @@ def test_chain_joint_one_behind_zero_rotation_steps_is_invariant_and_really_is()
         a = scan_pose(robot, q, 1.0, levels=2, keep_distances=True).distances
         b = scan_pose(robot, moved, 1.0, levels=2, keep_distances=True).distances
         assert np.allclose(a, b, atol=1e-9)
+
+
+def test_meet_in_the_middle_corner_max_beyond_the_corner_limit_matches_brute_force(monkeypatch):
+    import robotol.core.workspace.bounds as bounds_module
+    from robotol.core.workspace.bounds import MAX_CORNER_PARAMETERS, corner_signs
+
+    rng = np.random.default_rng(17)
+    n_param = MAX_CORNER_PARAMETERS + 2
+    jac = rng.normal(size=(2, 3, n_param))
+    centre = rng.normal(size=n_param) * 0.01
+    half = rng.uniform(0.01, 0.1, n_param)
+    points = (centre + corner_signs(n_param) * half) @ np.transpose(jac, (0, 2, 1))  # (2, 2^P, 3)
+    brute = np.linalg.norm(points, axis=2).max(axis=1)
+    monkeypatch.setattr(bounds_module, "CORNER_BLOCK_ELEMENTS", 1 << 12)   # slices of both halves
+    assert np.allclose(corner_max_bound(jac, centre, half), brute, rtol=1e-12)
