@@ -114,8 +114,8 @@ def _solve(job: Any, study: RobotStudy, project: Project, levels: int, scope: st
 
 
 def workspace_blocks(certificate: WorkspaceCertificate, angle_unit: str = "deg") -> list[Block]:
-    """The workspace certificate's verdict: CERTIFIED, FAILS at a pose, or UNDECIDED with its gap
-    (and the orientation's, angles in ``angle_unit``)."""
+    """The workspace certificate's verdict: CERTIFIED, FAILS at a pose, or NOT PROVEN with its gap
+    (a note, never styled as a failure), and the orientation's (angles in ``angle_unit``)."""
     c = certificate
     text = (workspace_verdict_line(c, angle_unit) + ". "
             + ("The bound holds for every pose in the joint ranges and every deviation in the "
@@ -125,7 +125,7 @@ def workspace_blocks(certificate: WorkspaceCertificate, angle_unit: str = "deg")
                "Neither proven nor refuted within the budget; the bound and the worst pose found "
                "bracket the true worst case."))
     return [Heading("Verification over the workspace (joint ranges)", 2),
-            Paragraph(text, "pass" if c.passed else "fail")]
+            Paragraph(text, "pass" if c.passed else "fail" if c.verdict == "fails" else "note")]
 
 
 def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind: str, *,

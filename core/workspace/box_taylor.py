@@ -366,7 +366,7 @@ class BoxBounder:
         jac, djac, d2jac = jacobian_second_derivatives(self.robot, b, centre, free, mc.column)
         rho2 = b.rho2
         first = 0.5 * np.einsum("bi,ij,bj->b", w, self.curvature, w)
-        rho3 = np.einsum("bi,bj,bl,ijl->b", w, w, w, self.third) / 6.0
+        rho3 = taylor_remainder(self.third, w)
         if self.corners:
             signs = self.signs
             a = (jac @ mc.centre)[:, :, None] + (jac * mc.half) @ signs  # (B, 3, K)
@@ -375,21 +375,9 @@ class BoxBounder:
         else:
             # the triangle bound as one "corner": norms of |J c| + Σ h_k |J_k| (coordinate-free)
             return self._triangle(jac, djac, d2jac, w, first, rho3)
-        aa = np.einsum("bxk,bxk->bk", a, a)
-        g = np.einsum("bxk,bfxk->bkf", a, bb)  # (B, K, f)
-        bn = np.sqrt(np.einsum("bfxk,bfxk->bkf", bb, bb))  # (B, K, f)
-        hn = np.sqrt(np.einsum("bijxk,bijxk->bkij", hh, hh))  # (B, K, f, f)
+        aa, g, bn, hn, gt, mt, crude, rest, magnitude = corner_terms(a, bb, hh, w)
         beta = np.einsum("bf,bkf->bk", w, bn)
-        eta = np.einsum("bi,bj,bkij->bk", w, w, hn)
         u1 = np.sqrt(aa + 2.0 * np.einsum("bf,bkf->bk", w, np.abs(g)) + beta ** 2) + first[:, None] + rho2
-        mm = np.einsum("bixk,bjxk->bkij", bb, bb) + np.einsum("bxk,bijxk->bkij", a, hh)
-        gt = g * w[:, None, :]
-        mt = mm * w[:, None, :, None] * w[:, None, None, :]
-        diag = np.einsum("bkii->bki", mt)
-        crude = 2.0 * np.abs(gt).sum(axis=2) + np.maximum(diag, 0.0).sum(axis=2) \
-            + np.abs(mt).sum(axis=(2, 3)) - np.abs(diag).sum(axis=2)
-        rest = beta * eta + 0.25 * eta ** 2
-        magnitude = aa + 2.0 * np.abs(gt).sum(axis=2) + np.abs(mt).sum(axis=(2, 3)) + rest
         u2 = _root(aa + crude + rest, magnitude) + rho3[:, None] + rho2
         upper = np.minimum(u1, u2)
         need = np.ones_like(upper, dtype=bool) if threshold is None else upper > threshold
@@ -425,6 +413,37 @@ class BoxBounder:
         split = np.asarray(self.free)[np.argmax(score, axis=1)] if self.free \
             else np.zeros(len(jac), dtype=int)
         return upper * ROUND_UP * (1.0 + SUM_RELATIVE_ERROR), centre_value, split
+
+
+def taylor_remainder(third: Array, w: Array) -> Array:
+    """ρ₃ = ⅙ Σ_ijl T_ijl w_i w_j w_l (module docstring, 3) for half-widths ``w`` (B, f), mm."""
+    return np.einsum("bi,bj,bl,ijl->b", w, w, w, third) / 6.0
+
+
+def corner_terms(a: Array, bb: Array, hh: Array, w: Array) -> tuple[Array, ...]:
+    """The terms of ‖P(t)‖² (module docstring, 4–5) for every box b and corner k.
+
+    ``a`` (B, 3, K), ``bb`` (B, f, 3, K), ``hh`` (B, f, f, 3, K): the corner's value, gradient and
+    Hessian in t at the box centre; ``w`` (B, f). Returns ``aa`` = ‖a‖², ``g`` = Bᵀa (B, K, f),
+    ``bn`` = ‖b_j‖, ``hn`` = ‖h_ij‖, ``gt`` = w∘g, ``mt`` = W M W (B, K, f, f), ``crude`` (the
+    crude bound of 2gᵀt + tᵀMt), ``rest`` = βη + ¼η² and ``magnitude`` (the terms' magnitudes,
+    for the rounding bound). So max_t ‖P(t)‖² ≤ aa + crude + rest.
+    """
+    aa = np.einsum("bxk,bxk->bk", a, a)
+    g = np.einsum("bxk,bfxk->bkf", a, bb)  # (B, K, f)
+    bn = np.sqrt(np.einsum("bfxk,bfxk->bkf", bb, bb))  # (B, K, f)
+    hn = np.sqrt(np.einsum("bijxk,bijxk->bkij", hh, hh))  # (B, K, f, f)
+    beta = np.einsum("bf,bkf->bk", w, bn)
+    eta = np.einsum("bi,bj,bkij->bk", w, w, hn)
+    mm = np.einsum("bixk,bjxk->bkij", bb, bb) + np.einsum("bxk,bijxk->bkij", a, hh)
+    gt = g * w[:, None, :]
+    mt = mm * w[:, None, :, None] * w[:, None, None, :]
+    diag = np.einsum("bkii->bki", mt)
+    crude = 2.0 * np.abs(gt).sum(axis=2) + np.maximum(diag, 0.0).sum(axis=2) \
+        + np.abs(mt).sum(axis=(2, 3)) - np.abs(diag).sum(axis=2)
+    rest = beta * eta + 0.25 * eta ** 2
+    magnitude = aa + 2.0 * np.abs(gt).sum(axis=2) + np.abs(mt).sum(axis=(2, 3)) + rest
+    return aa, g, bn, hn, gt, mt, crude, rest, magnitude
 
 
 def _cross(x: Array, y: Array) -> Array:
@@ -477,5 +496,5 @@ def _lagrangian(gt: Array, mt: Array) -> Array:
     return best
 
 
-__all__ = ["BoxBounder", "BoxBounds", "MergedColumns", "EIGEN_RELATIVE_ERROR", "SUM_RELATIVE_ERROR",
+__all__ = ["BoxBounder", "BoxBounds", "MergedColumns", "corner_terms", "taylor_remainder", "EIGEN_RELATIVE_ERROR", "SUM_RELATIVE_ERROR",
            "jacobian_second_derivatives", "merged_columns", "third_order_constants"]

@@ -12,6 +12,7 @@ import itertools
 import math
 
 import numpy as np
+import pytest
 
 from robotol.core.io.project import load_project
 from robotol.core.model import DHJoint, SerialRobot, Tolerance
@@ -103,14 +104,22 @@ def test_third_order_constant_is_attained_on_a_planar_arm():
     for i, j, l_ in itertools.product((0, 1), repeat=3):
         # joint 2 alone sees only link 2 (150 mm); any joint-1 derivative the whole 350 mm
         measured = np.linalg.norm(_third_derivative(robot, bounds, q, dev, i, j, l_))
-        assert measured > 0.98 * t[i, j, l_]
+        assert 0.98 * t[i, j, l_] < measured <= t[i, j, l_] * (1 + 1e-6)
     # a translation column (a2) turned by both joints: 1 mm/rad³ per mm
     robot = SerialRobot("a2", (DHJoint(a=200.0), DHJoint(a=150.0, tolerances={"a": Tolerance(-0.1, 0.1)})))
     bounds = chain_bounds(robot)
     t = third_order_constants(bounds, [0, 1])
     for i, j, l_ in itertools.product((0, 1), repeat=3):
         measured = np.linalg.norm(_third_derivative(robot, bounds, q, np.array([0.1]), i, j, l_))
-        assert measured > 0.98 * t[i, j, l_]
+        assert 0.98 * t[i, j, l_] < measured <= t[i, j, l_] * (1 + 1e-6)
+    # a prismatic joint after a rotation column: 1 mm/rad²·mm⁻¹ per rad of the rotation's tolerance
+    slider = SerialRobot("p", (DHJoint(alpha=math.pi / 2, tolerances={"theta": Tolerance(-1e-3, 1e-3)}),
+                               DHJoint(joint_type="prismatic", qlim=(100.0, 300.0))))
+    bounds = chain_bounds(slider)
+    t = third_order_constants(bounds, [0, 1])
+    measured = np.linalg.norm(_third_derivative(slider, bounds, np.array([[0.2, 150.0]]),
+                                                np.array([1e-3]), 1, 0, 0))
+    assert 0.98 * t[1, 0, 0] < measured <= t[1, 0, 0] * (1 + 1e-6)
 
 
 def test_curvature_constant_is_attained_on_a_planar_arm():
@@ -122,7 +131,16 @@ def test_curvature_constant_is_attained_on_a_planar_arm():
     joints = [0, 1]
     d2 = jacobian_second_derivatives(robot, bounds, np.zeros((1, 2)), joints)[2]
     for i, j in itertools.product((0, 1), repeat=2):
-        assert np.linalg.norm(d2[0, i, j] @ np.array([1e-3])) > 0.98 * n[i, j]
+        measured = np.linalg.norm(d2[0, i, j] @ np.array([1e-3]))
+        assert 0.98 * n[i, j] < measured <= n[i, j] * (1 + 1e-6)
+    # a prismatic joint after a rotation column (the Ñ entry "1 if the prismatic acts after it")
+    slider = SerialRobot("p", (DHJoint(alpha=math.pi / 2, tolerances={"theta": Tolerance(-1e-3, 1e-3)}),
+                               DHJoint(joint_type="prismatic", qlim=(100.0, 300.0))))
+    bounds = chain_bounds(slider)
+    n = jacobian_curvature(bounds, [0, 1])
+    d2 = jacobian_second_derivatives(slider, bounds, np.array([[0.2, 150.0]]), [0, 1])[2]
+    measured = np.linalg.norm(d2[0, 0, 1] @ np.array([1e-3]))
+    assert 0.98 * n[0, 1] < measured <= n[0, 1] * (1 + 1e-6)
 
 
 def _prismatic_robot():
@@ -255,3 +273,61 @@ def test_meet_in_the_middle_corner_max_beyond_the_corner_limit_matches_brute_for
     brute = np.linalg.norm(points, axis=2).max(axis=1)
     monkeypatch.setattr(bounds_module, "CORNER_BLOCK_ELEMENTS", 1 << 12)   # slices of both halves
     assert np.allclose(corner_max_bound(jac, centre, half), brute, rtol=1e-12)
+
+
+def test_taylor_remainder_is_the_measured_third_order_rest_on_a_circle():
+    # One joint turning a 350 mm lever: v(t) = J(t) δ is a circle; v − (its second-order Taylor
+    # polynomial) has norm m Λ w³ / 6 to leading order, which is ρ₃ (a halved ρ₃ fails here).
+    from robotol.core.workspace.box_taylor import taylor_remainder
+
+    robot = _lever_robot(a2_tolerance=False)
+    bounds = chain_bounds(robot)
+    t3 = third_order_constants(bounds, [0])
+    w = 0.1
+    jac, djac, d2jac = jacobian_second_derivatives(robot, bounds, np.zeros((1, 2)), [0])
+    dev = np.array([1e-3])
+    ts = np.linspace(-w, w, 201)
+    moved = np.column_stack([ts, np.zeros_like(ts)])
+    exact = parameter_jacobian(robot, moved, list(bounds.parameters)) @ dev
+    taylor = (jac[0] @ dev)[None] + ts[:, None] * (djac[0, 0] @ dev)[None] \
+        + 0.5 * ts[:, None] ** 2 * (d2jac[0, 0, 0] @ dev)[None]
+    measured = np.linalg.norm(exact - taylor, axis=1).max()
+    rho3 = taylor_remainder(t3, np.array([[w]]))[0]
+    assert 0.95 * rho3 < measured <= rho3
+
+
+def test_corner_terms_bound_the_square_of_the_quadratic_and_are_attained():
+    # ‖a + Bt + ½H[t,t]‖² ≤ ‖a‖² + crude + βη + ¼η²; with one joint, a, b and h parallel and
+    # t = w all inequalities are equalities (a dropped cubic or quartic term, or a halved
+    # gradient term, fails here).
+    from robotol.core.workspace.box_taylor import corner_terms
+
+    rng = np.random.default_rng(18)
+    e = rng.normal(size=3)
+    e /= np.linalg.norm(e)
+    a, b, h, w = 0.7 * e, 0.3 * e, 0.2 * e, 0.5
+    aa, _g, _bn, _hn, _gt, _mt, crude, rest, _mag = corner_terms(
+        a[None, :, None], b[None, None, :, None], h[None, None, None, :, None], np.array([[w]]))
+    exact = np.linalg.norm(a + b * w + 0.5 * h * w * w) ** 2
+    assert aa[0, 0] + crude[0, 0] + rest[0, 0] == pytest.approx(exact, rel=1e-12)
+    for _ in range(30):   # random corners, two joints: the bound holds on a dense grid
+        a, bb, hh = rng.normal(size=3), rng.normal(size=(2, 3)), rng.normal(size=(2, 2, 3))
+        hh = 0.5 * (hh + hh.transpose(1, 0, 2))
+        w = rng.uniform(0.1, 1.0, 2)
+        aa, _g, _bn, _hn, _gt, _mt, crude, rest, _mag = corner_terms(
+            a[None, :, None], bb[None, :, :, None], hh[None, :, :, :, None], w[None])
+        grid = np.array(list(itertools.product(np.linspace(-1, 1, 15), repeat=2))) * w
+        p = a + grid @ bb + 0.5 * np.einsum("ni,nj,ijx->nx", grid, grid, hh)
+        assert (p ** 2).sum(axis=1).max() <= aa[0, 0] + crude[0, 0] + rest[0, 0] + 1e-12
+
+
+def test_a_box_of_zero_width_is_bounded_by_its_linear_worst_case_plus_rho2():
+    robot = load_project("sample:robot-a").main.robot
+    bounder = BoxBounder(robot, [1, 2, 3, 4])
+    q = np.array([[0.0, -0.3, 0.4, 1.0, -0.8, 0.0]])
+    res = bounder.evaluate(q, np.zeros((1, 6)))
+    b = bounder.bounds
+    linear = corner_max_bound(parameter_jacobian(robot, q, list(b.parameters)), b.centre, b.half)[0]
+    assert res.linear[0] == pytest.approx(linear, rel=1e-12)
+    assert res.upper[0] == pytest.approx(linear + b.rho2, rel=1e-12)
+    assert res.upper[0] >= linear + b.rho2
