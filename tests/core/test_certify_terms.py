@@ -331,3 +331,25 @@ def test_a_box_of_zero_width_is_bounded_by_its_linear_worst_case_plus_rho2():
     assert res.linear[0] == pytest.approx(linear, rel=1e-12)
     assert res.upper[0] == pytest.approx(linear + b.rho2, rel=1e-12)
     assert res.upper[0] >= linear + b.rho2
+
+
+def test_rho2_counts_the_deviation_of_a_translation_in_the_lever():
+    # α1 turns a point that only a deviation of d2 puts off the axis (nominal d2 = 0): the α1-α1
+    # curvature term's lever is that deviation alone, ρ₂ = m_α m_d + ½ m_α² Λ with Λ = m_d. The
+    # exact remainder |δd|·2 sin(|α|/2) reaches 0.149 here; without the deviation in the lever
+    # (or with it subtracted) ρ₂ would fall below it.
+    from robotol.core.serial.kinematics import tool_position
+
+    joints = (DHJoint(tolerances={"alpha": Tolerance(-0.3, 0.3)}),
+              DHJoint(tolerances={"d": Tolerance(-0.5, 0.5)}))
+    robot = SerialRobot("lever-of-a-deviation", joints)
+    rho2 = chain_bounds(robot).rho2
+    ids = list(robot.tolerances())
+    q = np.zeros((1, 2))
+    worst = 0.0
+    for alpha, d in itertools.product(np.linspace(-0.3, 0.3, 13), (-0.5, 0.5)):
+        dev = np.array([alpha, d])
+        exact = tool_position(robot, q, dict(zip(ids, dev[:, None], strict=True)))[0] - tool_position(robot, q)[0]
+        linear = parameter_jacobian(robot, q, ids)[0] @ dev
+        worst = max(worst, float(np.linalg.norm(exact - linear)))
+    assert 0.14 < worst <= rho2 < 0.18
