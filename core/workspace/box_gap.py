@@ -27,8 +27,8 @@ from robotol.core.errors import RoboTolError
 from robotol.core.model import SerialRobot
 from robotol.core.serial.check import scan_pose
 from robotol.core.serial.kinematics import parameter_jacobian
-from robotol.core.workspace.chain_bounds import chain_bounds
 from robotol.core.workspace.bounds import corner_max_bound
+from robotol.core.workspace.chain_bounds import chain_bounds
 
 #: Above this many toleranced parameters the exact corner maximum of the linear model (meet in the
 #: middle, 2^P per pose) is skipped for the grid gap and only ``grid max + 2ρ₂`` is used.

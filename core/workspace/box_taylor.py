@@ -447,7 +447,7 @@ def corner_terms(a: Array, bb: Array, hh: Array, w: Array) -> tuple[Array, ...]:
 
 
 def _cross(x: Array, y: Array) -> Array:
-    """x × y over the last axis (3), batched: np.cross without its axis bookkeeping."""
+    """X × y over the last axis (3), batched: np.cross without its axis bookkeeping."""
     out = np.empty(np.broadcast_shapes(x.shape, y.shape))
     out[..., 0] = x[..., 1] * y[..., 2] - x[..., 2] * y[..., 1]
     out[..., 1] = x[..., 2] * y[..., 0] - x[..., 0] * y[..., 2]
@@ -456,7 +456,7 @@ def _cross(x: Array, y: Array) -> Array:
 
 
 def _root(value: Array, magnitude: Array) -> Array:
-    """sqrt of a computed sum raised by its rounding bound (module docstring), ≥ 0."""
+    """Sqrt of a computed sum raised by its rounding bound (module docstring), ≥ 0."""
     return np.sqrt(np.maximum(value + SUM_RELATIVE_ERROR * magnitude, 0.0))
 
 
@@ -496,5 +496,6 @@ def _lagrangian(gt: Array, mt: Array) -> Array:
     return best
 
 
-__all__ = ["BoxBounder", "BoxBounds", "MergedColumns", "corner_terms", "taylor_remainder", "EIGEN_RELATIVE_ERROR", "SUM_RELATIVE_ERROR",
+__all__ = ["BoxBounder", "BoxBounds", "MergedColumns", "corner_terms", "taylor_remainder",
+           "EIGEN_RELATIVE_ERROR", "SUM_RELATIVE_ERROR",
            "jacobian_second_derivatives", "merged_columns", "third_order_constants"]

@@ -62,10 +62,10 @@ from numpy.typing import NDArray
 
 from robotol.core.errors import RoboTolError
 from robotol.core.model import RobotStudy, SerialRobot
+from robotol.core.optimize.polish import polish_maximum
 from robotol.core.progress import ProgressCallback, report
 from robotol.core.serial.check import PoseCheck, scan_pose
 from robotol.core.serial.kinematics import chain_motions
-from robotol.core.optimize.polish import polish_maximum
 from robotol.core.workspace.bounds import MAX_CORNER_PARAMETERS
 from robotol.core.workspace.box_taylor import BoxBounder, BoxBounds
 from robotol.core.workspace.chain_bounds import invariant_joints, joint_box
@@ -360,7 +360,8 @@ def certify_workspace(
             c, w, parent, cid = pending_c[idx], pending_w[idx], pending_p[idx], pending_id[idx]
             pending_c, pending_w, pending_p, pending_id = (
                 pending_c[rest], pending_w[rest], pending_p[rest], pending_id[rest])
-            settle = radius if phase == "decide" else min(radius, (1.0 + (tightness or 0.0)) * best.max_distance)
+            settle = radius if phase == "decide" else \
+                min(radius, (1.0 + (tightness or 0.0)) * best.max_distance)
             result = bounder.evaluate(c, w, threshold=settle)
             upper_c = np.minimum(result.upper, parent)  # the parent's bound covers its halves too
             examined += len(c)
@@ -396,15 +397,14 @@ def certify_workspace(
 
     best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
     worst = scan_pose(robot, best.q, radius, levels=levels)
-    bound = max(float(settled_p.max(initial=0.0)), float(pending_p.max(initial=0.0)))
+    bound: float | None = max(float(settled_p.max(initial=0.0)), float(pending_p.max(initial=0.0)))
+    gap: float | None
     if failing is not None or worst.max_distance > radius:
         verdict, bound, gap = "fails", None, None
         reason = "a pose exceeds r"
-    elif decided:
-        verdict = "certified"
-        gap = bound - worst.max_distance
     else:
-        verdict = "undecided"
+        verdict = "certified" if decided else "undecided"
+        assert bound is not None
         gap = bound - worst.max_distance
     orientation = _Orientation.of(robot, max_angle, angle_found, centre0, radius, levels)
     position_verdict = verdict
@@ -413,7 +413,8 @@ def certify_workspace(
         verdict=verdict, radius=float(radius), upper_bound=bound, worst=worst,
         angle_limit=max_angle, angle_bound=orientation.bound, angle_verdict=orientation.verdict,
         worst_angle=orientation.worst, position_verdict=position_verdict, angle_reason=orientation.reason,
-        boxes_examined=examined, boxes_to_decide=decided_after, boxes_left=int(len(pending_p)), exceeding=exceeding, gap=gap,
+        boxes_examined=examined, boxes_to_decide=decided_after, boxes_left=int(len(pending_p)),
+        exceeding=exceeding, gap=gap,
         fixed_joints=tuple(sorted(i + 1 for i in fixed)), levels=int(levels),
         bound="corner_max" if bounder.corners else "worst_case", rho2=bounder.bounds.rho2,
         seconds=time.monotonic() - started, reason=reason, robot=robot.name,

@@ -33,7 +33,8 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_BUDGET", "DEFAULT_TIME_LIMIT", "SCOPES", "certify_study", "has_joint_ranges",
-    "not_proven_text", "resolve_scope", "survey_phrase", "workspace_document", "workspace_phrase", "workspace_verdict_line",
+    "not_proven_text", "resolve_scope", "survey_phrase", "workspace_document", "workspace_phrase",
+    "workspace_verdict_line",
     "ORIENTATION_SEARCHED", "orientation_clause",
 ]
 
@@ -134,7 +135,8 @@ def workspace_verdict_line(certificate: WorkspaceCertificate, angle_unit: str = 
     """The workspace verdict in one line.
 
     ``CERTIFIED over the workspace (joint ranges) …``, ``FAILS … at q = …`` or
-    ``NOT PROVEN …: bound … mm, … % above r`` (:func:`not_proven_text`); with an orientation limit the position's
+    ``NOT PROVEN …: bound … mm, … % above r`` (:func:`not_proven_text`); with an orientation
+    limit the position's
     verdict, then :func:`orientation_clause` (angles in ``angle_unit``).
     """
     line = _position_line(certificate)

@@ -76,11 +76,13 @@ def test_check_undecided_states_the_bound_and_its_gap(capsys):
     assert doc["workspace"]["worst"]["max_distance"] < 1.0
     assert doc["workspace"]["upper_bound"] > 1.0
     assert doc["headline"].startswith("NOT PROVEN over the workspace (joint ranges): bound ")
-    assert "% above r" in doc["headline"] and "FAIL" not in doc["headline"]
+    assert "% above r" in doc["headline"]
+    assert "FAIL" not in doc["headline"]
     main(["check", "sample:robot-a", "--budget", "200"])
     out = capsys.readouterr().out
     assert "NOT PROVEN over the workspace (joint ranges): bound" in out
-    assert "no pose above r found" in out and "FAIL" not in out
+    assert "no pose above r found" in out
+    assert "FAIL" not in out
 
 
 def test_the_project_setting_chooses_the_scope(tmp_path, capsys):

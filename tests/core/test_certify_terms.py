@@ -220,8 +220,8 @@ def _chain_robot():
     def joint(xyz, rpy, axis, tol):
         return ChainJoint(tx=xyz[0], ty=xyz[1], tz=xyz[2], roll=rpy[0], pitch=rpy[1], yaw=rpy[2],
                           axis=axis, joint_type="revolute", qlim=(-3.0, 3.0), tolerances=tol)
-    j1 = joint((0.0, 0.0, 89.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), {"tz": Tolerance(-0.05, 0.05), "yaw": Tolerance(-1e-4, 2e-4),
-                                                                   "q": Tolerance(-1e-4, 1e-4)})
+    j1 = joint((0.0, 0.0, 89.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0),
+               {"tz": Tolerance(-0.05, 0.05), "yaw": Tolerance(-1e-4, 2e-4), "q": Tolerance(-1e-4, 1e-4)})
     j2 = joint((0.0, 135.0, 0.0), (0.0, math.pi / 2, 0.0), (0.0, 1.0, 0.0), {"ty": Tolerance(-0.05, 0.05),
                                                                            "q": Tolerance(-1e-4, 1e-4)})
     j3 = joint((0.0, -120.0, 425.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), {"tz": Tolerance(-0.05, 0.05)})
@@ -349,7 +349,8 @@ def test_rho2_counts_the_deviation_of_a_translation_in_the_lever():
     worst = 0.0
     for alpha, d in itertools.product(np.linspace(-0.3, 0.3, 13), (-0.5, 0.5)):
         dev = np.array([alpha, d])
-        exact = tool_position(robot, q, dict(zip(ids, dev[:, None], strict=True)))[0] - tool_position(robot, q)[0]
+        deviated = tool_position(robot, q, dict(zip(ids, dev[:, None], strict=True)))[0]
+        exact = deviated - tool_position(robot, q)[0]
         linear = parameter_jacobian(robot, q, ids)[0] @ dev
         worst = max(worst, float(np.linalg.norm(exact - linear)))
     assert 0.14 < worst <= rho2 < 0.18
