@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -184,7 +185,7 @@ def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, 
     doc: dict[str, Any] = {"workspace_search": loop.workspace.to_dict(),
                            "rounds": [r.to_dict() for r in loop.rounds], "added_poses": added}
     if loop.certificate is not None:
-        doc["workspace"] = loop.certificate.to_dict()
+        doc["workspace"] = _finite(loop.certificate.to_dict())
     else:  # the search still found a failing pose after the last round
         worst = loop.workspace.worst
         doc["workspace"] = {
@@ -197,6 +198,17 @@ def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, 
             "reason": f"the workspace search still finds a failing pose after {len(loop.rounds)} rounds",
         }
     return doc
+
+
+def _finite(value: Any) -> Any:
+    """The document with every non-finite number (a bound that never closed) as null: JSON has no ∞."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
 
 
 def format_workspace_rounds(loop: WorkspaceAllocationResult, given: int, angle_unit: str = "rad") -> str:
