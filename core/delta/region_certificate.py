@@ -171,7 +171,9 @@ def _f2_interval(robot: DeltaRobot, tables: _Tables, sig2: Array, lower: Array, 
     """
     g = robot.geometry
     n = lower.shape[0]
-    h = 0.5 * (upper - lower)
+    centre = 0.5 * (lower + upper)            # the centres IntervalDual.variable takes
+    # half-widths rounded up so that |x − centre| <= h for every x of the cell
+    h = np.maximum(np.nextafter(upper - centre, np.inf), np.nextafter(centre - lower, np.inf))
     r = IntervalDual.variable(lower[:, 0], upper[:, 0], 0).with_half_widths(h)
     phi = IntervalDual.variable(lower[:, 1], upper[:, 1], 1).with_half_widths(h)
     z = IntervalDual.variable(lower[:, 2], upper[:, 2], 2).with_half_widths(h)
