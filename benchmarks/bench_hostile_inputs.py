@@ -217,7 +217,8 @@ def main() -> None:
             ("at the limit: recovery copy", ("recovery", str(near_recovery))),
             (f"at the limit: URDF of {MAX_URDF_ELEMENTS // 4 * 3:,} elements",
              _cli("import", str(near_urdf), "-o", out_json)),
-            ("at the limit: shared strings 16 MiB", ("workbook", str(near_strings))),
+            (f"at the limit: shared strings {importer.MAX_SHARED_STRINGS_BYTES // 2**20} MiB",
+             ("workbook", str(near_strings))),
         ]
         cases += [
             (f"shared strings 250 MB ({strings.stat().st_size / 1e6:.1f} MB)", ("workbook", str(strings))),

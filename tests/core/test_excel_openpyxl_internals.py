@@ -148,3 +148,35 @@ def test_write_only_sheet_buffers_go_beside_the_atomic_temporary(tmp_path):
     assert made == {str(tmp_path / (tmp.name + ".sheet-1"))}  # none in the system's temp folder
     assert sorted(p.name for p in tmp_path.iterdir()) == ["book.xlsx"]  # openpyxl removed it
     assert _writer.create_temporary_file.__module__ == "openpyxl.worksheet._writer"  # restored
+
+
+def test_the_values_twin_shares_the_shared_strings_and_reads_cached_values(tmp_path):
+    """ExcelReader.read_strings and ReadOnlyWorksheet._shared_strings, as load_values_twin uses them."""
+    import zipfile
+
+    from openpyxl import Workbook, load_workbook
+
+    from robotol.core.io.excel.openpyxl_internals import load_values_twin
+
+    path = tmp_path / "book.xlsx"
+    wb = Workbook()
+    wb.active.title = "S"
+    wb.active["A1"] = "text"
+    wb.active["B1"] = "=1+1"
+    wb.save(path)
+    with zipfile.ZipFile(path) as package:  # give the formula a cached value, as Excel would
+        parts = {name: package.read(name) for name in package.namelist()}
+    sheet = next(name for name in parts if name.startswith("xl/worksheets/"))
+    parts[sheet] = parts[sheet].replace(b"<f>1+1</f><v></v>", b"<f>1+1</f><v>2</v>").replace(
+        b"<f>1+1</f><v />", b"<f>1+1</f><v>2</v>")
+    with zipfile.ZipFile(path, "w") as package:
+        for name, data in parts.items():
+            package.writestr(name, data)
+    with open(path, "rb") as first, open(path, "rb") as second:
+        formulas = load_workbook(first, read_only=True, data_only=False)
+        twin = load_values_twin(second, formulas)
+        assert twin["S"]._shared_strings is formulas["S"]._shared_strings  # parsed once
+        assert [c.value for c in next(formulas["S"].iter_rows())] == ["text", "=1+1"]
+        assert [c.value for c in next(twin["S"].iter_rows())] == ["text", 2]
+        formulas.close()
+        twin.close()

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words
+from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words, load_values_twin
 from robotol.core.io.excel.read_chain import read_chain_robot_sheet
 from robotol.core.io.excel.read_robots import (
     read_frames_sheet,
@@ -75,9 +75,10 @@ MAX_PACKING_RATIO = 200
 RATIO_EXEMPT_BYTES = 2**20
 #: Parts of one workbook (RoboTol's own have about 40; Excel's rarely 200).
 MAX_PARTS = 500
-#: Unpacked bytes of the shared strings, which openpyxl holds in memory whole (about four
-#: times their size): Excel keeps each distinct text once, so real tables are far smaller.
-MAX_SHARED_STRINGS_BYTES = 16 * 2**20
+#: Unpacked bytes of the shared strings, which openpyxl parses whole when the workbook opens
+#: (4 MiB, about 80,000 texts, take a few seconds and 40 MB): Excel keeps each distinct text
+#: once, so real tables are far smaller.
+MAX_SHARED_STRINGS_BYTES = 4 * 2**20
 #: Unpacked bytes of every part but the worksheets (styles, themes, the workbook, pictures…):
 #: these are read whole when the workbook opens; worksheets are streamed, and only the few
 #: sheets RoboTol imports are read at all.
@@ -262,8 +263,7 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
         try:
             wb = load_workbook(handle, read_only=True, data_only=False, keep_vba=False, keep_links=False)
             # The values a spreadsheet program saved for formula cells (a second, lazy reader).
-            cached = load_workbook(cached_handle, read_only=True, data_only=True, keep_vba=False,
-                                   keep_links=False)
+            cached = load_values_twin(cached_handle, wb)  # the shared strings parsed once
         except Exception as exc:  # noqa: BLE001 - openpyxl raises many kinds on a damaged file
             raise WorkbookError(_damaged(file, "cannot open the workbook", exc)) from None
         reader = WorkbookReader(wb, str(file), time_limit=time_limit, progress=progress, cached=cached)

@@ -293,3 +293,22 @@ def failure_words(exc: BaseException) -> str:
     if isinstance(exc, (EOFError, zipfile.BadZipFile)) or type(exc).__name__ == "error":
         return f"the part cannot be unpacked ({message[:120]})"
     return f"it is damaged ({type(exc).__name__}: {message[:120]})"
+
+
+def load_values_twin(handle: Any, formulas: Any) -> Any:
+    """The ``data_only`` twin of the read-only workbook ``formulas``, sharing its shared strings.
+
+    The importer reads a workbook twice (formulas, and the values a spreadsheet program saved
+    for them); openpyxl would parse the shared-strings table twice. Here the twin's reader takes
+    the table the first reader parsed (``ReadOnlyWorksheet._shared_strings``), so it is parsed
+    once; a workbook without sheets falls back to openpyxl's own reading.
+    """
+    from openpyxl.reader.excel import ExcelReader
+
+    reader = ExcelReader(handle, read_only=True, keep_vba=False, data_only=True, keep_links=False)
+    sheets = getattr(formulas, "worksheets", [])
+    strings = getattr(sheets[0], "_shared_strings", None) if sheets else None
+    if strings is not None:
+        reader.read_strings = lambda: setattr(reader, "shared_strings", strings)  # type: ignore[method-assign]
+    reader.read()
+    return reader.wb
