@@ -24,6 +24,7 @@ import datetime as _dt
 import json
 import os
 import stat
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,6 +47,8 @@ DEFAULT_INTERVAL = 60.0
 MAX_SCANNED_FILES = 200
 #: A QLockFile holds ``pid\napp\nhost\n``; a larger "lock" is not one.
 MAX_LOCK_BYTES = 4096
+#: An empty lock this young (seconds) may be a window's being written: left to QLockFile.
+FRESH_LOCK_SECONDS = 10.0
 #: At most this many refused entries are kept in a recovery file, each text at most this long.
 MAX_PENDING_ENTRIES = 10_000
 MAX_PENDING_TEXT = 10_000
@@ -322,11 +325,12 @@ def _resolved(path: Path) -> Path:
 
 
 def _garbage_lock(lock: Path) -> bool:
-    """True for a lock no window can hold: not a regular file, or not ``pid\napp\nhost``.
+    """True for a lock no window can hold: not a regular file, or without a pid on its first line.
 
-    QLockFile writes the owner's pid on its first line; a lock that is a folder, a link, a
-    FIFO, or whose first line is not a pid was made by no RoboTol window and never goes
-    stale by itself. Only the first :data:`MAX_LOCK_BYTES` bytes are read.
+    QLockFile writes the owner's pid, application and host on three lines; a lock that is a
+    folder, a link, a FIFO, or whose first line is not a pid was made by no RoboTol window and
+    never goes stale by itself. Only the first :data:`MAX_LOCK_BYTES` bytes are read. An empty
+    lock younger than :data:`FRESH_LOCK_SECONDS` may be one QLockFile is still writing.
     """
     try:
         info = lock.lstat()
@@ -336,6 +340,8 @@ def _garbage_lock(lock: Path) -> bool:
         return True
     if not stat.S_ISREG(info.st_mode):
         return True
+    if info.st_size == 0 and time.time() - info.st_mtime < FRESH_LOCK_SECONDS:
+        return False
     try:
         with open(lock, "rb") as handle:
             head = handle.read(MAX_LOCK_BYTES)

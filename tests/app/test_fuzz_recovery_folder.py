@@ -72,6 +72,7 @@ def test_7_a_copy_whose_lock_no_window_can_hold_is_offered_and_the_lock_set_asid
         lock_path.write_bytes(b"\x00\xffnot a pid\n")
     elif lock == "empty":
         lock_path.write_bytes(b"")
+        os.utime(lock_path, (1e9, 1e9))  # an old empty lock (a fresh one may be being written)
     elif lock == "folder":
         lock_path.mkdir()
     elif lock == "fifo":
@@ -86,6 +87,17 @@ def test_7_a_copy_whose_lock_no_window_can_hold_is_offered_and_the_lock_set_asid
     assert not lock_path.is_symlink()
     aside = folder / UNREADABLE / lock_path.name
     assert aside.is_symlink() or aside.exists()
+
+
+def test_a_fresh_empty_lock_is_left_to_qlockfile(tmp_path):
+    """QLockFile creates the lock, then writes it: an empty lock of a moment ago is not garbage."""
+    folder = tmp_path / "recovery"
+    folder.mkdir()
+    good = _copy(folder, "g")
+    lock_path = Path(str(good) + LOCK_SUFFIX)
+    lock_path.write_bytes(b"")
+    scan_recovery_folder(folder)
+    assert lock_path.exists()
 
 
 def test_a_recovery_copy_that_is_a_fifo_is_set_aside_without_blocking(tmp_path):
@@ -147,6 +159,7 @@ def test_fuzzed_recovery_folders_never_stop_the_scan(tmp_path_factory, states):
             lock_path.write_text(f"999999999\nrobotol\n{socket.gethostname()}\n")
         elif lock == "empty":
             lock_path.write_bytes(b"")
+            os.utime(lock_path, (1e9, 1e9))
     scan = scan_recovery_folder(folder)
     assert {f.path for f in scan.files} == good
     assert len(scan.set_aside) == len(states) - len(good)
