@@ -355,3 +355,20 @@ def test_a_missing_relationship_is_said_in_words(book, tmp_path):
     message = str(refused.value)
     assert "(part xl/workbook.xml)" in message
     assert "relationship 'rId99'" in message
+
+
+@pytest.mark.parametrize(("exc", "words"), [
+    (IndexError("list index out of range"), "does not exist"),
+    (ValueError("invalid literal for int() with base 10: 'x'"), "not a whole number"),
+    (TypeError("expected <class 'int'>"), "must be a whole number"),
+    (KeyError("rId99"), "relationship 'rId99'"),
+    (TypeError("Override.__init__() got an unexpected keyword argument 'Foo'"), "does not define ('Foo')"),
+    (TypeError("Override.__init__() missing 1 required positional argument: 'PartName'"), "requires"),
+    (ValueError("Value must be one of {'a', 'b'}"), "does not allow"),
+])
+def test_openpyxl_failures_are_said_in_user_words(exc, words):
+    from robotol.core.io.excel.openpyxl_internals import failure_words
+
+    said = failure_words(exc)
+    assert words in said
+    assert not any(raw in said for raw in (*RAW_WORDS, "__init__"))

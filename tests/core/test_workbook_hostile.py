@@ -180,6 +180,11 @@ def _parts(book: Path) -> dict[str, bytes]:
         return {item.filename: package.read(item.filename) for item in package.infolist()}
 
 
+#: Exception texts of openpyxl that used to reach the user as "damaged workbook: ...".
+RAW_OPENPYXL_WORDS = ("IndexError", "list index out of range", "invalid literal for int()",
+                      "expected <class", "KeyError")
+
+
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_mutated_workbook_xml_loads_or_raises_the_domain_error(book, tmp_path, data):
@@ -213,3 +218,7 @@ def test_mutated_workbook_xml_loads_or_raises_the_domain_error(book, tmp_path, d
     else:
         refusal = str(path)
     assert refusal.startswith(str(path))
+    # openpyxl's own words never reach the user (issue 25): the part or sheet, in plain words
+    assert not any(raw in refusal for raw in RAW_OPENPYXL_WORDS), refusal
+    if "damaged workbook" in refusal or "cannot open the workbook" in refusal:
+        assert name in refusal or "(part " in refusal, refusal

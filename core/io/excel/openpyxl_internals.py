@@ -292,6 +292,15 @@ def failure_words(exc: BaseException) -> str:
         return f"an attribute that must be {noun.get(kind, kind)} holds something else"
     if isinstance(exc, (EOFError, zipfile.BadZipFile)) or type(exc).__name__ == "error":
         return f"the part cannot be unpacked ({message[:120]})"
+    if isinstance(exc, TypeError):
+        unexpected = re.search(r"unexpected keyword argument '([^']*)'", message)
+        if unexpected:
+            return f"an element has an attribute the file format does not define ({unexpected[1]!r})"
+        missing = re.search(r"missing \d+ required positional arguments?: (.*)", message)
+        if missing:
+            return f"an element lacks an attribute the file format requires ({missing[1][:60]})"
+    if isinstance(exc, ValueError):
+        return f"an attribute holds a value the file format does not allow ({message[:120]})"
     return f"it is damaged ({type(exc).__name__}: {message[:120]})"
 
 
