@@ -5,6 +5,8 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 # LibreOffice is the second spreadsheet reader the Excel tests open workbooks with.
 bash scripts/install_libreoffice.sh >/dev/null
+# Headless Chromium opens the HTML report as a reader's browser would.
+bash scripts/install_chromium.sh >/dev/null
 export QT_QPA_PLATFORM=offscreen
 echo "== lint and docstrings (ruff) and layering contracts (import-linter)"
 .venv/bin/ruff check .

@@ -21,7 +21,22 @@ from robotol.app.report.options import ReportOptions
 from robotol.app.report.scope import scope_phrase
 from robotol.core.model import Project
 
-__all__ = ["assumptions_blocks", "title_block"]
+__all__ = ["approval_block", "assumptions_blocks", "title_block"]
+
+#: A blank to sign or date on.
+BLANK = "_" * 22
+
+
+def _gap_sentence(serial: Sequence[dict[str, Any]]) -> str:
+    """What the report computed of the grid-to-box gap (the records' ``grid_gap``), in words."""
+    bounded = [r for r in serial if r.get("grid_gap")]
+    if not bounded:
+        return "It is not bounded in this report."
+    parts = [f"{r['name']}: the distance over the continuous box is at most "
+             f"{r['grid_gap']['box_upper_bound']:.6f} mm at the survey poses (grid maximum "
+             f"{r['grid_gap']['grid_max']:.6f} mm, gap ≤ {r['grid_gap']['gap']:.6f} mm)" for r in bounded]
+    return "This report bounds it (first-order corner bound plus the second-order remainder): " \
+        + "; ".join(parts) + "."
 
 
 def title_block(project: Project, options: ReportOptions, created: _dt.datetime,
@@ -35,6 +50,17 @@ def title_block(project: Project, options: ReportOptions, created: _dt.datetime,
     return Table(("field", "entry"), tuple(rows), caption="Title block.", align="ll")
 
 
+def approval_block(options: ReportOptions) -> Table:
+    """The approval block a reviewer signs: prepared, checked and approved, each with name,
+    signature and date (the author's name filled in as preparer when given)."""
+    rows = (("prepared", options.author or BLANK, BLANK, BLANK),
+            ("checked", BLANK, BLANK, BLANK),
+            ("approved", BLANK, BLANK, BLANK))
+    return Table(("role", "name", "signature", "date"), rows,
+                 caption="Approval: the report is released when checked and approved are signed and dated.",
+                 align="llll")
+
+
 def assumptions_blocks(records: Sequence[dict[str, Any]], levels: int) -> list[Block]:
     """The "Assumptions and limits" section for the robots of a report (their summary records)."""
     serial = [r for r in records if r["kind"] != "delta"]
@@ -46,7 +72,8 @@ def assumptions_blocks(records: Sequence[dict[str, Any]], levels: int) -> list[B
     if serial:
         survey = [r for r in serial if r.get("scope", "survey") != "workspace"]
         workspace = [r for r in serial if r.get("scope") == "workspace"]
-        scopes = "; ".join(f"{r['name']} {scope_phrase(len(r['check']['poses']))}" for r in survey)
+        scopes = "; ".join(f"the verdict of {r['name']} holds {scope_phrase(len(r['check']['poses']))}"
+                           for r in survey)
         items += [
             f"Exact check: each toleranced parameter takes {levels} levels spread evenly over its "
             f"interval, and every combination of them is evaluated without linearisation "
@@ -54,12 +81,12 @@ def assumptions_blocks(records: Sequence[dict[str, Any]], levels: int) -> list[B
             "Between them, inside the continuous tolerance box, the distance can be larger: to "
             "first order the distance is convex in the deviations, so its maximum over the box "
             "lies at a corner, and every corner is a grid point; the gap between the grid's "
-            "maximum and the box's maximum is therefore of second order in the tolerances. It is "
-            "not bounded in this report.",
+            "maximum and the box's maximum is therefore of second order in the tolerances. "
+            + _gap_sentence(serial),
         ]
         if survey:
             items.append(
-                f"Scope: the serial verdicts hold {scopes} only. Poses between them and the rest of "
+                f"Scope: {scopes} only. Poses between them and the rest of "
                 "the joint ranges are neither searched nor certified here; a search over the "
                 "workspace would give real worst poses (a lower bound of the worst case), not a proof "
                 "that none is worse.")

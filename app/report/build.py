@@ -12,11 +12,12 @@ import datetime as _dt
 from collections.abc import Sequence
 from typing import Any
 
-from robotol.app.report.assumptions import assumptions_blocks, title_block
+from robotol.app.report.assumptions import approval_block, assumptions_blocks, title_block
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Report, ReportError, Table
 from robotol.app.report.cells import fmt_cost
 from robotol.app.report.delta_section import delta_section
 from robotol.app.report.options import ReportOptions
+from robotol.app.report.scope import report_scope_phrase
 from robotol.app.report.serial_sections import serial_section
 from robotol.app.report.transfer_section import transfer_section
 from robotol.core import __version__
@@ -98,6 +99,7 @@ def build_report(project: Project, options: ReportOptions | None = None, *,
         "robots": robots,
         "passed": all(r["passed"] for r in robots) if robots else None,
     }
+    blocks[1] = _contents(blocks[1], robots)
     blocks[2:2] = _summary_blocks(robots)  # after the title block and the contents note
     first_break = next((n for n, b in enumerate(blocks) if isinstance(b, PageBreak)), None)
     if first_break is not None:  # the first section follows the summary on page 1
@@ -151,10 +153,29 @@ def _front_matter(project: Project, options: ReportOptions, levels: int,
                  + (f"; asked for: {', '.join(asked)}" if asked else "")
                  + "; the assumptions and limits of every verdict are listed at the end")
     blocks: list[Block] = [title_block(project, options, created, __version__),
-                           Paragraph(". ".join(lines) + ".", "note")]
+                           Paragraph(". ".join(lines) + ".", "note"), approval_block(options)]
     if project.notes:
         blocks.append(Paragraph(project.notes))
     return blocks
+
+
+def _contents(contents: Block, robots: list[dict[str, Any]]) -> Block:
+    """The Contents note with each workspace certificate's verdict, once the sections have run."""
+    verdicts = [f"{r['name']} {str(r['workspace'].get('verdict', '')).upper()}" for r in robots
+                if isinstance(r.get("workspace"), dict)]
+    if not verdicts or not isinstance(contents, Paragraph):
+        return contents
+    return Paragraph(contents.text.rstrip(".") + "; workspace certificate over the joint ranges: "
+                     + ", ".join(verdicts) + ".", contents.kind)
+
+
+def _scope_words(record: dict[str, Any]) -> str:
+    """``robot-a at the 10 survey poses`` (and ``over the workspace …``): what a row's verdict covers."""
+    scope = record.get("scope", "survey")
+    if record.get("kind") == "delta":
+        return f"{record['name']} {scope}"
+    poses = len(record.get("check", {}).get("poses", ()))
+    return f"{record['name']} {report_scope_phrase(scope, poses)}"
 
 
 def _summary_blocks(robots: list[dict[str, Any]]) -> list[Block]:
@@ -169,14 +190,15 @@ def _summary_blocks(robots: list[dict[str, Any]]) -> list[Block]:
     nothing = [r["name"] for r in robots if r.get("verdict") == "nothing to verify"]
     unproven = [r["name"] for r in robots if r.get("verdict") == "not proven"]
     failing = [r["name"] for r in robots if not r["passed"] and r["name"] not in unproven + nothing]
-    verdict = ("Verdict: every robot in this report meets its requirement with the tolerances listed."
-               if passed else
+    covered = "; ".join(_scope_words(r) for r in robots)
+    verdict = ("Verdict: every robot in this report meets its requirement with the tolerances listed "
+               f"({covered})." if passed else
                f"Verdict: nothing to verify for {', '.join(nothing)} — no parameter carries a tolerance."
                if nothing and len(nothing) == len(robots) else
                f"Verdict: NOT PROVEN over the workspace for {', '.join(unproven)} — no pose above r was "
                "found, but the certificate's bound stayed above r (see its section)."
                if unproven and not failing else
-               "Verdict: NOT every robot meets its requirement — see the failing rows below.")
+               f"Verdict: NOT every robot meets its requirement ({covered}) — see the failing rows below.")
     style = "pass" if passed else "note" if unproven and not failing else "fail"
     return [
         Heading("Summary"),

@@ -49,6 +49,8 @@ def render_html(report: Report) -> str:
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f'<meta name="author" content="{html.escape(str(report.summary.get("author") or "RoboTol"))}">',
+        '<meta name="generator" content="RoboTol">',
         f"<title>{html.escape(report.title)} — RoboTol design report</title>",
         f"<style>{_CSS}</style></head><body><main>",
         f"<header><h1>{html.escape(report.title)}</h1>"

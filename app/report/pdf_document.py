@@ -30,8 +30,9 @@ def render_pdf(report: Report, path: str | os.PathLike[str]) -> int:
     pages = _paginate(report)
     target = Path(path)
 
-    metadata = {"Title": f"{report.title} — RoboTol design report",
-                "Subject": report.subtitle, "Creator": "RoboTol"}
+    author = str(report.summary.get("author") or "") or "RoboTol"
+    metadata = {"Title": f"{report.title} — RoboTol design report", "Author": author,
+                "Subject": report.subtitle, "Creator": "RoboTol", "Keywords": "RoboTol design report"}
     with atomic_file.replacing(target) as tmp, PdfPages(tmp, metadata=metadata) as pdf:
         for number, page in enumerate(pages, start=1):
             pdf.savefig(_draw_page(report, page, number, len(pages)))

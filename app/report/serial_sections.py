@@ -74,7 +74,7 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     verification = verify_study(final_study, scope=scope, levels=levels,
                                 max_combinations=project.check.max_combinations,
                                 budget=options.budget or DEFAULT_BUDGET, time_limit=options.time_limit,
-                                gaps=False, progress=wrap_progress(progress, span, 0.95))
+                                gaps=True, progress=wrap_progress(progress, span, 0.95))
     check, certificate = verification.check, verification.certificate
     prior = before if final is not robot else None
     blocks += tolerance_blocks(final, project, prior)
@@ -90,6 +90,10 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     report(progress, 1, 1)
     record = serial_record(final, project, check, "serial", scope=scope, certificate=certificate,
                            orientation_limit=study.max_angle, verification=verification)
+    if verification.gaps:  # the grid-to-box gap bounded at every survey pose (assumption 2 quotes it)
+        worst = max(verification.gaps, key=lambda g: g.box_upper_bound)
+        record["grid_gap"] = {"box_upper_bound": worst.box_upper_bound, "grid_max": worst.grid_max,
+                              "gap": max(g.gap for g in verification.gaps)}
     return blocks, record, final
 
 
@@ -183,7 +187,7 @@ def robot_blocks(robot: SerialRobot, angle_unit: str = "deg") -> list[Block]:
     """The nominal D-H table (angles in ``angle_unit``), the convention and tool point, and any
     parallel-axis warning; for a robot in chain (URDF) form its chain table instead."""
     if isinstance(robot, ChainRobot):
-        return chain_robot_blocks(robot, angle_unit)
+        return chain_robot_blocks(robot, angle_unit) + transform_blocks(robot)
     has_beta = any(j.beta for j in robot.joints)
     columns = ["joint", "type", units.header("θ", True, angle_unit), "d [mm]", "a [mm]",
                units.header("α", True, angle_unit)]
@@ -216,10 +220,25 @@ def robot_blocks(robot: SerialRobot, angle_unit: str = "deg") -> list[Block]:
             + ("; with a flange transform" if robot.flange is not None else "") + ".")
     blocks: list[Block] = [Heading("The robot", 2), Paragraph(text),
                            Table(tuple(columns), tuple(rows), caption="Nominal D-H table.")]
+    blocks += transform_blocks(robot)
     warnings = robot.parallel_axis_warnings()
     if warnings:
         blocks.append(Paragraph("Note: " + " ".join(warnings), "note"))
     return blocks
+
+
+def transform_blocks(robot: SerialRobot) -> list[Block]:
+    """The base and flange (tool-mount) transforms' values, 4×4 (mm for the translation column),
+    when the robot has them: what the drawing of the mounting must match."""
+    out: list[Block] = []
+    for name, matrix in (("base", robot.base), ("flange", robot.flange)):
+        if matrix is None:
+            continue
+        rows = tuple((f"row {k + 1}", *(fmt(float(v), 6) for v in row)) for k, row in enumerate(matrix))
+        out.append(Table(("", "x", "y", "z", "translation [mm]"), rows,
+                         caption=f"The {name} transform (homogeneous, 4×4; rotation columns and the "
+                                 "translation in mm).", align="lrrrr"))
+    return out
 
 
 def requirement_blocks(study: RobotStudy, levels: int, angle_unit: str = "deg") -> list[Block]:

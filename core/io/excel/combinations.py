@@ -65,15 +65,27 @@ def combination_columns(robot: SerialRobot, parameters: Sequence[str],
 
     ``oriented`` (a study with an orientation limit) adds the tool frame's rotation-error angle.
     """
-    columns = [Column("#", width=9)]
+    columns = [Column("#", width=9, number_format="0")]
     for pid in parameters:
-        columns.append(Column(pid, "angle" if is_angular(robot, pid) else "length", 13))
-    columns += [Column("Px", "length", 13), Column("Py", "length", 13), Column("Pz", "length", 13),
-                Column("distance", "length", 13)]
+        angular = is_angular(robot, pid)
+        columns.append(Column(pid, "angle" if angular else "length", 13,
+                              ANGLE_FORMAT if angular else LENGTH_FORMAT))
+    columns += [Column("Px", "length", 13, LENGTH_FORMAT), Column("Py", "length", 13, LENGTH_FORMAT),
+                Column("Pz", "length", 13, LENGTH_FORMAT), Column("distance", "length", 13, LENGTH_FORMAT)]
     if oriented:
-        columns.append(Column("angle", "angle", 13))
+        columns.append(Column("angle", "angle", 13, ANGLE_FORMAT))
     columns.append(Column("outside", width=8))
     return columns
+
+
+#: Rows of the Combinations sheet's note, above its header (one: readers find the header on row 2;
+#: the full note is also on the Read me sheet).
+COMBINATION_NOTE_ROWS = 1
+
+#: Number formats of the Combinations sheet: lengths to 1 nm, angles to 1e-7 of the unit (in ° that is
+#: 1.7 nrad; a radian sheet's format gains digits through ``radian_format``).
+LENGTH_FORMAT = "0.000000"
+ANGLE_FORMAT = "0.0000000"
 
 
 def combination_angles(robot: SerialRobot, q: Sequence[float], deviations: np.ndarray,
@@ -142,12 +154,13 @@ def combination_rows(
 def combination_xml(
     plan: CombinationPlan, start: int, stop: int, first_row: int,
     progress: ProgressCallback | None = None, *, chunk: int = COMBINATION_CHUNK,
-    indices: np.ndarray | None = None,
+    indices: np.ndarray | None = None, styles: Sequence[int] | None = None,
 ) -> Iterator[str]:
     """The same rows as :func:`combination_rows`, as SpreadsheetML ``<row>`` elements.
 
     Sheet row ``first_row`` holds combination ``start``. Numbers are written with
-    ``repr`` precision, the outside flag as a boolean. Yields one string per chunk.
+    ``repr`` precision, the outside flag as a boolean. ``styles`` are the cell style
+    indices (number formats) of the number columns. Yields one string per chunk.
     """
     from openpyxl.utils import get_column_letter
 
@@ -155,13 +168,14 @@ def combination_xml(
     letters = [get_column_letter(k) for k in range(1, width + 1)]
     number_cells = letters[:-1]
     flag = letters[-1]
+    style = [f' s="{k}"' for k in styles] if styles is not None else [""] * len(number_cells)
     row_number = first_row
     for rows in _chunks(combination_rows(plan, start, stop, progress, chunk=chunk, indices=indices), chunk):
         parts = []
         for row in rows:
             r = str(row_number)
-            cells = "".join(f'<c r="{c}{r}"><v>{v!r}</v></c>'
-                            for c, v in zip(number_cells, row[:-1], strict=True))
+            cells = "".join(f'<c r="{c}{r}"{s}><v>{v!r}</v></c>'
+                            for c, s, v in zip(number_cells, style, row[:-1], strict=True))
             parts.append(f'<row r="{r}">{cells}<c r="{flag}{r}" t="b"><v>{int(row[-1])}</v></c></row>')
             row_number += 1
         yield "".join(parts)
@@ -274,7 +288,7 @@ def write_combination_sheets(
 
     robot = plan.study.robot
     columns = combination_columns(robot, plan.parameters, plan.study.max_angle is not None)
-    per_sheet = sheet_row_limit - 2  # a note row and the header
+    per_sheet = sheet_row_limit - 1 - COMBINATION_NOTE_ROWS  # the note's rows and the header
     sheets = max(1, math.ceil(plan.rows / per_sheet))
     limited = plan.rows < plan.total and not plan.worst_only
     indices = None
@@ -310,14 +324,19 @@ def write_combination_sheets(
         note += ". Outside rows are highlighted."
         name = COMBINATIONS if s == 0 else f"{COMBINATIONS} {s + 1}"
         table = Table(name, columns, [], note=note, outside_column=len(columns) - 1, styled=False,
-                      angle_unit=plan.angle_unit)
+                      angle_unit=plan.angle_unit, note_rows=COMBINATION_NOTE_ROWS)
         phase = wrap_progress(progress, start / max(plan.rows, 1), stop / max(plan.rows, 1))
         title, _ = book.write_table(table, outside_rows=stop - start)
 
-        def rows(start: int = start, stop: int = stop, phase: ProgressCallback | None = phase
-                 ) -> Iterator[str]:
-            return combination_xml(plan, start, stop, 3, phase, indices=indices)
+        styles = [book.number_style(title, column.number_format or "General", column.kind == "angle")
+                  for column in columns[:-1]]
 
-        book.add_spliced_rows(title, rows, stop - start + 2, get_column_letter(len(columns)))
+        def rows(start: int = start, stop: int = stop, phase: ProgressCallback | None = phase,
+                 styles: list[int] = styles) -> Iterator[str]:
+            return combination_xml(plan, start, stop, COMBINATION_NOTE_ROWS + 2, phase, indices=indices,
+                                   styles=styles)
+
+        book.add_spliced_rows(title, rows, stop - start + COMBINATION_NOTE_ROWS + 1,
+                              get_column_letter(len(columns)))
         contents.append((title, note))
     return contents

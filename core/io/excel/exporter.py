@@ -235,8 +235,8 @@ def _write_all(
 ) -> None:
     readme = book.create("Read me")
     book.page_setup(readme, landscape=False)
-    readme.column_dimensions["A"].width = 22
-    readme.column_dimensions["B"].width = 80
+    readme.column_dimensions["A"].width = 20
+    readme.column_dimensions["B"].width = 56  # 76 units: a portrait page at about 95 %
     contents: list[tuple[str, str]] = []
     report(progress, 0, 1000)
     unit = book.angle_unit

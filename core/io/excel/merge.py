@@ -500,7 +500,8 @@ def _is_header_cell(cell: Any) -> bool:
 def _extra_columns(ws: Any, recorded: tuple[int, list[str]] | None,
                    comments: Mapping[str, tuple[str, str]] | None = None) -> ExtraColumns | None:
     """The columns of a RoboTol sheet beyond RoboTol's headers (None when there are none)."""
-    head = [list(r) for r in ws.iter_rows(min_row=1, max_row=3)]
+    top = max(3, recorded[0]) if recorded is not None else 3
+    head = [list(r) for r in ws.iter_rows(min_row=1, max_row=top)]
     if recorded is not None:
         header_row, headers = recorded
         own = set(headers)

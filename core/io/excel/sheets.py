@@ -307,8 +307,8 @@ def write_readme(book: WorkbookWriter, ws: Any, project: Project, checks: list[M
     row = 1
     for key, text in lines:
         row += 1
-        # Readers do not grow a row to its wrapped text on their own: ~90 characters a line.
-        ws.row_dimensions[row].height = 15 * max(1, -(-len(text) // 90))
+        # Readers do not grow a row to its wrapped text on their own: ~60 characters a line.
+        ws.row_dimensions[row].height = 15 * max(1, -(-len(text) // 60))
         cell = book.text(ws, text)
         cell.alignment = wrapped
         label = book.text(ws, key)

@@ -169,6 +169,8 @@ def write_solver_sheet(
     for letter in layout.errors:
         ws.column_dimensions[letter].width = 15
     ws.freeze_panes = f"C{ROW_PARAMETER + 1}"
+    width = 26 + 16 + 13 * len(letters) + 15 * len(layout.errors)
+    book.print_wide(ws, width, 26 + 16, 2)  # labels and values repeated on every printed page
     model = _SolverModel(book, ws, project, half, jac, angular, layout)
     model.write()
     # What both sides held at export: a later import tells Solver's answer from an edited sheet.

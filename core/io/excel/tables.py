@@ -79,6 +79,8 @@ class Table:
     importable: bool = False
     styled: bool = True
     angle_unit: str = "deg"
+    #: Rows the note takes (None: as many as its wrapped lines need); a fixed count is padded.
+    note_rows: int | None = None
 
     @property
     def headers(self) -> list[str]:

@@ -53,8 +53,14 @@ INTEGER_FORMAT = "0"
 #: Tables with more data rows than this get an AutoFilter on their header row.
 AUTOFILTER_ROWS = 15
 
-#: Column width (character units) that prints readably across one landscape A4 page.
-PAGE_WIDTH = 230
+#: Column width (character units) that prints across one landscape A4 page at no less than about
+#: 85 % scale: LibreOffice prints about 107 width units on a landscape page at 100 % (narrow
+#: margins; measured from its PDF of robot A's workbook), a portrait page about 73.
+PAGE_WIDTH = 125
+#: Characters of a note line: a note wraps onto rows this wide at most (italic text is narrower).
+NOTE_LINE = 150
+#: A text cell longer than this many times its column width wraps (and its row grows).
+WRAP_FACTOR = 1.05
 
 #: Rows of a long table that print (its first rows: the Combinations sheet lists the worst first).
 PRINTED_ROWS = 60
@@ -65,6 +71,23 @@ RADIAN_EXTRA_DECIMALS = 3
 
 if TYPE_CHECKING:
     from robotol.core.io.excel.openpyxl_internals import WriteOnlyWorksheet
+
+
+def note_rows(note: str, width: float, rows: int | None = None) -> list[str]:
+    """``note`` wrapped onto lines that print within the table's ``width`` (characters).
+
+    ``rows`` fixes the count: the lines widen until they fit and blank lines pad them.
+    """
+    import textwrap
+
+    if not note:
+        return [""] * rows if rows else []
+    chars = int(min(max(width, 60.0), NOTE_LINE))
+    lines = textwrap.wrap(note, chars)
+    while rows is not None and len(lines) > rows:
+        chars += 10
+        lines = textwrap.wrap(note, chars)
+    return lines + [""] * ((rows or 0) - len(lines))
 
 
 def radian_format(number_format: str) -> str:
@@ -101,6 +124,9 @@ class WorkbookWriter:
         self.header_alignment = Alignment(horizontal="center", vertical="center", wrap_text=True)
         self.header_border = Border(bottom=Side(style="thin", color="000000"))
         self.note_font = Font(name=FONT_NAME, italic=True, color="595959")
+        self.wrapped = Alignment(wrap_text=True, vertical="top")
+        #: Column widths of every table sheet written, by title (for its print set-up).
+        self.column_widths: dict[str, list[float]] = {}
         #: Printed in every sheet's page header (set by the export).
         self.project_name = ""
         self.exact: list[list[Any]] = []
@@ -174,6 +200,19 @@ class WorkbookWriter:
         for part in (ws.oddFooter, ws.evenFooter):
             part.center.text, part.center.size, part.center.font = "Page &P of &N", 9, f"{FONT_NAME},Regular"
 
+    def print_wide(self, ws: WriteOnlyWorksheet, width: float, key: float, key_columns: int) -> None:
+        """A sheet ``width`` characters wide prints over as many pages as keep it at ≥ 85 % scale.
+
+        Its first ``key_columns`` (``key`` characters) are repeated on each page.
+        """
+        from openpyxl.utils import get_column_letter
+
+        if width <= PAGE_WIDTH:
+            return
+        ws.page_setup.fitToWidth = max(2, math.ceil((width - key) / max(PAGE_WIDTH - key, 1.0)))
+        if key_columns:
+            ws.print_title_cols = f"A:{get_column_letter(key_columns)}"
+
     def print_table(self, ws: WriteOnlyWorksheet, header_row: int, last_row: int, last_column: str,
                     width: float = 0.0, key_columns: int = 0) -> None:
         """Page setup of a table: header rows on every page, AutoFilter on long tables.
@@ -181,18 +220,14 @@ class WorkbookWriter:
         A wide table (``width`` in character units) prints over several pages with its
         ``key_columns`` repeated; a long table prints its first :data:`PRINTED_ROWS` rows.
         """
-        from openpyxl.utils import get_column_letter
-
         ws.print_title_rows = f"1:{header_row}"
-        pages = max(1, math.ceil(width / PAGE_WIDTH))
-        if pages > 1:
-            ws.page_setup.fitToWidth = pages
-            if key_columns:
-                ws.print_title_cols = f"A:{get_column_letter(key_columns)}"
+        key = sum(self.column_widths.get(ws.title, [])[:key_columns]) if key_columns else 0.0
+        self.print_wide(ws, width, key, key_columns)
         if last_row - header_row > AUTOFILTER_ROWS:
             ws.auto_filter.ref = f"A{header_row}:{last_column}{last_row}"
-        if last_row - header_row > PRINTED_ROWS:
-            ws.print_area = f"A1:{last_column}{header_row + PRINTED_ROWS}"
+        # Always a print area of the table's own columns: text running over from a cell (a long
+        # note) then never shrinks the printed scale.
+        ws.print_area = f"A1:{last_column}{header_row + min(PRINTED_ROWS, max(last_row - header_row, 1))}"
 
     # ---- cells
 
@@ -210,6 +245,19 @@ class WorkbookWriter:
         elif not isinstance(value, bool):
             set_number_text(cell, str(int(value)))
         return cell
+
+    def number_style(self, title: str, number_format: str, angular: bool = False) -> int:
+        """The cell style index (``s=``) of ``number_format`` for cells streamed into sheet ``title``.
+
+        An angle's format gains digits on a radian sheet (:func:`radian_format`).
+        """
+        from openpyxl.cell import WriteOnlyCell
+
+        if angular and self.angle_unit == "rad":
+            number_format = radian_format(number_format)
+        cell = WriteOnlyCell(self.wb[title])
+        cell.number_format = number_format
+        return int(cell.style_id)
 
     def text(self, ws: WriteOnlyWorksheet, value: str, font: Any = None) -> Any:
         """A text cell; text that looks like a formula stays text (quote prefix)."""
@@ -272,12 +320,14 @@ class WorkbookWriter:
         from openpyxl.worksheet.datavalidation import DataValidation
 
         ws = self.create(table.name)
+        self.column_widths[ws.title] = [c.width for c in table.columns]
         for k, column in enumerate(table.columns, start=1):
             ws.column_dimensions[get_column_letter(k)].width = column.width
-        header_row = 2 if table.note else 1
+        note_lines = note_rows(table.note, sum(c.width for c in table.columns), table.note_rows)
+        header_row = len(note_lines) + 1
         ws.freeze_panes = f"{get_column_letter(table.freeze_columns + 1)}{header_row + 1}"
-        if table.note:
-            ws.append([self.text(ws, table.note, self.note_font)])
+        for line in note_lines:
+            ws.append([self.text(ws, line, self.note_font) if line else None])
         ws.row_dimensions[header_row].height = 30  # two lines of a wrapped header
         extra = self.user_columns.get(ws.title.lower())
         headers = table.headers
@@ -295,11 +345,18 @@ class WorkbookWriter:
         for row in table.rows:
             row_number += 1
             cells = []
+            lines = 1
             for k, value in enumerate(row):
                 value_column = table.columns[k] if k < len(table.columns) else None
                 coordinate = coordinate_at(k, row_number) if table.importable else None
-                cells.append(self.value_cell(ws, value, value_column if table.styled else None,
-                                             coordinate))
+                cell = self.value_cell(ws, value, value_column if table.styled else None, coordinate)
+                if isinstance(value, str) and value_column is not None \
+                        and len(value) > WRAP_FACTOR * value_column.width:
+                    cell.alignment = self.wrapped      # a long text wraps inside its column
+                    lines = max(lines, math.ceil(len(value) / max(value_column.width - 1, 1)))
+                cells.append(cell)
+            if lines > 1:
+                ws.row_dimensions[row_number].height = 15 * lines
             if extra is not None:  # the user's columns, on the row of the same key
                 key = row_key(plain(row[0]) if len(row) else None)
                 seen[key] = seen.get(key, 0) + 1
