@@ -86,6 +86,11 @@ def check_and_export(
                              progress=wrap_progress(progress, 0.0, share))
     if not results:
         export_options["combinations"] = False
+    elif project.delta is not None and "delta_check" not in export_options \
+            and export_options.get("delta_design") is None:
+        from robotol.core.delta import check_design
+
+        export_options["delta_check"] = check_design(project.delta)  # verdict and f per pose
     dropped = export_workbook(project, path, check=list(checks) or None, combination_levels=levels,
                               progress=wrap_progress(progress, share, 1.0), **export_options)
     return ExportedWorkbook(os.fspath(path), checks, missing, tuple(dropped or ()))

@@ -569,5 +569,7 @@ def test_every_sheet_has_a_page_setup(tmp_path: Path, robot_a: Project) -> None:
     combinations = wb["Combinations"]
     assert combinations.auto_filter.ref == "A2:R102"
     assert combinations.print_area.endswith("$A$1:$R$62")
-    assert wb["Results"].page_setup.fitToWidth == 2
+    # Results: 388 width units, key A:B 20 -> 4 pages of at most 125 units (>= 85 % scale, issue 26)
+    assert wb["Results"].page_setup.fitToWidth == 4
     assert wb["Results"].print_title_cols == "$A:$B"
+    assert wb["Robot"].print_area.endswith("$A$1:$V$7")      # the table's columns, not a long note

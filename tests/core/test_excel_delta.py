@@ -72,10 +72,10 @@ def test_design_verdict_and_f_per_pose(book: tuple[Path, dict]) -> None:
     for item, (lower, upper) in doc["tolerances"].items():
         assert (items[item][2], items[item][3]) == (lower, upper)
     poses = _rows(path, "Delta poses")
-    assert poses[1][:5] == ["pose", "x [mm]", "y [mm]", "z [mm]", "f [mm]"]
+    assert poses[1][:5] == ["pose", "x [mm]", "y [mm]", "z [mm]", "f (governs) [mm]"]
     for row, checked in zip(poses[2:], doc["check"]["poses"], strict=True):
         assert row[4] == checked["f_governing"]
-        assert row[-1] is checked["passed"]
+        assert row[-1] == ("PASS" if checked["passed"] else "FAIL")   # the verdict in words (issue 26)
 
 
 def test_a_delta_sheet_in_radians_still_reads(tmp_path: Path) -> None:

@@ -296,7 +296,9 @@ def test_solver_cached_values_equal_libreoffice_recalculation(converted: dict[st
 
 def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path) -> None:
     """Robot A's default workbook (worst combinations only, page setup on every sheet) prints as
-    a few readable pages: before issue 18 it was 49 fragmented pages without the combinations."""
+    a few readable pages: before issue 18 it was 49 fragmented pages without the combinations.
+    Since issue 26 every page prints at >= 85 % scale (wide tables over more pages, their key
+    columns repeated), so the count is higher than the 55 %-scale print had."""
     import re
 
     from robotol.core.io.check_and_export import check_and_export
@@ -306,7 +308,7 @@ def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path) -> None:
     assert book.stat().st_size < 1_000_000
     convert(book, "pdf", tmp_path, recalculating_profile(tmp_path / "profile"))
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", (tmp_path / "a.pdf").read_bytes()))
-    assert 5 <= pages <= 12
+    assert 5 <= pages <= 26
 
 
 def test_libreoffice_resave_of_the_default_workbook_imports_bit_exact(tmp_path: Path) -> None:

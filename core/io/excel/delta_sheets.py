@@ -86,26 +86,53 @@ def delta_features_table(robot: Any) -> Table:
                       "converts t to the standard deviation of the deviation parameters (Eqs. 3-8).")
 
 
-def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None) -> Table:
-    """The Delta poses sheet: the survey poses [mm] and, with a design document, f and the verdict at each."""
-    checked = list((design or {}).get("check", {}).get("poses") or [])
-    columns = [Column("pose", width=6), Column("x", "length"), Column("y", "length"), Column("z", "length")]
+def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
+                      check: Any = None) -> Table:
+    """The Delta poses sheet: the survey poses [mm] and the σ check at each (1-based poses).
+
+    ``check`` (a ``DeltaCheck`` of the robot as it stands) or, with a design document, its check
+    gives per pose f under the governing model (which decides the verdict), f under the
+    closed-loop model and the paper's Eq. 19 estimate (labelled so), the governing model and the
+    verdict.
+    """
+    checked: list[Mapping[str, Any]] = []
+    if check is not None:
+        checked = [{"f_governing": p.f_closed_loop if p.governing_model == "closed_loop" else p.f_centroid,
+                    "f": {"centroid": p.f_centroid, "closed_loop": p.f_closed_loop},
+                    "model": p.governing_model, "passed": p.passed} for p in check.poses]
+    elif design is not None:
+        checked = list((design.get("check") or {}).get("poses") or [])
+        model = (design.get("check") or {}).get("model", design.get("model"))
+        checked = [{**c, "model": c.get("model", model)} for c in checked]
+    columns = [Column("pose", width=6, number_format="0"), Column("x", "length"), Column("y", "length"),
+               Column("z", "length")]
     if checked:
-        columns += [Column("f", "length"), Column("f centroid", "length"), Column("f closed loop", "length"),
-                    Column("passed", width=8)]
+        columns += [Column("f (governs)", "length", 14), Column("f closed loop", "length", 14),
+                    Column("f Eq. 19 estimate", "length", 16), Column("governing model", width=16),
+                    Column("verdict", width=8)]
     rows = []
     for k, xyz in enumerate(robot.poses):
         row: list[Any] = [k + 1, *xyz]
         if k < len(checked):
             models = checked[k].get("f") if isinstance(checked[k].get("f"), Mapping) else {}
-            row += [checked[k].get("f_governing"), models.get("centroid"), models.get("closed_loop"),
-                    checked[k].get("passed")]
+            passed = checked[k].get("passed")
+            row += [checked[k].get("f_governing"), models.get("closed_loop"), models.get("centroid"),
+                    _MODEL_NAMES.get(str(checked[k].get("model")), checked[k].get("model")),
+                    None if passed is None else ("PASS" if passed else "FAIL")]
         rows.append(row)
-    note = "Survey poses of the delta's tool centre point, mm"
+    note = "Survey poses of the delta's tool centre point, mm (pose numbers from 1)"
     if checked:
-        note += ("; f = the accuracy measure at each pose after the design (parallel paper Eq. 19) under "
-                 "the governing sigma model, and under each model, mm")
+        governing = {str(c.get("model")) for c in checked}
+        failing = [str(k + 1) for k, c in enumerate(checked) if c.get("passed") is False]
+        note += ("; f = |σ| at each pose (parallel paper Eq. 21) under each σ model, mm: the governing "
+                 f"model ({', '.join(sorted(_MODEL_NAMES.get(g, g) for g in governing))}) decides the "
+                 "verdict, the paper's Eq. 19 estimate is for comparison only. Verdict: "
+                 + (f"FAIL at pose(s) {', '.join(failing)}" if failing else "PASS at every pose"))
     return Table(DELTA_POSES, columns, rows, note=note + ".")
+
+
+#: How the workbook names the σ models.
+_MODEL_NAMES = {"closed_loop": "closed loop", "centroid": "Eq. 19 estimate"}
 
 
 def delta_design_table(doc: Mapping[str, Any]) -> Table:
@@ -131,7 +158,9 @@ def delta_design_table(doc: Mapping[str, Any]) -> Table:
             "f at each pose: the Delta poses sheet.")
     # Below the items, the rest of the result as key | value rows (f per pose: the Delta poses sheet).
     summary = {k: v for k, v in doc.items() if k not in ("tolerances", "widths", "c_pd", "shares", "check")}
-    summary["check"] = {k: v for k, v in check.items() if k != "poses"}
+    summary["check"] = {k: v for k, v in check.items() if k not in ("poses", "worst_pose")}
+    if worst is not None:
+        summary["check"]["worst pose (from 1)"] = int(worst) + 1    # as the note and the poses sheet
     rows.append([None] * 7)
     rows += [[key, value] for key, _, value in flatten_document(summary)]
     columns = [Column("item", width=16), Column("kind", width=12), Column("lower", "length"),
@@ -153,10 +182,12 @@ DESCRIPTIONS = {
 }
 
 
-def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg") -> list[Table]:
-    """The readable delta sheets, in order (the design sheet only with a design document)."""
+def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg",
+                 check: Any = None) -> list[Table]:
+    """The readable delta sheets, in order (the design sheet only with a design document);
+    ``check`` (a ``DeltaCheck``) puts the verdict and f at each pose on the Delta poses sheet."""
     tables = [delta_geometry_table(robot, unit), delta_features_table(robot),
-              delta_poses_table(robot, design)]
+              delta_poses_table(robot, design, check)]
     if design is not None:
         tables.append(delta_design_table(design))
     return tables

@@ -101,6 +101,7 @@ def export_workbook(
     force: bool = False,
     readme_notes: Sequence[tuple[str, str]] = (),
     angle_unit: str | None = None,
+    delta_check: Any = None,
 ) -> tuple[str, ...]:
     """Write a project, and the results given, to an ``.xlsx`` workbook.
 
@@ -161,6 +162,9 @@ def export_workbook(
     angle_unit : {"deg", "rad"}, optional
         Unit of every angle and angle header of the workbook; default the project's
         ``display.angle_unit``.
+    delta_check : DeltaCheck, optional
+        The σ check of the project's delta robot (``robotol.core.delta.check_design``): its verdict
+        and f at every pose on the Delta poses sheet.
 
     Raises
     ------
@@ -195,7 +199,7 @@ def export_workbook(
         try:
             _write_all(book, project, checks, plan, allocation, autofix, transfer, delta_design,
                        workspace_doc, map_doc, sheet_row_limit, solver, progress, content.sheets,
-                       readme_notes)
+                       readme_notes, delta_check)
             dropped = refuse_lost(content, target, force)
             book.write_user_names(content.names)
             book.record_headers()
@@ -231,7 +235,7 @@ def _write_all(
     allocation: Any, autofix: Any, transfer: Any, delta_design: Any,
     workspace: dict[str, Any] | None, accuracy_map: dict[str, Any] | None, sheet_row_limit: int,
     solver: bool, progress: ProgressCallback | None, user_sheets: Sequence[UserSheet] = (),
-    readme_notes: Sequence[tuple[str, str]] = (),
+    readme_notes: Sequence[tuple[str, str]] = (), delta_check: Any = None,
 ) -> None:
     readme = book.create("Read me")
     book.page_setup(readme, landscape=False)
@@ -245,7 +249,7 @@ def _write_all(
         contents.append((title, "project data (read back by robotol import)"))
     design_doc = None if delta_design is None else result_document(delta_design)
     if project.delta is not None:
-        for table in delta_tables(project.delta, design_doc, unit):
+        for table in delta_tables(project.delta, design_doc, unit, delta_check):
             title, _ = book.write_table(table)
             contents.append((title, DELTA_DESCRIPTIONS[table.name]))
     main_robot = project.studies[0].robot if project.studies else None

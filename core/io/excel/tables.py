@@ -129,6 +129,9 @@ def plain(value: Any) -> Any:
 def settings_table(project: Project, unit: str | None = None) -> Table:
     """The Settings sheet: version, name, notes, check and allocation settings, angle unit.
 
+    A delta-only project shows only the settings a delta robot uses (the serial check's and
+    allocation's are left out; import gives them their defaults, as before).
+
     The angle unit row says ``unit`` (default the project's ``display.angle_unit``).
     """
     values = {
@@ -145,7 +148,9 @@ def settings_table(project: Project, unit: str | None = None) -> Table:
         "allocation.divisions": project.allocation.divisions,
         "display.angle_unit": project.display.angle_unit if unit is None else unit,
     }
-    rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS]
+    serial_only = not project.studies and project.delta is not None  # a delta-only project
+    rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS
+            if not (serial_only and key.startswith(("check.", "allocation.")))]
     return Table(SETTINGS, SETTINGS_COLUMNS, rows, importable=True, freeze_columns=1,
                  validations={})
 

@@ -323,7 +323,10 @@ class WorkbookWriter:
         self.column_widths[ws.title] = [c.width for c in table.columns]
         for k, column in enumerate(table.columns, start=1):
             ws.column_dimensions[get_column_letter(k)].width = column.width
-        note_lines = note_rows(table.note, sum(c.width for c in table.columns), table.note_rows)
+        # One note row: readers (and the designer's own formulas) find the header on row 2. A
+        # table sets ``note_rows`` to wrap a long note onto more rows within its printed width.
+        note_lines = note_rows(table.note, sum(c.width for c in table.columns), table.note_rows) \
+            if table.note_rows else ([table.note] if table.note else [])
         header_row = len(note_lines) + 1
         ws.freeze_panes = f"{get_column_letter(table.freeze_columns + 1)}{header_row + 1}"
         for line in note_lines:
