@@ -26,6 +26,7 @@ import numpy as np
 
 from robotol.core.io.excel.schema import COMBINATIONS, EXCEL_MAX_ROWS, Column, write_unit
 from robotol.core.io.excel.tables import Table
+from robotol.core.io.excel.writer import BOOLEAN_FORMAT
 from robotol.core.model import Project, RobotStudy, SerialRobot, is_angular, parse_parameter_id
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.units import number, to_shown
@@ -169,6 +170,8 @@ def combination_xml(
     number_cells = letters[:-1]
     flag = letters[-1]
     style = [f' s="{k}"' for k in styles] if styles is not None else [""] * len(number_cells)
+    flag_style = style[-1] if styles is not None and len(styles) > len(number_cells) else ""
+    style = style[:len(number_cells)]
     row_number = first_row
     for rows in _chunks(combination_rows(plan, start, stop, progress, chunk=chunk, indices=indices), chunk):
         parts = []
@@ -176,7 +179,8 @@ def combination_xml(
             r = str(row_number)
             cells = "".join(f'<c r="{c}{r}"{s}><v>{v!r}</v></c>'
                             for c, s, v in zip(number_cells, style, row[:-1], strict=True))
-            parts.append(f'<row r="{r}">{cells}<c r="{flag}{r}" t="b"><v>{int(row[-1])}</v></c></row>')
+            outside = f'<c r="{flag}{r}"{flag_style} t="b"><v>{int(row[-1])}</v></c>'
+            parts.append(f'<row r="{r}">{cells}{outside}</row>')
             row_number += 1
         yield "".join(parts)
 
@@ -329,7 +333,7 @@ def write_combination_sheets(
         title, _ = book.write_table(table, outside_rows=stop - start)
 
         styles = [book.number_style(title, column.number_format or "General", column.kind == "angle")
-                  for column in columns[:-1]]
+                  for column in columns[:-1]] + [book.number_style(title, BOOLEAN_FORMAT)]
 
         def rows(start: int = start, stop: int = stop, phase: ProgressCallback | None = phase,
                  styles: list[int] = styles) -> Iterator[str]:

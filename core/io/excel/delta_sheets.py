@@ -184,8 +184,10 @@ DESCRIPTIONS = {
 
 def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg",
                  check: Any = None) -> list[Table]:
-    """The readable delta sheets, in order (the design sheet only with a design document);
-    ``check`` (a ``DeltaCheck``) puts the verdict and f at each pose on the Delta poses sheet."""
+    """The readable delta sheets, in order (the design sheet only with a design document).
+
+    ``check`` (a ``DeltaCheck``) puts the verdict and f at each pose on the Delta poses sheet.
+    """
     tables = [delta_geometry_table(robot, unit), delta_features_table(robot),
               delta_poses_table(robot, design, check)]
     if design is not None:

@@ -48,6 +48,8 @@ FONT_NAME = "Calibri"
 
 #: Display format of a number in a column that names none (aligned, up to 6 decimals).
 DEFAULT_NUMBER_FORMAT = "0.0#####"
+#: A boolean prints TRUE or FALSE in every program (LibreOffice shows a bare boolean as 1 / 0).
+BOOLEAN_FORMAT = '"TRUE";"TRUE";"FALSE"'
 INTEGER_FORMAT = "0"
 
 #: Tables with more data rows than this get an AutoFilter on their header row.
@@ -246,6 +248,14 @@ class WorkbookWriter:
             set_number_text(cell, str(int(value)))
         return cell
 
+    def boolean(self, ws: WriteOnlyWorksheet, value: bool) -> Any:
+        """A boolean cell that prints TRUE / FALSE (:data:`BOOLEAN_FORMAT`)."""
+        from openpyxl.cell import WriteOnlyCell
+
+        cell = WriteOnlyCell(ws, value=value)
+        cell.number_format = BOOLEAN_FORMAT
+        return cell
+
     def number_style(self, title: str, number_format: str, angular: bool = False) -> int:
         """The cell style index (``s=``) of ``number_format`` for cells streamed into sheet ``title``.
 
@@ -304,8 +314,8 @@ class WorkbookWriter:
             if coordinate is not None and lossy:
                 self.exact.append([ws.title, coordinate(), value.shown, value.exact])
             return self.number(ws, value.shown, fmt)
-        if isinstance(value, bool):
-            return value
+        if isinstance(value, (bool, np.bool_)):
+            return self.boolean(ws, bool(value))
         if isinstance(value, (int, float, np.integer, np.floating)):
             return self.number(ws, value.item() if isinstance(value, np.generic) else value, fmt)
         return self.text(ws, str(value))
