@@ -9,7 +9,6 @@ PDF of robot A's workbook (about 107 units per page at 100 %); every page of tha
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import openpyxl
 import pytest
