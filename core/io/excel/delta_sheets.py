@@ -114,7 +114,8 @@ def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
     for k, xyz in enumerate(robot.poses):
         row: list[Any] = [k + 1, *xyz]
         if k < len(checked):
-            models = checked[k].get("f") if isinstance(checked[k].get("f"), Mapping) else {}
+            raw = checked[k].get("f")
+            models: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
             passed = checked[k].get("passed")
             row += [checked[k].get("f_governing"), models.get("closed_loop"), models.get("centroid"),
                     _MODEL_NAMES.get(str(checked[k].get("model")), checked[k].get("model")),

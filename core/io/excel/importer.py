@@ -30,8 +30,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from robotol.core.io.excel.read_chain import read_chain_robot_sheet
+from robotol.core.io.excel.read_chain import ChainRows, read_chain_robot_sheet
 from robotol.core.io.excel.read_robots import (
+    RequirementRow,
+    RobotRows,
     read_frames_sheet,
     read_poses_sheet,
     read_requirement_sheet,
@@ -323,13 +325,17 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     serial = (reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or chained
               or not reader.has_sheet(DELTA))
     # A workbook of chain robots only needs no Robot sheet.
-    robot_rows = _each_sheet(reader, failed, ROBOT, lambda: read_robot_sheet(reader), {}) \
-        if serial and (reader.has_sheet(ROBOT) or not chained) else {}
-    chain_rows = _each_sheet(reader, failed, CHAIN_ROBOT, lambda: read_chain_robot_sheet(reader), {}) \
-        if chained else {}
-    requirements = _each_sheet(reader, failed, REQUIREMENT, lambda: read_requirement_sheet(reader), {}) \
-        if serial else {}
-    frames = _each_sheet(reader, failed, FRAMES, lambda: read_frames_sheet(reader), {})
+    robot_rows: dict[str, RobotRows] = {}
+    if serial and (reader.has_sheet(ROBOT) or not chained):
+        robot_rows = _each_sheet(reader, failed, ROBOT, lambda: read_robot_sheet(reader), {})
+    chain_rows: dict[str, ChainRows] = {}
+    if chained:
+        chain_rows = _each_sheet(reader, failed, CHAIN_ROBOT, lambda: read_chain_robot_sheet(reader), {})
+    requirements: dict[str, RequirementRow] = {}
+    if serial:
+        requirements = _each_sheet(reader, failed, REQUIREMENT, lambda: read_requirement_sheet(reader), {})
+    frames: dict[tuple[str, str], tuple[tuple[float, ...], ...]] = _each_sheet(
+        reader, failed, FRAMES, lambda: read_frames_sheet(reader), {})
     robots_read = not failed & {ROBOT, CHAIN_ROBOT, REQUIREMENT, FRAMES}
     listed = len(reader.errors)
     if robots_read:
@@ -364,7 +370,8 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
         except ValueError as exc:
             reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
     if robots_read and len(robots) == len(requirements):
-        poses = _each_sheet(reader, failed, POSES, lambda: read_poses_sheet(reader, robots), {})
+        poses: dict[str, list[tuple[float, ...]]] = _each_sheet(
+            reader, failed, POSES, lambda: read_poses_sheet(reader, robots), {})
     else:  # the robots are not known: still name the Poses sheet's bad cells
         _each_sheet(reader, failed, POSES, lambda: _pose_cells(reader), None)
         poses = {}
@@ -381,8 +388,9 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
                      else f"{REQUIREMENT}!A{req.row}")
             reader.error(where, str(exc))
     main_robot = studies[0].robot if studies else None
+    no_settings: tuple[dict[str, float], dict[str, tuple[float, float]]] = ({}, {})
     weights, bounds = _each_sheet(reader, failed, PARAMETER_SETTINGS,
-                                  lambda: read_parameter_settings_sheet(reader, main_robot), ({}, {}))
+                                  lambda: read_parameter_settings_sheet(reader, main_robot), no_settings)
     delta_doc = _each_sheet(reader, failed, DELTA, lambda: read_delta_sheet(reader), None)
     delta = None
     if delta_doc is not None:
@@ -403,8 +411,9 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
     if with_solver:
         solver_cells: dict[str, str] = {}
+        nothing: tuple[str | None, dict[str, float]] = (None, {})
         robot_name, halves = _each_sheet(reader, failed, SOLVER,
-                                         lambda: read_solver_sheet(reader, solver_cells), (None, {}))
+                                         lambda: read_solver_sheet(reader, solver_cells), nothing)
         index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
         if SOLVER in failed or reader.errors:
             pass  # listed with the others; no conflict is judged on a workbook with problems

@@ -251,7 +251,7 @@ def _relationships(archive: Any, part: str) -> dict[str, tuple[str, str]]:
     """``rId -> (type suffix, part path)`` of ``part``'s relationships (empty without any)."""
     import posixpath
 
-    from defusedxml import ElementTree
+    from defusedxml import ElementTree  # type: ignore[import-untyped]
 
     rels = posixpath.join(posixpath.dirname(part), "_rels", posixpath.basename(part) + ".rels")
     if rels not in archive.namelist():
