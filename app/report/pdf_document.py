@@ -48,6 +48,8 @@ TEXT_W = PAGE_W - 2 * MARGIN_X
 BODY_PT, NOTE_PT, TABLE_PT, CAPTION_PT = 9.5, 8.5, 7.6, 7.8
 LINE = 1.38  # line height / font size
 HEADING_PT = {1: 15.0, 2: 11.5}
+#: Height of the strip below a plot that holds its figure legend, in.
+LEGEND_STRIP = 0.3
 COLOURS = {"text": "#1b1b1b", "note": "#555555", "head": "#08306b", "pass": "#e5f5e0",
            "fail": "#fde0dd", "pass_bar": "#31a354", "fail_bar": "#d62728", "th": "#08519c",
            "stripe": "#f3f6fb", "rule": "#ccccd6"}
@@ -355,11 +357,28 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
         elif isinstance(block, Plot):
             bottom = y + block.height
             # a subfigure fills its grid cell, ignoring a grid's margins: frame it with ratios
-            grid = fig.add_gridspec(3, 3, width_ratios=(MARGIN_X, TEXT_W, MARGIN_X),
-                                    height_ratios=(max(y, 1e-6), block.height, max(PAGE_H - bottom, 1e-6)),
+            # A figure legend gets a strip of its own below the plot: constrained layout does not
+            # make room for a subfigure's "outside" legend, so it would cover the x labels.
+            strip = LEGEND_STRIP
+            grid = fig.add_gridspec(4, 3, width_ratios=(MARGIN_X, TEXT_W, MARGIN_X),
+                                    height_ratios=(max(y, 1e-6), block.height - strip, strip,
+                                                   max(PAGE_H - bottom, 1e-6)),
                                     wspace=0.0, hspace=0.0)
             sub = fig.add_subfigure(grid[1, 1])
             block.draw(sub)
+            legends = list(getattr(sub, "legends", []))
+            if legends:
+                band = fig.add_subfigure(grid[2, 1])
+                for legend in legends:
+                    handles, labels = legend.legend_handles, [t.get_text() for t in legend.get_texts()]
+                    columns = getattr(legend, "_ncols", len(labels))
+                    legend.remove()
+                    band.legend(handles, labels, loc="center", ncols=columns, fontsize="small",
+                                frameon=False, columnspacing=1.0, handlelength=1.5, handletextpad=0.5)
+                if frames is not None:
+                    frames.append((band, (MARGIN_X, PAGE_W - MARGIN_X, bottom - strip, bottom), "plot"))
+            else:
+                grid.set_height_ratios((max(y, 1e-6), block.height, 1e-6, max(PAGE_H - bottom, 1e-6)))
             for k, line in enumerate(piece.lines):
                 framed(fig.text(fx(MARGIN_X), fy(bottom + 0.06 + k * CAPTION_PT * LINE / 72.0), line,
                                 fontsize=CAPTION_PT, va="top", color=COLOURS["note"], style="italic"),
@@ -473,6 +492,14 @@ def _plot_problems(sub: Any, renderer: Any) -> list[str]:
     from matplotlib.patches import Rectangle
 
     out = []
+    axes = [ax for ax in sub.get_children() if hasattr(ax, "get_xticklabels")]
+    for legend in getattr(sub, "legends", []):   # a figure legend (rows below the plots)
+        frame = legend.get_window_extent(renderer)
+        for ax in axes:
+            for label in (ax.xaxis.label, ax.yaxis.label, ax.title, *ax.get_xticklabels()):
+                shown = label.get_visible() and label.get_text()
+                if shown and _overlap(frame, label.get_window_extent(renderer), pad=0.5):
+                    out.append(f"the plot legend covers {label.get_text()!r}")
     for ax in sub.get_children():
         if not hasattr(ax, "get_xticklabels"):
             continue
