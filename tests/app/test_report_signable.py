@@ -35,7 +35,8 @@ def test_the_report_has_an_approval_block_and_its_author_in_the_pdf(report, tmp_
 
 
 def test_the_summary_verdict_states_its_scope(report) -> None:
-    verdict = next(b.text for b in report.blocks if isinstance(b, Paragraph) and b.text.startswith("Verdict:"))
+    verdict = next(b.text for b in report.blocks
+                   if isinstance(b, Paragraph) and b.text.startswith("Verdict:"))
     assert "(robot-a at the 10 survey poses)" in verdict
 
 
