@@ -37,7 +37,7 @@ from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
 from robotol.app.gui.workers import JobRunner
 from robotol.core import units
 from robotol.core.model import RobotStudy
-from robotol.core.workspace.scope import DEFAULT_BUDGET, survey_phrase, workspace_phrase
+from robotol.core.workspace.scope import DEFAULT_BUDGET, survey_phrase
 
 if TYPE_CHECKING:
     from robotol.core.serial.check import CheckResult
@@ -515,10 +515,13 @@ class LiveChecker(QObject):
         if kind == "live_corners":
             shown = live_state_of(check, unit, corners=True)
             if plan.corners_only:
-                self._set_state(LiveState(shown.state if shown.state == FAIL else CORNERS, (
-                    f"{short_survey_text(check, corners=True)}; {plan.levels} levels "
-                    f"({plan.per_pose:,} per pose) exceed the budget of {plan.max_combinations:,} "
-                    "(Settings)"), shown.pose, tooltip=shown.text))
+                self._set_state(LiveState(
+                    shown.state if shown.state == FAIL else CORNERS,
+                    f"{short_survey_text(check, corners=True)}; {plan.levels} levels exceed the budget "
+                    f"of {plan.max_combinations:,}", shown.pose,
+                    tooltip=f"{shown.text}\n{plan.levels} levels: {plan.per_pose:,} combinations per pose, "
+                            f"over the budget of {plan.max_combinations:,} (Settings: Combination "
+                            "budget)"))
                 return
             shown = LiveState(CORNERS if shown.state == PASS else shown.state,
                               short_survey_text(check, corners=True), shown.pose, tooltip=shown.text)
@@ -536,7 +539,7 @@ class LiveChecker(QObject):
         self._waiting = (plan, check)
         self._proof_timer.start()
         self._show_with(LiveState(CERTIFYING, short_survey_text(check), shown.pose, tooltip=shown.text),
-                        f"the certificate {workspace_phrase()} follows")
+                        "the workspace certificate follows")
 
     def _start_waiting_verification(self) -> None:
         if self.runner.busy:  # the Results tab's distances first
@@ -547,7 +550,7 @@ class LiveChecker(QObject):
             return
         self._start_verification(*waiting)
         self._show_with(self._shown,
-                        f"certifying {workspace_phrase()}: 0 of {self.certificate_budget:,} boxes")
+                        f"certifying the workspace: 0 of {self.certificate_budget:,} boxes")
 
     def _on_progress(self, percent: int) -> None:
         plan = self._plan
@@ -557,7 +560,7 @@ class LiveChecker(QObject):
 
     def _on_boxes(self, run: int, done: int, total: int) -> None:
         if run == self._run and self._stage == "live_verify":
-            self._show_with(self._shown, f"certifying {workspace_phrase()}: {done:,} of {total:,} boxes")
+            self._show_with(self._shown, f"certifying the workspace: {done:,} of {total:,} boxes")
 
     def _on_failed(self, kind: str, exc: object) -> None:
         self._set_state(LiveState(ERROR, f"check failed: {exc}"))

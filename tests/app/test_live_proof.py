@@ -92,7 +92,8 @@ def test_the_window_certifies_by_itself_and_an_edit_restarts_the_certificate(qtb
     wait_state(qtbot, window, CERTIFIED)
     text = window.live_banner.label.text()
     assert text.startswith("CERTIFIED over the workspace: bound ")
-    assert "boxes" in text
+    assert text.endswith(f"({proofs[-1].certificate.boxes_examined:,} box)"
+                         if proofs[-1].certificate.boxes_examined == 1 else "boxes)")
     assert CERTIFYING in seen  # the survey verdict came first, with the certificate running
     assert proofs[-1].verdict == "certified"
 
@@ -103,7 +104,7 @@ def test_the_window_certifies_by_itself_and_an_edit_restarts_the_certificate(qtb
     qtbot.waitUntil(lambda: window.live_banner.state == CERTIFYING and window.live.proving,
                     timeout=LIVE_MS)
     assert window.live_banner.label.text().startswith("PASS ")  # the survey poses hold
-    qtbot.waitUntil(lambda: "certifying over the workspace (joint ranges): " in
+    qtbot.waitUntil(lambda: "certifying the workspace: " in
                     window.live_banner.label.text(), timeout=LIVE_MS)  # the certificate runs
     wait_state(qtbot, window, FAIL)
     text = window.live_banner.label.text()
@@ -199,5 +200,50 @@ def test_over_the_settings_budget_only_the_corners_are_checked_and_labelled(qtbo
     text = window.live_banner.label.toolTip()
     assert text.startswith("PASS 0.")
     assert "corners, 2 levels" in text
-    assert "exceed the budget of 100,000 (Settings)" in text
+    assert "over the budget of 100,000 (Settings: Combination budget)" in text
     assert window.jobs.results.check[1].levels == 2
+
+
+def _full_grid_verdict(qtbot, window):
+    """Wait for the full grid's verdict at the survey poses (the certificate may follow)."""
+    checks: list[object] = []
+    window.live.sig_check_ready.connect(lambda study, check: checks.append(check))
+    qtbot.waitUntil(lambda: any(c.levels == 3 for c in checks) and not window.live.pending,
+                    timeout=LIVE_MS)
+    return checks
+
+
+def test_an_imported_ur5_at_3_levels_gets_its_full_verdict_without_a_click(qtbot, tmp_path, windows):
+    from robotol.core.io.urdf import import_urdf, urdf_project
+    from robotol.core.serial.check import check_study
+    from tests.core.test_urdf import robots_dir
+
+    imported = import_urdf(robots_dir() / "ur_description/urdf/ur5_robot.urdf", "world", "tool0")
+    project = urdf_project(imported, "ur5_robot.urdf")
+    path = tmp_path / "ur5.robotol.json"
+    save_project(project, path)
+    window = open_window(qtbot, str(path), budget=1)
+    windows.append(window)
+    checks = _full_grid_verdict(qtbot, window)
+    assert [c.levels for c in checks] == [2, 3]  # the corners first: 71.7 million combinations
+    full = checks[-1]
+    assert full.combinations == 3 ** 15 * len(project.main.poses)
+    assert full == check_study(project.main, levels=3)  # the incremental check's, exact
+    assert window.live_banner.state in (CERTIFYING, CERTIFIED, NOT_PROVEN, FAIL)
+    assert window.live_banner.label.text().startswith(f"PASS {full.max_distance:.6f} mm" if full.passed
+                                                      else "FAIL")
+
+
+def test_robot_a_with_16_toleranced_parameters_gets_its_full_verdict_without_a_click(qtbot, tmp_path,
+                                                                                   windows):
+    import math
+
+    project = load_project("sample:robot-a")
+    robot = project.main.robot.with_tolerances(
+        {f"alpha{i}": Tolerance.symmetric(math.radians(0.01)) for i in range(1, 5)})
+    study = replace(project.main.with_robot(robot), poses=project.main.poses[:2])
+    window = open_window(qtbot, project_file(tmp_path, study, name="a16"), budget=1)
+    windows.append(window)
+    checks = _full_grid_verdict(qtbot, window)
+    assert [c.levels for c in checks] == [2, 3]
+    assert checks[-1].combinations == 2 * 3 ** 16  # 43 million per pose, within the Settings' budget

@@ -63,7 +63,7 @@ def test_an_edit_that_fails_turns_the_banner_to_fail_without_any_command(qtbot, 
     panel = window.results_panel.panel
     assert panel.verdict.text().startswith("FAIL")
     window.show_tab("Robot")
-    
+
 
 def test_the_setting_turns_live_checking_off(qtbot, window):
     window.set_live_check(False)
@@ -91,7 +91,7 @@ def test_over_budget_the_live_verdict_checks_the_corners_without_a_click(qtbot, 
     model.setData(model.index(model.row_of("Check levels"), 1), "4", Qt.ItemDataRole.EditRole)
     _wait_verdict(qtbot, window, CORNERS)
     assert "corners, 2 levels" in window.live_banner.label.toolTip()
-    assert "exceed the budget of 1,000,000 (Settings)" in window.live_banner.label.toolTip()
+    assert "over the budget of 1,000,000 (Settings: Combination budget)" in window.live_banner.label.toolTip()
     assert window.jobs.results.check[1].levels == 2
 
 
