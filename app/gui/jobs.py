@@ -177,6 +177,8 @@ class JobController(QObject):
     """``(RobotStudy, CheckResult)`` of a finished check."""
     sig_verification_ready = Signal(object, object)
     """``(RobotStudy, Verification)`` of a finished Check: the verdict of the project's scope."""
+    _sig_survey_checked = Signal(int, object)
+    """``(run, (RobotStudy, CheckResult, views))`` from a Check's worker, before its certificate."""
     sig_allocation_ready = Signal(object)
     """AllocationResult of a finished first allocation."""
     sig_autofix_ready = Signal(object)
@@ -205,6 +207,9 @@ class JobController(QObject):
         self.results = HeldResults()
         #: Boxes the workspace certificate of a Check may examine (the CLI's default budget).
         self.certificate_budget = CERTIFICATE_BUDGET
+        #: The Check last started, and the last one whose survey check is shown already.
+        self._check_run = self._check_shown = 0
+        self._sig_survey_checked.connect(self._on_survey_checked)
         self._job_started_at = 0.0
         self._job_kind = ""
         #: The accuracy map last asked for: (joint_x, joint_y, steps), or None for the default.
@@ -429,6 +434,8 @@ class JobController(QObject):
         keep = count * max(1, len(study.poses)) <= KEEP_DISTANCES_LIMIT
         budget = project.check.max_combinations
         scope = resolve_scope(project.check.scope, studies=(study,))
+        self._check_run += 1
+        run, boxes = self._check_run, self.certificate_budget
 
         def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any, Verification]:
             from robotol.app.gui.panels.pose_view import prepare_worst
@@ -437,11 +444,12 @@ class JobController(QObject):
             workspace = scope == "workspace"
             check = check_study(study, levels=levels, keep_distances=keep, max_combinations=budget,
                                 progress=wrap_progress(progress, 0.0, 0.2 if workspace else 0.9))
+            views = prepare_worst(study, check)  # the Results tab's first pose, here
+            if workspace and not check.nothing_to_verify:  # shown while the certificate runs
+                self._sig_survey_checked.emit(run, (study, check, views))
             verification = verify_study(study, scope=scope, levels=levels, max_combinations=budget,
-                                        budget=self.certificate_budget, time_limit=None, check=check,
-                                        progress=progress)
-            # the Results tab's first pose, here
-            return study, check, prepare_worst(study, check), verification
+                                        budget=boxes, time_limit=None, check=check, progress=progress)
+            return study, check, views, verification
 
         what = " and the workspace" if scope == "workspace" else ""
         self.start("check", f"Checking {study.robot.name} ({count:,} combinations × "
@@ -688,13 +696,30 @@ class JobController(QObject):
 
     # ---- Private API: one handler per kind of result
 
-    def _on_check_done(self, result: tuple[RobotStudy, CheckResult, Any, Verification],
-                       seconds: float) -> None:
-        study, check, views, verification = result
+    def _on_survey_checked(self, run: int, result: tuple[RobotStudy, CheckResult, Any]) -> None:
+        """A Check's survey check, shown while its certificate still runs."""
+        if run != self._check_run or not (self.runner.busy and self.runner.kind == "check"):
+            return  # cancelled or replaced meanwhile
+        self._check_shown = run
+        study, check, views = result
+        self._host.build_result_panels()
+        self._show_survey_check(study, check, views)
+        self._host.statusBar().showMessage(
+            f"Check of {check.robot}: {check.verdict.upper()} at the survey poses, largest distance "
+            f"{check.max_distance:.6g} mm; certifying the workspace…")
+        self._host.show_tab("Results")
+
+    def _show_survey_check(self, study: RobotStudy, check: CheckResult, views: Any) -> None:
         self._views = (check, views)
         self.results = replace(self.results, check=(study, check),
                                checks={**self.results.checks, study.robot.name: (study, check)})
         self.sig_check_result_ready.emit(study, check)
+
+    def _on_check_done(self, result: tuple[RobotStudy, CheckResult, Any, Verification],
+                       seconds: float) -> None:
+        study, check, views, verification = result
+        if self._check_shown != self._check_run:
+            self._show_survey_check(study, check, views)
         verdict = check.verdict if check.nothing_to_verify else check.verdict.upper()
         angle = ""
         if check.max_angle is not None and check.angle_limit is not None:

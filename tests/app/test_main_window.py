@@ -105,6 +105,7 @@ def test_paste_a_block_from_the_clipboard_and_undo_it(qtbot, window):
 
 def test_run_check_and_wait_for_the_result(qtbot, window):
     study = window.document.project.main
+    window.jobs.certificate_budget = 20  # robot A's scope is the workspace: its certificate, short
     with qtbot.waitSignal(window.sig_check_result_ready, timeout=20_000) as blocker:
         window.action_check.trigger()
     shown_study, result = blocker.args
@@ -115,6 +116,8 @@ def test_run_check_and_wait_for_the_result(qtbot, window):
     assert result.poses[0].distances is not None  # kept for the result plots
     assert window.tabs.currentWidget() is window.sheet_view("Results")
     assert "largest distance" in window.statusBar().currentMessage()
+    qtbot.waitUntil(lambda: not window.runner.busy, timeout=60_000)  # then the certificate's verdict
+    assert "NOT PROVEN" in window.statusBar().currentMessage()
     assert not window.progress_bar.isVisible()
 
 
