@@ -247,3 +247,18 @@ def test_robot_a_with_16_toleranced_parameters_gets_its_full_verdict_without_a_c
     checks = _full_grid_verdict(qtbot, window)
     assert [c.levels for c in checks] == [2, 3]
     assert checks[-1].combinations == 2 * 3 ** 16  # 43 million per pose, within the Settings' budget
+
+
+def test_nothing_in_the_app_calls_the_certificate_directly():
+    """The window, the CLI and the report verify through robotol.core.verification.verify_study."""
+    import pathlib
+
+    import robotol.app
+
+    root = pathlib.Path(robotol.app.__file__).parent
+    calls = [f"{path.relative_to(root)}" for path in root.rglob("*.py")
+             if any(name in path.read_text(encoding="utf-8")
+                    for name in ("certify_workspace(", "certify_study("))]
+    assert calls == []
+    uses = [path.name for path in root.rglob("*.py") if "verify_study(" in path.read_text(encoding="utf-8")]
+    assert {"live_check.py", "jobs.py", "check.py"} <= set(uses)
