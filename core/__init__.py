@@ -42,8 +42,8 @@ _EXPORTS: dict[str, str] = {
     # checks
     "check_study": "serial.check",
     "scan_pose": "serial.check",
-    "monte_carlo": "serial.check",
-    "linear_bounds": "serial.check",
+    "monte_carlo": "serial.monte_carlo",
+    "linear_bounds": "serial.linear_bounds",
     "TooManyCombinations": "serial.check",
     # allocation, auto-fix, transfer, workspace
     "allocate": "allocation.first_allocation",
@@ -106,13 +106,9 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
         Tolerance,
     )
     from robotol.core.progress import Cancelled, ProgressCallback, report, wrap_progress
-    from robotol.core.serial.check import (
-        TooManyCombinations,
-        check_study,
-        linear_bounds,
-        monte_carlo,
-        scan_pose,
-    )
+    from robotol.core.serial.check import TooManyCombinations, check_study, scan_pose
+    from robotol.core.serial.linear_bounds import linear_bounds
+    from robotol.core.serial.monte_carlo import monte_carlo
     from robotol.core.similarity.transfer import transfer, transfer_family
     from robotol.core.workspace.search import accuracy_map, find_worst_pose, verify_workspace
 

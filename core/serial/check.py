@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -50,15 +50,11 @@ from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.serial.kinematics import (
     chain_motions,
     elementary_matrices,
-    forward,
-    orientation_jacobian,
-    parameter_jacobian,
 )
 from robotol.core.serial.rotation_split import (
     RotationSplit,
     angle_of_gap,
     gap_of_angle,
-    rotation_angle,
     rotation_split,
 )
 
@@ -657,148 +653,3 @@ def check_study(
 
 
 # ---- Monte Carlo
-
-
-@dataclass(frozen=True)
-class MonteCarloResult:
-    """Random deviations within the tolerances at one pose."""
-
-    q: tuple[float, ...]
-    samples: int
-    outside: int
-    max_distance: float
-    mean_distance: float
-    #: Wilson 95 % confidence interval of the outside fraction.
-    outside_interval: tuple[float, float]
-    distribution: str
-    #: The orientation limit, rad; with it ``outside`` counts samples failing either limit.
-    angle_limit: float | None = None
-    #: Largest sampled angle of the tool frame's rotation error, rad (None without a limit).
-    max_angle: float | None = None
-    #: Samples turned by more than the limit (None without a limit).
-    outside_angle: int | None = None
-
-    @property
-    def outside_fraction(self) -> float:
-        """Share of the samples outside r (0..1)."""
-        return self.outside / self.samples
-
-
-def _wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    p = k / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
-def monte_carlo(
-    robot: SerialRobot,
-    q: Sequence[float],
-    radius: float,
-    *,
-    samples: int = 100_000,
-    distribution: Literal["uniform", "normal"] = "uniform",
-    seed: int | None = 0,
-    chunk: int = 50_000,
-    progress: ProgressCallback | None = None,
-    max_angle: float | None = None,
-) -> MonteCarloResult:
-    """Monte Carlo check: each tolerance sampled independently, exact FK per sample.
-
-    ``uniform`` draws over the interval; ``normal`` centres a normal on the
-    interval with σ = width/6 (±3σ spans it) and clips to the interval. With
-    ``max_angle`` (rad) each sample's tool-frame rotation angle is checked too.
-    """
-    if samples < 1:
-        raise ValueError(f"samples must be >= 1, got {samples}")
-    if distribution not in ("uniform", "normal"):
-        raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
-    rng = np.random.default_rng(seed)
-    tolerances = robot.tolerances()
-    q_arr = np.asarray(q, dtype=float)
-    if max_angle is not None and not 0 < max_angle <= math.pi:
-        raise ValueError(f"max_angle must be > 0 and <= pi rad, got {max_angle}")
-    nominal = forward(robot, q_arr)
-    p0, r0 = nominal[:3, 3], nominal[:3, :3]
-    outside, worst, total = 0, 0.0, 0.0
-    outside_angle, worst_angle = 0, 0.0
-    done = 0
-    while done < samples:
-        n = min(chunk, samples - done)
-        dev = {}
-        for pid, tol in tolerances.items():
-            if distribution == "uniform":
-                dev[pid] = rng.uniform(tol.lower, tol.upper, n)
-            else:
-                dev[pid] = np.clip(rng.normal(tol.center, tol.width / 6.0, n), tol.lower, tol.upper)
-        frames = forward(robot, np.broadcast_to(q_arr, (n, robot.dof)), dev)
-        dist = np.linalg.norm(frames[:, :3, 3] - p0, axis=-1)
-        beyond = dist > radius
-        if max_angle is not None:
-            angle = rotation_angle(r0.T @ frames[:, :3, :3])
-            outside_angle += int(np.count_nonzero(angle > max_angle))
-            worst_angle = max(worst_angle, float(angle.max()))
-            beyond |= angle > max_angle
-        outside += int(np.count_nonzero(beyond))
-        worst = max(worst, float(dist.max()))
-        total += float(dist.sum())
-        done += n
-        report(progress, done, samples)
-    return MonteCarloResult(
-        q=tuple(float(v) for v in q), samples=samples, outside=outside, max_distance=worst,
-        mean_distance=total / samples, outside_interval=_wilson(outside, samples),
-        distribution=distribution, angle_limit=max_angle,
-        max_angle=worst_angle if max_angle is not None else None,
-        outside_angle=outside_angle if max_angle is not None else None,
-    )
-
-
-# ---- Linear bounds
-
-
-@dataclass(frozen=True)
-class LinearBounds:
-    """First-order estimates of the tool point error at one pose, mm.
-
-    ``worst_case`` = |J c| + Σ_k ‖J_k‖ h_k (triangle inequality, c the interval
-    centres, h the half-widths) bounds the linearised error over the box;
-    ``corner_max`` is the exact maximum of ‖J δ‖ over the box's corners (the
-    linear model's true worst case, computed when there are at most 20
-    parameters); ``per_axis`` = |J c| + Σ|J| h per coordinate; ``rss`` =
-    sqrt(Σ ‖J_k‖² h_k²). ``angle_worst_case`` = |J_ω c| + Σ_k ‖J_ω,k‖ h_k, rad, is
-    the same bound of the tool frame's rotation angle (J_ω the orientation
-    Jacobian; for symmetric tolerances it is Σ h_k over the angular parameters,
-    which bounds the exact angle too, as rotation angles add at most).
-    """
-
-    q: tuple[float, ...]
-    worst_case: float
-    corner_max: float | None
-    per_axis: tuple[float, float, float]
-    rss: float
-    angle_worst_case: float = 0.0
-
-
-def linear_bounds(robot: SerialRobot, q: Sequence[float]) -> LinearBounds:
-    """Linear bounds from the parameter Jacobian (compare with the exact check)."""
-    tolerances = robot.tolerances()
-    ids = list(tolerances)
-    jac = parameter_jacobian(robot, q, ids)
-    turn = orientation_jacobian(robot, q, ids)
-    centre = np.array([tolerances[p].center for p in ids])
-    half = np.array([tolerances[p].half_width for p in ids])
-    shift = jac @ centre
-    col_norm = np.linalg.norm(jac, axis=0)
-    corner_max = None
-    if len(ids) <= 20:
-        signs = ((np.arange(1 << len(ids))[:, None] >> np.arange(len(ids))) & 1) * 2.0 - 1.0
-        corner_max = float(np.linalg.norm(shift + (signs * half) @ jac.T, axis=1).max())
-    return LinearBounds(
-        q=tuple(float(v) for v in q),
-        worst_case=float(np.linalg.norm(shift) + col_norm @ half),
-        corner_max=corner_max,
-        per_axis=tuple(float(v) for v in np.abs(shift) + np.abs(jac) @ half),  # type: ignore[arg-type]
-        rss=float(math.sqrt(np.sum((col_norm * half) ** 2))),
-        angle_worst_case=float(np.linalg.norm(turn @ centre) + np.linalg.norm(turn, axis=0) @ half),
-    )

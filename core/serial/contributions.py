@@ -17,7 +17,7 @@ With the parameter Jacobian ``J`` (``robotol.core.serial.kinematics.parameter_ja
 ``J_k`` in mm per mm or mm per rad) and each tolerance's half-width ``h_k`` and
 centre ``c_k``, the linearised error over the tolerance box is bounded by
 
-    ‖J c‖ + Σ_k ‖J_k‖ h_k            (``robotol.core.serial.check.linear_bounds().worst_case``),
+    ‖J c‖ + Σ_k ‖J_k‖ h_k            (``robotol.core.serial.linear_bounds.linear_bounds().worst_case``),
 
 so ``‖J_k‖ h_k`` is parameter k's share of that bound: how far the tool point
 moves, to first order, when parameter k alone goes from its interval's centre

@@ -1,6 +1,6 @@
 """A Monte Carlo check of a whole study: every survey pose, the outside fraction pooled (pure, no Qt).
 
-Each pose is sampled by :func:`robotol.core.serial.check.monte_carlo` (each tolerance
+Each pose is sampled by :func:`robotol.core.serial.monte_carlo.monte_carlo` (each tolerance
 drawn independently, exact forward kinematics per sample); the study's share
 outside r pools the poses' counts, with the Wilson score 95 % interval
 (Wilson 1927) of that share. Unlike the exact check this is an estimate: no
@@ -29,8 +29,8 @@ import numpy as np
 
 from robotol.core.model import RobotStudy
 from robotol.core.progress import ProgressCallback, wrap_progress
-from robotol.core.serial.check import MonteCarloResult, monte_carlo
 from robotol.core.serial.kinematics import forward
+from robotol.core.serial.monte_carlo import MonteCarloResult, monte_carlo
 
 #: z of a two-sided 95 % interval.
 Z_95 = 1.959963984540054
@@ -201,7 +201,7 @@ def distance_histogram(study: RobotStudy, settings: MonteCarloSettings,
                        per_pose: int = HISTOGRAM_SAMPLES) -> DistanceHistogram:
     """The distances of ``min(per_pose, settings.samples)`` samples of each pose, binned (mm).
 
-    Drawn as :func:`robotol.core.serial.check.monte_carlo` draws (each tolerance independently,
+    Drawn as :func:`robotol.core.serial.monte_carlo.monte_carlo` draws (each tolerance independently,
     uniform or normal with σ = width/6 clipped, pose k seeded ``seed + k``); exact forward
     kinematics per sample. The bins run from 0 to 1.05 × max(r, largest distance), r one of
     their edges.

@@ -29,9 +29,9 @@ from robotol.app.figures.draw import (  # noqa: E402
     update_tolerance_bars,
 )
 from robotol.core.io.project import load_sample  # noqa: E402
-from robotol.core.serial.check import linear_bounds  # noqa: E402
 from robotol.core.serial.contributions import error_contributions  # noqa: E402
 from robotol.core.serial.kinematics import tool_position  # noqa: E402
+from robotol.core.serial.linear_bounds import linear_bounds  # noqa: E402
 
 
 def _render(fig: Figure) -> None:

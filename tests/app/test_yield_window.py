@@ -74,8 +74,8 @@ def test_window_runs_the_yield_allocation_and_agrees_with_the_cli(qtbot, capsys)
     box.close()
     qtbot.waitUntil(lambda: not window.runner.busy, timeout=10_000)
     # the CLI on the same project and target: the same set (deterministic), yields within intervals
-    assert main(["allocate", "sample:robot-a", "--scope", "survey", "--yield", "0.99", "--yield-samples", "20000",
-                 "--json"]) == 0
+    assert main(["allocate", "sample:robot-a", "--scope", "survey", "--yield", "0.99",
+                 "--yield-samples", "20000", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["cost"] == result.cost
     for mine, theirs in zip(result.verification.poses, doc["yield"]["poses"], strict=True):

@@ -2,7 +2,7 @@
 
 Oracles: the sheets are read back with openpyxl and compared with the result
 objects to full precision; the worst pose read from the sheet is checked again
-by ``robotol.core.serial.check.scan_pose``, and map cells against ``robotol.core.serial.check.linear_bounds``
+by ``robotol.core.serial.check.scan_pose``, and map cells against ``linear_bounds.linear_bounds``
 (brute-force corners, independent of the workspace module's meet-in-the-middle).
 """
 

@@ -12,8 +12,10 @@ from scipy.spatial.transform import Rotation
 from robotol.core.io.project import load_sample, project_from_dict, project_to_dict
 from robotol.core.model import RobotStudy, Tolerance
 from robotol.core.serial.chain import URDF_ORDER, ChainJoint, ChainRobot, dh_to_chain
-from robotol.core.serial.check import check_study, combination_grid, linear_bounds, monte_carlo, scan_pose
+from robotol.core.serial.check import check_study, combination_grid, scan_pose
 from robotol.core.serial.kinematics import forward, geometric_jacobian, parameter_jacobian
+from robotol.core.serial.linear_bounds import linear_bounds
+from robotol.core.serial.monte_carlo import monte_carlo
 from tests.core.random_robots import random_robot
 
 

@@ -16,11 +16,11 @@ from robotol.core.serial.check import (
     check_study,
     combination_grid,
     combination_points,
-    linear_bounds,
-    monte_carlo,
     scan_pose,
 )
 from robotol.core.serial.kinematics import tool_position
+from robotol.core.serial.linear_bounds import linear_bounds
+from robotol.core.serial.monte_carlo import monte_carlo
 from tests.core.random_robots import naive_tool_point, random_robot
 
 ROBOT_A = load_sample("robot-a").main

@@ -26,8 +26,9 @@ from robotol.core.model import (
     SerialRobot,
     Tolerance,
 )
-from robotol.core.serial.check import check_study, combination_points, linear_bounds
+from robotol.core.serial.check import check_study, combination_points
 from robotol.core.serial.kinematics import parameter_jacobian, tool_position
+from robotol.core.serial.linear_bounds import linear_bounds
 
 openpyxl = pytest.importorskip("openpyxl")  # a hard dependency; this never skips in practice
 
@@ -515,7 +516,7 @@ def _evaluate(ws: object, coordinate: str) -> float:
 
 def test_solver_sheet_formulas_match_linear_bounds(tmp_path: Path, robot_a: Project) -> None:
     """The per-axis error formulas, evaluated as written (LibreOffice recalculates them for real
-    in test_libreoffice.py), equal robotol.core.serial.check.linear_bounds' per-axis bound, group by group."""
+    in test_libreoffice.py), equal linear_bounds.linear_bounds' per-axis bound, group by group."""
     from openpyxl.utils import get_column_letter
 
     path = tmp_path / "solver.xlsx"

@@ -5,7 +5,7 @@ The Chain robot sheet holds each joint's type, axis, origin tx ty tz [mm] / roll
 Oracles: the project as imported from example-robot-data's URDFs (read back bit-exact, in
 degrees and radians), robot A's D-H form (its chain form's Combinations sheet must list the
 same tool points), and LibreOffice's recalculation of the chain robot's Solver sheet against
-robotol.core.serial.check.linear_bounds.
+robotol.core.serial.linear_bounds.linear_bounds.
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ from robotol.core.io.project import load_sample, project_to_dict
 from robotol.core.io.urdf import default_poses, read_urdf
 from robotol.core.model import DisplaySettings, Project, RobotStudy, Tolerance
 from robotol.core.serial.chain import ChainRobot, dh_to_chain
-from robotol.core.serial.check import check_study, linear_bounds
+from robotol.core.serial.check import check_study
+from robotol.core.serial.linear_bounds import linear_bounds
 from tests.core.test_libreoffice import CSV_FILTER, convert, recalculating_profile
 from tests.core.test_urdf import robots_dir
 

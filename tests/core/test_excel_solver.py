@@ -27,8 +27,8 @@ from robotol.core.io.excel.solver_sheet import (
 )
 from robotol.core.io.project import load_project, load_sample
 from robotol.core.model import Project, Tolerance
-from robotol.core.serial.check import linear_bounds
 from robotol.core.serial.kinematics import parameter_jacobian
+from robotol.core.serial.linear_bounds import linear_bounds
 
 openpyxl = pytest.importorskip("openpyxl")
 

@@ -2,7 +2,7 @@
 
 Oracles: the sheets are read back with openpyxl and compared with the result
 objects to full precision; the worst pose read from the sheet is checked again
-by ``robotol.core.serial.check.scan_pose``, and map cells against ``robotol.core.serial.check.linear_bounds``
+by ``robotol.core.serial.check.scan_pose``, and map cells against ``linear_bounds.linear_bounds``
 (brute-force corners, independent of the workspace module's meet-in-the-middle).
 """
 
@@ -19,7 +19,8 @@ import pytest
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project, RobotStudy
-from robotol.core.serial.check import linear_bounds, scan_pose
+from robotol.core.serial.check import scan_pose
+from robotol.core.serial.linear_bounds import linear_bounds
 from robotol.core.workspace.search import AccuracyMap, WorkspaceResult, accuracy_map, find_worst_pose
 from tests.workbook_sheets import map_parts, sheet, sheet_names
 

@@ -2,7 +2,7 @@
 
 LibreOffice opens the workbook, recalculates the Solver sheet's formulas and
 writes every sheet as CSV; those values must equal RoboTol's (the linearised
-errors of robotol.core.serial.check.linear_bounds included). A workbook re-saved by
+errors of robotol.core.serial.linear_bounds.linear_bounds included). A workbook re-saved by
 LibreOffice must import to the same project. The workbook carries the
 Workspace and Accuracy map sheets (issue 8), whose numbers LibreOffice must
 read as written. Every test runs on a workbook in degrees and on one in radians (the
@@ -25,7 +25,8 @@ import pytest
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project
-from robotol.core.serial.check import check_study, combination_points, linear_bounds
+from robotol.core.serial.check import check_study, combination_points
+from robotol.core.serial.linear_bounds import linear_bounds
 from robotol.core.workspace.search import accuracy_map, find_worst_pose
 
 CSV_FILTER = 'csv:Text - txt - csv (StarCalc):44,34,76,1,,0,false,true,false,false,false,-1'

@@ -7,7 +7,7 @@ from dataclasses import replace
 import pytest
 
 from robotol.core.io.project import load_sample
-from robotol.core.serial.check import monte_carlo
+from robotol.core.serial.monte_carlo import monte_carlo
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings, monte_carlo_study, wilson_interval
 
 

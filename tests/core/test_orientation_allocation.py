@@ -27,9 +27,10 @@ from robotol.core.allocation.problem import check_tolerances
 from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 from robotol.core.io.project import load_sample
 from robotol.core.model import AllocationSettings, RobotStudy, parse_parameter_id
-from robotol.core.serial.check import check_study, linear_bounds, scan_pose
+from robotol.core.serial.check import check_study, scan_pose
 from robotol.core.serial.contributions import angle_contributions_over_poses, angle_one_at_a_time
 from robotol.core.serial.kinematics import forward, orientation_jacobian, parameter_jacobian
+from robotol.core.serial.linear_bounds import linear_bounds
 from robotol.core.similarity.transfer import transfer
 from robotol.core.workspace.bounds import joint_ranges
 from robotol.core.workspace.certificate import certify_workspace, rotation_bound

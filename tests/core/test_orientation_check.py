@@ -13,8 +13,10 @@ from scipy.spatial.transform import Rotation
 
 from robotol.core.io.project import load_sample, project_from_dict, project_to_dict
 from robotol.core.model import RobotStudy, Tolerance
-from robotol.core.serial.check import check_study, combination_grid, linear_bounds, monte_carlo, scan_pose
+from robotol.core.serial.check import check_study, combination_grid, scan_pose
 from robotol.core.serial.kinematics import forward, orientation_jacobian
+from robotol.core.serial.linear_bounds import linear_bounds
+from robotol.core.serial.monte_carlo import monte_carlo
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings, monte_carlo_study
 from robotol.core.serial.rotation_split import rotation_angle
 from tests.core.random_robots import random_robot

@@ -1,6 +1,6 @@
 """Workspace verification (issue 8): linear bounds, worst-pose search, accuracy map, allocation loop.
 
-Oracles: brute-force corner enumeration (plain loops), ``robotol.core.serial.check.linear_bounds``
+Oracles: brute-force corner enumeration (plain loops), ``robotol.core.serial.linear_bounds.linear_bounds``
 (its own corner enumeration), a dense grid of exact checks evaluated by batched
 forward kinematics of every corner combination (not the meet-in-the-middle scan),
 and exact checks at random poses.
@@ -20,8 +20,9 @@ from robotol.core import Cancelled
 from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 from robotol.core.io.project import load_project
 from robotol.core.model import AllocationSettings, DHJoint, RobotStudy, SerialRobot, Tolerance
-from robotol.core.serial.check import check_study, linear_bounds, scan_pose
+from robotol.core.serial.check import check_study, scan_pose
 from robotol.core.serial.kinematics import parameter_jacobian, tool_position
+from robotol.core.serial.linear_bounds import linear_bounds
 from robotol.core.workspace.search import (
     DEFAULT_MAP_JOINTS,
     DEFAULT_MAP_STEPS,

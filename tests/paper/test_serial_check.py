@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from robotol.core.io.project import load_sample
-from robotol.core.serial.check import check_study, monte_carlo
+from robotol.core.serial.check import check_study
+from robotol.core.serial.monte_carlo import monte_carlo
 
 
 def test_robot_a_table_2_has_no_point_outside_r_1mm_at_531441_cases():

@@ -12,7 +12,7 @@ can run Solver on it and import the answer back:
   ``e = Σ_k |J_k| · f_k · h_k`` over the entries of the parameter Jacobian
   ``J = ∂P/∂p`` written as numbers (:func:`robotol.core.serial.kinematics.parameter_jacobian`
   at each pose, mm per mm or mm per rad) — the ``per_axis`` bound of
-  :func:`robotol.core.serial.check.linear_bounds` for symmetric tolerances;
+  :func:`robotol.core.serial.linear_bounds.linear_bounds` for symmetric tolerances;
 * **constraints**: at every pose, the norm of the link group's per-axis
   errors ``≤ link_share · r`` (Eq. 3) and of the joint group's
   ``≤ (1 − link_share) · r`` (Eq. 4), and the bounds on ``h``;
