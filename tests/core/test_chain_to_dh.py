@@ -222,6 +222,6 @@ def test_small_cases_and_refusals() -> None:
         chain_to_dh(single, "craig")  # type: ignore[arg-type]
     with pytest.raises(ChainToDHError, match="default length tolerance"):
         chain_to_dh(single, length=-1.0)
-    huge = ChainRobot("huge", (ChainJoint(), ChainJoint(tx=1e308), ChainJoint(tx=1e308)))
-    with pytest.raises(ChainToDHError, match="joint 3"):
-        chain_to_dh(huge)
+    # The overflowing chain this once built (tx = 1e308) is refused by the model's bounds now.
+    with pytest.raises(ValueError, match=r"joint tx 1e\+308 mm is beyond"):
+        ChainJoint(tx=1e308)
