@@ -15,7 +15,7 @@ import pytest
 from matplotlib.figure import Figure
 from PySide6.QtCore import Qt
 
-from robotol.app.figures.draw import plot_accuracy_map, update_accuracy_map
+from robotol.app.figures.accuracy_map import plot_accuracy_map, update_accuracy_map
 from robotol.app.gui.panels import VALUE_ROLE, header_texts, table_texts
 from robotol.app.gui.panels.workspace_panel import WorkspacePanel, default_map_joints
 from robotol.core.workspace.search import DEFAULT_SEED as WORKSPACE_SEED

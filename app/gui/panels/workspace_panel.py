@@ -35,7 +35,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from robotol.app.figures.draw import AccuracyMapArtists, plot_accuracy_map, update_accuracy_map
+from robotol.app.figures.accuracy_map import AccuracyMapArtists, plot_accuracy_map, update_accuracy_map
 from robotol.app.gui.canvas import MplCanvas
 from robotol.app.gui.panels import FAIL_STYLE, PASS_STYLE, fill_table, make_table, show_standalone
 from robotol.app.gui.panels.stale_banner import add_banner
