@@ -44,10 +44,7 @@ def scaled(robot: SerialRobot, factor: float) -> SerialRobot:
 
 
 def _robots_dir() -> Path | None:
-    try:
-        import example_robot_data  # type: ignore[import-not-found]  # noqa: F401
-    except ImportError:
-        return None
+    """example-robot-data's ``robots/`` folder (the cmeel wheel's data), or None."""
     import sys
 
     share = Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" \

@@ -64,7 +64,7 @@ from robotol.core.errors import RoboTolError
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.optimize.polish import polish_maximum
 from robotol.core.progress import ProgressCallback, report
-from robotol.core.serial.check import PoseCheck, scan_pose
+from robotol.core.serial.check import PoseCheck, TooManyCombinations, scan_pose
 from robotol.core.serial.kinematics import chain_motions
 from robotol.core.workspace.bounds import MAX_CORNER_PARAMETERS
 from robotol.core.workspace.box_taylor import BoxBounder, BoxBounds
@@ -396,7 +396,7 @@ def certify_workspace(
             report(progress, examined, budget)
 
     best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
-    worst = scan_pose(robot, best.q, radius, levels=levels)
+    worst = _scan(robot, best.q, radius, levels)
     bound: float | None = max(float(settled_p.max(initial=0.0)), float(pending_p.max(initial=0.0)))
     gap: float | None
     if failing is not None or worst.max_distance > radius:
@@ -437,7 +437,7 @@ class _Orientation:
         if limit is None:
             return _Orientation()
         q = centre if found is None else np.array(found.q)
-        worst = scan_pose(robot, q, radius, levels=levels, max_angle=limit)
+        worst = _scan(robot, q, radius, levels, max_angle=limit)
         bound = rotation_bound(robot)
         if bound <= limit:
             return _Orientation("certified", bound, worst,
@@ -456,6 +456,17 @@ class _Orientation:
         if "fails" in (position, self.verdict):
             return "fails"
         return "certified" if position == self.verdict == "certified" else "undecided"
+
+
+def _scan(robot: SerialRobot, q: Array | tuple[float, ...], radius: float, levels: int,
+          max_angle: float | None = None) -> PoseCheck:
+    """The exact check at ``levels``, or at the corners (2 levels) when ``levels`` would exceed the
+    combination budget (e.g. 3^19 for a 19-parameter arm): the corners decide a failing pose.
+    """
+    try:
+        return scan_pose(robot, q, radius, levels=levels, max_angle=max_angle)
+    except TooManyCombinations:
+        return scan_pose(robot, q, radius, levels=2, max_angle=max_angle)
 
 
 def _exact(robot: SerialRobot, q: Array, radius: float) -> PoseCheck:
