@@ -460,8 +460,9 @@ class _Orientation:
 
 def _scan(robot: SerialRobot, q: Array | tuple[float, ...], radius: float, levels: int,
           max_angle: float | None = None) -> PoseCheck:
-    """The exact check at ``levels``, or at the corners (2 levels) when ``levels`` would exceed the
-    combination budget (e.g. 3^19 for a 19-parameter arm): the corners decide a failing pose.
+    """The exact check at ``levels``, or at the corners when ``levels`` exceeds the budget.
+
+    E.g. 3^19 combinations for a 19-parameter arm: the corners (2 levels) decide a failing pose.
     """
     try:
         return scan_pose(robot, q, radius, levels=levels, max_angle=max_angle)
