@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 from PySide6.QtCore import QObject, QTimer, Signal
 
 from robotol.app.gui.lazy_panel import import_in_background
-from robotol.app.gui.live_check import CERTIFICATE_BUDGET, KEEP_DISTANCES_LIMIT
+from robotol.app.gui.live_check import CERTIFICATE_BUDGET
 from robotol.app.gui.workers import JobRunner
 from robotol.core import units
 from robotol.core.model import Project, RobotStudy
@@ -415,45 +415,26 @@ class JobController(QObject):
                    lambda progress: (path, read_workbook(path, progress=progress)))
 
     def run_check(self, levels: int | None = None) -> None:
-        """Verify the selected robot in the project's scope (robotol.core.verification.verify_study).
-
-        The use case of ``robotol check``: the exact check at the survey poses, and in workspace
-        scope (the project's ``check.scope``; automatic: when joint ranges exist) the certificate,
-        with the CLI's budget of boxes. ``levels`` overrides the project's (2 for the corners).
-        """
+        """Verify the selected robot in the project's scope as ``robotol check`` does (verify_study),
+        with the CLI's budget of boxes; ``levels`` overrides the project's (2: the corners)."""
         project = self._host.document.project
         study = self._selected_study("check")
         if study is None:
             return
-        from robotol.core.serial.check import check_study, combination_grid
-        from robotol.core.verification import verify_study
+        from robotol.app.gui.live_check import check_then_verify
+        from robotol.core.serial.check import combination_grid
         from robotol.core.workspace.scope import resolve_scope
 
         levels = project.check.levels if levels is None else int(levels)
         count = combination_grid(study.robot, levels).count
-        keep = count * max(1, len(study.poses)) <= KEEP_DISTANCES_LIMIT
-        budget = project.check.max_combinations
         scope = resolve_scope(project.check.scope, studies=(study,))
         self._check_run += 1
-        run, boxes = self._check_run, self.certificate_budget
-
-        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any, Verification]:
-            from robotol.app.gui.panels.pose_view import prepare_worst
-            from robotol.core.progress import wrap_progress
-
-            workspace = scope == "workspace"
-            check = check_study(study, levels=levels, keep_distances=keep, max_combinations=budget,
-                                progress=wrap_progress(progress, 0.0, 0.2 if workspace else 0.9))
-            views = prepare_worst(study, check)  # the Results tab's first pose, here
-            if workspace and not check.nothing_to_verify:  # shown while the certificate runs
-                self._sig_survey_checked.emit(run, (study, check, views))
-            verification = verify_study(study, scope=scope, levels=levels, max_combinations=budget,
-                                        budget=boxes, time_limit=None, check=check, progress=progress)
-            return study, check, views, verification
-
-        what = " and the workspace" if scope == "workspace" else ""
-        self.start("check", f"Checking {study.robot.name} ({count:,} combinations × "
-                            f"{len(study.poses)} poses{what})", job)
+        run, budget, boxes = self._check_run, project.check.max_combinations, self.certificate_budget
+        self.start("check", f"Checking {study.robot.name} ({count:,} combinations × {len(study.poses)} "
+                            f"poses{' and the workspace' if scope == 'workspace' else ''})",
+                   lambda progress: check_then_verify(
+                       study, scope, levels, budget, boxes, progress,
+                       lambda shown: self._sig_survey_checked.emit(run, shown)))
 
     def views_of(self, check: CheckResult) -> Any:
         """The poses prepared in the worker with ``check`` (``{pose: PoseView}``, maybe empty)."""

@@ -171,6 +171,29 @@ def angle_verdict(check: Any, angle_unit: str = "deg") -> str:
     return f"{shown} {sign} {limit} at pose {check.worst_angle_pose + 1}"
 
 
+def check_then_verify(study: RobotStudy, scope: str, levels: int, max_combinations: int, budget: int,
+                      progress: Callable[[int, int], bool],
+                      survey_checked: Callable[[tuple[RobotStudy, CheckResult, Any]], None],
+                      ) -> tuple[RobotStudy, CheckResult, Any, Verification]:
+    """The window's Check, in its worker: the survey check (with the Results' distances and first
+    pose view), told to ``survey_checked`` in workspace scope, then ``verify_study`` with it."""
+    from robotol.app.gui.panels.pose_view import prepare_worst
+    from robotol.core.progress import wrap_progress
+    from robotol.core.serial.check import check_study
+    from robotol.core.verification import verify_study
+
+    keep = levels ** len(study.robot.tolerances()) * len(study.poses) <= KEEP_DISTANCES_LIMIT
+    workspace = scope == "workspace"
+    check = check_study(study, levels=levels, keep_distances=keep, max_combinations=max_combinations,
+                        progress=wrap_progress(progress, 0.0, 0.2 if workspace else 0.9))
+    views = prepare_worst(study, check)  # the Results tab's first pose, here
+    if workspace and not check.nothing_to_verify:  # shown while the certificate runs
+        survey_checked((study, check, views))
+    verification = verify_study(study, scope=scope, levels=levels, max_combinations=max_combinations,
+                                budget=budget, time_limit=None, check=check, progress=progress)
+    return study, check, views, verification
+
+
 #: Banner style of each state. NOT PROVEN is neither green nor red: it is not a failure.
 STATE_STYLES = {
     PASS: "color: white; background: #1a7f37; font-weight: bold; padding: 1px 6px;",

@@ -185,11 +185,7 @@ class _SplitChain:
         return len(self.e)
 
     def squared_distances(self, rows: slice, cols: slice) -> Array:
-        """|p_ij - p0|² of a block: one product with an inner dimension of 5 (module docstring).
-
-        Rounding may leave a value a few ulps below 0 where the distance is 0; the callers take
-        ``max(·, 0)`` where it matters (the square root).
-        """
+        """|p_ij - p0|² of a block, one product (may round a few ulps below 0: see ``_store``'s caller)."""
         return self.left[rows] @ self.right[:, cols]
 
     def points(self, indices: NDArray[np.integer]) -> Array:
@@ -228,8 +224,8 @@ def _best_split(sizes: Sequence[int]) -> int:
 class _Prefix:
     """The prefix side of a split: motions ``< split`` applied to the base, every variant."""
 
-    transforms: Array  # (Np, 4, 4) prefix transforms
-    nominal: Array  # (4, 4) nominal prefix transform
+    transforms: Array  # (Np, 4, 4) prefix transforms; nominal: (4, 4) nominal prefix transform
+    nominal: Array
 
 
 @dataclass(frozen=True)
