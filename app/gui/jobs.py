@@ -422,6 +422,7 @@ class JobController(QObject):
         if study is None:
             return
         from robotol.app.gui.live_check import check_then_verify
+        from robotol.app.gui.panels.pose_view import prepare_worst
         from robotol.core.serial.check import combination_grid
         from robotol.core.workspace.scope import resolve_scope
 
@@ -434,7 +435,7 @@ class JobController(QObject):
                             f"poses{' and the workspace' if scope == 'workspace' else ''})",
                    lambda progress: check_then_verify(
                        study, scope, levels, budget, boxes, progress,
-                       lambda shown: self._sig_survey_checked.emit(run, shown)))
+                       lambda shown: self._sig_survey_checked.emit(run, shown), prepare_worst))
 
     def views_of(self, check: CheckResult) -> Any:
         """The poses prepared in the worker with ``check`` (``{pose: PoseView}``, maybe empty)."""

@@ -174,10 +174,11 @@ def angle_verdict(check: Any, angle_unit: str = "deg") -> str:
 def check_then_verify(study: RobotStudy, scope: str, levels: int, max_combinations: int, budget: int,
                       progress: Callable[[int, int], bool],
                       survey_checked: Callable[[tuple[RobotStudy, CheckResult, Any]], None],
+                      prepare: Callable[[RobotStudy, CheckResult], Any],
                       ) -> tuple[RobotStudy, CheckResult, Any, Verification]:
     """The window's Check, in its worker: the survey check (with the Results' distances and first
-    pose view), told to ``survey_checked`` in workspace scope, then ``verify_study`` with it."""
-    from robotol.app.gui.panels.pose_view import prepare_worst
+    pose view, ``prepare(study, check)``), told to ``survey_checked`` in workspace scope, then
+    ``verify_study`` with it."""
     from robotol.core.progress import wrap_progress
     from robotol.core.serial.check import check_study
     from robotol.core.verification import verify_study
@@ -186,7 +187,7 @@ def check_then_verify(study: RobotStudy, scope: str, levels: int, max_combinatio
     workspace = scope == "workspace"
     check = check_study(study, levels=levels, keep_distances=keep, max_combinations=max_combinations,
                         progress=wrap_progress(progress, 0.0, 0.2 if workspace else 0.9))
-    views = prepare_worst(study, check)  # the Results tab's first pose, here
+    views = prepare(study, check)  # the Results tab's first pose, here
     if workspace and not check.nothing_to_verify:  # shown while the certificate runs
         survey_checked((study, check, views))
     verification = verify_study(study, scope=scope, levels=levels, max_combinations=max_combinations,
