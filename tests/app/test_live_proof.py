@@ -261,4 +261,5 @@ def test_nothing_in_the_app_calls_the_certificate_directly():
                     for name in ("certify_workspace(", "certify_study("))]
     assert calls == []
     uses = [path.name for path in root.rglob("*.py") if "verify_study(" in path.read_text(encoding="utf-8")]
-    assert {"live_check.py", "jobs.py", "check.py"} <= set(uses)
+    assert {"live_check.py", "check.py"} <= set(uses)  # the window (live and F5) and the CLI
+    assert "check_then_verify(" in (root / "gui" / "jobs.py").read_text(encoding="utf-8")
