@@ -69,8 +69,15 @@ def _isqr(lo: Array, hi: Array) -> tuple[Array, Array]:
 def _irecip(lo: Array, hi: Array) -> tuple[Array, Array]:
     """``1/u``; ``[−∞, ∞]`` where the interval contains 0."""
     bad = (lo <= 0) & (hi >= 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(bad, -_INF, _down(1.0 / hi)), np.where(bad, _INF, _up(1.0 / lo))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # 1/u of a tiny |u| overflows to ±inf. Pointing outwards (a lower bound of -inf, an upper
+        # of +inf) that is sound; pointing inwards it is not, so those become the largest float,
+        # which still lies on the right side of the true, finite value.
+        big = np.finfo(float).max
+        low, high = _down(1.0 / hi), _up(1.0 / lo)
+        low = np.where(np.isposinf(low), big, low)
+        high = np.where(np.isneginf(high), -big, high)
+        return np.where(bad, -_INF, low), np.where(bad, _INF, high)
 
 
 def _isqrt(lo: Array, hi: Array) -> tuple[Array, Array]:

@@ -54,9 +54,12 @@ def _one_line_refusal(code: int, err: str, *words: str) -> None:
 
 
 def _urdf_text(limit: str = "") -> str:
-    return ('<robot name="r"><link name="a"/><link name="b"/>'
+    # The tip c sits 0.1 m off j1's axis, so the joint's tolerance moves it (an importable chain).
+    return ('<robot name="r"><link name="a"/><link name="b"/><link name="c"/>'
             '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/>'
-            f'<axis xyz="0 0 1"/>{limit}</joint></robot>')
+            f'<axis xyz="0 0 1"/>{limit}</joint>'
+            '<joint name="flange" type="fixed"><parent link="b"/><child link="c"/>'
+            '<origin xyz="0.1 0 0"/></joint></robot>')
 
 
 # ---- 1, 2: ranges of ±1e308 (URDF and project), and the other meaningless values
