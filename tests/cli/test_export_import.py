@@ -103,12 +103,13 @@ def test_csv_formula_like_text_is_inert(tmp_path: Path) -> None:
 def test_export_combinations_option(tmp_path: Path) -> None:
     """--combinations worst (default) keeps robot A's workbook small; none leaves the sheet out."""
     book = tmp_path / "w.xlsx"
-    assert main(["export", "sample:robot-a", str(book)]) == 0
+    # The survey scope: this is about the Combinations sheet, not the workspace certificate.
+    assert main(["export", "sample:robot-a", str(book), "--scope", "survey"]) == 0
     assert book.stat().st_size < 1_000_000
     wb = openpyxl.load_workbook(book, read_only=True)
     assert wb["Combinations"].max_row == 2 + 1000
     assert "1,000 WORST of 531,441" in wb["Combinations"]["A1"].value
     wb.close()
-    assert main(["export", "sample:robot-a", str(book), "--combinations", "none"]) == 0
+    assert main(["export", "sample:robot-a", str(book), "--scope", "survey", "--combinations", "none"]) == 0
     assert "Combinations" not in openpyxl.load_workbook(book, read_only=True).sheetnames
     assert main(["export", "sample:robot-a", str(book), "--no-combinations", "--combinations", "all"]) == 2
