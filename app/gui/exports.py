@@ -31,6 +31,7 @@ if TYPE_CHECKING:
 
     from robotol.app.gui.jobs import JobController
     from robotol.app.gui.lazy_panel import LazyPanel
+    from robotol.app.gui.panels.results_panel import ResultsPanel
     from robotol.app.gui.project_document import ProjectDocument
 
 EXCEL_FILTER = "Excel workbooks (*.xlsx)"
@@ -46,7 +47,7 @@ class ExportHost(Protocol):
     @property
     def document(self) -> ProjectDocument: ...
     @property
-    def results_panel(self) -> LazyPanel: ...
+    def results_panel(self) -> LazyPanel[ResultsPanel]: ...
     def statusBar(self) -> QStatusBar: ...  # noqa: N802 - Qt's name
     def ask_save_path(self, title: str, suffix: str, filters: str) -> tuple[str, str]: ...
 
@@ -192,12 +193,14 @@ class Exports:
         if pose < 0:
             return None
         outside_only = panel.model.outside_only
-        options = {"check": check, "combinations": pose + 1, "combination_levels": check.levels}
+        combinations, levels = pose + 1, check.levels
 
         def write(path: str, progress: Callable[[int, int], bool]) -> int:
             if not outside_only:
-                return export_csv(project, path, "combinations", progress=progress, **options)
-            table = csv_table(project, "combinations", progress=progress, **options)
+                return export_csv(project, path, "combinations", progress=progress, check=check,
+                                  combinations=combinations, combination_levels=levels)
+            table = csv_table(project, "combinations", progress=progress, check=check,
+                              combinations=combinations, combination_levels=levels)
             outside = (row for row in table.rows if row[-1] is True)
             return write_csv(table.headers, outside, path)
 

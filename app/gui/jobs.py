@@ -97,7 +97,7 @@ class HeldResults:
     """The last check of each robot, by robot name."""
     allocation: AllocationResult | None = None
     autofix: AutofixResult | None = None
-    tolerances: tuple[str, AllocationResult | AutofixResult] | None = None
+    tolerances: tuple[str, AllocationResult | AutofixResult | StoredTolerances] | None = None
     """``("allocation" | "auto-fix", result)``: the last of the two, which Apply puts in the project."""
     transfer: FamilyResult | None = None
     delta: DeltaDesignResult | None = None
@@ -309,7 +309,8 @@ class JobController(QObject):
             digest = sr.transfer_inputs_hash(*accepted[0])
         else:
             search = document["workspace"]
-            digest = sr.workspace_inputs_hash(*accepted[0], search["screened"], search["seed"])
+            study, check = accepted[0]  # result_inputs("workspace", ...)
+            digest = sr.workspace_inputs_hash(study, check, search["screened"], search["seed"])
         item = sr.StoredResult(kind, robot, digest, document)
         try:  # what Save writes must open again
             sr.results_from_dict(json.loads(json.dumps(sr.results_to_dict([item]), allow_nan=False)))

@@ -12,9 +12,9 @@ import sys
 import threading
 from collections.abc import Callable, Iterable, Sequence
 from functools import partial
-from typing import Any
+from typing import Generic, TypeVar
 
-from PySide6.QtCore import QTimer
+from PySide6.QtCore import QTimer, SignalInstance
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 #: Modules asked of :func:`import_in_background`, each with "its import has ended".
@@ -22,30 +22,36 @@ _imports: dict[str, threading.Event] = {}
 #: Wait between two looks at a module still being imported, ms.
 IMPORT_POLL_MS = 20
 
+#: The class of the panel a :class:`LazyPanel` builds (covariant: a ``LazyPanel[ResultsPanel]`` is a
+#: ``LazyPanel[QWidget]``).
+P = TypeVar("P", bound=QWidget, covariant=True)
 
-class LazyPanel(QWidget):
-    """A result tab whose panel is built the first time it is shown or fed.
+
+class LazyPanel(QWidget, Generic[P]):
+    """A result tab whose panel (a ``P``) is built the first time it is shown or fed.
 
     The panels hold matplotlib canvases that cost a draw each; building them on
-    first use (importing ``module`` then) keeps the window quick to open.
+    first use (importing ``module`` then) keeps the window quick to open. ``P``
+    is known to the type checker only (``LazyPanel[ResultsPanel]``): the class
+    itself is looked up by name at the first :meth:`build`.
     """
 
     def __init__(self, module: str, class_name: str, parent: QWidget) -> None:
         super().__init__(parent)
         self._module, self._class_name = module, class_name
-        self._connections: list[tuple[Any, str]] = []
-        self._on_built: list[Callable[[QWidget], None]] = []
+        self._connections: list[tuple[SignalInstance, str]] = []
+        self._on_built: list[Callable[[P], None]] = []
         self._layout = QVBoxLayout(self)
         self._layout.setContentsMargins(0, 0, 0, 0)
-        self.panel: QWidget | None = None
+        self.panel: P | None = None
 
-    def connect_when_built(self, *connections: tuple[Any, str]) -> None:
+    def connect_when_built(self, *connections: tuple[SignalInstance, str]) -> None:
         """``(signal, method name)`` pairs to connect to the panel once it exists."""
         self._connections.extend(connections)
         if self.panel is not None:
             self._connect(connections)
 
-    def call_when_built(self, callback: Callable[[QWidget], None]) -> None:
+    def call_when_built(self, callback: Callable[[P], None]) -> None:
         """Call ``callback(panel)`` once the panel exists."""
         self._on_built.append(callback)
         if self.panel is not None:
@@ -56,12 +62,12 @@ class LazyPanel(QWidget):
         """The module that defines the panel's class."""
         return self._module
 
-    def build(self) -> QWidget:
+    def build(self) -> P:
         """The panel, created (its module imported) on the first call."""
         if self.panel is not None:
             return self.panel
         panel_class = getattr(importlib.import_module(self._module), self._class_name)
-        panel: QWidget = panel_class(self)
+        panel: P = panel_class(self)
         self.panel = panel
         self._layout.addWidget(panel)
         self._connect(self._connections)
@@ -69,7 +75,7 @@ class LazyPanel(QWidget):
             callback(panel)
         return panel
 
-    def _connect(self, connections: Any) -> None:
+    def _connect(self, connections: Iterable[tuple[SignalInstance, str]]) -> None:
         for signal, method in connections:
             signal.connect(getattr(self.panel, method))
 

@@ -16,26 +16,29 @@ every number on screen current and every typed value kept:
 from __future__ import annotations
 
 from functools import partial
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
-from PySide6.QtWidgets import QMessageBox, QTableView, QWidget
+from PySide6.QtWidgets import QMessageBox, QTableView
 
 from robotol.app.gui.autosave import PendingEntry, RecoveryFile
+from robotol.app.gui.host import WindowHost
 from robotol.app.gui.live_check import live_state_of
-from robotol.app.gui.models.base import InvalidCell
+from robotol.app.gui.models.base import CoreTableModel, InvalidCell
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from robotol.app.gui.host import AppliedResultPanel, StaleResultPanel
+    from robotol.app.gui.lazy_panel import LazyPanel
+    from robotol.app.gui.panels.results_panel import ResultsPanel
     from robotol.core.model import RobotStudy
 
 #: Invalid cells a refusal lists by name.
 MAX_LISTED_CELLS = 20
 
 
-class LiveWorkbenchMixin:
+class LiveWorkbenchMixin(WindowHost):
     """See the module docstring; mixed into the main window, whose attributes it uses."""
-
-    _sheet_names: dict[int, str]
-    _invalid_total: int
 
     def _connect_workbench(self) -> None:
         """Connect the live check, the staleness and the invalid-cell counts (after the window is built)."""
@@ -113,7 +116,7 @@ class LiveWorkbenchMixin:
                    if isinstance(view := self.tabs.tab(name), QTableView)}
         for entry in recovery.pending:
             model = by_name.get(entry.sheet)
-            if (model is not None and getattr(model, "_study_index", 0) == entry.robot
+            if (isinstance(model, CoreTableModel) and getattr(model, "_study_index", 0) == entry.robot
                     and entry.row < model.rowCount() and entry.column < model.columnCount()):
                 model.set_pending((entry.row, entry.column), (entry.text, entry.message))
         if recovery.pending:
@@ -149,23 +152,26 @@ class LiveWorkbenchMixin:
         jobs.sig_stale_changed.connect(self._on_stale_changed)
         for ready in (jobs.sig_allocation_ready, jobs.sig_autofix_ready):
             ready.connect(lambda result: self._update_actions())
+        wiring: tuple[tuple[LazyPanel[StaleResultPanel], str, Callable[..., bool] | None], ...]
         wiring = ((self.allocation_panel, "tolerances", jobs.apply_last_tolerances),
                   (self.transfer_panel, "transfer", jobs.apply_transfer),
                   (self.delta_panel, "delta", jobs.apply_delta_design),
-                  (self.workspace_panel, "workspace", None))
+                  (self.workspace_panel, "workspace", None))  # no Apply
         for lazy, kind, apply in wiring:
             lazy.call_when_built(partial(self._wire_result_panel, kind, apply))
 
-    def _wire_result_panel(self, kind: str, apply: object, panel: QWidget) -> None:
+    def _wire_result_panel(self, kind: str, apply: Callable[..., bool] | None,
+                           panel: StaleResultPanel) -> None:
         panel.sig_rerun_requested.connect(partial(self.jobs.rerun, kind))
-        if apply is not None:
-            panel.sig_apply_requested.connect(apply)
+        if apply is not None:  # the wiring gives an apply only to the panels with an Apply button
+            cast("AppliedResultPanel", panel).sig_apply_requested.connect(apply)
         panel.set_stale(self.jobs.is_stale(kind))
 
-    def _result_panel(self, kind: str) -> QWidget | None:
-        lazy = {"tolerances": self.allocation_panel, "transfer": self.transfer_panel,
-                "delta": self.delta_panel, "workspace": self.workspace_panel}[kind]
-        return lazy.panel
+    def _result_panel(self, kind: str) -> StaleResultPanel | None:
+        panels: dict[str, LazyPanel[StaleResultPanel]] = {
+            "tolerances": self.allocation_panel, "transfer": self.transfer_panel,
+            "delta": self.delta_panel, "workspace": self.workspace_panel}
+        return panels[kind].panel
 
     def _on_stale_changed(self, kind: str, stale: bool) -> None:
         panel = self._result_panel(kind)
@@ -191,7 +197,7 @@ class LiveWorkbenchMixin:
         if study == self._live_study():
             self.live_banner.set_state(live_state_of(check, self.angle_unit))
 
-    def _on_results_panel_built(self, panel: QWidget) -> None:
+    def _on_results_panel_built(self, panel: ResultsPanel) -> None:
         """The Results tab prepares poses in the worker, shows each check, and the held one now."""
         panel.prepare_in_worker = True
         self.sig_check_result_ready.connect(

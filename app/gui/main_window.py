@@ -32,6 +32,7 @@ import os
 import sys
 from dataclasses import replace
 from functools import partial
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import QSize, Qt, QTimer, Signal
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent, QGuiApplication
@@ -73,6 +74,9 @@ from robotol.core.io.project import sample_names
 from robotol.core.model import DisplaySettings, Project
 from robotol.core.serial.chain import ChainRobot
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings
+
+if TYPE_CHECKING:
+    from robotol.app.gui.panels.workspace_panel import WorkspacePanel
 
 #: Poses the workspace verification screens until the Workspace tab sets another count
 #: (which the settings then keep between sessions).
@@ -459,8 +463,8 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.transfer_panel, self.workspace_panel = tabs.transfer_panel, tabs.workspace_panel
         self.delta_panel = tabs.delta_panel
         #: The tab name of each sheet model, by id (the tab text may carry an invalid count).
-        self._sheet_names = {id(tabs.tab(name).model()): name for name in tabs.tab_names()
-                             if isinstance(tabs.tab(name), QTableView)}
+        self._sheet_names = {id(view.model()): name for name in tabs.tab_names()
+                             if isinstance(view := tabs.tab(name), QTableView)}
         self._sheet_names[id(tabs.chain_model)] = "Robot"
 
     def _build_actions(self) -> None:
@@ -670,7 +674,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             add_csv_export_action(view, self.export_table_csv)
             install_result_keys(view).sig_message.connect(self._on_edit_rejected)
 
-    def _on_workspace_panel_built(self, panel: QWidget) -> None:
+    def _on_workspace_panel_built(self, panel: WorkspacePanel) -> None:
         """Give the Workspace tab the window's settings and take its requests."""
         panel.set_samples(self.workspace_samples)
         panel.set_angle_unit(self.angle_unit)

@@ -13,18 +13,15 @@ from typing import TYPE_CHECKING
 
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
-from robotol.app.gui.autosave import Autosaver, RecoveryFile, offer_recovery, scan_recovery_folder
+from robotol.app.gui.autosave import RecoveryFile, offer_recovery, scan_recovery_folder
 from robotol.app.gui.exports import EXCEL_FILTER
+from robotol.app.gui.host import WindowHost
 from robotol.core.io.project import ProjectFileError, load_project
 from robotol.core.model import Project
 
 if TYPE_CHECKING:
     from typing import Self
 
-    from PySide6.QtWidgets import QStatusBar
-
-    from robotol.app.gui.project_document import ProjectDocument
-    from robotol.app.gui.settings import AppSettings
     from robotol.app.gui.urdf_import import URDFImportChoice
     from robotol.core.io.urdf import URDFLinks
 
@@ -39,17 +36,8 @@ def with_project_suffix(path: str) -> str:
     return path if path.lower().endswith(".json") else path + PROJECT_SUFFIX
 
 
-class ProjectFilesMixin:
+class ProjectFilesMixin(WindowHost):
     """The file commands of :class:`~robotol.app.gui.main_window.MainWindow` (mixed in before QMainWindow)."""
-
-    document: ProjectDocument
-    settings: AppSettings
-    autosaver: Autosaver
-
-    if TYPE_CHECKING:  # the window's own (defining them here would hide QMainWindow's)
-        def statusBar(self) -> QStatusBar: ...  # noqa: N802 - Qt's name
-        def show_error(self, title: str, message: str) -> None: ...
-        def show_tab(self, name: str) -> None: ...
 
     # ---- Public API: files
 
@@ -238,7 +226,9 @@ class ProjectFilesMixin:
         target: Self | None = self
         for recovery in chosen:
             if target is None:
-                target = type(self)(None, self.settings)  # another window of this class
+                # another window of this class: MainWindow(project, settings); WindowHost, a QMainWindow to
+                # the type checker, does not declare that constructor (it would hide QMainWindow's)
+                target = type(self)(None, self.settings)  # type: ignore[arg-type]
                 target.show()
             if target.restore_recovery(recovery):
                 windows.append(target)

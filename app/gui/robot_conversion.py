@@ -27,6 +27,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from robotol.app.gui.host import WindowHost
 from robotol.app.gui.tolerance_defaults import ToleranceDefaultsFields, lay_out_form_dialog
 from robotol.core.io.urdf import DEFAULT_TOLERANCES
 from robotol.core.model import RobotStudy, SerialRobot
@@ -98,7 +99,7 @@ class ConvertToDHDialog(QDialog):
         return DHConversionChoice(self.convention_combo.currentText(), **self.tolerances.values())
 
 
-class RobotConversionMixin:
+class RobotConversionMixin(WindowHost):
     """See the module docstring; mixed into the main window, whose attributes it uses."""
 
     def ask_dh_conversion(self, robot: SerialRobot) -> DHConversionChoice | None:

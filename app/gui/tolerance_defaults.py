@@ -10,6 +10,7 @@ they share with the auto-fix options: a form, a note under it, OK and Cancel.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 from PySide6.QtWidgets import (
     QDialog,
@@ -33,7 +34,7 @@ class ToleranceDefaultsFields:
     form's label of each kind.
     """
 
-    def __init__(self, dialog: QDialog, prefix: str, defaults: dict[str, float],
+    def __init__(self, dialog: QDialog, prefix: str, defaults: Mapping[str, float],
                  labels: dict[str, str], angle_unit: str = "deg") -> None:
         self._deg = angle_unit == "deg"
         self._defaults = dict(defaults)

@@ -9,7 +9,7 @@ or fed.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QTabWidget, QWidget
@@ -25,12 +25,18 @@ from robotol.app.gui.table_view import SheetView
 
 if TYPE_CHECKING:
     from robotol.app.gui.models.base import CoreTableModel
+    from robotol.app.gui.panels.allocation_panel import AllocationPanel
+    from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel
+    from robotol.app.gui.panels.results_panel import ResultsPanel
+    from robotol.app.gui.panels.transfer_panel import TransferPanel
+    from robotol.app.gui.panels.workspace_panel import WorkspacePanel
     from robotol.app.gui.project_document import ProjectDocument
 
 _PANELS = "robotol.app.gui.panels."
 #: Tabs shown only while the project has a serial robot, and only while it has a delta robot.
 SERIAL_TABS = ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer")
 DELTA_TABS = ("Delta geometry", "Delta features", "Delta poses", "Delta design")
+_Panel = TypeVar("_Panel", bound=QWidget)
 
 
 class WorkbookTabs(QTabWidget):
@@ -60,10 +66,14 @@ class WorkbookTabs(QTabWidget):
         self.settings_view.column_minimums = {0: 180, 1: 260}
         self.family_view = self._add_sheet("Family", self.family_model, "Robots of the family")
 
-        self.results_panel = self._add_panel("Results", "results_panel", "ResultsPanel")
-        self.allocation_panel = self._add_panel("Allocation", "allocation_panel", "AllocationPanel")
-        self.transfer_panel = self._add_panel("Transfer", "transfer_panel", "TransferPanel")
-        self.workspace_panel = self._add_panel("Workspace", "workspace_panel", "WorkspacePanel")
+        self.results_panel: LazyPanel[ResultsPanel] = self._add_panel(
+            "Results", LazyPanel(_PANELS + "results_panel", "ResultsPanel", self))
+        self.allocation_panel: LazyPanel[AllocationPanel] = self._add_panel(
+            "Allocation", LazyPanel(_PANELS + "allocation_panel", "AllocationPanel", self))
+        self.transfer_panel: LazyPanel[TransferPanel] = self._add_panel(
+            "Transfer", LazyPanel(_PANELS + "transfer_panel", "TransferPanel", self))
+        self.workspace_panel: LazyPanel[WorkspacePanel] = self._add_panel(
+            "Workspace", LazyPanel(_PANELS + "workspace_panel", "WorkspacePanel", self))
 
         self.delta_geometry_model = DeltaGeometryModel(document, self)
         self.delta_features_model = DeltaFeaturesModel(document, self)
@@ -75,7 +85,8 @@ class WorkbookTabs(QTabWidget):
         self._add_sheet("Delta features", self.delta_features_model,
                         "Toleranced GD&T features of the delta robot (parallel paper Table 2)")
         self._add_sheet("Delta poses", self.delta_poses_model, "Survey poses of the delta robot")
-        self.delta_panel = self._add_panel("Delta design", "delta_results_panel", "DeltaResultsPanel")
+        self.delta_panel: LazyPanel[DeltaResultsPanel] = self._add_panel(
+            "Delta design", LazyPanel(_PANELS + "delta_results_panel", "DeltaResultsPanel", self))
         self.currentChanged.connect(self._on_tab_changed)
         document.sig_project_changed.connect(lambda project: self._show_robot_form())
 
@@ -85,7 +96,7 @@ class WorkbookTabs(QTabWidget):
         return [self.dh_model, self.chain_model, self.poses_model, self.settings_model, self.family_model,
                 self.delta_geometry_model, self.delta_features_model, self.delta_poses_model]
 
-    def result_panels(self) -> list[LazyPanel]:
+    def result_panels(self) -> list[LazyPanel[QWidget]]:
         return [self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel,
                 self.workspace_panel]
 
@@ -148,8 +159,8 @@ class WorkbookTabs(QTabWidget):
         self._by_name[name] = view
         return view
 
-    def _add_panel(self, name: str, module: str, cls: str) -> LazyPanel:
-        panel = LazyPanel(_PANELS + module, cls, self)
+    def _add_panel(self, name: str, panel: LazyPanel[_Panel]) -> LazyPanel[_Panel]:
+        """``panel`` (its module and class named, built when first shown) as the result tab ``name``."""
         panel.setObjectName(f"panel_{name}")
         self.addTab(panel, name)
         self._by_name[name] = panel

@@ -34,7 +34,7 @@ import threading
 import time
 import warnings
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TextIO
 
 from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, Signal, Slot
 from superqt.utils import GeneratorWorker
@@ -99,7 +99,7 @@ class _JobWarnings:
             if cls._running == 0:
                 if warnings.showwarning is not _show_warning:
                     cls._original_showwarning = staticmethod(warnings.showwarning)
-                warnings.filters.insert(0, _JOB_FILTER)
+                warnings.filters.insert(0, _JOB_FILTER)  # type: ignore[attr-defined]  # a list (typeshed: Sequence)
                 warnings._filters_mutated()  # type: ignore[attr-defined]
                 warnings.showwarning = _show_warning
             cls._running += 1
@@ -113,14 +113,16 @@ class _JobWarnings:
             cls._running -= 1
             if cls._running == 0:
                 if _JOB_FILTER in warnings.filters:  # resetwarnings() may have removed it
-                    warnings.filters.remove(_JOB_FILTER)
+                    warnings.filters.remove(_JOB_FILTER)  # type: ignore[attr-defined]  # a list, as above
                 warnings._filters_mutated()  # type: ignore[attr-defined]
                 if warnings.showwarning is _show_warning:  # keep a hook installed meanwhile
                     warnings.showwarning = cls._original_showwarning
 
 
-def _show_warning(*args: Any) -> None:
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: TextIO | None = None, line: str | None = None) -> None:
     """The ``showwarning`` hook of :class:`_JobWarnings`."""
+    args = (message, category, filename, lineno, file, line)
     sink = getattr(_job_thread, "sink", None)
     if sink is not None:
         sink(args)
@@ -265,8 +267,9 @@ class JobRunner(QObject):
         worker.yielded.connect(self._on_yielded)
         worker.returned.connect(self._on_returned)
         worker.errored.connect(self._on_errored)
-        worker.aborted.connect(self._on_aborted)
-        worker.finished.connect(self._on_finished)
+        # superqt types a signal without arguments as SigInst[None] (a slot taking None)
+        worker.aborted.connect(self._on_aborted)  # type: ignore[arg-type]
+        worker.finished.connect(self._on_finished)  # type: ignore[arg-type]
         self._worker = worker
         self._kind = kind
         self.sig_job_started.emit(kind, label)

@@ -227,6 +227,7 @@ class AllocationPanel(QWidget):
         rows = []
         for pid in pids:
             angular = _is_angular(robot, pid)
+            nominal: str | tuple[str, float]
             if robot is None or pid.startswith("q"):
                 nominal = "pose" if pid.startswith("q") else ""
             else:

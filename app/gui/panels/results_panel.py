@@ -447,7 +447,8 @@ class ResultsPanel(QWidget):
                 self.summary.setItem(row, first_joint + j, _numeric_item(f"{shown:.{digits}f}", shown))
             worst = ", ".join(f"{pid} {dev:+.6g}" for pid, dev in pose.worst.items())
             for column in range(len(headers)):
-                self.summary.item(row, column).setToolTip(f"worst combination: {worst}")
+                if (item := self.summary.item(row, column)) is not None:
+                    item.setToolTip(f"worst combination: {worst}")
         self.summary.resizeColumnsToContents()
         self.summary.blockSignals(False)
 

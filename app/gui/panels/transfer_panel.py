@@ -191,7 +191,7 @@ class TransferPanel(QWidget):
         self.banner.dims(main, self.summary)
         self.banner.sig_rerun_requested.connect(self.sig_rerun_requested)
         self.banner.sig_apply_requested.connect(self._on_apply)
-        self._shown: TransferResult | None = None
+        self._shown = None
         self.family.itemSelectionChanged.connect(self._on_family_selection)
         family_box.setVisible(False)
 
