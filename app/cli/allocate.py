@@ -147,7 +147,7 @@ def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: Allocat
                                    time_limit=time_limit)
 
 
-def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, Any]:
+def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, object]:
     """The JSON keys of a workspace-scope run: the certificate, the last search, the rounds."""
     added = [list(q) for q in loop.study.poses[given:]]
     doc: dict[str, Any] = {"workspace_search": loop.workspace.to_dict(),

@@ -271,7 +271,7 @@ def _kept_content(out: Path, force: bool) -> str:
         raise CommandError(f"{exc} (use --force to replace it)") from None
 
 
-def compute_results(args: argparse.Namespace, project: Project, levels: int) -> dict[str, Any]:
+def compute_results(args: argparse.Namespace, project: Project, levels: int) -> dict[str, object]:
     """The allocation, auto-fix, transfer and delta design that ``--allocate``, ``--autofix`` and
     ``--transfer`` ask for (at the survey poses), keyed as ``export_workbook`` takes them.
 

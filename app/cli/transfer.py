@@ -144,7 +144,7 @@ def _workspace_autofix(study: RobotStudy, project: Project, levels: int, budget:
 
 
 def _workspace_entry(entry: dict[str, Any], survey_passed: bool,
-                     fix: WorkspaceAllocationResult) -> dict[str, Any]:
+                     fix: WorkspaceAllocationResult) -> dict[str, object]:
     from robotol.app.cli.allocate import workspace_entries
     from robotol.core.model import tolerances_to_dict
 

@@ -144,7 +144,7 @@ class StoredTolerances:
     document: Mapping[str, Any]
     """The result's ``to_dict()``, as the Allocation tab shows it."""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         return dict(self.document)
 
 

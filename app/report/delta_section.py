@@ -209,7 +209,7 @@ def _drawing_blocks(delta: DeltaRobot) -> list[Block]:
                       f"{scope_phrase(len(check.poses))}.", "pass" if check.passed else "fail")]
 
 
-def _delta_record(delta: DeltaRobot, check: DeltaCheck, *, designed: bool) -> dict[str, Any]:
+def _delta_record(delta: DeltaRobot, check: DeltaCheck, *, designed: bool) -> dict[str, object]:
     """The summary row of the delta robot (JSON-ready)."""
     return {
         "name": delta.name, "kind": "delta", "passed": check.passed,

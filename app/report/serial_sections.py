@@ -131,7 +131,7 @@ def workspace_blocks(certificate: WorkspaceCertificate, angle_unit: str = "deg")
 def serial_record(robot: SerialRobot, project: Project, check: CheckResult, kind: str, *,
                   scope: str = "survey", certificate: WorkspaceCertificate | None = None,
                   orientation_limit: float | None = None,
-                  verification: Verification | None = None) -> dict[str, Any]:
+                  verification: Verification | None = None) -> dict[str, object]:
     """The summary row of a serial robot (JSON-ready): verdict, requirement, cost, tolerances, check;
     in workspace scope ``passed`` needs the certificate too and ``"workspace"`` holds it;
     ``"orientation_limit"`` is the requirement's orientation limit (rad), if it sets one."""

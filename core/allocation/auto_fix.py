@@ -33,7 +33,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 from robotol.core.allocation.cost import DEFAULT_SETTINGS, cost_of, parameter_size, reference_length
 from robotol.core.allocation.problem import (
@@ -100,7 +100,7 @@ class AutofixStep:
     note: str = ""
     max_angle: float | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data of this step (JSON types): action, changed ids, tolerances (mm, rad), distances (mm)."""
         return {
             "index": self.index, "action": self.action, "changed": list(self.changed),
@@ -141,7 +141,7 @@ class AutofixResult:
         """The final tolerances by parameter id (mm or rad)."""
         return self.robot.tolerances()
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """``robotol autofix --json``."""
         return {
             "tolerances": tolerances_to_dict(self.tolerances),

@@ -65,7 +65,6 @@ import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -149,7 +148,7 @@ class GroupAllocation:
     angle_share: float | None = None
     max_angle: float | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data of this group (JSON types): parameters, share (mm), solver outcome, tolerances."""
         res = self.optimum.result
         return {
@@ -205,7 +204,7 @@ class AllocationResult:
         """True if the combined exact check (Eqs. 5–6) finds no combination outside r."""
         return self.check.passed
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """``robotol allocate --json``: tolerances, the combined check, cost and the groups."""
         return {
             "tolerances": tolerances_to_dict(self.tolerances),

@@ -48,7 +48,7 @@ class WorkspaceRound:
     #: Largest rotation angle the round's search found, rad (None without an orientation limit).
     worst_angle: float | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types) of the round: poses, worst distance (mm) and angle (rad), tolerances."""
         return {
             "round": self.round, "poses_added": self.poses_added, "survey_poses": self.survey_poses,
@@ -97,7 +97,7 @@ class WorkspaceAllocationResult:
         """The last round's tolerances by parameter id (mm or rad)."""
         return self.robot.tolerances()
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): the last allocation, tolerances, poses, rounds and search."""
         allocation = self.allocation.to_dict() if hasattr(self.allocation, "to_dict") else {}
         return {

@@ -214,7 +214,7 @@ class DeltaDesignResult:
     solver: str
     model: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The ``robotol delta-design --json`` document: the design and its check of both σ models."""
         check = check_design(self.robot, model=self.model)
         poses = self.robot.poses_array
@@ -289,7 +289,7 @@ def design_tolerances(robot: DeltaRobot, *, model: str | None = None, solver: st
     def grad(u: np.ndarray) -> np.ndarray:
         return -a * np.exp(-u) / g0
 
-    def make(p: int) -> dict[str, Any]:
+    def make(p: int) -> dict[str, object]:
         wp = wsum[p]
         return {"type": "ineq",
                 "fun": lambda u: 1.0 - float(wp @ np.exp(2 * u)) / fmax2,
@@ -383,7 +383,7 @@ class PoseCheck:
         s = self.sigma_monte_carlo
         return None if s is None else float(np.linalg.norm(s))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """JSON-ready: pose, σ and f of both models, the governing f, the Eq. 19 ratio, the pass."""
         out: dict[str, Any] = {
             "xyz": _floats(self.xyz),
@@ -446,7 +446,7 @@ class DeltaCheck:
         """The largest governing ``f``, mm (0 with no pose)."""
         return max(self.f, default=0.0)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """JSON-ready verdict: ``passed``, ``f_max``, the governing model and every pose."""
         return {
             "passed": bool(self.passed),

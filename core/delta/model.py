@@ -115,7 +115,7 @@ class DeltaFeature:
         """Zone width ``t = upper − lower``, mm."""
         return self.tolerance[1] - self.tolerance[0]
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain-JSON form (the item id is the key in the robot's ``features``)."""
         d: dict[str, Any] = {"size": self.size, "tolerance": list(self.tolerance)}
         for name in ("length", "width", "axial_offset"):
@@ -206,7 +206,7 @@ class DeltaWorkRegion:
                 raise ValueError(f"work_region.z_range: low must be below high, got ({lo}, {hi})")
             object.__setattr__(self, "z_range", (lo, hi))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain JSON: ``{"radius": mm or null, "z_range": [low, high] or null}``."""
         return {"radius": self.radius, "z_range": None if self.z_range is None else list(self.z_range)}
 
@@ -420,7 +420,7 @@ class DeltaRobot:
         feats = tuple(replace(f, tolerance=new.get(f.item, f.tolerance)) for f in self.features)
         return replace(self, features=feats)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain-JSON form, inverse of :meth:`from_dict`."""
         doc: dict[str, Any] = {
             "name": self.name,

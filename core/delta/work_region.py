@@ -80,7 +80,7 @@ class DeltaRegionSearch:
         """``"fails"`` (a real pose above f_max) or ``"searched"`` (none found; not a proof)."""
         return "searched" if self.passed else "fails"
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The JSON ``"workspace"`` entry of a delta robot (the CLI contract's keys)."""
         return {
             "verdict": self.verdict, "passed": self.passed, "upper_bound": None,

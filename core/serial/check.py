@@ -329,7 +329,7 @@ class PoseCheck:
         """True if no combination lies outside r (Eq. 6) or beyond the angle limit."""
         return self.outside == 0
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The per-pose entry of ``robotol check --json``."""
         return {
             "q": list(self.q),

@@ -16,7 +16,6 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
 
 from robotol.core.errors import RoboTolError
 from robotol.core.model import SerialRobot, parse_parameter_id
@@ -75,7 +74,7 @@ class Classification:
         values = list(self.ratios.values())
         return max(values) / min(values) - 1.0
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types) of the classification."""
         return {"similar": self.similar, "k": self.k, "ratios": dict(self.ratios),
                 "spread": self.spread, "rtol": self.rtol, "differences": list(self.differences)}

@@ -135,7 +135,7 @@ class DivisorSteps:
         """The accuracy scale factor ``i2 / i1`` (Eqs. 15–16, 20–21)."""
         return self.i2 / self.i1
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): ``m`` (mm), ``i1``, ``i2`` and the factor."""
         return {"m": self.m, "i1": self.i1, "i2": self.i2, "factor": self.factor}
 
@@ -321,7 +321,7 @@ class TransferResult:
         """``"pass"``, ``"pass after auto-fix"``, or ``"FAIL"``."""
         return self.working.verdict
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """``{"name", "tolerances": {pid: [lower, upper]}, "check", "working", ...}``."""
         return {
             "name": self.name,
@@ -634,7 +634,7 @@ class FamilyResult:
         """True if every target passed its final exact check."""
         return all(r.passed for r in self.results)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): the sample, whether all passed, the summary rows, each transfer."""
         return {"sample": self.sample, "passed": self.passed,
                 "summary": [dict(row) for row in self.summary],

@@ -33,7 +33,7 @@ def _frozen(tolerances: Mapping[str, Tolerance]) -> Mapping[str, Tolerance]:
     return MappingProxyType(dict(tolerances))
 
 
-def check_record(check: CheckResult) -> dict[str, Any]:
+def check_record(check: CheckResult) -> dict[str, object]:
     """``check.to_dict()`` with the 1-based ``failing_poses``."""
     doc = check.to_dict()
     doc["failing_poses"] = check.failing_poses()
@@ -61,7 +61,7 @@ class ScalingRow:
     after: Tolerance
     rule: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): parameter, deviations before and after (mm or rad), factor, rule."""
         return {"parameter": self.parameter, "from": _pair(self.before), "factor": self.factor,
                 "to": _pair(self.after), "rule": self.rule}
@@ -124,7 +124,7 @@ class IntermediateRobot:
         object.__setattr__(self, "rows", tuple(self.rows))
         object.__setattr__(self, "tolerances", _frozen(self.tolerances))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types) of robot B or C, with the radius search for C."""
         doc: dict[str, Any] = {
             "name": self.name, "robot": self.robot, "radius": self.radius,
@@ -149,7 +149,7 @@ class FirstApproximation:
     def __post_init__(self) -> None:
         object.__setattr__(self, "tolerances", _frozen(self.tolerances))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): the tolerances and their exact check."""
         return {"tolerances": tolerances_to_dict(self.tolerances), "check": check_record(self.check)}
 
@@ -162,7 +162,7 @@ class ToleranceChange:
     before: Tolerance | None
     after: Tolerance | None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): the deviations before and after (mm or rad; None if absent)."""
         return {"parameter": self.parameter, "before": _pair(self.before), "after": _pair(self.after)}
 
@@ -194,7 +194,7 @@ class AutofixRecord:
     cost_after: float | None = None
     message: str = ""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types); the steps and costs only when the auto-fix ran."""
         doc: dict[str, Any] = {"needed": self.needed, "applied": self.applied}
         if self.applied:
@@ -285,7 +285,7 @@ class TransferWorking:
         for name in ("differences", "rows", "failing_poses"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The ``"working"`` entry of ``robotol transfer --json`` (keys in the paper's order)."""
         return {
             "sample": {"name": self.sample, "radius": self.sample_radius,

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -102,7 +101,7 @@ class AccuracyMap:
         """Grid cells whose error exceeds r."""
         return int(np.count_nonzero(self.error_grid > self.radius))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data for the GUI heat map and the Excel sheet (lists, mm and rad/mm)."""
         return {
             "robot": self.robot,

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -73,7 +72,7 @@ class GridGap:
         """True if the whole continuous box is proven inside r at this pose."""
         return self.box_upper_bound <= self.radius
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain-JSON form: the pose, the grid's maximum and the box bound (mm)."""
         return {
             "q": list(self.q), "levels": self.levels, "grid_max": self.grid_max,

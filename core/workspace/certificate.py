@@ -56,7 +56,6 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -171,7 +170,7 @@ class WorkspaceCertificate:
             return self.worst_angle.q
         return self.worst.q
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain JSON data (mm, rad)."""
         return {
             "verdict": self.verdict,

@@ -21,7 +21,7 @@ Units: mm and rad.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from robotol.core.model import SCOPES, RobotStudy, SerialRobot
 
@@ -92,7 +92,7 @@ def certify_study(study: RobotStudy, *, levels: int = 3, budget: int = DEFAULT_B
                              time_limit=time_limit, progress=progress, max_angle=study.max_angle)
 
 
-def workspace_document(certificate: WorkspaceCertificate) -> dict[str, Any]:
+def workspace_document(certificate: WorkspaceCertificate) -> dict[str, object]:
     """The JSON ``"workspace"`` entry of a certificate.
 
     Keys: ``verdict``, ``worst``, ``screened``, ``exceeding``, ``upper_bound`` (None when it

@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -100,7 +99,7 @@ class WorkspaceCandidate:
     origin: str
     max_angle: float | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): pose (rad or mm), bound and distance (mm), angle (rad), origin."""
         return {"q": list(self.q), "bound": self.bound, "max_distance": self.max_distance,
                 "origin": self.origin, "max_angle": self.max_angle}
@@ -186,7 +185,7 @@ class WorkspaceResult:
         return [c.q for c in self.candidates if c.max_distance > self.radius
                 or (limit is not None and c.max_angle is not None and c.max_angle > limit)]
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The ``"workspace"`` entry of ``robotol check --workspace --json``."""
         return {
             "robot": self.robot,
@@ -219,7 +218,7 @@ class WorkspaceResult:
         }
 
 
-def _pose_entry(check: PoseCheck | None) -> dict[str, Any] | None:
+def _pose_entry(check: PoseCheck | None) -> dict[str, object] | None:
     """``{"q", "max_distance", "max_angle"}`` of one exact check (None for none)."""
     if check is None:
         return None
@@ -601,7 +600,7 @@ class WorkspaceVerification:
         """True if no combination at the worst pose found lies outside r."""
         return self.workspace.passed
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types) of the search and of the accuracy map."""
         return {"workspace": self.workspace.to_dict(), "accuracy_map": self.accuracy_map.to_dict()}
 

@@ -76,7 +76,7 @@ def _with_check(project: Project, **changes: Any) -> Project:
     return replace(project, check=CheckSettings(**{**_check_fields(project.check), **changes}))
 
 
-def _check_fields(check: CheckSettings) -> dict[str, Any]:
+def _check_fields(check: CheckSettings) -> dict[str, object]:
     return {"levels": check.levels, "max_combinations": check.max_combinations, "scope": check.scope}
 
 
