@@ -43,7 +43,7 @@ DEGREE = "°"
 # ---- Text helpers (no Qt state)
 
 
-def is_blank(value: Any) -> bool:
+def is_blank(value: object) -> bool:
     """True for an entry that means "none" in an optional number cell: empty text or ``none``."""
     return value is None or (isinstance(value, str) and value.strip().lower() in ("", "none"))
 
@@ -87,7 +87,7 @@ def format_number(value: float, digits: int = 6) -> str:
     return f"{value:.{digits}g}"
 
 
-def full_text(value: Any) -> str:
+def full_text(value: object) -> str:
     """Text that round-trips ``value`` exactly (copy to the clipboard)."""
     if isinstance(value, bool):
         return "yes" if value else "no"
@@ -390,7 +390,7 @@ class CoreTableModel(QAbstractTableModel):
     def columnCount(self, parent: Index = QModelIndex()) -> int:  # noqa: B008
         return 0 if parent.isValid() else self._shape[1]
 
-    def headerData(self, section: int, orientation: Qt.Orientation, role: int = ROLE.DisplayRole) -> Any:
+    def headerData(self, section: int, orientation: Qt.Orientation, role: int = ROLE.DisplayRole) -> object:
         if orientation == Qt.Orientation.Horizontal:
             if not 0 <= section < self.columnCount():
                 return None
@@ -414,7 +414,7 @@ class CoreTableModel(QAbstractTableModel):
             flags |= Qt.ItemFlag.ItemIsEditable
         return flags
 
-    def data(self, index: Index, role: int = ROLE.DisplayRole) -> Any:
+    def data(self, index: Index, role: int = ROLE.DisplayRole) -> object:
         if not index.isValid():
             return None
         row, column = index.row(), index.column()
@@ -445,7 +445,7 @@ class CoreTableModel(QAbstractTableModel):
             return QBrush(QColor(128, 128, 128))
         return None
 
-    def setData(self, index: Index, value: Any, role: int = ROLE.EditRole) -> bool:
+    def setData(self, index: Index, value: object, role: int = ROLE.EditRole) -> bool:
         if not index.isValid() or role != ROLE.EditRole:
             return False
         if not self.flags(index) & Qt.ItemFlag.ItemIsEditable:
@@ -531,11 +531,11 @@ class CoreTableModel(QAbstractTableModel):
     def _row_title(self, row: int) -> str:
         return str(row + 1)
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         """The core value of a cell (mm, rad, text)."""
         raise NotImplementedError
 
-    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
         """``project`` with the cell set to ``value`` (core units); ValueError if invalid."""
         raise NotImplementedError
 
@@ -554,7 +554,7 @@ class CoreTableModel(QAbstractTableModel):
     def _remove_rows(self, project: Project, row: int, count: int) -> Project:
         raise ValueError("this sheet has a fixed number of rows")
 
-    def _parse(self, row: int, column: int, value: Any) -> Any:
+    def _parse(self, row: int, column: int, value: object) -> Any:
         """Typed text (or a number) → the core value of the cell; ValueError if unreadable."""
         kind = self._cell_kind(row, column)
         if kind == TEXT:
@@ -591,7 +591,7 @@ class CoreTableModel(QAbstractTableModel):
 
     # ---- Private API
 
-    def _apply_text(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _apply_text(self, project: Project, row: int, column: int, value: object) -> Project:
         if (isinstance(value, str) and self._cell_kind(row, column) not in (TEXT, CHOICE)
                 and project is self._document.project
                 and value.strip() in (self._display(row, column),
@@ -621,7 +621,7 @@ class CoreTableModel(QAbstractTableModel):
             return f"{spec.title} [{spec.unit}]"
         return spec.title
 
-    def _shown_value(self, row: int, column: int) -> Any:
+    def _shown_value(self, row: int, column: int) -> object:
         value = self._value(row, column)
         if isinstance(value, float) and self._cell_kind(row, column) == ANGLE:
             return self._angle_to_shown(value)

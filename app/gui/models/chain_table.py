@@ -55,7 +55,7 @@ def axis_text(axis: tuple[float, float, float]) -> str:
     return " ".join(format_number(v) for v in axis)
 
 
-def parse_axis(text: Any) -> tuple[float, float, float]:
+def parse_axis(text: object) -> tuple[float, float, float]:
     """Three numbers separated by spaces, commas or semicolons (``"0 0 1"``, ``"0; 0.6; 0.8"``).
 
     Raises
@@ -91,7 +91,7 @@ class ChainTableModel(DHTableModel):
 
     # ---- Subclass API
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         key = self._column_specs[column].key
         if key == "name":
             return getattr(self._obj.robot.joints[row], "name", "")

@@ -102,7 +102,7 @@ class DeltaGeometryModel(CoreTableModel):
     def _cell_choices(self, row: int, column: int) -> tuple[str, ...]:
         return _GEOMETRY_ROWS[row][5] if column == 1 else ()
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         title, kind, unit, get, _, _ = _GEOMETRY_ROWS[row]
         if column == 0:
             return title
@@ -111,7 +111,7 @@ class DeltaGeometryModel(CoreTableModel):
         value = get(self._obj)
         return float(value) if isinstance(value, int | float) else value
 
-    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
         return _GEOMETRY_ROWS[row][4](project, value)
 
 
@@ -155,7 +155,7 @@ class DeltaFeaturesModel(CoreTableModel):
             return getattr(feature, key) is not None  # only the zone dimensions the kind uses
         return True
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         feature = self._obj.features[row]
         key = _FEATURE_COLUMNS[column].key
         if key == "item":
@@ -171,7 +171,7 @@ class DeltaFeaturesModel(CoreTableModel):
         value = getattr(feature, key)
         return None if value is None else float(value)
 
-    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
         robot = _delta(project)
         feature = robot.features[row]
         key = _FEATURE_COLUMNS[column].key
@@ -210,10 +210,10 @@ class DeltaPosesModel(CoreTableModel):
     def _row_title(self, row: int) -> str:
         return f"pose {row + 1}"
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         return float(self._obj.poses[row][column])
 
-    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
         robot = _delta(project)
         poses = [list(p) for p in robot.poses]
         poses[row][column] = value

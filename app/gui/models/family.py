@@ -55,7 +55,7 @@ class FamilyModel(CoreTableModel):
     def _row_title(self, row: int) -> str:
         return str(row + 1)
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         study: RobotStudy = self._obj[row]
         key = _COLUMNS[column].key
         if key == "role":
@@ -74,7 +74,7 @@ class FamilyModel(CoreTableModel):
             return len(study.robot.tolerances())
         return "chain (URDF)" if isinstance(study.robot, ChainRobot) else study.robot.convention
 
-    def _parse(self, row: int, column: int, value: Any) -> Any:
+    def _parse(self, row: int, column: int, value: object) -> object:
         if _COLUMNS[column].key == "max_angle":
             return self._parse_angle_limit(row, column, value)  # empty: the position only
         return super()._parse(row, column, value)

@@ -62,7 +62,7 @@ class PosesModel(CoreTableModel):
     def _row_title(self, row: int) -> str:
         return f"pose {row + 1}"
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         return float(self._obj.poses[row][column])
 
     def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:

@@ -133,7 +133,7 @@ class DHTableModel(CoreTableModel):
             return f"{spec.title} [{self._angle_unit_text()}|mm]"
         return super()._header_text(column)
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         joint = self._obj.robot.joints[row]
         key = self._column_specs[column].key
         if key == "type":
@@ -150,7 +150,7 @@ class DHTableModel(CoreTableModel):
             return tol.upper
         return tol  # the ± column holds the Tolerance itself
 
-    def _shown_value(self, row: int, column: int) -> Any:
+    def _shown_value(self, row: int, column: int) -> object:
         value = self._value(row, column)
         if isinstance(value, Tolerance):
             if value.lower == -value.upper:
@@ -172,7 +172,7 @@ class DHTableModel(CoreTableModel):
             return f"{format_number(lower, 5)} / {format_number(upper, 5)}"
         return super()._display(row, column)
 
-    def _parse(self, row: int, column: int, value: Any) -> Any:
+    def _parse(self, row: int, column: int, value: object) -> object:
         key = self._column_specs[column].key
         if key.endswith(":pm"):
             return self._parse_tolerance(row, column, value)
@@ -244,7 +244,7 @@ class DHTableModel(CoreTableModel):
         """The joint an inserted row holds."""
         return DHJoint()
 
-    def _with_other(self, joint: DHJoint, key: str, value: Any) -> DHJoint:
+    def _with_other(self, joint: DHJoint, key: str, value: object) -> DHJoint:
         """``joint`` with the nominal cell ``key`` (not a tolerance, range or ``_GEOMETRY``) set."""
         raise ValueError(f"{key} cannot be edited")
 
@@ -267,7 +267,7 @@ class DHTableModel(CoreTableModel):
     def _from_shown(self, row: int, column: int, value: float) -> float:
         return self._angle_from_shown(value) if self._cell_kind(row, column) == ANGLE else value
 
-    def _parse_tolerance(self, row: int, column: int, value: Any) -> Tolerance:
+    def _parse_tolerance(self, row: int, column: int, value: object) -> Tolerance:
         if isinstance(value, int | float):
             return Tolerance.symmetric(self._from_shown(row, column, float(value)))
         text = str(value).strip().replace("\u00b1", "").replace("+/-", "")

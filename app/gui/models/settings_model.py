@@ -91,7 +91,7 @@ def _with_allocation(project: Project, **changes: Any) -> Project:
     return replace(project, allocation=AllocationSettings(**{**fields, **changes}))
 
 
-def _parse_counts(text: Any) -> tuple[int, ...]:
+def _parse_counts(text: object) -> tuple[int, ...]:
     parts = str(text).replace(";", " ").replace(",", " ").split()
     counts = []
     for part in parts:
@@ -102,7 +102,7 @@ def _parse_counts(text: Any) -> tuple[int, ...]:
     return tuple(counts)
 
 
-def _parse_grid(text: Any) -> float | None:
+def _parse_grid(text: object) -> float | None:
     text = str(text).strip()
     if not text or text.lower() in ("none", "off", "-"):
         return None
@@ -227,7 +227,7 @@ class SettingsModel(CoreTableModel):
     def _cell_kind(self, row: int, column: int) -> str:
         return self._rows[row].kind if column == 1 else TEXT
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         setting = self._rows[row]
         if column == 0:
             return setting.title
@@ -244,11 +244,11 @@ class SettingsModel(CoreTableModel):
         return not (self._rows[row].title == "D-H convention" and self._obj.studies
                     and isinstance(_study(self._obj, self._study_index).robot, ChainRobot))
 
-    def _parse(self, row: int, column: int, value: Any) -> Any:
+    def _parse(self, row: int, column: int, value: object) -> object:
         if self._rows[row].title == ORIENTATION_LIMIT:
             return self._parse_angle_limit(row, column, value)  # empty: the position only
         return super()._parse(row, column, value)
 
-    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
         return self._rows[row].set(project, self._study_index, value)
 
