@@ -27,12 +27,18 @@ from robotol.core import units
 from robotol.core.model import Project, RobotStudy
 
 if TYPE_CHECKING:
+    from collections.abc import Iterable
+
     from PySide6.QtWidgets import QStatusBar
 
+    from robotol.app.gui.panels.pose_view import PoseView
     from robotol.app.gui.project_document import ProjectDocument
     from robotol.core.allocation.first_allocation import AllocationResult, AutofixResult
     from robotol.core.delta import DeltaDesignResult
+    from robotol.core.io.stored_results import StoredResult
+    from robotol.core.model import SerialRobot
     from robotol.core.serial.check import CheckResult
+    from robotol.core.serial.monte_carlo_study import MonteCarloSettings, MonteCarloStudy
     from robotol.core.similarity.transfer import FamilyResult
     from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
 
@@ -139,9 +145,9 @@ class HeldResults:
 class StoredTolerances:
     """An allocation or auto-fix read back from the project file: its robot and its document."""
 
-    robot: Any
+    robot: SerialRobot
     """The study's robot with the stored tolerances (what Apply puts in the project)."""
-    document: Mapping[str, Any]
+    document: Mapping[str, object]
     """The result's ``to_dict()``, as the Allocation tab shows it."""
 
     def to_dict(self) -> dict[str, object]:
@@ -210,7 +216,7 @@ class JobController(QObject):
         self._running_inputs: tuple[str, str, Any] | None = None
         self._stale: dict[str, bool] = {}
         #: ``(check, {pose: PoseView})`` prepared with the last check (robotol.app.gui.panels.pose_view).
-        self._views: tuple[Any, Any] = (None, {})
+        self._views: tuple[CheckResult | None, dict[int, PoseView]] = (None, {})
         self._handlers: dict[str, Callable[[Any, float], None]] = {
             "check": self._on_check_done,
             "allocate": self._on_allocation_done,
@@ -254,12 +260,12 @@ class JobController(QObject):
         self.results = HeldResults()
         self.update_staleness()
 
-    def stored_results(self) -> list[Any]:
+    def stored_results(self) -> list[StoredResult]:
         """The held check and allocation / auto-fix as robotol.core.io.stored_results.StoredResult."""
         from robotol.core.io.stored_results import StoredResult, check_inputs_hash, check_to_dict, inputs_hash
 
         project = self._host.document.project
-        stored: list[Any] = []
+        stored: list[StoredResult] = []
         if self.results.check is not None:
             study, check = self.results.check
             stored.append(StoredResult("check", study.robot.name, check_inputs_hash(study, check.levels),
@@ -280,7 +286,7 @@ class JobController(QObject):
             stored.append(StoredResult(kind, robot, digest, document))
         return stored + self._stored_transfer_and_workspace()
 
-    def _stored_transfer_and_workspace(self) -> list[Any]:
+    def _stored_transfer_and_workspace(self) -> list[StoredResult]:
         """The held transfer and workspace search (with its map) as StoredResults, each with the
         hash of the inputs it was computed from; one that could not be read back is left out."""
         from robotol.core.io.stored_results import transfer_to_dict, workspace_to_dict
@@ -294,7 +300,7 @@ class JobController(QObject):
         return [item for kind, document in documents
                 if (item := self._stored_item(kind, document)) is not None]
 
-    def _stored_item(self, kind: str, document: dict[str, Any]) -> Any:
+    def _stored_item(self, kind: str, document: dict[str, Any]) -> StoredResult | None:
         import json
 
         from robotol.core.io import stored_results as sr
@@ -318,7 +324,7 @@ class JobController(QObject):
             return None
         return item
 
-    def restore_results(self, stored: Any) -> None:
+    def restore_results(self, stored: Iterable[StoredResult]) -> None:
         """Show the results a project file held (:meth:`stored_results`), current or out of date."""
         from robotol.core.io.stored_results import check_from_dict, tolerances_of
 
@@ -346,7 +352,7 @@ class JobController(QObject):
                 self._restore_transfer_or_workspace(item, current)
         self.update_staleness()
 
-    def _restore_transfer_or_workspace(self, item: Any, current: bool) -> None:
+    def _restore_transfer_or_workspace(self, item: StoredResult, current: bool) -> None:
         """Hold and show a stored transfer or workspace search (with its map), current or not."""
         from robotol.core.io.stored_results import transfer_from_dict, workspace_from_dict
 
@@ -423,7 +429,7 @@ class JobController(QObject):
         keep = count * max(1, len(study.poses)) <= KEEP_DISTANCES_LIMIT
         budget = project.check.max_combinations
 
-        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any]:
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, CheckResult, dict[int, PoseView]]:
             from robotol.app.gui.panels.pose_view import prepare_worst
 
             check = check_study(study, levels=levels, keep_distances=keep, max_combinations=budget,
@@ -433,7 +439,7 @@ class JobController(QObject):
         self.start("check", f"Checking {study.robot.name} ({count:,} combinations × "
                             f"{len(study.poses)} poses)", job)
 
-    def views_of(self, check: CheckResult) -> Any:
+    def views_of(self, check: CheckResult) -> dict[int, PoseView]:
         """The poses prepared in the worker with ``check`` (``{pose: PoseView}``, maybe empty)."""
         held, views = self._views
         return views if held is check else {}
@@ -513,7 +519,8 @@ class JobController(QObject):
         levels, budget = project.check.levels, project.check.max_combinations
         joint_x, joint_y, steps = self._map_settings(study)
 
-        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any]:
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, WorkspaceResult,
+                                                               AccuracyMap | None]:
             verified = verify_workspace(study, samples=samples, levels=levels, max_combinations=budget,
                                         map_joints=(joint_x, joint_y), map_steps=steps,
                                         progress=progress)
@@ -595,7 +602,7 @@ class JobController(QObject):
                               "new result.")
         return True
 
-    def _apply_robot(self, kind: str, robot: Any, text: str, done: str) -> bool:
+    def _apply_robot(self, kind: str, robot: SerialRobot, text: str, done: str) -> bool:
         """Replace the study of ``robot``'s name by one with ``robot``'s tolerances, as one edit."""
         document = self._host.document
         project = document.project
@@ -674,7 +681,8 @@ class JobController(QObject):
 
     # ---- Private API: one handler per kind of result
 
-    def _on_check_done(self, result: tuple[RobotStudy, CheckResult, Any], seconds: float) -> None:
+    def _on_check_done(self, result: tuple[RobotStudy, CheckResult, dict[int, PoseView]],
+                       seconds: float) -> None:
         study, check, views = result
         self._views = (check, views)
         self.results = replace(self.results, check=(study, check),
@@ -756,7 +764,7 @@ class JobController(QObject):
 
     # ---- Monte Carlo (robotol.app.gui.monte_carlo)
 
-    def run_monte_carlo(self, settings: Any) -> None:
+    def run_monte_carlo(self, settings: MonteCarloSettings) -> None:
         """Monte Carlo check of the selected robot at every survey pose (a ``MonteCarloSettings``)."""
         study = self._selected_study("check")
         if study is None:
@@ -767,7 +775,7 @@ class JobController(QObject):
                                   f"× {len(study.poses)} poses)",
                    lambda progress: monte_carlo_study(study, settings, progress))
 
-    def _on_monte_carlo_done(self, result: Any, seconds: float) -> None:
+    def _on_monte_carlo_done(self, result: MonteCarloStudy, seconds: float) -> None:
         self.sig_monte_carlo_ready.emit(result)
         outside = f"{100 * result.outside_fraction:.4g} % outside r"
         self._host.statusBar().showMessage(f"Monte Carlo check done in {seconds:.2f} s: {outside}", 10_000)

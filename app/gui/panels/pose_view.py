@@ -12,7 +12,6 @@ model and artists.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -95,7 +94,7 @@ def prepare_pose(study: RobotStudy, result: CheckResult, pose: int, *,
     return PoseView(pose, points, order, scatter, outside, error_contributions(robot, check.q), over)
 
 
-def prepare_worst(study: RobotStudy, result: CheckResult) -> dict[int, Any]:
+def prepare_worst(study: RobotStudy, result: CheckResult) -> dict[int, PoseView]:
     """``{worst pose: PoseView}``: what the Results tab shows first (empty without poses)."""
     if not result.poses:
         return {}
