@@ -28,7 +28,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
 from robotol.core.io.project import (
@@ -41,6 +41,13 @@ from robotol.core.io.project import (
     write_json_atomic,
 )
 from robotol.core.model import AllocationSettings, CheckSettings, Project, RobotStudy, Tolerance
+
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaRobot
+    from robotol.core.serial.check import CheckResult
+    from robotol.core.similarity.transfer import FamilyResult, TransferResult
+    from robotol.core.similarity.working import AutofixRecord, IntermediateRobot, ScalingRow, TransferWorking
+    from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
 
 RESULTS_VERSION = 1
 #: Kinds of stored result.
@@ -108,7 +115,7 @@ def tolerance_inputs_hash(study: RobotStudy, allocation: AllocationSettings, che
                     "check": {"levels": check.levels, "max_combinations": check.max_combinations}})
 
 
-def delta_inputs_hash(delta: Any) -> str:
+def delta_inputs_hash(delta: DeltaRobot) -> str:
     """:func:`inputs_hash` of a design of the delta robot ``delta``."""
     return _digest({"delta": delta.to_dict()})
 
@@ -130,12 +137,12 @@ def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int,
                     "seed": None if seed is None else int(seed)})
 
 
-def _digest(inputs: Any) -> str:
+def _digest(inputs: object) -> str:
     text = json.dumps(inputs, sort_keys=True, allow_nan=False, default=_plain)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def check_to_dict(check: Any) -> dict[str, Any]:
+def check_to_dict(check: CheckResult) -> dict[str, Any]:
     """A CheckResult's ``to_dict()`` with each pose's ``worst_index`` (so it can be read back)."""
     doc = check.to_dict()
     for entry, pose in zip(doc["poses"], check.poses, strict=True):
@@ -145,7 +152,7 @@ def check_to_dict(check: Any) -> dict[str, Any]:
     return doc
 
 
-def check_from_dict(doc: Mapping[str, Any]) -> Any:
+def check_from_dict(doc: Mapping[str, Any]) -> CheckResult:
     """The :class:`~robotol.core.serial.check.CheckResult` of :func:`check_to_dict` (without distances)."""
     from robotol.core.serial.check import CheckResult, PoseCheck
 
@@ -178,7 +185,7 @@ def check_from_dict(doc: Mapping[str, Any]) -> Any:
                        angle_limit=limit)
 
 
-def _optional_number(value: Any, key: str) -> float | None:
+def _optional_number(value: object, key: str) -> float | None:
     """A finite number of a stored check (None stays None); ValueError naming ``key`` otherwise."""
     if value is None:
         return None
@@ -200,7 +207,7 @@ def results_to_dict(results: Sequence[StoredResult]) -> dict[str, Any]:
                       for r in results]}
 
 
-def results_from_dict(doc: Any, source: str = "project") -> tuple[StoredResult, ...]:
+def results_from_dict(doc: object, source: str = "project") -> tuple[StoredResult, ...]:
     """The stored results of a ``"results"`` section; ProjectFileError if it is malformed.
 
     A check's document is read back (:func:`check_from_dict`) and an allocation's
@@ -247,7 +254,7 @@ def results_from_dict(doc: Any, source: str = "project") -> tuple[StoredResult, 
     return tuple(out)
 
 
-def check_from_dict_like(doc: Any) -> None:
+def check_from_dict_like(doc: object) -> None:
     """Check the summary fields of a check document nested in another result (ValueError if bad)."""
     if doc is None:
         return
@@ -261,7 +268,7 @@ def check_from_dict_like(doc: Any) -> None:
         raise ValueError("\"check\".\"poses\" must be a list")
 
 
-def project_and_results_from_dict(doc: Any, source: str = "project",
+def project_and_results_from_dict(doc: object, source: str = "project",
                                   ) -> tuple[Project, tuple[StoredResult, ...]]:
     """The project of a project document and its stored results (none in an old file)."""
     project = project_from_dict(doc, source)
@@ -297,7 +304,7 @@ def save_project_with_results(project: Project, results: Sequence[StoredResult],
 # ---- Transfer and workspace results (what the Transfer and Workspace tabs redraw)
 
 
-def transfer_to_dict(family: Any) -> dict[str, Any]:
+def transfer_to_dict(family: FamilyResult) -> dict[str, Any]:
     """A FamilyResult's ``to_dict()``, each target's study and check in full.
 
     Each robot's entry also holds its study (final tolerances, r, survey poses) and its
@@ -310,7 +317,7 @@ def transfer_to_dict(family: Any) -> dict[str, Any]:
     return json_safe(doc)
 
 
-def transfer_from_dict(doc: Mapping[str, Any]) -> Any:
+def transfer_from_dict(doc: Mapping[str, Any]) -> FamilyResult:
     """The :class:`~robotol.core.similarity.transfer.FamilyResult` of :func:`transfer_to_dict`'s document.
 
     Each target's working, checks, study and summary row come back as the Transfer
@@ -329,7 +336,7 @@ def transfer_from_dict(doc: Mapping[str, Any]) -> Any:
                         summary=tuple(_summary_row(row) for row in summary))
 
 
-def transfer_working_from_dict(doc: Mapping[str, Any]) -> Any:
+def transfer_working_from_dict(doc: Mapping[str, Any]) -> TransferWorking:
     """The :class:`~robotol.core.similarity.working.TransferWorking` of its ``to_dict()``."""
     from robotol.core.similarity.working import COST_MODEL, FirstApproximation, TransferWorking
 
@@ -353,7 +360,8 @@ def transfer_working_from_dict(doc: Mapping[str, Any]) -> Any:
         cost=_number(doc["cost"]), cost_model=str(doc.get("cost_model", COST_MODEL)))
 
 
-def workspace_to_dict(study: RobotStudy, result: Any, amap: Any = None) -> dict[str, Any]:
+def workspace_to_dict(study: RobotStudy, result: WorkspaceResult, amap: AccuracyMap | None = None,
+                      ) -> dict[str, Any]:
     """The study searched, the WorkspaceResult's and the AccuracyMap's (or None) ``to_dict()``.
 
     The search's worst pose is stored in full, as a check's pose is.
@@ -365,7 +373,7 @@ def workspace_to_dict(study: RobotStudy, result: Any, amap: Any = None) -> dict[
                       "accuracy_map": None if amap is None else amap.to_dict()})
 
 
-def workspace_from_dict(doc: Mapping[str, Any]) -> tuple[RobotStudy, Any, Any]:
+def workspace_from_dict(doc: Mapping[str, Any]) -> tuple[RobotStudy, WorkspaceResult, AccuracyMap | None]:
     """``(study, WorkspaceResult, AccuracyMap or None)`` of :func:`workspace_to_dict`'s document.
 
     Raises KeyError, TypeError or ValueError on a malformed document.
@@ -396,7 +404,7 @@ def workspace_from_dict(doc: Mapping[str, Any]) -> tuple[RobotStudy, Any, Any]:
     return study, result, None if amap is None else accuracy_map_from_dict(dict(amap))
 
 
-def accuracy_map_from_dict(doc: Mapping[str, Any]) -> Any:
+def accuracy_map_from_dict(doc: Mapping[str, Any]) -> AccuracyMap:
     """The :class:`~workspace.search.AccuracyMap` of its ``to_dict()`` (ValueError if malformed)."""
     import numpy as np
 
@@ -417,7 +425,7 @@ def accuracy_map_from_dict(doc: Mapping[str, Any]) -> Any:
                        units=(unit_x, unit_y), robot=str(doc.get("robot", "")))
 
 
-def json_safe(value: Any) -> Any:
+def json_safe(value: object) -> Any:
     """``value`` with every non-finite float (a NaN cost, an infinite bound) as None (JSON has none)."""
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
@@ -428,7 +436,7 @@ def json_safe(value: Any) -> Any:
     return value
 
 
-def _transfer_result_from_dict(doc: Mapping[str, Any], where: str) -> Any:
+def _transfer_result_from_dict(doc: Mapping[str, Any], where: str) -> TransferResult:
     from robotol.core.io.project import _study_from_dict
     from robotol.core.similarity.classification import Classification
     from robotol.core.similarity.transfer import TransferResult
@@ -460,7 +468,7 @@ def _summary_row(row: Any) -> Mapping[str, Any]:
     return MappingProxyType(out)
 
 
-def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
+def _intermediate_from_dict(doc: dict[str, Any]) -> IntermediateRobot:
     from robotol.core.similarity.working import IntermediateRobot, RadiusSearch
 
     search = None
@@ -474,7 +482,7 @@ def _intermediate_from_dict(doc: dict[str, Any]) -> Any:
                              check=check_from_dict(doc["check"]), radius_search=search)
 
 
-def _scaling_row(doc: Any) -> Any:
+def _scaling_row(doc: Any) -> ScalingRow:
     from robotol.core.similarity.working import ScalingRow
 
     before, after = _tolerance(doc["from"]), _tolerance(doc["to"])
@@ -484,7 +492,7 @@ def _scaling_row(doc: Any) -> Any:
                       after=after, rule=str(doc["rule"]))
 
 
-def _autofix_record(doc: dict[str, Any]) -> Any:
+def _autofix_record(doc: dict[str, Any]) -> AutofixRecord:
     from robotol.core.similarity.working import AutofixRecord, ToleranceChange
 
     return AutofixRecord(
@@ -506,7 +514,7 @@ def _tolerance(pair: Any) -> Tolerance | None:
     return Tolerance(float(lower), float(upper))
 
 
-def _number(value: Any) -> float:
+def _number(value: object) -> float:
     """A stored float; None (what :func:`json_safe` made of a NaN or infinity) reads as NaN."""
     if value is None:
         return math.nan
@@ -515,7 +523,7 @@ def _number(value: Any) -> float:
     return float(value)
 
 
-def _optional(value: Any, kind: type) -> Any:
+def _optional(value: object, kind: type) -> Any:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -523,7 +531,7 @@ def _optional(value: Any, kind: type) -> Any:
     return kind(value)
 
 
-def _flag(value: Any) -> bool:
+def _flag(value: object) -> bool:
     if not isinstance(value, bool):
         raise TypeError(f"expected true or false, got {str(value)[:40]}")
     return value
@@ -534,7 +542,7 @@ def _point(values: Any) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-def _plain(value: Any) -> Any:
+def _plain(value: object) -> Any:
     """JSON form of the numpy values a robot's dict may hold."""
     if hasattr(value, "tolist"):
         return value.tolist()
