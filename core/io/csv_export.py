@@ -65,7 +65,7 @@ def csv_text(value: Any) -> str:
     return "'" + text if text.startswith(FORMULA_PREFIXES) else text
 
 
-def write_csv(columns: Sequence[str], rows: Iterable[Sequence[Any]], path: str | os.PathLike[str]) -> int:
+def write_csv(columns: Sequence[str], rows: Iterable[Sequence[object]], path: str | os.PathLike[str]) -> int:
     """Write a header and rows to ``path`` atomically (:data:`CSV_ENCODING`); returns the number of rows."""
     count = 0
     with atomic_file.replacing(path) as tmp, open(tmp, "w", encoding=CSV_ENCODING, newline="") as handle:

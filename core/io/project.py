@@ -65,7 +65,7 @@ def project_to_dict(project: Project) -> dict[str, Any]:
     return doc
 
 
-def project_from_dict(doc: Any, source: str = "project") -> Project:
+def project_from_dict(doc: object, source: str = "project") -> Project:
     """Build a project from its JSON form; errors name ``source`` and the field."""
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ProjectFileError(f"{source}: not a RoboTol project (missing \"format\": \"{FORMAT}\")")
@@ -152,7 +152,7 @@ def load_sample(name: str) -> Project:
     return project_from_dict(sample_document(name), str(SAMPLES_DIR / f"{name}{SAMPLE_SUFFIX}"))
 
 
-def write_json_atomic(doc: Any, path: str | os.PathLike[str], *,
+def write_json_atomic(doc: object, path: str | os.PathLike[str], *,
                       inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
     """Serialise ``doc`` and replace ``path`` with it in one step (:mod:`.atomic_file`)."""
     atomic_file.write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", path, inputs=inputs)
@@ -191,7 +191,7 @@ def _settings(doc: dict[str, Any], where: str, known: tuple[str, ...]) -> dict[s
     return doc
 
 
-def _joint_from_dict(doc: Any, number: int) -> DHJoint:
+def _joint_from_dict(doc: object, number: int) -> DHJoint:
     if not isinstance(doc, dict):
         raise ValueError(f"joint {number}: must be an object with D-H fields, "
                          f"got {type(doc).__name__}")
@@ -223,7 +223,7 @@ def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, Any]:
     return doc
 
 
-def _chain_joint_from_dict(doc: Any, number: int) -> ChainJoint:
+def _chain_joint_from_dict(doc: object, number: int) -> ChainJoint:
     if not isinstance(doc, dict):
         raise ValueError(f"joint {number}: must be an object with origin fields, "
                          f"got {type(doc).__name__}")
@@ -294,7 +294,7 @@ def _study_to_dict(study: RobotStudy) -> dict[str, Any]:
     return doc
 
 
-def _study_from_dict(doc: Any, where: str) -> RobotStudy:
+def _study_from_dict(doc: object, where: str) -> RobotStudy:
     if not isinstance(doc, dict):
         raise ValueError(f"{where}: must be an object")
     try:

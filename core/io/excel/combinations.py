@@ -94,7 +94,7 @@ def combination_angles(robot: SerialRobot, q: Sequence[float], deviations: np.nd
 def combination_rows(
     plan: CombinationPlan, start: int, stop: int, progress: ProgressCallback | None = None,
     *, chunk: int = COMBINATION_CHUNK, exact_numbers: bool = True, indices: np.ndarray | None = None,
-) -> Iterator[list[Any]]:
+) -> Iterator[list[int | float | bool]]:
     """Rows ``start <= k < stop`` of the Fig. 10 table.
 
     Each row: the values of every toleranced parameter (nominal + deviation;
@@ -167,8 +167,8 @@ def combination_xml(
         yield "".join(parts)
 
 
-def _chunks(rows: Iterator[list[Any]], size: int) -> Iterator[list[list[Any]]]:
-    block: list[list[Any]] = []
+def _chunks(rows: Iterator[list[int | float | bool]], size: int) -> Iterator[list[list[int | float | bool]]]:
+    block: list[list[int | float | bool]] = []
     for row in rows:
         block.append(row)
         if len(block) == size:

@@ -42,7 +42,7 @@ _KIND_OF = {"radial_axis": "cylinder", "radial_bearing": "cylinder", "thrust_bea
 def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
     """The Delta geometry sheet of a ``DeltaRobot``: ``quantity | value | unit`` rows (angles in ``unit``)."""
     region = getattr(robot, "work_region", None)
-    rows: list[list[Any]] = [
+    rows: list[list[object]] = [
         ["robot", robot.name, ""],
         ["base radius L1", robot.L1, "mm"],
         ["upper arm L2", robot.L2, "mm"],
@@ -95,7 +95,7 @@ def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None) -> Ta
                     Column("passed", width=8)]
     rows = []
     for k, xyz in enumerate(robot.poses):
-        row: list[Any] = [k + 1, *xyz]
+        row: list[object] = [k + 1, *xyz]
         if k < len(checked):
             models = checked[k].get("f") if isinstance(checked[k].get("f"), Mapping) else {}
             row += [checked[k].get("f_governing"), models.get("centroid"), models.get("closed_loop"),

@@ -218,7 +218,7 @@ def read_delta_sheet(reader: WorkbookReader) -> Any:
     return root
 
 
-def _insert(node: Any, tokens: list[Any], value: Any) -> Any:
+def _insert(node: Any, tokens: list[object], value: Any) -> Any:
     if not tokens:
         return value
     head, rest = tokens[0], tokens[1:]

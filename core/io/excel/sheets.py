@@ -49,12 +49,12 @@ def _deviation_column(robot: SerialRobot | None, pid: str, label: str) -> Column
     return joint_column(robot, index + 1, label) if name == "q" else parameter_column(pid, label)
 
 
-def _header_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column]) -> list[Any]:
+def _header_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column]) -> list[object]:
     return [book.header(ws, c.heading(book.angle_unit)) for c in columns]
 
 
 def _value_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column | None],
-               values: Sequence[Any]) -> list[Any]:
+               values: Sequence[object]) -> list[object]:
     return [book.value_cell(ws, v, c, None) for c, v in zip(columns, values, strict=True)]
 
 
@@ -90,7 +90,7 @@ def write_workspace_sheet(book: WorkbookWriter, project: Project, doc: Mapping[s
                Column("screen bound", width=12), Column("max screen bound", "length", 14, "0.000000"),
                Column("seed", width=7), Column("local-search checks", width=11)]
     summary += [_deviation_column(robot, pid, f"worst {pid}") for pid in deviations]
-    values: list[Any] = [doc.get("robot"),
+    values: list[object] = [doc.get("robot"),
                          *(joint_display(robot, i, v, unit) for i, v in enumerate(q, start=1)),
                          worst.get("max_distance"), radius,
                          None if doc.get("passed") is None else ("PASS" if doc["passed"] else "FAIL"),

@@ -284,11 +284,11 @@ class _SolverModel:
         self.cached[f"{column}{self.row + 1}"] = float(value)  # on the row being built
         return cell
 
-    def _append(self, cells: list[Any]) -> None:
+    def _append(self, cells: list[object]) -> None:
         self.ws.append(cells)
         self.row += 1
 
-    def _label_row(self, label: str, values: Sequence[Any]) -> None:
+    def _label_row(self, label: str, values: Sequence[object]) -> None:
         self._append([self.book.text(self.ws, label), None, *values])
 
     def _shown(self, value: float, k: int) -> Any:

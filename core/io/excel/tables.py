@@ -71,7 +71,7 @@ class Table:
 
     name: str
     columns: list[Column]
-    rows: Iterable[Sequence[Any]]
+    rows: Iterable[Sequence[object]]
     note: str = ""
     freeze_columns: int = 1
     outside_column: int | None = None
@@ -156,7 +156,7 @@ def robot_table(project: Project, unit: str = "deg") -> Table:
         if isinstance(robot, ChainRobot):  # on the Chain robot sheet
             continue
         for number, joint in enumerate(robot.joints, start=1):
-            row: list[Any] = [robot.name, number, joint.joint_type,
+            row: list[object] = [robot.name, number, joint.joint_type,
                               angle(joint.theta, unit), joint.d, joint.a, angle(joint.alpha, unit),
                               angle(joint.beta, unit)]
             if joint.qlim is None:
@@ -186,7 +186,7 @@ def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
         if not isinstance(robot, ChainRobot):
             continue
         for number, joint in enumerate(robot.chain_joints, start=1):
-            row: list[Any] = [robot.name, number, joint.name or None, joint.joint_type, *joint.axis]
+            row: list[object] = [robot.name, number, joint.name or None, joint.joint_type, *joint.axis]
             row += [getattr(joint, n) if PARAMETER_KIND[n] == "length" else angle(getattr(joint, n), unit)
                     for n in CHAIN_ORIGIN]
             row += [None, None] if joint.qlim is None else [
@@ -365,14 +365,14 @@ def results_table(project: Project, checks: list[Mapping[str, Any]], unit: str =
         columns += [Column("orientation limit", "angle", 17, "0.000000"),
                     Column("max angle", "angle", 14, "0.000000"), Column("outside angle", width=14)]
 
-    def orientation(doc: Mapping[str, Any], pose: Mapping[str, Any]) -> list[Any]:
+    def orientation(doc: Mapping[str, Any], pose: Mapping[str, Any]) -> list[object]:
         if not oriented:
             return []
         limit, largest = doc.get("angle_limit"), pose.get("max_angle")
         return [None if limit is None else angle(limit, unit),
                 None if largest is None else angle(largest, unit), pose.get("outside_angle")]
 
-    def rows() -> Iterator[list[Any]]:
+    def rows() -> Iterator[list[object]]:
         for doc in checks:
             study = study_of(project, doc.get("robot"))
             robot = study.robot if study else None
@@ -401,7 +401,7 @@ def tolerance_rows_table(
     columns = [Column("parameter", width=12), Column("lower", "joint", 14, "0.000000"),
                Column("upper", "joint", 14, "0.000000"), Column("width", "joint", 14, "0.000000")]
 
-    def rows() -> Iterator[list[Any]]:
+    def rows() -> Iterator[list[object]]:
         for pid, (lower, upper) in tolerances.items():
             yield [pid, parameter_value(robot, pid, lower, unit), parameter_value(robot, pid, upper, unit),
                    parameter_value(robot, pid, upper - lower, unit)]
@@ -429,7 +429,7 @@ def autofix_table(project: Project, doc: Mapping[str, Any], unit: str = "deg") -
     for pid in params:
         columns += [parameter_column(pid, f"{pid} lower"), parameter_column(pid, f"{pid} upper")]
 
-    def rows() -> Iterator[list[Any]]:
+    def rows() -> Iterator[list[object]]:
         for k, step in enumerate(steps):
             tols = step.get("tolerances") or {}
             changed = step.get("changed") or []
