@@ -20,6 +20,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from robotol.core.io import atomic_file
+from robotol.core.io.documents import ChecksLike, ResultLike
 from robotol.core.io.excel.exporter import (
     FORMULA_PREFIXES,
     Table,
@@ -37,7 +38,7 @@ from robotol.core.io.excel.exporter import (
     settings_table,
     tolerance_rows_table,
 )
-from robotol.core.io.excel.tables import chain_robot_table
+from robotol.core.io.excel.tables import chain_robot_table, result_document
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report
 from robotol.core.serial.chain import ChainRobot
@@ -78,8 +79,9 @@ def write_csv(columns: Sequence[str], rows: Iterable[Sequence[object]], path: st
 
 
 def csv_table(
-    project: Project, table: str, *, check: Any = None, allocation: Any = None, autofix: Any = None,
-    transfer: Any = None, delta_design: Any = None, combinations: bool | int = True,
+    project: Project, table: str, *, check: ChecksLike | None = None,
+    allocation: ResultLike | None = None, autofix: ResultLike | None = None,
+    transfer: ResultLike | None = None, delta_design: ResultLike | None = None, combinations: bool | int = True,
     combination_levels: int | None = None, progress: ProgressCallback | None = None,
     angle_unit: str | None = None,
 ) -> Table:
@@ -126,7 +128,7 @@ def csv_table(
     if source is None:
         article = "an" if table[0] in "aeiou" else "a"
         raise ValueError(f"the {table} table needs {article} {table} result")
-    doc = dict(source) if isinstance(source, dict) else source.to_dict()
+    doc = result_document(source)
     if table == "autofix":
         return autofix_table(project, doc, unit)
     if table in ("allocation", "transfer") and "tolerances" in doc:

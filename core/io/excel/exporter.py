@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from robotol.core.io import atomic_file
+from robotol.core.io.documents import ChecksLike, ResultLike
 from robotol.core.io.excel.combinations import (
     CombinationPlan,
     combination_columns,
@@ -82,13 +83,13 @@ def export_workbook(
     project: Project,
     path: str | os.PathLike[str],
     *,
-    check: Any = None,
-    allocation: Any = None,
-    autofix: Any = None,
-    transfer: Any = None,
-    delta_design: Any = None,
-    workspace: Any = None,
-    accuracy_map: Any = None,
+    check: ChecksLike | None = None,
+    allocation: ResultLike | None = None,
+    autofix: ResultLike | None = None,
+    transfer: ResultLike | None = None,
+    delta_design: ResultLike | None = None,
+    workspace: ResultLike | None = None,
+    accuracy_map: ResultLike | None = None,
     combinations: bool | int = True,
     combination_selection: str = "worst",
     combination_levels: int | None = None,
@@ -223,7 +224,8 @@ def stamp_properties(book: WorkbookWriter, project: Project, now: datetime | Non
 
 def _write_all(
     book: WorkbookWriter, project: Project, checks: list[Mapping[str, Any]], plan: CombinationPlan | None,
-    allocation: Any, autofix: Any, transfer: Any, delta_design: Any,
+    allocation: ResultLike | None, autofix: ResultLike | None, transfer: ResultLike | None,
+    delta_design: ResultLike | None,
     workspace: dict[str, Any] | None, accuracy_map: dict[str, Any] | None, sheet_row_limit: int,
     solver: bool, progress: ProgressCallback | None, user_sheets: Sequence[UserSheet] = (),
     readme_notes: Sequence[tuple[str, str]] = (),

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from robotol.core.io.documents import ChecksLike, ResultLike
 from robotol.core.io.excel.schema import (
     AUTOFIX,
     CHAIN_ORIGIN,
@@ -320,7 +321,7 @@ def flatten_document(doc: Any, prefix: str = "") -> Iterator[list[Any]]:
 # ---- Results tables
 
 
-def check_documents(check: Any) -> list[Mapping[str, Any]]:
+def check_documents(check: ChecksLike | None) -> list[Mapping[str, Any]]:
     """``to_dict()`` of one CheckResult, a sequence of them, or documents already."""
     if check is None:
         return []
@@ -484,7 +485,7 @@ def project_tables(project: Project, unit: str = "deg") -> list[Table]:
     return tables
 
 
-def result_document(result: Any) -> dict[str, Any]:
+def result_document(result: ResultLike) -> dict[str, Any]:
     """A result's ``to_dict()`` (or a copy of a document already)."""
     return dict(result) if isinstance(result, Mapping) else result.to_dict()
 
