@@ -81,7 +81,8 @@ def write_csv(columns: Sequence[str], rows: Iterable[Sequence[object]], path: st
 def csv_table(
     project: Project, table: str, *, check: ChecksLike | None = None,
     allocation: ResultLike | None = None, autofix: ResultLike | None = None,
-    transfer: ResultLike | None = None, delta_design: ResultLike | None = None, combinations: bool | int = True,
+    transfer: ResultLike | None = None, delta_design: ResultLike | None = None,
+    combinations: bool | int = True,
     combination_levels: int | None = None, progress: ProgressCallback | None = None,
     angle_unit: str | None = None,
 ) -> Table:

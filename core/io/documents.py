@@ -15,7 +15,9 @@ from typing import Protocol, TypeAlias
 class HasDocument(Protocol):
     """A result that gives its JSON document (``to_dict()``)."""
 
-    def to_dict(self) -> dict[str, object]: ...
+    def to_dict(self) -> dict[str, object]:
+        """The result as plain JSON data."""
+        ...
 
 
 #: A result, or its document already.
