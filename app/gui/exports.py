@@ -207,7 +207,7 @@ class Exports:
         return f"combinations-pose{pose + 1}{'-outside' if outside_only else ''}", write
 
 
-def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractItemView], Any]) -> QAction:
+def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractItemView], object]) -> QAction:
     """Give ``view`` the context-menu action "Export table as CSV…", which calls ``export(view)``.
 
     Works for any item view (a ``QTableWidget`` too); the view's context menu

@@ -71,7 +71,7 @@ FAILURE_TITLES = {
 TRACKED_KINDS = ("tolerances", "transfer", "delta", "workspace")
 
 
-def result_inputs(kind: str, project: Project, robot: str) -> Any:
+def result_inputs(kind: str, project: Project, robot: str) -> object:
     """What a result of ``kind`` depends on in ``project`` (compared with ``==``).
 
     ``robot`` names the study it was computed for (the sample for a transfer).
@@ -213,7 +213,7 @@ class JobController(QObject):
         #: The accuracy map last asked for: (joint_x, joint_y, steps), or None for the default.
         self._map_request: tuple[int, int, int] | None = None
         #: ``(kind, robot name, inputs)`` of the running job whose result is tracked.
-        self._running_inputs: tuple[str, str, Any] | None = None
+        self._running_inputs: tuple[str, str, object] | None = None
         self._stale: dict[str, bool] = {}
         #: ``(check, {pose: PoseView})`` prepared with the last check (robotol.app.gui.panels.pose_view).
         self._views: tuple[CheckResult | None, dict[int, PoseView]] = (None, {})
@@ -243,7 +243,7 @@ class JobController(QObject):
 
     # ---- Public API
 
-    def start(self, kind: str, label: str, job: Callable[[Callable[[int, int], bool]], Any]) -> None:
+    def start(self, kind: str, label: str, job: Callable[[Callable[[int, int], bool]], object]) -> None:
         """Run ``job(progress)`` in the worker (cancelling the running one); ``kind`` picks the handler."""
         if kind not in self._handlers:
             raise ValueError(f"no handler for jobs of kind {kind!r}")

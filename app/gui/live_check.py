@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
@@ -24,6 +24,9 @@ from robotol.app.gui.workers import JobRunner
 from robotol.core import units
 from robotol.core.model import RobotStudy
 from robotol.core.workspace.scope import survey_phrase
+
+if TYPE_CHECKING:
+    from robotol.core.serial.check import CheckResult
 
 #: Quiet time after an edit before the live check starts, ms.
 DEBOUNCE_MS = 50
@@ -45,7 +48,7 @@ class LiveState:
     text: str
 
 
-def live_state_of(check: Any, angle_unit: str = "deg") -> LiveState:
+def live_state_of(check: CheckResult, angle_unit: str = "deg") -> LiveState:
     """The banner of a finished :class:`~robotol.core.serial.check.CheckResult`.
 
     With an orientation limit the largest angle and the limit follow the distance
@@ -254,7 +257,7 @@ class LiveChecker(QObject):
         self.state = state
         self.sig_state_changed.emit(state)
 
-    def _on_result(self, kind: str, result: tuple[RobotStudy, Any]) -> None:
+    def _on_result(self, kind: str, result: tuple[RobotStudy, CheckResult]) -> None:
         study, check = result
         if study != self._study():
             return  # the project moved on meanwhile; its own check is scheduled

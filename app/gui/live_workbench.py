@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from robotol.app.gui.lazy_panel import LazyPanel
     from robotol.app.gui.panels.results_panel import ResultsPanel
     from robotol.core.model import RobotStudy
+    from robotol.core.serial.check import CheckResult
 
 #: Invalid cells a refusal lists by name.
 MAX_LISTED_CELLS = 20
@@ -192,7 +193,7 @@ class LiveWorkbenchMixin(WindowHost):
         self.results_panel.connect_when_built((live.sig_state_changed, "set_live_state"))
         self.results_panel.call_when_built(self._on_results_panel_built)
 
-    def _on_check_shown(self, study: object, check: object) -> None:
+    def _on_check_shown(self, study: RobotStudy, check: CheckResult) -> None:
         """An explicit or live check of the shown robot also sets the banner."""
         if study == self._live_study():
             self.live_banner.set_state(live_state_of(check, self.angle_unit))

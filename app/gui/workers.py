@@ -42,7 +42,7 @@ from superqt.utils import GeneratorWorker
 from robotol.core.progress import Cancelled, ProgressCallback
 
 #: A core job with its inputs bound: it only needs the progress callback.
-Job = Callable[[ProgressCallback], Any]
+Job = Callable[[ProgressCallback], object]
 #: Wait after the window opens before :func:`freeze_startup_objects` (``run_gui``), ms.
 GC_FREEZE_DELAY_MS = 3000
 

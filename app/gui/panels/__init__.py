@@ -42,7 +42,7 @@ def make_table() -> QTableWidget:
     return table
 
 
-def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
+def fill_table(table: QTableWidget, headers: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
     """Replace the table's content: numbers right-aligned, their raw value under :data:`VALUE_ROLE`.
 
     A cell may be a plain value, or a ``(text, value)`` pair to show ``text``

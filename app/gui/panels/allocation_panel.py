@@ -37,8 +37,11 @@ from robotol.core.workspace.scope import survey_phrase
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from robotol.core.allocation.first_allocation import AllocationResult, AutofixResult
+    from robotol.core.io.documents import ResultLike
 
-def _document(result: Any) -> dict[str, Any]:
+
+def _document(result: ResultLike) -> dict[str, Any]:
     return dict(result) if isinstance(result, Mapping) else result.to_dict()
 
 
@@ -110,7 +113,7 @@ class AllocationPanel(QWidget):
             if self._redraw is not None:
                 self._redraw()
 
-    def set_allocation(self, result: Any, *, before: Mapping[str, Any] | None = None,
+    def set_allocation(self, result: ResultLike, *, before: Mapping[str, Any] | None = None,
                        study: RobotStudy | None = None) -> None:
         """Show a ``robotol.core.allocation.first_allocation.AllocationResult`` (or its ``to_dict()``).
 
@@ -167,7 +170,7 @@ class AllocationPanel(QWidget):
                              check["radius"], "survey pose",
                              "combined exact check: largest distance per pose")
 
-    def set_autofix(self, result: Any, *, study: RobotStudy | None = None) -> None:
+    def set_autofix(self, result: ResultLike, *, study: RobotStudy | None = None) -> None:
         """Show an ``AutofixResult`` (or its ``to_dict()``): one row per re-check."""
         self._redraw = partial(self.set_autofix, result, study=study)
         doc = _document(result)
@@ -291,7 +294,7 @@ def _is_angular(robot: SerialRobot | None, pid: str) -> bool:
 # ---- Stand-alone demo
 
 
-def sample_allocation() -> tuple[RobotStudy, Any]:
+def sample_allocation() -> tuple[RobotStudy, AllocationResult]:
     """Robot A's study and its first allocation (real ``allocation.first_allocation.allocate``)."""
     from robotol.core.allocation.first_allocation import allocate
     from robotol.core.io.project import load_sample
@@ -300,7 +303,7 @@ def sample_allocation() -> tuple[RobotStudy, Any]:
     return project.main, allocate(project.main, project.allocation)
 
 
-def sample_autofix(poses: int | None = None) -> tuple[RobotStudy, Any]:
+def sample_autofix(poses: int | None = None) -> tuple[RobotStudy, AutofixResult]:
     """The auto-fix of robot A with the §VI.IV tolerances (optionally on its first ``poses`` poses)."""
     from dataclasses import replace
 

@@ -34,12 +34,15 @@ from robotol.core.delta.design import MODEL_LABELS
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from robotol.core.delta import DeltaDesignResult
+    from robotol.core.io.documents import ResultLike
+
 #: Short names of the seven tolerances t1…t7 (parallel paper Table 2) for axis labels.
 ITEM_SYMBOLS = {"radial_axis": "t1", "radial_bearing": "t2", "thrust_bearing": "t3", "ball": "t4",
                 "socket": "t5", "link1_length": "t6", "link2_length": "t7"}
 
 
-def design_document(result: Any) -> dict[str, Any]:
+def design_document(result: ResultLike) -> dict[str, Any]:
     """The ``robotol delta-design --json`` document of a design result.
 
     Parameters
@@ -99,7 +102,7 @@ class DeltaResultsPanel(QWidget):
         """Mark the result out of date (the project no longer matches its inputs)."""
         self.banner.set_stale(stale)
 
-    def set_design(self, result: Any) -> None:
+    def set_design(self, result: ResultLike) -> None:
         """Show a delta design (a ``DeltaDesignResult``, an object with ``to_dict()``, or the CLI JSON)."""
         doc = design_document(result)
         self.banner.set_has_result(True)
@@ -151,7 +154,7 @@ class DeltaResultsPanel(QWidget):
             f_gov, f_other = pose["f"][f_key], pose["f"][other_key]
             ratio_k = f_other / f_gov if f_gov > 0 else float("nan")
             passed_k = pose.get("passed", f_gov <= check["f_max"] * (1 + 1e-9))
-            row: list[Any] = [str(k + 1),
+            row: list[object] = [str(k + 1),
                               (f"{pose['f']['centroid']:.6f}", pose["f"]["centroid"]),
                               (f"{pose['f']['closed_loop']:.6f}", pose["f"]["closed_loop"]),
                               (f"{ratio_k:.2f}", ratio_k),
@@ -221,7 +224,7 @@ def _draw_design(doc: dict[str, Any], items: list[str], share_pose: int | None, 
 # ---- Stand-alone demo
 
 
-def sample_design() -> Any:
+def sample_design() -> DeltaDesignResult:
     """The bundled delta robot's design (real ``robotol.core.delta.design_tolerances``)."""
     from robotol.core.delta import design_tolerances
     from robotol.core.io.project import load_sample

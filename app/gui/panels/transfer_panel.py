@@ -42,10 +42,10 @@ def _number(value: Any, digits: int = 6) -> Any:
     return (f"{value:.{digits}g}", value)
 
 
-def working_rows(result: TransferResult) -> list[list[Any]]:
+def working_rows(result: TransferResult) -> list[list[object]]:
     """(quantity, value, where from) rows of one transfer's working, in the paper's order."""
     w = result.working
-    rows: list[list[Any]] = [
+    rows: list[list[object]] = [
         ["problem", PROBLEM_SECTIONS.get(w.problem, str(w.problem)), ""],
         ["sample robot", f"{w.sample}, r = {w.sample_radius} mm", ""],
         ["target robot", f"{w.target}, r = {w.target_radius} mm", ""],
@@ -98,7 +98,7 @@ def working_rows(result: TransferResult) -> list[list[Any]]:
     return rows
 
 
-def tolerance_rows(result: TransferResult, angle_unit: str = "deg") -> tuple[list[str], list[list[Any]]]:
+def tolerance_rows(result: TransferResult, angle_unit: str = "deg") -> tuple[list[str], list[list[object]]]:
     """Headers and one row per parameter: sample → intermediate → first approximation → final.
 
     Tolerances show in mm or in ``angle_unit``; the last column names each row's unit.
@@ -125,7 +125,7 @@ def tolerance_rows(result: TransferResult, angle_unit: str = "deg") -> tuple[lis
                 return "—"
             return units.tolerance_text(tolerance.lower, tolerance.upper, angular, angle_unit)
 
-        row: list[Any] = [pid, text(sample.get(pid))]
+        row: list[object] = [pid, text(sample.get(pid))]
         if inter_tol:
             row += [text(inter_tol.get(pid)), inter_rule.get(pid, "")]
         f = first.get(pid)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
@@ -43,14 +43,17 @@ from robotol.core.model import RobotStudy
 from robotol.core.workspace.search import DEFAULT_MAP_STEPS, DEFAULT_SAMPLES, default_map_joints
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+
+    from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
 
 #: Quiet time after the last change of a map control before a map is requested, ms.
 MAP_REQUEST_DELAY_MS = 300
 ORIGIN_TEXT = {"screen": "screened", "survey": "survey pose", "refined": "local search"}
 
 
-def verdict_text(result: Any) -> str:
+def verdict_text(result: WorkspaceResult) -> str:
     """One line: pass / fail of the worst pose found, its distance against r, what was screened."""
     worst = result.worst
     # A search finds real poses; the absence of a worse one is not proven, so no PASS here.
@@ -81,8 +84,8 @@ class WorkspacePanel(QWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         QWidget.__init__(self, parent)
         self._study: RobotStudy | None = None
-        self._result: Any = None
-        self._map: Any = None
+        self._result: WorkspaceResult | None = None
+        self._map: AccuracyMap | None = None
         self._angle_unit = "deg"
         #: Built and updated in the render thread (see MplCanvas.update_figure).
         self._map_artists: AccuracyMapArtists | None = None
@@ -123,7 +126,7 @@ class WorkspacePanel(QWidget):
         self.map_caption = QLabel("")
         self.map_caption.setWordWrap(True)
         self.map_canvas = MplCanvas(figsize=(6.0, 5.0))
-        self._map_ax: Any = None
+        self._map_ax: Axes | None = None
         self.map_canvas.update_figure(self._empty_map)
 
         self._request_timer = QTimer(self)
@@ -141,7 +144,7 @@ class WorkspacePanel(QWidget):
 
     # ---- Public API
 
-    def set_workspace(self, study: RobotStudy, result: Any) -> None:
+    def set_workspace(self, study: RobotStudy, result: WorkspaceResult) -> None:
         """Show ``result``, the ``robotol.core.workspace.search.find_worst_pose`` search of ``study``.
 
         The map controls offer ``study``'s joints; when the robot changed, they
@@ -162,7 +165,7 @@ class WorkspacePanel(QWidget):
         self._fill_candidates()
         self._set_map_controls_enabled(True)
 
-    def set_accuracy_map(self, amap: Any) -> None:
+    def set_accuracy_map(self, amap: AccuracyMap) -> None:
         """Draw ``amap`` (an ``AccuracyMap`` of workspace.search), the worst pose marked if inside."""
         self._map = amap
         worst, label = None, None
@@ -242,12 +245,12 @@ class WorkspacePanel(QWidget):
         self.sig_map_requested.emit(joint_x, joint_y, self.steps.value())
 
     @property
-    def result(self) -> Any:
+    def result(self) -> WorkspaceResult | None:
         """The ``WorkspaceResult`` shown, or None."""
         return self._result
 
     @property
-    def accuracy_map(self) -> Any:
+    def accuracy_map(self) -> AccuracyMap | None:
         """The ``AccuracyMap`` drawn, or None."""
         return self._map
 
@@ -361,7 +364,7 @@ class WorkspacePanel(QWidget):
         assert result is not None
         assert study is not None
         worst = result.worst
-        rows: list[list[Any]] = [
+        rows: list[list[object]] = [
             ["worst pose found, largest distance [mm]", (f"{result.max_distance:.6f}", result.max_distance)],
             ["permitted radius r [mm]", (f"{result.radius:g}", result.radius)],
             ["verdict", "pass" if result.passed else "FAIL"],
