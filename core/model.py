@@ -79,7 +79,7 @@ def _check_finite(value: float, what: str) -> float:
     return number
 
 
-def _check_count(value: Any, what: str, low: int, high: int) -> int:
+def _check_count(value: object, what: str, low: int, high: int) -> int:
     """An integer (or an integral float) in ``[low, high]``, else a ValueError naming ``what``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{what} must be a whole number, got {_shown(value)}")
@@ -100,7 +100,7 @@ def _check_pair(value: Any, what: str) -> tuple[Any, Any]:
     return items[0], items[1]
 
 
-def _shown(value: Any) -> str:
+def _shown(value: object) -> str:
     """``repr`` cut short, so a message never carries a megabyte of input."""
     text = repr(value) if not isinstance(value, int) or abs(value) < 10**30 else "a huge integer"
     return text if len(text) <= 60 else text[:57] + "..."
@@ -259,7 +259,7 @@ class DHJoint:
     def __hash__(self) -> int:
         return hash(self._key())
 
-    def _key(self) -> tuple[Any, ...]:
+    def _key(self) -> tuple[object, ...]:
         return (
             self.theta, self.d, self.a, self.alpha, self.beta, self.joint_type, self.qlim,
             tuple(sorted(self.tolerances.items(), key=lambda item: item[0])),
@@ -655,13 +655,13 @@ class AllocationSettings:
         object.__setattr__(self, "bounds", MappingProxyType(_check_bounds(self.bounds)))
 
 
-def _check_parameter_id(key: Any, what: str) -> str:
+def _check_parameter_id(key: object, what: str) -> str:
     if not isinstance(key, str) or _PARAM_ID.match(key) is None:
         raise ValueError(f"{what}: {_shown(key)} is not a parameter id such as 'd1' or 'q3'")
     return key
 
 
-def _check_weights(weights: Any) -> dict[str, float]:
+def _check_weights(weights: object) -> dict[str, float]:
     if not isinstance(weights, Mapping):
         raise ValueError(f"weights must map parameter ids to numbers, got {_shown(weights)}")
     checked = {}
@@ -673,7 +673,7 @@ def _check_weights(weights: Any) -> dict[str, float]:
     return checked
 
 
-def _check_bounds(bounds: Any) -> dict[str, tuple[float, float]]:
+def _check_bounds(bounds: object) -> dict[str, tuple[float, float]]:
     if not isinstance(bounds, Mapping):
         raise ValueError(f"bounds must map parameter ids to (tightest, loosest), got {_shown(bounds)}")
     checked = {}

@@ -23,11 +23,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from robotol.core.io.excel.schema import DELTA_DESIGN, Column
 from robotol.core.io.excel.tables import Table, angle, flatten_document
 from robotol.core.units import angle_symbol
+
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaRobot
 
 DELTA_GEOMETRY = "Delta geometry"
 DELTA_FEATURES = "Delta features"
@@ -39,7 +42,7 @@ _KIND_OF = {"radial_axis": "cylinder", "radial_bearing": "cylinder", "thrust_bea
             "link2_length": "dimensional"}
 
 
-def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
+def delta_geometry_table(robot: DeltaRobot, unit: str = "deg") -> Table:
     """The Delta geometry sheet of a ``DeltaRobot``: ``quantity | value | unit`` rows (angles in ``unit``)."""
     region = getattr(robot, "work_region", None)
     rows: list[list[object]] = [
@@ -69,7 +72,7 @@ def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
                  note="Delta robot geometry (parallel paper Fig. 1); import reads the Delta sheet, not this.")
 
 
-def delta_features_table(robot: Any) -> Table:
+def delta_features_table(robot: DeltaRobot) -> Table:
     """The Delta features sheet: each toleranced feature with its kind, tolerance [mm] and C_Pd."""
     cpd = robot.c_pd()
     rows = []
@@ -86,7 +89,7 @@ def delta_features_table(robot: Any) -> Table:
                       "converts t to the standard deviation of the deviation parameters (Eqs. 3-8).")
 
 
-def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None) -> Table:
+def delta_poses_table(robot: DeltaRobot, design: Mapping[str, Any] | None = None) -> Table:
     """The Delta poses sheet: the survey poses [mm] and, with a design document, f and the verdict at each."""
     checked = list((design or {}).get("check", {}).get("poses") or [])
     columns = [Column("pose", width=6), Column("x", "length"), Column("y", "length"), Column("z", "length")]
@@ -140,7 +143,7 @@ def delta_design_table(doc: Mapping[str, Any]) -> Table:
     return Table(DELTA_DESIGN, columns, rows, note=note)
 
 
-def _number(value: Any) -> str:
+def _number(value: object) -> str:
     return f"{value:.6g}" if isinstance(value, (int, float)) and math.isfinite(value) else str(value)
 
 
@@ -153,7 +156,7 @@ DESCRIPTIONS = {
 }
 
 
-def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg") -> list[Table]:
+def delta_tables(robot: DeltaRobot, design: Mapping[str, Any] | None, unit: str = "deg") -> list[Table]:
     """The readable delta sheets, in order (the design sheet only with a design document)."""
     tables = [delta_geometry_table(robot, unit), delta_features_table(robot),
               delta_poses_table(robot, design)]

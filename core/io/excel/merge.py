@@ -140,7 +140,7 @@ def shown_header(cell: KeptCell) -> str:
     return "" if cell.value is None else str(cell.value)
 
 
-def row_key(value: Any) -> str:
+def row_key(value: object) -> str:
     """The key text of a row's first cell (numbers compare by value: ``1`` and ``1.0`` agree)."""
     if value is None:
         return ""
@@ -151,7 +151,7 @@ def row_key(value: Any) -> str:
     return str(value).strip()
 
 
-def keyed(first_values: Iterable[Any]) -> list[tuple[str, int]]:
+def keyed(first_values: Iterable[object]) -> list[tuple[str, int]]:
     """``(key, occurrence)`` of every row from the rows' first values."""
     seen: dict[str, int] = {}
     keys = []

@@ -284,7 +284,7 @@ class _SolverModel:
         self.cached[f"{column}{self.row + 1}"] = float(value)  # on the row being built
         return cell
 
-    def _append(self, cells: list[object]) -> None:
+    def _append(self, cells: Sequence[object]) -> None:
         self.ws.append(cells)
         self.row += 1
 

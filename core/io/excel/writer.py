@@ -60,6 +60,9 @@ PRINTED_ROWS = 60
 RADIAN_EXTRA_DECIMALS = 3
 
 if TYPE_CHECKING:
+    from openpyxl.cell.cell import Cell
+    from openpyxl.styles import Font
+
     from robotol.core.io.excel.openpyxl_internals import WriteOnlyWorksheet
 
 
@@ -166,7 +169,8 @@ class WorkbookWriter:
 
     # ---- cells
 
-    def number(self, ws: WriteOnlyWorksheet, value: float | int, number_format: str | None = None) -> Any:
+    def number(self, ws: WriteOnlyWorksheet, value: float | int, number_format: str | None = None,
+               ) -> Cell:
         """A numeric cell written with full precision (``repr``), not openpyxl's 16 digits."""
         from openpyxl.cell import WriteOnlyCell
 
@@ -181,7 +185,7 @@ class WorkbookWriter:
             set_number_text(cell, str(int(value)))
         return cell
 
-    def text(self, ws: WriteOnlyWorksheet, value: str, font: Any = None) -> Any:
+    def text(self, ws: WriteOnlyWorksheet, value: str, font: Font | None = None) -> Cell:
         """A text cell; text that looks like a formula stays text (quote prefix)."""
         from openpyxl.cell import WriteOnlyCell
 
@@ -194,7 +198,7 @@ class WorkbookWriter:
             cell.font = font
         return cell
 
-    def header(self, ws: WriteOnlyWorksheet, text: str) -> Any:
+    def header(self, ws: WriteOnlyWorksheet, text: str) -> Cell:
         """A header cell (bold white on blue, centred, wrapped)."""
         cell = self.text(ws, text)
         cell.font = self.header_font
@@ -203,7 +207,7 @@ class WorkbookWriter:
         cell.border = self.header_border
         return cell
 
-    def value_cell(self, ws: WriteOnlyWorksheet, value: Any, column: Column | None,
+    def value_cell(self, ws: WriteOnlyWorksheet, value: object, column: Column | None,
                    coordinate: Callable[[], str] | None) -> Any:
         """The cell of ``value`` in ``column``'s number format.
 
@@ -295,7 +299,7 @@ class WorkbookWriter:
                             fill=PatternFill("solid", fgColor="F8CBAD", bgColor="F8CBAD")))
         return ws.title, row_number - header_row
 
-    def kept_cell(self, ws: WriteOnlyWorksheet, kept: KeptCell) -> Any:
+    def kept_cell(self, ws: WriteOnlyWorksheet, kept: KeptCell) -> Cell:
         """A cell of the user's, written back as it was: a formula stays a formula, text stays text."""
         from openpyxl.cell import WriteOnlyCell
 
