@@ -150,7 +150,7 @@ def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: Allocat
 def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, object]:
     """The JSON keys of a workspace-scope run: the certificate, the last search, the rounds."""
     added = [list(q) for q in loop.study.poses[given:]]
-    doc: dict[str, Any] = {"workspace_search": loop.workspace.to_dict(),
+    doc: dict[str, object] = {"workspace_search": loop.workspace.to_dict(),
                            "rounds": [r.to_dict() for r in loop.rounds], "added_poses": added}
     if loop.certificate is not None:
         doc["workspace"] = loop.certificate.to_dict()

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Any
 
 from robotol.core.errors import RoboTolError
 from robotol.core.io.project import ProjectFileError, load_project, save_project
@@ -54,7 +53,7 @@ def save_output(path: str, project: Project) -> None:
         raise CommandError(str(exc)) from None
 
 
-def print_json(doc: Any) -> None:
+def print_json(doc: object) -> None:
     """Print one JSON document on stdout (and nothing else there)."""
     json.dump(doc, sys.stdout, indent=1, allow_nan=False)
     sys.stdout.write("\n")

@@ -238,7 +238,7 @@ class DeltaDesignResult:
         }
 
 
-def _floats(values: Any) -> list[float]:
+def _floats(values: object) -> list[float]:
     return [float(v) for v in np.asarray(values, dtype=float).reshape(-1)]
 
 

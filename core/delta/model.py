@@ -36,7 +36,7 @@ from robotol.core.delta.kinematics import DeltaGeometry, WorkspaceError, inverse
 __all__ = ["CPdSettings", "DeltaFeature", "DeltaRobot", "DeltaWorkRegion"]
 
 
-def _finite(name: str, value: Any, *, positive: bool = False, allow_zero: bool = False) -> float:
+def _finite(name: str, value: object, *, positive: bool = False, allow_zero: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name}: must be a number, got {value!r}")
     try:
@@ -117,7 +117,7 @@ class DeltaFeature:
 
     def to_dict(self) -> dict[str, object]:
         """Plain-JSON form (the item id is the key in the robot's ``features``)."""
-        d: dict[str, Any] = {"size": self.size, "tolerance": list(self.tolerance)}
+        d: dict[str, object] = {"size": self.size, "tolerance": list(self.tolerance)}
         for name in ("length", "width", "axial_offset"):
             v = getattr(self, name)
             if v is not None:
@@ -211,7 +211,7 @@ class DeltaWorkRegion:
         return {"radius": self.radius, "z_range": None if self.z_range is None else list(self.z_range)}
 
     @classmethod
-    def from_dict(cls, d: Any) -> DeltaWorkRegion:
+    def from_dict(cls, d: object) -> DeltaWorkRegion:
         """The region of :meth:`to_dict`'s form; raises ValueError naming the field."""
         if not isinstance(d, Mapping):
             raise ValueError("delta.work_region: expected an object {\"radius\", \"z_range\"}")
@@ -422,7 +422,7 @@ class DeltaRobot:
 
     def to_dict(self) -> dict[str, object]:
         """Plain-JSON form, inverse of :meth:`from_dict`."""
-        doc: dict[str, Any] = {
+        doc: dict[str, object] = {
             "name": self.name,
             "description": self.description,
             "units": {"length": "mm", "angle": "rad"},

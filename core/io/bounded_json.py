@@ -73,13 +73,13 @@ def parse_json(text: str, source: str = "document") -> Any:
     return doc
 
 
-def _max_depth(doc: Any) -> int:
+def _max_depth(doc: object) -> int:
     """Deepest nesting of objects and arrays in a parsed document (iterative, no recursion)."""
     deepest = 0
     stack = [(doc, 1)]
     while stack:
         node, depth = stack.pop()
-        children: Iterable[Any]
+        children: Iterable[object]
         if isinstance(node, dict):
             children = node.values()
         elif isinstance(node, list):

@@ -219,7 +219,7 @@ def minimize_grg(
 # ---- Private API: input validation
 
 
-def _check_x0(x0: Any) -> Array:
+def _check_x0(x0: object) -> Array:
     try:
         x = np.array(x0, dtype=np.float64)
     except (TypeError, ValueError) as exc:

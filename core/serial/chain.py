@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any, Literal
+from typing import Literal
 
 from robotol.core import limits
 from robotol.core.model import (
@@ -114,7 +114,7 @@ class ChainJoint(DHJoint):
         object.__setattr__(self, "order", tuple(self.order))
         super().__post_init__()
 
-    def _key(self) -> tuple[Any, ...]:
+    def _key(self) -> tuple[object, ...]:
         return (*super()._key(), "chain", self.tx, self.ty, self.tz, self.roll, self.pitch, self.yaw,
                 self.axis, self.order, self.name)
 
@@ -160,7 +160,7 @@ class ChainRobot(SerialRobot):
 # ---- Public API
 
 
-def checked_joint_name(value: Any, where: str = "joint") -> str:
+def checked_joint_name(value: object, where: str = "joint") -> str:
     """``value`` as a joint name, surrounding spaces dropped.
 
     A name is printable text of at most :data:`limits.MAX_JOINT_NAME` characters; anything
@@ -262,7 +262,7 @@ def with_default_tolerances(
 # ---- Private API
 
 
-def _unit_axis(value: Any, where: str) -> tuple[float, float, float]:
+def _unit_axis(value: object, where: str) -> tuple[float, float, float]:
     if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)) or len(value) != 3:
         raise ValueError(f"{where}: axis must be 3 numbers (x, y, z), got {_shown(value)}")
     numbers = [_check_finite(v, f"{where} axis") for v in value]

@@ -16,7 +16,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
 
 from robotol.core.model import Tolerance, tolerances_to_dict
 from robotol.core.serial.check import CheckResult
@@ -126,7 +125,7 @@ class IntermediateRobot:
 
     def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types) of robot B or C, with the radius search for C."""
-        doc: dict[str, Any] = {
+        doc: dict[str, object] = {
             "name": self.name, "robot": self.robot, "radius": self.radius,
             "rows": [r.to_dict() for r in self.rows],
             "tolerances": tolerances_to_dict(self.tolerances), "check": check_record(self.check),
@@ -196,7 +195,7 @@ class AutofixRecord:
 
     def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types); the steps and costs only when the auto-fix ran."""
-        doc: dict[str, Any] = {"needed": self.needed, "applied": self.applied}
+        doc: dict[str, object] = {"needed": self.needed, "applied": self.applied}
         if self.applied:
             doc.update(steps=self.steps, changed=[c.to_dict() for c in self.changed],
                        cost_before=self.cost_before, cost_after=self.cost_after, message=self.message)

@@ -50,7 +50,7 @@ def read_settings_sheet(reader: WorkbookReader) -> dict[str, Any]:
         unit_cell = table.cell(row, "unit")
         has_unit = unit_cell is not None and not unit_cell.empty
         units[entry[0]] = str(unit_cell.value).strip() if has_unit else ""  # type: ignore[union-attr]
-    values: dict[str, Any] = {}
+    values: dict[str, object] = {}
     version = reader.integer(found.get("version"), "workbook version", required=False)
     if version is not None and version > WORKBOOK_VERSION:
         reader.error(found["version"].where, f"written by a newer RoboTol (workbook version {version}, "
