@@ -58,6 +58,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from robotol.core.optimize.grg_iteration import FEAS_TOL, ReducedGradientRun, at_bounds
 from robotol.core.optimize.grg_problem import ConstraintSpec, Phase1Problem, ScaledProblem
@@ -150,9 +151,9 @@ class GRGResult:
 
 def minimize_grg(
     fun: Callable[[Array], float],
-    x0: Any,
+    x0: ArrayLike,
     *,
-    jac: Callable[[Array], Any] | None = None,
+    jac: Callable[[Array], ArrayLike] | None = None,
     bounds: Sequence[tuple[float | None, float | None]] | None = None,
     constraints: Sequence[Mapping[str, Any]] | Mapping[str, Any] = (),
     tol: float = 1e-8,
@@ -219,7 +220,7 @@ def minimize_grg(
 # ---- Private API: input validation
 
 
-def _check_x0(x0: object) -> Array:
+def _check_x0(x0: ArrayLike) -> Array:
     try:
         x = np.array(x0, dtype=np.float64)
     except (TypeError, ValueError) as exc:

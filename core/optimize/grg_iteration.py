@@ -27,6 +27,8 @@ _LS_MAXITER = 40
 _LAND_MAXITER = 30
 
 Array = np.ndarray
+#: scipy.linalg.lu_factor's ``(lu, piv)`` of a basis matrix.
+LUFactors = tuple[np.ndarray, np.ndarray]
 
 
 class ScaledFunctions(Protocol):
@@ -58,7 +60,7 @@ class ScaledFunctions(Protocol):
         ...
 
 
-def lu_factor(matrix: np.ndarray) -> Any:
+def lu_factor(matrix: np.ndarray) -> LUFactors:
     """LU of a basis matrix, without scipy's LinAlgWarning.
 
     An exactly singular pivot gives non-finite steps that the callers already
@@ -139,7 +141,7 @@ class SearchStep:
     Sidx: Array
     dS: Array
     basis: Array
-    lu: Any
+    lu: LUFactors | None  # None without basic variables
     J: Array
     r: Array
 
@@ -169,7 +171,7 @@ class _Reduced:
 
     changed: bool  # the basis differs from the previous iteration's
     basis: Array  # basic variables (also stored as ``_Iterate.basis``)
-    lu: Any
+    lu: LUFactors | None  # None without basic variables
     r: Array  # reduced gradient, 0 on the basics
     Sidx: Array  # superbasic variables
     rabs: float  # infinity norm of r on the superbasics
@@ -430,7 +432,7 @@ class ReducedGradientRun:
     # -- Newton restoration and one line-search trial
 
     # Newton restoration of the basic variables, with a chord Jacobian refreshed on need
-    def _restore(self, zt: Array, basis: Array, lu: Any) -> bool:
+    def _restore(self, zt: Array, basis: Array, lu: LUFactors | None) -> bool:
         P = self.P
         with np.errstate(all="ignore"):
             c = P.cons(zt)

@@ -13,13 +13,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 _EPS = float(np.finfo(float).eps)
 
 Array = np.ndarray
+_T = TypeVar("_T")
 
 
 @dataclass
@@ -197,7 +198,7 @@ class ScaledProblem:
             blocks.append(b)
         return np.vstack(blocks) if blocks else np.zeros((0, self.n))
 
-    def _cached(self, name: str, z: Array, compute: Callable[[], Any]) -> Any:
+    def _cached(self, name: str, z: Array, compute: Callable[[], _T]) -> _T:
         key = z.tobytes()
         hit = self._cache.get(name)
         if hit is not None and hit[0] == key:
