@@ -161,8 +161,8 @@ def write_json_atomic(doc: object, path: str | os.PathLike[str], *,
 # ---- Private API
 
 
-def _joint_to_dict(joint: DHJoint) -> dict[str, Any]:
-    doc: dict[str, Any] = {"type": joint.joint_type}
+def _joint_to_dict(joint: DHJoint) -> dict[str, object]:
+    doc: dict[str, object] = {"type": joint.joint_type}
     for name in ("theta", "d", "a", "alpha", "beta"):
         value = getattr(joint, name)
         if value or name != "beta":
@@ -208,8 +208,8 @@ def _joint_from_dict(doc: object, number: int) -> DHJoint:
     )
 
 
-def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, Any]:
-    doc: dict[str, Any] = {"name": joint.name} if joint.name else {}
+def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, object]:
+    doc: dict[str, object] = {"name": joint.name} if joint.name else {}
     doc["type"] = joint.joint_type
     for name in ("tx", "ty", "tz", "roll", "pitch", "yaw"):
         doc[name] = getattr(joint, name)
@@ -240,10 +240,10 @@ def _chain_joint_from_dict(doc: object, number: int) -> ChainJoint:
     )
 
 
-def robot_to_dict(robot: SerialRobot) -> dict[str, Any]:
+def robot_to_dict(robot: SerialRobot) -> dict[str, object]:
     """The project-file document of ``robot`` (mm, rad); a chain robot has ``"form": "chain"``."""
     chain = isinstance(robot, ChainRobot)
-    doc: dict[str, Any] = {"name": robot.name}
+    doc: dict[str, object] = {"name": robot.name}
     if chain:
         doc["form"] = "chain"
     else:
@@ -285,7 +285,7 @@ def robot_from_dict(doc: dict[str, Any]) -> SerialRobot:
     )
 
 
-def _study_to_dict(study: RobotStudy) -> dict[str, Any]:
+def _study_to_dict(study: RobotStudy) -> dict[str, object]:
     doc = robot_to_dict(study.robot)
     doc["radius"] = study.radius
     doc["poses"] = [list(q) for q in study.poses]
@@ -313,7 +313,7 @@ def _study_from_dict(doc: object, where: str) -> RobotStudy:
         raise ValueError(f"{where}: {exc}") from None
 
 
-def _allocation_to_dict(settings: AllocationSettings) -> dict[str, Any]:
+def _allocation_to_dict(settings: AllocationSettings) -> dict[str, object]:
     return {
         "link_share": settings.link_share,
         "cost_exponent": settings.cost_exponent,

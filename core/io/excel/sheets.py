@@ -11,12 +11,13 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from robotol.core.io.excel.schema import ACCURACY_MAP, WORKSPACE, Column
+from robotol.core.io.excel.schema import ACCURACY_MAP, WORKSPACE, Column, UnitKind
 from robotol.core.io.excel.tables import Converted, angle, parameter_column, parameter_value, study_of
 from robotol.core.model import Project, SerialRobot, parse_parameter_id
 from robotol.core.units import angle_symbol, to_shown
 
 if TYPE_CHECKING:
+    from robotol.core.io.excel.openpyxl_internals import WriteOnlyWorksheet
     from robotol.core.io.excel.writer import WorkbookWriter
 
 
@@ -26,7 +27,7 @@ def joint_column(robot: SerialRobot | None, number: int, label: str | None = Non
 
     Without the robot (or past its last joint) the header says ``[°|mm]`` (``[rad|mm]``).
     """
-    kind: Any = "joint"
+    kind: UnitKind = "joint"
     if robot is not None and 1 <= number <= robot.dof:
         kind = "angle" if robot.joints[number - 1].joint_type == "revolute" else "length"
     return Column(label or f"q{number}", kind, width, "0.000000")
@@ -49,11 +50,11 @@ def _deviation_column(robot: SerialRobot | None, pid: str, label: str) -> Column
     return joint_column(robot, index + 1, label) if name == "q" else parameter_column(pid, label)
 
 
-def _header_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column]) -> list[object]:
+def _header_row(book: WorkbookWriter, ws: WriteOnlyWorksheet, columns: Sequence[Column]) -> list[object]:
     return [book.header(ws, c.heading(book.angle_unit)) for c in columns]
 
 
-def _value_row(book: WorkbookWriter, ws: Any, columns: Sequence[Column | None],
+def _value_row(book: WorkbookWriter, ws: WriteOnlyWorksheet, columns: Sequence[Column | None],
                values: Sequence[object]) -> list[object]:
     return [book.value_cell(ws, v, c, None) for c, v in zip(columns, values, strict=True)]
 
@@ -273,7 +274,7 @@ def _survey(poses: int) -> str:
 SEARCHED_PASS = "NO POSE ABOVE r FOUND (searched, not certified)"
 
 
-def write_readme(book: WorkbookWriter, ws: Any, project: Project, checks: list[Mapping[str, Any]],
+def write_readme(book: WorkbookWriter, ws: WriteOnlyWorksheet, project: Project, checks: list[Mapping[str, Any]],
                   contents: list[tuple[str, str]], workspace: dict[str, Any] | None = None,
                   notes: Sequence[tuple[str, str]] = ()) -> None:
     """The Read me sheet ``ws``: units, how to import, the verdicts and the sheets' contents."""

@@ -117,7 +117,7 @@ def parameter_column(pid: str, label: str | None = None, width: float = 13) -> C
     return Column(label or pid, kind, width)
 
 
-def plain(value: Any) -> Any:
+def plain(value: object) -> Any:
     """A :class:`Converted` as its shown value; anything else unchanged."""
     return value.shown if isinstance(value, Converted) else value
 
@@ -329,7 +329,7 @@ def check_documents(check: ChecksLike | None) -> list[Mapping[str, Any]]:
     return [item if isinstance(item, Mapping) else item.to_dict() for item in items]
 
 
-def study_of(project: Project, name: Any) -> RobotStudy | None:
+def study_of(project: Project, name: object) -> RobotStudy | None:
     """The study of the robot named ``name``; the first study when ``name`` is None."""
     for study in project.studies:
         if study.robot.name == name:
