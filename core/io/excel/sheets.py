@@ -274,7 +274,8 @@ def _survey(poses: int) -> str:
 SEARCHED_PASS = "NO POSE ABOVE r FOUND (searched, not certified)"
 
 
-def write_readme(book: WorkbookWriter, ws: WriteOnlyWorksheet, project: Project, checks: list[Mapping[str, Any]],
+def write_readme(book: WorkbookWriter, ws: WriteOnlyWorksheet, project: Project,
+                  checks: list[Mapping[str, Any]],
                   contents: list[tuple[str, str]], workspace: dict[str, Any] | None = None,
                   notes: Sequence[tuple[str, str]] = ()) -> None:
     """The Read me sheet ``ws``: units, how to import, the verdicts and the sheets' contents."""
