@@ -15,7 +15,11 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from matplotlib.textpath import TextToPath
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Plot, Report, Table
 from robotol.core.io import atomic_file
@@ -76,7 +80,7 @@ def _text_width_in(text: str, size: float, bold: bool = False) -> float:
 
 
 @functools.lru_cache(maxsize=1)
-def _text_to_path() -> Any:
+def _text_to_path() -> TextToPath:
     from matplotlib.textpath import TextToPath
 
     return TextToPath()
@@ -250,7 +254,7 @@ def _min_height(block: Block | None) -> float:
     return 0.0
 
 
-def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> Any:
+def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> Figure:
     from matplotlib.figure import Figure
     from matplotlib.layout_engine import ConstrainedLayoutEngine
     from matplotlib.lines import Line2D
@@ -332,7 +336,7 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int) -> 
     return fig
 
 
-def _draw_table(fig: Any, table: Table, piece: _Placed, y: float,
+def _draw_table(fig: Figure, table: Table, piece: _Placed, y: float,
                 fx: Callable[[float], float], fy: Callable[[float], float]) -> None:
     from matplotlib.patches import Rectangle
 

@@ -214,7 +214,7 @@ class DeltaDesignResult:
     solver: str
     model: str
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         """The ``robotol delta-design --json`` document: the design and its check of both σ models."""
         check = check_design(self.robot, model=self.model)
         poses = self.robot.poses_array

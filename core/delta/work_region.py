@@ -16,7 +16,10 @@ Units: millimetres and radians.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from robotol.core.delta.design import DeltaDesignResult
 
 import numpy as np
 
@@ -188,7 +191,7 @@ class DeltaRegionDesign:
     """
 
     robot: DeltaRobot
-    design: Any
+    design: DeltaDesignResult
     search: DeltaRegionSearch
     rounds: tuple[dict[str, Any], ...]
     added_poses: tuple[tuple[float, float, float], ...]

@@ -74,6 +74,8 @@ from robotol.core.workspace.scope import survey_phrase
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from robotol.app.gui.workers import JobRunner
+
 #: Pose views kept (each holds every tool point of its pose).
 CACHED_VIEWS = 3
 #: The summary's first joint column (after pose, max distance, outside, %, verdict, combinations);
@@ -165,7 +167,7 @@ class ResultsPanel(QWidget):
         self._views: dict[int, PoseView] = {}
         #: Prepare a pose's view in a worker when it is selected (the window sets it; else here).
         self.prepare_in_worker = False
-        self._view_runner: Any = None
+        self._view_runner: JobRunner | None = None
         #: A pose selected while the panel was hidden, prepared once it is shown.
         self._pose_owed: int | None = None
         self._angle_unit = "deg"

@@ -388,7 +388,7 @@ class WorkbookReader:
                 self.exact[(sheet.lower(), coordinate.upper())] = (float(shown), float(exact))
 
 
-def shown(value: Any) -> str:
+def shown(value: object) -> str:
     """A cell's value as a message shows it: text quoted, a date as ``2024-01-05``, a number as is."""
     import datetime as dt
 

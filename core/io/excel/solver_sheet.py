@@ -62,6 +62,9 @@ from robotol.core.model import (
 from robotol.core.units import angle_symbol, to_shown, tolerance_text
 
 if TYPE_CHECKING:
+    from openpyxl.cell.cell import Cell
+
+    from robotol.core.io.excel.openpyxl_internals import WriteOnlyWorksheet
     from robotol.core.io.excel.writer import WorkbookWriter
 
 #: Row numbers of the Solver sheet's fixed block (1-based): a title, the step list, the model.
@@ -175,7 +178,8 @@ def write_solver_sheet(
     return str(ws.title)
 
 
-def parameter_jacobian_of(robot: SerialRobot, poses: Sequence[Sequence[float]], pids: Sequence[str]) -> Any:
+def parameter_jacobian_of(robot: SerialRobot, poses: Sequence[Sequence[float]], pids: Sequence[str],
+                          ) -> np.ndarray:
     """``∂P/∂p`` at every pose, shape (m, 3, n), mm per mm or mm per rad."""
     from robotol.core.serial.kinematics import parameter_jacobian
 
@@ -251,8 +255,8 @@ def _define_solver_names(ws: Any, layout: _Layout, *, has_links: bool, has_joint
 class _SolverModel:
     """Writes the Solver sheet's rows and collects each formula cell's value (``cached``)."""
 
-    def __init__(self, book: WorkbookWriter, ws: Any, project: Project, half: dict[str, float],
-                 jac: Any, angular: list[bool], layout: _Layout) -> None:
+    def __init__(self, book: WorkbookWriter, ws: WriteOnlyWorksheet, project: Project, half: dict[str, float],
+                 jac: np.ndarray, angular: list[bool], layout: _Layout) -> None:
         self.book, self.ws, self.layout = book, ws, layout
         self.study, self.settings = project.main, project.allocation
         self.pids = list(half)
@@ -269,10 +273,10 @@ class _SolverModel:
 
     # ---- cells
 
-    def _number(self, value: float, fmt: str | None = SOLVER_NUMBER_FORMAT) -> Any:
+    def _number(self, value: float, fmt: str | None = SOLVER_NUMBER_FORMAT) -> Cell:
         return self.book.number(self.ws, value, fmt)
 
-    def _formula(self, column: str, text: str, value: float, fill: str | None = None) -> Any:
+    def _formula(self, column: str, text: str, value: float, fill: str | None = None) -> Cell:
         from openpyxl.cell import WriteOnlyCell
         from openpyxl.styles import Font, PatternFill
 
