@@ -188,7 +188,7 @@ class Column:
 class InvalidCell:
     """A cell holding typed text the project refused: where it is, the text and why."""
 
-    model: Any
+    model: CoreTableModel
     """The :class:`CoreTableModel` of the cell."""
     row: int
     column: int

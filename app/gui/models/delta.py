@@ -9,7 +9,7 @@ paper) — and puts it in a new project.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import QObject
 
@@ -17,10 +17,13 @@ from robotol.app.gui.models.base import ANGLE, CHOICE, LENGTH, NUMBER, TEXT, Col
 from robotol.app.gui.project_document import ProjectDocument
 from robotol.core.model import Project
 
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaRobot
+
 _EMPTY = ("", "none", "-")
 
 
-def _delta(project: Project) -> Any:
+def _delta(project: Project) -> DeltaRobot:
     if project.delta is None:
         raise ValueError("the project has no delta robot")
     return project.delta
@@ -171,7 +174,7 @@ class DeltaFeaturesModel(CoreTableModel):
         value = getattr(feature, key)
         return None if value is None else float(value)
 
-    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
         robot = _delta(project)
         feature = robot.features[row]
         key = _FEATURE_COLUMNS[column].key
@@ -213,7 +216,7 @@ class DeltaPosesModel(CoreTableModel):
     def _value(self, row: int, column: int) -> object:
         return float(self._obj.poses[row][column])
 
-    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
         robot = _delta(project)
         poses = [list(p) for p in robot.poses]
         poses[row][column] = value
