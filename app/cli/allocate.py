@@ -37,6 +37,7 @@ from robotol.core.workspace.scope import survey_phrase
 if TYPE_CHECKING:
     from robotol.core.allocation.first_allocation import AllocationResult
     from robotol.core.allocation.workspace_allocation import WorkspaceAllocationResult
+    from robotol.core.progress import ProgressCallback
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -139,7 +140,8 @@ def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: Allocat
     """``job`` in the cutting-plane loop over the joint ranges, then the certificate."""
     from robotol.core.allocation.workspace_allocation import allocate_over_workspace
 
-    def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int, progress: Any) -> Any:
+    def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int,
+              progress: ProgressCallback | None) -> Any:
         return job(current, settings, levels=levels, max_combinations=max_combinations, progress=progress)
 
     return allocate_over_workspace(study, settings, allocator=solve, levels=levels, progress=progress,

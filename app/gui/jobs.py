@@ -659,7 +659,7 @@ class JobController(QObject):
         if not busy:
             self._job_kind = ""
 
-    def _on_result_ready(self, kind: str, result: Any) -> None:
+    def _on_result_ready(self, kind: str, result: object) -> None:
         seconds = time.monotonic() - self._job_started_at
         self._host.build_result_panels()  # so each panel receives its signal
         tracked, self._running_inputs = self._running_inputs, None

@@ -41,7 +41,7 @@ class SettingRow:
     title: str
     kind: str
     unit: str
-    get: Callable[[Project, int], Any]
+    get: Callable[[Project, int], object]
     set: Callable[[Project, int, Any], Project]
     choices: tuple[str, ...] = ()
     tip: str = ""
