@@ -28,7 +28,7 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from robotol.core.io.excel.schema import (
     ACCURACY_MAP,
@@ -50,6 +50,11 @@ from robotol.core.io.excel.schema import (
     WORKSPACE,
     WorkbookError,
 )
+
+if TYPE_CHECKING:
+    from openpyxl.cell.cell import Cell, MergedCell
+    from openpyxl.workbook.workbook import Workbook
+    from openpyxl.worksheet.worksheet import Worksheet
 
 #: The custom document property that records RoboTol's header row and headers per sheet.
 COLUMNS_PROPERTY = "RoboTol columns"
@@ -204,7 +209,7 @@ def read_user_content(path: str | os.PathLike[str]) -> UserContent:
         wb.close()
 
 
-def _recorded_columns(wb: Any) -> dict[str, tuple[int, list[str]]]:
+def _recorded_columns(wb: Workbook) -> dict[str, tuple[int, list[str]]]:
     for prop in getattr(wb, "custom_doc_props", ()):
         if prop.name == COLUMNS_PROPERTY and isinstance(prop.value, str):
             try:
@@ -215,7 +220,7 @@ def _recorded_columns(wb: Any) -> dict[str, tuple[int, list[str]]]:
     return {}
 
 
-def _kept(ws: Any, cell: Any) -> KeptCell | None:
+def _kept(ws: Worksheet, cell: Cell | MergedCell) -> KeptCell | None:
     value = getattr(cell, "value", None)
     if value is None or (isinstance(value, str) and not value.strip()):
         return None
@@ -223,7 +228,7 @@ def _kept(ws: Any, cell: Any) -> KeptCell | None:
     return KeptCell(value, getattr(cell, "data_type", "s"), number_format, f"{ws.title}!{cell.coordinate}")
 
 
-def _user_sheet(ws: Any) -> UserSheet:
+def _user_sheet(ws: Worksheet) -> UserSheet:
     rows = []
     for row in ws.iter_rows():
         cells = tuple(_kept(ws, c) for c in row)
@@ -233,13 +238,13 @@ def _user_sheet(ws: Any) -> UserSheet:
     return UserSheet(ws.title, getattr(ws, "sheet_state", "visible") or "visible", tuple(rows))
 
 
-def _is_header_cell(cell: Any) -> bool:
+def _is_header_cell(cell: Cell | MergedCell) -> bool:
     fill = getattr(cell, "fill", None)
     colour = getattr(getattr(fill, "fgColor", None), "rgb", None)
     return isinstance(colour, str) and colour.upper().endswith(HEADER_FILL)
 
 
-def _extra_columns(ws: Any, recorded: tuple[int, list[str]] | None) -> ExtraColumns | None:
+def _extra_columns(ws: Worksheet, recorded: tuple[int, list[str]] | None) -> ExtraColumns | None:
     """The columns of a RoboTol sheet beyond RoboTol's headers (None when there are none)."""
     head = [list(r) for r in ws.iter_rows(min_row=1, max_row=3)]
     if recorded is not None:
