@@ -16,7 +16,7 @@ import re
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from robotol.core.io.excel.schema import (
     EXACT,
@@ -28,6 +28,9 @@ from robotol.core.io.excel.schema import (
     split_header,
 )
 from robotol.core.progress import ProgressCallback, report
+
+if TYPE_CHECKING:
+    from openpyxl.workbook.workbook import Workbook
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
 Choice = TypeVar("Choice", bound=str)
@@ -107,8 +110,8 @@ class SheetTable:
 class WorkbookReader:
     """Reads cells of an openpyxl workbook opened read-only; collects errors as ``where: problem``."""
 
-    def __init__(self, workbook: Any, source: str, *, time_limit: float = IMPORT_TIME_LIMIT,
-                 progress: ProgressCallback | None = None, cached: Any = None) -> None:
+    def __init__(self, workbook: Workbook, source: str, *, time_limit: float = IMPORT_TIME_LIMIT,
+                 progress: ProgressCallback | None = None, cached: Workbook | None = None) -> None:
         self.wb = workbook
         #: The same workbook opened with ``data_only=True``: the values a spreadsheet program
         #: saved for its formula cells (None: formulas are refused).
