@@ -96,7 +96,7 @@ def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStu
     return project, index, study, settings, levels
 
 
-def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str,
+def run_and_report(args: argparse.Namespace, job: Callable[..., object], label: str,
                    text: Callable[[RobotStudy, AllocationSettings, Any, str], str]) -> int:
     """What ``allocate`` and ``autofix`` share: run ``job(study, settings, levels=, max_combinations=,
     progress=)`` (in workspace scope inside the cutting-plane loop), write ``-o``, print the JSON
@@ -134,7 +134,7 @@ def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str
     return 0 if passed else 1
 
 
-def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: AllocationSettings, levels: int,
+def over_workspace(job: Callable[..., object], study: RobotStudy, settings: AllocationSettings, levels: int,
                     max_combinations: int, budget: int, time_limit: float | None,
                     progress: ProgressBar | None) -> WorkspaceAllocationResult:
     """``job`` in the cutting-plane loop over the joint ranges, then the certificate."""

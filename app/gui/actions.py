@@ -228,7 +228,7 @@ def build_toolbar(window: QMainWindow, actions: Mapping[str, QAction],
     return toolbar
 
 
-def _call(slot: Callable[..., Any], args: tuple[Any, ...]) -> Callable[..., None]:
+def _call(slot: Callable[..., object], args: tuple[Any, ...]) -> Callable[..., None]:
     """A ``triggered`` handler calling ``slot(*args)`` (the checked flag dropped)."""
 
     def handler(checked: bool = False) -> None:

@@ -619,7 +619,7 @@ class JobController(QObject):
 
     # ---- Private API: starting
 
-    def _run_tolerance_job(self, kind: str, job: Callable[..., Any], what: str, verb: str) -> None:
+    def _run_tolerance_job(self, kind: str, job: Callable[..., object], what: str, verb: str) -> None:
         """Run ``job(study, settings, levels=, max_combinations=, progress=)`` in the worker."""
         project = self._host.document.project
         study = self._selected_study(what)

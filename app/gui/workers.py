@@ -33,7 +33,7 @@ import gc
 import threading
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from typing import Any, TextIO
 
 from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, Signal, Slot
@@ -136,7 +136,7 @@ def _warn_again(args: tuple[Any, ...]) -> None:
     warnings.warn_explicit(message, category, filename, lineno)
 
 
-def _run_job(job: Job, progress: ProgressCallback) -> Any:
+def _run_job(job: Job, progress: ProgressCallback) -> Generator[int, None, object]:
     """Generator shell around a plain core call: one yield (the first cancel point), then the job."""
     yield 0
     return job(progress)

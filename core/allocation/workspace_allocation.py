@@ -114,7 +114,7 @@ class WorkspaceAllocationResult:
 
 # ---- The loop
 
-Allocator = Callable[..., Any]
+Allocator = Callable[..., object]
 
 
 def _default_allocator(method: str) -> Allocator:

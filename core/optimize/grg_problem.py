@@ -28,8 +28,8 @@ class ConstraintSpec:
     """One validated constraint of the caller: ``kind`` "eq" or "ineq", ``fun``, ``jac``, ``args``."""
 
     kind: str
-    fun: Callable[..., Any]
-    jac: Callable[..., Any] | None
+    fun: Callable[..., object]
+    jac: Callable[..., object] | None
     args: tuple[Any, ...]
 
 
