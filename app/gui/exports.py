@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Protocol
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QAbstractItemModel, Qt
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QAbstractItemView
 
@@ -222,7 +222,7 @@ def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractIt
     return act
 
 
-def table_snapshot(model: Any) -> tuple[list[str], list[list[Any]]]:
+def table_snapshot(model: QAbstractItemModel) -> tuple[list[str], list[list[object]]]:
     """Headers and rows of a Qt table model: each cell's raw value where it keeps one, else its text.
 
     A cell's value is its ``VALUE_ROLE`` (the panels' numeric cells), else its

@@ -16,7 +16,7 @@ Undo (Ctrl+Z) and Redo (Ctrl+Y, Ctrl+Shift+Z) are the window's actions
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
 
 from PySide6.QtCore import (
     QAbstractItemModel,
@@ -339,7 +339,7 @@ def _selection_block(view: QAbstractItemView) -> tuple[int, int, int, int] | Non
 
 
 def _block_texts(view: QAbstractItemView, block: tuple[int, int, int, int],
-                 text_of: Any) -> list[list[str]]:
+                 text_of: Callable[[QAbstractItemModel, QModelIndex], str]) -> list[list[str]]:
     """Texts of ``block``'s cells; unselected cells inside it are empty (Excel's rule)."""
     model = view.model()
     selection = view.selectionModel()

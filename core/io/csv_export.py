@@ -51,7 +51,7 @@ CSV_TABLES = ("robot", "requirement", "poses", "settings", "results", "combinati
 CSV_ENCODING = "utf-8-sig"
 
 
-def csv_text(value: Any) -> str:
+def csv_text(value: object) -> str:
     """One CSV field: full-precision numbers, TRUE/FALSE, formula-like text made inert."""
     value = plain(value)
     if value is None:

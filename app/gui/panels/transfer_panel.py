@@ -16,7 +16,7 @@ bundled family (robots B, B', B'' and D).
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
@@ -36,7 +36,7 @@ PROBLEM_SECTIONS = {1: "Problem 1 (§IV.II, k = k_r)", 2: "Problem 2 (§IV.II, k
                     3: "Problem 3 (§V, same structure, not similar)"}
 
 
-def _number(value: Any, digits: int = 6) -> Any:
+def _number(value: object, digits: int = 6) -> str | tuple[str, float]:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return "—" if value is None else str(value)
     return (f"{value:.{digits}g}", value)

@@ -295,7 +295,7 @@ class _SolverModel:
     def _label_row(self, label: str, values: Sequence[object]) -> None:
         self._append([self.book.text(self.ws, label), None, *values])
 
-    def _shown(self, value: float, k: int) -> Any:
+    def _shown(self, value: float, k: int) -> Converted | float:
         return Converted(self._shown_value(value, k), value, self.factors[k]) if self.angular[k] else value
 
     def _shown_value(self, value: float, k: int) -> float:
