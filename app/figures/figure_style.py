@@ -22,7 +22,8 @@ def theme_figure(figure: Figure, *, background: str | None = None, base: str | N
     """
     dark = base is not None
     background, base, text = background or "white", base or "white", text or "black"
-    pane: Any = base if dark else (0.95, 0.95, 0.95, 0.5)  # matplotlib's own light panes
+    # matplotlib's own light panes
+    pane: str | tuple[float, float, float, float] = base if dark else (0.95, 0.95, 0.95, 0.5)
     figure.set_facecolor(background)
     for ax in figure.axes:
         ax.set_facecolor(base)
