@@ -171,7 +171,7 @@ class CoreWorker(GeneratorWorker):
 
     # ---- superqt hooks
 
-    def work(self) -> Any:
+    def work(self) -> object:
         try:
             return super().work()
         except Cancelled:

@@ -291,7 +291,7 @@ def delta_table(project: Project, unit: str = "deg") -> Table | None:
 _DELTA_LENGTHS = frozenset({"geometry", "features", "poses", "f_max", "t_bounds", "work_region"})
 
 
-def flatten_document(doc: Any, prefix: str = "") -> Iterator[list[Any]]:
+def flatten_document(doc: object, prefix: str = "") -> Iterator[list[Any]]:
     """Rows ``[key path, type, value]`` of a JSON document (inverse in the reader).
 
     Paths join mapping keys with ``.`` and list indices as ``[i]``; empty
