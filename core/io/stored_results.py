@@ -200,7 +200,7 @@ def tolerances_of(result: Mapping[str, Any]) -> dict[str, Tolerance]:
             for pid, (lower, upper) in dict(result["tolerances"]).items()}
 
 
-def results_to_dict(results: Sequence[StoredResult]) -> dict[str, Any]:
+def results_to_dict(results: Sequence[StoredResult]) -> dict[str, object]:
     """The project file's ``"results"`` section: each stored result with its inputs' hash."""
     return {"version": RESULTS_VERSION,
             "items": [{"kind": r.kind, "robot": r.robot, "inputs": r.inputs, "result": dict(r.result)}
@@ -542,7 +542,7 @@ def _point(values: Any) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-def _plain(value: object) -> Any:
+def _plain(value: object) -> object:
     """JSON form of the numpy values a robot's dict may hold."""
     if hasattr(value, "tolist"):
         return value.tolist()
