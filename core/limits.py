@@ -22,8 +22,14 @@ MAX_COMBINATION_BUDGET = 10**10
 MAX_ENCODER_COUNTS = 2**40
 #: Equal divisions m of Eq. 7.
 MAX_DIVISIONS = 100_000
-#: Size of a project file read from disk, bytes.
-MAX_PROJECT_BYTES = 64 * 2**20
+#: Size of a project file read from disk, bytes (checked before it is read: a 32 MB document
+#: within :data:`MAX_JSON_VALUES` parses in about a second and 200 MB).
+MAX_PROJECT_BYTES = 32 * 2**20
+#: Values (counted as the commas and colons of the text, before parsing) of a project document:
+#: 64 joints × 10,000 survey poses are 640,000; parsed, each costs about 32 bytes.
+MAX_JSON_VALUES = 2_000_000
+#: Objects and arrays (counted as ``{`` and ``[``, before parsing); each costs about 100 bytes.
+MAX_JSON_CONTAINERS = 400_000
 #: Nesting depth of a project document (objects and arrays).
 MAX_NESTING = 32
 #: Digits of an integer in a project document (a float beyond ±1e308 is refused anyway).
@@ -32,3 +38,18 @@ MAX_INTEGER_DIGITS = 20
 MAX_TEXT = 100_000
 #: Characters of a chain joint's name (a URDF joint name).
 MAX_JOINT_NAME = 100
+
+# ---- Physical plausibility: a value beyond these is a typing or file error, never a robot
+
+#: Largest length anywhere in a robot or a study (D-H d and a, chain origins, tool point,
+#: prismatic joint values and ranges, transform translations, the permitted radius), mm:
+#: 10 km, far beyond any robot, far below where arithmetic overflows.
+MAX_LENGTH_MM = 1e7
+#: Largest angle of a geometry parameter (theta, alpha, beta, roll, pitch, yaw), rad.
+MAX_ANGLE_RAD = 1e3
+#: Largest revolute joint value or range end, rad (about 160 turns of a continuous joint).
+MAX_JOINT_ANGLE_RAD = 1e3
+#: Smallest permitted radius, mm (a picometre; 1e-320 is a denormal, not a requirement).
+MIN_RADIUS_MM = 1e-9
+#: The lowest project file version there is (versions count from 1; ``true`` is not one).
+MIN_FILE_VERSION = 1

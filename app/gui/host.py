@@ -22,10 +22,10 @@ The ``action_<name>`` attributes are the actions
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from PySide6.QtCore import Signal
+    from PySide6.QtCore import SignalInstance
     from PySide6.QtGui import QAction
     from PySide6.QtWidgets import QComboBox, QLabel, QMainWindow
 
@@ -78,7 +78,6 @@ class WindowHost(_HostBase):
     #: The tab name of each sheet model, by id.
     _sheet_names: dict[int, str]
     _invalid_total: int
-    sig_check_result_ready: ClassVar[Signal]
 
     # ---- Its actions (robotol.app.gui.actions.ACTIONS, and the undo stack's two)
 
@@ -132,6 +131,8 @@ class WindowHost(_HostBase):
         def run_check(self, levels: int | None = None) -> None: ...
         def run_monte_carlo(self, settings: MonteCarloSettings | None = None) -> None: ...
         def _update_actions(self) -> None: ...
+        @property
+        def sig_check_result_ready(self) -> SignalInstance: ...
         # LiveWorkbenchMixin
         def refuse_invalid(self, what: str) -> bool: ...
         # ProjectFilesMixin

@@ -40,7 +40,7 @@ class LazyPanel(QWidget, Generic[P]):
         super().__init__(parent)
         self._module, self._class_name = module, class_name
         self._connections: list[tuple[SignalInstance, str]] = []
-        self._on_built: list[Callable[[P], None]] = []
+        self._on_built: list[Callable[[P], object]] = []
         self._layout = QVBoxLayout(self)
         self._layout.setContentsMargins(0, 0, 0, 0)
         self.panel: P | None = None
@@ -51,7 +51,7 @@ class LazyPanel(QWidget, Generic[P]):
         if self.panel is not None:
             self._connect(connections)
 
-    def call_when_built(self, callback: Callable[[P], None]) -> None:
+    def call_when_built(self, callback: Callable[[P], object]) -> None:
         """Call ``callback(panel)`` once the panel exists."""
         self._on_built.append(callback)
         if self.panel is not None:

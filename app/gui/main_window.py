@@ -9,8 +9,8 @@ copies the unsaved project to a recovery folder every minute (configurable in
 offers what a crashed session left there at the next start. The sheets
 (D-H table, survey poses, settings, family, delta geometry and features) are
 table models over it; the result panels (check, allocation, transfer, delta
-design, workspace) receive results only through this window's ``sig_*_ready``
-signals.
+design, workspace) receive results only through the job controller's ``sig_*_ready``
+signals (which the window names as properties, the same signal objects).
 
 The window is a shell over its parts: the tabs are a
 :class:`~robotol.app.gui.workbook.WorkbookTabs`; its actions, menus and toolbar are
@@ -34,7 +34,7 @@ from dataclasses import replace
 from functools import partial
 from typing import TYPE_CHECKING
 
-from PySide6.QtCore import QSize, Qt, QTimer, Signal
+from PySide6.QtCore import QSize, Qt, QTimer, Signal, SignalInstance
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent, QGuiApplication
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -55,23 +55,27 @@ from PySide6.QtWidgets import (
 from robotol.app.gui import about
 from robotol.app.gui.actions import build_actions, build_menus, build_toolbar
 from robotol.app.gui.autosave import Autosaver
+from robotol.app.gui.delta_live import DeltaLiveChecker
 from robotol.app.gui.exports import Exports, add_csv_export_action
+from robotol.app.gui.family_transfer import FamilyTransferMixin
 from robotol.app.gui.jobs import JobController
 from robotol.app.gui.live_check import LiveChecker, LiveVerdictBanner
 from robotol.app.gui.live_workbench import LiveWorkbenchMixin
 from robotol.app.gui.models.base import CoreTableModel
-from robotol.app.gui.monte_carlo import MonteCarloDialog
-from robotol.app.gui.monte_carlo import show_result as show_monte_carlo
+from robotol.app.gui.monte_carlo import MonteCarloDialog, MonteCarloHolder
 from robotol.app.gui.palette import dark_palette
 from robotol.app.gui.project_document import ProjectDocument
 from robotol.app.gui.project_files import DEFAULT_PROJECT, ProjectFilesMixin
 from robotol.app.gui.robot_conversion import RobotConversionMixin
 from robotol.app.gui.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
+from robotol.app.gui.startup import configure_application
 from robotol.app.gui.table_view import SheetView, install_result_keys
 from robotol.app.gui.welcome import WelcomeWidget
 from robotol.app.gui.workbook import WorkbookTabs
+from robotol.app.gui.yield_allocation import ask_and_run
+from robotol.app.gui.yield_allocation import show_result as show_yield_result
 from robotol.core.io.project import sample_names
-from robotol.core.model import DisplaySettings, Project
+from robotol.core.model import DisplaySettings, Project, RobotStudy
 from robotol.core.serial.chain import ChainRobot
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 
@@ -83,35 +87,63 @@ if TYPE_CHECKING:
 WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
 
 
-class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QMainWindow):
+class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, FamilyTransferMixin,
+                 QMainWindow):
     """The workbench window (see the module docstring).
 
     Its actions are the attributes ``action_<name>`` of the names in
     :data:`robotol.app.gui.actions.ACTIONS` (and ``action_undo``, ``action_redo``).
     """
 
-    sig_check_result_ready = Signal(object, object)
-    """``(RobotStudy, CheckResult)`` of a finished check."""
-    sig_allocation_ready = Signal(object)
-    """AllocationResult of a finished first allocation."""
-    sig_autofix_ready = Signal(object)
-    """AutofixResult of a finished auto-fix."""
-    sig_transfer_ready = Signal(object)
-    """FamilyResult of a finished family transfer."""
-    sig_delta_design_ready = Signal(object)
-    """DeltaDesignResult of a finished delta design."""
-    sig_workspace_ready = Signal(object, object)
-    """``(RobotStudy, WorkspaceResult)`` of a finished workspace verification."""
-    sig_accuracy_map_ready = Signal(object)
-    """AccuracyMap of a finished accuracy map (after a verification or on request)."""
     sig_workspace_samples_changed = Signal(int)
     """Poses the next workspace verification screens."""
     sig_angle_unit_changed = Signal(str)
     """``"deg"`` or ``"rad"``: the unit angles are shown in."""
     sig_results_cleared = Signal()
     """Another project was opened: the result panels empty themselves."""
-    sig_export_ready = Signal(str, str)
-    """``(kind, path)`` of a written export: ``"excel"``, ``"report"`` or ``"csv"``."""
+
+    # The job controller's result signals, named on the window for its parts and tests: the very
+    # same signal objects (connected to, never re-declared and relayed; issue 23 item 4).
+
+    @property
+    def sig_check_result_ready(self) -> SignalInstance:
+        """``(RobotStudy, CheckResult)`` of a finished check (the job controller's own signal)."""
+        return self.jobs.sig_check_result_ready
+
+    @property
+    def sig_allocation_ready(self) -> SignalInstance:
+        """AllocationResult of a finished first allocation."""
+        return self.jobs.sig_allocation_ready
+
+    @property
+    def sig_autofix_ready(self) -> SignalInstance:
+        """AutofixResult of a finished auto-fix."""
+        return self.jobs.sig_autofix_ready
+
+    @property
+    def sig_transfer_ready(self) -> SignalInstance:
+        """FamilyResult of a finished family transfer."""
+        return self.jobs.sig_transfer_ready
+
+    @property
+    def sig_delta_design_ready(self) -> SignalInstance:
+        """DeltaDesignResult of a finished delta design."""
+        return self.jobs.sig_delta_design_ready
+
+    @property
+    def sig_workspace_ready(self) -> SignalInstance:
+        """``(RobotStudy, WorkspaceResult)`` of a finished workspace verification."""
+        return self.jobs.sig_workspace_ready
+
+    @property
+    def sig_accuracy_map_ready(self) -> SignalInstance:
+        """AccuracyMap of a finished accuracy map (after a verification or on request)."""
+        return self.jobs.sig_accuracy_map_ready
+
+    @property
+    def sig_export_ready(self) -> SignalInstance:
+        """``(kind, path)`` of a written export: ``"excel"``, ``"report"`` or ``"csv"``."""
+        return self.jobs.sig_export_ready
 
     def __init__(self, project: str | Project | None = DEFAULT_PROJECT,
                  settings: AppSettings | None = None, parent: QWidget | None = None) -> None:
@@ -121,8 +153,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.jobs = JobController(self, self)
         self.jobs.sig_workbook_imported.connect(self.open_imported_workbook)
         self._monte_carlo_settings: MonteCarloSettings | None = None
-        self.jobs.sig_monte_carlo_ready.connect(
-            lambda result: show_monte_carlo(self, result, self.angle_unit))
+        self.jobs.sig_yield_ready.connect(lambda result: show_yield_result(self, result))
         self.runner = self.jobs.runner
         self.live = LiveChecker(self._live_study, self._live_settings, self._live_blocked, self,
                                 enabled=self.settings.live_check, angle_unit=lambda: self.angle_unit)
@@ -133,9 +164,19 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         #: False while the start page stands in for a project the user has not picked yet.
         self._has_project = True
         self._invalid_total = 0
+        self._grow_timer = QTimer(self)
+        self._grow_timer.setSingleShot(True)
+        self._grow_timer.setInterval(0)
+        self._grow_timer.timeout.connect(self._grow_sheet_columns)
         initial, source, path = self._initial_project(project)
         self.document = ProjectDocument(initial, path, self, source=source)
         self.document.results_to_store = self.jobs.stored_results
+        #: The live verdict of a delta-only project (robotol.app.gui.delta_live).
+        self.delta_live = DeltaLiveChecker(self)
+        self.document.invalid_to_store = lambda: [entry.to_dict() for entry in self._pending_entries()]
+        #: The Monte Carlo estimate shown in its tab: its inputs, staleness, storing and restoring.
+        self.monte_carlo = MonteCarloHolder(self)
+        self.document.results_to_store = lambda: [*self.jobs.stored_results(), *self.monte_carlo.stored()]
         if path:
             self.document.stored_results = _stored_results_of(path)
 
@@ -157,6 +198,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             self.show_welcome()
         self._update_title()
         self.live.schedule()  # the verdict of the project as opened
+        self.delta_live.schedule()
         if isinstance(project, str) and source != project:
             QTimer.singleShot(0, partial(self.show_error, "Cannot open project", self._open_error))
 
@@ -265,6 +307,23 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
 
         self._user_guide = show_user_guide(self)
 
+    # ---- Public API: files
+
+    def save(self) -> bool:
+        """Save, always: invalid cells keep their typed text in the file and come back pink."""
+        return ProjectFilesMixin.save(self) and self._note_invalid_saved()
+
+    def save_as(self, path: str | None = None) -> bool:
+        return ProjectFilesMixin.save_as(self, path) and self._note_invalid_saved()
+
+    def _note_invalid_saved(self) -> bool:
+        count = len(self.invalid_cells())
+        if count:
+            self.statusBar().showMessage(
+                f"Saved {self.document.display_name} with {count} invalid cell{'s' if count != 1 else ''} "
+                "kept as typed; they stay pink until corrected", 8000)
+        return True
+
     # ---- Public API: editing
 
     def copy_cells(self) -> None:
@@ -306,7 +365,17 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
                 return
             settings = dialog.settings()
         self._monte_carlo_settings = settings
+        self.monte_carlo.started(self.jobs_study())
         self.jobs.run_monte_carlo(settings)
+
+    def run_yield_allocation(self) -> None:
+        """Run → Allocate for a yield target… (:func:`robotol.app.gui.yield_allocation.ask_and_run`)."""
+        ask_and_run(self)
+
+    def jobs_study(self) -> RobotStudy | None:
+        """The study a job of the selected robot runs on (None without a serial robot)."""
+        studies = self.document.project.studies
+        return studies[min(self.robot_index, len(studies) - 1)] if studies else None
 
     def run_allocate(self) -> None:
         """First allocation of the selected robot."""
@@ -335,7 +404,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         if chains:
             self.show_error("Cannot transfer", "The family transfer compares D-H link lengths (serial "
                             f"paper Eq. 8); {', '.join(chains)} in chain (URDF) form have none.")
-        elif not self.refuse_invalid("transfer"):
+        elif not self.refuse_invalid("transfer") and self._transfer_sample_ready():
             self.jobs.run_transfer()
 
     def run_delta_design(self) -> None:
@@ -418,6 +487,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             return
         self.runner.shutdown()
         self.live.shutdown()
+        self.delta_live.shutdown()
         if self.results_panel.panel is not None:
             self.results_panel.panel.shutdown()
         self.autosaver.stop()  # a normal end: no recovery copy is left behind
@@ -461,7 +531,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.family_view = tabs.family_view
         self.results_panel, self.allocation_panel = tabs.results_panel, tabs.allocation_panel
         self.transfer_panel, self.workspace_panel = tabs.transfer_panel, tabs.workspace_panel
-        self.delta_panel = tabs.delta_panel
+        self.delta_panel, self.monte_carlo_panel = tabs.delta_panel, tabs.monte_carlo_panel
         #: The tab name of each sheet model, by id (the tab text may carry an invalid count).
         self._sheet_names = {id(view.model()): name for name in tabs.tab_names()
                              if isinstance(view := tabs.tab(name), QTableView)}
@@ -546,29 +616,28 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         runner.sig_progress_changed.connect(self.progress_bar.setValue)
         runner.sig_busy_changed.connect(self._on_busy_changed)
         jobs = self.jobs
-        for ready in ("sig_check_result_ready", "sig_allocation_ready", "sig_autofix_ready",
-                      "sig_transfer_ready", "sig_delta_design_ready", "sig_workspace_ready",
-                      "sig_accuracy_map_ready", "sig_export_ready"):
-            getattr(jobs, ready).connect(getattr(self, ready))
-
-        # Results reach the panels only through these signals (connected when a panel is built).
+        # Results reach the panels straight from the job controller's signals (connected when a
+        # panel is built).
         self.results_panel.connect_when_built((self.sig_results_cleared, "clear"))
         self.allocation_panel.connect_when_built(
-            (self.sig_allocation_ready, "set_allocation"), (self.sig_autofix_ready, "set_autofix"),
+            (jobs.sig_allocation_ready, "set_allocation"), (jobs.sig_autofix_ready, "set_autofix"),
             (self.sig_results_cleared, "clear"))
         self.transfer_panel.connect_when_built(
-            (self.sig_transfer_ready, "set_transfer"), (self.sig_results_cleared, "clear"))
+            (jobs.sig_transfer_ready, "set_transfer"), (self.sig_results_cleared, "clear"))
         self.delta_panel.connect_when_built(
-            (self.sig_delta_design_ready, "set_design"), (self.sig_results_cleared, "clear"))
+            (jobs.sig_delta_design_ready, "set_design"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.connect_when_built(
-            (self.sig_workspace_ready, "set_workspace"), (self.sig_accuracy_map_ready, "set_accuracy_map"),
+            (jobs.sig_workspace_ready, "set_workspace"), (jobs.sig_accuracy_map_ready, "set_accuracy_map"),
             (self.sig_workspace_samples_changed, "set_samples"),
             (self.sig_angle_unit_changed, "set_angle_unit"), (self.sig_results_cleared, "clear"))
         self.workspace_panel.call_when_built(self._on_workspace_panel_built)
+        self.transfer_panel.call_when_built(
+            lambda panel: panel.sig_apply_all_requested.connect(self.apply_transfer_to_all))
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel, self.workspace_panel,
-                      self.delta_panel):
+                      self.delta_panel, self.monte_carlo_panel):
             panel.call_when_built(self._add_table_exports)
         self.tabs.sig_edit_rejected.connect(self._on_edit_rejected)
+        self.monte_carlo.connect()
         self._connect_workbench()
         for panel in (self.results_panel, self.allocation_panel, self.transfer_panel):
             panel.connect_when_built((self.sig_angle_unit_changed, "set_angle_unit"))
@@ -617,6 +686,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self._update_title()
         self.fit_columns()
         self.jobs.restore_results(self.document.stored_results)
+        self.monte_carlo.restore(self.document.stored_results)
 
     def _update_actions(self) -> None:
         """Enable what the open project supports; the start page leaves only files and help."""
@@ -642,6 +712,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
         self.update_conversion_actions()
 
     def _on_project_changed(self, project: Project) -> None:
+        self._grow_timer.start()  # once the sheets show the new values (the timer dies with the window)
         if project.display.angle_unit != self.settings.angle_unit:  # an undo, or another project
             self._show_angle_unit(project.display.angle_unit)
         names = [s.robot.name for s in project.studies]
@@ -654,6 +725,13 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, QM
             warnings = project.studies[min(self.robot_index, len(names) - 1)].robot.parallel_axis_warnings()
             if warnings:
                 self.statusBar().showMessage("Warning: " + "; ".join(warnings), 15_000)
+
+    def _grow_sheet_columns(self) -> None:
+        """Widen the sheet columns whose new values do not fit (an edit, an Apply): never a cut value."""
+        for name in ("Robot", "Poses", "Family"):
+            view = self.tabs.tab(name)
+            if isinstance(view, SheetView):
+                view.grow_columns()
 
     def _fill_robot_combo(self, project: Project) -> None:
         self.robot_combo.blockSignals(True)
@@ -758,10 +836,7 @@ def run_gui(path: str | None) -> int:
     app = QApplication.instance()
     if not isinstance(app, QApplication):
         app = QApplication(sys.argv[:1])
-    app.setApplicationName("RoboTol")
-    app.setOrganizationName("RoboTol")
-    app.setStyle("Fusion")
-    QGuiApplication.setApplicationDisplayName("RoboTol")
+    configure_application(app)  # names, style and the GIL switch interval, for the whole process
     excel = bool(path) and str(path).lower().endswith((".xlsx", ".xlsm"))
     window = MainWindow(None if excel or not path else path)
     window.show()

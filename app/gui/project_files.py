@@ -8,15 +8,24 @@ file it cannot read or write in an error box, never losing the open project.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
-from PySide6.QtWidgets import QFileDialog, QMessageBox
+from PySide6.QtWidgets import QFileDialog, QMessageBox, QTableView
 
-from robotol.app.gui.autosave import RecoveryFile, offer_recovery, scan_recovery_folder
+from robotol.app.gui.autosave import (
+    PendingEntry,
+    RecoveryFile,
+    offer_recovery,
+    pending_from_list,
+    scan_recovery_folder,
+)
 from robotol.app.gui.exports import EXCEL_FILTER
 from robotol.app.gui.host import WindowHost
+from robotol.app.gui.models.base import CoreTableModel
 from robotol.core.io.project import ProjectFileError, load_project
+from robotol.core.io.stored_results import load_project_file
 from robotol.core.model import Project
 
 if TYPE_CHECKING:
@@ -56,17 +65,32 @@ class ProjectFilesMixin(WindowHost):
         """Open a project file, ``sample:NAME``, or import an ``.xlsx`` workbook."""
         if spec.lower().endswith((".xlsx", ".xlsm")):
             return self.import_excel(spec)
-        if not self.maybe_save():
-            return False
-        try:
-            self.document.open(spec)
+        try:  # read the file first: a file that cannot be opened leaves the open project alone
+            loaded = load_project_file(spec)
         except (ProjectFileError, OSError, ValueError) as exc:
             self.show_error("Cannot open project", str(exc))
             return False
+        if not self.maybe_save():
+            return False
+        self.document.open_loaded(loaded, spec)
+        self.restore_invalid_cells(pending_from_list(list(loaded.invalid_cells)))
         if not spec.startswith("sample:"):
             self.settings.add_recent_file(spec)
         self.statusBar().showMessage(f"Opened {spec}", 3000)
         return True
+
+    def restore_invalid_cells(self, entries: Sequence[PendingEntry]) -> int:
+        """Put the texts a saved or recovered file kept for invalid cells back (pink); how many."""
+        by_name = {name: view.model() for name in set(self._sheet_names.values())  # the sheet shown
+                   if isinstance(view := self.tabs.tab(name), QTableView)}
+        restored = 0
+        for entry in entries:
+            model = by_name.get(entry.sheet)
+            if (isinstance(model, CoreTableModel) and getattr(model, "_study_index", 0) == entry.robot
+                    and entry.row < model.rowCount() and entry.column < model.columnCount()):
+                model.set_pending((entry.row, entry.column), (entry.text, entry.message))
+                restored += 1
+        return restored
 
     def open_dialog(self) -> bool:
         path, _ = QFileDialog.getOpenFileName(
@@ -81,9 +105,9 @@ class ProjectFilesMixin(WindowHost):
                                                   EXCEL_FILTER)
             if not path:
                 return False
-        if not self.maybe_save():
-            return False
-        self.jobs.run_import(path)  # in the worker: a large or hostile workbook never freezes the window
+        # In the worker: a large or hostile workbook never freezes the window; the save prompt
+        # comes once it has been read (open_imported_workbook), never for a file that cannot be.
+        self.jobs.run_import(path)
         return True
 
     def import_urdf(self, path: str | None = None) -> bool:
@@ -133,6 +157,8 @@ class ProjectFilesMixin(WindowHost):
 
     def open_imported_workbook(self, path: str, project: Project) -> None:
         """The project a workbook import read (``JobController.sig_workbook_imported``), unsaved."""
+        if not self.maybe_save():
+            return
         self.document.set_project(project, None, source=os.path.basename(path), dirty=True)
         self.statusBar().showMessage(f"Imported {path}; save it as a project file", 5000)
 

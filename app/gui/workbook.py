@@ -27,6 +27,7 @@ if TYPE_CHECKING:
     from robotol.app.gui.models.base import CoreTableModel
     from robotol.app.gui.panels.allocation_panel import AllocationPanel
     from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel
+    from robotol.app.gui.panels.monte_carlo_panel import MonteCarloPanel
     from robotol.app.gui.panels.results_panel import ResultsPanel
     from robotol.app.gui.panels.transfer_panel import TransferPanel
     from robotol.app.gui.panels.workspace_panel import WorkspacePanel
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
 
 _PANELS = "robotol.app.gui.panels."
 #: Tabs shown only while the project has a serial robot, and only while it has a delta robot.
-SERIAL_TABS = ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer")
+SERIAL_TABS = ("Robot", "Poses", "Family", "Results", "Workspace", "Allocation", "Transfer", "Monte Carlo")
 DELTA_TABS = ("Delta geometry", "Delta features", "Delta poses", "Delta design")
 _Panel = TypeVar("_Panel", bound=QWidget)
 
@@ -74,6 +75,8 @@ class WorkbookTabs(QTabWidget):
             "Transfer", LazyPanel(_PANELS + "transfer_panel", "TransferPanel", self))
         self.workspace_panel: LazyPanel[WorkspacePanel] = self._add_panel(
             "Workspace", LazyPanel(_PANELS + "workspace_panel", "WorkspacePanel", self))
+        self.monte_carlo_panel: LazyPanel[MonteCarloPanel] = self._add_panel(
+            "Monte Carlo", LazyPanel(_PANELS + "monte_carlo_panel", "MonteCarloPanel", self))
 
         self.delta_geometry_model = DeltaGeometryModel(document, self)
         self.delta_features_model = DeltaFeaturesModel(document, self)
@@ -98,7 +101,7 @@ class WorkbookTabs(QTabWidget):
 
     def result_panels(self) -> list[LazyPanel[QWidget]]:
         return [self.results_panel, self.allocation_panel, self.transfer_panel, self.delta_panel,
-                self.workspace_panel]
+                self.workspace_panel, self.monte_carlo_panel]
 
     @property
     def robot_model(self) -> DHTableModel:

@@ -51,7 +51,7 @@ if TYPE_CHECKING:
 
 RESULTS_VERSION = 1
 #: Kinds of stored result.
-KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace")
+KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace", "monte-carlo")
 #: At most this many stored results (one per kind and robot in practice).
 MAX_ITEMS = 64
 
@@ -96,6 +96,10 @@ def inputs_hash(kind: str, project: Project, robot: str, result: Mapping[str, An
         raise ValueError(f"the project has no robot {robot!r}")
     if kind == "check":
         return check_inputs_hash(study, project.check.levels)
+    if kind == "monte-carlo":
+        if result is None:
+            raise ValueError("a Monte Carlo check's inputs hash needs its result (its settings)")
+        return monte_carlo_inputs_hash(study, result["settings"])
     if kind == "workspace":
         if result is None:
             raise ValueError("a workspace search's inputs hash needs its result (poses screened, seed)")
@@ -135,6 +139,16 @@ def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int,
     return _digest({"study": _study_to_dict(study), "levels": check.levels,
                     "max_combinations": check.max_combinations, "samples": int(samples),
                     "seed": None if seed is None else int(seed)})
+
+
+def monte_carlo_inputs_hash(study: RobotStudy, settings: Mapping[str, Any]) -> str:
+    """:func:`inputs_hash` of a Monte Carlo check of ``study`` with ``settings``.
+
+    It covers the robot, its poses, r and the orientation limit, and the distribution,
+    samples per pose and seed.
+    """
+    return _digest({"study": _study_to_dict(study),
+                    "settings": {key: settings.get(key) for key in ("distribution", "samples", "seed")}})
 
 
 def _digest(inputs: object) -> str:
@@ -243,11 +257,15 @@ def results_from_dict(doc: object, source: str = "project") -> tuple[StoredResul
                 check_from_dict(result)
             elif kind in ("allocation", "auto-fix"):
                 tolerances_of(result)
-                check_from_dict_like(result.get("check"))
+                check_allocation_document(result, kind)
             elif kind == "transfer":
                 transfer_from_dict(result)
             elif kind == "workspace":
                 workspace_from_dict(result)
+            elif kind == "monte-carlo":
+                from robotol.core.serial.monte_carlo_study import monte_carlo_study_from_dict
+
+                monte_carlo_study_from_dict(result)
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
             raise ProjectFileError(f"{at}: malformed {kind} result ({type(exc).__name__}: {exc})") from None
         out.append(StoredResult(kind, robot, inputs, result))
@@ -268,6 +286,87 @@ def check_from_dict_like(doc: object) -> None:
         raise ValueError("\"check\".\"poses\" must be a list")
 
 
+#: What a reader of a stored allocation or auto-fix (the allocation panel, the report) takes
+#: from it, by key: "number" a finite number, "count" an integer >= 0, "flag" a boolean,
+#: "text" a string, "texts" a list of strings; a "?" suffix allows null or a missing key.
+_CHECK_SUMMARY = {"robot": "text", "radius": "number", "levels": "count", "passed": "flag",
+                  "max_distance": "number", "parameters": "texts"}
+_POSE_SUMMARY = {"max_distance": "number", "outside": "count"}
+_ALLOCATION_FIELDS = {"cost": "number", "groups": "object?"}
+_GROUP_FIELDS = {"parameters": "texts", "share": "number", "max_distance": "number",
+                 "factor": "number", "solver": "object", "rounding": "object?", "notes": "texts?"}
+_SOLVER_FIELDS = {"success": "flag", "nit": "count"}
+_AUTOFIX_FIELDS = {"passed": "flag", "cost_before": "number", "cost_after": "number",
+                   "message": "text?", "steps": "list"}
+_STEP_FIELDS = {"index": "count", "action": "text", "changed": "texts", "max_distance": "number",
+                "outside": "count", "passed": "flag", "cost": "number?", "note": "text?",
+                "tolerances": "object"}
+
+
+def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
+    """Check every field a reader takes from a stored allocation / auto-fix (ValueError naming it).
+
+    The loader calls it, so a document it accepts can be shown: a number is a finite number,
+    a count an integer, a flag a boolean, text a string, whatever the file said.
+    """
+    check = result.get("check")
+    if not isinstance(check, dict):
+        raise ValueError("\"check\" must be an object (the exact check of the allocated tolerances)")
+    _check_fields(check, _CHECK_SUMMARY, "check")
+    poses = check.get("poses")
+    if not isinstance(poses, list):
+        raise ValueError("\"check\".\"poses\" must be a list")
+    for k, pose in enumerate(poses):
+        _check_fields(pose, _POSE_SUMMARY, f"check.poses[{k}]")
+    check_from_dict(check)
+    if kind == "allocation":
+        _check_fields(result, _ALLOCATION_FIELDS, "allocation")
+        for name, group in (result.get("groups") or {}).items():
+            _check_fields(group, _GROUP_FIELDS, f"groups.{name}")
+            _check_fields(group["solver"], _SOLVER_FIELDS, f"groups.{name}.solver")
+    else:
+        _check_fields(result, _AUTOFIX_FIELDS, "auto-fix")
+        for k, step in enumerate(result["steps"]):
+            _check_fields(step, _STEP_FIELDS, f"steps[{k}]")
+            tolerances_of(step)
+
+
+def _check_fields(doc: Any, fields: Mapping[str, str], where: str) -> None:
+    if not isinstance(doc, dict):
+        raise ValueError(f"\"{where}\" must be an object")
+    for key, kind in fields.items():
+        value = doc.get(key)
+        if kind.endswith("?"):
+            if value is None:
+                continue
+            kind = kind[:-1]
+        if not _is_kind(value, kind):
+            shown = json.dumps(value)[:40] if key in doc else "missing"
+            raise ValueError(f"\"{where}.{key}\" must be {_KIND_WORDS[kind]}, got {shown}")
+
+
+_KIND_WORDS = {"number": "a finite number", "count": "a whole number >= 0", "flag": "true or false",
+               "text": "text", "texts": "a list of texts", "object": "an object", "list": "a list"}
+
+
+def _is_kind(value: Any, kind: str) -> bool:
+    if kind == "flag":
+        return isinstance(value, bool)
+    if isinstance(value, bool):
+        return False
+    if kind == "number":
+        return isinstance(value, (int, float)) and math.isfinite(value)
+    if kind == "count":
+        return isinstance(value, int) and value >= 0
+    if kind == "text":
+        return isinstance(value, str)
+    if kind == "texts":
+        return isinstance(value, list) and all(isinstance(v, str) for v in value)
+    if kind == "object":
+        return isinstance(value, dict)
+    return isinstance(value, list)
+
+
 def project_and_results_from_dict(doc: object, source: str = "project",
                                   ) -> tuple[Project, tuple[StoredResult, ...]]:
     """The project of a project document and its stored results (none in an old file)."""
@@ -276,11 +375,36 @@ def project_and_results_from_dict(doc: object, source: str = "project",
     return project, (() if section is None else results_from_dict(section, source))
 
 
+#: The project file's optional top-level list of the typed texts the project could not take
+#: (a spreadsheet saves half-finished work too; the window shows them pink again on reopening).
+INVALID_CELLS_KEY = "invalid_cells"
+
+
+@dataclass(frozen=True)
+class ProjectFile:
+    """What a project file holds: the project, its stored results, and its invalid cells' texts.
+
+    ``invalid_cells`` is the file's ``"invalid_cells"`` list as written (each entry a
+    JSON object: ``sheet``, ``robot``, ``row``, ``column``, ``text``, ``message``); the
+    window validates each entry as it restores it, so a malformed one is skipped, never fatal.
+    """
+
+    project: Project
+    results: tuple[StoredResult, ...] = ()
+    invalid_cells: tuple[Mapping[str, Any], ...] = ()
+
+
 def load_project_and_results(path: str | os.PathLike[str]) -> tuple[Project, tuple[StoredResult, ...]]:
     """Read a project file (or ``sample:NAME``, which has no results) with its stored results."""
+    loaded = load_project_file(path)
+    return loaded.project, loaded.results
+
+
+def load_project_file(path: str | os.PathLike[str]) -> ProjectFile:
+    """Read a project file (or ``sample:NAME``): the project, its results and its invalid cells."""
     text_path = os.fspath(path)
     if text_path.startswith("sample:"):
-        return load_project(text_path), ()
+        return ProjectFile(load_project(text_path))
     try:
         doc = read_json(text_path)
     except FileNotFoundError:
@@ -289,15 +413,25 @@ def load_project_and_results(path: str | os.PathLike[str]) -> tuple[Project, tup
         raise ProjectFileError(f"{text_path}: cannot read: {exc.strerror or exc}") from None
     except BoundedJSONError as exc:
         raise ProjectFileError(str(exc)) from None
-    return project_and_results_from_dict(doc, text_path)
+    project, results = project_and_results_from_dict(doc, text_path)
+    cells = doc.get(INVALID_CELLS_KEY) if isinstance(doc, dict) else None
+    entries = tuple(e for e in cells if isinstance(e, dict)) if isinstance(cells, list) else ()
+    return ProjectFile(project, results, entries)
 
 
 def save_project_with_results(project: Project, results: Sequence[StoredResult],
-                              path: str | os.PathLike[str]) -> None:
-    """Write ``project`` and ``results`` (atomically) to ``path``."""
+                              path: str | os.PathLike[str],
+                              invalid_cells: Sequence[Mapping[str, Any]] = ()) -> None:
+    """Write ``project``, ``results`` and the texts of ``invalid_cells`` (atomically) to ``path``.
+
+    The invalid cells' texts go to the optional ``"invalid_cells"`` list (see :class:`ProjectFile`);
+    a reader that does not know it ignores it and gets the project as its valid values stand.
+    """
     doc = project_to_dict(project)
     if results:
         doc["results"] = results_to_dict(results)
+    if invalid_cells:
+        doc[INVALID_CELLS_KEY] = [dict(entry) for entry in invalid_cells]
     write_json_atomic(doc, path)
 
 

@@ -173,6 +173,8 @@ class _SplitChain:
     ds: Array  # (Ns, 3) Δs_j
     e: Array  # (Ns,) |Δs_j|²
     orientation: RotationSplit | None = None  # the rotation errors' split (with an angle limit)
+    left: Array = field(default_factory=lambda: np.zeros((0, 5)))  # (Np, 5) [u_i, c_i, 1]
+    right: Array = field(default_factory=lambda: np.zeros((5, 0)))  # (5, Ns) [2 Δs_j; 1; e_j]
 
     @property
     def n_prefix(self) -> int:
@@ -183,11 +185,12 @@ class _SplitChain:
         return len(self.e)
 
     def squared_distances(self, rows: slice, cols: slice) -> Array:
-        d2 = self.u[rows] @ (2.0 * self.ds[cols].T)
-        d2 += self.c[rows, None]
-        d2 += self.e[None, cols]
-        np.maximum(d2, 0.0, out=d2)
-        return d2
+        """|p_ij - p0|² of a block: one product with an inner dimension of 5 (module docstring).
+
+        Rounding may leave a value a few ulps below 0 where the distance is 0; the callers take
+        ``max(·, 0)`` where it matters (the square root).
+        """
+        return self.left[rows] @ self.right[:, cols]
 
     def points(self, indices: NDArray[np.integer]) -> Array:
         i, j = np.divmod(indices, self.n_suffix)
@@ -221,15 +224,36 @@ def _best_split(sizes: Sequence[int]) -> int:
     return best
 
 
-def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
-                 orientation: bool = False) -> _SplitChain:
-    motions = chain_motions(robot)
-    variants = _motion_variants(robot, q, grid)
-    split = _best_split([len(v) for v in variants])
-    nominal_values = [
-        m.nominal(robot) + (q[m.joint] if "q" in m.params else 0.0) for m in motions
-    ]
+@dataclass(frozen=True)
+class _Prefix:
+    """The prefix side of a split: motions ``< split`` applied to the base, every variant."""
 
+    transforms: Array  # (Np, 4, 4) prefix transforms
+    nominal: Array  # (4, 4) nominal prefix transform
+
+
+@dataclass(frozen=True)
+class _Suffix:
+    """The suffix side of a split: motions ``>= split`` applied to the tool point, every variant."""
+
+    points: Array  # (Ns, 4) suffix points (homogeneous)
+    nominal: Array  # (4,) nominal suffix point
+    rotations: Array  # (Ns, 3, 3) suffix rotations (only with ``orientation``; else the tool's)
+    rotation: Array  # (3, 3) nominal suffix rotation
+
+
+def _chain_values(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid
+                  ) -> tuple[list[Array], list[float], int]:
+    """Each motion's variants and nominal value at pose ``q``, and the balanced split index."""
+    variants = _motion_variants(robot, q, grid)
+    nominal_values = [m.nominal(robot) + (q[m.joint] if "q" in m.params else 0.0)
+                      for m in chain_motions(robot)]
+    return variants, nominal_values, _best_split([len(v) for v in variants])
+
+
+def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
+                 split: int) -> _Prefix:
+    motions = chain_motions(robot)
     prefix = np.eye(4)[None] if robot.base is None else np.array(robot.base, dtype=float)[None]
     prefix_nominal = prefix[0].copy()
     for k in range(split):
@@ -237,7 +261,12 @@ def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
         prefix = (prefix[:, None] @ mats[None]).reshape(-1, 4, 4)
         prefix_nominal = prefix_nominal @ elementary_matrices(
             motions[k].kind, motions[k].axis, nominal_values[k])
+    return _Prefix(prefix, prefix_nominal)
 
+
+def _suffix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
+                 split: int, orientation: bool) -> _Suffix:
+    motions = chain_motions(robot)
     tool = np.eye(4) if robot.flange is None else np.array(robot.flange, dtype=float)
     tool_point = tool @ np.array([*robot.tool, 1.0])
     suffix = tool_point[None]
@@ -252,18 +281,34 @@ def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
         if orientation:
             suffix_rotations = (mats[:, None, :3, :3] @ suffix_rotations[None]).reshape(-1, 3, 3)
             suffix_rotation = nominal_matrix[:3, :3] @ suffix_rotation
+    return _Suffix(suffix, suffix_nominal, suffix_rotations, suffix_rotation)
 
-    p0 = (prefix_nominal @ suffix_nominal)[:3]
-    rotations = prefix[:, :3, :3]
-    w = np.einsum("kab,b->ka", rotations, suffix_nominal[:3]) + prefix[:, :3, 3] - p0
+
+def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _SplitChain:
+    """The combination of a prefix and a suffix side (the module docstring's w_i, Δs_j)."""
+    p0 = (prefix.nominal @ suffix.nominal)[:3]
+    rotations = prefix.transforms[:, :3, :3]
+    w = np.einsum("kab,b->ka", rotations, suffix.nominal[:3]) + prefix.transforms[:, :3, 3] - p0
     u = np.einsum("kba,kb->ka", rotations, w)
-    ds = suffix[:, :3] - suffix_nominal[:3]
+    ds = suffix.points[:, :3] - suffix.nominal[:3]
+    c, e = np.einsum("ka,ka->k", w, w), np.einsum("ka,ka->k", ds, ds)
+    left = np.empty((len(c), 5))
+    left[:, :3], left[:, 3], left[:, 4] = u, c, 1.0
+    right = np.empty((5, len(e)))
+    right[:3], right[3], right[4] = 2.0 * ds.T, 1.0, e
     return _SplitChain(
-        nominal=p0, rotations=rotations, u=u, c=np.einsum("ka,ka->k", w, w), w=w,
-        ds=ds, e=np.einsum("ka,ka->k", ds, ds),
-        orientation=rotation_split(rotations, prefix_nominal[:3, :3], suffix_rotations,
-                                   suffix_rotation) if orientation else None,
+        nominal=p0, rotations=rotations, u=u, c=c, w=w, ds=ds, e=e,
+        orientation=rotation_split(rotations, prefix.nominal[:3, :3], suffix.rotations,
+                                   suffix.rotation) if orientation else None,
+        left=left, right=right,
     )
+
+
+def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
+                 orientation: bool = False) -> _SplitChain:
+    variants, nominal_values, split = _chain_values(robot, q, grid)
+    return _join(_prefix_side(robot, variants, nominal_values, split),
+                 _suffix_side(robot, variants, nominal_values, split, orientation), orientation)
 
 
 # ---- Results
@@ -476,8 +521,16 @@ def scan_pose(
     if len(q_tuple) != robot.dof:
         raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
     grid = combination_grid(robot, levels, max_combinations=max_combinations)
-    total = grid.count
     chain = _split_chain(robot, q_tuple, grid, orientation=max_angle is not None)
+    return _scan_chain(chain, grid, q_tuple, radius, keep_distances=keep_distances, progress=progress,
+                       max_angle=max_angle)
+
+
+def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float, ...], radius: float,
+                *, keep_distances: bool, progress: ProgressCallback | None,
+                max_angle: float | None) -> PoseCheck:
+    """Every combination of a split chain against r (and the angle limit): the pose's check."""
+    total = grid.count
     n_p, n_s = chain.n_prefix, chain.n_suffix
     col_block = min(n_s, BLOCK_ELEMENTS)
     row_block = max(1, BLOCK_ELEMENTS // col_block)
@@ -521,7 +574,7 @@ def scan_pose(
                 if angles is not None:
                     _store(angles, angle_of_gap(gaps), rows, cols, n_p, n_s)
             if distances is not None:
-                _store(distances, np.sqrt(d2), rows, cols, n_p, n_s)
+                _store(distances, np.sqrt(np.maximum(d2, 0.0, out=d2)), rows, cols, n_p, n_s)
             done += d2.size
             report(progress, done, total)
     worst_deviation = grid.deviations([best_index])[0]

@@ -282,7 +282,7 @@ def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
     distance = _column(steps, "max distance [mm]")
     outside = _column(steps, "outside")
     for row, step in enumerate(result.steps):
-        assert steps.item(row, 1).text() == step.action
+        assert steps.item(row, _column(steps, "action")).text() == step.action
         assert steps.item(row, distance).data(VALUE) == pytest.approx(step.max_distance)
         assert steps.item(row, outside).data(VALUE) == step.outside
         assert steps.item(row, _column(steps, "pass")).text() == ("pass" if step.passed else "FAIL")
@@ -303,6 +303,54 @@ def test_autofix_panel_lists_every_exact_recheck(qtbot, autofix_two_poses):
     assert panel.steps.rowCount() == 0
     panel.set_autofix(result.to_dict(), study=study)
     assert (table_texts(panel.steps), table_texts(panel.tolerances)) == texts
+
+
+def test_allocation_and_autofix_are_two_results_each_with_a_true_chart_title(qtbot, allocation,
+                                                                           autofix_two_poses):
+    """Issue 27 item 5: an auto-fix never replaces the allocation; each chart says what it draws."""
+    from robotol.app.gui.panels import table_texts
+    from robotol.app.gui.panels.allocation_panel import AllocationPanel
+
+    study, result = allocation
+    fixed_study, fixed = autofix_two_poses
+    panel = AllocationPanel()
+    qtbot.addWidget(panel)
+    panel.resize(1024, 640)
+    panel.show()
+    panel.set_allocation(result, study=study)  # as the window shows it: no "before"
+    allocation_texts = table_texts(panel.allocation_view.tolerances)
+    panel.set_autofix(fixed, study=fixed_study)
+    assert panel.results.currentWidget() is panel.autofix_view
+    assert panel.latest is panel.autofix_view
+    assert table_texts(panel.allocation_view.tolerances) == allocation_texts  # kept, not replaced
+    assert panel.autofix_view.steps.rowCount() == len(fixed.steps)
+    assert panel.results.tabText(0) == "First allocation (earlier)"
+    assert panel.results.tabText(1) == "Auto-fix"
+    assert panel.banner.apply.text() == "Apply auto-fixed tolerances"
+    _settled(qtbot, panel.allocation_view.bars_canvas, panel.autofix_view.bars_canvas)
+
+    def drawn(view):
+        axes = view.bars_canvas.figure.axes
+        return axes[0].get_title(), {c.get_label() for ax in axes for c in ax.containers}
+
+    title, labels = drawn(panel.allocation_view)
+    assert title == "Allocated tolerances: lengths"
+    assert labels == {"allocated"}  # no "before" in the title without before bars
+    title, labels = drawn(panel.autofix_view)
+    assert title == "Before / after auto-fix: lengths"
+    assert labels == {"start", "auto-fixed"}
+    # With the tolerances before, the allocation's chart is before / after, and says so.
+    panel.set_allocation(result, before=study.robot.tolerances(), study=study)
+    _settled(qtbot, panel.allocation_view.bars_canvas)
+    title, labels = drawn(panel.allocation_view)
+    assert title == "Before / after allocation: lengths"
+    assert labels == {"before", "allocated"}
+    assert panel.results.tabText(1) == "Auto-fix (earlier)"
+    assert panel.banner.apply.text() == "Apply allocated tolerances"
+    panel.clear()
+    assert not panel.allocation_view.has_result
+    assert not panel.autofix_view.has_result
+    assert panel.results.tabText(0) == "First allocation"
 
 
 # ---- Transfer panel
@@ -448,6 +496,29 @@ def test_delta_panel_names_the_governing_model(qtbot, delta_design):
     legend = [t.get_text() for lg in panel.canvas.figure.legends for t in lg.get_texts()]
     assert "closed loop (governs)" in legend
     assert "Eq. 19 estimate (not used for the verdict)" in legend
+
+
+def test_delta_chart_draws_the_governing_model_and_sets_the_comparison_apart(qtbot, delta_design):
+    """Issue 27 item 7: bars are the verdict's f against f_max; the Eq. 19 estimate is markers."""
+    from robotol.app.gui.panels.delta_results_panel import DeltaResultsPanel
+    from robotol.core.delta import check_design
+
+    panel = DeltaResultsPanel()
+    qtbot.addWidget(panel)
+    panel.set_design(delta_design)
+    _settled(qtbot, panel.canvas)
+    f_ax = panel.canvas.figure.axes[2]
+    check = check_design(delta_design.robot)
+    (bars,) = f_ax.containers  # one series of bars: the governing model only
+    assert bars.get_label() == "closed loop (governs)"
+    heights = [p.get_height() for p in bars.patches]
+    np.testing.assert_allclose(heights, [p.f for p in check.poses], rtol=1e-12)
+    assert max(heights) <= check.f_max * (1 + 1e-9)  # the verdict's bars stay under f_max
+    (markers,) = [line for line in f_ax.lines if line.get_label().startswith("Eq. 19")]
+    assert markers.get_linestyle() == "None"  # set apart: markers, not bars
+    np.testing.assert_allclose(markers.get_ydata(), [p.f_eq19 for p in check.poses], rtol=1e-12)
+    assert f_ax.get_ylim()[1] >= max(p.f_eq19 for p in check.poses)  # seen whole
+    assert f_ax.get_title() == "f per pose (Eq. 21): closed loop governs"
 
 
 def test_combinations_are_numbered_from_1_as_the_workbook_row(results_panel, failing_check):

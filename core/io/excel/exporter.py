@@ -65,6 +65,7 @@ from robotol.core.io.excel.tables import (
     tolerance_rows_table,
 )
 from robotol.core.io.excel.writer import WorkbookWriter
+from robotol.core.io.excel.yield_sheet import yield_table
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.units import check_angle_unit
@@ -102,8 +103,10 @@ def export_workbook(
     force: bool = False,
     readme_notes: Sequence[tuple[str, str]] = (),
     angle_unit: str | None = None,
-) -> None:
+) -> tuple[str, ...]:
     """Write a project, and the results given, to an ``.xlsx`` workbook.
+
+    Returns what of the user's the export dropped (only with ``force``; empty otherwise), in words.
 
     Parameters
     ----------
@@ -184,6 +187,7 @@ def export_workbook(
         except WorkbookMergeError:
             if not force:
                 raise
+            content.lost.append(f"the whole file {target} (not a workbook RoboTol can read)")
     with atomic_file.replacing(target, inputs=inputs) as tmp, temporary_files_beside(tmp):
         book = WorkbookWriter()
         book.project_name = project.name
@@ -194,13 +198,15 @@ def export_workbook(
             _write_all(book, project, checks, plan, allocation, autofix, transfer, delta_design,
                        workspace_doc, map_doc, sheet_row_limit, solver, progress, content.sheets,
                        readme_notes)
-            refuse_lost(content, target, force)
+            dropped = refuse_lost(content, target, force)
+            book.write_user_names(content.names)
             book.record_headers()
             book.save(tmp)
             report(progress, 1000, 1000)
         except BaseException:
             book.discard()
             raise
+    return dropped
 
 
 def stamp_properties(book: WorkbookWriter, project: Project, now: datetime | None = None) -> None:
@@ -267,6 +273,10 @@ def _write_all(
             ALLOCATION, main_robot, doc.get("tolerances", {}),
             "First allocation (serial paper Eqs. 3-4, GRG) and its settings.", extra, unit))
         contents.append((title, "first allocation"))
+        statistical = yield_table(doc, unit)
+        if statistical is not None:  # an allocation to a yield target (issue 28)
+            title, _ = book.write_table(statistical)
+            contents.append((title, "yield per pose of the allocation to a yield target"))
     if autofix is not None:
         title, _ = book.write_table(autofix_table(project, result_document(autofix), unit))
         contents.append((title, "auto-fix steps (Fig. 2, Eq. 7)"))

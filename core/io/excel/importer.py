@@ -21,14 +21,16 @@ problem; nothing is returned half-read. The cells are read by
 from __future__ import annotations
 
 import os
+import re
 import stat
 import zipfile
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
+from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words
 from robotol.core.io.excel.read_chain import read_chain_robot_sheet
 from robotol.core.io.excel.read_robots import (
     read_frames_sheet,
@@ -40,19 +42,23 @@ from robotol.core.io.excel.read_settings import (
     read_delta_sheet,
     read_parameter_settings_sheet,
     read_settings_sheet,
+    statistics_of,
 )
 from robotol.core.io.excel.reader import IMPORT_TIME_LIMIT, ReadAborted, WorkbookReader
 from robotol.core.io.excel.schema import (
     CHAIN_ROBOT,
     DEFAULT_MAX_BYTES,
     DELTA,
+    FRAMES,
+    PARAMETER_SETTINGS,
+    POSES,
     REQUIREMENT,
     ROBOT,
     SETTINGS,
     SOLVER,
     WorkbookError,
 )
-from robotol.core.io.excel.solver_sheet import read_solver_sheet, solver_tolerances
+from robotol.core.io.excel.solver_sheet import PREFER, read_solver_sheet, solver_conflicts, solver_tolerances
 from robotol.core.model import (
     AllocationSettings,
     CheckSettings,
@@ -64,6 +70,8 @@ from robotol.core.model import (
 from robotol.core.progress import Cancelled, ProgressCallback, report
 from robotol.core.serial.chain import ChainRobot
 
+_T = TypeVar("_T")
+
 #: Uncompressed bytes of all the parts of a workbook RoboTol reads (robot A's full
 #: 48 MB workbook with every combination unpacks to about 600 MB).
 MAX_UNPACKED_BYTES = 1024 * 2**20
@@ -72,6 +80,15 @@ MAX_UNPACKED_BYTES = 1024 * 2**20
 MAX_PACKING_RATIO = 200
 #: Parts smaller than this (unpacked) are not held to the ratio.
 RATIO_EXEMPT_BYTES = 2**20
+#: Parts of one workbook (RoboTol's own have about 40; Excel's rarely 200).
+MAX_PARTS = 500
+#: Unpacked bytes of the shared strings, which openpyxl holds in memory whole (about four
+#: times their size): Excel keeps each distinct text once, so real tables are far smaller.
+MAX_SHARED_STRINGS_BYTES = 16 * 2**20
+#: Unpacked bytes of every part but the worksheets (styles, themes, the workbook, pictures…):
+#: these are read whole when the workbook opens; worksheets are streamed, and only the few
+#: sheets RoboTol imports are read at all.
+MAX_EAGER_BYTES = 64 * 2**20
 _OLE2_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
 _READ_CHUNK = 2**20
 
@@ -104,15 +121,19 @@ def check_workbook_file(path: Path, max_bytes: int = DEFAULT_MAX_BYTES) -> None:
     if not zipfile.is_zipfile(path):
         kind = "damaged or truncated" if magic.startswith(b"PK") else "not an Excel .xlsx workbook:"
         raise WorkbookError(f"{path}: {kind} (not a complete zip package)")
+    member: zipfile.ZipInfo | None = None
     try:
         with zipfile.ZipFile(path) as package:
             members = package.infolist()
             _check_sizes(path, members)
             for member in members:
-                _inflate_with_cap(path, package, member)
+                if not _is_worksheet(member.filename):  # read whole at opening: inflated now
+                    _inflate_with_cap(path, package, member)
     except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError, zlib.error,
             NotImplementedError, RuntimeError) as exc:
-        raise WorkbookError(f"{path}: damaged workbook: {exc}") from None
+        part = f" (part {member.filename})" if member is not None else ""
+        raise WorkbookError(f"{path}: damaged workbook{part}: the zip package cannot be unpacked "
+                            f"({exc})") from None
     names = [m.filename.lower() for m in members]
     if any(n.endswith("vbaproject.bin") for n in names):
         raise WorkbookError(f"{path}: the workbook contains macros (a VBA project); RoboTol never runs "
@@ -122,7 +143,22 @@ def check_workbook_file(path: Path, max_bytes: int = DEFAULT_MAX_BYTES) -> None:
 
 
 def _check_sizes(path: Path, members: list[zipfile.ZipInfo]) -> None:
-    """The declared sizes: the total, and each large part's packing ratio."""
+    """The declared sizes: parts, the total, the parts read whole, each large part's packing ratio.
+
+    zipfile never inflates a part beyond its declared size, so these bound what openpyxl reads.
+    """
+    if len(members) > MAX_PARTS:
+        raise WorkbookError(f"{path}: {len(members):,} parts in the package, more than the "
+                            f"{MAX_PARTS:,} a workbook RoboTol reads may have")
+    strings = sum(m.file_size for m in members if m.filename.lower().endswith("sharedstrings.xml"))
+    if strings > MAX_SHARED_STRINGS_BYTES:
+        raise WorkbookError(f"{path}: the shared text table (xl/sharedStrings.xml) unpacks to "
+                            f"{strings / 1e6:,.0f} MB, more than the "
+                            f"{MAX_SHARED_STRINGS_BYTES / 1e6:,.0f} MB RoboTol reads")
+    eager = sum(m.file_size for m in members if not _is_worksheet(m.filename))
+    if eager > MAX_EAGER_BYTES:
+        raise WorkbookError(f"{path}: the parts other than worksheets unpack to {eager / 1e6:,.0f} "
+                            f"MB, more than the {MAX_EAGER_BYTES / 1e6:,.0f} MB RoboTol reads")
     total = sum(m.file_size for m in members)
     if total > MAX_UNPACKED_BYTES:
         raise WorkbookError(f"{path}: unpacks to {total / 1e6:,.0f} MB, more than the "
@@ -132,6 +168,11 @@ def _check_sizes(path: Path, members: list[zipfile.ZipInfo]) -> None:
         if member.file_size > RATIO_EXEMPT_BYTES and ratio > MAX_PACKING_RATIO:
             raise WorkbookError(f"{path}: part {member.filename} inflates {ratio:,.0f} times "
                                 f"(at most {MAX_PACKING_RATIO} for a workbook): a zip bomb")
+
+
+def _is_worksheet(name: str) -> bool:
+    """True for a worksheet part (streamed by openpyxl, and read only if RoboTol imports its sheet)."""
+    return name.startswith("xl/worksheets/") and name.endswith(".xml")
 
 
 def _inflate_with_cap(path: Path, package: zipfile.ZipFile, member: zipfile.ZipInfo) -> None:
@@ -146,7 +187,8 @@ def _inflate_with_cap(path: Path, package: zipfile.ZipFile, member: zipfile.ZipI
 
 
 #: (read the Solver sheet, round its values, where the robot and the changes are appended).
-_SolverRequest = tuple[bool, bool, list[tuple[str, tuple[str, ...]]]]
+# (with the Solver sheet, round, which side wins a conflict, out: [(robot, changes)])
+_SolverRequest = tuple[bool, bool, str | None, list[tuple[str, tuple[str, ...]]]]
 
 
 @dataclass(frozen=True)
@@ -170,14 +212,20 @@ class SolverImport:
 def read_solver_workbook(
     path: str | os.PathLike[str], *, round_values: bool = False, max_bytes: int = DEFAULT_MAX_BYTES,
     time_limit: float = IMPORT_TIME_LIMIT, progress: ProgressCallback | None = None,
+    prefer: str | None = None,
 ) -> SolverImport:
     """Read a workbook with the Solver sheet's variable cells as the named robot's tolerances.
 
-    ``round_values`` rounds them toward tighter onto the project's encoder counts, ISO
-    grades or link grid (:func:`robotol.core.io.excel.solver_sheet.solver_tolerances`).
+    ``round_values`` rounds those that differ from the project's toward tighter onto the
+    project's encoder counts, ISO grades or link grid
+    (:func:`robotol.core.io.excel.solver_sheet.solver_tolerances`). A tolerance sheet edited
+    since export that disagrees with the Solver sheet is a conflict
+    (:func:`robotol.core.io.excel.solver_sheet.solver_conflicts`): without ``prefer``
+    (``"solver"`` or ``"sheet"``: which side wins) that raises :class:`WorkbookError` naming
+    every conflict cell by cell.
     """
     found: list[tuple[str, tuple[str, ...]]] = []
-    project = _read_file(path, (True, round_values, found), max_bytes, time_limit, progress)
+    project = _read_file(path, (True, round_values, prefer, found), max_bytes, time_limit, progress)
     return SolverImport(project, *found[0])
 
 
@@ -213,7 +261,7 @@ def read_workbook(
     WorkbookError
         Naming the file, the sheet and cell (``Robot!E5``) and the problem.
     """
-    return _read_file(path, (solver, False, []), max_bytes, time_limit, progress)
+    return _read_file(path, (solver, False, "solver", []), max_bytes, time_limit, progress)
 
 
 def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
@@ -231,7 +279,7 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
             cached = load_workbook(cached_handle, read_only=True, data_only=True, keep_vba=False,
                                    keep_links=False)
         except Exception as exc:  # noqa: BLE001 - openpyxl raises many kinds on a damaged file
-            raise WorkbookError(f"{file}: cannot open the workbook: {exc}"[:500]) from None
+            raise WorkbookError(_damaged(file, "cannot open the workbook", exc)) from None
         reader = WorkbookReader(wb, str(file), time_limit=time_limit, progress=progress, cached=cached)
         try:
             project = _read_project(reader, solver)
@@ -241,7 +289,7 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
         except (WorkbookError, Cancelled):
             raise
         except Exception as exc:  # noqa: BLE001 - openpyxl parses lazily: a damaged part fails here
-            raise WorkbookError(f"{file}: damaged workbook: {type(exc).__name__}: {exc}"[:500]) from None
+            raise WorkbookError(_damaged(file, "damaged workbook", exc)) from None
         finally:
             wb.close()
             cached.close()
@@ -249,36 +297,127 @@ def _read_file(path: str | os.PathLike[str], solver: _SolverRequest,
     return project
 
 
+def _damaged(file: Path, head: str, exc: BaseException) -> str:
+    """One line naming the file, the part openpyxl failed in (when its frames show it) and why."""
+    try:
+        with zipfile.ZipFile(file) as package:
+            names = package.namelist()
+    except (OSError, zipfile.BadZipFile):
+        names = []
+    part = failed_part(exc, names)
+    where = f" (part {part}{_sheet_of(file, part)})" if part else ""
+    return f"{file}: {head}{where}: {failure_words(exc)}"[:500]
+
+
+def _sheet_of(file: Path, part: str) -> str:
+    """``, sheet 'Poses'`` for a worksheet part whose sheet the workbook names, else ""."""
+    if not part.startswith("xl/worksheets/"):
+        return ""
+    try:
+        import defusedxml.ElementTree as SafeET  # type: ignore[import-untyped]
+
+        with zipfile.ZipFile(file) as package:
+            rels = SafeET.fromstring(package.read("xl/_rels/workbook.xml.rels"))
+            book = SafeET.fromstring(package.read("xl/workbook.xml"))
+        targets = {r.get("Id"): (r.get("Target") or "").lstrip("/").removeprefix("xl/")
+                   for r in rels}
+        for sheet in book.iter("{http://schemas.openxmlformats.org/spreadsheetml/2006/main}sheet"):
+            rid = sheet.get("{http://schemas.openxmlformats.org/officeDocument/2006/relationships}id")
+            if "xl/" + targets.get(rid, "") == part:
+                return f", sheet {sheet.get('name')!r}"
+    except Exception:  # noqa: BLE001 - a best-effort name in an error message
+        return ""
+    return ""
+
+
+def _solver_base(wb: Any, robot: str) -> dict[str, tuple[float, float]] | None:
+    """What the Solver sheet and the tolerance sheet held at export (None: no record of it)."""
+    import json
+
+    from robotol.core.io.excel.merge import SOLVER_BASE_PROPERTY
+
+    for prop in getattr(wb, "custom_doc_props", ()):
+        if getattr(prop, "name", None) == SOLVER_BASE_PROPERTY and isinstance(prop.value, str):
+            try:
+                doc = json.loads(prop.value)
+                if doc.get("robot") != robot:
+                    return None
+                return {str(pid): (float(v[0]), float(v[1])) for pid, v in doc["h"].items()}
+            except (ValueError, TypeError, KeyError, IndexError, AttributeError):
+                return None
+    return None
+
+
+def _each_sheet(reader: WorkbookReader, failed: set[str], sheet: str, read: Callable[[], _T],
+                default: _T) -> _T:
+    """``read()`` of one sheet with its own list of problems.
+
+    A sheet with problems gives ``default`` (and is noted in ``failed``) so the next sheets are
+    still read, and every problem of the workbook is listed at once, sheet by sheet (issue 26).
+    """
+    earlier, reader.errors = reader.errors, []
+    try:
+        return read()
+    except (WorkbookError, ReadAborted):
+        if not reader.errors:
+            raise
+        failed.add(sheet)
+        return default
+    finally:
+        reader.errors = earlier + reader.errors
+
+
+def _pose_cells(reader: WorkbookReader) -> None:
+    """The Poses sheet's own cell problems (non-numbers), when the robots could not be read."""
+    table = reader.table(POSES, ["robot"], required_sheet=False)
+    if table is None:
+        return
+    for _, row in table.rows:
+        for label in table.columns:
+            if re.fullmatch(r"q\d+", label):
+                reader.number(table.cell(row, label), label)
+
+
 def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
-    """Every sheet read back into one project; raises :class:`WorkbookError` listing the problems."""
+    """Every sheet read back into one project; raises :class:`WorkbookError` listing the problems.
+
+    The problems of every sheet are listed at once.
+    """
     reader.read_exact()
-    settings = read_settings_sheet(reader)
+    failed: set[str] = set()
+    settings: dict[str, Any] = _each_sheet(reader, failed, SETTINGS, lambda: read_settings_sheet(reader), {})
     # A delta-only workbook has no serial sheets (Robot, Requirement, Poses).
     chained = reader.has_sheet(CHAIN_ROBOT)
     serial = (reader.has_sheet(ROBOT) or reader.has_sheet(REQUIREMENT) or chained
               or not reader.has_sheet(DELTA))
     # A workbook of chain robots only needs no Robot sheet.
-    robot_rows = read_robot_sheet(reader) if serial and (reader.has_sheet(ROBOT) or not chained) else {}
-    chain_rows = read_chain_robot_sheet(reader) if chained else {}
-    requirements = read_requirement_sheet(reader) if serial else {}
-    frames = read_frames_sheet(reader)
-    for name, entry in chain_rows.items():
-        if name in robot_rows:
-            reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
-                         f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
-    sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
-    for sheet, rows in sheets:
-        for name, entry in rows.items():
-            if name not in requirements:
-                reader.error(f"{sheet}!A{entry.first_row}",
-                             f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
-    for name, req in requirements.items():
-        if name not in robot_rows and name not in chain_rows:
-            where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
-            reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
-    reader.raise_if_errors()
+    robot_rows = _each_sheet(reader, failed, ROBOT, lambda: read_robot_sheet(reader), {}) \
+        if serial and (reader.has_sheet(ROBOT) or not chained) else {}
+    chain_rows = _each_sheet(reader, failed, CHAIN_ROBOT, lambda: read_chain_robot_sheet(reader), {}) \
+        if chained else {}
+    requirements = _each_sheet(reader, failed, REQUIREMENT, lambda: read_requirement_sheet(reader), {}) \
+        if serial else {}
+    frames = _each_sheet(reader, failed, FRAMES, lambda: read_frames_sheet(reader), {})
+    robots_read = not failed & {ROBOT, CHAIN_ROBOT, REQUIREMENT, FRAMES}
+    listed = len(reader.errors)
+    if robots_read:
+        for name, entry in chain_rows.items():
+            if name in robot_rows:
+                reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
+                             f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
+        sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
+        for sheet, rows in sheets:
+            for name, entry in rows.items():
+                if name not in requirements:
+                    reader.error(f"{sheet}!A{entry.first_row}",
+                                 f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
+        for name, req in requirements.items():
+            if name not in robot_rows and name not in chain_rows:
+                where = f"the {ROBOT} sheet" + (f" or the {CHAIN_ROBOT} sheet" if chained else "")
+                reader.error(f"{REQUIREMENT}!A{req.row}", f"robot {name!r} has no joints on {where}")
     robots: dict[str, SerialRobot] = {}
-    for name, req in requirements.items():
+    robots_read = robots_read and len(reader.errors) == listed  # the sheets agree on the robots
+    for name, req in requirements.items() if robots_read else ():
         frame: dict[str, Any] = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
         try:
             if name in chain_rows:
@@ -292,8 +431,11 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
                 tool=req.tool, **frame)
         except ValueError as exc:
             reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
-    reader.raise_if_errors()
-    poses = read_poses_sheet(reader, robots)
+    if robots_read and len(robots) == len(requirements):
+        poses = _each_sheet(reader, failed, POSES, lambda: read_poses_sheet(reader, robots), {})
+    else:  # the robots are not known: still name the Poses sheet's bad cells
+        _each_sheet(reader, failed, POSES, lambda: _pose_cells(reader), None)
+        poses = {}
     studies = []
     for name, robot in robots.items():
         try:
@@ -306,10 +448,10 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
             where = (req.radius_where if at_radius else req.max_angle_where if at_limit
                      else f"{REQUIREMENT}!A{req.row}")
             reader.error(where, str(exc))
-    reader.raise_if_errors()
     main_robot = studies[0].robot if studies else None
-    weights, bounds = read_parameter_settings_sheet(reader, main_robot)
-    delta_doc = read_delta_sheet(reader)
+    weights, bounds = _each_sheet(reader, failed, PARAMETER_SETTINGS,
+                                  lambda: read_parameter_settings_sheet(reader, main_robot), ({}, {}))
+    delta_doc = _each_sheet(reader, failed, DELTA, lambda: read_delta_sheet(reader), None)
     delta = None
     if delta_doc is not None:
         from robotol.core.delta import DeltaRobot
@@ -325,18 +467,34 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     except ValueError as exc:
         reader.error(SETTINGS, str(exc))
         allocation = AllocationSettings()
-    with_solver, round_values, found = solver
+    with_solver, round_values, prefer, found = solver
     display = DisplaySettings(angle_unit=settings.get("display.angle_unit", "deg"))
     if with_solver:
-        robot_name, halves = read_solver_sheet(reader)
+        solver_cells: dict[str, str] = {}
+        robot_name, halves = _each_sheet(reader, failed, SOLVER,
+                                         lambda: read_solver_sheet(reader, solver_cells), (None, {}))
         index = next((k for k, s in enumerate(studies) if s.robot.name == robot_name), 0 if studies else -1)
-        if index < 0:
+        if SOLVER in failed or reader.errors:
+            pass  # listed with the others; no conflict is judged on a workbook with problems
+        elif index < 0:
             reader.error(SOLVER, "the workbook has no serial robot for the Solver result")
         else:
             robot = studies[index].robot
+            base = _solver_base(reader.wb, robot.name)
+            sheet_cells = {pid: where for (name, pid), where in reader.tolerance_cells.items()
+                           if name == robot.name}
+            conflicts = solver_conflicts(robot, halves, base, sheet_cells=sheet_cells,
+                                         solver_cells=solver_cells)
+            if conflicts and prefer not in PREFER:
+                raise WorkbookError(
+                    f"{reader.source}: the Solver sheet and the tolerance sheet disagree on "
+                    f"{len(conflicts)} tolerance(s) edited since export: "
+                    + "; ".join(c.text(robot, display.angle_unit) for c in conflicts)
+                    + "; say which wins (--prefer solver or --prefer sheet); nothing was written")
             try:
                 tolerances, changes = solver_tolerances(robot, halves, allocation, round_values=round_values,
-                                                        angle_unit=display.angle_unit)
+                                                        angle_unit=display.angle_unit, conflicts=conflicts,
+                                                        prefer=prefer)
                 studies[index] = studies[index].with_robot(robot.with_tolerances(tolerances))
                 found.append((robot.name, tuple(changes)))
             except ValueError as exc:
@@ -351,6 +509,7 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     reader.raise_if_errors()
     try:
         return Project(name=settings["name"], studies=tuple(studies), check=check, allocation=allocation,
-                       delta=delta, notes=settings["notes"], display=display)
+                       delta=delta, notes=settings["notes"], display=display,
+                       statistics=statistics_of(settings))
     except ValueError as exc:
         raise WorkbookError(f"{reader.source}: {exc}") from None

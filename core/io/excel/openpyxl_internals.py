@@ -213,3 +213,83 @@ def discard_sheets(wb: Workbook) -> None:
                 closing()
             except Exception:  # noqa: BLE001 - best-effort clean-up after a failure
                 pass
+
+
+# ---- Reading: which part failed, in words
+
+
+def worksheet_part(ws: Any) -> str | None:
+    """The package part a read-only worksheet streams from (``xl/worksheets/sheet3.xml``), if known."""
+    path = getattr(ws, "_worksheet_path", None)
+    return str(path).lstrip("/") if path else None
+
+
+def part_size(wb: Any, part: str) -> int | None:
+    """Declared unpacked size of ``part`` in a read-only workbook's package (None if unknown)."""
+    archive = getattr(wb, "_archive", None)
+    try:
+        return int(archive.getinfo(part).file_size)  # type: ignore[union-attr]
+    except (AttributeError, KeyError):
+        return None
+
+
+#: The part each step of openpyxl's ``ExcelReader.read`` reads (its local ``action``).
+_STEP_PARTS = {"read manifest": "[Content_Types].xml", "read strings": "xl/sharedStrings.xml",
+               "read workbook": "xl/workbook.xml", "read properties": "docProps/core.xml",
+               "read custom properties": "docProps/custom.xml", "read theme": "xl/theme/theme1.xml",
+               "read stylesheet": "xl/styles.xml", "assign names": "xl/workbook.xml",
+               "read worksheets": "xl/workbook.xml"}
+
+
+def failed_part(exc: BaseException, parts: Iterator[str] | list[str]) -> str | None:
+    """The package part openpyxl was reading when it raised ``exc``, when its frames show one.
+
+    openpyxl's readers hold the part's name in a local variable (``path``, ``strings_path``,
+    a relationship's ``target``) while they parse it, and ``ExcelReader.read`` its step in
+    ``action``; the innermost frame that names a part of ``parts`` wins.
+    """
+    known = {name.lstrip("/"): name for name in parts}
+    cause = exc.__cause__ if exc.__cause__ is not None else exc
+    frames = []
+    for error in (cause, exc):
+        tb = error.__traceback__
+        while tb is not None:
+            frames.append(tb.tb_frame)
+            tb = tb.tb_next
+    step = None
+    for frame in reversed(frames):
+        for name, value in frame.f_locals.items():
+            target = getattr(value, "target", None) if not isinstance(value, str) else value
+            if isinstance(target, str) and target.lstrip("/") in known:
+                return target.lstrip("/")
+            if step is None and name == "action" and value in _STEP_PARTS \
+                    and frame.f_code.co_name == "read":
+                step = _STEP_PARTS[value]
+    return step
+
+
+def failure_words(exc: BaseException) -> str:
+    """What openpyxl's exception ``exc`` says about the file, in words a user understands."""
+    if exc.__cause__ is not None and str(exc).startswith("Unable to read workbook"):
+        exc = exc.__cause__  # openpyxl's wrapper of the real failure
+    message = str(exc)
+    if isinstance(exc, IndexError):
+        return "a cell or a style refers to an entry (a shared text or a style) that does not exist"
+    if isinstance(exc, KeyError):
+        if re.fullmatch(r"'rId\w*'", message):
+            return (f"it refers to relationship {message}, which its relationships part "
+                    "(.rels) does not define")
+        return f"it refers to {message}, which the package does not contain"
+    if isinstance(exc, SyntaxError):  # xml ParseError
+        return f"its XML is not well-formed ({message[:120]})"
+    if isinstance(exc, ValueError) and ("invalid literal for int()" in message
+                                        or "could not convert string to float" in message):
+        return ("a number the file format requires there (a row, a column, a style or a count) "
+                "is not a whole number")
+    if isinstance(exc, TypeError) and message.startswith("expected <class"):
+        kind = message.removeprefix("expected <class '").split("'")[0]
+        noun = {"int": "a whole number", "float": "a number", "str": "text", "bool": "true or false"}
+        return f"an attribute that must be {noun.get(kind, kind)} holds something else"
+    if isinstance(exc, (EOFError, zipfile.BadZipFile)) or type(exc).__name__ == "error":
+        return f"the part cannot be unpacked ({message[:120]})"
+    return f"it is damaged ({type(exc).__name__}: {message[:120]})"

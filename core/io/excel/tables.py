@@ -37,6 +37,7 @@ from robotol.core.io.excel.schema import (
     SETTING_ROWS,
     SETTINGS,
     SETTINGS_COLUMNS,
+    STATISTICS_ROWS,
     WORKBOOK_VERSION,
     Column,
     angle_factor,
@@ -145,6 +146,11 @@ def settings_table(project: Project, unit: str | None = None) -> Table:
         "display.angle_unit": project.display.angle_unit if unit is None else unit,
     }
     rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS]
+    stats = project.statistics
+    if not stats.is_default:  # issue 28; per-parameter overrides stay in the project file
+        shown = {"statistics.link": stats.link.to_text(), "statistics.joint": stats.joint.to_text(),
+                 "statistics.target": stats.target}
+        rows += [[label, shown[key], unit] for label, key, unit in STATISTICS_ROWS]
     return Table(SETTINGS, SETTINGS_COLUMNS, rows, importable=True, freeze_columns=1,
                  validations={})
 
@@ -272,12 +278,16 @@ def parameter_settings_table(project: Project, unit: str = "deg") -> Table | Non
 def delta_table(project: Project, unit: str = "deg") -> Table | None:
     """The Delta sheet: the delta robot's document flattened to path/value rows; None without one.
 
-    The motor angle limits are in ``unit``, named in the unit column.
+    The motor angle limits are in ``unit``, named in the unit column; the document's own
+    ``units.*`` entries (mm, rad: the unit inside RoboTol) are left out, so that no row says
+    "rad" beside angles shown in degrees (each row's unit column says what it is).
     """
     if project.delta is None:
         return None
     rows = []
     for key, kind, value in flatten_document(project.delta.to_dict()):
+        if key.startswith("units."):
+            continue
         if kind == "number" and key.startswith("theta_limits["):  # the angle unit, as Read me says
             rows.append([key, kind, angle(value, unit), angle_symbol(unit)])
         else:
