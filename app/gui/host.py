@@ -102,6 +102,7 @@ class WindowHost(_HostBase):
     action_delta: QAction
     action_workspace: QAction
     action_monte_carlo: QAction
+    action_yield: QAction
     action_apply: QAction
     action_cancel: QAction
     action_degrees: QAction
