@@ -35,6 +35,7 @@ if TYPE_CHECKING:
     from robotol.app.gui.panels.pose_view import PoseView
     from robotol.app.gui.project_document import ProjectDocument
     from robotol.core.allocation.first_allocation import AllocationResult, AutofixResult
+    from robotol.core.allocation.yield_allocation import YieldAllocationResult
     from robotol.core.delta import DeltaDesignResult
     from robotol.core.io.stored_results import StoredResult
     from robotol.core.model import SerialRobot
@@ -812,7 +813,7 @@ class JobController(QObject):
                        study, project.allocation, statistics, statistics.target, levels=project.check.levels,
                        max_combinations=project.check.max_combinations, samples=samples, progress=progress))
 
-    def _on_yield_done(self, result: Any, seconds: float) -> None:
+    def _on_yield_done(self, result: YieldAllocationResult, seconds: float) -> None:
         self.sig_yield_ready.emit(result)
         self._host.statusBar().showMessage(
             f"Yield allocation done in {seconds:.2f} s: cost {result.cost:.6g}, saving {result.saving:.1f} % "

@@ -16,7 +16,7 @@ the window saves the estimate with the project (kind ``"monte-carlo"`` of
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QLabel, QSplitter, QVBoxLayout, QWidget
@@ -57,7 +57,7 @@ class SampledResultView:
     counts: tuple[int, ...]
     histogram_title: str
     headers: tuple[str, ...]
-    rows: tuple[tuple[Any, ...], ...]
+    rows: tuple[tuple[object, ...], ...]
     note: str = ""
 
     @property
@@ -105,7 +105,7 @@ def view_of_monte_carlo(result: MonteCarloStudy, angle_unit: str = "deg") -> Sam
         headers += [f"max angle [{units.angle_symbol(angle_unit)}]", "beyond the angle"]
     rows = []
     for k, pose in enumerate(result.poses, start=1):
-        row: list[Any] = [(str(k), k), (f"{pose.samples:,}", pose.samples),
+        row: list[object] = [(str(k), k), (f"{pose.samples:,}", pose.samples),
                           (f"{pose.outside:,}", pose.outside),
                           (percent_text(pose.outside_fraction), pose.outside_fraction),
                           (f"{pose.max_distance:.6f}", pose.max_distance),
