@@ -37,7 +37,7 @@ from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
 from robotol.app.gui.workers import JobRunner
 from robotol.core import units
 from robotol.core.model import RobotStudy
-from robotol.core.workspace.scope import DEFAULT_BUDGET, survey_phrase, workspace_phrase
+from robotol.core.workspace.scope import DEFAULT_BUDGET, survey_phrase
 
 if TYPE_CHECKING:
     from robotol.core.serial.check import CheckResult
@@ -171,6 +171,30 @@ def angle_verdict(check: Any, angle_unit: str = "deg") -> str:
     return f"{shown} {sign} {limit} at pose {check.worst_angle_pose + 1}"
 
 
+def check_then_verify(study: RobotStudy, scope: str, levels: int, max_combinations: int, budget: int,
+                      progress: Callable[[int, int], bool],
+                      survey_checked: Callable[[tuple[RobotStudy, CheckResult, Any]], None],
+                      prepare: Callable[[RobotStudy, CheckResult], Any],
+                      ) -> tuple[RobotStudy, CheckResult, Any, Verification]:
+    """The window's Check, in its worker: the survey check (with the Results' distances and first
+    pose view, ``prepare(study, check)``), told to ``survey_checked`` in workspace scope, then
+    ``verify_study`` with it."""
+    from robotol.core.progress import wrap_progress
+    from robotol.core.serial.check import check_study
+    from robotol.core.verification import verify_study
+
+    keep = levels ** len(study.robot.tolerances()) * len(study.poses) <= KEEP_DISTANCES_LIMIT
+    workspace = scope == "workspace"
+    check = check_study(study, levels=levels, keep_distances=keep, max_combinations=max_combinations,
+                        progress=wrap_progress(progress, 0.0, 0.2 if workspace else 0.9))
+    views = prepare(study, check)  # the Results tab's first pose, here
+    if workspace and not check.nothing_to_verify:  # shown while the certificate runs
+        survey_checked((study, check, views))
+    verification = verify_study(study, scope=scope, levels=levels, max_combinations=max_combinations,
+                                budget=budget, time_limit=None, check=check, progress=progress)
+    return study, check, views, verification
+
+
 #: Banner style of each state. NOT PROVEN is neither green nor red: it is not a failure.
 STATE_STYLES = {
     PASS: "color: white; background: #1a7f37; font-weight: bold; padding: 1px 6px;",
@@ -218,8 +242,8 @@ class LiveVerdictBanner(QWidget):
         self.setObjectName("live_verdict")
         self.label = _ChipLabel("", self)
         self.label.setObjectName("live_verdict_label")
-        self.label.sig_clicked.connect(lambda: self.sig_pose_requested.emit(self.shown))
         self.shown: LiveState = LiveState(OFF, "")
+        self.label.sig_clicked.connect(lambda: self.sig_pose_requested.emit(self.shown))
         self.corners = QPushButton("Check corners", self)
         self.corners.setObjectName("live_check_corners")
         self.corners.setToolTip("Run the exact check at 2 levels per parameter (the corners)")
@@ -515,10 +539,13 @@ class LiveChecker(QObject):
         if kind == "live_corners":
             shown = live_state_of(check, unit, corners=True)
             if plan.corners_only:
-                self._set_state(LiveState(shown.state if shown.state == FAIL else CORNERS, (
-                    f"{short_survey_text(check, corners=True)}; {plan.levels} levels "
-                    f"({plan.per_pose:,} per pose) exceed the budget of {plan.max_combinations:,} "
-                    "(Settings)"), shown.pose, tooltip=shown.text))
+                self._set_state(LiveState(
+                    shown.state if shown.state == FAIL else CORNERS,
+                    f"{short_survey_text(check, corners=True)}; {plan.levels} levels exceed the budget "
+                    f"of {plan.max_combinations:,}", shown.pose,
+                    tooltip=f"{shown.text}\n{plan.levels} levels: {plan.per_pose:,} combinations per pose, "
+                            f"over the budget of {plan.max_combinations:,} (Settings: Combination "
+                            "budget)"))
                 return
             shown = LiveState(CORNERS if shown.state == PASS else shown.state,
                               short_survey_text(check, corners=True), shown.pose, tooltip=shown.text)
@@ -536,7 +563,7 @@ class LiveChecker(QObject):
         self._waiting = (plan, check)
         self._proof_timer.start()
         self._show_with(LiveState(CERTIFYING, short_survey_text(check), shown.pose, tooltip=shown.text),
-                        f"the certificate {workspace_phrase()} follows")
+                        "the workspace certificate follows")
 
     def _start_waiting_verification(self) -> None:
         if self.runner.busy:  # the Results tab's distances first
@@ -547,7 +574,7 @@ class LiveChecker(QObject):
             return
         self._start_verification(*waiting)
         self._show_with(self._shown,
-                        f"certifying {workspace_phrase()}: 0 of {self.certificate_budget:,} boxes")
+                        f"certifying the workspace: 0 of {self.certificate_budget:,} boxes")
 
     def _on_progress(self, percent: int) -> None:
         plan = self._plan
@@ -557,7 +584,7 @@ class LiveChecker(QObject):
 
     def _on_boxes(self, run: int, done: int, total: int) -> None:
         if run == self._run and self._stage == "live_verify":
-            self._show_with(self._shown, f"certifying {workspace_phrase()}: {done:,} of {total:,} boxes")
+            self._show_with(self._shown, f"certifying the workspace: {done:,} of {total:,} boxes")
 
     def _on_failed(self, kind: str, exc: object) -> None:
         self._set_state(LiveState(ERROR, f"check failed: {exc}"))

@@ -26,8 +26,9 @@ from robotol.core.model import (
     SerialRobot,
     Tolerance,
 )
-from robotol.core.serial.check import check_study, combination_points, linear_bounds
+from robotol.core.serial.check import check_study, combination_points
 from robotol.core.serial.kinematics import parameter_jacobian, tool_position
+from robotol.core.serial.linear_bounds import linear_bounds
 
 openpyxl = pytest.importorskip("openpyxl")  # a hard dependency; this never skips in practice
 
@@ -515,7 +516,7 @@ def _evaluate(ws: object, coordinate: str) -> float:
 
 def test_solver_sheet_formulas_match_linear_bounds(tmp_path: Path, robot_a: Project) -> None:
     """The per-axis error formulas, evaluated as written (LibreOffice recalculates them for real
-    in test_libreoffice.py), equal robotol.core.serial.check.linear_bounds' per-axis bound, group by group."""
+    in test_libreoffice.py), equal linear_bounds.linear_bounds' per-axis bound, group by group."""
     from openpyxl.utils import get_column_letter
 
     path = tmp_path / "solver.xlsx"
@@ -569,5 +570,7 @@ def test_every_sheet_has_a_page_setup(tmp_path: Path, robot_a: Project) -> None:
     combinations = wb["Combinations"]
     assert combinations.auto_filter.ref == "A2:R102"
     assert combinations.print_area.endswith("$A$1:$R$62")
-    assert wb["Results"].page_setup.fitToWidth == 2
+    # Results: 388 width units, key A:B 20 -> 4 pages of at most 125 units (>= 85 % scale, issue 26)
+    assert wb["Results"].page_setup.fitToWidth == 4
     assert wb["Results"].print_title_cols == "$A:$B"
+    assert wb["Robot"].print_area.endswith("$A$1:$V$7")      # the table's columns, not a long note

@@ -2,7 +2,7 @@
 
 LibreOffice opens the workbook, recalculates the Solver sheet's formulas and
 writes every sheet as CSV; those values must equal RoboTol's (the linearised
-errors of robotol.core.serial.check.linear_bounds included). A workbook re-saved by
+errors of robotol.core.serial.linear_bounds.linear_bounds included). A workbook re-saved by
 LibreOffice must import to the same project. The workbook carries the
 Workspace and Accuracy map sheets (issue 8), whose numbers LibreOffice must
 read as written. Every test runs on a workbook in degrees and on one in radians (the
@@ -25,7 +25,8 @@ import pytest
 from robotol.core.io.excel import export_workbook, read_workbook
 from robotol.core.io.project import load_sample
 from robotol.core.model import Project
-from robotol.core.serial.check import check_study, combination_points, linear_bounds
+from robotol.core.serial.check import check_study, combination_points
+from robotol.core.serial.linear_bounds import linear_bounds
 from robotol.core.workspace.search import accuracy_map, find_worst_pose
 
 CSV_FILTER = 'csv:Text - txt - csv (StarCalc):44,34,76,1,,0,false,true,false,false,false,-1'
@@ -296,7 +297,9 @@ def test_solver_cached_values_equal_libreoffice_recalculation(converted: dict[st
 
 def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path) -> None:
     """Robot A's default workbook (worst combinations only, page setup on every sheet) prints as
-    a few readable pages: before issue 18 it was 49 fragmented pages without the combinations."""
+    a few readable pages: before issue 18 it was 49 fragmented pages without the combinations.
+    Since issue 26 every page prints at >= 85 % scale (wide tables over more pages, their key
+    columns repeated), so the count is higher than the 55 %-scale print had."""
     import re
 
     from robotol.core.io.check_and_export import check_and_export
@@ -306,7 +309,7 @@ def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path) -> None:
     assert book.stat().st_size < 1_000_000
     convert(book, "pdf", tmp_path, recalculating_profile(tmp_path / "profile"))
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", (tmp_path / "a.pdf").read_bytes()))
-    assert 5 <= pages <= 12
+    assert 5 <= pages <= 26
 
 
 def test_libreoffice_resave_of_the_default_workbook_imports_bit_exact(tmp_path: Path) -> None:

@@ -256,7 +256,7 @@ def _relationships(archive: Any, part: str) -> dict[str, tuple[str, str]]:
     """``rId -> (type suffix, part path)`` of ``part``'s relationships (empty without any)."""
     import posixpath
 
-    from defusedxml import ElementTree  # type: ignore[import-untyped]  # as in core/io/urdf.py
+    from defusedxml import ElementTree  # type: ignore[import-untyped]
 
     rels = posixpath.join(posixpath.dirname(part), "_rels", posixpath.basename(part) + ".rels")
     if rels not in archive.namelist():
@@ -506,7 +506,8 @@ def _is_header_cell(cell: Cell | MergedCell) -> bool:
 def _extra_columns(ws: Worksheet, recorded: tuple[int, list[str]] | None,
                    comments: Mapping[str, tuple[str, str]] | None = None) -> ExtraColumns | None:
     """The columns of a RoboTol sheet beyond RoboTol's headers (None when there are none)."""
-    head = [list(r) for r in ws.iter_rows(min_row=1, max_row=3)]
+    top = max(3, recorded[0]) if recorded is not None else 3
+    head = [list(r) for r in ws.iter_rows(min_row=1, max_row=top)]
     if recorded is not None:
         header_row, headers = recorded
         own = set(headers)

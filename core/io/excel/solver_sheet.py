@@ -12,7 +12,7 @@ can run Solver on it and import the answer back:
   ``e = Σ_k |J_k| · f_k · h_k`` over the entries of the parameter Jacobian
   ``J = ∂P/∂p`` written as numbers (:func:`robotol.core.serial.kinematics.parameter_jacobian`
   at each pose, mm per mm or mm per rad) — the ``per_axis`` bound of
-  :func:`robotol.core.serial.check.linear_bounds` for symmetric tolerances;
+  :func:`robotol.core.serial.linear_bounds.linear_bounds` for symmetric tolerances;
 * **constraints**: at every pose, the norm of the link group's per-axis
   errors ``≤ link_share · r`` (Eq. 3) and of the joint group's
   ``≤ (1 − link_share) · r`` (Eq. 4), and the bounds on ``h``;
@@ -172,6 +172,8 @@ def write_solver_sheet(
     for letter in layout.errors:
         ws.column_dimensions[letter].width = 15
     ws.freeze_panes = f"C{ROW_PARAMETER + 1}"
+    width = 26 + 16 + 13 * len(letters) + 15 * len(layout.errors)
+    book.print_wide(ws, width, 26 + 16, 2)  # labels and values repeated on every printed page
     model = _SolverModel(book, ws, project, half, jac, angular, layout)
     model.write()
     # What both sides held at export: a later import tells Solver's answer from an edited sheet.

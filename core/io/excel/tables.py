@@ -81,6 +81,8 @@ class Table:
     importable: bool = False
     styled: bool = True
     angle_unit: str = "deg"
+    #: Rows the note takes (None: as many as its wrapped lines need); a fixed count is padded.
+    note_rows: int | None = None
 
     @property
     def headers(self) -> list[str]:
@@ -129,6 +131,9 @@ def plain(value: object) -> Any:
 def settings_table(project: Project, unit: str | None = None) -> Table:
     """The Settings sheet: version, name, notes, check and allocation settings, angle unit.
 
+    A delta-only project shows only the settings a delta robot uses (the serial check's and
+    allocation's are left out; import gives them their defaults, as before).
+
     The angle unit row says ``unit`` (default the project's ``display.angle_unit``).
     """
     values = {
@@ -145,7 +150,9 @@ def settings_table(project: Project, unit: str | None = None) -> Table:
         "allocation.divisions": project.allocation.divisions,
         "display.angle_unit": project.display.angle_unit if unit is None else unit,
     }
-    rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS]
+    serial_only = not project.studies and project.delta is not None  # a delta-only project
+    rows = [[label, values[key], unit] for label, key, unit in SETTING_ROWS
+            if not (serial_only and key.startswith(("check.", "allocation.")))]
     stats = project.statistics
     if not stats.is_default:  # issue 28; per-parameter overrides stay in the project file
         shown = {"statistics.link": stats.link.to_text(), "statistics.joint": stats.joint.to_text(),
