@@ -42,6 +42,7 @@ from robotol.core.workspace.scope import survey_phrase
 if TYPE_CHECKING:
     from robotol.core.allocation.first_allocation import AllocationResult
     from robotol.core.allocation.workspace_allocation import WorkspaceAllocationResult
+    from robotol.core.progress import ProgressCallback
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -106,7 +107,7 @@ def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStu
     return project, index, study, settings, levels
 
 
-def run_and_report(args: argparse.Namespace, job: Callable[..., Any], label: str,
+def run_and_report(args: argparse.Namespace, job: Callable[..., object], label: str,
                    text: Callable[[RobotStudy, AllocationSettings, Any, str], str]) -> int:
     """What ``allocate`` and ``autofix`` share: run ``job(study, settings, levels=, max_combinations=,
     progress=)`` (in workspace scope inside the cutting-plane loop), write ``-o``, print the JSON
@@ -166,14 +167,15 @@ _VERDICT_WORD = {"certified": "CERTIFIED", "pass": "PASS (searched)", "fails": "
                  "not_proven": "NOT PROVEN"}
 
 
-def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: AllocationSettings, levels: int,
+def over_workspace(job: Callable[..., object], study: RobotStudy, settings: AllocationSettings, levels: int,
                     max_combinations: int, budget: int, time_limit: float | None,
                     progress: ProgressBar | None, samples: int | None = None) -> WorkspaceAllocationResult:
     """``job`` in the cutting-plane loop over the joint ranges, then the certificate."""
     from robotol.core.allocation.workspace_allocation import allocate_over_workspace
     from robotol.core.workspace.search import DEFAULT_SAMPLES
 
-    def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int, progress: Any) -> Any:
+    def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int,
+              progress: ProgressCallback | None) -> Any:
         return job(current, settings, levels=levels, max_combinations=max_combinations, progress=progress)
 
     return allocate_over_workspace(study, settings, allocator=solve, levels=levels, progress=progress,
@@ -182,10 +184,10 @@ def over_workspace(job: Callable[..., Any], study: RobotStudy, settings: Allocat
                                    samples=DEFAULT_SAMPLES if samples is None else samples)
 
 
-def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, Any]:
+def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, object]:
     """The JSON keys of a workspace-scope run: the certificate, the last search, the rounds."""
     added = [list(q) for q in loop.study.poses[given:]]
-    doc: dict[str, Any] = {"workspace_search": loop.workspace.to_dict(),
+    doc: dict[str, object] = {"workspace_search": loop.workspace.to_dict(),
                            "rounds": [r.to_dict() for r in loop.rounds], "added_poses": added}
     if loop.certificate is not None:
         doc["workspace"] = _finite(loop.certificate.to_dict())

@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Protocol
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QAbstractItemModel, Qt
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QAbstractItemView
 
@@ -31,6 +31,7 @@ if TYPE_CHECKING:
 
     from robotol.app.gui.jobs import JobController
     from robotol.app.gui.lazy_panel import LazyPanel
+    from robotol.app.gui.panels.results_panel import ResultsPanel
     from robotol.app.gui.project_document import ProjectDocument
 
 EXCEL_FILTER = "Excel workbooks (*.xlsx)"
@@ -46,7 +47,7 @@ class ExportHost(Protocol):
     @property
     def document(self) -> ProjectDocument: ...
     @property
-    def results_panel(self) -> LazyPanel: ...
+    def results_panel(self) -> LazyPanel[ResultsPanel]: ...
     def statusBar(self) -> QStatusBar: ...  # noqa: N802 - Qt's name
     def ask_save_path(self, title: str, suffix: str, filters: str) -> tuple[str, str]: ...
 
@@ -192,19 +193,21 @@ class Exports:
         if pose < 0:
             return None
         outside_only = panel.model.outside_only
-        options = {"check": check, "combinations": pose + 1, "combination_levels": check.levels}
+        combinations, levels = pose + 1, check.levels
 
         def write(path: str, progress: Callable[[int, int], bool]) -> int:
             if not outside_only:
-                return export_csv(project, path, "combinations", progress=progress, **options)
-            table = csv_table(project, "combinations", progress=progress, **options)
+                return export_csv(project, path, "combinations", progress=progress, check=check,
+                                  combinations=combinations, combination_levels=levels)
+            table = csv_table(project, "combinations", progress=progress, check=check,
+                              combinations=combinations, combination_levels=levels)
             outside = (row for row in table.rows if row[-1] is True)
             return write_csv(table.headers, outside, path)
 
         return f"combinations-pose{pose + 1}{'-outside' if outside_only else ''}", write
 
 
-def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractItemView], Any]) -> QAction:
+def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractItemView], object]) -> QAction:
     """Give ``view`` the context-menu action "Export table as CSV…", which calls ``export(view)``.
 
     Works for any item view (a ``QTableWidget`` too); the view's context menu
@@ -219,7 +222,7 @@ def add_csv_export_action(view: QAbstractItemView, export: Callable[[QAbstractIt
     return act
 
 
-def table_snapshot(model: Any) -> tuple[list[str], list[list[Any]]]:
+def table_snapshot(model: QAbstractItemModel) -> tuple[list[str], list[list[object]]]:
     """Headers and rows of a Qt table model: each cell's raw value where it keeps one, else its text.
 
     A cell's value is its ``VALUE_ROLE`` (the panels' numeric cells), else its

@@ -28,12 +28,19 @@ from robotol.core import units
 from robotol.core.model import Project, RobotStudy
 
 if TYPE_CHECKING:
+    from collections.abc import Iterable
+
     from PySide6.QtWidgets import QStatusBar
 
+    from robotol.app.gui.panels.pose_view import PoseView
     from robotol.app.gui.project_document import ProjectDocument
     from robotol.core.allocation.first_allocation import AllocationResult, AutofixResult
+    from robotol.core.allocation.yield_allocation import YieldAllocationResult
     from robotol.core.delta import DeltaDesignResult
+    from robotol.core.io.stored_results import StoredResult
+    from robotol.core.model import SerialRobot
     from robotol.core.serial.check import CheckResult
+    from robotol.core.serial.monte_carlo_study import MonteCarloSettings, MonteCarloStudy
     from robotol.core.similarity.transfer import FamilyResult
     from robotol.core.verification import Verification
     from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
@@ -65,7 +72,7 @@ FAILURE_TITLES = {
 TRACKED_KINDS = ("tolerances", "transfer", "delta", "workspace")
 
 
-def result_inputs(kind: str, project: Project, robot: str) -> Any:
+def result_inputs(kind: str, project: Project, robot: str) -> object:
     """What a result of ``kind`` depends on in ``project`` (compared with ``==``).
 
     ``robot`` names the study it was computed for (the sample for a transfer).
@@ -97,7 +104,7 @@ class HeldResults:
     """The last check of each robot, by robot name."""
     allocation: AllocationResult | None = None
     autofix: AutofixResult | None = None
-    tolerances: tuple[str, AllocationResult | AutofixResult] | None = None
+    tolerances: tuple[str, AllocationResult | AutofixResult | StoredTolerances] | None = None
     """``("allocation" | "auto-fix", result)``: the last of the two, which Apply puts in the project."""
     transfer: FamilyResult | None = None
     delta: DeltaDesignResult | None = None
@@ -139,12 +146,12 @@ class HeldResults:
 class StoredTolerances:
     """An allocation or auto-fix read back from the project file: its robot and its document."""
 
-    robot: Any
+    robot: SerialRobot
     """The study's robot with the stored tolerances (what Apply puts in the project)."""
-    document: Mapping[str, Any]
+    document: Mapping[str, object]
     """The result's ``to_dict()``, as the Allocation tab shows it."""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         return dict(self.document)
 
 
@@ -218,10 +225,10 @@ class JobController(QObject):
         #: The accuracy map last asked for: (joint_x, joint_y, steps), or None for the default.
         self._map_request: tuple[int, int, int] | None = None
         #: ``(kind, robot name, inputs)`` of the running job whose result is tracked.
-        self._running_inputs: tuple[str, str, Any] | None = None
+        self._running_inputs: tuple[str, str, object] | None = None
         self._stale: dict[str, bool] = {}
         #: ``(check, {pose: PoseView})`` prepared with the last check (robotol.app.gui.panels.pose_view).
-        self._views: tuple[Any, Any] = (None, {})
+        self._views: tuple[CheckResult | None, dict[int, PoseView]] = (None, {})
         self._handlers: dict[str, Callable[[Any, float], None]] = {
             "check": self._on_check_done,
             "allocate": self._on_allocation_done,
@@ -249,7 +256,7 @@ class JobController(QObject):
 
     # ---- Public API
 
-    def start(self, kind: str, label: str, job: Callable[[Callable[[int, int], bool]], Any]) -> None:
+    def start(self, kind: str, label: str, job: Callable[[Callable[[int, int], bool]], object]) -> None:
         """Run ``job(progress)`` in the worker (cancelling the running one); ``kind`` picks the handler."""
         if kind not in self._handlers:
             raise ValueError(f"no handler for jobs of kind {kind!r}")
@@ -266,12 +273,12 @@ class JobController(QObject):
         self.results = HeldResults()
         self.update_staleness()
 
-    def stored_results(self) -> list[Any]:
+    def stored_results(self) -> list[StoredResult]:
         """The held check and allocation / auto-fix as robotol.core.io.stored_results.StoredResult."""
         from robotol.core.io.stored_results import StoredResult, check_inputs_hash, check_to_dict, inputs_hash
 
         project = self._host.document.project
-        stored: list[Any] = []
+        stored: list[StoredResult] = []
         if self.results.check is not None:
             study, check = self.results.check
             stored.append(StoredResult("check", study.robot.name, check_inputs_hash(study, check.levels),
@@ -292,7 +299,7 @@ class JobController(QObject):
             stored.append(StoredResult(kind, robot, digest, document))
         return stored + self._stored_transfer_and_workspace()
 
-    def _stored_transfer_and_workspace(self) -> list[Any]:
+    def _stored_transfer_and_workspace(self) -> list[StoredResult]:
         """The held transfer and workspace search (with its map) as StoredResults, each with the
         hash of the inputs it was computed from; one that could not be read back is left out."""
         from robotol.core.io.stored_results import transfer_to_dict, workspace_to_dict
@@ -306,7 +313,7 @@ class JobController(QObject):
         return [item for kind, document in documents
                 if (item := self._stored_item(kind, document)) is not None]
 
-    def _stored_item(self, kind: str, document: dict[str, Any]) -> Any:
+    def _stored_item(self, kind: str, document: dict[str, Any]) -> StoredResult | None:
         import json
 
         from robotol.core.io import stored_results as sr
@@ -321,7 +328,8 @@ class JobController(QObject):
             digest = sr.transfer_inputs_hash(*accepted[0])
         else:
             search = document["workspace"]
-            digest = sr.workspace_inputs_hash(*accepted[0], search["screened"], search["seed"])
+            study, check = accepted[0]  # result_inputs("workspace", ...)
+            digest = sr.workspace_inputs_hash(study, check, search["screened"], search["seed"])
         item = sr.StoredResult(kind, robot, digest, document)
         try:  # what Save writes must open again
             sr.results_from_dict(json.loads(json.dumps(sr.results_to_dict([item]), allow_nan=False)))
@@ -329,7 +337,7 @@ class JobController(QObject):
             return None
         return item
 
-    def restore_results(self, stored: Any) -> None:
+    def restore_results(self, stored: Iterable[StoredResult]) -> None:
         """Show the results a project file held (:meth:`stored_results`), current or out of date."""
         from robotol.core.io.stored_results import check_from_dict, tolerances_of
 
@@ -357,7 +365,7 @@ class JobController(QObject):
                 self._restore_transfer_or_workspace(item, current)
         self.update_staleness()
 
-    def _restore_transfer_or_workspace(self, item: Any, current: bool) -> None:
+    def _restore_transfer_or_workspace(self, item: StoredResult, current: bool) -> None:
         """Hold and show a stored transfer or workspace search (with its map), current or not."""
         from robotol.core.io.stored_results import transfer_from_dict, workspace_from_dict
 
@@ -441,7 +449,7 @@ class JobController(QObject):
                        study, scope, levels, budget, boxes, progress,
                        lambda shown: self._sig_survey_checked.emit(run, shown), prepare_worst))
 
-    def views_of(self, check: CheckResult) -> Any:
+    def views_of(self, check: CheckResult) -> dict[int, PoseView]:
         """The poses prepared in the worker with ``check`` (``{pose: PoseView}``, maybe empty)."""
         held, views = self._views
         return views if held is check else {}
@@ -521,7 +529,8 @@ class JobController(QObject):
         levels, budget = project.check.levels, project.check.max_combinations
         joint_x, joint_y, steps = self._map_settings(study)
 
-        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, Any, Any]:
+        def job(progress: Callable[[int, int], bool]) -> tuple[RobotStudy, WorkspaceResult,
+                                                               AccuracyMap | None]:
             verified = verify_workspace(study, samples=samples, levels=levels, max_combinations=budget,
                                         map_joints=(joint_x, joint_y), map_steps=steps,
                                         progress=progress)
@@ -603,7 +612,7 @@ class JobController(QObject):
                               "new result.")
         return True
 
-    def _apply_robot(self, kind: str, robot: Any, text: str, done: str) -> bool:
+    def _apply_robot(self, kind: str, robot: SerialRobot, text: str, done: str) -> bool:
         """Replace the study of ``robot``'s name by one with ``robot``'s tolerances, as one edit."""
         document = self._host.document
         project = document.project
@@ -620,7 +629,7 @@ class JobController(QObject):
 
     # ---- Private API: starting
 
-    def _run_tolerance_job(self, kind: str, job: Callable[..., Any], what: str, verb: str) -> None:
+    def _run_tolerance_job(self, kind: str, job: Callable[..., object], what: str, verb: str) -> None:
         """Run ``job(study, settings, levels=, max_combinations=, progress=)`` in the worker."""
         project = self._host.document.project
         study = self._selected_study(what)
@@ -660,7 +669,7 @@ class JobController(QObject):
         if not busy:
             self._job_kind = ""
 
-    def _on_result_ready(self, kind: str, result: Any) -> None:
+    def _on_result_ready(self, kind: str, result: object) -> None:
         seconds = time.monotonic() - self._job_started_at
         self._host.build_result_panels()  # so each panel receives its signal
         tracked, self._running_inputs = self._running_inputs, None
@@ -786,7 +795,7 @@ class JobController(QObject):
 
     # ---- Monte Carlo (robotol.app.gui.monte_carlo)
 
-    def run_monte_carlo(self, settings: Any) -> None:
+    def run_monte_carlo(self, settings: MonteCarloSettings) -> None:
         """Monte Carlo check of the selected robot at every survey pose (a ``MonteCarloSettings``)."""
         study = self._selected_study("check")
         if study is None:
@@ -810,13 +819,13 @@ class JobController(QObject):
                        study, project.allocation, statistics, statistics.target, levels=project.check.levels,
                        max_combinations=project.check.max_combinations, samples=samples, progress=progress))
 
-    def _on_yield_done(self, result: Any, seconds: float) -> None:
+    def _on_yield_done(self, result: YieldAllocationResult, seconds: float) -> None:
         self.sig_yield_ready.emit(result)
         self._host.statusBar().showMessage(
             f"Yield allocation done in {seconds:.2f} s: cost {result.cost:.6g}, saving {result.saving:.1f} % "
             f"against the worst case; lowest yield {result.verification.min_yield:.6f}", 10_000)
 
-    def _on_monte_carlo_done(self, result: Any, seconds: float) -> None:
+    def _on_monte_carlo_done(self, result: MonteCarloStudy, seconds: float) -> None:
         self.sig_monte_carlo_ready.emit(result)
         outside = f"{100 * result.outside_fraction:.4g} % outside r"
         self._host.statusBar().showMessage(f"Monte Carlo check done in {seconds:.2f} s: {outside}", 10_000)

@@ -166,7 +166,7 @@ class MonteCarloHolder:
         """Mark the tab out of date, or current again (after an undo), as the project now stands."""
         panel = self._window.monte_carlo_panel.panel
         if panel is not None:
-            panel.set_stale(self.stale())  # type: ignore[attr-defined]
+            panel.set_stale(self.stale())
 
     def clear(self) -> None:
         """Another project: nothing held, the tab empty."""
@@ -213,7 +213,7 @@ class MonteCarloHolder:
         if panel is None:
             return
         if self.result is None:
-            panel.clear()  # type: ignore[attr-defined]
+            panel.clear()
             return
-        panel.set_result(view_of_monte_carlo(self.result, self._window.angle_unit))  # type: ignore[attr-defined]
-        panel.set_stale(self.stale())  # type: ignore[attr-defined]
+        panel.set_result(view_of_monte_carlo(self.result, self._window.angle_unit))
+        panel.set_stale(self.stale())

@@ -15,7 +15,11 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from matplotlib.textpath import TextToPath
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Plot, Report, Table
 from robotol.core.io import atomic_file
@@ -80,7 +84,7 @@ def _text_width_in(text: str, size: float, bold: bool = False, italic: bool = Fa
 
 
 @functools.lru_cache(maxsize=1)
-def _text_to_path() -> Any:
+def _text_to_path() -> TextToPath:
     from matplotlib.textpath import TextToPath
 
     return TextToPath()
@@ -279,7 +283,7 @@ Frame = tuple[Any, tuple[float, float, float, float], str]
 
 
 def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
-               frames: list[Frame] | None = None) -> Any:
+               frames: list[Frame] | None = None) -> Figure:
     from matplotlib.figure import Figure
     from matplotlib.layout_engine import ConstrainedLayoutEngine
     from matplotlib.lines import Line2D
@@ -391,7 +395,7 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
     return fig
 
 
-def _draw_table(fig: Any, table: Table, piece: _Placed, y: float,
+def _draw_table(fig: Figure, table: Table, piece: _Placed, y: float,
                 fx: Callable[[float], float], fy: Callable[[float], float],
                 framed: Callable[[Any, tuple[float, float, float, float], str], Any]) -> None:
     from matplotlib.patches import Rectangle

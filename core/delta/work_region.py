@@ -24,7 +24,10 @@ Units: millimetres and radians.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from robotol.core.delta.design import DeltaDesignResult
 
 import numpy as np
 
@@ -100,7 +103,7 @@ class DeltaRegionSearch:
         """``"fails"`` (a real pose above f_max) or ``"searched"`` (none found; not a proof)."""
         return "searched" if self.passed else "fails"
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The JSON ``"workspace"`` entry of a delta robot (the CLI contract's keys)."""
         return {
             "verdict": self.verdict, "passed": self.passed, "upper_bound": None,
@@ -227,7 +230,7 @@ class DeltaRegionDesign:
     """
 
     robot: DeltaRobot
-    design: Any
+    design: DeltaDesignResult
     certificate: RegionCertificate
     rounds: tuple[dict[str, Any], ...]
     added_poses: tuple[tuple[float, float, float], ...]

@@ -20,6 +20,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from robotol.core.io import atomic_file
+from robotol.core.io.documents import ChecksLike, ResultLike
 from robotol.core.io.excel.exporter import (
     FORMULA_PREFIXES,
     Table,
@@ -37,7 +38,7 @@ from robotol.core.io.excel.exporter import (
     settings_table,
     tolerance_rows_table,
 )
-from robotol.core.io.excel.tables import chain_robot_table
+from robotol.core.io.excel.tables import chain_robot_table, result_document
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report
 from robotol.core.serial.chain import ChainRobot
@@ -50,7 +51,7 @@ CSV_TABLES = ("robot", "requirement", "poses", "settings", "results", "combinati
 CSV_ENCODING = "utf-8-sig"
 
 
-def csv_text(value: Any) -> str:
+def csv_text(value: object) -> str:
     """One CSV field: full-precision numbers, TRUE/FALSE, formula-like text made inert."""
     value = plain(value)
     if value is None:
@@ -65,7 +66,7 @@ def csv_text(value: Any) -> str:
     return "'" + text if text.startswith(FORMULA_PREFIXES) else text
 
 
-def write_csv(columns: Sequence[str], rows: Iterable[Sequence[Any]], path: str | os.PathLike[str]) -> int:
+def write_csv(columns: Sequence[str], rows: Iterable[Sequence[object]], path: str | os.PathLike[str]) -> int:
     """Write a header and rows to ``path`` atomically (:data:`CSV_ENCODING`); returns the number of rows."""
     count = 0
     with atomic_file.replacing(path) as tmp, open(tmp, "w", encoding=CSV_ENCODING, newline="") as handle:
@@ -78,8 +79,10 @@ def write_csv(columns: Sequence[str], rows: Iterable[Sequence[Any]], path: str |
 
 
 def csv_table(
-    project: Project, table: str, *, check: Any = None, allocation: Any = None, autofix: Any = None,
-    transfer: Any = None, delta_design: Any = None, combinations: bool | int = True,
+    project: Project, table: str, *, check: ChecksLike | None = None,
+    allocation: ResultLike | None = None, autofix: ResultLike | None = None,
+    transfer: ResultLike | None = None, delta_design: ResultLike | None = None,
+    combinations: bool | int = True,
     combination_levels: int | None = None, progress: ProgressCallback | None = None,
     angle_unit: str | None = None,
 ) -> Table:
@@ -126,7 +129,7 @@ def csv_table(
     if source is None:
         article = "an" if table[0] in "aeiou" else "a"
         raise ValueError(f"the {table} table needs {article} {table} result")
-    doc = dict(source) if isinstance(source, dict) else source.to_dict()
+    doc = result_document(source)
     if table == "autofix":
         return autofix_table(project, doc, unit)
     if table in ("allocation", "transfer") and "tolerances" in doc:

@@ -68,7 +68,7 @@ def project_to_dict(project: Project) -> dict[str, Any]:
     return doc
 
 
-def project_from_dict(doc: Any, source: str = "project") -> Project:
+def project_from_dict(doc: object, source: str = "project") -> Project:
     """Build a project from its JSON form; errors name ``source`` and the field."""
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ProjectFileError(f"{source}: not a RoboTol project (missing \"format\": \"{FORMAT}\")")
@@ -160,7 +160,7 @@ def load_sample(name: str) -> Project:
     return project_from_dict(sample_document(name), str(SAMPLES_DIR / f"{name}{SAMPLE_SUFFIX}"))
 
 
-def write_json_atomic(doc: Any, path: str | os.PathLike[str], *,
+def write_json_atomic(doc: object, path: str | os.PathLike[str], *,
                       inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
     """Serialise ``doc`` and replace ``path`` with it in one step (:mod:`.atomic_file`).
 
@@ -184,8 +184,8 @@ def write_json_atomic(doc: Any, path: str | os.PathLike[str], *,
 # ---- Private API
 
 
-def _joint_to_dict(joint: DHJoint) -> dict[str, Any]:
-    doc: dict[str, Any] = {"type": joint.joint_type}
+def _joint_to_dict(joint: DHJoint) -> dict[str, object]:
+    doc: dict[str, object] = {"type": joint.joint_type}
     for name in ("theta", "d", "a", "alpha", "beta"):
         value = getattr(joint, name)
         if value or name != "beta":
@@ -214,7 +214,7 @@ def _settings(doc: dict[str, Any], where: str, known: tuple[str, ...]) -> dict[s
     return doc
 
 
-def _joint_from_dict(doc: Any, number: int) -> DHJoint:
+def _joint_from_dict(doc: object, number: int) -> DHJoint:
     if not isinstance(doc, dict):
         raise ValueError(f"joint {number}: must be an object with D-H fields, "
                          f"got {type(doc).__name__}")
@@ -231,8 +231,8 @@ def _joint_from_dict(doc: Any, number: int) -> DHJoint:
     )
 
 
-def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, Any]:
-    doc: dict[str, Any] = {"name": joint.name} if joint.name else {}
+def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, object]:
+    doc: dict[str, object] = {"name": joint.name} if joint.name else {}
     doc["type"] = joint.joint_type
     for name in ("tx", "ty", "tz", "roll", "pitch", "yaw"):
         doc[name] = getattr(joint, name)
@@ -246,7 +246,7 @@ def _chain_joint_to_dict(joint: ChainJoint) -> dict[str, Any]:
     return doc
 
 
-def _chain_joint_from_dict(doc: Any, number: int) -> ChainJoint:
+def _chain_joint_from_dict(doc: object, number: int) -> ChainJoint:
     if not isinstance(doc, dict):
         raise ValueError(f"joint {number}: must be an object with origin fields, "
                          f"got {type(doc).__name__}")
@@ -263,10 +263,10 @@ def _chain_joint_from_dict(doc: Any, number: int) -> ChainJoint:
     )
 
 
-def robot_to_dict(robot: SerialRobot) -> dict[str, Any]:
+def robot_to_dict(robot: SerialRobot) -> dict[str, object]:
     """The project-file document of ``robot`` (mm, rad); a chain robot has ``"form": "chain"``."""
     chain = isinstance(robot, ChainRobot)
-    doc: dict[str, Any] = {"name": robot.name}
+    doc: dict[str, object] = {"name": robot.name}
     if chain:
         doc["form"] = "chain"
     else:
@@ -308,7 +308,7 @@ def robot_from_dict(doc: dict[str, Any]) -> SerialRobot:
     )
 
 
-def _study_to_dict(study: RobotStudy) -> dict[str, Any]:
+def _study_to_dict(study: RobotStudy) -> dict[str, object]:
     doc = robot_to_dict(study.robot)
     doc["radius"] = study.radius
     doc["poses"] = [list(q) for q in study.poses]
@@ -317,7 +317,7 @@ def _study_to_dict(study: RobotStudy) -> dict[str, Any]:
     return doc
 
 
-def _study_from_dict(doc: Any, where: str) -> RobotStudy:
+def _study_from_dict(doc: object, where: str) -> RobotStudy:
     if not isinstance(doc, dict):
         raise ValueError(f"{where}: must be an object")
     try:
@@ -336,7 +336,7 @@ def _study_from_dict(doc: Any, where: str) -> RobotStudy:
         raise ValueError(f"{where}: {exc}") from None
 
 
-def _allocation_to_dict(settings: AllocationSettings) -> dict[str, Any]:
+def _allocation_to_dict(settings: AllocationSettings) -> dict[str, object]:
     return {
         "link_share": settings.link_share,
         "cost_exponent": settings.cost_exponent,

@@ -294,7 +294,8 @@ class BoxBounds:
 
     upper: Array
     linear: Array
-    split: Array
+    split: NDArray[np.intp]
+    """Joint indices (from 0), one per box."""
 
 
 class BoxBounder:

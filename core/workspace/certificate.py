@@ -55,7 +55,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -169,7 +168,7 @@ class WorkspaceCertificate:
             return self.worst_angle.q
         return self.worst.q
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain JSON data (mm, rad)."""
         return {
             "verdict": self.verdict,

@@ -9,7 +9,7 @@ paper) — and puts it in a new project.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import QObject
 
@@ -17,10 +17,13 @@ from robotol.app.gui.models.base import ANGLE, CHOICE, LENGTH, NUMBER, TEXT, Col
 from robotol.app.gui.project_document import ProjectDocument
 from robotol.core.model import Project
 
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaRobot
+
 _EMPTY = ("", "none", "-")
 
 
-def _delta(project: Project) -> Any:
+def _delta(project: Project) -> DeltaRobot:
     if project.delta is None:
         raise ValueError("the project has no delta robot")
     return project.delta
@@ -102,7 +105,7 @@ class DeltaGeometryModel(CoreTableModel):
     def _cell_choices(self, row: int, column: int) -> tuple[str, ...]:
         return _GEOMETRY_ROWS[row][5] if column == 1 else ()
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         title, kind, unit, get, _, _ = _GEOMETRY_ROWS[row]
         if column == 0:
             return title
@@ -111,7 +114,7 @@ class DeltaGeometryModel(CoreTableModel):
         value = get(self._obj)
         return float(value) if isinstance(value, int | float) else value
 
-    def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:
+    def _with_value(self, project: Project, row: int, column: int, value: object) -> Project:
         return _GEOMETRY_ROWS[row][4](project, value)
 
 
@@ -155,7 +158,7 @@ class DeltaFeaturesModel(CoreTableModel):
             return getattr(feature, key) is not None  # only the zone dimensions the kind uses
         return True
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         feature = self._obj.features[row]
         key = _FEATURE_COLUMNS[column].key
         if key == "item":
@@ -210,7 +213,7 @@ class DeltaPosesModel(CoreTableModel):
     def _row_title(self, row: int) -> str:
         return f"pose {row + 1}"
 
-    def _value(self, row: int, column: int) -> Any:
+    def _value(self, row: int, column: int) -> object:
         return float(self._obj.poses[row][column])
 
     def _with_value(self, project: Project, row: int, column: int, value: Any) -> Project:

@@ -39,8 +39,11 @@ from robotol.core.workspace.scope import survey_phrase
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from robotol.core.allocation.first_allocation import AllocationResult, AutofixResult
+    from robotol.core.io.documents import ResultLike
 
-def _document(result: Any) -> dict[str, Any]:
+
+def _document(result: ResultLike) -> dict[str, Any]:
     return dict(result) if isinstance(result, Mapping) else result.to_dict()
 
 
@@ -119,7 +122,7 @@ class ToleranceResultView(QWidget):
     # ---- Public API
 
     @_or_cannot_show
-    def set_allocation(self, result: Any, *, before: Mapping[str, Any] | None = None,
+    def set_allocation(self, result: ResultLike, *, before: Mapping[str, Any] | None = None,
                        study: RobotStudy | None = None) -> None:
         """Show a ``robotol.core.allocation.first_allocation.AllocationResult`` (or its ``to_dict()``).
 
@@ -175,7 +178,7 @@ class ToleranceResultView(QWidget):
                              "combined exact check: largest distance per pose")
 
     @_or_cannot_show
-    def set_autofix(self, result: Any, *, study: RobotStudy | None = None) -> None:
+    def set_autofix(self, result: ResultLike, *, study: RobotStudy | None = None) -> None:
         """Show an ``AutofixResult`` (or its ``to_dict()``): one row per re-check."""
         doc = _document(result)
         self.has_result = True
@@ -229,6 +232,7 @@ class ToleranceResultView(QWidget):
         rows = []
         for pid in pids:
             angular = _is_angular(robot, pid)
+            nominal: str | tuple[str, float]
             if robot is None or pid.startswith("q"):
                 nominal = "pose" if pid.startswith("q") else ""
             else:
@@ -398,7 +402,7 @@ def _is_angular(robot: SerialRobot | None, pid: str) -> bool:
 # ---- Stand-alone demo
 
 
-def sample_allocation() -> tuple[RobotStudy, Any]:
+def sample_allocation() -> tuple[RobotStudy, AllocationResult]:
     """Robot A's study and its first allocation (real ``allocation.first_allocation.allocate``)."""
     from robotol.core.allocation.first_allocation import allocate
     from robotol.core.io.project import load_sample
@@ -407,7 +411,7 @@ def sample_allocation() -> tuple[RobotStudy, Any]:
     return project.main, allocate(project.main, project.allocation)
 
 
-def sample_autofix(poses: int | None = None) -> tuple[RobotStudy, Any]:
+def sample_autofix(poses: int | None = None) -> tuple[RobotStudy, AutofixResult]:
     """The auto-fix of robot A with the §VI.IV tolerances (optionally on its first ``poses`` poses)."""
     from dataclasses import replace
 

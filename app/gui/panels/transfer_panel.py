@@ -16,7 +16,7 @@ bundled family (robots B, B', B'' and D).
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSplitter, QVBoxLayout, QWidget
@@ -36,16 +36,16 @@ PROBLEM_SECTIONS = {1: "Problem 1 (§IV.II, k = k_r)", 2: "Problem 2 (§IV.II, k
                     3: "Problem 3 (§V, same structure, not similar)"}
 
 
-def _number(value: Any, digits: int = 6) -> Any:
+def _number(value: object, digits: int = 6) -> str | tuple[str, float]:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return "—" if value is None else str(value)
     return (f"{value:.{digits}g}", value)
 
 
-def working_rows(result: TransferResult) -> list[list[Any]]:
+def working_rows(result: TransferResult) -> list[list[object]]:
     """(quantity, value, where from) rows of one transfer's working, in the paper's order."""
     w = result.working
-    rows: list[list[Any]] = [
+    rows: list[list[object]] = [
         ["problem", PROBLEM_SECTIONS.get(w.problem, str(w.problem)), ""],
         ["sample robot", f"{w.sample}, r = {w.sample_radius} mm", ""],
         ["target robot", f"{w.target}, r = {w.target_radius} mm", ""],
@@ -98,7 +98,7 @@ def working_rows(result: TransferResult) -> list[list[Any]]:
     return rows
 
 
-def tolerance_rows(result: TransferResult, angle_unit: str = "deg") -> tuple[list[str], list[list[Any]]]:
+def tolerance_rows(result: TransferResult, angle_unit: str = "deg") -> tuple[list[str], list[list[object]]]:
     """Headers and one row per parameter: sample → intermediate → first approximation → final.
 
     Tolerances show in mm or in ``angle_unit``; the last column names each row's unit.
@@ -125,7 +125,7 @@ def tolerance_rows(result: TransferResult, angle_unit: str = "deg") -> tuple[lis
                 return "—"
             return units.tolerance_text(tolerance.lower, tolerance.upper, angular, angle_unit)
 
-        row: list[Any] = [pid, text(sample.get(pid))]
+        row: list[object] = [pid, text(sample.get(pid))]
         if inter_tol:
             row += [text(inter_tol.get(pid)), inter_rule.get(pid, "")]
         f = first.get(pid)
@@ -201,7 +201,7 @@ class TransferPanel(QWidget):
         self.banner.dims(main, self.summary)
         self.banner.sig_rerun_requested.connect(self.sig_rerun_requested)
         self.banner.sig_apply_requested.connect(self._on_apply)
-        self._shown: TransferResult | None = None
+        self._shown = None
         self.family.itemSelectionChanged.connect(self._on_family_selection)
         family_box.setVisible(False)
 

@@ -25,11 +25,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from robotol.core.io.excel.schema import DELTA_DESIGN, Column
 from robotol.core.io.excel.tables import Table, angle, flatten_document
 from robotol.core.units import angle_symbol
+
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaRobot
 
 DELTA_GEOMETRY = "Delta geometry"
 DELTA_FEATURES = "Delta features"
@@ -41,10 +44,10 @@ _KIND_OF = {"radial_axis": "cylinder", "radial_bearing": "cylinder", "thrust_bea
             "link2_length": "dimensional"}
 
 
-def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
+def delta_geometry_table(robot: DeltaRobot, unit: str = "deg") -> Table:
     """The Delta geometry sheet of a ``DeltaRobot``: ``quantity | value | unit`` rows (angles in ``unit``)."""
     region = getattr(robot, "work_region", None)
-    rows: list[list[Any]] = [
+    rows: list[list[object]] = [
         ["robot", robot.name, ""],
         ["base radius L1", robot.L1, "mm"],
         ["upper arm L2", robot.L2, "mm"],
@@ -71,7 +74,7 @@ def delta_geometry_table(robot: Any, unit: str = "deg") -> Table:
                  note="Delta robot geometry (parallel paper Fig. 1); import reads the Delta sheet, not this.")
 
 
-def delta_features_table(robot: Any) -> Table:
+def delta_features_table(robot: DeltaRobot) -> Table:
     """The Delta features sheet: each toleranced feature with its kind, tolerance [mm] and C_Pd."""
     cpd = robot.c_pd()
     rows = []
@@ -114,7 +117,7 @@ def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
                     Column("verdict", width=8)]
     rows = []
     for k, xyz in enumerate(robot.poses):
-        row: list[Any] = [k + 1, *xyz]
+        row: list[object] = [k + 1, *xyz]
         if k < len(checked):
             raw = checked[k].get("f")
             models: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
@@ -202,7 +205,7 @@ def _region_rows(region: Mapping[str, Any]) -> list[list[Any]]:
     ]
 
 
-def _number(value: Any) -> str:
+def _number(value: object) -> str:
     return f"{value:.6g}" if isinstance(value, (int, float)) and math.isfinite(value) else str(value)
 
 

@@ -37,7 +37,7 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from robotol.core.io.excel.schema import (
     ACCURACY_MAP,
@@ -59,6 +59,11 @@ from robotol.core.io.excel.schema import (
     WORKSPACE,
     WorkbookError,
 )
+
+if TYPE_CHECKING:
+    from openpyxl.cell.cell import Cell, MergedCell
+    from openpyxl.workbook.workbook import Workbook
+    from openpyxl.worksheet.worksheet import Worksheet
 
 #: The custom document property that records RoboTol's header row and headers per sheet.
 COLUMNS_PROPERTY = "RoboTol columns"
@@ -182,7 +187,7 @@ def shown_header(cell: KeptCell) -> str:
     return "" if cell.value is None else str(cell.value)
 
 
-def row_key(value: Any) -> str:
+def row_key(value: object) -> str:
     """The key text of a row's first cell (numbers compare by value: ``1`` and ``1.0`` agree)."""
     if value is None:
         return ""
@@ -193,7 +198,7 @@ def row_key(value: Any) -> str:
     return str(value).strip()
 
 
-def keyed(first_values: Iterable[Any]) -> list[tuple[str, int]]:
+def keyed(first_values: Iterable[object]) -> list[tuple[str, int]]:
     """``(key, occurrence)`` of every row from the rows' first values."""
     seen: dict[str, int] = {}
     keys = []
@@ -459,7 +464,7 @@ def record_extents(widths: Mapping[str, Sequence[int]],
     return json.dumps(doc, separators=(",", ":"))
 
 
-def _recorded_columns(wb: Any) -> dict[str, tuple[int, list[str]]]:
+def _recorded_columns(wb: Workbook) -> dict[str, tuple[int, list[str]]]:
     for prop in getattr(wb, "custom_doc_props", ()):
         if prop.name == COLUMNS_PROPERTY and isinstance(prop.value, str):
             try:
@@ -470,7 +475,8 @@ def _recorded_columns(wb: Any) -> dict[str, tuple[int, list[str]]]:
     return {}
 
 
-def _kept(ws: Any, cell: Any, comments: Mapping[str, tuple[str, str]] | None = None) -> KeptCell | None:
+def _kept(ws: Worksheet, cell: Cell | MergedCell,
+          comments: Mapping[str, tuple[str, str]] | None = None) -> KeptCell | None:
     value = getattr(cell, "value", None)
     coordinate = getattr(cell, "coordinate", None)
     comment = comments.get(coordinate) if comments and coordinate else None
@@ -481,7 +487,7 @@ def _kept(ws: Any, cell: Any, comments: Mapping[str, tuple[str, str]] | None = N
                     comment)
 
 
-def _user_sheet(ws: Any, comments: Mapping[str, tuple[str, str]] | None = None) -> UserSheet:
+def _user_sheet(ws: Worksheet, comments: Mapping[str, tuple[str, str]] | None = None) -> UserSheet:
     rows = []
     for row in ws.iter_rows():
         cells = tuple(_kept(ws, c, comments) for c in row)
@@ -491,13 +497,13 @@ def _user_sheet(ws: Any, comments: Mapping[str, tuple[str, str]] | None = None) 
     return UserSheet(ws.title, getattr(ws, "sheet_state", "visible") or "visible", tuple(rows))
 
 
-def _is_header_cell(cell: Any) -> bool:
+def _is_header_cell(cell: Cell | MergedCell) -> bool:
     fill = getattr(cell, "fill", None)
     colour = getattr(getattr(fill, "fgColor", None), "rgb", None)
     return isinstance(colour, str) and colour.upper().endswith(HEADER_FILL)
 
 
-def _extra_columns(ws: Any, recorded: tuple[int, list[str]] | None,
+def _extra_columns(ws: Worksheet, recorded: tuple[int, list[str]] | None,
                    comments: Mapping[str, tuple[str, str]] | None = None) -> ExtraColumns | None:
     """The columns of a RoboTol sheet beyond RoboTol's headers (None when there are none)."""
     top = max(3, recorded[0]) if recorded is not None else 3

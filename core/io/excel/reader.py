@@ -16,7 +16,7 @@ import re
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from robotol.core.io.excel.openpyxl_internals import failure_words, part_size, worksheet_part
 from robotol.core.io.excel.schema import (
@@ -31,6 +31,9 @@ from robotol.core.io.excel.schema import (
 )
 from robotol.core.model import Tolerance
 from robotol.core.progress import Cancelled, ProgressCallback, report
+
+if TYPE_CHECKING:
+    from openpyxl.workbook.workbook import Workbook
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
 Choice = TypeVar("Choice", bound=str)
@@ -113,8 +116,8 @@ class SheetTable:
 class WorkbookReader:
     """Reads cells of an openpyxl workbook opened read-only; collects errors as ``where: problem``."""
 
-    def __init__(self, workbook: Any, source: str, *, time_limit: float = IMPORT_TIME_LIMIT,
-                 progress: ProgressCallback | None = None, cached: Any = None) -> None:
+    def __init__(self, workbook: Workbook, source: str, *, time_limit: float = IMPORT_TIME_LIMIT,
+                 progress: ProgressCallback | None = None, cached: Workbook | None = None) -> None:
         self.wb = workbook
         #: The same workbook opened with ``data_only=True``: the values a spreadsheet program
         #: saved for its formula cells (None: formulas are refused).
@@ -451,7 +454,7 @@ def read_tolerance_columns(reader: WorkbookReader, table: SheetTable, row: list[
     return tolerances
 
 
-def shown(value: Any) -> str:
+def shown(value: object) -> str:
     """A cell's value as a message shows it: text quoted, a date as ``2024-01-05``, a number as is."""
     import datetime as dt
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from robotol.core.io.documents import ChecksLike, ResultLike
 from robotol.core.io.excel.schema import (
     AUTOFIX,
     CHAIN_ORIGIN,
@@ -72,7 +73,7 @@ class Table:
 
     name: str
     columns: list[Column]
-    rows: Iterable[Sequence[Any]]
+    rows: Iterable[Sequence[object]]
     note: str = ""
     freeze_columns: int = 1
     outside_column: int | None = None
@@ -119,7 +120,7 @@ def parameter_column(pid: str, label: str | None = None, width: float = 13) -> C
     return Column(label or pid, kind, width)
 
 
-def plain(value: Any) -> Any:
+def plain(value: object) -> Any:
     """A :class:`Converted` as its shown value; anything else unchanged."""
     return value.shown if isinstance(value, Converted) else value
 
@@ -169,7 +170,7 @@ def robot_table(project: Project, unit: str = "deg") -> Table:
         if isinstance(robot, ChainRobot):  # on the Chain robot sheet
             continue
         for number, joint in enumerate(robot.joints, start=1):
-            row: list[Any] = [robot.name, number, joint.joint_type,
+            row: list[object] = [robot.name, number, joint.joint_type,
                               angle(joint.theta, unit), joint.d, joint.a, angle(joint.alpha, unit),
                               angle(joint.beta, unit)]
             if joint.qlim is None:
@@ -199,7 +200,7 @@ def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
         if not isinstance(robot, ChainRobot):
             continue
         for number, joint in enumerate(robot.chain_joints, start=1):
-            row: list[Any] = [robot.name, number, joint.name or None, joint.joint_type, *joint.axis]
+            row: list[object] = [robot.name, number, joint.name or None, joint.joint_type, *joint.axis]
             row += [getattr(joint, n) if PARAMETER_KIND[n] == "length" else angle(getattr(joint, n), unit)
                     for n in CHAIN_ORIGIN]
             row += [None, None] if joint.qlim is None else [
@@ -307,7 +308,7 @@ def delta_table(project: Project, unit: str = "deg") -> Table | None:
 _DELTA_LENGTHS = frozenset({"geometry", "features", "poses", "f_max", "t_bounds", "work_region"})
 
 
-def flatten_document(doc: Any, prefix: str = "") -> Iterator[list[Any]]:
+def flatten_document(doc: object, prefix: str = "") -> Iterator[list[Any]]:
     """Rows ``[key path, type, value]`` of a JSON document (inverse in the reader).
 
     Paths join mapping keys with ``.`` and list indices as ``[i]``; empty
@@ -337,7 +338,7 @@ def flatten_document(doc: Any, prefix: str = "") -> Iterator[list[Any]]:
 # ---- Results tables
 
 
-def check_documents(check: Any) -> list[Mapping[str, Any]]:
+def check_documents(check: ChecksLike | None) -> list[Mapping[str, Any]]:
     """``to_dict()`` of one CheckResult, a sequence of them, or documents already."""
     if check is None:
         return []
@@ -345,7 +346,7 @@ def check_documents(check: Any) -> list[Mapping[str, Any]]:
     return [item if isinstance(item, Mapping) else item.to_dict() for item in items]
 
 
-def study_of(project: Project, name: Any) -> RobotStudy | None:
+def study_of(project: Project, name: object) -> RobotStudy | None:
     """The study of the robot named ``name``; the first study when ``name`` is None."""
     for study in project.studies:
         if study.robot.name == name:
@@ -382,14 +383,14 @@ def results_table(project: Project, checks: list[Mapping[str, Any]], unit: str =
         columns += [Column("orientation limit", "angle", 17, "0.000000"),
                     Column("max angle", "angle", 14, "0.000000"), Column("outside angle", width=14)]
 
-    def orientation(doc: Mapping[str, Any], pose: Mapping[str, Any]) -> list[Any]:
+    def orientation(doc: Mapping[str, Any], pose: Mapping[str, Any]) -> list[object]:
         if not oriented:
             return []
         limit, largest = doc.get("angle_limit"), pose.get("max_angle")
         return [None if limit is None else angle(limit, unit),
                 None if largest is None else angle(largest, unit), pose.get("outside_angle")]
 
-    def rows() -> Iterator[list[Any]]:
+    def rows() -> Iterator[list[object]]:
         for doc in checks:
             study = study_of(project, doc.get("robot"))
             robot = study.robot if study else None
@@ -418,7 +419,7 @@ def tolerance_rows_table(
     columns = [Column("parameter", width=12), Column("lower", "joint", 14, "0.000000"),
                Column("upper", "joint", 14, "0.000000"), Column("width", "joint", 14, "0.000000")]
 
-    def rows() -> Iterator[list[Any]]:
+    def rows() -> Iterator[list[object]]:
         for pid, (lower, upper) in tolerances.items():
             yield [pid, parameter_value(robot, pid, lower, unit), parameter_value(robot, pid, upper, unit),
                    parameter_value(robot, pid, upper - lower, unit)]
@@ -446,7 +447,7 @@ def autofix_table(project: Project, doc: Mapping[str, Any], unit: str = "deg") -
     for pid in params:
         columns += [parameter_column(pid, f"{pid} lower"), parameter_column(pid, f"{pid} upper")]
 
-    def rows() -> Iterator[list[Any]]:
+    def rows() -> Iterator[list[object]]:
         for k, step in enumerate(steps):
             tols = step.get("tolerances") or {}
             changed = step.get("changed") or []
@@ -501,7 +502,7 @@ def project_tables(project: Project, unit: str = "deg") -> list[Table]:
     return tables
 
 
-def result_document(result: Any) -> dict[str, Any]:
+def result_document(result: ResultLike) -> dict[str, Any]:
     """A result's ``to_dict()`` (or a copy of a document already)."""
     return dict(result) if isinstance(result, Mapping) else result.to_dict()
 
