@@ -14,13 +14,20 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable
+from dataclasses import replace
 from functools import partial
 from typing import TYPE_CHECKING, Any, Protocol
 
 from PySide6.QtCore import QObject, QTimer, Signal
 
+from robotol.app.gui.held_results import (
+    TRACKED_KINDS,
+    HeldResults,
+    StoredInputs,
+    StoredTolerances,
+    result_inputs,
+)
 from robotol.app.gui.lazy_panel import import_in_background
 from robotol.app.gui.live_check import CERTIFICATE_BUDGET
 from robotol.app.gui.workers import JobRunner
@@ -67,100 +74,6 @@ FAILURE_TITLES = {
     "yield": "Allocation to a yield target failed",
 }
 
-
-#: Kinds of held result whose inputs are remembered, and the panel each is shown in.
-TRACKED_KINDS = ("tolerances", "transfer", "delta", "workspace")
-
-
-def result_inputs(kind: str, project: Project, robot: str) -> object:
-    """What a result of ``kind`` depends on in ``project`` (compared with ``==``).
-
-    ``robot`` names the study it was computed for (the sample for a transfer).
-    """
-    study = next((s for s in project.studies if s.robot.name == robot), None)
-    if kind == "tolerances":
-        return (study, project.allocation, project.check)
-    if kind == "workspace":
-        return (study, project.check)
-    if kind == "transfer":
-        return (project.studies, project.allocation, project.check.levels)
-    if kind == "delta":
-        return project.delta
-    raise ValueError(f"no inputs are tracked for results of kind {kind!r}")
-
-
-@dataclass(frozen=True)
-class HeldResults:
-    """The results the window holds for the open project (emptied when another one opens).
-
-    A check, a workspace search and its map are kept with the study they were
-    run on, so a caller can tell whether they still describe the robot as it
-    now stands.
-    """
-
-    check: tuple[RobotStudy, CheckResult] | None = None
-    """The check the Results tab shows."""
-    checks: Mapping[str, tuple[RobotStudy, CheckResult]] = field(default_factory=dict)
-    """The last check of each robot, by robot name."""
-    allocation: AllocationResult | None = None
-    autofix: AutofixResult | None = None
-    tolerances: tuple[str, AllocationResult | AutofixResult | StoredTolerances] | None = None
-    """``("allocation" | "auto-fix", result)``: the last of the two, which Apply puts in the project."""
-    transfer: FamilyResult | None = None
-    delta: DeltaDesignResult | None = None
-    workspace: tuple[RobotStudy, WorkspaceResult] | None = None
-    accuracy_map: AccuracyMap | None = None
-    """The last accuracy map, of the study of :attr:`workspace`."""
-    inputs: Mapping[str, tuple[str, tuple[Any, ...]]] = field(default_factory=dict)
-    """``kind -> (robot name, accepted inputs)`` of each result of :data:`TRACKED_KINDS` held: the
-    :func:`result_inputs` it was computed from, then those of the project after each Apply of it."""
-
-    def stale(self, kind: str, project: Project) -> bool:
-        """True when the held result of ``kind`` no longer matches ``project`` (False if none)."""
-        held = self.inputs.get(kind)
-        if held is None:
-            return False
-        robot, accepted = held
-        return result_inputs(kind, project, robot) not in accepted
-
-    def rebased(self, kind: str, project: Project) -> HeldResults:
-        """These results with ``project`` also current for ``kind`` (it holds the applied result)."""
-        held = self.inputs.get(kind)
-        if held is None:
-            return self
-        robot, accepted = held
-        return replace(self, inputs={**self.inputs,
-                                     kind: (robot, (*accepted, result_inputs(kind, project, robot)))})
-
-    def checks_of(self, studies: list[RobotStudy], levels: int) -> dict[str, CheckResult]:
-        """The checks held of ``studies`` as they stand, at ``levels``, by robot name."""
-        checks: dict[str, CheckResult] = {}
-        for study in studies:
-            checked, check = self.checks.get(study.robot.name, (None, None))
-            if checked == study and check is not None and check.levels == levels:
-                checks[study.robot.name] = check
-        return checks
-
-
-@dataclass(frozen=True)
-class StoredTolerances:
-    """An allocation or auto-fix read back from the project file: its robot and its document."""
-
-    robot: SerialRobot
-    """The study's robot with the stored tolerances (what Apply puts in the project)."""
-    document: Mapping[str, object]
-    """The result's ``to_dict()``, as the Allocation tab shows it."""
-
-    def to_dict(self) -> dict[str, object]:
-        return dict(self.document)
-
-
-@dataclass(frozen=True)
-class StoredInputs:
-    """The inputs of a result read back out of date from the project file: only their hash is
-    known, and it matches no project (the result stays out of date until it is re-run)."""
-
-    digest: str
 
 
 class JobHost(Protocol):

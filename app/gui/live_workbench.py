@@ -103,11 +103,19 @@ class LiveWorkbenchMixin(WindowHost):
         self.live.set_enabled(bool(on))
 
     def save(self) -> bool:
-        """Save to the project's file (refused while cells hold invalid entries)."""
-        return not self.refuse_invalid("save") and super().save()
+        """Save, always: invalid cells keep their typed text in the file and come back pink."""
+        return super().save() and self._note_invalid_saved()
 
     def save_as(self, path: str | None = None) -> bool:
-        return not self.refuse_invalid("save") and super().save_as(path)
+        return super().save_as(path) and self._note_invalid_saved()
+
+    def _note_invalid_saved(self) -> bool:
+        count = len(self.invalid_cells())
+        if count:
+            self.statusBar().showMessage(
+                f"Saved {self.document.display_name} with {count} invalid cell{'s' if count != 1 else ''} "
+                "kept as typed; they stay pink until corrected", 8000)
+        return True
 
     def restore_recovery(self, recovery: RecoveryFile) -> bool:
         """Open a recovery copy, with the invalid entries its cells held (see robotol.app.gui.autosave)."""

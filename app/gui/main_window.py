@@ -28,7 +28,6 @@ Run ``robotol`` (or ``python -m robotol.app.gui.main_window [PROJECT]``).
 
 from __future__ import annotations
 
-import os
 import sys
 from dataclasses import replace
 from functools import partial
@@ -42,7 +41,6 @@ from PySide6.QtWidgets import (
     QComboBox,
     QLabel,
     QMainWindow,
-    QMenu,
     QMessageBox,
     QProgressBar,
     QPushButton,
@@ -65,7 +63,12 @@ from robotol.app.gui.models.base import CoreTableModel
 from robotol.app.gui.monte_carlo import MonteCarloDialog, MonteCarloHolder
 from robotol.app.gui.palette import dark_palette
 from robotol.app.gui.project_document import ProjectDocument
-from robotol.app.gui.project_files import DEFAULT_PROJECT, ProjectFilesMixin
+from robotol.app.gui.project_files import (
+    DEFAULT_PROJECT,
+    ProjectFilesMixin,
+    dropped_project_file,
+    stored_results_of,
+)
 from robotol.app.gui.robot_conversion import RobotConversionMixin
 from robotol.app.gui.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
 from robotol.app.gui.startup import configure_application
@@ -74,7 +77,6 @@ from robotol.app.gui.welcome import WelcomeWidget
 from robotol.app.gui.workbook import WorkbookTabs
 from robotol.app.gui.yield_allocation import ask_and_run
 from robotol.app.gui.yield_allocation import show_result as show_yield_result
-from robotol.core.io.project import sample_names
 from robotol.core.model import DisplaySettings, Project, RobotStudy
 from robotol.core.serial.chain import ChainRobot
 from robotol.core.serial.monte_carlo_study import MonteCarloSettings
@@ -178,7 +180,7 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         self.monte_carlo = MonteCarloHolder(self)
         self.document.results_to_store = lambda: [*self.jobs.stored_results(), *self.monte_carlo.stored()]
         if path:
-            self.document.stored_results = _stored_results_of(path)
+            self.document.stored_results = stored_results_of(path)
 
         self.setObjectName("RoboTolMainWindow")
         self.setAcceptDrops(True)
@@ -306,23 +308,6 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         from robotol.app.gui.user_guide import show_user_guide
 
         self._user_guide = show_user_guide(self)
-
-    # ---- Public API: files
-
-    def save(self) -> bool:
-        """Save, always: invalid cells keep their typed text in the file and come back pink."""
-        return ProjectFilesMixin.save(self) and self._note_invalid_saved()
-
-    def save_as(self, path: str | None = None) -> bool:
-        return ProjectFilesMixin.save_as(self, path) and self._note_invalid_saved()
-
-    def _note_invalid_saved(self) -> bool:
-        count = len(self.invalid_cells())
-        if count:
-            self.statusBar().showMessage(
-                f"Saved {self.document.display_name} with {count} invalid cell{'s' if count != 1 else ''} "
-                "kept as typed; they stay pink until corrected", 8000)
-        return True
 
     # ---- Public API: editing
 
@@ -497,13 +482,13 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         event.accept()
 
     def dragEnterEvent(self, event: QDragEnterEvent) -> None:
-        if _dropped_file(event) is not None:
+        if dropped_project_file(event) is not None:
             event.acceptProposedAction()
         else:
             event.ignore()
 
     def dropEvent(self, event: QDropEvent) -> None:
-        path = _dropped_file(event)
+        path = dropped_project_file(event)
         if path is None:
             event.ignore()
             return
@@ -542,25 +527,8 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         self._actions = build_actions(self, self.document.undo_stack)
         for name, act in self._actions.items():
             setattr(self, f"action_{name}", act)
-        submenus = build_menus(self.menuBar(), self._actions)
-        self.recent_menu = submenus["recent"]
-        self.recent_menu.aboutToShow.connect(self._fill_recent_menu)
-        self._fill_recent_menu()
-        self.samples_menu = submenus["samples"]
-        for name in sample_names():
-            act = self.samples_menu.addAction(name)
-            act.setObjectName(f"sample_{name}")
-            act.triggered.connect(partial(self._open_sample, name))
-        self.add_robots_menu = submenus["add_robots"]
-        self._fill_add_robots_menu(self.add_robots_menu)
+        self._build_file_menus(build_menus(self.menuBar(), self._actions))
         self.toolbar = build_toolbar(self, self._actions, {"robot": self._add_robot_picker})
-
-    def _fill_add_robots_menu(self, menu: QMenu) -> None:
-        for name in sample_names():
-            act = menu.addAction(f"sample:{name}")
-            act.triggered.connect(partial(self._add_robots_sample, name))
-        menu.addSeparator()
-        menu.addAction("Project file…", self.add_robots_dialog)
 
     def _add_robot_picker(self, toolbar: QToolBar) -> None:
         """The toolbar's "Robot:" label and combo box."""
@@ -771,20 +739,6 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         if not busy:
             self.job_label.setText("")
 
-    def _fill_recent_menu(self) -> None:
-        self.recent_menu.clear()
-        files = self.settings.recent_files
-        for path in files:
-            act = self.recent_menu.addAction(os.path.basename(path))
-            act.setToolTip(path)
-            act.setStatusTip(path)
-            act.triggered.connect(partial(self._open_recent, path))
-        if not files:
-            self.recent_menu.addAction("(none)").setEnabled(False)
-        else:
-            self.recent_menu.addSeparator()
-            self.recent_menu.addAction("Clear list", self.settings.clear_recent_files)
-
     def _autosave_snapshot(self) -> Project | None:
         """What the autosave writes: the project while it has unsaved changes or invalid entries."""
         return self.document.project if self.document.dirty or self.invalid_cells() else None
@@ -801,29 +755,6 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
             return
         self.setWindowTitle(f"{self.document.display_name}[*] — RoboTol")
         self.setWindowModified(self.document.dirty)
-
-
-def _stored_results_of(path: str) -> tuple:
-    """The results stored in the project file ``path`` (none if they cannot be read)."""
-    from robotol.core.io.project import ProjectFileError
-    from robotol.core.io.stored_results import load_project_and_results
-
-    try:
-        return load_project_and_results(path)[1]
-    except (ProjectFileError, OSError, ValueError):
-        return ()
-
-
-def _dropped_file(event: QDragEnterEvent | QDropEvent) -> str | None:
-    mime = event.mimeData()
-    if not mime.hasUrls():
-        return None
-    for url in mime.urls():
-        if url.isLocalFile():
-            path = url.toLocalFile()
-            if path.lower().endswith((".json", ".xlsx", ".xlsm")):
-                return path
-    return None
 
 
 def run_gui(path: str | None) -> int:

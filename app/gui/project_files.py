@@ -10,9 +10,11 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from typing import TYPE_CHECKING
 
-from PySide6.QtWidgets import QFileDialog, QMessageBox, QTableView
+from PySide6.QtGui import QDragEnterEvent, QDropEvent
+from PySide6.QtWidgets import QFileDialog, QMenu, QMessageBox, QTableView
 
 from robotol.app.gui.autosave import (
     PendingEntry,
@@ -24,7 +26,7 @@ from robotol.app.gui.autosave import (
 from robotol.app.gui.exports import EXCEL_FILTER
 from robotol.app.gui.host import WindowHost
 from robotol.app.gui.models.base import CoreTableModel
-from robotol.core.io.project import ProjectFileError, load_project
+from robotol.core.io.project import ProjectFileError, load_project, sample_names
 from robotol.core.io.stored_results import load_project_file
 from robotol.core.model import Project
 
@@ -32,6 +34,7 @@ if TYPE_CHECKING:
     from typing import Self
 
     from robotol.app.gui.urdf_import import URDFImportChoice
+    from robotol.core.io.stored_results import StoredResult
     from robotol.core.io.urdf import URDFLinks
 
 DEFAULT_PROJECT = "sample:robot-a"
@@ -303,6 +306,37 @@ class ProjectFilesMixin(WindowHost):
             self.settings.add_recent_file(path)
         return loaded, spec, path
 
+    def _build_file_menus(self, submenus: dict[str, QMenu]) -> None:
+        """File → Open recent, Open sample and Add robots from (the submenus of the menu table)."""
+        self.recent_menu = submenus["recent"]
+        self.recent_menu.aboutToShow.connect(self._fill_recent_menu)
+        self._fill_recent_menu()
+        self.samples_menu = submenus["samples"]
+        for name in sample_names():
+            act = self.samples_menu.addAction(name)
+            act.setObjectName(f"sample_{name}")
+            act.triggered.connect(partial(self._open_sample, name))
+        self.add_robots_menu = submenus["add_robots"]
+        for name in sample_names():
+            act = self.add_robots_menu.addAction(f"sample:{name}")
+            act.triggered.connect(partial(self._add_robots_sample, name))
+        self.add_robots_menu.addSeparator()
+        self.add_robots_menu.addAction("Project file…", self.add_robots_dialog)
+
+    def _fill_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        files = self.settings.recent_files
+        for path in files:
+            act = self.recent_menu.addAction(os.path.basename(path))
+            act.setToolTip(path)
+            act.setStatusTip(path)
+            act.triggered.connect(partial(self._open_recent, path))
+        if not files:
+            self.recent_menu.addAction("(none)").setEnabled(False)
+        else:
+            self.recent_menu.addSeparator()
+            self.recent_menu.addAction("Clear list", self.settings.clear_recent_files)
+
     def _add_robots_sample(self, name: str, checked: bool = False) -> None:
         self.add_robots_from(f"sample:{name}")
 
@@ -346,3 +380,26 @@ def _recovered_path(source: str) -> str | None:
     if not source.lower().endswith(".json") or not os.path.isdir(os.path.dirname(source)):
         return None
     return source
+
+
+def stored_results_of(path: str) -> tuple[StoredResult, ...]:
+    """The results stored in the project file ``path`` (none if they cannot be read)."""
+    from robotol.core.io.stored_results import load_project_and_results
+
+    try:
+        return load_project_and_results(path)[1]
+    except (ProjectFileError, OSError, ValueError):
+        return ()
+
+
+def dropped_project_file(event: QDragEnterEvent | QDropEvent) -> str | None:
+    """The project file or workbook a drag carries (the first local one), else None."""
+    mime = event.mimeData()
+    if not mime.hasUrls():
+        return None
+    for url in mime.urls():
+        if url.isLocalFile():
+            path = url.toLocalFile()
+            if path.lower().endswith((".json", ".xlsx", ".xlsm")):
+                return path
+    return None
