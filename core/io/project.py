@@ -54,11 +54,16 @@ def project_to_dict(project: Project) -> dict[str, Any]:
     doc: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": project.name}
     if project.notes:
         doc["notes"] = project.notes
-    doc["check"] = {"levels": project.check.levels,
-                    "max_combinations": project.check.max_combinations}
-    if project.check.scope is not None:  # absent: automatic (and older files stay byte-identical)
-        doc["check"]["scope"] = project.check.scope
-    doc["allocation"] = _allocation_to_dict(project.allocation)
+    # A delta-only project holds no serial check or allocation settings unless they were changed:
+    # writing their defaults would add blocks the file never had (a workbook round trip did).
+    delta_only = project.delta is not None and not project.studies
+    if not (delta_only and project.check == CheckSettings()):
+        doc["check"] = {"levels": project.check.levels,
+                        "max_combinations": project.check.max_combinations}
+        if project.check.scope is not None:  # absent: automatic (older files stay byte-identical)
+            doc["check"]["scope"] = project.check.scope
+    if not (delta_only and project.allocation == AllocationSettings()):
+        doc["allocation"] = _allocation_to_dict(project.allocation)
     doc["display"] = {"angle_unit": project.display.angle_unit}
     if not project.statistics.is_default:  # absent: the defaults (older files stay byte-identical)
         doc["statistics"] = project.statistics.to_dict()

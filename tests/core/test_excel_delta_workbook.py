@@ -51,3 +51,31 @@ def test_a_delta_workbook_shows_only_delta_settings_and_reads_back(book: Path) -
     delta = openpyxl.load_workbook(book)["Delta"]
     assert not any(str(r[0]).startswith("units.") for r in delta.iter_rows(min_row=2, values_only=True))
     assert read_workbook(book).delta == load_sample("delta").delta
+
+
+def test_a_delta_workbook_imports_without_serial_blocks_the_sample_lacked(book: Path,
+                                                                          tmp_path: Path) -> None:
+    """Import writes no ``check``/``allocation`` block into a delta project that never had one;
+    a delta project whose check settings were changed keeps them, and serial projects keep both."""
+    import json
+    from dataclasses import replace
+
+    from robotol.core.io.project import SAMPLES_DIR, project_from_dict, project_to_dict
+    from robotol.core.model import CheckSettings
+
+    out = tmp_path / "d.robotol.json"
+    assert main(["import", str(book), "-o", str(out)]) == 0
+    back = json.loads(out.read_text(encoding="utf-8"))
+    original = json.loads((SAMPLES_DIR / "delta.robotol.json").read_text(encoding="utf-8"))
+    assert "check" not in original
+    assert "allocation" not in original
+    assert "check" not in back
+    assert "allocation" not in back
+    assert back["delta"] == original["delta"]
+    assert project_from_dict(back) == load_sample("delta")                # and it still loads
+    changed = replace(load_sample("delta"), check=CheckSettings(levels=2))
+    assert project_to_dict(changed)["check"]["levels"] == 2               # a user's change is kept
+    assert project_from_dict(project_to_dict(changed)) == changed
+    serial = project_to_dict(load_sample("robot-a"))
+    assert "check" in serial                                              # serial files unchanged
+    assert "allocation" in serial
