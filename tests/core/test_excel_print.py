@@ -60,3 +60,38 @@ def test_wide_sheets_are_spread_over_pages_that_print_at_85_percent(book: openpy
     assert book["Settings"].print_area.endswith("$A$1:$C$13")   # a long note never shrinks the page
     notes = next(c for c in book["Settings"]["B"] if c.value and len(str(c.value)) > 60)
     assert notes.alignment.wrap_text                             # the long notes cell wraps
+
+
+def test_the_combinations_note_wraps_in_full_on_row_one_of_the_first_page(
+        book: openpyxl.Workbook, tmp_path_factory: pytest.TempPathFactory) -> None:
+    """The note is merged across the first printed page's columns, wraps there, and its row is
+    tall enough for all its lines (at least len/width lines of 15 pt); the header stays on row 2.
+    Seen in LibreOffice's PDF of robot A's workbook: all three lines print above the header."""
+    from openpyxl.utils import get_column_letter
+
+    ws = book["Combinations"]
+    note = str(ws["A1"].value)
+    assert note.endswith("Outside rows are highlighted.")
+    assert ws["A2"].value == "#"                                           # header on row 2
+    assert ws["A1"].alignment.wrap_text
+    (merged,) = [r for r in ws.merged_cells.ranges if r.min_row == 1]
+    assert (merged.min_col, merged.max_row) == (1, 1)
+    widths = [ws.column_dimensions[get_column_letter(k)].width for k in range(1, ws.max_column + 1)]
+    spanned = sum(widths[:merged.max_col])
+    pages = ws.page_setup.fitToWidth
+    assert spanned <= widths[0] + (sum(widths) - widths[0]) / pages      # on the first page
+    assert spanned > 60                                                   # and not a sliver of it
+    lines = math.ceil(len(note) / (spanned - 2))
+    assert lines >= 2                                                     # it does need to wrap
+    assert 15 * lines <= ws.row_dimensions[1].height <= 409
+
+    # A re-export over it keeps working: RoboTol's own note merge is not the user's merged range.
+    from robotol.core.io.excel.merge import read_user_content
+
+    path = tmp_path_factory.mktemp("again") / "a.xlsx"
+    book.save(path)
+    assert not [x for x in read_user_content(path).lost if "merged" in x]
+    copy = openpyxl.load_workbook(path)
+    copy["Combinations"].merge_cells("B5:C6")                             # but the user's is named
+    copy.save(path)
+    assert any("merged range Combinations!B5:C6" in x for x in read_user_content(path).lost)

@@ -328,7 +328,7 @@ def write_combination_sheets(
         note += ". Outside rows are highlighted."
         name = COMBINATIONS if s == 0 else f"{COMBINATIONS} {s + 1}"
         table = Table(name, columns, [], note=note, outside_column=len(columns) - 1, styled=False,
-                      angle_unit=plan.angle_unit)
+                      angle_unit=plan.angle_unit, note_wrapped=True)
         phase = wrap_progress(progress, start / max(plan.rows, 1), stop / max(plan.rows, 1))
         title, _ = book.write_table(table, outside_rows=stop - start)
 

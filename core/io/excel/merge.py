@@ -35,7 +35,7 @@ import json
 import os
 import re
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -234,6 +234,7 @@ _MAIN = "{http://schemas.openxmlformats.org/spreadsheetml/2006/main}"
 _REL = "{http://schemas.openxmlformats.org/officeDocument/2006/relationships}id"
 _PKG = "{http://schemas.openxmlformats.org/package/2006/relationships}"
 _MERGE = re.compile(rb"<(?:\w+:)?mergeCell\b[^>]*?\bref=\"([^\"]+)\"")
+_NOTE_MERGE = re.compile(r"A1:[A-Z]{1,3}1")  # a wrapped note RoboTol merges across row 1
 _CHART = re.compile(rb"<(?:\w+:)?chart\b[^>]*?\bid=")
 _PICTURE = re.compile(rb"<(?:\w+:)?pic\b")
 _SHAPE = re.compile(rb"<(?:\w+:)?sp\b")
@@ -357,6 +358,8 @@ def read_user_content(path: str | os.PathLike[str]) -> UserContent:
             if hasattr(ws, "reset_dimensions"):  # read-only: do not trust the stored dimension
                 ws.reset_dimensions()
             parts = package.sheets.get(ws.title, SheetParts())
+            if is_robotol_sheet(ws.title) and not foreign:  # RoboTol merges a note over row 1 itself
+                parts = replace(parts, merged=tuple(m for m in parts.merged if not _NOTE_MERGE.fullmatch(m)))
             content.lost += parts.drawn(ws.title)
             if not is_robotol_sheet(ws.title):
                 content.sheets.append(_user_sheet(ws, parts.comments))

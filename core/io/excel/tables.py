@@ -82,6 +82,9 @@ class Table:
     angle_unit: str = "deg"
     #: Rows the note takes (None: as many as its wrapped lines need); a fixed count is padded.
     note_rows: int | None = None
+    #: True: a one-row note is merged across the columns of the first printed page and wraps
+    #: there, its row tall enough for every line (the header stays on row 2).
+    note_wrapped: bool = False
 
     @property
     def headers(self) -> list[str]:

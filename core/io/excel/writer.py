@@ -92,6 +92,36 @@ def note_rows(note: str, width: float, rows: int | None = None) -> list[str]:
     return lines + [""] * ((rows or 0) - len(lines))
 
 
+#: Points of one printed line of a note (11 pt text with its leading) and the padding of its cell.
+NOTE_LINE_HEIGHT = 15.0
+NOTE_PADDING = 4.0
+
+
+def wrapped_note(note: str, widths: Sequence[float], key_columns: int = 0) -> tuple[int, float]:
+    """The columns a wrapped one-row note merges over and its row height (points).
+
+    The note spans the columns of the first printed page (a sheet wider than
+    :data:`PAGE_WIDTH` prints over several, its ``key_columns`` repeated), and its
+    row holds every line of the note wrapped at that width (characters), so the
+    whole note prints on row 1.
+    """
+    import textwrap
+
+    total = sum(widths)
+    page = total
+    if total > PAGE_WIDTH:  # as print_wide splits it: the key columns plus an even share
+        key = sum(widths[:key_columns])
+        pages = max(2, math.ceil((total - key) / max(PAGE_WIDTH - key, 1.0)))
+        page = min(PAGE_WIDTH, key + (total - key) / pages)
+    columns, width = 0, 0.0
+    for w in widths:
+        if columns and width + w > page:
+            break
+        columns, width = columns + 1, width + w
+    lines = len(textwrap.wrap(note, max(int(width) - 2, 10))) if note else 1
+    return columns, NOTE_LINE_HEIGHT * max(lines, 1) + NOTE_PADDING
+
+
 def radian_format(number_format: str) -> str:
     """A degree column's fixed-decimal format with :data:`RADIAN_EXTRA_DECIMALS` more decimals.
 
@@ -339,6 +369,16 @@ class WorkbookWriter:
             if table.note_rows else ([table.note] if table.note else [])
         header_row = len(note_lines) + 1
         ws.freeze_panes = f"{get_column_letter(table.freeze_columns + 1)}{header_row + 1}"
+        if table.note_wrapped and len(note_lines) == 1:
+            widths = [c.width for c in table.columns]
+            columns, height = wrapped_note(table.note, widths, table.freeze_columns)
+            cell = self.text(ws, table.note, self.note_font)
+            cell.alignment = self.wrapped
+            ws.row_dimensions[1].height = height
+            if columns > 1:
+                ws.merged_cells.add(f"A1:{get_column_letter(columns)}1")
+            ws.append([cell])
+            note_lines = []
         for line in note_lines:
             ws.append([self.text(ws, line, self.note_font) if line else None])
         ws.row_dimensions[header_row].height = 30  # two lines of a wrapped header
