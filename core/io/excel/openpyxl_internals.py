@@ -43,6 +43,7 @@ if TYPE_CHECKING:
     from openpyxl import Workbook
     from openpyxl.formatting.formatting import ConditionalFormattingList
     from openpyxl.worksheet._write_only import WriteOnlyWorksheet as _WriteOnlyWorksheet
+    from openpyxl.worksheet.cell_range import MultiCellRange
     from openpyxl.worksheet.datavalidation import DataValidationList
     from openpyxl.worksheet.dimensions import ColumnDimension, DimensionHolder, RowDimension
     from openpyxl.worksheet.filters import AutoFilter
@@ -67,6 +68,7 @@ if TYPE_CHECKING:
         page_margins: PageMargins
         print_options: PrintOptions
         auto_filter: AutoFilter
+        merged_cells: MultiCellRange
         oddHeader: _HeaderFooterPart  # noqa: N815 - openpyxl's names
         evenHeader: _HeaderFooterPart  # noqa: N815
         oddFooter: _HeaderFooterPart  # noqa: N815
