@@ -90,3 +90,35 @@ def test_the_allocation_steps_show_their_answer_columns_at_1024(qtbot, window):
         right = steps.columnViewportPosition(column) + steps.columnWidth(column)
         assert right <= viewport, f"{answer!r} ends at {right} px of {viewport}"
     assert steps.item(0, headers.index("changed parameters")).toolTip()  # elided text, whole in its tooltip
+
+
+def test_the_combinations_answer_columns_are_in_view_at_1024(qtbot, window):
+    """Distance and the outside flag are shown first: in view without scrolling, whatever the
+    number of toleranced parameters (robot A: 12 deviation columns), also after the filter."""
+    from robotol.app.gui.panels.results_panel import sample_result
+
+    window.show_tab("Results")
+    panel = window.results_panel.build()
+    panel.set_check_result(*sample_result("vi-iv"))
+    table, model = panel.table, panel.model
+    qtbot.waitUntil(lambda: model.rowCount() > 0, timeout=30_000)   # the pose view: a worker's
+    qtbot.wait(50)
+    assert len(model.parameters) == 12
+    headers = [str(model.headerData(c, Qt.Orientation.Horizontal)) for c in range(model.columnCount())]
+
+    def in_view() -> None:
+        viewport = table.viewport().width()
+        assert table.horizontalScrollBar().value() == 0
+        for answer in ("distance", "outside"):
+            column = next(c for c, h in enumerate(headers) if h.split(" [")[0] == answer)
+            left = table.columnViewportPosition(column)
+            right = left + table.columnWidth(column)
+            assert 0 <= left, f"{answer!r} starts at {left} px"
+            assert right <= viewport, f"{answer!r} ends at {right} px of {viewport}"
+
+    in_view()
+    panel.outside_only.setChecked(True)
+    qtbot.wait(50)
+    in_view()
+    # The model keeps its column order (the sort and the workbook rely on it).
+    assert headers.index(next(h for h in headers if h.startswith("distance"))) == model.distance_column

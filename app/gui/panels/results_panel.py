@@ -224,6 +224,7 @@ class ResultsPanel(QWidget):
         self.outside_only.toggled.connect(self._on_outside_only)
         self.worst_button.clicked.connect(self.go_to_worst)
         self.model.modelReset.connect(self._update_caption)
+        self.model.modelReset.connect(self._answer_columns_first)  # a reset restores the order
         self.model.layoutChanged.connect(self._update_caption)
         self._set_enabled(False)
 
@@ -536,6 +537,19 @@ class ResultsPanel(QWidget):
             title = str(self.model.headerData(column, Qt.Orientation.Horizontal))
             sample = deviation if column < n else (0 if column == self.model.outside_column else number)
             header.resizeSection(column, max(sample, metrics.horizontalAdvance(title) + 28))
+        self._answer_columns_first()
+
+    def _answer_columns_first(self) -> None:
+        """Show the answer columns (distance, [angle,] outside) first, before the deviations.
+
+        Only the view's order changes (the model's columns, the workbook's and the sort keep
+        theirs), so at 1024 px the answer is in view without scrolling (issue 27 item 3).
+        """
+        header = self.table.horizontalHeader()
+        count = self.model.columnCount()
+        for target, logical in enumerate(range(self.model.distance_column, count)):
+            if header.visualIndex(logical) != target:
+                header.moveSection(header.visualIndex(logical), target)
 
     def _update_plots(self, pose: int, check: PoseCheck, view: PoseView) -> None:
         points, outside = view.scatter_points, view.scatter_outside
