@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from PySide6.QtCore import QObject, QTimer, Signal
+from PySide6.QtCore import QObject, Qt, QTimer, Signal
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
 
@@ -243,6 +243,7 @@ class LiveVerdictBanner(QWidget):
         self.label = _ChipLabel("", self)
         self.label.setObjectName("live_verdict_label")
         self.shown: LiveState = LiveState(OFF, "")
+        self._room: int | None = None  # text width the chip may take (None: all it needs)
         self.label.sig_clicked.connect(lambda: self.sig_pose_requested.emit(self.shown))
         self.corners = QPushButton("Check corners", self)
         self.corners.setObjectName("live_check_corners")
@@ -265,11 +266,21 @@ class LiveVerdictBanner(QWidget):
     def state(self) -> str:
         return str(self.property("live_state") or OFF)
 
+    def set_room(self, pixels: int | None) -> None:
+        """Elide the chip's text to ``pixels`` (None: its full text), e.g. while a status message shows.
+
+        The verdict word leads the text, so the elided chip still says PASS / FAIL / not proven;
+        the whole text stays in the tooltip.
+        """
+        self._room = None if pixels is None else max(int(pixels), 0)
+        self.set_state(self.shown)
+
     def set_state(self, state: LiveState) -> None:
         self.shown = state
         self.setProperty("live_state", state.state)
         text = state.text if len(state.text) <= MAX_BANNER_CHARS else state.text[:MAX_BANNER_CHARS - 2] + "…"
-        self.label.setText(text)
+        self.label.setText(text if self._room is None else
+                           self.label.fontMetrics().elidedText(text, Qt.TextElideMode.ElideRight, self._room))
         tip = state.text if not state.tooltip else f"{state.text}\n\n{state.tooltip}"
         clickable = state.pose is not None or state.q is not None
         self.label.setToolTip(tip + ("\n\nClick to select the pose." if clickable else ""))

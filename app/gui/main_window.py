@@ -81,6 +81,9 @@ from robotol.core.serial.monte_carlo_study import MonteCarloSettings
 #: Poses the workspace verification screens until the Workspace tab sets another count
 #: (which the settings then keep between sessions).
 WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
+#: Narrowest the verdict chip's text gets while a status message needs the room (its verdict word
+#: and value, e.g. "FAIL 2.57…"), px.
+MIN_CHIP_PX = 90
 
 
 class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, FamilyTransferMixin,
@@ -593,6 +596,27 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         status.addPermanentWidget(self.job_label)
         status.addPermanentWidget(self.progress_bar)
         status.addPermanentWidget(self.cancel_button)
+        status.messageChanged.connect(self._make_room_for_message)
+
+    def _make_room_for_message(self, message: str) -> None:
+        """A status message never lies under the verdict chip: while one shows, the chip's text is
+        elided (to no less than :data:`MIN_CHIP_PX`) so the message fits beside it; the whole
+        message is also the status bar's tooltip."""
+        status = self.statusBar()
+        status.setToolTip(message)
+        if not message:
+            self.live_banner.set_room(None)
+            return
+        others = sum(w.sizeHint().width() + 4 for w in (self.invalid_label, self.job_label, self.progress_bar,
+                                                         self.cancel_button, self.live_banner.corners,
+                                                         self.live_banner.monte_carlo) if w.isVisible())
+        chip_padding = self.live_banner.label.sizeHint().width() - self.live_banner.label.fontMetrics() \
+            .horizontalAdvance(self.live_banner.label.text())
+        needed = status.fontMetrics().horizontalAdvance(message)
+        # QStatusBar draws a message from x = 6 to 2 px left of the first visible permanent widget,
+        # and keeps 12 px at the right; each permanent widget is laid out with a few px of spacing.
+        room = status.width() - 6 - 12 - 8 - others - chip_padding - needed - 8
+        self.live_banner.set_room(max(room, MIN_CHIP_PX))
 
     def _connect(self) -> None:
         doc = self.document

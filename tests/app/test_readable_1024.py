@@ -122,3 +122,31 @@ def test_the_combinations_answer_columns_are_in_view_at_1024(qtbot, window):
     in_view()
     # The model keeps its column order (the sort and the workbook rely on it).
     assert headers.index(next(h for h in headers if h.startswith("distance"))) == model.distance_column
+
+
+def test_a_status_message_is_never_under_the_verdict_chip_at_1024(qtbot, window):
+    """While a message shows, the chip's text is elided so the message fits in the space QStatusBar
+    paints it in (x = 6 up to 2 px left of the first visible permanent widget); the chip still
+    leads with its verdict, and gets its whole text back when the message goes."""
+    from robotol.app.gui.live_check import LiveState
+
+    long_verdict = ("FAIL 2.573060 mm > r = 1 mm at survey pose 10 of the 10 survey poses "
+                    "(corners, 2 levels)")
+    assert len(long_verdict) <= 100                                        # shown whole without a message
+    window.live_banner.set_state(LiveState("fail", long_verdict))
+    qtbot.wait(50)
+    status = window.statusBar()
+    message = ("Applied the transferred tolerances to robot-b; re-run the check to see the verdict "
+               "of every survey pose")
+    status.showMessage(message, 10_000)
+    qtbot.wait(50)
+    first = min(w.x() for w in (window.invalid_label, window.live_banner) if w.isVisible())
+    width = status.fontMetrics().horizontalAdvance(message)
+    assert 6 + width <= first - 2, f"message needs {width} px, has {first - 8}"
+    chip = window.live_banner.label.text()
+    assert chip.startswith("FAIL 2.5")
+    assert chip != long_verdict                                            # elided for the message
+    assert status.toolTip() == message
+    status.clearMessage()
+    qtbot.wait(50)
+    assert window.live_banner.label.text() == long_verdict                # its whole text again
