@@ -90,3 +90,63 @@ def test_the_allocation_steps_show_their_answer_columns_at_1024(qtbot, window):
         right = steps.columnViewportPosition(column) + steps.columnWidth(column)
         assert right <= viewport, f"{answer!r} ends at {right} px of {viewport}"
     assert steps.item(0, headers.index("changed parameters")).toolTip()  # elided text, whole in its tooltip
+
+
+def test_the_combinations_answer_columns_are_in_view_at_1024(qtbot, window):
+    """Distance and the outside flag are shown first: in view without scrolling, whatever the
+    number of toleranced parameters (robot A: 12 deviation columns), also after the filter."""
+    from robotol.app.gui.panels.results_panel import sample_result
+
+    window.show_tab("Results")
+    panel = window.results_panel.build()
+    panel.set_check_result(*sample_result("vi-iv"))
+    table, model = panel.table, panel.model
+    qtbot.waitUntil(lambda: model.rowCount() > 0, timeout=30_000)   # the pose view: a worker's
+    qtbot.wait(50)
+    assert len(model.parameters) == 12
+    headers = [str(model.headerData(c, Qt.Orientation.Horizontal)) for c in range(model.columnCount())]
+
+    def in_view() -> None:
+        viewport = table.viewport().width()
+        assert table.horizontalScrollBar().value() == 0
+        for answer in ("distance", "outside"):
+            column = next(c for c, h in enumerate(headers) if h.split(" [")[0] == answer)
+            left = table.columnViewportPosition(column)
+            right = left + table.columnWidth(column)
+            assert 0 <= left, f"{answer!r} starts at {left} px"
+            assert right <= viewport, f"{answer!r} ends at {right} px of {viewport}"
+
+    in_view()
+    panel.outside_only.setChecked(True)
+    qtbot.wait(50)
+    in_view()
+    # The model keeps its column order (the sort and the workbook rely on it).
+    assert headers.index(next(h for h in headers if h.startswith("distance"))) == model.distance_column
+
+
+def test_a_status_message_is_never_under_the_verdict_chip_at_1024(qtbot, window):
+    """While a message shows, the chip's text is elided so the message fits in the space QStatusBar
+    paints it in (x = 6 up to 2 px left of the first visible permanent widget); the chip still
+    leads with its verdict, and gets its whole text back when the message goes."""
+    from robotol.app.gui.live_check import LiveState
+
+    long_verdict = ("FAIL 2.573060 mm > r = 1 mm at survey pose 10 of the 10 survey poses "
+                    "(corners, 2 levels)")
+    assert len(long_verdict) <= 100                                        # shown whole without a message
+    window.live_banner.set_state(LiveState("fail", long_verdict))
+    qtbot.wait(50)
+    status = window.statusBar()
+    message = ("Applied the transferred tolerances to robot-b; re-run the check to see the verdict "
+               "of every survey pose")
+    status.showMessage(message, 10_000)
+    qtbot.wait(50)
+    first = min(w.x() for w in (window.invalid_label, window.live_banner) if w.isVisible())
+    width = status.fontMetrics().horizontalAdvance(message)
+    assert 6 + width <= first - 2, f"message needs {width} px, has {first - 8}"
+    chip = window.live_banner.label.text()
+    assert chip.startswith("FAIL 2.5")
+    assert chip != long_verdict                                            # elided for the message
+    assert status.toolTip() == message
+    status.clearMessage()
+    qtbot.wait(50)
+    assert window.live_banner.label.text() == long_verdict                # its whole text again
