@@ -42,8 +42,6 @@ from PySide6.QtWidgets import (
     QLabel,
     QMainWindow,
     QMessageBox,
-    QProgressBar,
-    QPushButton,
     QStackedWidget,
     QTableView,
     QToolBar,
@@ -57,7 +55,7 @@ from robotol.app.gui.delta_live import DeltaLiveChecker
 from robotol.app.gui.exports import Exports, add_csv_export_action
 from robotol.app.gui.family_transfer import FamilyTransferMixin
 from robotol.app.gui.jobs import JobController
-from robotol.app.gui.live_check import LiveChecker, LiveVerdictBanner
+from robotol.app.gui.live_check import LiveChecker
 from robotol.app.gui.live_workbench import LiveWorkbenchMixin
 from robotol.app.gui.models.base import CoreTableModel
 from robotol.app.gui.monte_carlo import MonteCarloDialog, MonteCarloHolder
@@ -72,6 +70,7 @@ from robotol.app.gui.project_files import (
 from robotol.app.gui.robot_conversion import RobotConversionMixin
 from robotol.app.gui.settings import DEFAULT_WORKSPACE_SAMPLES, AppSettings
 from robotol.app.gui.startup import configure_application
+from robotol.app.gui.status_bar import StatusBarMixin
 from robotol.app.gui.table_view import SheetView, install_result_keys
 from robotol.app.gui.welcome import WelcomeWidget
 from robotol.app.gui.workbook import WorkbookTabs
@@ -87,13 +86,10 @@ if TYPE_CHECKING:
 #: Poses the workspace verification screens until the Workspace tab sets another count
 #: (which the settings then keep between sessions).
 WORKSPACE_SAMPLES = DEFAULT_WORKSPACE_SAMPLES
-#: Narrowest the verdict chip's text gets while a status message needs the room (its verdict word
-#: and value, e.g. "FAIL 2.57…"), px.
-MIN_CHIP_PX = 90
 
 
-class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, FamilyTransferMixin,
-                 QMainWindow):
+class MainWindow(StatusBarMixin, LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin,
+                 FamilyTransferMixin, QMainWindow):
     """The workbench window (see the module docstring).
 
     Its actions are the attributes ``action_<name>`` of the names in
@@ -542,53 +538,6 @@ class MainWindow(LiveWorkbenchMixin, ProjectFilesMixin, RobotConversionMixin, Fa
         self.robot_combo.setToolTip("The robot the sheets show and the check, allocation and "
                                     "auto-fix use")
         self._robot_combo_action = toolbar.addWidget(self.robot_combo)
-
-    def _build_status_bar(self) -> None:
-        status = self.statusBar()
-        self.progress_bar = QProgressBar(status)
-        self.progress_bar.setObjectName("job_progress")
-        self.progress_bar.setRange(0, 100)
-        self.progress_bar.setMaximumWidth(220)
-        self.progress_bar.setTextVisible(True)
-        self.progress_bar.hide()
-        self.cancel_button = QPushButton("Cancel", status)
-        self.cancel_button.setObjectName("cancel_job")
-        self.cancel_button.setToolTip("Stop the running job (Esc)")
-        self.cancel_button.clicked.connect(self.cancel_job)
-        self.cancel_button.hide()
-        self.job_label = QLabel("", status)
-        self.invalid_label = QLabel("", status)
-        self.invalid_label.setObjectName("invalid_cells")
-        self.invalid_label.setStyleSheet("color: #b00020; font-weight: bold;")
-        self.invalid_label.hide()
-        status.addPermanentWidget(self.invalid_label)
-        self.live_banner = LiveVerdictBanner(status)
-        self.live_banner.hide()
-        status.addPermanentWidget(self.live_banner)
-        status.addPermanentWidget(self.job_label)
-        status.addPermanentWidget(self.progress_bar)
-        status.addPermanentWidget(self.cancel_button)
-        status.messageChanged.connect(self._make_room_for_message)
-
-    def _make_room_for_message(self, message: str) -> None:
-        """A status message never lies under the verdict chip: while one shows, the chip's text is
-        elided (to no less than :data:`MIN_CHIP_PX`) so the message fits beside it; the whole
-        message is also the status bar's tooltip."""
-        status = self.statusBar()
-        status.setToolTip(message)
-        if not message:
-            self.live_banner.set_room(None)
-            return
-        others = sum(w.sizeHint().width() + 4 for w in (self.invalid_label, self.job_label, self.progress_bar,
-                                                         self.cancel_button, self.live_banner.corners,
-                                                         self.live_banner.monte_carlo) if w.isVisible())
-        chip_padding = self.live_banner.label.sizeHint().width() - self.live_banner.label.fontMetrics() \
-            .horizontalAdvance(self.live_banner.label.text())
-        needed = status.fontMetrics().horizontalAdvance(message)
-        # QStatusBar draws a message from x = 6 to 2 px left of the first visible permanent widget,
-        # and keeps 12 px at the right; each permanent widget is laid out with a few px of spacing.
-        room = status.width() - 6 - 12 - 8 - others - chip_padding - needed - 8
-        self.live_banner.set_room(max(room, MIN_CHIP_PX))
 
     def _connect(self) -> None:
         doc = self.document
