@@ -1,6 +1,7 @@
 """``robotol autofix P [--scope survey|workspace] [--json] [-o OUT]``: narrow until every
 combination is inside r, then loosen; in workspace scope inside the cutting-plane loop
-(see :mod:`robotol.app.cli.allocate`)."""
+(see :mod:`robotol.app.cli.allocate`). With ``--yield Y`` (or the project's yield target) the
+criterion is the verified yield at every survey pose instead (:mod:`.autofix_yield`)."""
 
 from __future__ import annotations
 
@@ -26,12 +27,21 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="stop once the set passes (no economical loosening)")
     parser.add_argument("--relative", action="store_true",
                         help="the loosest tolerance is the largest relative to its size (default: absolute)")
+    from robotol.app.cli.allocate_yield import add_arguments as add_yield_arguments
+
+    add_yield_arguments(parser)  # --yield Y: narrow until each pose's verified yield >= Y (issue 28)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from robotol.app.cli.allocate_yield import wants_yield
+    from robotol.app.cli.common import load
     from robotol.core.allocation.first_allocation import autofix
 
+    if wants_yield(args, load(args.project)):
+        from robotol.app.cli.autofix_yield import run_yield_autofix
+
+        return run_yield_autofix(args)
     job = functools.partial(autofix, loosen=not args.no_loosen,
                             narrow_by="relative" if args.relative else "absolute")
     return run_and_report(args, job, "auto-fix", format_report)

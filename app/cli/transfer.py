@@ -14,6 +14,10 @@ workspace auto-fix of each target (cutting planes, then the certificate) is a
 separate, listed step: each robot's document gains ``"workspace_autofix"`` (its
 rounds and tolerances), ``"workspace"`` (the certificate), ``"survey_tolerances"``
 (the paper's transfer result) and ``"tolerances"`` becomes the final set.
+
+With ``--yield Y`` (or the sample project's yield target) the similarity transfer runs without
+its worst-case auto-fix and each target is then auto-fixed to the yield target at its survey
+poses (:mod:`.transfer_yield`).
 """
 
 from __future__ import annotations
@@ -63,6 +67,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", default=None,
                         help="write a project with the sample and the transferred targets")
     add_scope_arguments(parser)
+    from robotol.app.cli.allocate_yield import add_arguments as add_yield_arguments
+
+    add_yield_arguments(parser)  # --yield Y: transfer by similarity, then the yield auto-fix (issue 28)
     parser.set_defaults(run=run)
 
 
@@ -91,10 +98,13 @@ def run(args: argparse.Namespace) -> int:
             raise CommandError(f"{flag} must be >= 2, got {value}")
     if not args.step > 0:
         raise CommandError(f"--step must be > 0 mm, got {args.step:g}")
+    from robotol.app.cli.allocate_yield import wants_yield
+
+    by_yield = wants_yield(args, project)
     try:
         family = transfer_family(
             sample, targets, project.allocation, levels=levels, radius_levels=args.radius_levels,
-            radius_step=args.step, autofix=not args.no_autofix,
+            radius_step=args.step, autofix=not args.no_autofix and not by_yield,
             max_combinations=project.check.max_combinations,
             progress=None if args.json else ProgressBar("transferring"),
         )
@@ -102,6 +112,10 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(f"{args.project} -> {args.target}: {exc}") from None
     scope = study_scope(args, project, None) if args.scope or project.check.scope else \
         study_scope(args, targets_project, None)
+    if by_yield:
+        from robotol.app.cli.transfer_yield import run_yield_transfer
+
+        return run_yield_transfer(args, project, family, scope)
     budget, time_limit = certificate_options(args)
     final: list[WorkspaceAllocationResult] = []
     if scope == "workspace":
