@@ -35,7 +35,8 @@ def run_yield_transfer(args: argparse.Namespace, project: Project, family: Famil
     fixes = []
     for result in family.results:
         try:
-            fix = autofix_for_yield(result.study, project.allocation, stats, target, samples=args.yield_samples,
+            fix = autofix_for_yield(result.study, project.allocation, stats, target,
+                                    samples=args.yield_samples,
                                     progress=None if args.json else ProgressBar(f"yield {result.name}"))
         except ValueError as exc:
             raise CommandError(f"{args.target}: {result.name}: {exc}") from None
