@@ -115,7 +115,8 @@ def run(args: argparse.Namespace) -> int:
     if by_yield:
         from robotol.app.cli.transfer_yield import run_yield_transfer
 
-        return run_yield_transfer(args, project, family, scope)
+        return run_yield_transfer(args, project, family, scope, family_document=family_document,
+                                  format_report=format_report, output_project=output_project)
     budget, time_limit = certificate_options(args)
     final: list[WorkspaceAllocationResult] = []
     if scope == "workspace":

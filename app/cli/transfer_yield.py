@@ -13,21 +13,30 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from robotol.app.cli.allocate_yield import statistics_of
 from robotol.app.cli.autofix_yield import format_yield_fix, survey_only
 from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output
 from robotol.app.report.yield_text import ASSUMPTIONS
-from robotol.core.model import Project, tolerances_to_dict
+from robotol.core.model import Project, SerialRobot, tolerances_to_dict
 
 if TYPE_CHECKING:
     from robotol.core.similarity.transfer import FamilyResult
 
 
-def run_yield_transfer(args: argparse.Namespace, project: Project, family: FamilyResult, scope: str) -> int:
-    """The yield auto-fix of every transferred target; exit 0 when each reaches the target."""
-    from robotol.app.cli.transfer import family_document, format_report, output_project
+def run_yield_transfer(
+    args: argparse.Namespace, project: Project, family: FamilyResult, scope: str, *,
+    family_document: Callable[[FamilyResult], dict[str, Any]],
+    format_report: Callable[[FamilyResult], str],
+    output_project: Callable[[Project, FamilyResult, Sequence[SerialRobot]], Project],
+) -> int:
+    """The yield auto-fix of every transferred target; exit 0 when each reaches the target.
+
+    ``family_document``, ``format_report`` and ``output_project`` are :mod:`.transfer`'s (passed
+    in: the sibling modules import in one direction only).
+    """
     from robotol.core.allocation.yield_autofix import autofix_for_yield
 
     stats, target = statistics_of(args, project)
