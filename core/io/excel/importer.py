@@ -26,10 +26,11 @@ import stat
 import zipfile
 import zlib
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TypeVar
 
+from robotol.core.io.excel.laws import merge_laws
 from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words, load_values_twin
 from robotol.core.io.excel.read_chain import ChainRows, read_chain_robot_sheet
 from robotol.core.io.excel.read_robots import (
@@ -515,10 +516,13 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     except ValueError as exc:
         reader.error(SETTINGS, str(exc))
         check = CheckSettings()
+    overrides = merge_laws(reader, [*(e.laws for e in robot_rows.values()),
+                                    *(e.laws for e in chain_rows.values())])
     reader.raise_if_errors()
     try:
+        statistics = replace(statistics_of(settings), parameters=overrides)
         return Project(name=settings["name"], studies=tuple(studies), check=check, allocation=allocation,
                        delta=delta, notes=settings["notes"], display=display,
-                       statistics=statistics_of(settings))
+                       statistics=statistics)
     except ValueError as exc:
         raise WorkbookError(f"{reader.source}: {exc}") from None

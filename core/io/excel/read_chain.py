@@ -17,12 +17,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from robotol.core import limits
+from robotol.core.io.excel.laws import CHAIN_LAWS, ReadLaws, read_laws
 from robotol.core.io.excel.reader import ReadCell, WorkbookReader, read_tolerance_columns
 from robotol.core.io.excel.schema import (
     CHAIN_AXIS,
     CHAIN_ORIGIN,
     CHAIN_ROBOT,
     JOINT_TYPES,
+    LAWS,
     PARAMETER_KIND,
     HeaderUnit,
     UnitKind,
@@ -38,6 +40,8 @@ class ChainRows:
 
     first_row: int
     joints: dict[int, ChainJoint] = field(default_factory=dict)
+    #: The joint variables' laws of the ``laws`` column (robotol.core.io.excel.laws), with their cells.
+    laws: ReadLaws = field(default_factory=dict)
 
 
 def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
@@ -85,6 +89,7 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
         where = f"{table.sheet}!{r}:{r}"
         tolerances = read_tolerance_columns(reader, table, row, CHAIN_PARAMETERS, name, number, value)
         joint_name = _joint_name(reader, table.cell(row, "name"), name, number)
+        laws = read_laws(reader, table.cell(row, LAWS), name, number, CHAIN_LAWS)
         order_cell = table.cell(row, "order")
         order_text = reader.text(order_cell, "order", required=False)
         order = URDF_ORDER if order_text is None else tuple(order_text.replace(",", " ").split())
@@ -106,6 +111,7 @@ def read_chain_robot_sheet(reader: WorkbookReader) -> dict[str, ChainRows]:
             reader.error(joint_cell.where, f"robot {name!r} has joint {number} twice")
             continue
         entry.joints[number] = joint
+        entry.laws.update(laws)
     reader.raise_if_errors()
     for name, entry in robots.items():
         missing = [k for k in range(1, max(entry.joints, default=0) + 1) if k not in entry.joints]

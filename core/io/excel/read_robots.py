@@ -10,11 +10,13 @@ import re
 from dataclasses import dataclass, field
 
 from robotol.core import limits
+from robotol.core.io.excel.laws import ReadLaws, read_laws
 from robotol.core.io.excel.reader import ReadCell, WorkbookReader, read_tolerance_columns, shown
 from robotol.core.io.excel.schema import (
     CONVENTIONS,
     FRAMES,
     JOINT_TYPES,
+    LAWS,
     ORIENTATION_LIMIT,
     PARAMETER_KIND,
     POSES,
@@ -32,6 +34,8 @@ class RobotRows:
 
     first_row: int
     joints: dict[int, DHJoint] = field(default_factory=dict)
+    #: Per-parameter laws of the ``laws`` column (robotol.core.io.excel.laws), with their cells.
+    laws: ReadLaws = field(default_factory=dict)
 
 
 def read_robot_sheet(reader: WorkbookReader) -> dict[str, RobotRows]:
@@ -94,6 +98,7 @@ def read_robot_sheet(reader: WorkbookReader) -> dict[str, RobotRows]:
         elif any(range_given) and not all(range_given):  # a bad cell is reported where it is read
             reader.error(where, f"robot {name!r} joint {number}: give both qmin and qmax, or neither")
         tolerances = read_tolerance_columns(reader, table, row, PARAMETERS, name, number, value)
+        laws = read_laws(reader, table.cell(row, LAWS), name, number, PARAMETERS)
         if any(v is None for v in geometry.values()):
             continue
         try:
@@ -107,6 +112,7 @@ def read_robot_sheet(reader: WorkbookReader) -> dict[str, RobotRows]:
             reader.error(joint_cell.where, f"robot {name!r} has joint {number} twice")
             continue
         entry.joints[number] = joint
+        entry.laws.update(laws)
     reader.raise_if_errors()  # a row with an error would also show up as a missing joint
     for name, entry in robots.items():
         missing = [k for k in range(1, max(entry.joints, default=0) + 1) if k not in entry.joints]

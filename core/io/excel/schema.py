@@ -123,8 +123,12 @@ class HeaderUnit:
 # ---- Column schemas of the sheets read back
 
 
-def robot_columns() -> list[Column]:
-    """Columns of the Robot sheet, in the order they are written."""
+#: The robot sheets' column of per-parameter laws of statistical tolerancing (issue 28).
+LAWS = "laws"
+
+
+def robot_columns(laws: bool = False) -> list[Column]:
+    """Columns of the Robot sheet, in the order they are written (``laws``: with the laws column)."""
     columns = [
         Column("robot", width=16), Column("joint", width=7), Column("type", width=11),
         Column("theta", "angle", 12, "0.000000"), Column("d", "length", 12, "0.0000"),
@@ -136,6 +140,8 @@ def robot_columns() -> list[Column]:
         kind = PARAMETER_KIND[name]
         fmt = "0.000000" if kind != "length" else "0.0000"
         columns += [Column(f"{name} lower", kind, 14, fmt), Column(f"{name} upper", kind, 14, fmt)]
+    if laws:  # per-parameter laws (robotol.core.io.excel.laws), written only when some are set
+        columns.append(Column(LAWS, width=30))
     return columns
 
 
@@ -146,8 +152,8 @@ CHAIN_AXIS = ("axis x", "axis y", "axis z")
 CHAIN_TOLERANCES = (*CHAIN_GEOMETRY_PARAMETERS, "q")
 
 
-def chain_robot_columns() -> list[Column]:
-    """Columns of the Chain robot sheet, in the order they are written."""
+def chain_robot_columns(laws: bool = False) -> list[Column]:
+    """Columns of the Chain robot sheet, in the order they are written (``laws``: with the laws column)."""
     columns = [Column("robot", width=16), Column("joint", width=7), Column("name", width=20),
                Column("type", width=11)]
     columns += [Column(label, width=9, number_format="0.0#####") for label in CHAIN_AXIS]
@@ -160,6 +166,8 @@ def chain_robot_columns() -> list[Column]:
         fmt = "0.0000" if kind == "length" else "0.000000"
         columns += [Column(f"{name} lower", kind, 14, fmt), Column(f"{name} upper", kind, 14, fmt)]
     columns.append(Column("order", width=34))
+    if laws:  # the joint variables' laws (robotol.core.io.excel.laws), written only when some are set
+        columns.append(Column(LAWS, width=24))
     return columns
 
 

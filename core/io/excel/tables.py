@@ -16,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from robotol.core.distributions import parameter_kind
 from robotol.core.io.documents import ChecksLike, ResultLike
+from robotol.core.io.excel.laws import CHAIN_LAWS, laws_text
 from robotol.core.io.excel.schema import (
     AUTOFIX,
     CHAIN_ORIGIN,
@@ -163,7 +165,11 @@ def settings_table(project: Project, unit: str | None = None) -> Table:
 
 
 def robot_table(project: Project, unit: str = "deg") -> Table:
-    """The Robot sheet: one row per joint of every robot (D-H values, range, tolerances; angles in unit)."""
+    """The Robot sheet: one row per joint of every robot (D-H values, range, tolerances; angles in unit).
+
+    With per-parameter laws in the project, a ``laws`` column lists them (:mod:`.laws`).
+    """
+    with_laws = bool(project.statistics.parameters)
     rows = []
     for study in project.studies:
         robot = study.robot
@@ -187,13 +193,16 @@ def robot_table(project: Project, unit: str = "deg") -> Table:
                     row += [tol.lower, tol.upper]
                 else:
                     row += [angle(tol.lower, unit), angle(tol.upper, unit)]
+            if with_laws:
+                row.append(laws_text(project.statistics, number, PARAMETERS))
             rows.append(row)
-    return Table(ROBOT, robot_columns(), rows, importable=True, freeze_columns=3,
+    return Table(ROBOT, robot_columns(with_laws), rows, importable=True, freeze_columns=3,
                  validations={2: JOINT_TYPES}, angle_unit=unit)
 
 
 def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
     """The Chain robot sheet of the project's chain robots (angles in ``unit``); None without any."""
+    with_laws = any(parameter_kind(p) == "joint" for p in project.statistics.parameters)
     rows = []
     for study in project.studies:
         robot = study.robot
@@ -216,10 +225,12 @@ def chain_robot_table(project: Project, unit: str = "deg") -> Table | None:
                 else:
                     row += [tol.lower, tol.upper]
             row.append(None if joint.order == URDF_ORDER else " ".join(joint.order))
+            if with_laws:
+                row.append(laws_text(project.statistics, number, CHAIN_LAWS))
             rows.append(row)
     if not rows:
         return None
-    return Table(CHAIN_ROBOT, chain_robot_columns(), rows, importable=True, freeze_columns=4,
+    return Table(CHAIN_ROBOT, chain_robot_columns(with_laws), rows, importable=True, freeze_columns=4,
                  validations={3: JOINT_TYPES}, angle_unit=unit,
                  note="Robots in chain (URDF) form: per joint its name (optional), the origin "
                       "Tx·Ty·Tz·Rz(yaw)·Ry(pitch)·Rx(roll) (or the order given), then the motion "
