@@ -43,8 +43,12 @@ def brute_force_distances(robot, q, levels):
 def test_fast_check_equals_brute_force_on_random_small_robots(convention, levels):
     rng = np.random.default_rng(10 + levels)
     for _ in range(6):
+        # At most 3^7 (or 2^11) combinations: the brute force is a Python loop over them.
         robot = random_robot(rng, int(rng.integers(2, 5)), convention,
                              tolerance_names=("theta", "d", "a", "alpha", "q"), beta=True)
+        while not 2 <= len(robot.tolerances()) <= (7 if levels == 3 else 11):
+            robot = random_robot(rng, int(rng.integers(2, 5)), convention,
+                                 tolerance_names=("theta", "d", "a", "alpha", "q"), beta=True)
         q = rng.uniform(-2, 2, robot.dof)
         expected = brute_force_distances(robot, q, levels)
         values = np.unique(np.round(expected, 6))
@@ -71,12 +75,14 @@ def test_combination_points_match_fk_of_their_deviations():
     assert points == pytest.approx(expected, abs=1e-9)
 
 
-def test_blocked_evaluation_equals_one_block(monkeypatch):
+@pytest.mark.parametrize(("levels", "block"), [(3, 200_000), (2, 40)])
+def test_blocked_evaluation_equals_one_block(monkeypatch, levels, block):
+    # 729 × 729 in blocks of 200,000: row blocks; 64 × 64 in blocks of 40: row and column blocks.
     robot, q = ROBOT_A.robot, ROBOT_A.poses[1]
-    whole = scan_pose(robot, q, 0.8, levels=3, keep_distances=True)
-    monkeypatch.setattr("robotol.core.serial.check.BLOCK_ELEMENTS", 1000)  # forces row and column blocks
-    blocked = scan_pose(robot, q, 0.8, levels=3, keep_distances=True)
-    assert blocked.distances == pytest.approx(whole.distances, abs=1e-12)
+    whole = scan_pose(robot, q, 0.8, levels=levels, keep_distances=True)
+    monkeypatch.setattr("robotol.core.serial.check.BLOCK_ELEMENTS", block)
+    blocked = scan_pose(robot, q, 0.8, levels=levels, keep_distances=True)
+    assert np.abs(blocked.distances - whole.distances).max() <= 1e-12
     assert (blocked.max_distance, blocked.outside, blocked.worst_index) == (
         pytest.approx(whole.max_distance), whole.outside, whole.worst_index)
 
