@@ -16,7 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output, study_scope
-from robotol.app.report.yield_text import ASSUMPTIONS, format_workspace_yield, format_yield_report
+from robotol.core.allocation.yield_text import ASSUMPTIONS, format_workspace_yield, format_yield_report
 from robotol.core.distributions import DEFAULT_SIGMAS, SHAPES, StatisticalSettings, ToleranceDistribution
 from robotol.core.model import Project
 

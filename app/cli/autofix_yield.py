@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 from robotol.app.cli.allocate import format_tolerances, study_and_settings
 from robotol.app.cli.allocate_yield import statistics_of
 from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output, study_scope
-from robotol.app.report.yield_text import ASSUMPTIONS
+from robotol.core.allocation.yield_text import ASSUMPTIONS
 
 if TYPE_CHECKING:
     from robotol.core.allocation.yield_autofix import YieldAutofixResult

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 from robotol.app.cli.allocate_yield import statistics_of
 from robotol.app.cli.autofix_yield import format_yield_fix, survey_only
 from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output
-from robotol.app.report.yield_text import ASSUMPTIONS
+from robotol.core.allocation.yield_text import ASSUMPTIONS
 from robotol.core.model import Project, SerialRobot, tolerances_to_dict
 
 if TYPE_CHECKING:

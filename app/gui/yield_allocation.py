@@ -127,7 +127,7 @@ class YieldResultDialog(QDialog):
         QDialog.__init__(self, parent)
         from robotol.app.figures.yield_chart import draw_yield_per_pose
         from robotol.app.gui.canvas import MplCanvas
-        from robotol.app.report.yield_text import format_yield_report
+        from robotol.core.allocation.yield_text import format_yield_report
 
         self.setObjectName("yield_result")
         self.setWindowTitle("Allocation to a yield target")

@@ -198,7 +198,8 @@ class ToleranceResultView(QWidget):
         rows = [[  # the answers first: they stay in view at 1024 px
             (str(s["index"]), s["index"]), (f"{s['max_distance']:.6f}", s["max_distance"]),
             (f"{s['outside']:,}", s["outside"]), "pass" if s["passed"] else "FAIL",
-            (f"{s['cost']:.4g}", s["cost"]) if not math.isnan(s.get("cost", math.nan)) else "",
+            (f"{s['cost']:.4g}", s["cost"]) if isinstance(s.get("cost"), (int, float))
+            and not math.isnan(s["cost"]) else "",
             s["action"], ", ".join(s["changed"]) or "—", s.get("note", ""),
         ] for s in steps]
         self.steps_title.setText("Steps of the auto-fix (each an exact re-check at every survey pose)")
