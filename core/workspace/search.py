@@ -9,8 +9,8 @@ error over two joints:
   linear worst-case bound (:mod:`robotol.core.workspace.bounds`) from batched
   parameter Jacobians, the exact combination check
   (:func:`robotol.core.serial.check.scan_pose`, serial paper Eqs. 5–6) at the most
-  critical, diversified candidates, and a bounded local search (Powell,
-  :func:`~robotol.core.optimize.polish.polish_maximum`, on the exact corner check) around the worst of them.
+  critical, diversified candidates, and a bounded local search (Nelder–Mead
+  on the exact corner check) around the worst of them.
 * :func:`accuracy_map` — the linear worst-case error over a grid of two
   joints, the others fixed or maximised over by sampling (a heat map).
 * :func:`verify_workspace` — the two in one job, as the GUI and
@@ -478,7 +478,7 @@ def find_worst_pose(
        study's survey poses that lie inside the ranges (a revolute joint
        without limits taken modulo 2π).
     3. From the ``refine`` worst of those, maximise the exact distance at
-       ``refine_levels`` (2 = the corners, fast) by the bounded polisher over
+       ``refine_levels`` (2 = the corners, fast) by bounded Nelder–Mead over
        q (at most ``max_evaluations`` checks each), and check the end points
        exactly at ``levels``.
 
