@@ -389,27 +389,48 @@ def _refine(
     max_evaluations: int, max_combinations: int, step: float,
     progress: ProgressCallback | None, max_angle: float | None = None,
 ) -> tuple[Array, int]:
-    """The exact largest distance (or score) at ``levels``, maximised from ``q0`` inside the ranges.
-
-    :func:`robotol.core.optimize.polish.polish_maximum`, the one bounded local ascent; ``step`` is
-    kept for the callers' signature (the ascent scales each range to the unit interval itself).
-    """
-    from robotol.core.optimize.polish import polish_maximum
-
+    """Bounded Nelder–Mead on −(exact largest distance, or score, at ``levels``) from ``q0``."""
     robot = model.robot
+    from scipy.optimize import minimize
+
     evaluations = 0
-
-    def objective(q: Array) -> float:
-        nonlocal evaluations
-        evaluations += 1
-        report(progress, min(evaluations, max_evaluations), max_evaluations)
-        return float(model.score(scan_pose(robot, q, radius, levels=levels,
-                                           max_combinations=max_combinations, max_angle=max_angle)))
-
-    if not np.any(upper > lower):
+    best = (-math.inf, q0.copy())
+    fixed = upper <= lower
+    free = ~fixed
+    if not np.any(free):
         return q0, 0
-    best = polish_maximum(objective, q0, lower, upper, max_evaluations=max_evaluations, xtol=1e-5)
-    return best.x, evaluations
+
+    def pose(x: Array) -> Array:
+        q = q0.copy()
+        q[free] = np.clip(x, lower[free], upper[free])
+        return q
+
+    def objective(x: Array) -> float:
+        nonlocal evaluations, best
+        q = pose(x)
+        distance = model.score(scan_pose(robot, q, radius, levels=levels,
+                                         max_combinations=max_combinations, max_angle=max_angle))
+        evaluations += 1
+        if distance > best[0]:
+            best = (distance, q)
+        report(progress, min(evaluations, max_evaluations), max_evaluations)
+        return -distance
+
+    x0 = q0[free]
+    lo, hi = lower[free], upper[free]
+    span = hi - lo
+    simplex = [x0.copy()]
+    for k in range(len(x0)):
+        vertex = x0.copy()
+        delta = step * span[k]
+        vertex[k] = x0[k] + delta if x0[k] + delta <= hi[k] else x0[k] - delta
+        simplex.append(vertex)
+    minimize(
+        objective, x0, method="Nelder-Mead", bounds=list(zip(lo, hi, strict=True)),
+        options={"initial_simplex": np.array(simplex), "maxfev": max_evaluations,
+                 "xatol": 1e-5, "fatol": 1e-9},
+    )
+    return best[1], evaluations
 
 
 def _local_search(model: _LinearModel, checked: Checked, radius: float, *, samples: int, refine: int,
