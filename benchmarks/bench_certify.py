@@ -1,8 +1,9 @@
 """Benchmark of the workspace certificate (issue 24 item 8), r = 1 mm.
 
 Prints, for every case of issue 24, the verdict, the proven bound, the worst pose found, the
-boxes examined (the verdict's measure of work: the same on every machine) and the seconds
-(this machine's, informative only):
+boxes examined to decide and in all (the verdict's measure of work: the same on every machine;
+"all" includes the splits that bring the bound within 2 % of the worst pose) and the CPU seconds
+(this machine's, informative only; two cores may share one run's work):
 
 * robot A (``sample:robot-a``, Table 2 tolerances), every tolerance × 1.080 (worst pose ≈ 0.99 r)
   and × 1.0963 (≈ 1.005 r), and robot A with a tool offset (30, 0, 20) mm;
@@ -25,7 +26,7 @@ from pathlib import Path
 
 from robotol.core.io.project import load_project
 from robotol.core.model import RobotStudy, SerialRobot, Tolerance
-from robotol.core.workspace.certificate import certify_workspace
+from robotol.core.workspace.certificate import TIGHTNESS, certify_workspace
 
 #: (name, URDF path below example-robot-data's robots/, --base, --tip)
 ARMS = (
@@ -77,27 +78,29 @@ def cases(folder: Path) -> list[tuple[str, RobotStudy]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--budget", type=int, default=200_000, help="most boxes per certificate")
-    parser.add_argument("--tightness", type=float, default=None,
+    parser.add_argument("--tightness", type=float, default=TIGHTNESS,
                         help="after CERTIFIED, tighten the bound to within this fraction of the worst pose")
     parser.add_argument("--only", action="append", default=None, help="run only this case (repeatable)")
     args = parser.parse_args()
-    print(f"{'case':24s} {'P':>3s} {'verdict':>10s} {'bound mm':>10s} {'worst mm':>9s} {'boxes':>8s} "
-          f"{'s':>7s}  fixed joints; reason")
+    print(f"{'case':24s} {'P':>3s} {'verdict':>10s} {'bound mm':>10s} {'worst mm':>9s} {'ratio':>6s} "
+          f"{'decide':>7s} {'boxes':>7s} {'CPU s':>7s}  fixed joints; reason")
     with tempfile.TemporaryDirectory() as tmp:
         for name, study in cases(Path(tmp)):
             if args.only and name not in args.only:
                 continue
-            start = time.perf_counter()
+            start = time.process_time()
             try:
                 cert = certify_workspace(study.robot, study.radius, budget=args.budget,
                                          tightness=args.tightness)
             except Exception as exc:  # a benchmark reports, it does not stop
                 print(f"{name:24s} error: {exc}")
                 continue
-            seconds = time.perf_counter() - start
+            seconds = time.process_time() - start
             bound = "-" if cert.upper_bound is None else f"{cert.upper_bound:.4f}"
+            ratio = "-" if cert.upper_bound is None else f"{cert.upper_bound / cert.worst.max_distance:.4f}"
             print(f"{name:24s} {len(study.robot.tolerances()):3d} {cert.verdict:>10s} {bound:>10s} "
-                  f"{cert.worst.max_distance:9.4f} {cert.boxes_examined:8,d} {seconds:7.1f}  "
+                  f"{cert.worst.max_distance:9.4f} {ratio:>6s} {cert.boxes_to_decide:7,d} "
+                  f"{cert.boxes_examined:7,d} {seconds:7.1f}  "
                   f"{cert.fixed_joints}; {cert.reason}", flush=True)
 
 

@@ -13,20 +13,13 @@ boxes ``Q = q_c ± w`` of joint space, so its verdict is one of
 
 What each box's bound proves
 ----------------------------
-With ``e(q, δ) = p(q, δ) − p(q, 0)`` and J the parameter Jacobian (serial paper Eq. 2
-linearised; constants from :mod:`robotol.core.workspace.chain_bounds`):
-
-1. ‖e(q, δ) − J(q) δ‖ ≤ ρ₂ (second order in the deviations, Hessian × m²).
-2. max_δ ‖J(q) δ‖ is attained at a corner δ_s = c + diag(h) s (the norm is convex).
-3. For a corner, v_s(q) = J(q) δ_s = a_s + Σ_j t_j b_sj + R with t = q − q_c, a_s =
-   J(q_c) δ_s, b_sj = ∂_j J(q_c) δ_s and ‖R‖ ≤ ½ wᵀ Ñ w (Taylor in q, Ñ from the chain).
-4. max_{|t_j| ≤ w_j} ‖a + Σ t_j b_j‖² ≤ ‖a‖² + 2 Σ_j w_j |a·b_j| + (Σ_j w_j ‖b_j‖)².
-
-So  UB(Q) = max_s sqrt(‖a_s‖² + 2 Σ_j w_j |a_s·b_sj| + (Σ_j w_j ‖b_sj‖)²) + ½ wᵀÑw + ρ₂
-bounds the error over the box; near a maximum a_s·b_sj ≈ 0 and the excess over the
-centre's linear worst case is second order in w. A triangle version (‖J c‖ + Σ h_k ‖J_k‖
-expanded the same way) screens boxes first and replaces the corners above
-:data:`MAX_CORNER_PARAMETERS` toleranced parameters.
+:class:`robotol.core.workspace.box_arcs.ArcBoxBounder` bounds, for a box of poses, the largest
+error at any pose of the box and any deviation in the continuous tolerance box: the linearised
+error J(q) δ (serial paper Eq. 2) is multi-affine in (cos q_j, sin q_j), so its norm over the box
+is at most its largest value at the vertices of polygons drawn around each joint's arc, taken
+at every corner of the tolerance box; the second-order remainder in the deviations ρ₂ is added.
+The polygons' excess shrinks with the square of the box, so a few boxes settle a robot whose
+worst pose is within a few per cent of r.
 
 Orientation
 -----------
@@ -54,6 +47,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,8 +60,8 @@ from robotol.core.progress import ProgressCallback, report
 from robotol.core.serial.check import PoseCheck, TooManyCombinations, scan_pose
 from robotol.core.serial.kinematics import chain_motions
 from robotol.core.workspace.bounds import MAX_CORNER_PARAMETERS
-from robotol.core.workspace.box_taylor import BoxBounder, BoxBounds
-from robotol.core.workspace.chain_bounds import invariant_joints, joint_box
+from robotol.core.workspace.box_arcs import ArcBoxBounder, BoxBounds
+from robotol.core.workspace.chain_bounds import angle_invariant_joints, invariant_joints, joint_box
 from robotol.core.workspace.search import find_worst_pose
 
 Array = NDArray[np.float64]
@@ -154,6 +148,7 @@ class WorkspaceCertificate:
     position_verdict: str = ""
     angle_reason: str = ""
     boxes_to_decide: int = 0
+    angle_boxes: int = 0
 
     @property
     def passed(self) -> bool:
@@ -184,6 +179,7 @@ class WorkspaceCertificate:
             },
             "boxes": self.boxes_examined,
             "boxes_to_decide": self.boxes_to_decide,
+            "angle_boxes": self.angle_boxes,
             "screened": self.boxes_examined,
             "exceeding": self.exceeding,
             "boxes_left": self.boxes_left,
@@ -228,6 +224,108 @@ def rotation_bound(robot: SerialRobot) -> float:
 # ---- Branch and bound
 
 
+class _BoxSearch:
+    """Best-first branch and bound of one box bound against a limit (module docstring).
+
+    Boxes are examined largest parent bound first (ties by creation order) in batches of the
+    bounder's fixed size, so what is examined is a function of the inputs and the budget only.
+    ``run(found, examine)``: ``found()`` is the largest real value found so far; ``examine(q)``
+    checks the centre of a batch's box with the largest linear value exactly (when that value
+    beats the largest found) and returns True when that reveals a pose beyond the limit.
+    """
+
+    def __init__(self, bounder: ArcBoxBounder, centre: Array, half: Array, limit: float, *,
+                 budget: int, tightness: float | None, time_limit: float | None, started: float,
+                 progress: ProgressCallback | None):
+        self.bounder, self.limit, self.budget, self.tightness = bounder, float(limit), int(budget), tightness
+        self.time_limit, self.started, self.progress = time_limit, started, progress
+        dof = len(centre)
+        self.pending_c, self.pending_w = centre[None].copy(), half[None].copy()
+        self.pending_p, self.pending_id = np.array([np.inf]), np.array([0], dtype=np.int64)
+        self.settled_c, self.settled_w = np.zeros((0, dof)), np.zeros((0, dof))
+        self.settled_p, self.settled_id = np.zeros(0), np.zeros(0, dtype=np.int64)
+        self.next_id = 1
+        self.examined = self.exceeding = self.decided_after = 0
+        self.decided = self.stopped = self.failed = False
+        self.reason = "every box is settled"
+
+    @property
+    def bound(self) -> float:
+        """The proven bound over every box examined or pending (mm, or rad for the angle)."""
+        return max(float(self.settled_p.max(initial=0.0)), float(self.pending_p.max(initial=0.0)))
+
+    @property
+    def left(self) -> int:
+        """Boxes not settled when the run stopped."""
+        return int(len(self.pending_p))
+
+    def run(self, found: Callable[[], float], examine: Callable[[Array], bool]) -> None:
+        """Decide, then (``tightness``) bring the bound within that fraction of ``found()``."""
+        report(self.progress, 0, self.budget)
+        self._phase(found, examine, deciding=True)
+        self.decided_after = self.examined
+        self.decided = not self.stopped and not self.failed and not len(self.pending_p)
+        if not self.decided or self.tightness is None:
+            return
+        loose = self.settled_p > (1.0 + self.tightness) * found()
+        self.pending_c, self.pending_w, self.pending_p, self.pending_id = (
+            self.settled_c[loose], self.settled_w[loose], self.settled_p[loose], self.settled_id[loose])
+        self.settled_c, self.settled_w, self.settled_p, self.settled_id = (
+            self.settled_c[~loose], self.settled_w[~loose], self.settled_p[~loose], self.settled_id[~loose])
+        self._phase(found, examine, deciding=False)
+
+    def _phase(self, found: Callable[[], float], examine: Callable[[Array], bool], deciding: bool) -> None:
+        best_linear = -np.inf
+        while len(self.pending_p) and not self.failed:
+            if self.examined >= self.budget:
+                if deciding:
+                    self.reason = f"budget of {self.budget:,} boxes spent"
+                self.stopped = True
+                return
+            if self.time_limit is not None and self.examined \
+                    and time.monotonic() - self.started > self.time_limit:
+                if deciding:
+                    self.reason = f"stopped after {self.time_limit:g} s (the time limit asked for)"
+                self.stopped = True
+                return
+            take = min(len(self.pending_p), self.bounder.batch_size, self.budget - self.examined)
+            order = np.lexsort((self.pending_id, -self.pending_p))
+            idx, rest = order[:take], order[take:]
+            c, w = self.pending_c[idx], self.pending_w[idx]
+            parent, cid = self.pending_p[idx], self.pending_id[idx]
+            self.pending_c, self.pending_w, self.pending_p, self.pending_id = (
+                self.pending_c[rest], self.pending_w[rest], self.pending_p[rest], self.pending_id[rest])
+            settle = self.limit if deciding else min(self.limit, (1.0 + (self.tightness or 0.0)) * found())
+            result = self.bounder.evaluate(c, w, threshold=settle)
+            upper_c = np.minimum(result.upper, parent)  # the parent's bound covers its halves too
+            self.examined += len(c)
+            self.exceeding += int(np.count_nonzero(result.linear > self.limit))
+            top = int(np.argmax(result.linear))
+            if result.linear[top] > best_linear and result.linear[top] > found():
+                best_linear = float(result.linear[top])
+                self.failed = examine(c[top])
+            done = upper_c <= settle
+            self.settled_c = np.concatenate([self.settled_c, c[done]])
+            self.settled_w = np.concatenate([self.settled_w, w[done]])
+            self.settled_p = np.concatenate([self.settled_p, upper_c[done]])
+            self.settled_id = np.concatenate([self.settled_id, cid[done]])
+            open_ = ~done
+            if np.any(open_):
+                oc, ow, op, os_ = c[open_], w[open_].copy(), upper_c[open_], result.split[open_]
+                rows = np.arange(len(oc))
+                ow[rows, os_] *= 0.5
+                left, right = oc.copy(), oc.copy()
+                left[rows, os_] -= ow[rows, os_]
+                right[rows, os_] += ow[rows, os_]
+                ids = self.next_id + np.arange(2 * len(oc), dtype=np.int64)
+                self.next_id += 2 * len(oc)
+                self.pending_c = np.concatenate([self.pending_c, left, right])
+                self.pending_w = np.concatenate([self.pending_w, ow, ow])
+                self.pending_p = np.concatenate([self.pending_p, op, op])
+                self.pending_id = np.concatenate([self.pending_id, ids])
+            report(self.progress, self.examined, self.budget)
+
+
 def certify_workspace(
     robot: SerialRobot,
     radius: float,
@@ -240,7 +338,7 @@ def certify_workspace(
     seed: int | None = 0,
     progress: ProgressCallback | None = None,
     max_angle: float | None = None,
-    tightness: float | None = None,
+    tightness: float | None = TIGHTNESS,
 ) -> WorkspaceCertificate:
     """Certify, or refute, ``error ≤ radius`` over the whole joint-range box.
 
@@ -279,8 +377,8 @@ def certify_workspace(
     tightness : float, optional
         After CERTIFIED, keep splitting (within ``budget``) the settled boxes whose bound lies
         above (1 + tightness) × the worst pose found, so the stated bound comes within that
-        fraction of it; the verdict does not change. None (default): stop at the verdict
-        (the bound is then only known to be ≤ r).
+        fraction of it; the verdict does not change. Default :data:`TIGHTNESS` (2 %); None stops
+        at the verdict (the bound is then only known to be ≤ r).
 
     Returns
     -------
@@ -303,7 +401,7 @@ def certify_workspace(
         centre0[i] = min(max(0.0, lower[i]), upper[i])
     half0 = np.zeros(robot.dof)
     half0[free] = 0.5 * (upper[free] - lower[free])
-    bounder = BoxBounder(robot, free)
+    bounder = ArcBoxBounder(robot, free)
     lo_free, hi_free = lower[free], upper[free]
 
     best = _exact(robot, centre0, radius)
@@ -316,105 +414,44 @@ def certify_workspace(
         if position.max_distance > best.max_distance:
             best = position
         angle_found = found.worst_angle
-    best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
+    best = _polish(robot, best, radius, free, lo_free, hi_free, refine, bounder)
     failing: PoseCheck | None = best if best.max_distance > radius else None
 
-    pending_c = centre0[None].copy()
-    pending_w = half0[None].copy()
-    pending_p = np.array([np.inf])
-    pending_id = np.array([0], dtype=np.int64)
-    settled_c, settled_w = np.zeros((0, robot.dof)), np.zeros((0, robot.dof))
-    settled_p, settled_id = np.zeros(0), np.zeros(0, dtype=np.int64)
-    next_id = 1
-    examined = exceeding = 0
-    best_linear = -np.inf
-    reason = "every box is settled"
-    decided_after = 0
-    decided = stopped = False
-    report(progress, 0, budget)
-    for phase in ("decide", "tighten"):
-        if phase == "tighten":
-            decided_after = examined
-            decided = not stopped and failing is None and not len(pending_p)
-            if stopped or failing is not None or len(pending_p) or tightness is None:
-                break
-            loose = settled_p > (1.0 + tightness) * best.max_distance
-            pending_c, pending_w, pending_p, pending_id = (
-                settled_c[loose], settled_w[loose], settled_p[loose], settled_id[loose])
-            settled_c, settled_w, settled_p, settled_id = (
-                settled_c[~loose], settled_w[~loose], settled_p[~loose], settled_id[~loose])
-        while len(pending_p) and failing is None:
-            if examined >= budget:
-                if phase == "decide":
-                    reason = f"budget of {budget:,} boxes spent"
-                stopped = True
-                break
-            if time_limit is not None and examined and time.monotonic() - started > time_limit:
-                if phase == "decide":
-                    reason = f"stopped after {time_limit:g} s (the time limit asked for)"
-                stopped = True
-                break
-            take = min(len(pending_p), bounder.batch_size, budget - examined)
-            order = np.lexsort((pending_id, -pending_p))
-            idx, rest = order[:take], order[take:]
-            c, w, parent, cid = pending_c[idx], pending_w[idx], pending_p[idx], pending_id[idx]
-            pending_c, pending_w, pending_p, pending_id = (
-                pending_c[rest], pending_w[rest], pending_p[rest], pending_id[rest])
-            settle = radius if phase == "decide" else \
-                min(radius, (1.0 + (tightness or 0.0)) * best.max_distance)
-            result = bounder.evaluate(c, w, threshold=settle)
-            upper_c = np.minimum(result.upper, parent)  # the parent's bound covers its halves too
-            examined += len(c)
-            exceeding += int(np.count_nonzero(result.linear > radius))
-            top = int(np.argmax(result.linear))
-            if result.linear[top] > best_linear and result.linear[top] > best.max_distance:
-                best_linear = float(result.linear[top])
-                check = _exact(robot, c[top], radius)
-                if check.max_distance > best.max_distance:
-                    best = _polish(robot, check, radius, free, lo_free, hi_free, refine)
-                if best.max_distance > radius:
-                    failing = best
-            done = upper_c <= settle
-            settled_c = np.concatenate([settled_c, c[done]])
-            settled_w = np.concatenate([settled_w, w[done]])
-            settled_p = np.concatenate([settled_p, upper_c[done]])
-            settled_id = np.concatenate([settled_id, cid[done]])
-            open_ = ~done
-            if np.any(open_):
-                oc, ow, op, os_ = c[open_], w[open_].copy(), upper_c[open_], result.split[open_]
-                rows = np.arange(len(oc))
-                ow[rows, os_] *= 0.5
-                left, right = oc.copy(), oc.copy()
-                left[rows, os_] -= ow[rows, os_]
-                right[rows, os_] += ow[rows, os_]
-                ids = next_id + np.arange(2 * len(oc), dtype=np.int64)
-                next_id += 2 * len(oc)
-                pending_c = np.concatenate([pending_c, left, right])
-                pending_w = np.concatenate([pending_w, ow, ow])
-                pending_p = np.concatenate([pending_p, op, op])
-                pending_id = np.concatenate([pending_id, ids])
-            report(progress, examined, budget)
+    def examine(centre: Array) -> bool:
+        nonlocal best
+        check = _exact(robot, centre, radius)
+        if check.max_distance > best.max_distance:
+            best = _polish(robot, check, radius, free, lo_free, hi_free, refine, bounder)
+        return best.max_distance > radius
 
-    best = _polish(robot, best, radius, free, lo_free, hi_free, refine)
+    boxes = _BoxSearch(bounder, centre0, half0, radius, budget=budget, tightness=tightness,
+                       time_limit=time_limit, started=started, progress=progress)
+    if failing is None:
+        boxes.run(lambda: best.max_distance, examine)
+    failing = failing or (best if boxes.failed else None)
+    reason = boxes.reason
+    best = _polish(robot, best, radius, free, lo_free, hi_free, refine, bounder)
     worst = _scan(robot, best.q, radius, levels)
-    bound: float | None = max(float(settled_p.max(initial=0.0)), float(pending_p.max(initial=0.0)))
+    bound: float | None = boxes.bound
     gap: float | None
     if failing is not None or worst.max_distance > radius:
         verdict, bound, gap = "fails", None, None
         reason = "a pose exceeds r"
     else:
-        verdict = "certified" if decided else "undecided"
+        verdict = "certified" if boxes.decided else "undecided"
         assert bound is not None
         gap = bound - worst.max_distance
-    orientation = _Orientation.of(robot, max_angle, angle_found, centre0, radius, levels)
+    orientation = _Orientation.of(robot, max_angle, angle_found, centre0, radius, levels,
+                                  budget=budget, tightness=tightness, time_limit=time_limit,
+                                  progress=progress, refine=refine)
     position_verdict = verdict
     verdict = orientation.combined(verdict)
     return WorkspaceCertificate(
         verdict=verdict, radius=float(radius), upper_bound=bound, worst=worst,
         angle_limit=max_angle, angle_bound=orientation.bound, angle_verdict=orientation.verdict,
         worst_angle=orientation.worst, position_verdict=position_verdict, angle_reason=orientation.reason,
-        boxes_examined=examined, boxes_to_decide=decided_after, boxes_left=int(len(pending_p)),
-        exceeding=exceeding, gap=gap,
+        boxes_examined=boxes.examined, boxes_to_decide=boxes.decided_after, boxes_left=boxes.left,
+        exceeding=boxes.exceeding, gap=gap, angle_boxes=orientation.boxes,
         fixed_joints=tuple(sorted(i + 1 for i in fixed)), levels=int(levels),
         bound="corner_max" if bounder.corners else "worst_case", rho2=bounder.bounds.rho2,
         seconds=time.monotonic() - started, reason=reason, robot=robot.name,
@@ -429,25 +466,56 @@ class _Orientation:
     bound: float | None = None
     worst: PoseCheck | None = None
     reason: str = ""
+    boxes: int = 0
 
     @staticmethod
     def of(robot: SerialRobot, limit: float | None, found: PoseCheck | None, centre: Array,
-           radius: float, levels: int) -> _Orientation:
-        """The orientation verdict: the rotation bound, else the worst angle found at a real pose."""
+           radius: float, levels: int, *, budget: int, tightness: float | None,
+           time_limit: float | None, progress: ProgressCallback | None, refine: int) -> _Orientation:
+        """The orientation verdict: a branch and bound of the angle (box_arcs, ``angle=True``).
+
+        The proven bound is the smaller of the boxes' and :func:`rotation_bound`'s; the worst
+        angle is the search's pose polished on the linear angle, checked exactly.
+        """
         if limit is None:
             return _Orientation()
+        started = time.monotonic()
+        lower, upper = joint_box(robot)
+        fixed = angle_invariant_joints(robot)
+        free = [i for i in range(robot.dof) if i not in fixed and upper[i] > lower[i]]
+        centre0 = 0.5 * (lower + upper)
+        for i in fixed:
+            centre0[i] = min(max(0.0, lower[i]), upper[i])
+        half0 = np.zeros(robot.dof)
+        half0[free] = 0.5 * (upper[free] - lower[free])
+        bounder = ArcBoxBounder(robot, free, angle=True)
         q = centre if found is None else np.array(found.q)
-        worst = _scan(robot, q, radius, levels, max_angle=limit)
-        bound = rotation_bound(robot)
+        best = _polish(robot, _exact(robot, q, radius, limit), radius, free, lower[free], upper[free],
+                       refine, bounder, limit)
+
+        def examine(q_box: Array) -> bool:
+            nonlocal best
+            check = _exact(robot, q_box, radius, limit)
+            if _value(check, limit) > _value(best, limit):
+                best = _polish(robot, check, radius, free, lower[free], upper[free], refine, bounder, limit)
+            return _value(best, limit) > limit
+
+        boxes = _BoxSearch(bounder, centre0, half0, limit, budget=budget, tightness=tightness,
+                           time_limit=time_limit, started=started, progress=progress)
+        if _value(best, limit) <= limit:
+            boxes.run(lambda: _value(best, limit), examine)
+        worst = _scan(robot, best.q, radius, levels, max_angle=limit)
+        angle = _value(worst, limit)
+        bound = min(boxes.bound, rotation_bound(robot))
+        if angle > limit or boxes.failed:
+            return _Orientation("fails", bound, worst, f"a pose turns the tool by {angle:.6g} rad > "
+                                f"{limit:.6g} rad", boxes.examined)
         if bound <= limit:
-            return _Orientation("certified", bound, worst,
-                                f"proven bound {bound:.6g} rad <= limit {limit:.6g} rad")
-        if worst.max_angle is not None and worst.max_angle > limit:
-            return _Orientation("fails", bound, worst,
-                                f"a pose turns the tool by {worst.max_angle:.6g} rad > {limit:.6g} rad")
+            return _Orientation("certified", bound, worst, f"proven bound {bound:.6g} rad <= limit "
+                                f"{limit:.6g} rad; worst angle found {angle:.6g} rad", boxes.examined)
         return _Orientation("undecided", bound, worst,
                             f"proven bound {bound:.6g} rad above the limit {limit:.6g} rad; worst "
-                            f"angle found by the workspace search {worst.max_angle:.6g} rad")
+                            f"angle found {angle:.6g} rad ({boxes.reason})", boxes.examined)
 
     def combined(self, position: str) -> str:
         """The certificate's verdict from the position's and this one."""
@@ -470,30 +538,43 @@ def _scan(robot: SerialRobot, q: Array | tuple[float, ...], radius: float, level
         return scan_pose(robot, q, radius, levels=2, max_angle=max_angle)
 
 
-def _exact(robot: SerialRobot, q: Array, radius: float) -> PoseCheck:
+def _exact(robot: SerialRobot, q: Array, radius: float, max_angle: float | None = None) -> PoseCheck:
     """The exact corner check (2 levels, every corner of the tolerance box) at ``q``."""
-    return scan_pose(robot, q, radius, levels=2)
+    return scan_pose(robot, q, radius, levels=2, max_angle=max_angle)
+
+
+def _value(check: PoseCheck, max_angle: float | None) -> float:
+    """What a search maximises: the distance (mm), or with an angle limit the angle (rad)."""
+    if max_angle is None:
+        return check.max_distance
+    return 0.0 if check.max_angle is None else float(check.max_angle)
 
 
 def _polish(robot: SerialRobot, best: PoseCheck, radius: float, free: list[int],
-            lower: Array, upper: Array, evaluations: int) -> PoseCheck:
-    """The exact corner distance polished over the free joints from ``best`` (deterministic)."""
+            lower: Array, upper: Array, evaluations: int, bounder: ArcBoxBounder,
+            max_angle: float | None = None) -> PoseCheck:
+    """``best`` moved uphill over the free joints, deterministic.
+
+    The polisher climbs the linear model's corner maximum (cheap: one Jacobian per step; the
+    angle's model with ``max_angle``) from ``best``; the pose it reaches gets the exact corner
+    check, which is kept if it is larger. The exact check, not the model, decides every
+    reported value.
+    """
     if not free or evaluations < 1:
         return best
     q0 = np.array(best.q)
-    found = [best]
 
-    def distance(x: Array) -> float:
+    def linear(x: Array) -> float:
         q = q0.copy()
         q[free] = x
-        check = _exact(robot, q, radius)
-        if check.max_distance > found[0].max_distance:
-            found[0] = check
-        return check.max_distance
+        return float(bounder.corner_maximum(q[None])[0])
 
-    polish_maximum(distance, q0[free], lower, upper, max_evaluations=int(evaluations))
-    return found[0]
+    polished = polish_maximum(linear, q0[free], lower, upper, max_evaluations=int(evaluations))
+    q = q0.copy()
+    q[free] = polished.x
+    check = _exact(robot, q, radius, max_angle)
+    return check if _value(check, max_angle) > _value(best, max_angle) else best
 
 
-__all__ = ["WorkspaceCertificate", "BoxBounds", "BoxBounder", "NothingToVerify",
+__all__ = ["WorkspaceCertificate", "BoxBounds", "ArcBoxBounder", "NothingToVerify",
            "certify_workspace", "MAX_CORNER_PARAMETERS", "rotation_bound"]

@@ -26,11 +26,10 @@ ranges and the continuous tolerance box):
   remainder), where ``m_c = max(|lower_c|, |upper_c|)`` and H_cd bounds
   ‖∂²p/∂v_k∂v_l‖: Λ_{max(k,l)} for two rotations, 1 for a rotation before a
   translation, 0 otherwise.
-* :func:`jacobian_curvature` Ñ_ij = Σ_c m_c N_cij bounds ‖∂²(J(q)δ)/∂q_i∂q_j‖ for
-  every δ in the box (N_cij ≥ sup‖∂²J_c/∂q_i∂q_j‖: Λ_{max(k, k_i, k_j)} for a
-  rotation column with revolute joints, 1 or 0 with a translation involved).
+* The levers also bound ‖J_c(q)‖ ≤ Λ_k for a rotation column (1 for a translation), which the
+  box bound's rounding argument uses (:mod:`robotol.core.workspace.box_arcs`).
 
-:func:`jacobian_and_derivatives` gives J(q) and ∂J/∂q_i analytically, batched.
+:func:`frames_before_motions` gives the frames before every motion, batched.
 :func:`invariant_joints` finds the joints whose value never changes the error distance.
 
 Floating point: every constant is a sum of at most a few thousand non-negative products of
@@ -154,33 +153,33 @@ def parameter_hessian_remainder(robot: SerialRobot) -> float:
     return chain_bounds(robot).rho2
 
 
-def jacobian_curvature(bounds: ChainBounds, joints: list[int]) -> Array:
-    """Ñ (mm/rad²), shape (f, f): Ñ_ij ≥ sup ‖∂²(J(q) δ)/∂q_i ∂q_j‖ over poses and the box.
+def rotation_remainder(robot: SerialRobot) -> float:
+    """ρ_ω (rad): |angle(R(q, 0)ᵀ R(q, δ)) − ‖Σ_k δ_k u_k(q)‖| ≤ ρ_ω at every pose, δ in the box.
 
-    ``joints`` are the 0-based joints varied (the free joints).
+    u_k is the world axis of toleranced rotation k in the nominal chain (the orientation
+    Jacobian's column). Proof. Inserting the nominal frames P_k before each rotation,
+    R(q, δ) R(q, 0)ᵀ = Π_k exp(δ_k û_k) exactly (rotations about one axis commute, so a motion's
+    deviations sum). Let d be the rotation angle metric (bi-invariant) and a_k = δ_k u_k,
+    S_m = Σ_{k≤m} a_k. For g(t) = (e^X e^{tY})⁻¹ e^{X+tY} the body velocities are Y and
+    A(X + tY) Y with A(Z) = (1 − e^{−ad Z})/ad Z, whose eigenvalues (1 − e^{−iθ})/(iθ) give
+    ‖(I − A(Z)) Y‖ ≤ ½ ‖Z‖ ‖Y‖; a rotation by φ moves a vector by at most φ times its length.
+    So f(t) = angle(g(t)) obeys f′ ≤ ½ ‖X + tY‖ ‖Y‖ + f ‖Y‖, f(0) = 0, and by Grönwall
+    d(e^X e^Y, e^{X+Y}) ≤ ½ e^{‖Y‖} (‖X‖ + ½‖Y‖) ‖Y‖. By right invariance and induction,
+    d(Π_k e^{a_k}, e^{S_n}) ≤ Σ_{m≥2} ½ e^{μ_m} (Σ_{k<m} μ_k + ½ μ_m) μ_m with μ_k = max ‖a_k‖, and
+    d(I, e^S) = ‖S‖ for ‖S‖ ≤ π. Rounding: a sum of non-negative terms, × :data:`FP_MARGIN`.
     """
-    f = len(joints)
-    out = np.zeros((f, f))
-    for a, i in enumerate(joints):
-        for b, j in enumerate(joints):
-            ki, kj = bounds.joint_motion[i], bounds.joint_motion[j]
-            ri, rj = bounds.revolute[i], bounds.revolute[j]
-            total = 0.0
-            for c, k in enumerate(bounds.motion_of):
-                if bounds.rotation[c]:
-                    if ri and rj:
-                        n = bounds.levers[max(k, ki, kj)]
-                    elif ri or rj:
-                        # the prismatic one must act after the column's axis, else ∂ = 0
-                        kp = ki if not ri else kj
-                        n = 1.0 if kp >= k else 0.0
-                    else:
-                        n = 0.0
-                else:
-                    n = 1.0 if (ri and rj and ki < k and kj < k) else 0.0
-                total += bounds.magnitude[c] * n
-            out[a, b] = total
-    return out * FP_MARGIN
+    tolerances = robot.tolerances()
+    total = 0.0
+    before = 0.0
+    for motion in chain_motions(robot):
+        if motion.kind != "R":
+            continue
+        mu = sum(max(abs(tolerances[p].lower), abs(tolerances[p].upper))
+                 for p in motion.param_ids if p in tolerances)
+        if mu and before:  # the first factor alone is its own exponential: no error
+            total += 0.5 * float(np.exp(mu)) * (before + 0.5 * mu) * mu
+        before += mu
+    return total * FP_MARGIN
 
 
 def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
@@ -194,39 +193,6 @@ def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
         transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
     point = transform[..., :3, :3] @ _flange_tool_point(robot) + transform[..., :3, 3]
     return np.stack(frames), point
-
-
-def jacobian_and_derivatives(
-    robot: SerialRobot, bounds: ChainBounds, q: Array, joints: list[int]
-) -> tuple[Array, Array]:
-    """J(q) (B, 3, P) and ∂J/∂q_i (B, f, 3, P) for the listed joints, analytic.
-
-    ``q`` has shape (B, n). Columns follow ``bounds.parameters``.
-    """
-    motions = chain_motions(robot)
-    frames, p = frames_before_motions(robot, q)
-    axes = np.stack([frames[k][..., :3, motions[k].axis] for k in range(len(motions))])  # (M,B,3)
-    origins = frames[:, ..., :3, 3]  # (M, B, 3)
-    batch = q.shape[0]
-    n_col = len(bounds.parameters)
-    jac = np.empty((batch, 3, n_col))
-    djac = np.zeros((batch, len(joints), 3, n_col))
-    for c, k in enumerate(bounds.motion_of):
-        u = axes[k]
-        lever = p - origins[k]
-        col = np.cross(u, lever) if bounds.rotation[c] else u
-        jac[:, :, c] = col
-        for a, i in enumerate(joints):
-            ki = bounds.joint_motion[i]
-            z = axes[ki]
-            if bounds.revolute[i]:
-                if ki < k:
-                    djac[:, a, :, c] = np.cross(z, col)
-                elif bounds.rotation[c]:
-                    djac[:, a, :, c] = np.cross(u, np.cross(z, p - origins[ki]))
-            elif bounds.rotation[c] and ki >= k:
-                djac[:, a, :, c] = np.cross(u, z)
-    return jac, djac
 
 
 # ---- Invariances
@@ -305,6 +271,39 @@ def invariant_joints(robot: SerialRobot) -> frozenset[int]:
     return frozenset(invariant)
 
 
+def angle_invariant_joints(robot: SerialRobot) -> frozenset[int]:
+    """0-based joints whose value never changes the tool's rotation-error angle, any δ in the box.
+
+    The angle is that of Π_k exp(δ_k û_k) over the toleranced rotations, u_k the nominal world
+    axes (:func:`rotation_remainder`). A prismatic joint turns no axis; a revolute joint turns
+    only the axes after its rotation, so with no toleranced rotation after it the angle does not
+    depend on it; and a leading joint (:func:`invariant_joints`' first rule) turns every axis
+    rigidly, which conjugates the product and keeps its angle.
+    """
+    motions = chain_motions(robot)
+    toleranced = set(robot.tolerances())
+    moving = [bool(set(m.param_ids) & toleranced) for m in motions]
+    turning = [m.kind == "R" and moving[k] for k, m in enumerate(motions)]
+
+    def identity(k: int) -> bool:
+        m = motions[k]
+        return "q" not in m.params and not moving[k] and m.nominal(robot) == 0.0
+
+    invariant: set[int] = set()
+    for k, motion in enumerate(motions):
+        if "q" not in motion.params:
+            continue
+        if motion.kind == "T" or not any(turning[k + 1:]):
+            invariant.add(motion.joint)
+            continue
+        before = k - 1
+        while before >= 0 and (motions[before].axis == motion.axis or identity(before)):
+            before -= 1
+        if not any(moving[: before + 1]):
+            invariant.add(motion.joint)
+    return frozenset(invariant)
+
+
 def joint_box(robot: SerialRobot) -> tuple[Array, Array]:
     """Lower and upper joint values of the workspace (``qrange``: qlim, or ±π), rad / mm."""
     lower = np.array([j.qrange[0] for j in robot.joints], dtype=float)
@@ -313,6 +312,6 @@ def joint_box(robot: SerialRobot) -> tuple[Array, Array]:
 
 
 __all__ = [
-    "ChainBounds", "chain_bounds", "parameter_hessian_remainder", "jacobian_curvature",
-    "frames_before_motions", "jacobian_and_derivatives", "invariant_joints", "joint_box",
+    "ChainBounds", "chain_bounds", "parameter_hessian_remainder", "rotation_remainder",
+    "frames_before_motions", "invariant_joints", "angle_invariant_joints", "joint_box",
 ]

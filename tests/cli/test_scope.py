@@ -70,20 +70,20 @@ def test_check_workspace_scope_fails_table_11_at_the_known_pose(tmp_path, capsys
 
 
 def test_check_undecided_states_the_bound_and_its_gap(capsys):
-    code, doc = _json(capsys, ["check", "sample:robot-a", "--json", "--budget", "200"])
+    code, doc = _json(capsys, ["check", "sample:robot-a", "--json", "--budget", "3"])
     assert code == 4  # not proven: neither a pass nor a failure (DESIGN.md, exit codes)
     assert doc["passed"] is False
     assert doc["verdict"] == "not_proven"
     assert doc["headline"].startswith("NOT PROVEN")
     assert doc["workspace"]["verdict"] == "undecided"
     assert doc["combined_verdict"] == "not_proven"
-    assert doc["workspace"]["boxes"] == 200
+    assert doc["workspace"]["boxes"] == 3
     assert doc["workspace"]["worst"]["max_distance"] < 1.0
     assert doc["workspace"]["upper_bound"] > 1.0
     assert doc["headline"].startswith("NOT PROVEN over the workspace (joint ranges): bound ")
     assert "% above r" in doc["headline"]
     assert "FAIL" not in doc["headline"]
-    main(["check", "sample:robot-a", "--budget", "200"])
+    main(["check", "sample:robot-a", "--budget", "3"])
     out = capsys.readouterr().out
     assert "NOT PROVEN over the workspace (joint ranges): bound" in out
     assert "no pose above r found" in out

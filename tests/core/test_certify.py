@@ -16,8 +16,8 @@ from robotol.core.progress import Cancelled
 from robotol.core.serial.check import scan_pose
 from robotol.core.serial.kinematics import parameter_jacobian, tool_position
 from robotol.core.workspace.box_gap import grid_gap
-from robotol.core.workspace.certificate import BoxBounder, NothingToVerify, certify_workspace
-from robotol.core.workspace.chain_bounds import chain_bounds, invariant_joints, jacobian_and_derivatives
+from robotol.core.workspace.certificate import ArcBoxBounder, NothingToVerify, certify_workspace
+from robotol.core.workspace.chain_bounds import chain_bounds, invariant_joints
 from tests.core.random_robots import random_robot
 
 ROBOT_A = load_project("sample:robot-a").main.robot
@@ -50,26 +50,6 @@ def _corners(robot):
 
 
 # ---- chain bounds
-
-
-def test_jacobian_and_its_pose_derivatives_match_finite_differences():
-    rng = np.random.default_rng(1)
-    for convention in ("standard", "modified"):
-        for _ in range(8):
-            robot = random_robot(rng, 4, convention, tolerance_names=NAMES, beta=True)
-            bounds = chain_bounds(robot)
-            if not bounds.parameters:
-                continue
-            ids = list(bounds.parameters)
-            q = rng.uniform(-2, 2, (3, 4))
-            jac, djac = jacobian_and_derivatives(robot, bounds, q, [0, 1, 2, 3])
-            assert np.allclose(jac, parameter_jacobian(robot, q, ids), atol=1e-9)
-            for i in range(4):
-                step = np.zeros(4)
-                step[i] = 1e-6
-                fd = (parameter_jacobian(robot, q + step, ids)
-                      - parameter_jacobian(robot, q - step, ids)) / 2e-6
-                assert np.allclose(djac[:, i], fd, atol=1e-5)
 
 
 def test_parameter_remainder_bounds_the_exact_error_minus_its_linearisation():
@@ -145,13 +125,17 @@ def test_robot_a_fixes_joint_one_and_the_tool_axis_joint_six():
 
 
 @pytest.mark.parametrize("corners", [True, False], ids=["corners", "triangle"])
-def test_box_bound_is_never_below_the_sampled_error_in_the_box(corners):
+def test_box_bound_is_never_below_the_sampled_error_in_the_box(corners, monkeypatch):
+    import robotol.core.workspace.box_arcs as box_arcs
+
+    if not corners:  # one column's corners, the triangle inequality for the others
+        monkeypatch.setattr(box_arcs, "MAX_CORNER_PARAMETERS", 1)
     rng = np.random.default_rng(4)
     for _ in range(8):
         robot = random_robot(rng, 3, str(rng.choice(["standard", "modified"])), tolerance_names=NAMES)
         if not robot.tolerances():
             continue
-        bounder = BoxBounder(robot, [0, 1, 2], corners=corners)
+        bounder = ArcBoxBounder(robot, [0, 1, 2])
         tols = list(robot.tolerances().values())
         centre = rng.uniform(-2, 2, (6, 3))
         half = rng.uniform(0, 0.4, (6, 3)) * (rng.random((6, 3)) < 0.8)
@@ -227,11 +211,11 @@ def test_robot_a_with_half_its_tolerances_is_certified():
 
 
 def test_a_small_budget_leaves_the_verdict_undecided_with_a_proven_bound():
-    cert = certify_workspace(ROBOT_A, 1.0, budget=200, search_samples=2000)
+    cert = certify_workspace(ROBOT_A, 1.0, budget=3, search_samples=2000)
     assert cert.verdict == "undecided"
     assert cert.upper_bound > 1.0 > cert.worst.max_distance
     assert cert.gap == pytest.approx(cert.upper_bound - cert.worst.max_distance)
-    assert cert.boxes_examined == 200
+    assert cert.boxes_examined == 3
     assert cert.boxes_left > 0
 
 

@@ -43,8 +43,8 @@ def test_survey_scope_is_the_check_and_its_gaps(study):
 
 
 def test_a_small_budget_is_not_proven_and_never_a_failure(study):
-    v = verify_study(study, scope="workspace", levels=2, budget=50, gaps=False)
-    alone = certify_workspace(study.robot, study.radius, levels=2, budget=50)
+    v = verify_study(study, scope="workspace", levels=2, budget=3, gaps=False)
+    alone = certify_workspace(study.robot, study.radius, levels=2, budget=3)
     assert v.certificate is not None
     assert v.certificate.verdict == alone.verdict == "undecided"
     assert v.certificate.upper_bound == alone.upper_bound
