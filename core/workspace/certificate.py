@@ -30,11 +30,15 @@ elementary rotation about a fixed axis, so ``R(q, δ) = R(q, 0) · Π_k C_k Rot(
 
     angle(R(q, 0)ᵀ R(q, δ)) ≤ Σ_k |δ_k| ≤ Σ_k max(|lower_k|, |upper_k|)   (at most π).
 
-If that bound is within the limit the orientation is CERTIFIED over the workspace; if a
-real pose found by the workspace search turns the tool beyond the limit it FAILS; else it
-is UNDECIDED (the bound does not shrink with the boxes: the worst angle found is the
-search's, not a proof). ``verdict`` combines both (FAILS if either fails, CERTIFIED only
-if both are); ``position_verdict`` and ``angle_verdict`` keep them apart.
+That bound holds everywhere but lies far above the angle reached, so the angle gets its own
+branch and bound: its linearisation ‖Σ_k δ_k u_k(q)‖ (u_k the nominal world axes, the
+orientation Jacobian's columns) is multi-affine in (cos q_j, sin q_j) like the position's, so
+:class:`ArcBoxBounder` with ``angle=True`` bounds it per box, and
+:func:`robotol.core.workspace.chain_bounds.rotation_remainder` bounds the rest (a Grönwall bound
+of the product's departure from one exponential). The stated bound is the smaller of the two.
+A real pose beyond the limit FAILS; a bound within it CERTIFIES (tightened to 2 % of the worst
+angle found); else UNDECIDED with both numbers. ``verdict`` combines both (FAILS if either
+fails, CERTIFIED only if both are); ``position_verdict`` and ``angle_verdict`` keep them apart.
 
 Invariant joints (:func:`robotol.core.workspace.chain_bounds.invariant_joints`: joint 1 under a
 rotation of the whole arm about the base axis, a wrist joint whose axis carries the tool
