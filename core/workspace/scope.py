@@ -123,7 +123,7 @@ def orientation_clause(certificate: WorkspaceCertificate, angle_unit: str = "rad
     found = c.worst_angle.max_angle if c.worst_angle is not None else None
     if c.angle_verdict == "certified":
         return (f"; orientation CERTIFIED {workspace_phrase()}: proven bound {angle(c.angle_bound)} "
-                f"<= limit {limit} at every pose (the sum of the rotation tolerances)")
+                f"<= limit {limit} at every pose")
     if c.angle_verdict == "fails":
         q = _degrees(c.worst_angle.q) if c.worst_angle is not None else "?"
         return f"; orientation FAILS at q = {q}: {angle(found)} > limit {limit}"

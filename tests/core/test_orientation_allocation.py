@@ -400,13 +400,22 @@ def test_certificate_covers_the_orientation_only_as_far_as_it_proves():
 
 
 def test_certificate_that_cannot_prove_the_angle_says_its_scope():
-    """Robot A's axes are not parallel: the angle found stays below the sum; between them UNDECIDED."""
+    """A limit just above robot A's largest angle, with 3 boxes of budget: UNDECIDED, scope named.
+
+    Robot A's axes are not parallel, so the largest angle stays below the sum of the rotation
+    tolerances; proving a limit 0.1 % above it takes the angle's branch and bound more boxes
+    than the budget gives.
+    """
     robot = ROBOT_A.robot
     bound = rotation_bound(robot)
-    cert = certify_workspace(robot, 5.0, levels=2, budget=2_000, search_samples=2_000, refine=20,
-                             max_angle=0.9999 * bound, time_limit=30)
-    found = cert.worst_angle.max_angle
-    assert found < 0.9999 * bound  # no pose reaches the sum of the tolerances
+    first = certify_workspace(robot, 5.0, levels=2, budget=3, search_samples=2_000, refine=20,
+                              max_angle=bound)
+    found = first.worst_angle.max_angle
+    assert found < 0.99 * bound  # no pose reaches the sum of the tolerances
+    cert = certify_workspace(robot, 5.0, levels=2, budget=3, search_samples=2_000, refine=20,
+                             max_angle=1.001 * found)
+    assert cert.worst_angle.max_angle <= 1.001 * found
     assert cert.angle_verdict == "undecided"
     assert cert.verdict != "certified"
+    assert found <= cert.angle_bound <= bound
     assert ORIENTATION_SEARCHED in workspace_verdict_line(cert)
