@@ -33,9 +33,10 @@ from robotol.core.model import DHJoint, RobotStudy, SerialRobot, Tolerance
 
 LIVE_MS = 60_000
 
-#: q1's tolerance (rad) of the two-link arm: certified, failing at full reach only, not proven
-#: within 4 boxes (the bound above r, the worst pose 0.974 mm), and what its survey says.
-ROOMY, REACH_FAILS, TIGHT = 0.0005, 0.0015, 0.000985
+#: q1's tolerance (rad) of the two-link arm: certified, failing at full reach only, and not
+#: proven: its worst pose is 0.99965 mm, 0.035 % below r, and its bound 1.00016 mm stays above r
+#: however many boxes (the linearisation's remainder, quadratic in the tolerance, is that gap).
+ROOMY, REACH_FAILS, TIGHT = 0.0005, 0.0015, 0.001011
 
 
 def two_link(q1: float, a1: float = 0.05) -> RobotStudy:
