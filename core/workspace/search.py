@@ -9,8 +9,9 @@ error over two joints:
   linear worst-case bound (:mod:`robotol.core.workspace.bounds`) from batched
   parameter Jacobians, the exact combination check
   (:func:`robotol.core.serial.check.scan_pose`, serial paper Eqs. 5–6) at the most
-  critical, diversified candidates, and a bounded local search (Nelder–Mead
-  on the exact corner check) around the worst of them.
+  critical, diversified candidates, and a bounded local search (scipy's Nelder–Mead
+  with bounds, :func:`robotol.core.optimize.polish.polish_maximum`, on the exact corner
+  check) around the worst of them.
 * :func:`accuracy_map` — the linear worst-case error over a grid of two
   joints, the others fixed or maximised over by sampling (a heat map).
 * :func:`verify_workspace` — the two in one job, as the GUI and
@@ -389,48 +390,29 @@ def _refine(
     max_evaluations: int, max_combinations: int, step: float,
     progress: ProgressCallback | None, max_angle: float | None = None,
 ) -> tuple[Array, int]:
-    """Bounded Nelder–Mead on −(exact largest distance, or score, at ``levels``) from ``q0``."""
+    """The exact largest distance (or score) at ``levels``, maximised from ``q0`` inside the ranges.
+
+    :func:`robotol.core.optimize.polish.polish_maximum`, the one bounded local ascent (scipy's
+    Nelder–Mead with ``bounds=``), its initial simplex ``step`` of each range. Returns the best
+    pose evaluated and the exact checks spent (the start's included).
+    """
+    from robotol.core.optimize.polish import polish_maximum
+
     robot = model.robot
-    from scipy.optimize import minimize
-
-    evaluations = 0
-    best = (-math.inf, q0.copy())
-    fixed = upper <= lower
-    free = ~fixed
-    if not np.any(free):
+    if not np.any(upper > lower):
         return q0, 0
+    evaluations = 0
 
-    def pose(x: Array) -> Array:
-        q = q0.copy()
-        q[free] = np.clip(x, lower[free], upper[free])
-        return q
-
-    def objective(x: Array) -> float:
-        nonlocal evaluations, best
-        q = pose(x)
-        distance = model.score(scan_pose(robot, q, radius, levels=levels,
-                                         max_combinations=max_combinations, max_angle=max_angle))
+    def objective(q: Array) -> float:
+        nonlocal evaluations
         evaluations += 1
-        if distance > best[0]:
-            best = (distance, q)
         report(progress, min(evaluations, max_evaluations), max_evaluations)
-        return -distance
+        return model.score(scan_pose(robot, q, radius, levels=levels, max_combinations=max_combinations,
+                                     max_angle=max_angle))
 
-    x0 = q0[free]
-    lo, hi = lower[free], upper[free]
-    span = hi - lo
-    simplex = [x0.copy()]
-    for k in range(len(x0)):
-        vertex = x0.copy()
-        delta = step * span[k]
-        vertex[k] = x0[k] + delta if x0[k] + delta <= hi[k] else x0[k] - delta
-        simplex.append(vertex)
-    minimize(
-        objective, x0, method="Nelder-Mead", bounds=list(zip(lo, hi, strict=True)),
-        options={"initial_simplex": np.array(simplex), "maxfev": max_evaluations,
-                 "xatol": 1e-5, "fatol": 1e-9},
-    )
-    return best[1], evaluations
+    best = polish_maximum(objective, q0, lower, upper, max_evaluations=max_evaluations - 1, step=step,
+                          xtol=1e-5)
+    return best.x, best.evaluations
 
 
 def _local_search(model: _LinearModel, checked: Checked, radius: float, *, samples: int, refine: int,
@@ -499,8 +481,9 @@ def find_worst_pose(
        study's survey poses that lie inside the ranges (a revolute joint
        without limits taken modulo 2π).
     3. From the ``refine`` worst of those, maximise the exact distance at
-       ``refine_levels`` (2 = the corners, fast) by bounded Nelder–Mead over
-       q (at most ``max_evaluations`` checks each), and check the end points
+       ``refine_levels`` (2 = the corners, fast) by the bounded local ascent
+       :func:`robotol.core.optimize.polish.polish_maximum` over q (at most
+       ``max_evaluations`` checks each, or one simplex step more), and check the end points
        exactly at ``levels``.
 
     Parameters

@@ -204,6 +204,25 @@ def test_table_11_set_fails_somewhere_in_the_workspace(robot_a):
     assert result.failing_poses()[0] == result.worst_q
 
 
+def test_the_refined_table_11_pose_is_a_local_maximum_of_the_corner_distance(robot_a):
+    """Oracle: plain FK of all 4096 corners at the pose moved ±0.1 % of each range, joint by joint.
+
+    The refinement is the one bounded polisher (core.optimize.polish); a polisher that stops early
+    (scipy's bounded Powell left joints 3-6 where the screen put them: 1.0978 mm) fails here.
+    """
+    robot = robot_a.robot.with_tolerances({p: Tolerance.symmetric(h) for p, h in TABLE_11.items()})
+    result = find_worst_pose(robot_a.with_robot(robot), samples=5000, candidates=5, levels=2, seed=0,
+                             refine=1, max_evaluations=400)
+    assert result.candidates[0].origin == "refined"
+    assert result.max_distance == pytest.approx(1.0986, abs=2e-4)   # tests/core/test_certify.py
+    assert result.evaluations <= 400 + robot.dof                     # one simplex step past the budget
+    lower, upper = (np.array(side) for side in zip(*(j.qrange for j in robot.joints), strict=True))
+    q = np.array(result.worst_q)
+    moved = np.array([np.clip(q + sign * 1e-3 * (upper - lower) * np.eye(robot.dof)[k], lower, upper)
+                      for k in range(robot.dof) for sign in (-1.0, 1.0)])
+    assert brute_force_corner_distances(robot, moved).max() <= result.max_distance + 1e-9
+
+
 def test_survey_poses_of_freely_turning_joints_are_searched_modulo_a_turn():
     # Robot A's joints have no limits (±π): a survey pose at q1 = 3.5 rad is the pose
     # q1 = 3.5 - 2π, still checked as a candidate (it was skipped as outside the range).
