@@ -17,6 +17,8 @@ def test_reaches_an_interior_maximum():
 
 
 def test_a_maximum_outside_the_box_ends_on_its_face_and_never_leaves_it():
+    # One Nelder–Mead run flattens its simplex on the face x0 = 1 and stops at the corner (1, -1):
+    # the restart from the best point on the boundary walks the face to (1, -0.5).
     seen = []
 
     def objective(x):
