@@ -208,7 +208,7 @@ def test_the_refined_table_11_pose_is_a_local_maximum_of_the_corner_distance(rob
     """Oracle: plain FK of all 4096 corners at the pose moved ±0.1 % of each range, joint by joint.
 
     The refinement is the one bounded polisher (core.optimize.polish); a polisher that stops early
-    (scipy's bounded Powell left joints 3-6 where the screen put them: 1.0978 mm) fails here.
+    fails here (scipy's bounded Powell, reverted in f66be2b, reached 1.0968 mm from this start).
     """
     robot = robot_a.robot.with_tolerances({p: Tolerance.symmetric(h) for p, h in TABLE_11.items()})
     result = find_worst_pose(robot_a.with_robot(robot), samples=5000, candidates=5, levels=2, seed=0,
