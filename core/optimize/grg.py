@@ -53,9 +53,8 @@ input, finds a feasible start and drives the runs.
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -155,7 +154,7 @@ def minimize_grg(
     *,
     jac: Callable[[Array], ArrayLike] | None = None,
     bounds: Sequence[tuple[float | None, float | None]] | None = None,
-    constraints: Sequence[Mapping[str, Any]] | Mapping[str, Any] = (),
+    constraints: Sequence[Mapping[str, object]] | Mapping[str, object] = (),
     tol: float = 1e-8,
     maxiter: int = 500,
     progress: ProgressCallback | None = None,
@@ -260,7 +259,8 @@ def _check_bounds(
     return lo, hi
 
 
-def _check_constraints(constraints: Sequence[Mapping[str, Any]] | Mapping[str, Any]) -> list[ConstraintSpec]:
+def _check_constraints(
+        constraints: Sequence[Mapping[str, object]] | Mapping[str, object]) -> list[ConstraintSpec]:
     if isinstance(constraints, Mapping):
         constraints = [constraints]
     specs = []
@@ -270,12 +270,16 @@ def _check_constraints(constraints: Sequence[Mapping[str, Any]] | Mapping[str, A
         kind = con.get("type")
         if kind not in ("eq", "ineq"):
             raise ValueError(f"constraints[{i}]['type'] must be 'eq' or 'ineq', got {kind!r}")
-        if not callable(con.get("fun")):
+        cfun = con.get("fun")
+        if not callable(cfun):
             raise ValueError(f"constraints[{i}]['fun'] must be callable")
         cjac = con.get("jac")
         if cjac is not None and not callable(cjac):
             raise ValueError(f"constraints[{i}]['jac'] must be callable or None")
-        specs.append(ConstraintSpec(kind, con["fun"], cjac, tuple(con.get("args", ()))))
+        args = con.get("args", ())
+        if not isinstance(args, Iterable):
+            raise TypeError(f"'{type(args).__name__}' object is not iterable")  # as tuple(args) says
+        specs.append(ConstraintSpec(kind, cfun, cjac, tuple(args)))
     return specs
 
 

@@ -13,14 +13,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 _EPS = float(np.finfo(float).eps)
 
 Array = np.ndarray
-_T = TypeVar("_T")
 
 
 @dataclass
@@ -30,7 +29,7 @@ class ConstraintSpec:
     kind: str
     fun: Callable[..., object]
     jac: Callable[..., object] | None
-    args: tuple[Any, ...]
+    args: tuple[object, ...]
 
 
 def fd_jacobian(
@@ -69,7 +68,7 @@ class ScaledProblem:
     def __init__(
         self,
         fun: Callable[[Array], float],
-        jac: Callable[[Array], Any] | None,
+        jac: Callable[[Array], ArrayLike] | None,
         specs: list[ConstraintSpec],
         xs: Array,
         lo: Array,
@@ -104,7 +103,7 @@ class ScaledProblem:
         self.p = self.slack_rows.size
         self.N = n + self.p
 
-        self._cache: dict[str, tuple[bytes, Any]] = {}
+        self._cache: dict[str, tuple[bytes, float | Array]] = {}
         self.rescale(xs)
 
     def rescale(self, x: Array) -> None:
@@ -198,7 +197,7 @@ class ScaledProblem:
             blocks.append(b)
         return np.vstack(blocks) if blocks else np.zeros((0, self.n))
 
-    def _cached(self, name: str, z: Array, compute: Callable[[], _T]) -> _T:
+    def _cached(self, name: str, z: Array, compute: Callable[[], float | Array]) -> float | Array:
         key = z.tobytes()
         hit = self._cache.get(name)
         if hit is not None and hit[0] == key:
