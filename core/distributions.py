@@ -144,7 +144,7 @@ class ToleranceDistribution:
         except ValueError as exc:
             raise ValueError(f"{exc} (in {str(text)[:40]!r})") from None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """``{"shape": ..., "sigmas": ..., "shift": ...}`` (the normal's fields only for a normal)."""
         if self.shape != "normal":
             return {"shape": self.shape}
@@ -248,7 +248,7 @@ class StatisticalSettings:
             text += "; " + ", ".join(f"{k} {v.label()}" for k, v in self.parameters.items())
         return text
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The project file's ``"statistics"`` object."""
         doc: dict[str, Any] = {"link": self.link.to_dict(), "joint": self.joint.to_dict()}
         if self.parameters:

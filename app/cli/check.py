@@ -98,8 +98,10 @@ def run(args: argparse.Namespace) -> int:
         doc = result.to_dict()
         doc["warnings"] = warnings
         doc["scope"] = scope
-        for pose, gap in zip(doc["poses"], gaps, strict=False):
-            pose["box_upper_bound"] = gap.box_upper_bound
+        entries = [pose.to_dict() for pose in result.poses]  # what ``doc["poses"]`` holds
+        for entry, gap in zip(entries, gaps, strict=False):
+            entry["box_upper_bound"] = gap.box_upper_bound
+        doc["poses"] = entries
         if gaps:
             doc["box_gap"] = max(gaps, key=lambda g: g.box_upper_bound).to_dict()
         if workspace is not None:

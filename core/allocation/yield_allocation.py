@@ -67,7 +67,7 @@ class CalibrationRound:
     worst_pose: int
     phase: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """JSON entry of ``"calibration"``."""
         return {"round": self.round, "cost": self.cost, "worst_outside": self.worst_outside,
                 "worst_pose": self.worst_pose, "phase": self.phase}
@@ -123,7 +123,7 @@ class YieldAllocationResult:
         """True unless the verification puts the yield below the target at some pose."""
         return self.verdict != "below"
 
-    def yield_dict(self) -> dict[str, Any]:
+    def yield_dict(self) -> dict[str, object]:
         """The JSON ``"yield"`` object of the CLI contract (plus the working)."""
         stats = self.statistics
         return {
@@ -150,7 +150,7 @@ class YieldAllocationResult:
             "notes": list(self.notes),
         }
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """``robotol allocate --yield Y --json``: the tolerances, their check, cost and ``"yield"``."""
         return {
             "tolerances": tolerances_to_dict(self.tolerances),
@@ -406,7 +406,7 @@ class WorkspaceYieldResult:
         """True unless the yield is below the target at a survey pose or a worst pose found."""
         return self.verdict != "below"
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The workspace entry of ``"yield"``: the worst poses checked, the poses added, the rounds."""
         return {"verdict": self.verdict, "poses": [p.to_dict() for p in self.workspace.poses],
                 "added_poses": [list(q) for q in self.added], "rounds": self.rounds,

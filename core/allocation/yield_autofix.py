@@ -31,7 +31,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -57,7 +56,7 @@ class YieldFixStep:
     changed: tuple[str, ...]
     verified: bool = False
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """JSON entry of ``"steps"`` (``verified``: the yield is the verification's, else the step's)."""
         return {"index": self.index, "min_predicted": self.min_yield, "worst_pose": self.worst_pose,
                 "cost": self.cost, "changed": list(self.changed), "verified": self.verified}
@@ -95,7 +94,7 @@ class YieldAutofixResult:
         """True when the target is reached (point estimate ≥ Y at every pose)."""
         return self.reached
 
-    def yield_dict(self) -> dict[str, Any]:
+    def yield_dict(self) -> dict[str, object]:
         """The JSON ``"yield"`` object of the CLI contract (plus the steps)."""
         stats = self.statistics
         same = stats.link.shape == stats.joint.shape
@@ -118,7 +117,7 @@ class YieldAutofixResult:
             "notes": list(self.notes),
         }
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """``autofix --yield Y --json``: the tolerances, cost and ``"yield"``."""
         return {"tolerances": tolerances_to_dict(self.tolerances), "cost": self.cost_after,
                 "passed": self.passed, "yield": self.yield_dict()}

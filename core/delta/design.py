@@ -22,9 +22,8 @@ Units: millimetres and radians.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -135,7 +134,7 @@ def pose_weights(robot: DeltaRobot, model: str | None = None,
 
 def _solve(fun: Callable[[np.ndarray], float], x0: np.ndarray, *,
            jac: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[float, float]],
-           constraints: Sequence[dict[str, Any]], solver: str, tol: float, maxiter: int,
+           constraints: Sequence[Mapping[str, object]], solver: str, tol: float, maxiter: int,
            progress: ProgressCallback | None) -> tuple[np.ndarray, bool, str, int, str]:
     """The one call site of the optimiser: GRG (robotol.core.optimize.grg) or SciPy SLSQP.
 
@@ -214,7 +213,7 @@ class DeltaDesignResult:
     solver: str
     model: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The ``robotol delta-design --json`` document: the design and its check of both σ models."""
         check = check_design(self.robot, model=self.model)
         poses = self.robot.poses_array
@@ -385,20 +384,20 @@ class PoseCheck:
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready: pose, σ and f of both models, the governing f, the Eq. 19 ratio, the pass."""
-        out: dict[str, Any] = {
+        sigma = {"centroid": _floats(self.sigma_centroid), "closed_loop": _floats(self.sigma_closed_loop)}
+        f = {"centroid": float(self.f_centroid), "closed_loop": float(self.f_closed_loop)}
+        if self.sigma_monte_carlo is not None:
+            sigma["monte_carlo"] = _floats(self.sigma_monte_carlo)
+            f["monte_carlo"] = float(self.f_monte_carlo or 0.0)
+        return {
             "xyz": _floats(self.xyz),
-            "sigma": {"centroid": _floats(self.sigma_centroid),
-                      "closed_loop": _floats(self.sigma_closed_loop)},
-            "f": {"centroid": float(self.f_centroid), "closed_loop": float(self.f_closed_loop)},
+            "sigma": sigma,
+            "f": f,
             "f_governing": float(self.f),
             "f_eq19": float(self.f_eq19),
             "eq19_ratio": float(self.eq19_ratio),
             "passed": bool(self.passed),
         }
-        if self.sigma_monte_carlo is not None:
-            out["sigma"]["monte_carlo"] = _floats(self.sigma_monte_carlo)
-            out["f"]["monte_carlo"] = float(self.f_monte_carlo or 0.0)
-        return out
 
 
 @dataclass(frozen=True)

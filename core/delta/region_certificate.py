@@ -422,7 +422,7 @@ class RegionCertificate:
                 f"f_max {self.f_max} mm; no pose above f_max found (worst f = {self.worst_f:.5f} mm at "
                 f"{at}; {self.cells:,} of {self.budget:,} cells)")
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The JSON ``"workspace"`` entry of a delta robot (keys of the search kept)."""
         radius, zlo, zhi = self.cylinder
         bound = self.upper_bound if self.upper_bound is not None and math.isfinite(self.upper_bound) else None

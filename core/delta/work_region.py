@@ -247,7 +247,7 @@ class DeltaRegionDesign:
         """The region is CERTIFIED and the design meets ``f_max`` at its poses."""
         return self.certificate.passed and all(self.design.f <= self.robot.f_max * (1 + 1e-6))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The ``delta-design --json`` document in workspace scope: the design, then the region.
 
         Adds to :meth:`DeltaDesignResult.to_dict` ``"scope"``, ``"workspace"`` (the certificate),
@@ -255,7 +255,8 @@ class DeltaRegionDesign:
         ``"verdict"`` (``"pass"``, ``"fail"`` or ``"not_proven"``) and ``"passed"``.
         """
         doc = self.design.to_dict()
-        survey_passed = bool(doc["check"]["passed"])
+        check = doc["check"]  # DeltaCheck.to_dict(): always a dict
+        survey_passed = isinstance(check, dict) and bool(check["passed"])
         verdict = {"certified": "pass", "fails": "fail"}.get(self.verdict, "not_proven")
         doc.update({
             "robot": self.robot.name, "scope": "workspace", "workspace": self.certificate.to_dict(),

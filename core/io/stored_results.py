@@ -141,12 +141,16 @@ def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int,
                     "seed": None if seed is None else int(seed)})
 
 
-def monte_carlo_inputs_hash(study: RobotStudy, settings: Mapping[str, Any]) -> str:
+def monte_carlo_inputs_hash(study: RobotStudy, settings: object) -> str:
     """:func:`inputs_hash` of a Monte Carlo check of ``study`` with ``settings``.
 
     It covers the robot, its poses, r and the orientation limit, and the distribution,
-    samples per pose and seed.
+    samples per pose and seed. ``settings`` is the ``"settings"`` object of a
+    :meth:`~robotol.core.serial.monte_carlo_study.MonteCarloStudy.to_dict` document
+    (TypeError if it is not a mapping).
     """
+    if not isinstance(settings, Mapping):
+        raise TypeError(f"a Monte Carlo check's settings must be an object, got {type(settings).__name__}")
     return _digest({"study": _study_to_dict(study),
                     "settings": {key: settings.get(key) for key in ("distribution", "samples", "seed")}})
 
@@ -159,10 +163,12 @@ def _digest(inputs: object) -> str:
 def check_to_dict(check: CheckResult) -> dict[str, Any]:
     """A CheckResult's ``to_dict()`` with each pose's ``worst_index`` (so it can be read back)."""
     doc = check.to_dict()
-    for entry, pose in zip(doc["poses"], check.poses, strict=True):
+    entries = [pose.to_dict() for pose in check.poses]  # what ``doc["poses"]`` holds
+    for entry, pose in zip(entries, check.poses, strict=True):
         entry["worst_index"] = int(pose.worst_index)
         if pose.worst_angle_index is not None:
             entry["worst_angle_index"] = int(pose.worst_angle_index)
+    doc["poses"] = entries
     return doc
 
 
@@ -445,9 +451,11 @@ def transfer_to_dict(family: FamilyResult) -> dict[str, Any]:
     check's ``worst_index``, so :func:`transfer_from_dict` can read it back.
     """
     doc = family.to_dict()
-    for entry, result in zip(doc["robots"], family.results, strict=True):
+    entries = [result.to_dict() for result in family.results]  # what ``doc["robots"]`` holds
+    for entry, result in zip(entries, family.results, strict=True):
         entry["check"] = check_to_dict(result.check)
         entry["study"] = _study_to_dict(result.study)
+    doc["robots"] = entries
     return json_safe(doc)
 
 

@@ -455,7 +455,7 @@ class CheckResult:
         """1-based numbers of the poses with a combination outside r."""
         return [k for k, pose in enumerate(self.poses, start=1) if not pose.passed]
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The document ``robotol check --json`` prints (DESIGN.md contract)."""
         return {
             "robot": self.robot,

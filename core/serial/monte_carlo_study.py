@@ -101,7 +101,7 @@ class MonteCarloStudy:
             return -math.expm1(math.log(0.05) / self.samples)
         return self.outside_interval[1]
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """A JSON-ready document (read back by :func:`monte_carlo_study_from_dict`)."""
         return {
             "robot": self.robot, "radius": self.radius, "angle_limit": self.angle_limit,

@@ -280,7 +280,7 @@ class PoseYield:
         low, high = self.interval
         return "verified" if low >= target else "consistent" if high >= target else "below"
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """JSON entry: ``predicted`` (the yield), ``interval``, ``samples`` and the working."""
         return {
             "q": list(self.q), "predicted": self.yield_, "interval": list(self.interval),

@@ -634,7 +634,7 @@ class FamilyResult:
         """True if every target passed its final exact check."""
         return all(r.passed for r in self.results)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (JSON types): the sample, whether all passed, the summary rows, each transfer."""
         return {"sample": self.sample, "passed": self.passed,
                 "summary": [dict(row) for row in self.summary],
