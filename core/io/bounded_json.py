@@ -13,7 +13,6 @@ import math
 import os
 import re
 import stat
-from typing import Any
 
 from robotol.core import limits
 from robotol.core.errors import RoboTolError
@@ -23,7 +22,7 @@ class BoundedJSONError(RoboTolError):
     """A file that is not a JSON document within RoboTol's bounds."""
 
 
-def read_json(path: str | os.PathLike[str], *, max_bytes: int = limits.MAX_PROJECT_BYTES) -> Any:
+def read_json(path: str | os.PathLike[str], *, max_bytes: int = limits.MAX_PROJECT_BYTES) -> object:
     """The JSON document in the regular file ``path`` (UTF-8), checked against the bounds.
 
     Raises
@@ -77,7 +76,7 @@ def check_structure(text: str | bytes, source: str = "document") -> None:
                                f"{limits.MAX_JSON_CONTAINERS:,} a project file may hold")
 
 
-def parse_json(text: str, source: str = "document") -> Any:
+def parse_json(text: str, source: str = "document") -> object:
     """Parse ``text`` as JSON within the bounds; errors name ``source``."""
     check_structure(text, source)
     depth = _max_depth(text)
