@@ -125,7 +125,7 @@ def parameter_column(pid: str, label: str | None = None, width: float = 13) -> C
     return Column(label or pid, kind, width)
 
 
-def plain(value: object) -> Any:
+def plain(value: object) -> object:
     """A :class:`Converted` as its shown value; anything else unchanged."""
     return value.shown if isinstance(value, Converted) else value
 
@@ -309,7 +309,7 @@ def delta_table(project: Project, unit: str = "deg") -> Table | None:
     for key, kind, value in flatten_document(project.delta.to_dict()):
         if key.startswith("units."):
             continue
-        if kind == "number" and key.startswith("theta_limits["):  # the angle unit, as Read me says
+        if kind == "number" and key.startswith("theta_limits[") and isinstance(value, (int, float)):  # the angle unit, as Read me says
             rows.append([key, kind, angle(value, unit), angle_symbol(unit)])
         else:
             top = key.split(".")[0].split("[")[0]
@@ -322,31 +322,31 @@ def delta_table(project: Project, unit: str = "deg") -> Table | None:
 _DELTA_LENGTHS = frozenset({"geometry", "features", "poses", "f_max", "t_bounds", "work_region"})
 
 
-def flatten_document(doc: object, prefix: str = "") -> Iterator[list[Any]]:
-    """Rows ``[key path, type, value]`` of a JSON document (inverse in the reader).
+def flatten_document(doc: object, prefix: str = "") -> Iterator[tuple[str, str, object]]:
+    """Rows ``(key path, type, value)`` of a JSON document (inverse in the reader).
 
     Paths join mapping keys with ``.`` and list indices as ``[i]``; empty
     containers and ``null`` get their own type so the document is rebuilt exactly.
     """
     if isinstance(doc, Mapping):
         if not doc:
-            yield [prefix, "object", None]
+            yield (prefix, "object", None)
         for key, value in doc.items():
             text = str(key)
             yield from flatten_document(value, f"{prefix}.{text}" if prefix else text)
     elif isinstance(doc, (list, tuple)):
         if not doc:
-            yield [prefix, "list", None]
+            yield (prefix, "list", None)
         for k, value in enumerate(doc):
             yield from flatten_document(value, f"{prefix}[{k}]")
     elif doc is None:
-        yield [prefix, "null", None]
+        yield (prefix, "null", None)
     elif isinstance(doc, bool):
-        yield [prefix, "bool", doc]
+        yield (prefix, "bool", doc)
     elif isinstance(doc, (int, float, np.integer, np.floating)):
-        yield [prefix, "number", doc.item() if isinstance(doc, np.generic) else doc]
+        yield (prefix, "number", doc.item() if isinstance(doc, np.generic) else doc)
     else:
-        yield [prefix, "text", str(doc)]
+        yield (prefix, "text", str(doc))
 
 
 # ---- Results tables
@@ -427,7 +427,7 @@ def results_table(project: Project, checks: list[Mapping[str, Any]], unit: str =
 
 def tolerance_rows_table(
     name: str, robot: SerialRobot | None, tolerances: Mapping[str, Sequence[float]], note: str,
-    extra: Mapping[str, Any] | None = None, unit: str = "deg",
+    extra: Mapping[str, object] | None = None, unit: str = "deg",
 ) -> Table:
     """A table of tolerances ``{pid: [lower, upper]}`` (angles in ``unit``), then the rows of ``extra``."""
     columns = [Column("parameter", width=12), Column("lower", "joint", 14, "0.000000"),
@@ -485,7 +485,7 @@ def autofix_table(project: Project, doc: Mapping[str, Any], unit: str = "deg") -
                       "the exact check of that set.", angle_unit=unit)
 
 
-def document_table(name: str, doc: Mapping[str, Any], note: str) -> Table:
+def document_table(name: str, doc: Mapping[str, object], note: str) -> Table:
     """Any result document as ``key | value`` rows (nested keys joined with '.')."""
     rows = ([key, value] for key, _, value in flatten_document(doc))
     return Table(name, [Column("key", width=48), Column("value", width=28)], rows, note=note)
