@@ -21,10 +21,10 @@ import math
 import os
 import stat
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 from xml.etree.ElementTree import Element
 
 import defusedxml.ElementTree as SafeET  # type: ignore[import-untyped]
@@ -132,7 +132,7 @@ def import_urdf(
     joints = [_joint_of(e, file) for e in root.findall("joint")]
     links = {e.get("name") for e in root.findall("link")} | {j["child"] for j in joints} \
         | {j["parent"] for j in joints}
-    by_child: dict[str, dict[str, Any]] = {}
+    by_child: dict[str, _URDFJoint] = {}
     for joint in joints:
         if joint["child"] in by_child:
             raise URDFError(f"{file}: link {joint['child']!r} is the child of two joints "
@@ -144,7 +144,7 @@ def import_urdf(
     tip = tip if tip is not None else _only_leaf(base, joints, file)
     if tip not in links:
         raise URDFError(f"{file}: no link named {tip!r} (links: {_listed(links)})")
-    path_joints: list[dict[str, Any]] = []
+    path_joints: list[_URDFJoint] = []
     link = tip
     while link != base:
         if link not in by_child or len(path_joints) > len(joints):  # the root, or a loop
@@ -175,7 +175,8 @@ def import_urdf(
         if joint["mimic"]:
             raise URDFError(f"{where}: a mimic joint follows another joint and cannot be "
                             "imported; choose a tip before it")
-        xyz, rpy = joint["xyz"], joint["rpy"]
+        xyz: tuple[float, ...] = joint["xyz"]
+        rpy: tuple[float, ...] = joint["rpy"]
         if pending is not None:
             xyz, rpy = _origin_of(pending @ _transform(joint))
             pending = None
@@ -354,18 +355,34 @@ def _robot_name(root: Element, file: Path) -> str:
     return "".join(c for c in name if c.isprintable())[:200] or "robot"
 
 
-def _joint_of(element: Element, file: Path) -> dict[str, Any]:
+class _URDFJoint(TypedDict):
+    """One ``<joint>`` element as read: lengths in metres, angles in rad."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    limit: tuple[float, float] | None
+    mimic: bool
+
+
+def _joint_of(element: Element, file: Path) -> _URDFJoint:
     name = element.get("name") or "(unnamed)"
     where = f"{file}: joint {name!r}"
     parent, child = element.find("parent"), element.find("child")
-    if parent is None or child is None or not parent.get("link") or not child.get("link"):
+    parent_link = None if parent is None else parent.get("link")
+    child_link = None if child is None else child.get("link")
+    if not parent_link or not child_link:
         raise URDFError(f"{where}: needs <parent link=...> and <child link=...>")
     origin = element.find("origin")
     axis = element.find("axis")
     limit = element.find("limit")
     joint_type = element.get("type") or ""
     return {
-        "name": name, "type": joint_type, "parent": parent.get("link"), "child": child.get("link"),
+        "name": name, "type": joint_type, "parent": parent_link, "child": child_link,
         "xyz": _numbers(origin, "xyz", (0.0, 0.0, 0.0), where, _MAX_METRES, "m"),
         "rpy": _numbers(origin, "rpy", (0.0, 0.0, 0.0), where, limits.MAX_ANGLE_RAD, "rad"),
         "axis": _numbers(axis, "xyz", (1.0, 0.0, 0.0), where, _MAX_METRES, ""),
@@ -408,7 +425,7 @@ def _number(element: Element, attr: str, where: str) -> float:
     return value
 
 
-def _transform(joint: Mapping[str, Any]) -> NDArray[np.float64]:
+def _transform(joint: _URDFJoint) -> NDArray[np.float64]:
     """The joint's origin as a 4×4 matrix, metres."""
     out = np.eye(4)
     out[:3, :3] = Rotation.from_euler("xyz", joint["rpy"]).as_matrix()  # extrinsic: Rz·Ry·Rx
@@ -424,14 +441,14 @@ def _origin_of(matrix: NDArray[np.float64]) -> tuple[tuple[float, ...], tuple[fl
     return tuple(float(v) for v in matrix[:3, 3]), tuple(float(v) for v in rpy)
 
 
-def _root_link(links: set[Any], by_child: Mapping[str, Any], file: Path) -> str:
+def _root_link(links: set[str | None], by_child: Mapping[str, _URDFJoint], file: Path) -> str:
     roots = sorted(str(link) for link in links if link is not None and link not in by_child)
     if len(roots) != 1:
         raise URDFError(f"{file}: {len(roots)} root links ({_listed(roots)}); give the base link")
     return roots[0]
 
 
-def _only_leaf(base: str, joints: list[dict[str, Any]], file: Path) -> str:
+def _only_leaf(base: str, joints: list[_URDFJoint], file: Path) -> str:
     children: dict[str, list[str]] = {}
     for joint in joints:
         children.setdefault(joint["parent"], []).append(joint["child"])
@@ -486,7 +503,7 @@ def _refuse_untoleranced(robot: ChainRobot, file: Path, base: str, tip: str) -> 
                         "so every check would pass at 0 mm; choose another tip link")
 
 
-def _listed(names: Any) -> str:
+def _listed(names: Iterable[str | None]) -> str:
     shown = sorted(str(n) for n in names if n is not None)
     return ", ".join(shown[:12]) + (f" and {len(shown) - 12} more" if len(shown) > 12 else "")
 
