@@ -61,6 +61,8 @@ from robotol.core.io.excel.schema import (
 )
 
 if TYPE_CHECKING:
+    from zipfile import ZipFile
+
     from openpyxl.cell.cell import Cell, MergedCell
     from openpyxl.workbook.workbook import Workbook
     from openpyxl.worksheet.worksheet import Worksheet
@@ -253,7 +255,7 @@ def _part(base: str, target: str) -> str:
     return posixpath.normpath(posixpath.join(posixpath.dirname(base), target))
 
 
-def _relationships(archive: Any, part: str) -> dict[str, tuple[str, str]]:
+def _relationships(archive: ZipFile, part: str) -> dict[str, tuple[str, str]]:
     """``rId -> (type suffix, part path)`` of ``part``'s relationships (empty without any)."""
     import posixpath
 
@@ -298,7 +300,7 @@ def scan_package(path: str | os.PathLike[str]) -> PackageParts:
     return PackageParts(sheets, tuple(names))
 
 
-def _sheet_parts(archive: Any, part: str) -> SheetParts:
+def _sheet_parts(archive: ZipFile, part: str) -> SheetParts:
     from defusedxml import ElementTree
 
     data = archive.read(part)
@@ -397,7 +399,7 @@ def read_user_content(path: str | os.PathLike[str]) -> UserContent:
         wb.close()
 
 
-def _filled(value: Any) -> bool:
+def _filled(value: object) -> bool:
     return value is not None and not (isinstance(value, str) and not value.strip())
 
 
@@ -413,7 +415,7 @@ def _in_extent(runs: Sequence[tuple[int, int, int]], row: int, column: int) -> b
     return any(first <= row <= last and column <= width for first, last, width in runs)
 
 
-def _stray(ws: Any, runs: Sequence[tuple[int, int, int]] | None, extra: ExtraColumns | None,
+def _stray(ws: Worksheet, runs: Sequence[tuple[int, int, int]] | None, extra: ExtraColumns | None,
            comments: Mapping[str, tuple[str, str]]) -> list[str]:
     """The user's cells (and comments) on a RoboTol sheet that no kept column holds, in words."""
     from openpyxl.utils import get_column_letter
@@ -439,7 +441,7 @@ def _stray(ws: Any, runs: Sequence[tuple[int, int, int]] | None, extra: ExtraCol
     return lost
 
 
-def _recorded_extents(wb: Any) -> dict[str, list[tuple[int, int, int]]]:
+def _recorded_extents(wb: Workbook) -> dict[str, list[tuple[int, int, int]]]:
     for prop in getattr(wb, "custom_doc_props", ()):
         if prop.name == EXTENT_PROPERTY and isinstance(prop.value, str):
             try:

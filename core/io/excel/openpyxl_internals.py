@@ -35,13 +35,16 @@ import re
 import zipfile
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING
 
 if TYPE_CHECKING:
     from typing import Literal
 
     from openpyxl import Workbook
+    from openpyxl.cell.cell import Cell
     from openpyxl.formatting.formatting import ConditionalFormattingList
+    from openpyxl.workbook.child import _WorkbookChild
+    from openpyxl.workbook.defined_name import DefinedNameDict
     from openpyxl.worksheet._write_only import WriteOnlyWorksheet as _WriteOnlyWorksheet
     from openpyxl.worksheet.cell_range import MultiCellRange
     from openpyxl.worksheet.datavalidation import DataValidationList
@@ -68,6 +71,7 @@ if TYPE_CHECKING:
         page_margins: PageMargins
         print_options: PrintOptions
         auto_filter: AutoFilter
+        defined_names: DefinedNameDict
         merged_cells: MultiCellRange
         oddHeader: _HeaderFooterPart  # noqa: N815 - openpyxl's names
         evenHeader: _HeaderFooterPart  # noqa: N815
@@ -117,12 +121,12 @@ def temporary_files_beside(tmp: Path) -> Iterator[None]:
         _writer.create_temporary_file = original
 
 
-def set_number_text(cell: Any, text: str) -> None:
+def set_number_text(cell: Cell, text: str) -> None:
     """Make a numeric ``WriteOnlyCell`` write ``text`` as its ``<v>`` (e.g. ``repr`` of a float)."""
-    cell._value = text
+    cell._value = text  # type: ignore[attr-defined]  # a slot the stub leaves out
 
 
-def sheet_part(ws: Any) -> str:
+def sheet_part(ws: _WorkbookChild) -> str:
     """The package part name of a worksheet, e.g. ``xl/worksheets/sheet3.xml``.
 
     Valid only once the workbook has been saved (openpyxl numbers the parts while saving).
@@ -220,13 +224,13 @@ def discard_sheets(wb: Workbook) -> None:
 # ---- Reading: which part failed, in words
 
 
-def worksheet_part(ws: Any) -> str | None:
+def worksheet_part(ws: object) -> str | None:
     """The package part a read-only worksheet streams from (``xl/worksheets/sheet3.xml``), if known."""
     path = getattr(ws, "_worksheet_path", None)
     return str(path).lstrip("/") if path else None
 
 
-def part_size(wb: Any, part: str) -> int | None:
+def part_size(wb: object, part: str) -> int | None:
     """Declared unpacked size of ``part`` in a read-only workbook's package (None if unknown)."""
     archive = getattr(wb, "_archive", None)
     try:
@@ -306,7 +310,7 @@ def failure_words(exc: BaseException) -> str:
     return f"it is damaged ({type(exc).__name__}: {message[:120]})"
 
 
-def load_values_twin(handle: Any, formulas: Any) -> Any:
+def load_values_twin(handle: IO[bytes], formulas: Workbook) -> Workbook:
     """The ``data_only`` twin of the read-only workbook ``formulas``, sharing its shared strings.
 
     The importer reads a workbook twice (formulas, and the values a spreadsheet program saved

@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -230,7 +230,8 @@ def solver_steps(layout: _Layout) -> list[str]:
     ]
 
 
-def _define_solver_names(ws: Any, layout: _Layout, *, has_links: bool, has_joints: bool) -> None:
+def _define_solver_names(ws: WriteOnlyWorksheet, layout: _Layout, *, has_links: bool,
+                         has_joints: bool) -> None:
     """Excel Solver's model as the sheet's hidden ``solver_*`` names (Excel keeps them per sheet)."""
     import re
 
@@ -335,7 +336,7 @@ class _SolverModel:
         variables = []
         for k, p in enumerate(pids):
             cell = book.value_cell(ws, self._shown(self.half[p], k), _H,
-                                   lambda k=k: f"{lay.letters[k]}{ROW_VARIABLE}")  # type: ignore[misc]
+                                   lambda k=k: f"{lay.letters[k]}{ROW_VARIABLE}")
             cell.fill = variable_fill
             cell.border = Border(left=thin, right=thin, top=thin, bottom=thin)
             variables.append(cell)

@@ -309,7 +309,8 @@ def delta_table(project: Project, unit: str = "deg") -> Table | None:
     for key, kind, value in flatten_document(project.delta.to_dict()):
         if key.startswith("units."):
             continue
-        if kind == "number" and key.startswith("theta_limits[") and isinstance(value, (int, float)):  # the angle unit, as Read me says
+        # The angle unit, as Read me says (a "number" row's value is always an int or a float).
+        if kind == "number" and key.startswith("theta_limits[") and isinstance(value, (int, float)):
             rows.append([key, kind, angle(value, unit), angle_symbol(unit)])
         else:
             top = key.split(".")[0].split("[")[0]

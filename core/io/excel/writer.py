@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, overload
 
 import numpy as np
 
@@ -164,7 +164,7 @@ class WorkbookWriter:
         self.column_widths: dict[str, list[float]] = {}
         #: Printed in every sheet's page header (set by the export).
         self.project_name = ""
-        self.exact: list[list[Any]] = []
+        self.exact: list[tuple[str, str, float, float]] = []
         self.titles: list[str] = []
         #: Bulk rows streamed into the saved package, by sheet title.
         self.spliced: dict[str, SplicedRows] = {}
@@ -180,7 +180,7 @@ class WorkbookWriter:
         self.spliced_extent: dict[str, tuple[int, int, int]] = {}
         self._kept_ids: set[int] = set()
         #: What the Solver sheet and the tolerance sheet held at export (``RoboTol solver base``).
-        self.solver_base: dict[str, Any] | None = None
+        self.solver_base: dict[str, object] | None = None
         #: Unit of the angles on the free-layout sheets (``"deg"`` or ``"rad"``; set by the export).
         self.angle_unit = "deg"
         #: ``RoboTol 0.1.0`` and the export time (ISO 8601, UTC), for the Read me sheet.
@@ -202,7 +202,7 @@ class WorkbookWriter:
         append = ws.append
         kept = self._kept_ids
 
-        def recording_append(row: Any) -> None:
+        def recording_append(row: Iterable[object]) -> None:
             cells = list(row)
             width = 0
             for k, cell in enumerate(cells, start=1):
@@ -282,7 +282,7 @@ class WorkbookWriter:
             set_number_text(cell, str(int(value)))
         return cell
 
-    def boolean(self, ws: WriteOnlyWorksheet, value: bool) -> Any:
+    def boolean(self, ws: WriteOnlyWorksheet, value: bool) -> Cell:
         """A boolean cell that prints TRUE / FALSE (:data:`BOOLEAN_FORMAT`)."""
         from openpyxl.cell import WriteOnlyCell
 
@@ -325,8 +325,16 @@ class WorkbookWriter:
         cell.border = self.header_border
         return cell
 
+    @overload
+    def value_cell(self, ws: WriteOnlyWorksheet, value: Converted | float | str, column: Column | None,
+                   coordinate: Callable[[], str] | None) -> Cell: ...
+
+    @overload
     def value_cell(self, ws: WriteOnlyWorksheet, value: object, column: Column | None,
-                   coordinate: Callable[[], str] | None) -> Any:
+                   coordinate: Callable[[], str] | None) -> Cell | None: ...
+
+    def value_cell(self, ws: WriteOnlyWorksheet, value: object, column: Column | None,
+                   coordinate: Callable[[], str] | None) -> Cell | None:
         """The cell of ``value`` in ``column``'s number format.
 
         A :class:`Converted` value shows its display value and, when
@@ -346,7 +354,7 @@ class WorkbookWriter:
             # Logged when the display loses bits, or when a 15-digit re-save would change it.
             lossy = value.shown * value.factor != value.exact or float(f"{value.shown:.15g}") != value.shown
             if coordinate is not None and lossy:
-                self.exact.append([ws.title, coordinate(), value.shown, value.exact])
+                self.exact.append((ws.title, coordinate(), value.shown, value.exact))
             return self.number(ws, value.shown, fmt)
         if isinstance(value, (bool, np.bool_)):
             return self.boolean(ws, bool(value))
@@ -376,12 +384,12 @@ class WorkbookWriter:
         if table.note_wrapped and len(note_lines) == 1:
             widths = [c.width for c in table.columns]
             columns, height = wrapped_note(table.note, widths, table.freeze_columns)
-            cell = self.text(ws, table.note, self.note_font)
-            cell.alignment = self.wrapped
+            note_cell = self.text(ws, table.note, self.note_font)
+            note_cell.alignment = self.wrapped
             ws.row_dimensions[1].height = height
             if columns > 1:
                 ws.merged_cells.add(f"A1:{get_column_letter(columns)}1")
-            ws.append([cell])
+            ws.append([note_cell])
             note_lines = []
         for line in note_lines:
             ws.append([self.text(ws, line, self.note_font) if line else None])
@@ -401,13 +409,13 @@ class WorkbookWriter:
 
         for row in table.rows:
             row_number += 1
-            cells = []
+            cells: list[Cell | None] = []
             lines = 1
             for k, value in enumerate(row):
                 value_column = table.columns[k] if k < len(table.columns) else None
                 coordinate = coordinate_at(k, row_number) if table.importable else None
                 cell = self.value_cell(ws, value, value_column if table.styled else None, coordinate)
-                if isinstance(value, str) and value_column is not None \
+                if cell is not None and isinstance(value, str) and value_column is not None \
                         and len(value) > WRAP_FACTOR * value_column.width:
                     cell.alignment = self.wrapped      # a long text wraps inside its column
                     lines = max(lines, math.ceil(len(value) / max(value_column.width - 1, 1)))
@@ -454,7 +462,7 @@ class WorkbookWriter:
             cell.number_format = fmt
         return self._mark_kept(ws, cell, kept)
 
-    def _mark_kept(self, ws: WriteOnlyWorksheet, cell: Any, kept: KeptCell) -> Any:
+    def _mark_kept(self, ws: WriteOnlyWorksheet, cell: Cell, kept: KeptCell) -> Cell:
         """Note ``cell`` as the user's (not RoboTol's) and give it the user's comment back."""
         if kept.comment is not None:
             from openpyxl.comments import Comment
