@@ -440,8 +440,11 @@ class DeltaRobot:
         return doc
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> DeltaRobot:
-        """Build a robot from :meth:`to_dict` output; raises ValueError naming the field."""
+    def from_dict(cls, d: object) -> DeltaRobot:
+        """Build a robot from :meth:`to_dict` output; raises ValueError naming the field.
+
+        ``d`` is any parsed JSON value; one that is not an object is refused (ValueError) too.
+        """
         if not isinstance(d, Mapping):
             raise ValueError(f"delta: expected an object, got {type(d).__name__}")
         try:

@@ -28,7 +28,7 @@ import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from robotol.core.io.excel.laws import merge_laws
 from robotol.core.io.excel.openpyxl_internals import failed_part, failure_words, load_values_twin
@@ -72,6 +72,9 @@ from robotol.core.model import (
 )
 from robotol.core.progress import Cancelled, ProgressCallback, report
 from robotol.core.serial.chain import ChainRobot
+
+if TYPE_CHECKING:
+    from openpyxl.workbook.workbook import Workbook
 
 _T = TypeVar("_T")
 
@@ -333,7 +336,7 @@ def _sheet_of(file: Path, part: str) -> str:
     return ""
 
 
-def _solver_base(wb: Any, robot: str) -> dict[str, tuple[float, float]] | None:
+def _solver_base(wb: Workbook, robot: str) -> dict[str, tuple[float, float]] | None:
     """What the Solver sheet and the tolerance sheet held at export (None: no record of it)."""
     import json
 
@@ -412,11 +415,12 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
             if name in robot_rows:
                 reader.error(f"{CHAIN_ROBOT}!A{entry.first_row}",
                              f"robot {name!r} is on both the {ROBOT} and the {CHAIN_ROBOT} sheet; keep one")
-        sheets: tuple[tuple[str, Mapping[str, Any]], ...] = ((ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
+        sheets: tuple[tuple[str, Mapping[str, RobotRows | ChainRows]], ...] = (
+            (ROBOT, robot_rows), (CHAIN_ROBOT, chain_rows))
         for sheet, rows in sheets:
-            for name, entry in rows.items():
+            for name, rows_of in rows.items():
                 if name not in requirements:
-                    reader.error(f"{sheet}!A{entry.first_row}",
+                    reader.error(f"{sheet}!A{rows_of.first_row}",
                                  f"robot {name!r} has no row on the {REQUIREMENT} sheet (its radius r)")
         for name, req in requirements.items():
             if name not in robot_rows and name not in chain_rows:
@@ -425,17 +429,17 @@ def _read_project(reader: WorkbookReader, solver: _SolverRequest) -> Project:
     robots: dict[str, SerialRobot] = {}
     robots_read = robots_read and len(reader.errors) == listed  # the sheets agree on the robots
     for name, req in requirements.items() if robots_read else ():
-        frame: dict[str, Any] = {"base": frames.get((name, "base")), "flange": frames.get((name, "flange"))}
+        base_frame, flange_frame = frames.get((name, "base")), frames.get((name, "flange"))
         try:
             if name in chain_rows:
                 links = chain_rows[name].joints
                 robots[name] = ChainRobot(name=name, joints=tuple(links[k] for k in sorted(links)),
-                                          tool=req.tool, **frame)
+                                          tool=req.tool, base=base_frame, flange=flange_frame)
                 continue
             joints = robot_rows[name].joints
             robots[name] = SerialRobot(
                 name=name, joints=tuple(joints[k] for k in sorted(joints)), convention=req.convention,  # type: ignore[arg-type]
-                tool=req.tool, **frame)
+                tool=req.tool, base=base_frame, flange=flange_frame)
         except ValueError as exc:
             reader.error(f"{REQUIREMENT}!A{req.row}", str(exc))
     if robots_read and len(robots) == len(requirements):

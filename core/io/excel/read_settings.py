@@ -203,12 +203,12 @@ def read_parameter_settings_sheet(
 _PATH_TOKEN = re.compile(r"\[(\d+)\]|\.?([^.\[\]]+)")
 
 
-def read_delta_sheet(reader: WorkbookReader) -> Any:
+def read_delta_sheet(reader: WorkbookReader) -> object:
     """The optional Delta sheet rebuilt into the ``DeltaRobot.to_dict()`` document (None without it)."""
     table = reader.table(DELTA, ["key", "type", "value"], required_sheet=False)
     if table is None:
         return None
-    root: Any = None
+    root: object = None
     for _, row in table.rows:
         key_cell, type_cell, value_cell = (table.cell(row, x) for x in ("key", "type", "value"))
         key = reader.text(key_cell, "key", required=False) or ""
@@ -222,10 +222,11 @@ def read_delta_sheet(reader: WorkbookReader) -> Any:
                 reader.error(unit_cell.where, f"unit of {key} must be mm, rad or ° (deg) (or empty), "
                                               f"got {unit!r}")
             factor = math.pi / 180.0 if unit in ("deg", "°") else 1.0
-            value: Any = reader.number(value_cell, f"value of {key}", factor=factor)
+            number = reader.number(value_cell, f"value of {key}", factor=factor)
             raw = getattr(value_cell, "value", None)
-            if value is not None and value.is_integer() and isinstance(raw, int):
-                value = int(value)
+            value: object = number
+            if number is not None and number.is_integer() and isinstance(raw, int):
+                value = int(number)
         elif kind == "text":
             value = reader.text(value_cell, f"value of {key}", required=False) or ""
         elif kind == "bool":
@@ -242,7 +243,7 @@ def read_delta_sheet(reader: WorkbookReader) -> Any:
     return root
 
 
-def _insert(node: Any, tokens: list[object], value: Any) -> Any:
+def _insert(node: object, tokens: list[object], value: object) -> object:
     if not tokens:
         return value
     head, rest = tokens[0], tokens[1:]

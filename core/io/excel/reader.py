@@ -34,6 +34,7 @@ from robotol.core.progress import Cancelled, ProgressCallback, report
 
 if TYPE_CHECKING:
     from openpyxl.workbook.workbook import Workbook
+    from openpyxl.worksheet.worksheet import Worksheet
 
 #: One of the texts a choice cell accepts (a ``Literal`` type keeps its values).
 Choice = TypeVar("Choice", bound=str)
@@ -182,12 +183,12 @@ class WorkbookReader:
             where = f"sheet {title!r}" + (f" ({part})" if part else "")
             raise WorkbookError(f"{self.source}: {where}, after {last}: {failure_words(exc)}") from None
 
-    def _rows(self, ws: Any, title: str) -> Iterator[tuple[int, list[ReadCell]]]:
+    def _rows(self, ws: Worksheet, title: str) -> Iterator[tuple[int, list[ReadCell]]]:
         from openpyxl.utils import get_column_letter
 
         if hasattr(ws, "reset_dimensions"):
             ws.reset_dimensions()  # another program's dimension record may be wrong
-        cached_rows: Iterator[Any] = iter(())
+        cached_rows: Iterator[Sequence[object]] = iter(())
         if self.cached is not None:
             cached_ws = self.cached[title]
             if hasattr(cached_ws, "reset_dimensions"):
