@@ -25,10 +25,9 @@ import signal
 import stat
 import sys
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from types import FrameType
-from typing import Any
 
 from robotol.core.errors import RoboTolError
 
@@ -37,7 +36,8 @@ TEMP_MARK = ".robotol-tmp"
 
 _live: set[Path] = set()
 _live_lock = threading.Lock()
-_previous_sigterm: Any = None
+#: The SIGTERM handler installed before RoboTol's (what :func:`signal.getsignal` gave).
+_previous_sigterm: Callable[[int, FrameType | None], object] | int | signal.Handlers | None = None
 
 
 class FileWriteError(RoboTolError):

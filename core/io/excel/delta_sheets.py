@@ -32,7 +32,7 @@ from robotol.core.io.excel.tables import Table, angle, flatten_document
 from robotol.core.units import angle_symbol
 
 if TYPE_CHECKING:
-    from robotol.core.delta import DeltaRobot
+    from robotol.core.delta import DeltaCheck, DeltaRobot
 
 DELTA_GEOMETRY = "Delta geometry"
 DELTA_FEATURES = "Delta features"
@@ -91,8 +91,8 @@ def delta_features_table(robot: DeltaRobot) -> Table:
                       "converts t to the standard deviation of the deviation parameters (Eqs. 3-8).")
 
 
-def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
-                      check: Any = None) -> Table:
+def delta_poses_table(robot: DeltaRobot, design: Mapping[str, Any] | None = None,
+                      check: DeltaCheck | None = None) -> Table:
     """The Delta poses sheet: the survey poses [mm] and the σ check at each (1-based poses).
 
     ``check`` (a ``DeltaCheck`` of the robot as it stands) or, with a design document, its check
@@ -218,8 +218,8 @@ DESCRIPTIONS = {
 }
 
 
-def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg",
-                 check: Any = None) -> list[Table]:
+def delta_tables(robot: DeltaRobot, design: Mapping[str, Any] | None, unit: str = "deg",
+                 check: DeltaCheck | None = None) -> list[Table]:
     """The readable delta sheets, in order (the design sheet only with a design document).
 
     ``check`` (a ``DeltaCheck``) puts the verdict and f at each pose on the Delta poses sheet.

@@ -24,7 +24,7 @@ import os
 from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from robotol.core.io import atomic_file
 from robotol.core.io.documents import ChecksLike, ResultLike
@@ -70,6 +70,9 @@ from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.units import check_angle_unit
 
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaCheck
+
 #: The writer's entry point, and the table names robotol.core.io.csv_export imports from here
 #: (they live in excel_schema, excel_tables and excel_combinations).
 __all__ = [
@@ -103,7 +106,7 @@ def export_workbook(
     force: bool = False,
     readme_notes: Sequence[tuple[str, str]] = (),
     angle_unit: str | None = None,
-    delta_check: Any = None,
+    delta_check: DeltaCheck | None = None,
 ) -> tuple[str, ...]:
     """Write a project, and the results given, to an ``.xlsx`` workbook.
 
@@ -238,7 +241,7 @@ def _write_all(
     delta_design: ResultLike | None,
     workspace: dict[str, Any] | None, accuracy_map: dict[str, Any] | None, sheet_row_limit: int,
     solver: bool, progress: ProgressCallback | None, user_sheets: Sequence[UserSheet] = (),
-    readme_notes: Sequence[tuple[str, str]] = (), delta_check: Any = None,
+    readme_notes: Sequence[tuple[str, str]] = (), delta_check: DeltaCheck | None = None,
 ) -> None:
     readme = book.create("Read me")
     book.page_setup(readme, landscape=False)

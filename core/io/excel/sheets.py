@@ -236,7 +236,7 @@ def write_accuracy_map_sheet(book: WorkbookWriter, project: Project, doc: Mappin
     ws.append([])
     ws.append([book.header(ws, "setting"), book.header(ws, "value")])
     fixed = list(doc.get("fixed_q") or [])
-    settings: list[tuple[str, Any]] = [
+    settings: list[tuple[str, object]] = [
         ("robot", doc.get("robot")), ("joint x (columns)", jx), ("joint y (rows)", jy),
         ("radius r [mm]", radius), ("bound", doc.get("bound")),
         ("samples of the other joints", samples),
