@@ -15,11 +15,15 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from matplotlib.figure import Figure
+    from matplotlib.artist import Artist
+    from matplotlib.backend_bases import RendererBase
+    from matplotlib.figure import Figure, SubFigure
+    from matplotlib.text import Text
     from matplotlib.textpath import TextToPath
+    from matplotlib.transforms import Bbox
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Plot, Report, Table
 from robotol.core.io import atomic_file
@@ -279,7 +283,7 @@ def _min_height(block: Block | None) -> float:
 
 #: A text drawn on a page and the frame it must stay inside: (artist, (x0, x1, top, bottom) in
 #: inches from the page's left and top edges, what the frame is).
-Frame = tuple[Any, tuple[float, float, float, float], str]
+Frame = tuple["Text | SubFigure", tuple[float, float, float, float], str]
 
 
 def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
@@ -298,7 +302,7 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
     top0 = MARGIN_TOP
     sheet = (0.0, PAGE_W, 0.0, PAGE_H)
 
-    def framed(artist: Any, frame: tuple[float, float, float, float], what: str) -> Any:
+    def framed(artist: Text, frame: tuple[float, float, float, float], what: str) -> Text:
         if frames is not None:
             frames.append((artist, frame, what))
         return artist
@@ -397,7 +401,7 @@ def _draw_page(report: Report, page: list[_Placed], number: int, total: int,
 
 def _draw_table(fig: Figure, table: Table, piece: _Placed, y: float,
                 fx: Callable[[float], float], fy: Callable[[float], float],
-                framed: Callable[[Any, tuple[float, float, float, float], str], Any]) -> None:
+                framed: Callable[[Text, tuple[float, float, float, float], str], Text]) -> None:
     from matplotlib.patches import Rectangle
 
     size, widths = piece.font, piece.widths
@@ -462,6 +466,7 @@ def layout_problems(report: Report) -> list[str]:
     renderer (its ink extent), so what is checked is what is printed.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.text import Text
 
     problems: list[str] = []
     pages = _paginate(report)
@@ -475,7 +480,7 @@ def layout_problems(report: Report) -> list[str]:
             fig.draw_without_rendering()  # lays out the plots' axes; nothing is rasterised
         dpi = fig.dpi
         for artist, (x0, x1, top, bottom), what in frames:
-            if what == "plot":
+            if what == "plot" or not isinstance(artist, Text):  # a plot's subfigure; else a text
                 problems += [f"page {number}: {p}" for p in _plot_problems(artist, renderer)]
                 continue
             box = artist.get_window_extent(renderer)
@@ -491,15 +496,16 @@ def layout_problems(report: Report) -> list[str]:
     return problems
 
 
-def _overlap(a: Any, b: Any, pad: float = 0.0) -> bool:
+def _overlap(a: Bbox, b: Bbox, pad: float = 0.0) -> bool:
     return a.x0 < b.x1 - pad and b.x0 < a.x1 - pad and a.y0 < b.y1 - pad and b.y0 < a.y1 - pad
 
 
-def _plot_problems(sub: Any, renderer: Any) -> list[str]:
+def _plot_problems(sub: Artist, renderer: RendererBase) -> list[str]:
+    from matplotlib.axes import Axes
     from matplotlib.patches import Rectangle
 
     out = []
-    axes = [ax for ax in sub.get_children() if hasattr(ax, "get_xticklabels")]
+    axes = [ax for ax in sub.get_children() if isinstance(ax, Axes)]  # what has x tick labels
     for legend in getattr(sub, "legends", []):   # a figure legend (rows below the plots)
         frame = legend.get_window_extent(renderer)
         for ax in axes:
@@ -507,9 +513,7 @@ def _plot_problems(sub: Any, renderer: Any) -> list[str]:
                 shown = label.get_visible() and label.get_text()
                 if shown and _overlap(frame, label.get_window_extent(renderer), pad=0.5):
                     out.append(f"the plot legend covers {label.get_text()!r}")
-    for ax in sub.get_children():
-        if not hasattr(ax, "get_xticklabels"):
-            continue
+    for ax in axes:
         title = ax.get_title() or ax.get_xlabel() or "a plot"
         ticks = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
         extents = [t.get_window_extent(renderer) for t in ticks]
