@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -45,7 +45,19 @@ class AccuracyMapArtists:
     angle_unit: str
 
 
-def _map_data(amap: object) -> dict[str, Any]:
+class _MapData(TypedDict):
+    """What :func:`update_accuracy_map` draws: the grid (mm) over two joints' values, r (mm)."""
+
+    x: Array
+    y: Array
+    grid: Array
+    radius: float
+    joint_x: int
+    joint_y: int
+    units: tuple[str, ...]
+
+
+def _map_data(amap: object) -> _MapData:
     """The fields a heat map needs from a ``workspace.search.AccuracyMap`` or its ``to_dict()``."""
     if isinstance(amap, Mapping):
         get = amap.__getitem__
