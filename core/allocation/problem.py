@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import replace
-from typing import Any, Final, Literal
+from typing import Final, Literal, TypeVar
 
 from robotol.core.errors import RoboTolError
 from robotol.core.model import (
@@ -107,20 +107,23 @@ def encoder_resolution(counts: int) -> float:
 
 # ---- The common factor
 
+#: What an evaluation of :func:`fit_factor` carries along with its worst case (a check, ...).
+_Payload = TypeVar("_Payload")
+
 
 def fit_factor(
-    evaluate: Callable[[float], tuple[float, bool, Any]],
+    evaluate: Callable[[float], tuple[float, bool, _Payload]],
     target: float,
     lo: float,
     value_lo: float,
-    payload_lo: Any,
+    payload_lo: _Payload | None,
     *,
     hi: float | None = None,
     value_hi: float | None = None,
     f_max: float = math.inf,
     rel: float = FIT_REL,
     maxiter: int = FIT_MAXITER,
-) -> tuple[float, float, Any]:
+) -> tuple[float, float, _Payload]:
     """Largest common factor f whose exact check passes, its worst case just below ``target``.
 
     ``evaluate(f)`` returns ``(worst case, passed, payload)``; ``passed`` is the
@@ -135,7 +138,7 @@ def fit_factor(
     (factor, value, payload) of the best passing evaluation; if none passed
     (``payload_lo`` None and every trial failed), the evaluation at ``lo``.
     """
-    best = (lo, value_lo, payload_lo)
+    best: tuple[float, float, _Payload | None] = (lo, value_lo, payload_lo)
     goal = target * (1.0 - 0.5 * rel)
     previous: tuple[float, float] | None = None  # the passing point before ``lo``
     for _ in range(maxiter):
@@ -169,10 +172,11 @@ def fit_factor(
                 break
         else:
             hi, value_hi = f, value
-    if best[2] is None:
-        value, _, payload = evaluate(best[0])
-        best = (best[0], value, payload)
-    return best
+    factor, value, best_payload = best
+    if best_payload is None:
+        value, _, payload = evaluate(factor)
+        return factor, value, payload
+    return factor, value, best_payload
 
 
 __all__ = [

@@ -6,10 +6,13 @@ project's unit, lengths in mm.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 from robotol.core import units
 from robotol.core.model import SerialRobot, Tolerance, is_angular
+
+if TYPE_CHECKING:
+    from robotol.core.allocation.yield_allocation import WorkspaceYieldResult, YieldAllocationResult
 
 #: What the yield means, printed with every yield (text and report).
 ASSUMPTIONS = ("deviations independent (no correlations); the yield is the predicted fraction of "
@@ -21,7 +24,7 @@ def _tolerance(robot: SerialRobot, pid: str, tol: Tolerance, angle_unit: str) ->
     return units.tolerance_text(tol.lower, tol.upper, is_angular(robot, pid), angle_unit, with_unit=True)
 
 
-def format_yield_report(result: Any, angle_unit: str = "deg") -> str:
+def format_yield_report(result: YieldAllocationResult, angle_unit: str = "deg") -> str:
     """The yield allocation as text: tolerances beside the worst case's, the poses, the worst case."""
     study, robot = result.study, result.study.robot
     wc = result.worst_case
@@ -57,7 +60,7 @@ def format_yield_report(result: Any, angle_unit: str = "deg") -> str:
     return "\n".join(lines)
 
 
-def format_workspace_yield(workspace: Any) -> str:
+def format_workspace_yield(workspace: WorkspaceYieldResult) -> str:
     """The yield at the worst poses the workspace search found."""
     lines = ["", f"Workspace: yield at the {len(workspace.workspace.poses)} worst poses found over the joint "
                  f"ranges (after {workspace.rounds} allocation round(s), {len(workspace.added)} pose(s) "
