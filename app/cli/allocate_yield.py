@@ -13,12 +13,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from collections.abc import Callable
-from typing import Any
 
 from robotol.app.cli.common import CommandError, ProgressBar, print_json, save_output, study_scope
 from robotol.core.allocation.yield_text import ASSUMPTIONS, format_workspace_yield, format_yield_report
 from robotol.core.distributions import DEFAULT_SIGMAS, SHAPES, StatisticalSettings, ToleranceDistribution
-from robotol.core.model import Project
+from robotol.core.model import AllocationSettings, Project, RobotStudy
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,7 +65,12 @@ def statistics_of(args: argparse.Namespace, project: Project) -> tuple[Statistic
     return dataclasses.replace(stats, target=float(target)), float(target)
 
 
-def run_yield(args: argparse.Namespace, study_and_settings: Callable[[argparse.Namespace], Any]) -> int:
+#: ``allocate``'s reading of its arguments: the project, the study's index, the study, the settings
+#: with the command line's overrides, the levels.
+StudyAndSettings = Callable[[argparse.Namespace], tuple[Project, int, RobotStudy, AllocationSettings, int]]
+
+
+def run_yield(args: argparse.Namespace, study_and_settings: StudyAndSettings) -> int:
     """``allocate --yield``: exit 0 when verified or consistent with the target, 1 when below.
 
     ``study_and_settings(args)`` is ``allocate``'s reading of the project and its overrides.
@@ -98,11 +102,13 @@ def run_yield(args: argparse.Namespace, study_and_settings: Callable[[argparse.N
                                     statistics=stats)
         save_output(args.output, saved)
     if args.json:
-        doc: dict[str, Any] = {**result.to_dict(), "robot": study.robot.name, "radius": study.radius,
-                               "scope": scope, "passed": passed}
-        if workspace is not None:
-            doc["yield"]["workspace"] = workspace.to_dict()
-        doc["yield"]["assumptions"] = ASSUMPTIONS
+        doc: dict[str, object] = {**result.to_dict(), "robot": study.robot.name, "radius": study.radius,
+                                  "scope": scope, "passed": passed}
+        yield_doc = doc["yield"]
+        if isinstance(yield_doc, dict):  # YieldAllocationResult.yield_dict(): always a dict
+            if workspace is not None:
+                yield_doc["workspace"] = workspace.to_dict()
+            yield_doc["assumptions"] = ASSUMPTIONS
         print_json(doc)
     else:
         print(format_yield_report(result, project.display.angle_unit))

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from robotol.app.cli.allocate import format_tolerances, study_and_settings
 from robotol.app.cli.allocate_yield import statistics_of
@@ -51,9 +51,11 @@ def run_yield_autofix(args: argparse.Namespace) -> int:
                                     statistics=stats)
         save_output(args.output, saved)
     if args.json:
-        doc: dict[str, Any] = {**result.to_dict(), "robot": study.robot.name, "radius": study.radius,
-                               "scope": "survey"}
-        doc["yield"]["assumptions"] = ASSUMPTIONS
+        doc: dict[str, object] = {**result.to_dict(), "robot": study.robot.name, "radius": study.radius,
+                                  "scope": "survey"}
+        yield_doc = doc["yield"]
+        if isinstance(yield_doc, dict):  # YieldAutofixResult.yield_dict(): always a dict
+            yield_doc["assumptions"] = ASSUMPTIONS
         print_json(doc)
     else:
         print(format_yield_fix(result, project.display.angle_unit))
