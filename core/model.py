@@ -68,7 +68,7 @@ def is_angular(robot: SerialRobot, param_id: str) -> bool:
     return name in ANGULAR_PARAMETERS or name in CHAIN_ANGULAR_PARAMETERS
 
 
-def _check_finite(value: float, what: str) -> float:
+def _check_finite(value: object, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, SupportsFloat)):
         raise ValueError(f"{what} must be a number, got {_shown(value)}")
     try:
@@ -80,7 +80,7 @@ def _check_finite(value: float, what: str) -> float:
     return number
 
 
-def _check_bounded(value: float, what: str, bound: float, unit: str) -> float:
+def _check_bounded(value: object, what: str, bound: float, unit: str) -> float:
     """A finite number of magnitude at most ``bound`` (:mod:`robotol.core.limits`), else a ValueError."""
     number = _check_finite(value, what)
     if abs(number) > bound:
@@ -100,7 +100,7 @@ def _check_count(value: object, what: str, low: int, high: int) -> int:
     return int(value)
 
 
-def _check_pair(value: Any, what: str) -> tuple[Any, Any]:
+def _check_pair(value: object, what: str) -> tuple[object, object]:
     """Two items (a list or tuple of length 2), else a ValueError naming ``what``."""
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
         raise ValueError(f"{what} must be a pair (lower, upper), got {_shown(value)}")
@@ -202,8 +202,9 @@ def _freeze_tolerances(
             raise ValueError(f"{where}: unknown parameter {_shown(name)} (expected one of {names})")
         if not isinstance(tol, Tolerance):
             lower, upper = _check_pair(tol, f"{where} {name} tolerance")
-            try:
-                tol = Tolerance(lower, upper)
+            try:  # Tolerance's own first checks (its words), made here to give it two floats
+                tol = Tolerance(_check_finite(lower, "tolerance lower deviation"),
+                                _check_finite(upper, "tolerance upper deviation"))
             except ValueError as exc:
                 raise ValueError(f"{where} {name}: {exc}") from None
         frozen[name] = tol
