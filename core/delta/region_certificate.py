@@ -51,8 +51,9 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +63,9 @@ from robotol.core.delta.kinematics import ARM_AZIMUTHS, arm_frames, in_workspace
 from robotol.core.delta.model import DeltaRobot, DeltaWorkRegion
 from robotol.core.delta.region_intervals import IntervalDual, mean_value_upper
 from robotol.core.progress import ProgressCallback, report
+
+if TYPE_CHECKING:
+    from robotol.core.optimize.polish import PolishedMaximum
 
 __all__ = ["DEFAULT_REGION_BUDGET", "RegionCertificate", "certify_region", "region_cylinder",
            "region_f"]
@@ -638,7 +642,8 @@ def _xyz(rpz: Array) -> tuple[float, float, float]:
 
 
 def _polish(robot: DeltaRobot, tables: _Tables, sig2: Array, model: str, start: Array, feature: int,
-            radius: float, zlo: float, zhi: float, polish_maximum: Any) -> Array:
+            radius: float, zlo: float, zhi: float,
+            polish_maximum: Callable[..., PolishedMaximum]) -> Array:
     """Local ascent of ``f`` from ``start`` within its face or edge of the cylinder."""
     lower = np.array([0.0, start[1] - math.pi / 6, zlo])
     upper = np.array([radius, start[1] + math.pi / 6, zhi])

@@ -24,7 +24,7 @@ Units: millimetres and radians.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from robotol.core.delta.design import DeltaDesignResult
@@ -232,7 +232,7 @@ class DeltaRegionDesign:
     robot: DeltaRobot
     design: DeltaDesignResult
     certificate: RegionCertificate
-    rounds: tuple[dict[str, Any], ...]
+    rounds: tuple[dict[str, object], ...]
     added_poses: tuple[tuple[float, float, float], ...]
     margin: float
     reason: str
@@ -316,7 +316,7 @@ def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEF
     target_robot = replace(robot, f_max=robot.f_max * (1.0 - margin))
     target = target_robot.f_max * (1 + 1e-6)
     added: list[tuple[float, float, float]] = []
-    history: list[dict[str, Any]] = []
+    history: list[dict[str, object]] = []
     design = None
     certificate: RegionCertificate | None = None
     reason = f"the budget of {int(rounds)} rounds was spent"

@@ -35,9 +35,9 @@ translation per toleranced motion and sample. Units: mm and rad.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -576,7 +576,8 @@ def error_subspace(jacobians: Array, half_widths: Array, laws: Sequence[Toleranc
 
 
 def _importance_run(rng: np.random.Generator, laws: Sequence[ToleranceDistribution], choice: int,
-                    samples: int, failing: Any, progress: ProgressCallback | None,
+                    samples: int, failing: Callable[[Array], tuple[NDArray[np.bool_], float]],
+                    progress: ProgressCallback | None,
                     subspace: Array | None = None) -> _WeightedEstimate:
     """``samples`` robots from the defensive mixture with widening number ``choice``.
 
