@@ -16,7 +16,7 @@ See ``docs/api.md`` for a worked script.
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 #: Public name -> the module (below ``robotol.core``) that defines it.
 _EXPORTS: dict[str, str] = {
@@ -74,7 +74,7 @@ def _version() -> str:
         return "0+unknown"
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> object:
     if name == "__version__":
         value: object = _version()
     elif name in _EXPORTS:

@@ -29,7 +29,6 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import Any
 
 #: The laws a toleranced parameter may follow.
 SHAPES = ("normal", "uniform", "triangular")
@@ -38,7 +37,7 @@ DEFAULT_SIGMAS = 3.0
 _PARAM_ID = re.compile(r"^(theta|d|a|alpha|beta|q)([1-9][0-9]*)$")
 
 
-def _number(value: Any, what: str) -> float:
+def _number(value: object, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"{what} must be a finite number, got {str(value)[:40]!r}")
     return float(value)
@@ -148,13 +147,13 @@ class ToleranceDistribution:
         """``{"shape": ..., "sigmas": ..., "shift": ...}`` (the normal's fields only for a normal)."""
         if self.shape != "normal":
             return {"shape": self.shape}
-        doc: dict[str, Any] = {"shape": "normal", "sigmas": self.sigmas}
+        doc: dict[str, object] = {"shape": "normal", "sigmas": self.sigmas}
         if self.shift:
             doc["shift"] = self.shift
         return doc
 
     @classmethod
-    def from_dict(cls, doc: Any, where: str) -> ToleranceDistribution:
+    def from_dict(cls, doc: object, where: str) -> ToleranceDistribution:
         """The law of a project-file object; a ValueError names ``where``."""
         if isinstance(doc, str):
             doc = {"shape": doc}
@@ -250,7 +249,7 @@ class StatisticalSettings:
 
     def to_dict(self) -> dict[str, object]:
         """The project file's ``"statistics"`` object."""
-        doc: dict[str, Any] = {"link": self.link.to_dict(), "joint": self.joint.to_dict()}
+        doc: dict[str, object] = {"link": self.link.to_dict(), "joint": self.joint.to_dict()}
         if self.parameters:
             doc["parameters"] = {k: v.to_dict() for k, v in self.parameters.items()}
         if self.target is not None:
@@ -258,7 +257,7 @@ class StatisticalSettings:
         return doc
 
     @classmethod
-    def from_dict(cls, doc: Any) -> StatisticalSettings:
+    def from_dict(cls, doc: object) -> StatisticalSettings:
         """The settings of a project file's ``"statistics"`` object (ValueError naming the field)."""
         if not isinstance(doc, dict):
             raise ValueError("\"statistics\" must be an object")
