@@ -595,7 +595,7 @@ def _transfer_result_from_dict(doc: Mapping[str, Any], where: str) -> TransferRe
                           check=check_from_dict(doc["check"]), autofix=None, cost=_number(doc["cost"]))
 
 
-def _summary_row(row: Any) -> Mapping[str, Any]:
+def _summary_row(row: Any) -> Mapping[str, object]:
     """One family summary row: numbers (None: NaN) where the Transfer tab formats numbers."""
     from types import MappingProxyType
 

@@ -65,7 +65,7 @@ from dataclasses import dataclass, field, replace
 from decimal import Decimal
 from fractions import Fraction
 from types import MappingProxyType
-from typing import Any
+from typing import TypedDict, Unpack
 
 from robotol.core.allocation.cost import DEFAULT_SETTINGS, tolerance_cost
 from robotol.core.allocation.first_allocation import AutofixResult
@@ -627,7 +627,7 @@ class FamilyResult:
 
     sample: str
     results: tuple[TransferResult, ...]
-    summary: tuple[Mapping[str, Any], ...] = field(default=())
+    summary: tuple[Mapping[str, object], ...] = field(default=())
 
     @property
     def passed(self) -> bool:
@@ -641,13 +641,27 @@ class FamilyResult:
                 "robots": [r.to_dict() for r in self.results]}
 
 
+class TransferOptions(TypedDict, total=False):
+    """The keyword options of :func:`transfer` that :func:`transfer_family` passes on to each."""
+
+    levels: int
+    radius_levels: int
+    radius_step: float
+    rtol: float
+    m: float | None
+    loosen_joints: bool
+    autofix: bool
+    autofix_loosen: bool
+    max_combinations: int
+
+
 def transfer_family(
     sample: RobotStudy,
     targets: Sequence[RobotStudy],
     settings: AllocationSettings = DEFAULT_SETTINGS,
     *,
     progress: ProgressCallback | None = None,
-    **options: Any,
+    **options: Unpack[TransferOptions],
 ) -> FamilyResult:
     """Transfer one sample robot's tolerances to every target in one call.
 
@@ -681,7 +695,7 @@ def transfer_family(
 
 __all__ = [
     "ANGLE_TOLERANCE", "DEFAULT_RADIUS_LEVELS", "DEFAULT_RADIUS_STEP", "DEFAULT_RATIO_TOLERANCE",
-    "Classification", "DivisorSteps", "FamilyResult", "StructureMismatch", "TransferResult",
-    "TransferWorking", "accuracy_ratio", "accuracy_scaled", "classify", "divisor_steps", "round_up",
-    "size_scaled", "structure_differences", "transfer", "transfer_family",
+    "Classification", "DivisorSteps", "FamilyResult", "StructureMismatch", "TransferOptions",
+    "TransferResult", "TransferWorking", "accuracy_ratio", "accuracy_scaled", "classify", "divisor_steps",
+    "round_up", "size_scaled", "structure_differences", "transfer", "transfer_family",
 ]
