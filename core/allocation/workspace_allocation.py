@@ -19,13 +19,19 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypedDict, Unpack
 
 import robotol.core.allocation.first_allocation
 from robotol.core.model import AllocationSettings, RobotStudy, SerialRobot, Tolerance, tolerances_to_dict
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.serial.check import check_study
-from robotol.core.workspace.search import DEFAULT_SAMPLES, DEFAULT_SEED, WorkspaceResult, find_worst_pose
+from robotol.core.workspace.search import (
+    DEFAULT_SAMPLES,
+    DEFAULT_SEED,
+    BoundKind,
+    WorkspaceResult,
+    find_worst_pose,
+)
 
 if TYPE_CHECKING:
     from robotol.core.workspace.certificate import WorkspaceCertificate
@@ -139,6 +145,19 @@ class WorkspaceAllocationResult:
 Allocator = Callable[..., object]
 
 
+class SearchOptions(TypedDict, total=False):
+    """Keyword options of :func:`~robotol.core.workspace.search.find_worst_pose` passed on as given."""
+
+    refine: int
+    refine_levels: int
+    max_evaluations: int
+    include_survey: bool
+    bound: BoundKind
+    pool: int
+    separation: float
+    max_combinations: int
+
+
 def _default_allocator(method: str) -> Allocator:
     if method == "autofix":
         return robotol.core.allocation.first_allocation.autofix
@@ -163,7 +182,7 @@ def allocate_over_workspace(
     certify: bool = False,
     budget: int | None = None,
     time_limit: float | None = None,
-    **search: Any,
+    **search: Unpack[SearchOptions],
 ) -> WorkspaceAllocationResult:
     """Allocate (or auto-fix) tolerances that hold over the whole workspace: a cutting-plane loop.
 
@@ -308,4 +327,6 @@ def _certificate_words(certificate: WorkspaceCertificate) -> str:
             f"r = {c.radius:g} mm; no pose above r found (worst {c.worst.max_distance:.6f} mm)")
 
 
-__all__ = ["Allocator", "WorkspaceAllocationResult", "WorkspaceRound", "allocate_over_workspace"]
+__all__ = [
+    "Allocator", "SearchOptions", "WorkspaceAllocationResult", "WorkspaceRound", "allocate_over_workspace",
+]

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TypedDict, Unpack
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +38,7 @@ from scipy.optimize import minimize
 from robotol.core.allocation.cost import cost_coefficients, cost_of
 from robotol.core.allocation.first_allocation import AllocationResult, allocate
 from robotol.core.allocation.problem import AllocationError, encoder_resolution, parameter_bounds
-from robotol.core.distributions import StatisticalSettings, parameter_kind
+from robotol.core.distributions import StatisticalSettings, ToleranceDistribution, parameter_kind
 from robotol.core.model import AllocationSettings, RobotStudy, Tolerance, tolerances_to_dict
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.serial.check import DEFAULT_MAX_COMBINATIONS, CheckResult, check_study
@@ -274,7 +274,7 @@ def with_poses(study: RobotStudy, poses: Sequence[Sequence[float]]) -> RobotStud
 class _Calibration:
     """The corrected fast model, its SLSQP solve and the Monte Carlo correction per pose."""
 
-    def __init__(self, study: RobotStudy, ids: Sequence[str], laws: Sequence[Any],
+    def __init__(self, study: RobotStudy, ids: Sequence[str], laws: Sequence[ToleranceDistribution],
                  models: Sequence[LinearYieldModel], coefficients: Array, design: float,
                  statistics: StatisticalSettings, samples: int, seed: int) -> None:
         self.study, self.ids, self.laws, self.models = study, list(ids), list(laws), list(models)
@@ -413,6 +413,16 @@ class WorkspaceYieldResult:
                 "min_predicted": self.workspace.min_yield}
 
 
+class YieldOptions(TypedDict, total=False):
+    """The keyword options of :func:`allocate_for_yield` that the workspace loop passes on as given."""
+
+    calibration_samples: int
+    seed: int
+    verify_seed: int
+    margin: float
+    rounds: int
+
+
 def allocate_for_yield_over_workspace(
     study: RobotStudy,
     settings: AllocationSettings,
@@ -425,7 +435,8 @@ def allocate_for_yield_over_workspace(
     worst_poses: int = 3,
     max_rounds: int = 3,
     progress: ProgressCallback | None = None,
-    **options: Any,
+    worst_case: AllocationResult | None = None,
+    **options: Unpack[YieldOptions],
 ) -> WorkspaceYieldResult:
     """:func:`allocate_for_yield`, then the yield at the workspace's worst poses.
 
@@ -438,7 +449,6 @@ def allocate_for_yield_over_workspace(
 
     current = study
     added: list[tuple[float, ...]] = []
-    worst_case = options.pop("worst_case", None)
     for n in range(1, max_rounds + 1):
         phase = wrap_progress(progress, (n - 1) / max_rounds, n / max_rounds)
         result = allocate_for_yield(current, settings, statistics, target, levels=levels,
