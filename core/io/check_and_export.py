@@ -9,18 +9,47 @@ budget, then writes the workbook, all under one progress bar.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, TypedDict, Unpack
 
+from robotol.core.io.documents import ResultLike
 from robotol.core.io.excel import export_workbook
 from robotol.core.model import Project
 from robotol.core.progress import ProgressCallback, wrap_progress
 from robotol.core.serial import check as exact_check
 from robotol.core.serial.check import CheckResult
 
+if TYPE_CHECKING:
+    from robotol.core.delta import DeltaCheck
+
 #: Share of the job's progress bar the missing checks take.
 CHECK_PROGRESS_SHARE = 0.3
+
+
+class ExportOptions(TypedDict, total=False):
+    """The options of :func:`robotol.core.io.excel.export_workbook` that :func:`check_and_export` passes on.
+
+    They go on as given; ``check``, ``combination_levels`` and ``progress`` it sets itself.
+    """
+
+    allocation: ResultLike | None
+    autofix: ResultLike | None
+    transfer: ResultLike | None
+    delta_design: ResultLike | None
+    workspace: ResultLike | None
+    accuracy_map: ResultLike | None
+    combinations: bool | int
+    combination_selection: str
+    max_combination_rows: int | None
+    sheet_row_limit: int
+    solver: bool
+    inputs: Sequence[str | os.PathLike[str]]
+    keep_user_content: bool
+    force: bool
+    readme_notes: Sequence[tuple[str, str]]
+    angle_unit: str | None
+    delta_check: DeltaCheck | None
 
 
 @dataclass(frozen=True)
@@ -56,7 +85,7 @@ def check_and_export(
     held_checks: Mapping[str, CheckResult] | None = None,
     results: bool = True,
     progress: ProgressCallback | None = None,
-    **export_options: Any,
+    **export_options: Unpack[ExportOptions],
 ) -> ExportedWorkbook:
     """Check every robot with survey poses that ``held_checks`` lacks, then export the workbook.
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import csv
 import os
 from collections.abc import Iterable, Sequence
-from typing import Any
+from typing import TypedDict, Unpack
 
 from robotol.core.io import atomic_file
 from robotol.core.io.documents import ChecksLike, ResultLike
@@ -141,9 +141,22 @@ def csv_table(
     return document_table(table, doc, "")
 
 
+class TableOptions(TypedDict, total=False):
+    """The results and options of :func:`csv_table` that :func:`export_csv` passes on as given."""
+
+    check: ChecksLike | None
+    allocation: ResultLike | None
+    autofix: ResultLike | None
+    transfer: ResultLike | None
+    delta_design: ResultLike | None
+    combinations: bool | int
+    combination_levels: int | None
+    angle_unit: str | None
+
+
 def export_csv(
     project: Project, path: str | os.PathLike[str], table: str, *,
-    progress: ProgressCallback | None = None, **results: Any,
+    progress: ProgressCallback | None = None, **results: Unpack[TableOptions],
 ) -> int:
     """Write one table (see :func:`csv_table`) to a CSV file; returns the rows written."""
     selected = csv_table(project, table, progress=progress, **results)
