@@ -30,7 +30,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 from robotol.app.cli.check import EXIT_NOTHING_TO_VERIFY
 from robotol.app.cli.common import (
@@ -45,8 +45,14 @@ from robotol.core.errors import RoboTolError
 from robotol.core.workspace.defaults import DEFAULT_MAP_JOINTS, DEFAULT_MAP_STEPS, DEFAULT_SAMPLES
 
 if TYPE_CHECKING:
+    from robotol.core.allocation.auto_fix import AutofixResult
+    from robotol.core.allocation.first_allocation import AllocationResult
+    from robotol.core.delta import DeltaRobot
+    from robotol.core.delta.design import DeltaDesignResult
+    from robotol.core.delta.work_region import DeltaRegionDesign
     from robotol.core.model import Project
     from robotol.core.serial.check import CheckResult
+    from robotol.core.similarity.transfer import FamilyResult
     from robotol.core.verification import Verification
 
 
@@ -172,7 +178,9 @@ def run(args: argparse.Namespace) -> int:
     elif args.table == "transfer" and args.transfer is None:
         args.transfer = ""
     computed = compute_results(args, project, levels)
-    if args.table in ("allocation", "autofix", "transfer") and computed[args.table] is None:
+    serial: dict[str, object] = {"allocation": computed["allocation"], "autofix": computed["autofix"],
+                                 "transfer": computed["transfer"]}
+    if args.table in serial and serial[args.table] is None:
         raise CommandError(f"{args.project}: the {args.table} table needs a serial robot")
     if args.table == "delta-design" and computed["delta_design"] is None:
         raise CommandError(f"{args.project}: the delta-design table needs a delta robot")
@@ -279,7 +287,16 @@ def _kept_content(out: Path, force: bool) -> str:
         raise CommandError(f"{exc} (use --force to replace it)") from None
 
 
-def compute_results(args: argparse.Namespace, project: Project, levels: int) -> dict[str, object]:
+class ComputedResults(TypedDict):
+    """What :func:`compute_results` computed (None: not asked for), keyed as the writers take them."""
+
+    allocation: AllocationResult | None
+    autofix: AutofixResult | None
+    transfer: FamilyResult | None
+    delta_design: DeltaDesignResult | DeltaRegionDesign | None
+
+
+def compute_results(args: argparse.Namespace, project: Project, levels: int) -> ComputedResults:
     """The allocation, auto-fix, transfer and delta design that ``--allocate``, ``--autofix`` and
     ``--transfer`` ask for (at the survey poses), keyed as ``export_workbook`` takes them.
 
@@ -288,7 +305,7 @@ def compute_results(args: argparse.Namespace, project: Project, levels: int) -> 
     from robotol.core.allocation.first_allocation import allocate
     from robotol.core.similarity.transfer import transfer_family
 
-    computed: dict[str, Any] = {"allocation": None, "autofix": None, "transfer": None, "delta_design": None}
+    computed: ComputedResults = {"allocation": None, "autofix": None, "transfer": None, "delta_design": None}
     if not (args.allocate or args.autofix or args.transfer is not None):
         return computed
     budget = project.check.max_combinations
@@ -300,11 +317,12 @@ def compute_results(args: argparse.Namespace, project: Project, levels: int) -> 
         raise CommandError(f"{args.project}: {flag} needs a serial robot (for a delta robot use --allocate)")
     try:
         if args.allocate and study is not None:
-            computed["allocation"] = allocate(study, project.allocation, levels=levels,
-                                              max_combinations=budget, progress=ProgressBar("allocating"))
-            study = study.with_robot(computed["allocation"].robot)  # fix and transfer what was allocated
+            allocation = allocate(study, project.allocation, levels=levels,
+                                  max_combinations=budget, progress=ProgressBar("allocating"))
+            computed["allocation"] = allocation
+            study = study.with_robot(allocation.robot)  # fix and transfer what was allocated
         if args.allocate and project.delta is not None:
-            computed["delta_design"] = _delta_design(args, project)
+            computed["delta_design"] = _delta_design(args, project, project.delta)
         if args.autofix and study is not None:
             computed["autofix"] = autofix(study, project.allocation, levels=levels, max_combinations=budget,
                                           progress=ProgressBar("auto-fixing"))
@@ -353,7 +371,8 @@ def _scope_verdicts(checks: list[CheckResult] | tuple[CheckResult, ...]) -> int:
     return EXIT_NOTHING_TO_VERIFY if nothing else 0
 
 
-def _delta_design(args: argparse.Namespace, project: Any) -> Any:
+def _delta_design(args: argparse.Namespace, project: Project,
+                  delta: DeltaRobot) -> DeltaDesignResult | DeltaRegionDesign:
     """The delta design of ``--allocate``: over the work region (with its certificate) in workspace
     scope, else at the survey poses."""
     from robotol.core.delta import design_tolerances
@@ -361,5 +380,5 @@ def _delta_design(args: argparse.Namespace, project: Any) -> Any:
     from robotol.core.workspace.scope import resolve_scope
 
     if resolve_scope(getattr(args, "scope", None) or project.check.scope, delta=project.delta) == "workspace":
-        return design_over_region(project.delta)
-    return design_tolerances(project.delta)
+        return design_over_region(delta)
+    return design_tolerances(delta)
