@@ -23,9 +23,9 @@ poses (:mod:`.transfer_yield`).
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from robotol.app.cli.common import (
     CommandError,
@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     if by_yield:
         from robotol.app.cli.transfer_yield import run_yield_transfer
 
-        return run_yield_transfer(args, project, family, scope, family_document=family_document,
+        return run_yield_transfer(args, project, family, scope, family_document=family_document_and_entries,
                                   format_report=format_report, output_project=output_project)
     budget, time_limit = certificate_options(args)
     final: list[WorkspaceAllocationResult] = []
@@ -126,10 +126,9 @@ def run(args: argparse.Namespace) -> int:
         save_output(args.output, output_project(project, family, [f.robot for f in final]))
     passed = family.passed and all(f.passed for f in final)
     if args.json:
-        doc = family_document(family)
+        doc, robots = family_document_and_entries(family)
         doc["scope"] = scope
         if final:
-            robots = doc["robots"]
             for entry, result, fix in zip(robots, family.results, final, strict=True):
                 entry.update(_workspace_entry(entry, result.passed, fix))
             doc.update({k: robots[0][k] for k in ("tolerances", "survey_tolerances", "workspace_autofix",
@@ -158,7 +157,7 @@ def _workspace_autofix(study: RobotStudy, project: Project, levels: int, budget:
                           budget, time_limit, bar)
 
 
-def _workspace_entry(entry: dict[str, Any], survey_passed: bool,
+def _workspace_entry(entry: Mapping[str, object], survey_passed: bool,
                      fix: WorkspaceAllocationResult) -> dict[str, object]:
     from robotol.app.cli.allocate import workspace_entries
     from robotol.core.model import tolerances_to_dict
@@ -186,14 +185,20 @@ def _format_workspace_step(fix: WorkspaceAllocationResult) -> str:
 # ---- Public API
 
 
-def family_document(family: FamilyResult) -> dict[str, Any]:
+def family_document(family: FamilyResult) -> dict[str, object]:
     """The JSON document: the first target's keys at the top, every target under ``robots``."""
+    return family_document_and_entries(family)[0]
+
+
+def family_document_and_entries(family: FamilyResult) -> tuple[dict[str, object], list[dict[str, object]]]:
+    """:func:`family_document` and its ``robots`` list (one entry per target, to add keys to)."""
     doc = family.results[0].to_dict()
     doc["sample"] = family.sample
     doc["passed"] = family.passed
     doc["summary"] = [dict(row) for row in family.summary]
-    doc["robots"] = [r.to_dict() for r in family.results]
-    return doc
+    robots = [r.to_dict() for r in family.results]
+    doc["robots"] = robots
+    return doc, robots
 
 
 def output_project(project: Project, family: FamilyResult,

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from robotol.app.cli.allocate_yield import statistics_of
 from robotol.app.cli.autofix_yield import format_yield_fix, survey_only
@@ -28,14 +28,15 @@ if TYPE_CHECKING:
 
 def run_yield_transfer(
     args: argparse.Namespace, project: Project, family: FamilyResult, scope: str, *,
-    family_document: Callable[[FamilyResult], dict[str, Any]],
+    family_document: Callable[[FamilyResult], tuple[dict[str, object], list[dict[str, object]]]],
     format_report: Callable[[FamilyResult], str],
     output_project: Callable[[Project, FamilyResult, Sequence[SerialRobot]], Project],
 ) -> int:
     """The yield auto-fix of every transferred target; exit 0 when each reaches the target.
 
-    ``family_document``, ``format_report`` and ``output_project`` are :mod:`.transfer`'s (passed
-    in: the sibling modules import in one direction only).
+    ``family_document`` (the document and its ``robots`` entries), ``format_report`` and
+    ``output_project`` are :mod:`.transfer`'s (passed in: the sibling modules import in one
+    direction only).
     """
     from robotol.core.allocation.yield_autofix import autofix_for_yield
 
@@ -55,14 +56,14 @@ def run_yield_transfer(
         saved = output_project(project, family, [f.study.robot for f in fixes])
         save_output(args.output, dataclasses.replace(saved, statistics=stats))
     if args.json:
-        doc: dict[str, Any] = family_document(family)
-        for entry, fix in zip(doc["robots"], fixes, strict=True):
+        doc, robots = family_document(family)
+        for entry, fix in zip(robots, fixes, strict=True):
             entry["transfer_tolerances"] = entry["tolerances"]
             entry["tolerances"] = tolerances_to_dict(fix.tolerances)
             entry["cost"] = fix.cost_after
             entry["yield"] = {**fix.yield_dict(), "assumptions": ASSUMPTIONS}
             entry["passed"] = fix.passed
-        doc.update({k: doc["robots"][0][k] for k in ("transfer_tolerances", "tolerances", "cost", "yield")})
+        doc.update({k: robots[0][k] for k in ("transfer_tolerances", "tolerances", "cost", "yield")})
         doc["passed"] = passed
         doc["scope"] = "survey"
         print_json(doc)
