@@ -26,9 +26,9 @@ import hashlib
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
 from robotol.core.io.project import (
@@ -50,6 +50,7 @@ if TYPE_CHECKING:
     from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
 
 RESULTS_VERSION = 1
+_Number = TypeVar("_Number", int, float)
 #: Kinds of stored result.
 KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace", "monte-carlo")
 #: At most this many stored results (one per kind and robot in practice).
@@ -160,7 +161,7 @@ def _digest(inputs: object) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def check_to_dict(check: CheckResult) -> dict[str, Any]:
+def check_to_dict(check: CheckResult) -> dict[str, object]:
     """A CheckResult's ``to_dict()`` with each pose's ``worst_index`` (so it can be read back)."""
     doc = check.to_dict()
     entries = [pose.to_dict() for pose in check.poses]  # what ``doc["poses"]`` holds
@@ -337,7 +338,7 @@ def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
             tolerances_of(step)
 
 
-def _check_fields(doc: Any, fields: Mapping[str, str], where: str) -> None:
+def _check_fields(doc: object, fields: Mapping[str, str], where: str) -> None:
     if not isinstance(doc, dict):
         raise ValueError(f"\"{where}\" must be an object")
     for key, kind in fields.items():
@@ -355,7 +356,7 @@ _KIND_WORDS = {"number": "a finite number", "count": "a whole number >= 0", "fla
                "text": "text", "texts": "a list of texts", "object": "an object", "list": "a list"}
 
 
-def _is_kind(value: Any, kind: str) -> bool:
+def _is_kind(value: object, kind: str) -> bool:
     if kind == "flag":
         return isinstance(value, bool)
     if isinstance(value, bool):
@@ -397,7 +398,7 @@ class ProjectFile:
 
     project: Project
     results: tuple[StoredResult, ...] = ()
-    invalid_cells: tuple[Mapping[str, Any], ...] = ()
+    invalid_cells: tuple[Mapping[str, object], ...] = ()
 
 
 def load_project_and_results(path: str | os.PathLike[str]) -> tuple[Project, tuple[StoredResult, ...]]:
@@ -427,7 +428,7 @@ def load_project_file(path: str | os.PathLike[str]) -> ProjectFile:
 
 def save_project_with_results(project: Project, results: Sequence[StoredResult],
                               path: str | os.PathLike[str],
-                              invalid_cells: Sequence[Mapping[str, Any]] = ()) -> None:
+                              invalid_cells: Sequence[Mapping[str, object]] = ()) -> None:
     """Write ``project``, ``results`` and the texts of ``invalid_cells`` (atomically) to ``path``.
 
     The invalid cells' texts go to the optional ``"invalid_cells"`` list (see :class:`ProjectFile`);
@@ -444,7 +445,7 @@ def save_project_with_results(project: Project, results: Sequence[StoredResult],
 # ---- Transfer and workspace results (what the Transfer and Workspace tabs redraw)
 
 
-def transfer_to_dict(family: FamilyResult) -> dict[str, Any]:
+def transfer_to_dict(family: FamilyResult) -> dict[str, object]:
     """A FamilyResult's ``to_dict()``, each target's study and check in full.
 
     Each robot's entry also holds its study (final tolerances, r, survey poses) and its
@@ -503,7 +504,7 @@ def transfer_working_from_dict(doc: Mapping[str, Any]) -> TransferWorking:
 
 
 def workspace_to_dict(study: RobotStudy, result: WorkspaceResult, amap: AccuracyMap | None = None,
-                      ) -> dict[str, Any]:
+                      ) -> dict[str, object]:
     """The study searched, the WorkspaceResult's and the AccuracyMap's (or None) ``to_dict()``.
 
     The search's worst pose is stored in full, as a check's pose is.
@@ -567,8 +568,19 @@ def accuracy_map_from_dict(doc: Mapping[str, Any]) -> AccuracyMap:
                        units=(unit_x, unit_y), robot=str(doc.get("robot", "")))
 
 
-def json_safe(value: object) -> Any:
-    """``value`` with every non-finite float (a NaN cost, an infinite bound) as None (JSON has none)."""
+@overload
+def json_safe(value: dict[str, object]) -> dict[str, object]: ...
+
+
+@overload
+def json_safe(value: object) -> object: ...
+
+
+def json_safe(value: object) -> object:
+    """``value`` with every non-finite float (a NaN cost, an infinite bound) as None (JSON has none).
+
+    A dict comes back as a dict (with the same keys), a list or tuple as a list.
+    """
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -665,7 +677,7 @@ def _number(value: object) -> float:
     return float(value)
 
 
-def _optional(value: object, kind: type) -> Any:
+def _optional(value: object, kind: Callable[[float], _Number]) -> _Number | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
