@@ -310,7 +310,7 @@ _STEP_FIELDS = {"index": "count", "action": "text", "changed": "texts", "max_dis
                 "tolerances": "object"}
 
 
-def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
+def check_allocation_document(result: Mapping[str, object], kind: str) -> None:
     """Check every field a reader takes from a stored allocation / auto-fix (ValueError naming it).
 
     The loader calls it, so a document it accepts can be shown: a number is a finite number,
@@ -328,12 +328,14 @@ def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
     check_from_dict(check)
     if kind == "allocation":
         _check_fields(result, _ALLOCATION_FIELDS, "allocation")
-        for name, group in (result.get("groups") or {}).items():
+        groups = result.get("groups") or {}
+        for name, group in (groups.items() if isinstance(groups, dict) else ()):  # checked: an object
             _check_fields(group, _GROUP_FIELDS, f"groups.{name}")
             _check_fields(group["solver"], _SOLVER_FIELDS, f"groups.{name}.solver")
     else:
         _check_fields(result, _AUTOFIX_FIELDS, "auto-fix")
-        for k, step in enumerate(result["steps"]):
+        steps = result["steps"]
+        for k, step in enumerate(steps if isinstance(steps, list) else ()):  # checked: a list
             _check_fields(step, _STEP_FIELDS, f"steps[{k}]")
             tolerances_of(step)
 
