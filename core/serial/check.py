@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -471,6 +471,17 @@ class CheckResult:
         }
 
 
+class _AngleFields(TypedDict, total=False):
+    """The orientation fields of a :class:`PoseCheck` (given only with an orientation limit)."""
+
+    angle_limit: float | None
+    max_angle: float | None
+    outside_angle: int | None
+    worst_angle: dict[str, float] | None
+    worst_angle_index: int | None
+    angles: Array | None
+
+
 # ---- Public API
 
 
@@ -571,7 +582,7 @@ def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float,
             report(progress, done, total)
     worst_deviation = grid.deviations([best_index])[0]
     worst_point = chain.points(np.array([best_index]))[0]
-    angle_fields: dict[str, Any] = {}
+    angle_fields: _AngleFields = {}
     if turn is not None:
         angle_fields = {
             "angle_limit": float(max_angle),  # type: ignore[arg-type]
