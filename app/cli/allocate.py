@@ -175,7 +175,7 @@ def over_workspace(job: Callable[..., object], study: RobotStudy, settings: Allo
     from robotol.core.workspace.search import DEFAULT_SAMPLES
 
     def solve(current: RobotStudy, settings: AllocationSettings, *, levels: int,
-              progress: ProgressCallback | None) -> Any:
+              progress: ProgressCallback | None) -> object:
         return job(current, settings, levels=levels, max_combinations=max_combinations, progress=progress)
 
     return allocate_over_workspace(study, settings, allocator=solve, levels=levels, progress=progress,
@@ -205,7 +205,7 @@ def workspace_entries(loop: WorkspaceAllocationResult, given: int) -> dict[str, 
     return doc
 
 
-def _finite(value: Any) -> Any:
+def _finite(value: object) -> object:
     """The document with every non-finite number (a bound that never closed) as null: JSON has no ∞."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
