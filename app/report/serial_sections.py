@@ -10,8 +10,8 @@ Units: mm and rad inside; tables show lengths in mm, angles in the project's ang
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Table
 from robotol.app.report.cells import fmt, fmt_cost, fmt_shown_dev, tolerance_meaning
@@ -40,6 +40,9 @@ from robotol.core.workspace.scope import DEFAULT_BUDGET, resolve_scope, workspac
 
 if TYPE_CHECKING:
     from robotol.core.workspace.certificate import WorkspaceCertificate
+
+#: What the allocation or the auto-fix ``_solve`` runs returns.
+_Result = TypeVar("_Result")
 
 __all__ = [
     "allocation_blocks", "autofix_blocks", "requirement_blocks", "robot_blocks", "serial_record",
@@ -97,8 +100,8 @@ def serial_section(project: Project, study: RobotStudy, options: ReportOptions, 
     return blocks, record, final
 
 
-def _solve(job: Any, study: RobotStudy, project: Project, levels: int, scope: str,
-           progress: ProgressCallback | None) -> tuple[Any, list[Block]]:
+def _solve(job: Callable[..., _Result], study: RobotStudy, project: Project, levels: int, scope: str,
+           progress: ProgressCallback | None) -> tuple[_Result, list[Block]]:
     """``job`` (allocate / autofix) on the survey poses, or in workspace scope inside the
     cutting-plane loop (:func:`robotol.core.allocation.workspace_allocation.allocate_over_workspace`)."""
     if scope != "workspace":
