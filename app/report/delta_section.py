@@ -14,7 +14,6 @@ tables).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
@@ -42,7 +41,7 @@ __all__ = ["delta_section", "governing_verdict", "reference_model_note", "region
 
 
 def delta_section(delta: DeltaRobot, options: ReportOptions, progress: ProgressCallback | None,
-                  scope: str | None = None) -> tuple[list[Block], dict[str, Any]]:
+                  scope: str | None = None) -> tuple[list[Block], dict[str, object]]:
     """The section of the project's delta robot and its summary record.
 
     ``scope`` is the setting (``"survey"``, ``"workspace"`` or None: automatic, workspace when
@@ -115,7 +114,7 @@ def region_blocks(certificate: RegionCertificate, region: DeltaRegionDesign | No
     return blocks
 
 
-def _region_record(check: DeltaCheck, certificate: RegionCertificate) -> dict[str, Any]:
+def _region_record(check: DeltaCheck, certificate: RegionCertificate) -> dict[str, object]:
     """The summary keys of the work region: verdict, scope and what was achieved."""
     verdict = ("fail" if not check.passed or certificate.verdict == "fails" else
                "pass" if certificate.verdict == "certified" else "not proven")

@@ -11,7 +11,7 @@ Units: mm and rad inside; tables show lengths in mm, angles in the project's ang
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, Table
 from robotol.app.report.cells import fmt, fmt_cost, fmt_shown_dev, tolerance_meaning
@@ -52,7 +52,7 @@ __all__ = [
 
 def serial_section(project: Project, study: RobotStudy, options: ReportOptions, levels: int,
                    progress: ProgressCallback | None
-                   ) -> tuple[list[Block], dict[str, Any], SerialRobot]:
+                   ) -> tuple[list[Block], dict[str, object], SerialRobot]:
     """The section of one serial robot, its summary record and its final robot (allocated / fixed)."""
     robot = study.robot
     blocks: list[Block] = [PageBreak(), Heading(f"Serial robot {robot.name}")]

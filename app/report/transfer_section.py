@@ -9,7 +9,6 @@ check like a serial robot's section. Units: mm and rad.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 from robotol.app.report.blocks import Block, Heading, PageBreak, Paragraph, ReportError, Table
 from robotol.app.report.cells import fmt, fmt_pair
@@ -34,7 +33,7 @@ __all__ = ["transfer_section"]
 
 def transfer_section(project: Project, sample: RobotStudy, target: RobotStudy,
                      options: ReportOptions, levels: int, progress: ProgressCallback | None
-                     ) -> tuple[list[Block], dict[str, Any]]:
+                     ) -> tuple[list[Block], dict[str, object]]:
     """The section of the transfer ``sample`` → ``target`` and its summary record.
 
     Raises

@@ -10,8 +10,6 @@ verdict; it is stated beside it.
 
 from __future__ import annotations
 
-from typing import Any
-
 from robotol.app.report.blocks import Block, Heading, Paragraph, Table
 from robotol.core.model import Project, RobotStudy
 from robotol.core.progress import ProgressCallback
@@ -36,7 +34,7 @@ YIELD_ASSUMPTIONS = (
 
 
 def yield_section(project: Project, study: RobotStudy,
-                  progress: ProgressCallback | None = None) -> tuple[list[Block], dict[str, Any] | None]:
+                  progress: ProgressCallback | None = None) -> tuple[list[Block], dict[str, object] | None]:
     """The section's blocks and a JSON-ready record (None when the project sets no target)."""
     target = project.statistics.target
     if target is None or not study.poses or not toleranced(study.robot):
@@ -68,6 +66,6 @@ def _blocks(result: YieldStudy, target: float, project: Project) -> list[Block]:
     ]
 
 
-def _record(result: YieldStudy, target: float) -> dict[str, Any]:
+def _record(result: YieldStudy, target: float) -> dict[str, object]:
     return {"target": target, "distribution": result.distribution, "verdict": result.meets(target),
             "min_predicted": result.min_yield, "poses": [p.to_dict() for p in result.poses]}
