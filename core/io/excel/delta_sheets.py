@@ -100,7 +100,7 @@ def delta_poses_table(robot: DeltaRobot, design: Mapping[str, Any] | None = None
     closed-loop model and the paper's Eq. 19 estimate (labelled so), the governing model and the
     verdict.
     """
-    checked: list[Mapping[str, Any]] = []
+    checked: list[Mapping[str, object]] = []
     if check is not None:
         checked = [{"f_governing": p.f_closed_loop if p.governing_model == "closed_loop" else p.f_centroid,
                     "f": {"centroid": p.f_centroid, "closed_loop": p.f_closed_loop},
@@ -120,7 +120,7 @@ def delta_poses_table(robot: DeltaRobot, design: Mapping[str, Any] | None = None
         row: list[object] = [k + 1, *xyz]
         if k < len(checked):
             raw = checked[k].get("f")
-            models: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
+            models: Mapping[str, object] = raw if isinstance(raw, Mapping) else {}
             passed = checked[k].get("passed")
             row += [checked[k].get("f_governing"), models.get("closed_loop"), models.get("centroid"),
                     _MODEL_NAMES.get(str(checked[k].get("model")), checked[k].get("model")),
@@ -183,7 +183,7 @@ def delta_design_table(doc: Mapping[str, Any]) -> Table:
 _REGION_WORDS = {"certified": "CERTIFIED", "fails": "FAILS", "undecided": "NOT PROVEN"}
 
 
-def _region_rows(region: Mapping[str, Any]) -> list[list[Any]]:
+def _region_rows(region: Mapping[str, Any]) -> list[list[object]]:
     """The "work region verdict" block: ``key | value | unit`` rows of the region's certificate."""
     cylinder = region.get("region") or {}
     z = cylinder.get("z_range") or [None, None]

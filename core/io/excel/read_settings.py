@@ -32,7 +32,7 @@ from robotol.core.model import (
 )
 
 
-def read_settings_sheet(reader: WorkbookReader) -> dict[str, Any]:
+def read_settings_sheet(reader: WorkbookReader) -> dict[str, object]:
     """The Settings sheet as ``{attribute path: value}`` (``name``, ``notes``, ``check.levels``, …)."""
     table = reader.table(SETTINGS, ["setting", "value"])
     assert table is not None
