@@ -51,17 +51,18 @@ class ProjectFileError(RoboTolError):
 
 def project_to_dict(project: Project) -> dict[str, Any]:
     """Plain-JSON form of a project."""
-    doc: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": project.name}
+    doc: dict[str, object] = {"format": FORMAT, "version": VERSION, "name": project.name}
     if project.notes:
         doc["notes"] = project.notes
     # A delta-only project holds no serial check or allocation settings unless they were changed:
     # writing their defaults would add blocks the file never had (a workbook round trip did).
     delta_only = project.delta is not None and not project.studies
     if not (delta_only and project.check == CheckSettings()):
-        doc["check"] = {"levels": project.check.levels,
-                        "max_combinations": project.check.max_combinations}
+        check: dict[str, object] = {"levels": project.check.levels,
+                                    "max_combinations": project.check.max_combinations}
         if project.check.scope is not None:  # absent: automatic (older files stay byte-identical)
-            doc["check"]["scope"] = project.check.scope
+            check["scope"] = project.check.scope
+        doc["check"] = check
     if not (delta_only and project.allocation == AllocationSettings()):
         doc["allocation"] = _allocation_to_dict(project.allocation)
     doc["display"] = {"angle_unit": project.display.angle_unit}
