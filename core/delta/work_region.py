@@ -24,7 +24,7 @@ Units: millimetres and radians.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from robotol.core.delta.design import DeltaDesignResult
@@ -232,7 +232,7 @@ class DeltaRegionDesign:
     robot: DeltaRobot
     design: DeltaDesignResult
     certificate: RegionCertificate
-    rounds: tuple[dict[str, Any], ...]
+    rounds: tuple[dict[str, object], ...]
     added_poses: tuple[tuple[float, float, float], ...]
     margin: float
     reason: str
@@ -247,7 +247,7 @@ class DeltaRegionDesign:
         """The region is CERTIFIED and the design meets ``f_max`` at its poses."""
         return self.certificate.passed and all(self.design.f <= self.robot.f_max * (1 + 1e-6))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The ``delta-design --json`` document in workspace scope: the design, then the region.
 
         Adds to :meth:`DeltaDesignResult.to_dict` ``"scope"``, ``"workspace"`` (the certificate),
@@ -255,7 +255,8 @@ class DeltaRegionDesign:
         ``"verdict"`` (``"pass"``, ``"fail"`` or ``"not_proven"``) and ``"passed"``.
         """
         doc = self.design.to_dict()
-        survey_passed = bool(doc["check"]["passed"])
+        check = doc["check"]  # DeltaCheck.to_dict(): always a dict
+        survey_passed = isinstance(check, dict) and bool(check["passed"])
         verdict = {"certified": "pass", "fails": "fail"}.get(self.verdict, "not_proven")
         doc.update({
             "robot": self.robot.name, "scope": "workspace", "workspace": self.certificate.to_dict(),
@@ -315,7 +316,7 @@ def design_over_region(robot: DeltaRobot, *, rounds: int = 8, samples: int = DEF
     target_robot = replace(robot, f_max=robot.f_max * (1.0 - margin))
     target = target_robot.f_max * (1 + 1e-6)
     added: list[tuple[float, float, float]] = []
-    history: list[dict[str, Any]] = []
+    history: list[dict[str, object]] = []
     design = None
     certificate: RegionCertificate | None = None
     reason = f"the budget of {int(rounds)} rounds was spent"

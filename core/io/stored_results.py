@@ -26,9 +26,9 @@ import hashlib
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 from robotol.core.io.bounded_json import BoundedJSONError, read_json
 from robotol.core.io.project import (
@@ -50,6 +50,7 @@ if TYPE_CHECKING:
     from robotol.core.workspace.search import AccuracyMap, WorkspaceResult
 
 RESULTS_VERSION = 1
+_Number = TypeVar("_Number", int, float)
 #: Kinds of stored result.
 KINDS = ("check", "allocation", "auto-fix", "delta", "transfer", "workspace", "monte-carlo")
 #: At most this many stored results (one per kind and robot in practice).
@@ -141,12 +142,16 @@ def workspace_inputs_hash(study: RobotStudy, check: CheckSettings, samples: int,
                     "seed": None if seed is None else int(seed)})
 
 
-def monte_carlo_inputs_hash(study: RobotStudy, settings: Mapping[str, Any]) -> str:
+def monte_carlo_inputs_hash(study: RobotStudy, settings: object) -> str:
     """:func:`inputs_hash` of a Monte Carlo check of ``study`` with ``settings``.
 
     It covers the robot, its poses, r and the orientation limit, and the distribution,
-    samples per pose and seed.
+    samples per pose and seed. ``settings`` is the ``"settings"`` object of a
+    :meth:`~robotol.core.serial.monte_carlo_study.MonteCarloStudy.to_dict` document
+    (TypeError if it is not a mapping).
     """
+    if not isinstance(settings, Mapping):
+        raise TypeError(f"a Monte Carlo check's settings must be an object, got {type(settings).__name__}")
     return _digest({"study": _study_to_dict(study),
                     "settings": {key: settings.get(key) for key in ("distribution", "samples", "seed")}})
 
@@ -156,13 +161,15 @@ def _digest(inputs: object) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def check_to_dict(check: CheckResult) -> dict[str, Any]:
+def check_to_dict(check: CheckResult) -> dict[str, object]:
     """A CheckResult's ``to_dict()`` with each pose's ``worst_index`` (so it can be read back)."""
     doc = check.to_dict()
-    for entry, pose in zip(doc["poses"], check.poses, strict=True):
+    entries = [pose.to_dict() for pose in check.poses]  # what ``doc["poses"]`` holds
+    for entry, pose in zip(entries, check.poses, strict=True):
         entry["worst_index"] = int(pose.worst_index)
         if pose.worst_angle_index is not None:
             entry["worst_angle_index"] = int(pose.worst_angle_index)
+    doc["poses"] = entries
     return doc
 
 
@@ -303,7 +310,7 @@ _STEP_FIELDS = {"index": "count", "action": "text", "changed": "texts", "max_dis
                 "tolerances": "object"}
 
 
-def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
+def check_allocation_document(result: Mapping[str, object], kind: str) -> None:
     """Check every field a reader takes from a stored allocation / auto-fix (ValueError naming it).
 
     The loader calls it, so a document it accepts can be shown: a number is a finite number,
@@ -321,17 +328,19 @@ def check_allocation_document(result: Mapping[str, Any], kind: str) -> None:
     check_from_dict(check)
     if kind == "allocation":
         _check_fields(result, _ALLOCATION_FIELDS, "allocation")
-        for name, group in (result.get("groups") or {}).items():
+        groups = result.get("groups") or {}
+        for name, group in (groups.items() if isinstance(groups, dict) else ()):  # checked: an object
             _check_fields(group, _GROUP_FIELDS, f"groups.{name}")
             _check_fields(group["solver"], _SOLVER_FIELDS, f"groups.{name}.solver")
     else:
         _check_fields(result, _AUTOFIX_FIELDS, "auto-fix")
-        for k, step in enumerate(result["steps"]):
+        steps = result["steps"]
+        for k, step in enumerate(steps if isinstance(steps, list) else ()):  # checked: a list
             _check_fields(step, _STEP_FIELDS, f"steps[{k}]")
             tolerances_of(step)
 
 
-def _check_fields(doc: Any, fields: Mapping[str, str], where: str) -> None:
+def _check_fields(doc: object, fields: Mapping[str, str], where: str) -> None:
     if not isinstance(doc, dict):
         raise ValueError(f"\"{where}\" must be an object")
     for key, kind in fields.items():
@@ -349,7 +358,7 @@ _KIND_WORDS = {"number": "a finite number", "count": "a whole number >= 0", "fla
                "text": "text", "texts": "a list of texts", "object": "an object", "list": "a list"}
 
 
-def _is_kind(value: Any, kind: str) -> bool:
+def _is_kind(value: object, kind: str) -> bool:
     if kind == "flag":
         return isinstance(value, bool)
     if isinstance(value, bool):
@@ -391,7 +400,7 @@ class ProjectFile:
 
     project: Project
     results: tuple[StoredResult, ...] = ()
-    invalid_cells: tuple[Mapping[str, Any], ...] = ()
+    invalid_cells: tuple[Mapping[str, object], ...] = ()
 
 
 def load_project_and_results(path: str | os.PathLike[str]) -> tuple[Project, tuple[StoredResult, ...]]:
@@ -421,7 +430,7 @@ def load_project_file(path: str | os.PathLike[str]) -> ProjectFile:
 
 def save_project_with_results(project: Project, results: Sequence[StoredResult],
                               path: str | os.PathLike[str],
-                              invalid_cells: Sequence[Mapping[str, Any]] = ()) -> None:
+                              invalid_cells: Sequence[Mapping[str, object]] = ()) -> None:
     """Write ``project``, ``results`` and the texts of ``invalid_cells`` (atomically) to ``path``.
 
     The invalid cells' texts go to the optional ``"invalid_cells"`` list (see :class:`ProjectFile`);
@@ -438,16 +447,18 @@ def save_project_with_results(project: Project, results: Sequence[StoredResult],
 # ---- Transfer and workspace results (what the Transfer and Workspace tabs redraw)
 
 
-def transfer_to_dict(family: FamilyResult) -> dict[str, Any]:
+def transfer_to_dict(family: FamilyResult) -> dict[str, object]:
     """A FamilyResult's ``to_dict()``, each target's study and check in full.
 
     Each robot's entry also holds its study (final tolerances, r, survey poses) and its
     check's ``worst_index``, so :func:`transfer_from_dict` can read it back.
     """
     doc = family.to_dict()
-    for entry, result in zip(doc["robots"], family.results, strict=True):
+    entries = [result.to_dict() for result in family.results]  # what ``doc["robots"]`` holds
+    for entry, result in zip(entries, family.results, strict=True):
         entry["check"] = check_to_dict(result.check)
         entry["study"] = _study_to_dict(result.study)
+    doc["robots"] = entries
     return json_safe(doc)
 
 
@@ -495,7 +506,7 @@ def transfer_working_from_dict(doc: Mapping[str, Any]) -> TransferWorking:
 
 
 def workspace_to_dict(study: RobotStudy, result: WorkspaceResult, amap: AccuracyMap | None = None,
-                      ) -> dict[str, Any]:
+                      ) -> dict[str, object]:
     """The study searched, the WorkspaceResult's and the AccuracyMap's (or None) ``to_dict()``.
 
     The search's worst pose is stored in full, as a check's pose is.
@@ -559,8 +570,19 @@ def accuracy_map_from_dict(doc: Mapping[str, Any]) -> AccuracyMap:
                        units=(unit_x, unit_y), robot=str(doc.get("robot", "")))
 
 
-def json_safe(value: object) -> Any:
-    """``value`` with every non-finite float (a NaN cost, an infinite bound) as None (JSON has none)."""
+@overload
+def json_safe(value: dict[str, object]) -> dict[str, object]: ...
+
+
+@overload
+def json_safe(value: object) -> object: ...
+
+
+def json_safe(value: object) -> object:
+    """``value`` with every non-finite float (a NaN cost, an infinite bound) as None (JSON has none).
+
+    A dict comes back as a dict (with the same keys), a list or tuple as a list.
+    """
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -587,7 +609,7 @@ def _transfer_result_from_dict(doc: Mapping[str, Any], where: str) -> TransferRe
                           check=check_from_dict(doc["check"]), autofix=None, cost=_number(doc["cost"]))
 
 
-def _summary_row(row: Any) -> Mapping[str, Any]:
+def _summary_row(row: Any) -> Mapping[str, object]:
     """One family summary row: numbers (None: NaN) where the Transfer tab formats numbers."""
     from types import MappingProxyType
 
@@ -657,7 +679,7 @@ def _number(value: object) -> float:
     return float(value)
 
 
-def _optional(value: object, kind: type) -> Any:
+def _optional(value: object, kind: Callable[[float], _Number]) -> _Number | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):

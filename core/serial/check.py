@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -455,7 +455,7 @@ class CheckResult:
         """1-based numbers of the poses with a combination outside r."""
         return [k for k, pose in enumerate(self.poses, start=1) if not pose.passed]
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The document ``robotol check --json`` prints (DESIGN.md contract)."""
         return {
             "robot": self.robot,
@@ -469,6 +469,17 @@ class CheckResult:
             "parameters": list(self.parameters),
             "poses": [p.to_dict() for p in self.poses],
         }
+
+
+class _AngleFields(TypedDict, total=False):
+    """The orientation fields of a :class:`PoseCheck` (given only with an orientation limit)."""
+
+    angle_limit: float | None
+    max_angle: float | None
+    outside_angle: int | None
+    worst_angle: dict[str, float] | None
+    worst_angle_index: int | None
+    angles: Array | None
 
 
 # ---- Public API
@@ -571,7 +582,7 @@ def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float,
             report(progress, done, total)
     worst_deviation = grid.deviations([best_index])[0]
     worst_point = chain.points(np.array([best_index]))[0]
-    angle_fields: dict[str, Any] = {}
+    angle_fields: _AngleFields = {}
     if turn is not None:
         angle_fields = {
             "angle_limit": float(max_angle),  # type: ignore[arg-type]

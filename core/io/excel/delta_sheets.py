@@ -32,7 +32,7 @@ from robotol.core.io.excel.tables import Table, angle, flatten_document
 from robotol.core.units import angle_symbol
 
 if TYPE_CHECKING:
-    from robotol.core.delta import DeltaRobot
+    from robotol.core.delta import DeltaCheck, DeltaRobot
 
 DELTA_GEOMETRY = "Delta geometry"
 DELTA_FEATURES = "Delta features"
@@ -91,8 +91,8 @@ def delta_features_table(robot: DeltaRobot) -> Table:
                       "converts t to the standard deviation of the deviation parameters (Eqs. 3-8).")
 
 
-def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
-                      check: Any = None) -> Table:
+def delta_poses_table(robot: DeltaRobot, design: Mapping[str, Any] | None = None,
+                      check: DeltaCheck | None = None) -> Table:
     """The Delta poses sheet: the survey poses [mm] and the σ check at each (1-based poses).
 
     ``check`` (a ``DeltaCheck`` of the robot as it stands) or, with a design document, its check
@@ -100,7 +100,7 @@ def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
     closed-loop model and the paper's Eq. 19 estimate (labelled so), the governing model and the
     verdict.
     """
-    checked: list[Mapping[str, Any]] = []
+    checked: list[Mapping[str, object]] = []
     if check is not None:
         checked = [{"f_governing": p.f_closed_loop if p.governing_model == "closed_loop" else p.f_centroid,
                     "f": {"centroid": p.f_centroid, "closed_loop": p.f_closed_loop},
@@ -120,7 +120,7 @@ def delta_poses_table(robot: Any, design: Mapping[str, Any] | None = None,
         row: list[object] = [k + 1, *xyz]
         if k < len(checked):
             raw = checked[k].get("f")
-            models: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
+            models: Mapping[str, object] = raw if isinstance(raw, Mapping) else {}
             passed = checked[k].get("passed")
             row += [checked[k].get("f_governing"), models.get("closed_loop"), models.get("centroid"),
                     _MODEL_NAMES.get(str(checked[k].get("model")), checked[k].get("model")),
@@ -183,7 +183,7 @@ def delta_design_table(doc: Mapping[str, Any]) -> Table:
 _REGION_WORDS = {"certified": "CERTIFIED", "fails": "FAILS", "undecided": "NOT PROVEN"}
 
 
-def _region_rows(region: Mapping[str, Any]) -> list[list[Any]]:
+def _region_rows(region: Mapping[str, Any]) -> list[list[object]]:
     """The "work region verdict" block: ``key | value | unit`` rows of the region's certificate."""
     cylinder = region.get("region") or {}
     z = cylinder.get("z_range") or [None, None]
@@ -218,8 +218,8 @@ DESCRIPTIONS = {
 }
 
 
-def delta_tables(robot: Any, design: Mapping[str, Any] | None, unit: str = "deg",
-                 check: Any = None) -> list[Table]:
+def delta_tables(robot: DeltaRobot, design: Mapping[str, Any] | None, unit: str = "deg",
+                 check: DeltaCheck | None = None) -> list[Table]:
     """The readable delta sheets, in order (the design sheet only with a design document).
 
     ``check`` (a ``DeltaCheck``) puts the verdict and f at each pose on the Delta poses sheet.
