@@ -14,6 +14,7 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+import zlib
 from pathlib import Path
 
 import pytest
@@ -74,17 +75,55 @@ def _refused_in_a_child(path: Path) -> tuple[float, float, str]:
     return float(out[0]), float(out[1]), out[2].strip()
 
 
+#: The bomb's part: 72 blocks of 16 MiB of zeros (1.2 GB).
+BOMB_BLOCK, BOMB_BLOCKS = 2**24, 72
+
+
+def _deflated_zeros(block: int, blocks: int) -> bytes:
+    """A raw deflate stream of ``block * blocks`` zero bytes, made by deflating one block.
+
+    A full flush resets the compressor, so every block packs to the same bytes: repeating them
+    gives the stream zipfile would write, in a fraction of a second instead of deflating 1.2 GB.
+    """
+    packer = zlib.compressobj(9, zlib.DEFLATED, -15)
+    one = packer.compress(bytes(block)) + packer.flush(zlib.Z_FULL_FLUSH)
+    return one * blocks + packer.flush(zlib.Z_FINISH)
+
+
+def _zip_with_deflated_part(parts: dict[str, bytes], name: str, deflated: bytes, size: int,
+                            crc: int, target: Path) -> None:
+    """A zip of ``parts`` (deflated here) and one more part given as its raw deflate stream, with
+    its true size and CRC-32: the local headers, central directory and end record written by hand."""
+    members = [(n, zlib.compress(data, 9)[2:-4], len(data), zlib.crc32(data)) for n, data in parts.items()]
+    members.append((name, deflated, size, crc))
+    local, central = bytearray(), bytearray()
+    for member, packed, unpacked, checksum in members:
+        encoded = member.encode()
+        fields = (8, 0, 0x21, checksum, len(packed), unpacked, len(encoded))  # deflate, 1980-01-01
+        central += struct.pack("<IHHHHHHIIIHHHHHII", 0x02014B50, 20, 20, 0, *fields, 0, 0, 0, 0, 0,
+                               len(local)) + encoded
+        local += struct.pack("<IHHHHHIIIHH", 0x04034B50, 20, 0, *fields, 0) + encoded + packed
+    end = struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, len(members), len(members), len(central),
+                      len(local), 0)
+    target.write_bytes(bytes(local + central + end))
+
+
 def test_a_zip_bomb_is_refused_in_seconds_and_little_memory(book, tmp_path):
     """A part of 1.2 GB of zeros packs to about 1.2 MB: refused from its declared size."""
     bomb = tmp_path / "bomb.xlsx"
-    with zipfile.ZipFile(book) as src, zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as dst:
-        for item in src.infolist():
-            dst.writestr(item, src.read(item.filename))
-        with dst.open("xl/worksheets/zeros.xml", "w") as part:
-            chunk = bytes(2**24)
-            for _ in range(72):  # 72 × 16 MiB = 1.2 GB
-                part.write(chunk)
+    crc = 0
+    for _ in range(BOMB_BLOCKS):
+        crc = zlib.crc32(bytes(BOMB_BLOCK), crc)
+    _zip_with_deflated_part(_parts(book), "xl/worksheets/zeros.xml",
+                            _deflated_zeros(BOMB_BLOCK, BOMB_BLOCKS), BOMB_BLOCK * BOMB_BLOCKS, crc, bomb)
     assert bomb.stat().st_size < 3 * 2**20
+    # A true bomb: zipfile reads it, the healthy parts whole, and the zeros part declares 1.2 GB
+    # and inflates to zeros across its repeated blocks (the first two read here, not all 1.2 GB).
+    with zipfile.ZipFile(bomb) as package:
+        assert {n: package.read(n) for n in _parts(book)} == _parts(book)
+        assert package.getinfo("xl/worksheets/zeros.xml").file_size == BOMB_BLOCK * BOMB_BLOCKS
+        with package.open("xl/worksheets/zeros.xml") as part:
+            assert part.read(2 * BOMB_BLOCK) == bytes(2 * BOMB_BLOCK)
     _, peak_mb, message = _refused_in_a_child(bomb)  # time: benchmarks/bench_hostile_inputs.py
     assert "unpacks to" in message  # refused from the declared sizes, before any part is inflated
     assert "zip bomb" in message
