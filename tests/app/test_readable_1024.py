@@ -3,6 +3,8 @@ in view. Each test measures text against the space it has, as the chart-layout t
 
 from __future__ import annotations
 
+import contextlib
+
 import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox, QTableView, QToolButton
@@ -139,14 +141,20 @@ def test_a_status_message_is_never_under_the_verdict_chip_at_1024(qtbot, window)
     message = ("Applied the transferred tolerances to robot-b; re-run the check to see the verdict "
                "of every survey pose")
     status.showMessage(message, 10_000)
-    qtbot.wait(50)
-    first = min(w.x() for w in (window.invalid_label, window.live_banner) if w.isVisible())
     width = status.fontMetrics().horizontalAdvance(message)
-    assert 6 + width <= first - 2, f"message needs {width} px, has {first - 8}"
+
+    def room() -> int:
+        return min(w.x() for w in (window.invalid_label, window.live_banner) if w.isVisible()) - 8
+
+    # The status bar lays its widgets out when the event loop turns (late on a loaded machine).
+    with contextlib.suppress(qtbot.TimeoutError):
+        qtbot.waitUntil(lambda: width <= room(), timeout=5000)
+    assert width <= room(), f"message needs {width} px, has {room()}"
     chip = window.live_banner.label.text()
     assert chip.startswith("FAIL 2.5")
     assert chip != long_verdict                                            # elided for the message
     assert status.toolTip() == message
     status.clearMessage()
-    qtbot.wait(50)
+    with contextlib.suppress(qtbot.TimeoutError):
+        qtbot.waitUntil(lambda: window.live_banner.label.text() == long_verdict, timeout=5000)
     assert window.live_banner.label.text() == long_verdict                # its whole text again
