@@ -115,8 +115,15 @@ def test_yield_0_9973_cheaper_than_worst_case_and_verified_by_an_independent_ora
     assert exact.max_distance > 1.0  # a yield allocation does not hold in the worst case, and says so
 
 
+#: Robots per pose of the importance-sampling verification below: a quarter of the default
+#: 200,000 (the tests above check the default) keeps its intervals about 10 times narrower than
+#: the 6e-5 asked, at half the test's time.
+IS_SAMPLES = 50_000
+
+
 def test_yield_0_99994_verified_by_importance_sampling_within_its_distance_to_one(tmp_path):
-    code, text = _run(["allocate", "sample:robot-a", "--scope", "survey", "--yield", "0.99994", "--json"])
+    code, text = _run(["allocate", "sample:robot-a", "--scope", "survey", "--yield", "0.99994",
+                       "--yield-samples", str(IS_SAMPLES), "--json"])
     assert code == 0
     block = json.loads(text)["yield"]
     assert block["verdict"] in ("verified", "consistent")
@@ -124,8 +131,8 @@ def test_yield_0_99994_verified_by_importance_sampling_within_its_distance_to_on
         low, high = pose["interval"]
         assert high - low <= 1 - 0.99994
         assert pose["method"] == "importance sampling"
-        assert pose["samples"] == 200_000
-        assert pose["pilot_samples"] == 60_000
+        assert pose["samples"] == IS_SAMPLES
+        assert pose["pilot_samples"] == 3 * IS_SAMPLES // 10  # three pilot runs of 10 % each
     # an oracle of 500,000 plain robots at the worst pose agrees with the importance sampling
     tolerances = {pid: tuple(v) for pid, v in json.loads(text)["tolerances"].items()}
     study = load_project("sample:robot-a").main
