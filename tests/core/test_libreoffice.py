@@ -62,16 +62,26 @@ def recalculating_profile(profile: Path) -> Path:
     return profile
 
 
-def convert(book: Path, target: str, out: Path, profile: Path) -> None:
+def convert(book: Path | list[Path], target: str, out: Path, profile: Path) -> None:
+    """Convert one workbook, or several in one LibreOffice start (each to ``out/<its stem>.*``)."""
+    books = [book] if isinstance(book, Path) else book
     command = [soffice(), f"-env:UserInstallation=file://{profile}", "--headless", "--norestore",
-               "--convert-to", target, "--outdir", str(out), str(book)]
-    done = subprocess.run(command, capture_output=True, text=True, timeout=180, check=False)
+               "--convert-to", target, "--outdir", str(out), *map(str, books)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=180 * len(books), check=False)
     if done.returncode != 0:
         pytest.fail(f"soffice failed ({done.returncode}): {done.stderr or done.stdout}")
 
 
-@pytest.fixture(scope="module", params=["deg", "rad"])
-def project(request: pytest.FixtureRequest) -> Project:
+@pytest.fixture(scope="module")
+def profile(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One recalculating LibreOffice profile for the module's conversions (made on first start)."""
+    return recalculating_profile(tmp_path_factory.mktemp("lo-profile"))
+
+
+UNITS = ("deg", "rad")
+
+
+def _project_in(unit: str) -> Project:
     import dataclasses
 
     from robotol.core.model import DisplaySettings
@@ -80,29 +90,47 @@ def project(request: pytest.FixtureRequest) -> Project:
     # With an orientation limit (issue 19 item 3): the Requirement and Results sheets carry angles.
     sample = sample.replace_study(0, sample.main.__class__(sample.main.robot, 0.6, sample.main.poses,
                                                            max_angle=math.radians(0.08)))
-    return dataclasses.replace(sample, display=DisplaySettings(request.param))
+    return dataclasses.replace(sample, display=DisplaySettings(unit))
+
+
+@pytest.fixture(scope="module", params=UNITS)
+def project(request: pytest.FixtureRequest) -> Project:
+    return _project_in(request.param)
 
 
 @pytest.fixture(scope="module")
-def converted(tmp_path_factory: pytest.TempPathFactory, project: Project) -> dict[str, object]:
-    """Export once, then let LibreOffice write every sheet as CSV and re-save it as .xlsx."""
+def converted_books(tmp_path_factory: pytest.TempPathFactory, profile: Path) -> dict[str, dict[str, object]]:
+    """Export the workbook in each angle unit, then let LibreOffice write every sheet of both as
+    CSV (one start) and re-save both as .xlsx (one start)."""
     folder = tmp_path_factory.mktemp("lo")
-    book = folder / "book.xlsx"
-    check = check_study(project.main, levels=2)
-    workspace = find_worst_pose(project.main, samples=2000, levels=2, refine=1, max_evaluations=60)
-    amap = accuracy_map(project.main, 2, 3, steps=(9, 7), q=workspace.worst_q)
-    export_workbook(project, book, check=check, workspace=workspace, accuracy_map=amap,
-                    combination_selection="all")
-    profile = recalculating_profile(folder / "profile")
-    convert(book, CSV_FILTER, folder / "csv", profile)
-    resaved = folder / "resaved"
-    convert(book, "xlsx", resaved, profile)
-    sheets = {}
-    for path in (folder / "csv").glob("book-*.csv"):
-        with path.open(encoding="utf-8", newline="") as handle:
-            sheets[path.stem[len("book-"):]] = list(csv.reader(handle))
-    return {"book": book, "sheets": sheets, "check": check, "resaved": resaved / "book.xlsx",
-            "workspace": workspace, "map": amap, "unit": project.display.angle_unit}
+    made: dict[str, dict[str, object]] = {}
+    for unit in UNITS:
+        project = _project_in(unit)
+        book = folder / f"book-{unit}.xlsx"
+        check = check_study(project.main, levels=2)
+        workspace = find_worst_pose(project.main, samples=2000, levels=2, refine=1, max_evaluations=60)
+        amap = accuracy_map(project.main, 2, 3, steps=(9, 7), q=workspace.worst_q)
+        export_workbook(project, book, check=check, workspace=workspace, accuracy_map=amap,
+                        combination_selection="all")
+        made[unit] = {"book": book, "check": check, "workspace": workspace, "map": amap, "unit": unit,
+                      "resaved": folder / "resaved" / book.name}
+    books = [made[unit]["book"] for unit in UNITS]
+    convert(books, CSV_FILTER, folder / "csv", profile)
+    convert(books, "xlsx", folder / "resaved", profile)
+    for unit in UNITS:
+        sheets = {}
+        for path in (folder / "csv").glob(f"book-{unit}-*.csv"):
+            with path.open(encoding="utf-8", newline="") as handle:
+                sheets[path.stem[len(f"book-{unit}-"):]] = list(csv.reader(handle))
+        made[unit]["sheets"] = sheets
+    return made
+
+
+@pytest.fixture(scope="module")
+def converted(converted_books: dict[str, dict[str, object]], project: Project) -> dict[str, object]:
+    """The workbook of ``project``'s angle unit, its sheets as LibreOffice wrote them as CSV and
+    its LibreOffice re-save."""
+    return converted_books[project.display.angle_unit]
 
 
 def rows_of(book: Path, sheet: str) -> list[list[object]]:
@@ -280,22 +308,26 @@ def test_solver_cached_values_equal_libreoffice_recalculation(converted: dict[st
     from robotol.core.io.excel.solver_sheet import ROW_JACOBIAN_HEADER
 
     sheet = converted["sheets"]["Solver"]
-    formulas = openpyxl.load_workbook(converted["book"])["Solver"]
-    values = openpyxl.load_workbook(converted["book"], data_only=True)["Solver"]
+    # Read-only: only the Solver sheet is parsed (not the 4,096 combinations), twice.
+    formulas = openpyxl.load_workbook(converted["book"], read_only=True)
+    values = openpyxl.load_workbook(converted["book"], read_only=True, data_only=True)
     checked = 0
-    for row in formulas.iter_rows():
-        for cell in row:
+    for row, cached_row in zip(formulas["Solver"].iter_rows(), values["Solver"].iter_rows(), strict=True):
+        for cell, cached_cell in zip(row, cached_row, strict=True):
             if cell.data_type != "f":
                 continue
-            cached = values[cell.coordinate].value
+            assert cached_cell.coordinate == cell.coordinate
+            cached = cached_cell.value
             assert isinstance(cached, float), f"Solver!{cell.coordinate} has no cached value"
             theirs = float(sheet[cell.row - 1][cell.column - 1])
             assert cached == pytest.approx(theirs, rel=1e-12, abs=1e-15), cell.coordinate
             checked += 1
+    formulas.close()
+    values.close()
     assert checked > 3 * ROW_JACOBIAN_HEADER
 
 
-def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path) -> None:
+def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path, profile: Path) -> None:
     """Robot A's default workbook (worst combinations only, page setup on every sheet) prints as
     a few readable pages: before issue 18 it was 49 fragmented pages without the combinations.
     Since issue 26 every page prints at >= 85 % scale (wide tables over more pages, their key
@@ -307,12 +339,12 @@ def test_default_workbook_prints_as_a_handful_of_pages(tmp_path: Path) -> None:
     book = tmp_path / "a.xlsx"
     check_and_export(load_sample("robot-a"), book)
     assert book.stat().st_size < 1_000_000
-    convert(book, "pdf", tmp_path, recalculating_profile(tmp_path / "profile"))
+    convert(book, "pdf", tmp_path, profile)
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", (tmp_path / "a.pdf").read_bytes()))
     assert 5 <= pages <= 26
 
 
-def test_libreoffice_resave_of_the_default_workbook_imports_bit_exact(tmp_path: Path) -> None:
+def test_libreoffice_resave_of_the_default_workbook_imports_bit_exact(tmp_path: Path, profile: Path) -> None:
     """A LibreOffice re-save rewrites numbers with 15 significant digits; a cell that differs
     from the hidden exact copy only by that rounding counts as unedited, and the exact copy is
     kept as text, so the import is bit-exact (project_to_dict compared exactly)."""
@@ -322,12 +354,12 @@ def test_libreoffice_resave_of_the_default_workbook_imports_bit_exact(tmp_path: 
     project = load_sample("robot-a")
     book = tmp_path / "book.xlsx"
     check_and_export(project, book, levels=2)
-    convert(book, "xlsx", tmp_path / "resaved", recalculating_profile(tmp_path / "profile"))
+    convert(book, "xlsx", tmp_path / "resaved", profile)
     back = read_workbook(tmp_path / "resaved" / "book.xlsx")
     assert project_to_dict(back) == project_to_dict(project)
 
 
-def test_formula_saved_by_libreoffice_imports_through_its_cached_value(tmp_path: Path) -> None:
+def test_formula_saved_by_libreoffice_imports_through_its_cached_value(tmp_path: Path, profile: Path) -> None:
     """Issue 18 (two-way): ``=0.3/2`` typed in a tolerance cell and saved by a spreadsheet program
     imports as the value it computed (0.15); the same formula saved by openpyxl (no cached value)
     is refused, naming the cell."""
@@ -348,7 +380,7 @@ def test_formula_saved_by_libreoffice_imports_through_its_cached_value(tmp_path:
     coordinate = ws.cell(2, upper).coordinate
     with pytest.raises(WorkbookError, match=rf"Robot!{coordinate}: holds a formula \(=0.3/2\) with no value"):
         read_workbook(edited)
-    convert(edited, "xlsx", tmp_path / "resaved", recalculating_profile(tmp_path / "profile"))
+    convert(edited, "xlsx", tmp_path / "resaved", profile)
     resaved = tmp_path / "resaved" / "edited.xlsx"
     assert openpyxl.load_workbook(resaved)["Robot"][coordinate].value == "=0.3/2"  # still a formula
     back = read_workbook(resaved)
