@@ -84,9 +84,23 @@ def _modules_loaded_by(module: str) -> set[str]:
     return set(out.stdout.split())
 
 
+def _modules_loaded_after_each(modules: list[str]) -> list[set[str]]:
+    """The modules loaded after importing each of ``modules`` in turn, in one fresh interpreter."""
+    script = "import importlib, sys\n" + "".join(
+        f"importlib.import_module({m!r}); print(*sys.modules)\n" for m in modules)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         check=True)
+    loaded = [set(line.split()) for line in out.stdout.splitlines()]
+    assert len(loaded) == len(modules)
+    return loaded
+
+
 def test_cli_report_and_plot_builders_never_import_qt():
-    for module in ("robotol.app.cli", "robotol.app.report", "robotol.app.figures.draw"):
-        loaded = _modules_loaded_by(module)
+    # One interpreter imports them in turn: a module that loads Qt is the first after which Qt
+    # shows (none loaded alone can, if Qt is absent even after all three).
+    modules = ["robotol.app.cli", "robotol.app.report", "robotol.app.figures.draw"]
+    for module, loaded in zip(modules, _modules_loaded_after_each(modules), strict=True):
+        assert module in loaded
         assert not {m for m in loaded if m.split(".")[0] in ("PySide6", "shiboken6", "superqt")}, module
 
 
