@@ -31,9 +31,10 @@ CHILD = textwrap.dedent("""
 
     install_signal_cleanup()
     base = load_project("sample:robot-a")
-    # Many survey poses make each save take a while, so a signal often lands mid-write.
+    # Many survey poses make each save take a while, so a signal often lands mid-write (2,000:
+    # about 190 kB a save, several saves, each with its fsyncs and rename, in the 0.4 s window).
     study = base.main
-    poses = tuple(tuple(0.001 * (k + j) for j in range(study.robot.dof)) for k in range(10_000))
+    poses = tuple(tuple(0.001 * (k + j) for j in range(study.robot.dof)) for k in range(2_000))
     many = (replace(study, poses=poses),)
     first = replace(base, name="first", studies=many)
     second = replace(base, name="second", studies=many)
