@@ -210,20 +210,38 @@ def test_a_robot_on_both_robot_sheets_is_refused(tmp_path: Path) -> None:
         read_workbook(path)
 
 
-@pytest.mark.parametrize("unit", ["deg", "rad"])
-def test_chain_solver_sheet_recalculated_by_libreoffice_equals_linear_bounds(
-        tmp_path: Path, unit: str) -> None:
-    """The Solver sheet of a URDF robot (ids tz1, pitch2, q3 …): LibreOffice's recalculated
-    per-axis errors equal core.check.linear_bounds at every pose; the variables import back."""
+SOLVER_UNITS = ("deg", "rad")
+
+
+@pytest.fixture(scope="module")
+def ur5_solver_books(
+        tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Project, object, Path, Path]]:
+    """UR5's workbook with its first allocation in each angle unit, recalculated by LibreOffice
+    and written as CSV (both books in one LibreOffice start): unit -> (project, allocation,
+    book, the Solver sheet's CSV)."""
     from robotol.core.allocation.first_allocation import allocate
 
-    project = chain_project(["ur5"], unit)
+    folder = tmp_path_factory.mktemp("ur5-solver")
+    made = {}
+    for unit in SOLVER_UNITS:
+        project = chain_project(["ur5"], unit)
+        allocation = allocate(project.main, project.allocation, levels=2)
+        book = folder / f"book-{unit}.xlsx"
+        export_workbook(project, book, allocation=allocation, combinations=False)
+        made[unit] = (project, allocation, book, folder / "csv" / f"book-{unit}-Solver.csv")
+    convert([made[unit][2] for unit in SOLVER_UNITS], CSV_FILTER, folder / "csv",
+            recalculating_profile(folder / "profile"))
+    return made
+
+
+@pytest.mark.parametrize("unit", SOLVER_UNITS)
+def test_chain_solver_sheet_recalculated_by_libreoffice_equals_linear_bounds(
+        ur5_solver_books: dict[str, tuple[Project, object, Path, Path]], unit: str) -> None:
+    """The Solver sheet of a URDF robot (ids tz1, pitch2, q3 …): LibreOffice's recalculated
+    per-axis errors equal core.check.linear_bounds at every pose; the variables import back."""
+    project, allocation, book, solver_csv = ur5_solver_books[unit]
     study = project.main
-    allocation = allocate(study, project.allocation, levels=2)
-    book = tmp_path / "book.xlsx"
-    export_workbook(project, book, allocation=allocation, combinations=False)
-    convert(book, CSV_FILTER, tmp_path / "csv", recalculating_profile(tmp_path / "profile"))
-    with (tmp_path / "csv" / "book-Solver.csv").open(encoding="utf-8", newline="") as handle:
+    with solver_csv.open(encoding="utf-8", newline="") as handle:
         sheet = list(csv.reader(handle))
     labels = [row[0] if row else "" for row in sheet]
     pids = [p for p in sheet[labels.index("parameter")][2:] if p]
