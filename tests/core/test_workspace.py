@@ -153,7 +153,7 @@ def test_search_matches_dense_grid(make_robot):
 
 def test_screen_counts_match_an_independent_recount():
     robot = small_spatial_robot()
-    samples, seed = 3000, 5
+    samples, seed = 1000, 5  # every pose recounted by linear_bounds (the oracle is the cost)
     poses = np.random.default_rng(seed).uniform(
         [j.qrange[0] for j in robot.joints], [j.qrange[1] for j in robot.joints], (samples, robot.dof))
     reference = [linear_bounds(robot, q) for q in poses]
