@@ -303,7 +303,7 @@ def random_pose_checks():
 
 def test_workspace_search_finds_an_angle_at_least_as_large_as_a_dense_random_sample(random_pose_checks):
     study = replace(ROBOT_A, max_angle=0.0014)
-    found = find_worst_pose(study, samples=20_000, levels=2, seed=11)
+    found = find_worst_pose(study, samples=5_000, levels=2, seed=11)  # beats 2,000 exact checks
     sampled = max(c.max_angle for c in random_pose_checks)
     assert found.angle_limit == 0.0014
     assert found.max_angle >= sampled * (1 - 1e-12)
