@@ -14,8 +14,11 @@ echo "== lint and docstrings (ruff) and layering contracts (import-linter)"
 echo "== types of core (strict) and app (mypy)"
 .venv/bin/mypy
 echo "== core and CLI tests with Qt made unimportable (neither may need it)"
-# Spread over the machine's cores (pytest-xdist; ROBOTOL_TEST_WORKERS=0 runs them in this process).
-PYTHONPATH=scripts/noqt .venv/bin/python -m pytest -q -n "${ROBOTOL_TEST_WORKERS:-auto}" -c scripts/noqt/pytest.ini \
+# Spread over the machine's cores (pytest-xdist; ROBOTOL_TEST_WORKERS=0 runs them in this process);
+# a module marked xdist_group (an expensive shared fixture: LibreOffice, the wheel) stays on one worker.
+workers=(-n "${ROBOTOL_TEST_WORKERS:-auto}" --dist loadgroup)
+PYTHONPATH=scripts/noqt .venv/bin/python -m pytest -q "${workers[@]}" -c scripts/noqt/pytest.ini \
   --rootdir . tests/core tests/cli "$@"
 echo "== the GUI, the papers' tables and packaging"
-.venv/bin/python -m pytest -q tests/app tests/paper tests/packaging "$@"
+# Each worker is its own offscreen Qt process; QSettings and autosaves go to each test's folder.
+.venv/bin/python -m pytest -q "${workers[@]}" tests/app tests/paper tests/packaging "$@"

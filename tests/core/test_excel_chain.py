@@ -29,6 +29,9 @@ from robotol.core.serial.linear_bounds import linear_bounds
 from tests.core.test_libreoffice import CSV_FILTER, convert, recalculating_profile
 from tests.core.test_urdf import robots_dir
 
+#: One worker (pytest-xdist --dist loadgroup) runs the module: UR5's LibreOffice conversion runs once.
+pytestmark = pytest.mark.xdist_group("excel-chain")
+
 URDFS = {
     "ur5": ("ur_description/urdf/ur5_robot.urdf", None, "tool0"),
     "panda": ("panda_description/urdf/panda.urdf", None, "panda_hand_tcp"),

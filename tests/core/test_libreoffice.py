@@ -29,6 +29,9 @@ from robotol.core.serial.check import check_study, combination_points
 from robotol.core.serial.linear_bounds import linear_bounds
 from robotol.core.workspace.search import accuracy_map, find_worst_pose
 
+#: One worker (pytest-xdist --dist loadgroup) runs the module: its LibreOffice conversions run once.
+pytestmark = pytest.mark.xdist_group("libreoffice")
+
 CSV_FILTER = 'csv:Text - txt - csv (StarCalc):44,34,76,1,,0,false,true,false,false,false,-1'
 INSTALL = "apt-get update && apt-get install -y libreoffice-calc-nogui"
 

@@ -20,6 +20,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+#: One worker (pytest-xdist --dist loadgroup) runs the module: the wheel and its venv are built once.
+pytestmark = pytest.mark.xdist_group("wheel")
 SOURCES = ("pyproject.toml", "README.md", "core", "app", "resources", "docs")
 
 
