@@ -22,7 +22,7 @@ SURVEY_PASSES = (PASS, CERTIFYING, NOT_PROVEN, CERTIFIED)
 def window(qtbot):
     AppSettings().live_check = True
     win = MainWindow("sample:robot-a", AppSettings())
-    win.live.certificate_budget = 20  # robot A's certificate stops soon (NOT PROVEN), here
+    win.live.certificate_budget = 3  # robot A's certificate needs 7 boxes: NOT PROVEN here
     qtbot.addWidget(win)
     win.ask_save_changes = lambda: QMessageBox.StandardButton.Discard
     win.show()

@@ -105,7 +105,7 @@ def test_paste_a_block_from_the_clipboard_and_undo_it(qtbot, window):
 
 def test_run_check_and_wait_for_the_result(qtbot, window):
     study = window.document.project.main
-    window.jobs.certificate_budget = 20  # robot A's scope is the workspace: its certificate, short
+    window.jobs.certificate_budget = 3  # robot A's certificate needs 7 boxes to decide: NOT PROVEN in 3
     with qtbot.waitSignal(window.sig_check_result_ready, timeout=20_000) as blocker:
         window.action_check.trigger()
     shown_study, result = blocker.args
