@@ -73,6 +73,8 @@ class SheetView(QTableView):
         self.verticalHeader().setDefaultSectionSize(24)
         #: Smallest width per column, px (e.g. a settings sheet's value column).
         self.column_minimums: dict[int, int] = {}
+        #: Font, header and texts of each column when :meth:`grow_columns` last measured it.
+        self._grown: dict[int, tuple[object, ...]] = {}
         self._fit_timer = QTimer(self)
         self._fit_timer.setSingleShot(True)
         self._fit_timer.setInterval(0)
@@ -84,6 +86,7 @@ class SheetView(QTableView):
             for signal in (old.modelReset, old.rowsInserted, old.columnsInserted):
                 signal.disconnect(self._fit_timer.start)
         super().setModel(model)
+        self._grown = {}
         if model is not None:
             # Refit once the contents change shape (another project, pasted rows…).
             for signal in (model.modelReset, model.rowsInserted, model.columnsInserted):
@@ -134,14 +137,24 @@ class SheetView(QTableView):
 
         After an edit or an Apply a value may need more room than the column was fitted to
         ("±0.199999" where "±0.2" stood): it is shown whole, not cut.
+
+        A column whose font, header and texts are those it was last grown for is not measured again
+        (measuring asks the model for every role of every cell: 40–60 ms per edit on the GUI
+        thread for the three sheets, beside the live check's worker).
         """
         model = self.model()
         if model is None:
             return
         stretch = self.horizontalHeader().stretchLastSection()
-        for column in range(model.columnCount()):
-            if stretch and column == model.columnCount() - 1:
+        columns, font = model.columnCount(), self.font().key()
+        for column in range(columns):
+            if stretch and column == columns - 1:
                 continue
+            texts = (font, model.headerData(column, Qt.Orientation.Horizontal),
+                     *(model.index(row, column).data() for row in range(model.rowCount())))
+            if self._grown.get(column) == texts:
+                continue
+            self._grown[column] = texts
             needed = min(maximum, max(self.sizeHintForColumn(column),
                                       self.horizontalHeader().sectionSizeHint(column)) + 8)
             if self.columnWidth(column) < needed:
