@@ -29,6 +29,7 @@ before the window closes. Results reach the GUI only through queued signals.
 
 from __future__ import annotations
 
+import ctypes
 import gc
 import threading
 import time
@@ -36,7 +37,7 @@ import warnings
 from collections.abc import Callable, Generator
 from typing import Any, TextIO
 
-from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, Signal, Slot
+from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, QThreadPool, Signal, Slot
 from superqt.utils import GeneratorWorker
 
 from robotol.core.progress import Cancelled, ProgressCallback
@@ -142,6 +143,21 @@ def _run_job(job: Job, progress: ProgressCallback) -> Generator[int, None, objec
     return job(progress)
 
 
+#: Held while a job's thread is recorded or forgotten, and while :meth:`CoreWorker.interrupt`
+#: raises in it: no exception is raised in a thread after its job has left the core call.
+_INTERRUPT_LOCK = threading.Lock()
+_set_async_exc = ctypes.pythonapi.PyThreadState_SetAsyncExc
+_set_async_exc.argtypes = (ctypes.c_ulong, ctypes.c_void_p)
+_set_async_exc.restype = ctypes.c_int
+
+
+def _raise_in_thread(ident: int, exception: type[BaseException] | None) -> None:
+    """Raise ``exception`` in thread ``ident`` at its next Python instruction (None: drop one asked
+    for and not yet raised). CPython's ``PyThreadState_SetAsyncExc``; a running C call (a numpy
+    product) finishes first."""
+    _set_async_exc(ident, None if exception is None else id(exception))
+
+
 class CoreWorker(GeneratorWorker):
     """Run ``job(progress)`` in a worker thread with cooperative cancel.
 
@@ -155,7 +171,10 @@ class CoreWorker(GeneratorWorker):
     def __init__(self, job: Job) -> None:
         self._last_percent = 0  # the generator shell yields 0 % first
         self._done_event = threading.Event()
-        super().__init__(_run_job, job, self._progress)
+        self._job = job
+        self._job_thread: int | None = None  # the thread in the core call, while it runs
+        self._interrupted = False
+        super().__init__(_run_job, self._call, self._progress)
         self.warned.connect(_warn_again)  # queued: runs on the GUI thread
 
     # ---- Public API
@@ -168,6 +187,27 @@ class CoreWorker(GeneratorWorker):
     def wait_done(self, timeout: float) -> bool:
         """Block up to ``timeout`` seconds until the thread has finished; True if it has."""
         return self._done_event.wait(timeout)
+
+    def interrupt(self) -> None:
+        """Stop a cancelled job that does not ask its progress callback: raise :class:`Cancelled`
+        in its thread at its next Python instruction (once; after :meth:`quit`).
+
+        For core work with long stretches between progress calls (the workspace certificate's
+        polish: up to 0.8 s here) whose result is dropped anyway; the job ends as ``aborted``.
+        """
+        with _INTERRUPT_LOCK:
+            if self._job_thread is not None and not self._interrupted and self.abort_requested:
+                self._interrupted = True
+                _raise_in_thread(self._job_thread, Cancelled)
+
+    def start_in(self, pool: QThreadPool) -> None:
+        """Start in ``pool`` now (superqt's :meth:`start` queues the start behind a 1 ms timer on
+        the GUI thread, so after every event already waiting there, and uses the global pool)."""
+        if self in self._worker_set:
+            raise RuntimeError("This worker is already started!")
+        self._worker_set.add(self)  # superqt's own bookkeeping: the worker lives until it finishes
+        self._finished.connect(self._set_discard)
+        pool.start(self)
 
     # ---- superqt hooks
 
@@ -207,6 +247,18 @@ class CoreWorker(GeneratorWorker):
 
     # ---- Private API
 
+    def _call(self, progress: ProgressCallback) -> object:
+        """The job, in the worker thread, with the thread recorded for :meth:`interrupt`."""
+        ident = threading.get_ident()
+        with _INTERRUPT_LOCK:
+            self._job_thread = ident
+        try:
+            return self._job(progress)
+        finally:
+            with _INTERRUPT_LOCK:
+                self._job_thread = None
+                _raise_in_thread(ident, None)  # asked for as the job returned: not raised later
+
     def _progress(self, done: int, total: int) -> bool:
         """The callback handed to the core job; runs in the worker thread."""
         if self.abort_requested:
@@ -224,6 +276,10 @@ class JobRunner(QObject):
 
     A new :meth:`start` cancels the job that is running; anything a cancelled
     or superseded worker still sends is ignored.
+
+    ``threads``: run the jobs in a pool of the runner's own with this many threads, started at
+    once (the live verdict's: a cancelled job still finishing its step holds a thread, and the
+    next job must not wait for it); None: superqt's global pool, as superqt starts a worker.
     """
 
     sig_job_started = Signal(str, str)
@@ -239,10 +295,15 @@ class JobRunner(QObject):
     sig_busy_changed = Signal(bool)
     """True while a job runs."""
 
-    def __init__(self, parent: QObject | None = None) -> None:
+    def __init__(self, parent: QObject | None = None, *, threads: int | None = None) -> None:
         super().__init__(parent)
+        self._pool: QThreadPool | None = None
+        if threads is not None:
+            self._pool = QThreadPool(self)
+            self._pool.setMaxThreadCount(max(1, int(threads)))
         self._worker: CoreWorker | None = None
         self._kind = ""
+        self._interruptible = False
         self._closing = False
         #: Workers asked to stop whose threads may still be finishing.
         self._stopping: list[CoreWorker] = []
@@ -263,8 +324,12 @@ class JobRunner(QObject):
         """The current worker (for tests and the status bar), or None."""
         return self._worker
 
-    def start(self, kind: str, label: str, job: Job) -> CoreWorker:
-        """Cancel any running job and start ``job`` in a worker thread."""
+    def start(self, kind: str, label: str, job: Job, *, interruptible: bool = False) -> CoreWorker:
+        """Cancel any running job and start ``job`` in a worker thread.
+
+        ``interruptible``: a cancel also stops the job between two of its progress calls
+        (:meth:`CoreWorker.interrupt`), for core work that asks them seldom.
+        """
         if self._closing:
             raise RuntimeError("the job runner has been shut down")
         self.cancel()
@@ -277,9 +342,13 @@ class JobRunner(QObject):
         worker.finished.connect(self._on_finished)  # type: ignore[arg-type]
         self._worker = worker
         self._kind = kind
+        self._interruptible = interruptible
         self.sig_job_started.emit(kind, label)
         self.sig_busy_changed.emit(True)
-        worker.start()
+        if self._pool is None:
+            worker.start()
+        else:
+            worker.start_in(self._pool)
         return worker
 
     def cancel(self) -> None:
@@ -288,6 +357,8 @@ class JobRunner(QObject):
         if worker is None:
             return
         worker.quit()
+        if self._interruptible:
+            worker.interrupt()
         self._stopping.append(worker)
         self._worker = None
         self.sig_job_cancelled.emit(self._kind)

@@ -213,3 +213,60 @@ def test_gui_thread_warning_filters_hold_while_a_job_runs(qtbot):
             release.set()
         qtbot.waitUntil(lambda: worker.done, timeout=5000)
         assert warnings.filters == before
+
+
+def _silent_job(started: threading.Event, spins: list[int]):
+    """A pure-Python loop that never asks its progress (as the certificate's polish), for 10 s."""
+
+    def job(progress):
+        started.set()
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline:
+            spins[0] += 1
+        return "ran to its end"
+
+    return job
+
+
+def test_an_interruptible_job_stops_between_its_progress_calls(qtbot):
+    """A cancel interrupts a job that never asks its progress: aborted within a second (not 10 s),
+    and the thread runs the next job unharmed (no exception left pending in it)."""
+    runner = JobRunner(threads=1)  # one thread: the next job runs in the interrupted one
+    started, spins = threading.Event(), [0]
+    results, cancelled = [], []
+    runner.sig_result_ready.connect(lambda kind, result: results.append((kind, result)))
+    runner.sig_job_cancelled.connect(cancelled.append)
+    worker = runner.start("silent", "a loop", _silent_job(started, spins), interruptible=True)
+    qtbot.waitUntil(started.is_set, timeout=5000)
+    aborted = []
+    worker.aborted.connect(lambda: aborted.append(True))
+    begun = time.monotonic()
+    runner.cancel()
+    assert worker.wait_done(5.0)
+    assert time.monotonic() - begun < 1.0
+    qtbot.waitUntil(lambda: bool(aborted), timeout=5000)
+    after = spins[0]
+    runner.start("next", "after it", _counting_job(50))
+    qtbot.waitUntil(lambda: bool(results), timeout=5000)
+    assert results == [("next", "done")]
+    assert spins[0] == after                                # the loop did not go on
+    assert cancelled == ["silent"]
+    assert runner.shutdown()
+
+
+def test_a_job_not_marked_interruptible_is_only_asked_to_stop(qtbot):
+    """Without ``interruptible`` a cancel only asks (the next progress call answers False)."""
+    runner = JobRunner(threads=2)
+    started, spins = threading.Event(), [0]
+    worker = runner.start("silent", "a loop", _silent_job(started, spins))
+    qtbot.waitUntil(started.is_set, timeout=5000)
+    runner.cancel()
+    assert not worker.wait_done(0.3)                        # still looping: nothing interrupts it
+    results = []
+    runner.sig_result_ready.connect(lambda kind, result: results.append(result))
+    runner.start("next", "beside it", _counting_job(20))    # its own pool's second thread
+    qtbot.waitUntil(lambda: bool(results), timeout=2000)
+    assert results == ["done"]
+    worker.interrupt()                                      # the test's own clean-up: stop the loop
+    assert worker.wait_done(5.0)
+    assert runner.shutdown()
