@@ -1,8 +1,11 @@
 """The live verdict: the shown robot verified in its scope, recomputed as the designer types.
 
 :class:`LiveChecker` restarts the verification of the current robot in its own
-:class:`~robotol.app.gui.workers.JobRunner` a short while (:data:`DEBOUNCE_MS`) after every
-accepted edit of a robot, pose, requirement or setting, cancelling the one still running;
+:class:`~robotol.app.gui.workers.JobRunner` after every accepted edit of a robot, pose,
+requirement or setting, cancelling the one still running. The edits of one turn of the event
+loop (a paste, an undo step) give one check, started by a posted call at the next turn: before
+the sheets repaint (a low-priority event) and widen their columns (a timer), so the worker
+computes while the GUI thread draws (it waited behind 40–130 ms of that work with a timer);
 explicit jobs (allocation, workspace, …) run in the window's runner and are never cancelled by it.
 It goes in stages, each in the worker, each shown as soon as it is known:
 
@@ -30,7 +33,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from PySide6.QtCore import QObject, Qt, QTimer, Signal
+from PySide6.QtCore import QMetaObject, QObject, Qt, QTimer, Signal, Slot
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QWidget
 
@@ -44,9 +47,9 @@ if TYPE_CHECKING:
     from robotol.core.serial.incremental_check import CheckCache
     from robotol.core.verification import Verification
 
-#: Quiet time after an edit before the live check starts, ms (the edits of one paste or undo
-#: step arrive within one turn of the event loop; a typed cell is one commit).
-DEBOUNCE_MS = 10
+#: Threads of the live verdict's own pool: a cancelled stage still finishing its step (a
+#: certificate's polish, a block of the scan) keeps its thread, and the new check starts beside it.
+LIVE_THREADS = 4
 #: Largest survey check (combinations × poses) run at once after an edit: about 0.1 s of one core
 #: here. A larger grid (within the project's budget) shows its corners' verdict first.
 LIVE_FAST_COMBINATIONS = 10_000_000
@@ -326,15 +329,12 @@ class LiveChecker(QObject):
         super().__init__(parent)
         self._study, self._settings, self._blocked = study, settings, blocked
         self._angle_unit = angle_unit
-        self.runner = JobRunner(self)
+        self.runner = JobRunner(self, threads=LIVE_THREADS)
         self.runner.sig_result_ready.connect(self._on_result)
         self.runner.sig_job_failed.connect(self._on_failed)
         self.runner.sig_progress_changed.connect(self._on_progress)
         self._sig_boxes.connect(self._on_boxes)
-        self._timer = QTimer(self)
-        self._timer.setSingleShot(True)
-        self._timer.setInterval(DEBOUNCE_MS)
-        self._timer.timeout.connect(self.check_now)
+        self._posted = False  # a check is asked for at the next turn of the event loop
         self._proof_timer = QTimer(self)
         self._proof_timer.setSingleShot(True)
         self._proof_timer.setInterval(CERTIFY_DELAY_MS)
@@ -361,7 +361,7 @@ class LiveChecker(QObject):
         if self._enabled:
             self.schedule()
         else:
-            self._timer.stop()
+            self._posted = False
             self._proof_timer.stop()
             self.runner.cancel()
             self._set_state(LiveState(OFF, "live check off"))
@@ -370,13 +370,13 @@ class LiveChecker(QObject):
     def pending(self) -> bool:
         """True while the survey check waits for the debounce or runs, its verdict or the distances of
         its Results (not the certificate: :attr:`proving`)."""
-        return self._timer.isActive() or (self.runner.busy and self._stage in (
+        return self._posted or (self.runner.busy and self._stage in (
             "live_corners", "live_check", "live_views"))
 
     @property
     def proving(self) -> bool:
         """True while the verdict of the scope is still to come: a stage runs, or the certificate."""
-        return self._timer.isActive() or self._proof_timer.isActive() or self.runner.busy
+        return self._posted or self._proof_timer.isActive() or self.runner.busy
 
     def schedule(self) -> None:
         """An edit was accepted: check again once the edits pause (restarts the debounce)."""
@@ -385,17 +385,19 @@ class LiveChecker(QObject):
         self.runner.cancel()
         self._proof_timer.stop()
         self._set_state(LiveState(CHECKING, "checking…"))
-        self._timer.start()
+        if not self._posted:
+            self._posted = True
+            QMetaObject.invokeMethod(self, "_check_posted", Qt.ConnectionType.QueuedConnection)
 
     def cancel(self) -> None:
         """Stop the pending or running live check (an explicit check replaces it)."""
-        self._timer.stop()
+        self._posted = False
         self._proof_timer.stop()
         self.runner.cancel()
 
     def check_now(self) -> None:
         """Start the live verification at once (cancelling the running one)."""
-        self._timer.stop()
+        self._posted = False
         if not self._enabled:
             return
         study = self._study()
@@ -437,11 +439,17 @@ class LiveChecker(QObject):
             self._start_check(plan, levels)
 
     def shutdown(self) -> bool:
-        self._timer.stop()
+        self._posted = False
         self._proof_timer.stop()
         return self.runner.shutdown()
 
     # ---- Private API: the stages
+
+    @Slot()
+    def _check_posted(self) -> None:
+        """The posted call of :meth:`schedule`: the check, unless it was started or cancelled meanwhile."""
+        if self._posted:
+            self.check_now()
 
     @property
     def _stage(self) -> str:
@@ -495,7 +503,9 @@ class LiveChecker(QObject):
                                        time_limit=None, gaps=False, check=check, progress=progress,
                                        certificate_progress=boxes)
 
-        self.runner.start("live_verify", f"Certifying {study.robot.name}", job)
+        # Interruptible: the certificate asks its progress only between its batches of boxes (its
+        # polish runs 0.1-0.8 s without), and a cancelled one kept a core beside the next check.
+        self.runner.start("live_verify", f"Certifying {study.robot.name}", job, interruptible=True)
 
     def _set_state(self, state: LiveState) -> None:
         self.state = state
