@@ -150,3 +150,48 @@ def test_a_status_message_is_never_under_the_verdict_chip_at_1024(qtbot, window)
     status.clearMessage()
     qtbot.wait(50)
     assert window.live_banner.label.text() == long_verdict                # its whole text again
+
+
+@pytest.mark.parametrize("angle_limit", [False, True], ids=["distance", "with an orientation limit"])
+def test_the_results_pose_table_shows_its_columns_at_1024(qtbot, window, angle_limit):
+    """Robot A's per-pose summary shows every column — the answers and the pose's joints q1…q6 —
+    whole, without a horizontal scrollbar; with an orientation limit (two answer columns more)
+    the answers are in view and only the joints scroll. The combinations per pose (the same at
+    every pose) are in the "outside" header's tooltip."""
+    import dataclasses
+    import math
+
+    from robotol.app.gui.panels.results_panel import SUMMARY_JOINTS, sample_result
+    from robotol.core.serial.check import check_study
+
+    study, check = sample_result("vi-iv")
+    if angle_limit:
+        study = dataclasses.replace(study, max_angle=math.radians(0.08))
+        check = check_study(study, levels=2, keep_distances=True)
+    window.show_tab("Results")
+    panel = window.results_panel.build()
+    panel.set_check_result(study, check)
+    qtbot.wait(100)
+    summary = panel.summary
+    headers = [summary.horizontalHeaderItem(c).text() for c in range(summary.columnCount())]
+    assert headers[-1].startswith("q6")
+    assert "combinations" not in headers
+    assert ("max angle [°]" in headers) == angle_limit
+    answers = SUMMARY_JOINTS + (2 if angle_limit else 0)   # the columns before the joints
+    assert headers[answers - 1] == "verdict"
+    shown = len(headers) if not angle_limit else answers
+    viewport = summary.viewport().width()
+    assert summary.horizontalScrollBar().value() == 0
+    if not angle_limit:
+        assert summary.horizontalScrollBar().maximum() == 0
+    header_metrics = summary.horizontalHeader().fontMetrics()
+    for column, header in enumerate(headers[:shown]):
+        left = summary.columnViewportPosition(column)
+        right = left + summary.columnWidth(column)
+        assert left >= 0, f"{header!r} starts at {left} px"
+        assert right <= viewport, f"{header!r} ends at {right} px of {viewport}"
+    for column, header in enumerate(headers):
+        assert header_metrics.horizontalAdvance(header) + CELL_PADDING <= summary.columnWidth(column), header
+    assert _cut_cells(summary) == []
+    outside = summary.horizontalHeaderItem(headers.index("outside")).toolTip()
+    assert f"{check.poses[0].combinations:,} combinations of each pose" in outside

@@ -35,6 +35,7 @@ from PySide6.QtWidgets import (
     QLabel,
     QPushButton,
     QSplitter,
+    QStyle,
     QTableView,
     QTableWidget,
     QTableWidgetItem,
@@ -78,9 +79,14 @@ if TYPE_CHECKING:
 
 #: Pose views kept (each holds every tool point of its pose).
 CACHED_VIEWS = 3
-#: The summary's first joint column (after pose, max distance, outside, %, verdict, combinations);
-#: a check with an orientation limit has two more before it (max angle, outside angle).
-SUMMARY_JOINTS = 6
+#: The summary's first joint column (after pose, max distance, outside, %, verdict); a check with
+#: an orientation limit has two more before it (max angle, outside angle). The combinations per
+#: pose, the same at every pose, are in the "outside" header's tooltip (and the CSV export).
+SUMMARY_JOINTS = 5
+#: Widest the summary asks the splitter for, px: every column of a 6-joint arm's summary (robot A:
+#: about 650 px), so at 1024 px the joints are in view too and the plots keep about 350 px; the
+#: two columns of an orientation limit would leave the plots too little, and its joints scroll.
+SUMMARY_MAX_WIDTH = 680
 
 
 def _numeric_item(text: str, value: float | int | None = None) -> QTableWidgetItem:
@@ -418,11 +424,16 @@ class ResultsPanel(QWidget):
         angles = [units.header("max angle", True, unit), "outside angle"] if oriented else []
         first_joint = SUMMARY_JOINTS + len(angles)
         headers = ["pose", "max distance [mm]", *angles, "outside", "outside [%]", "verdict",
-                   "combinations", *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof))]
+                   *(units.header(f"q{j + 1}", revolute[j], unit) for j in range(dof))]
         self.summary.blockSignals(True)
         self.summary.clear()
         self.summary.setColumnCount(len(headers))
         self.summary.setHorizontalHeaderLabels(headers)
+        per_pose = result.poses[0].combinations if result.poses else 0
+        outside_header = self.summary.horizontalHeaderItem(headers.index("outside"))
+        beyond = " or beyond the angle limit" if oriented else ""
+        outside_header.setToolTip(f"Combinations outside r{beyond}, of the {per_pose:,} "
+                                  "combinations of each pose")
         self.summary.setRowCount(len(result.poses))
         for row, pose in enumerate(result.poses):
             self.summary.setItem(row, 0, _numeric_item(str(row + 1)))
@@ -443,7 +454,6 @@ class ResultsPanel(QWidget):
             verdict.setForeground(PASS_COLOUR if pose.passed else FAIL_COLOUR)
             verdict.setBackground(PASS_BACKGROUND if pose.passed else FAIL_BACKGROUND)
             self.summary.setItem(row, c + 2, verdict)
-            self.summary.setItem(row, c + 3, _numeric_item(f"{pose.combinations:,}"))
             for j, value in enumerate(pose.q):
                 shown = units.to_shown(value, revolute[j], unit)
                 digits = 2 if revolute[j] and unit == "deg" else 4  # compact: the Poses sheet has every digit
@@ -451,9 +461,13 @@ class ResultsPanel(QWidget):
             worst = ", ".join(f"{pid} {dev:+.6g}" for pid, dev in pose.worst.items())
             for column in range(len(headers)):
                 if (item := self.summary.item(row, column)) is not None:
-                    item.setToolTip(f"worst combination: {worst}")
+                    item.setToolTip(f"worst of {pose.combinations:,} combinations: {worst}")
         self.summary.resizeColumnsToContents()
         self.summary.blockSignals(False)
+        columns = sum(self.summary.columnWidth(c) for c in range(self.summary.columnCount()))
+        scrollbar = self.summary.style().pixelMetric(QStyle.PixelMetric.PM_ScrollBarExtent)
+        self.summary.setMinimumWidth(min(columns + scrollbar + 2 * self.summary.frameWidth() + 2,
+                                         SUMMARY_MAX_WIDTH))
 
     def _on_summary_selection(self) -> None:
         rows = {index.row() for index in self.summary.selectionModel().selectedRows()}
