@@ -215,7 +215,8 @@ def results():
 
 #: The columns that must be in view without scrolling, per tab and table (issue 17 item 4).
 KEY_COLUMNS = {
-    "Results": {"summary": ("pose", "max distance [mm]", "outside", "outside [%]", "verdict")},
+    "Results": {"summary": ("pose", "max distance [mm]", "outside", "outside [%]", "verdict",
+                            *(f"q{j} [°]" for j in range(1, 7)))},
     "Allocation": {"tolerances": ("parameter", "unit", "after", "lower", "upper")},
     "Transfer": {"family": ("robot", "verdict", "max distance [mm]"),
                  "working": ("quantity", "value"),
