@@ -206,7 +206,7 @@ STATE_STYLES = {
     CORNERS: "color: #0d4d21; background: #d3ecd9; font-weight: bold; padding: 1px 6px;",
     NOT_PROVEN: "color: black; background: #d6e4f0; font-weight: bold; padding: 1px 6px;",
     FAIL: "color: white; background: #b00020; font-weight: bold; padding: 1px 6px;",
-    CHECKING: "color: #555; padding: 1px 6px;",
+    CHECKING: "font-style: italic; padding: 1px 6px;",  # the palette's text: #555 was unreadable in dark
     NOTHING: "color: black; background: #e0e0e0; padding: 1px 6px;",
     OVER_BUDGET: "color: black; background: #ffd966; padding: 1px 6px;",
     INVALID: "color: black; background: #ffd7d7; padding: 1px 6px;",

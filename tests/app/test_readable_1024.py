@@ -195,3 +195,48 @@ def test_the_results_pose_table_shows_its_columns_at_1024(qtbot, window, angle_l
     assert _cut_cells(summary) == []
     outside = summary.horizontalHeaderItem(headers.index("outside")).toolTip()
     assert f"{check.poses[0].combinations:,} combinations of each pose" in outside
+
+
+def _luminance(colour) -> float:
+    """WCAG relative luminance of a QColor."""
+    def channel(c: float) -> float:
+        return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+    red, green, blue = colour.redF(), colour.greenF(), colour.blueF()
+    return 0.2126 * channel(red) + 0.7152 * channel(green) + 0.0722 * channel(blue)
+
+
+@pytest.mark.parametrize("dark", [False, True], ids=["light", "dark"])
+def test_every_verdict_chip_is_readable_in_both_palettes(qtbot, window, dark):
+    """The chip's text against its own background, grabbed as drawn: a contrast of at least 4.5
+    (WCAG AA) for every state, "checking…" too (its fixed grey was 1.8 on the dark status bar)."""
+    from PySide6.QtGui import QColor
+
+    from robotol.app.gui.live_check import (
+        CERTIFIED,
+        CERTIFYING,
+        CHECKING,
+        CORNERS,
+        FAIL,
+        NOT_PROVEN,
+        NOTHING,
+        OVER_BUDGET,
+        PASS,
+        LiveState,
+    )
+
+    window.set_dark_palette(dark)
+    try:
+        low = {}
+        for state in (PASS, FAIL, CHECKING, CERTIFYING, CORNERS, NOT_PROVEN, CERTIFIED, NOTHING,
+                      OVER_BUDGET):
+            window.live_banner.set_state(LiveState(state, f"{state.upper()} 0.869220 mm at pose 9"))
+            qtbot.wait(20)
+            image = window.live_banner.label.grab().toImage()
+            levels = sorted({_luminance(QColor(image.pixel(x, y)))
+                             for x in range(0, image.width(), 2) for y in range(image.height())})
+            ratio = (levels[-1] + 0.05) / (levels[0] + 0.05)
+            if ratio < 4.5:
+                low[state] = round(ratio, 2)
+        assert low == {}
+    finally:
+        window.set_dark_palette(False)  # the application's palette outlives the window
