@@ -431,6 +431,7 @@ class ResultsPanel(QWidget):
         self.summary.setHorizontalHeaderLabels(headers)
         per_pose = result.poses[0].combinations if result.poses else 0
         outside_header = self.summary.horizontalHeaderItem(headers.index("outside"))
+        assert outside_header is not None  # setHorizontalHeaderLabels made every header's item
         beyond = " or beyond the angle limit" if oriented else ""
         outside_header.setToolTip(f"Combinations outside r{beyond}, of the {per_pose:,} "
                                   "combinations of each pose")
