@@ -83,24 +83,24 @@ def main() -> None:
     parser.add_argument("--only", action="append", default=None, help="run only this case (repeatable)")
     args = parser.parse_args()
     print(f"{'case':24s} {'P':>3s} {'verdict':>10s} {'bound mm':>10s} {'worst mm':>9s} {'ratio':>6s} "
-          f"{'decide':>7s} {'boxes':>7s} {'CPU s':>7s}  fixed joints; reason")
+          f"{'decide':>7s} {'boxes':>7s} {'CPU s':>7s} {'wall s':>7s}  fixed joints; reason")
     with tempfile.TemporaryDirectory() as tmp:
         for name, study in cases(Path(tmp)):
             if args.only and name not in args.only:
                 continue
-            start = time.process_time()
+            start, wall = time.process_time(), time.perf_counter()
             try:
                 cert = certify_workspace(study.robot, study.radius, budget=args.budget,
                                          tightness=args.tightness)
             except Exception as exc:  # a benchmark reports, it does not stop
                 print(f"{name:24s} error: {exc}")
                 continue
-            seconds = time.process_time() - start
+            seconds, wall = time.process_time() - start, time.perf_counter() - wall
             bound = "-" if cert.upper_bound is None else f"{cert.upper_bound:.4f}"
             ratio = "-" if cert.upper_bound is None else f"{cert.upper_bound / cert.worst.max_distance:.4f}"
             print(f"{name:24s} {len(study.robot.tolerances()):3d} {cert.verdict:>10s} {bound:>10s} "
                   f"{cert.worst.max_distance:9.4f} {ratio:>6s} {cert.boxes_to_decide:7,d} "
-                  f"{cert.boxes_examined:7,d} {seconds:7.1f}  "
+                  f"{cert.boxes_examined:7,d} {seconds:7.1f} {wall:7.1f}  "
                   f"{cert.fixed_joints}; {cert.reason}", flush=True)
 
 

@@ -51,10 +51,18 @@ Hence the box's bound  U(Q) = max_s max_x ‖V(x) δ_s‖ + ρ₂ + E  (E the ro
 Many parameters
 ---------------
 Beyond :data:`robotol.core.workspace.bounds.MAX_CORNER_PARAMETERS` merged columns only the
-largest ones (by (|c_g| + h_g) Λ_g) get their corners; for the rest R the triangle inequality
-gives ‖V δ‖ ≤ ‖V_E δ_E + V_R c_R‖ + Σ_{g∈R} h_g ‖V_g‖, again convex in each x_j, so step 6
-holds for it. The corner maximum at one vertex uses the meet-in-the-middle split (the
-enumerated columns in two halves: 3 products per corner instead of 3 G).
+largest ones (by (|c_g| + h_g) Λ_g) get their corners; the rest R are bounded to second order.
+With w = V_E δ_E + V c (the enumerated corner and every centre) and r = Σ_{g∈R} s_g h_g V_g,
+‖w + r‖² = ‖w‖² + 2 w·r + ‖r‖² ≤ ‖w‖² + 2 Σ_{g∈R} h_g |w·V_g| + Σ_{g,g'∈R} h_g h_g' |V_g·V_g'|
+for every sign s_R (each term bounded on its own; the linear term is the exact maximum over the
+signs). Step 6 still applies: for one δ, ‖V(x) δ‖ is convex in x and peaks at a vertex, and at
+every vertex this value bounds ‖V δ‖ for every δ with that enumerated corner. It never exceeds the
+triangle inequality's ‖w‖ + Σ_R h_g ‖V_g‖, and its excess over the true maximum is of second
+order in the rest's tolerances: Panda's 19 columns (16 enumerated) at one small box get the
+bound of all 19 enumerated (0.4544 mm, 0.1 % above the exact check), where the triangle
+inequality gave 0.4726 mm. The corner maximum at one
+vertex uses the meet-in-the-middle split (the enumerated columns in two halves: 3 products per
+corner, and 1 more per rest column, instead of 3 G).
 
 Work saved
 ----------
@@ -62,7 +70,11 @@ The triangle bound max_x (‖V(x) c‖ + Σ_g h_g ‖V_g(x)‖) is a valid, chea
 vertex whose own triangle-type reach cannot exceed a value already reached (the centre's, then
 the farthest-reaching vertices') is skipped: it cannot hold the maximum. When a threshold is
 given and a box's centre already exceeds it (the box will be split), the triangle bound is
-kept: valid, only looser.
+kept: valid, only looser. Below the threshold a vertex v also has the perturbation bound
+M_c + Σ_g (|c_g| + h_g) ‖V_g(v) − J_g(q_c)‖ (M_c the centre's corner maximum, which the
+vertex's ‖V(v) δ‖ exceeds by at most ‖(V(v) − J(q_c)) δ‖); a vertex whose cheaper bound lies
+below the threshold is not enumerated and counts with that bound. A box that settles is
+therefore bounded by the threshold or better, and only the vertices near it are enumerated.
 
 Floating point
 --------------
@@ -72,7 +84,10 @@ relative error below 1e-12 of the column's magnitude bound Λ) with the barycent
 the corner's deviations. Its error is therefore below :data:`ROUNDING_RELATIVE` × W × L with
 W = max_x Π_j Σ_n |λ_n(x_j)| and L = Σ_g (|c_g| + h_g) Λ_g (pose-independent bounds of the
 weights and of ‖J δ‖; Λ_g the lever bound of a rotation column, 1 for a translation), which
-is added to every bound; the last addition and the root are covered by :data:`ROUND_UP`.
+is added to every bound. A squared value (‖X_a‖² + ‖Y_b‖² + 2 X_a·Y_b and the rest's 1 + R
+terms, each at most 4 (W L)², from sums of at most 3 G products) carries a rounding error below
+(3 G + 4 + R) · 4 u (W L)² < :data:`SQUARE_RELATIVE` · (W L)² for G, R < 1,000 (u = 2⁻⁵³), added
+under the root; the last addition and the root are covered by :data:`ROUND_UP`.
 
 Units: mm and rad (prismatic joints mm).
 """
@@ -293,12 +308,22 @@ class ArcBoxBounder:
     def corner_maximum(self, q: Array) -> Array:
         """The linear model's worst case max_s ‖J(q) δ_s‖ at poses ``q`` (B, n), mm.
 
-        Exact over every corner up to :data:`MAX_CORNER_PARAMETERS` merged columns; beyond, the
-        rest is added by the triangle inequality (an upper value). No ρ₂.
+        Exact over every corner up to :data:`MAX_CORNER_PARAMETERS` merged columns; beyond, an
+        upper value with the rest to second order (module docstring). No ρ₂.
         """
-        cols = self.columns(q)
-        rest = np.linalg.norm(cols[:, :, self.rest], axis=1) @ self.merged.half[self.rest]
-        return np.asarray(np.linalg.norm(cols @ self.deltas, axis=1).max(axis=1) + rest, dtype=np.float64)
+        return self._linear_maximum(self.columns(q))
+
+    def _linear_maximum(self, cols: Array) -> Array:
+        """max_s ‖J δ_s‖ for columns ``cols`` (B, 3, G): the enumerated corners exactly, the rest
+        to second order (module docstring, "Many parameters")."""
+        w = cols @ self.deltas  # (B, 3, K)
+        squares = np.einsum("bxk,bxk->bk", w, w)
+        if self.rest:
+            d = cols[:, :, self.rest]  # (B, 3, R)
+            h = self.merged.half[self.rest]
+            squares = squares + 2.0 * (np.abs(np.einsum("bxk,bxr->bkr", w, d)) @ h)
+            squares = squares + _rest_square(d, h)[:, None]
+        return np.asarray(np.sqrt(squares.max(axis=1)), dtype=np.float64)
 
     def pieces(self, half_width: Array) -> NDArray[np.intp]:
         """Arc pieces per box and free joint (0 for a prismatic joint), shape (B, f)."""
@@ -352,39 +377,63 @@ class ArcBoxBounder:
             verts = _contract(verts, weights[a], a)
             spread *= np.abs(weights[a]).sum(axis=2).max(axis=1)
         verts = verts.reshape(nb, -1, 3, n_g)  # (B, V, 3, G)
-        centre_cols = nodes[:, 0]
         half = self.merged.half
-        rest_at_centre = np.linalg.norm(centre_cols[:, :, self.rest], axis=1) @ half[self.rest]
-        linear = np.linalg.norm(centre_cols @ self.deltas, axis=1).max(axis=1) + rest_at_centre
+        linear = self._linear_maximum(nodes[:, 0])
         # the triangle bound at every vertex: a valid, cheaper bound of the box
         screen = (np.linalg.norm(verts @ self.merged.centre, axis=2)
                   + np.linalg.norm(verts, axis=2) @ half).max(axis=1)
         best = screen.copy()
+        scale = spread * self.reach  # W × L
+        # the corner maximum below which a box settles: the threshold less what is added below
+        target = None if threshold is None else (
+            threshold / ROUND_UP - self.remainder - (math.sqrt(SQUARE_RELATIVE) + ROUNDING_RELATIVE) * scale)
         for b in range(nb):
             if threshold is None or linear[b] <= threshold:
-                best[b] = min(screen[b], self._all_corners_max(verts[b], float(linear[b])))
-        scale = spread * self.reach  # W × L
+                corners = self._all_corners_max(verts[b], float(linear[b]),
+                                                None if target is None else float(target[b]),
+                                                centre=nodes[b, 0])
+                best[b] = min(screen[b], corners)
         best = np.sqrt(best ** 2 + SQUARE_RELATIVE * scale ** 2) + ROUNDING_RELATIVE * scale
         upper = (best + self.remainder) * ROUND_UP
         split = self._split(nodes, half_width, f)
         return upper, linear, split
 
-    def _all_corners_max(self, verts: Array, known: float = 0.0) -> float:
+    def _all_corners_max(self, verts: Array, known: float = 0.0, target: float | None = None, *,
+                         centre: Array | None = None) -> float:
         """Max over vertices and every corner of ‖V(x) δ_s‖ by the meet-in-the-middle split.
 
         With the columns split in halves P, Q: V δ_s = X_a + Y_b (X_a = V c + Σ_P s_g h_g V_g over
         the first half's signs, Y_b = Σ_Q s_g h_g V_g) and ‖X_a + Y_b‖² = ‖X_a‖² + ‖Y_b‖² +
-        2 X_a·Y_b: 3 products per corner instead of 3 G. A vertex whose max_a ‖X_a‖ + max_b ‖Y_b‖
-        does not exceed ``known`` (a value already reached) cannot raise the maximum and is
-        skipped; the others are taken largest first. ``verts`` (V, 3, G); returns ≥ ``known``.
+        2 X_a·Y_b: 3 products per corner instead of 3 G; the rest columns add
+        2 Σ_R h_g |(X_a + Y_b)·V_g| and a constant (module docstring). A vertex whose triangle
+        reach max_a ‖X_a‖ + max_b ‖Y_b‖ + Σ_R h_g ‖V_g‖ does not exceed ``known`` (a value already
+        reached) cannot raise the maximum and is skipped; the others are taken largest first.
+        ``verts`` (V, 3, G); returns ≥ ``known``.
+
+        ``target`` and ``centre`` (the centre's columns J(q_c), (3, G), whose corner maximum is
+        ``known``): a vertex whose perturbation bound (module docstring, "Work saved") lies at
+        or below ``target`` is not enumerated and counts with that bound, so the value returned
+        lies between the exact maximum and max(exact maximum, ``target``).
         """
         first, second = self._halves
         x = verts[:, :, first[0]] @ first[1] + (verts @ self.merged.centre)[:, :, None]  # (V, 3, A)
         y = verts[:, :, second[0]] @ second[1]  # (V, 3, B)
         xx = np.einsum("vxa,vxa->va", x, x)
         yy = np.einsum("vxb,vxb->vb", y, y)
-        rest = np.linalg.norm(verts[:, :, self.rest], axis=1) @ self.merged.half[self.rest]
-        reach = np.sqrt(xx.max(axis=1)) + np.sqrt(yy.max(axis=1)) + rest
+        d = verts[:, :, self.rest]  # (V, 3, R): the rest, to second order (module docstring)
+        h = self.merged.half[self.rest]
+        dx = np.einsum("vxa,vxr->var", x, d)
+        dy = np.einsum("vxb,vxr->vbr", y, d)
+        rest_square = _rest_square(d, h)
+        # the triangle inequality's reach bounds the second-order value too: it prunes vertices
+        reach = np.sqrt(xx.max(axis=1)) + np.sqrt(yy.max(axis=1)) + np.linalg.norm(d, axis=1) @ h
+        bounded = -np.inf  # the largest bound of a vertex not enumerated
+        if target is not None and centre is not None:
+            size = np.abs(self.merged.centre) + self.merged.half
+            cheap = np.minimum(reach, known + np.linalg.norm(verts - centre[None], axis=1) @ size)
+            skip = cheap <= max(known, target)
+            bounded = float(cheap[skip].max(initial=-np.inf))
+            reach = np.where(skip, -np.inf, reach)
         order = np.argsort(-reach)
         best = known
         per = max(1, BLOCK_ELEMENTS // (x.shape[2] * y.shape[2]))
@@ -399,8 +448,11 @@ class ArcBoxBounder:
                 continue
             cross = np.matmul(np.swapaxes(x[part], 1, 2), y[part])  # (v, A, B)
             total = xx[part, :, None] + yy[part, None, :] + 2.0 * cross
-            best = max(best, float((np.sqrt(np.maximum(total.max(axis=(1, 2)), 0.0)) + rest[part]).max()))
-        return best
+            for g in range(len(h)):
+                total += 2.0 * h[g] * np.abs(dx[part, :, None, g] + dy[part, None, :, g])
+            total += rest_square[part, None, None]
+            best = max(best, float(np.sqrt(np.maximum(total.max(axis=(1, 2)), 0.0)).max()))
+        return max(best, bounded)
 
     def _split(self, nodes: Array, half_width: Array, f: int) -> NDArray[np.intp]:
         """The joint whose arc moves the error most (half-width × amplitude), per box."""
@@ -415,6 +467,13 @@ class ArcBoxBounder:
             score[:, a] = np.linalg.norm(nodes[:, node] - nodes[:, 0], axis=1) @ weight
         score *= half_width[:, self.free]
         return np.asarray(self.free, dtype=np.intp)[np.argmax(score, axis=1)]
+
+
+def _rest_square(d: Array, h: Array) -> Array:
+    """Σ_{g,g'} h_g h_g' |d_g·d_g'|, a bound of ‖Σ_g s_g h_g d_g‖² over every sign, for columns
+    ``d`` (B, 3, R) with half-widths ``h`` (R,); shape (B,)."""
+    gram = np.abs(np.einsum("bxr,bxs->brs", d, d))
+    return np.asarray(np.einsum("r,brs,s->b", h, gram, h), dtype=np.float64)
 
 
 def _signs(count: int, first_fixed: bool) -> Array:

@@ -76,6 +76,11 @@ DEFAULT_BUDGET = 200_000
 TIGHTNESS = 0.02
 #: Exact corner checks of the polish of the worst pose (before and after the branch and bound).
 POLISH_EVALUATIONS = 150
+#: Exact corner checks of each of the workspace search's three refinements. The certificate then
+#: climbs the linear model from the best of them (cheap) and checks where it ends exactly, so
+#: the search stops short of its own default (400): robot A, × 1.080 and × 1.0963 reach the
+#: same worst poses with 60 as with 400, at a third of the search's time.
+SEARCH_EVALUATIONS = 60
 
 
 class NothingToVerify(RoboTolError):
@@ -412,7 +417,7 @@ def certify_workspace(
     angle_found: PoseCheck | None = None
     if search_samples:
         found = find_worst_pose(RobotStudy(robot, radius, max_angle=max_angle), samples=int(search_samples),
-                                levels=2, seed=seed,  # cancellable: told as 0 boxes examined
+                                levels=2, seed=seed, max_evaluations=SEARCH_EVALUATIONS,  # cancellable: told as 0 boxes examined
                                 progress=None if progress is None else lambda d, t: progress(0, budget))
         position = found.worst if found.worst_distance is None else found.worst_distance
         if position.max_distance > best.max_distance:

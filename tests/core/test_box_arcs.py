@@ -200,7 +200,8 @@ def test_a_threshold_only_loosens_boxes_that_cannot_settle():
     cut = bounder.evaluate(centre, half, threshold=0.8)
     assert np.all(cut.upper >= full.upper * (1 - 1e-12))
     settles = full.upper <= 0.8
-    assert np.array_equal(cut.upper[settles], full.upper[settles])
+    assert 0 < np.count_nonzero(settles) < len(settles)
+    assert np.array_equal(cut.upper <= 0.8, settles)  # the same boxes settle, bounded by 0.8
     assert np.all(cut.upper[~settles] > 0.8)
 
 
@@ -229,3 +230,39 @@ def test_beyond_the_corner_limit_the_rest_is_bounded_by_the_triangle_inequality(
     half[0, 1:5] = 0.3
     assert part.evaluate(centre, half).upper[0] >= full.evaluate(centre, half).upper[0] * (1 - 1e-12)
     assert _sampled_maximum(full, centre[0], half[0], rng) <= part.evaluate(centre, half).upper[0]
+
+
+def test_the_rest_beyond_the_corner_limit_is_bounded_to_second_order(monkeypatch):
+    """The rest's bound lies between the exact corner maximum and the triangle inequality, and
+    its excess shrinks with the square of the rest's size (the triangle's only linearly)."""
+    import robotol.core.workspace.box_arcs as box_arcs
+
+    robot = load_project("sample:robot-a").main.robot
+    full = ArcBoxBounder(robot, [1, 2, 3, 4])
+    monkeypatch.setattr(box_arcs, "MAX_CORNER_PARAMETERS", 7)
+    part = ArcBoxBounder(robot, [1, 2, 3, 4])
+    mc = full.merged
+    corners = np.array(list(itertools.product((-1.0, 1.0), repeat=len(mc.column)))).T
+    rng = np.random.default_rng(37)
+    base = rng.normal(size=(6, 3, len(mc.column)))
+    excess, triangle_excess = [], []
+    for size in (0.1, 0.01):
+        verts = base.copy()
+        verts[:, :, part.rest] *= size
+        brute = np.linalg.norm(verts @ (mc.centre[:, None] + mc.half[:, None] * corners), axis=1).max()
+        relaxed = part._all_corners_max(verts)
+        w = verts @ part.deltas
+        triangle = (np.linalg.norm(w, axis=1).max(axis=1)
+                    + np.linalg.norm(verts[:, :, part.rest], axis=1) @ mc.half[part.rest]).max()
+        assert brute * (1 - 1e-12) <= relaxed <= triangle * (1 + 1e-12)
+        excess.append(relaxed - brute)
+        triangle_excess.append(triangle - brute)
+    assert excess[1] < 0.03 * excess[0]                     # about (0.01 / 0.1)² = 0.01
+    assert triangle_excess[1] > 0.05 * triangle_excess[0]   # about 0.1
+    # the linear model's corner maximum at real poses: the same bound, above the brute force
+    q = rng.uniform(-2, 2, size=(8, robot.dof))
+    cols = full.columns(q)
+    brute = np.linalg.norm(cols @ (mc.centre[:, None] + mc.half[:, None] * corners), axis=1).max(axis=1)
+    relaxed = part.corner_maximum(q)
+    assert np.all(relaxed >= brute * (1 - 1e-12))
+    assert np.all(relaxed <= full.corner_maximum(q) * 1.05)
