@@ -314,8 +314,11 @@ class ArcBoxBounder:
         return self._linear_maximum(self.columns(q))
 
     def _linear_maximum(self, cols: Array) -> Array:
-        """max_s ‖J δ_s‖ for columns ``cols`` (B, 3, G): the enumerated corners exactly, the rest
-        to second order (module docstring, "Many parameters")."""
+        """max_s ‖J δ_s‖ for columns ``cols`` (B, 3, G), shape (B,).
+
+        The enumerated corners exactly, the rest to second order (module docstring, "Many
+        parameters").
+        """
         w = cols @ self.deltas  # (B, 3, K)
         squares = np.einsum("bxk,bxk->bk", w, w)
         if self.rest:
@@ -470,8 +473,10 @@ class ArcBoxBounder:
 
 
 def _rest_square(d: Array, h: Array) -> Array:
-    """Σ_{g,g'} h_g h_g' |d_g·d_g'|, a bound of ‖Σ_g s_g h_g d_g‖² over every sign, for columns
-    ``d`` (B, 3, R) with half-widths ``h`` (R,); shape (B,)."""
+    """Σ_{g,g'} h_g h_g' |d_g·d_g'|: a bound of ‖Σ_g s_g h_g d_g‖² over every sign, shape (B,).
+
+    ``d``: the columns (B, 3, R); ``h``: their half-widths (R,).
+    """
     gram = np.abs(np.einsum("bxr,bxs->brs", d, d))
     return np.asarray(np.einsum("r,brs,s->b", h, gram, h), dtype=np.float64)
 
