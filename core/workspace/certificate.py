@@ -417,7 +417,8 @@ def certify_workspace(
     angle_found: PoseCheck | None = None
     if search_samples:
         found = find_worst_pose(RobotStudy(robot, radius, max_angle=max_angle), samples=int(search_samples),
-                                levels=2, seed=seed, max_evaluations=SEARCH_EVALUATIONS,  # cancellable: told as 0 boxes examined
+                                levels=2, seed=seed, max_evaluations=SEARCH_EVALUATIONS,
+                                # cancellable: told as 0 boxes examined
                                 progress=None if progress is None else lambda d, t: progress(0, budget))
         position = found.worst if found.worst_distance is None else found.worst_distance
         if position.max_distance > best.max_distance:
