@@ -266,3 +266,54 @@ def test_the_rest_beyond_the_corner_limit_is_bounded_to_second_order(monkeypatch
     relaxed = part.corner_maximum(q)
     assert np.all(relaxed >= brute * (1 - 1e-12))
     assert np.all(relaxed <= full.corner_maximum(q) * 1.05)
+
+
+def test_the_screen_bound_of_a_box_that_cannot_settle_holds_on_dense_samples():
+    """A threshold of 0 gives every box the vertex screen (the triangle bound at every vertex).
+    With one toleranced parameter (robot A's δq2) the triangle inequality is exact, so the screen
+    of a narrow box lies just above the sampled maximum: no smaller factor of it would hold."""
+    base = load_project("sample:robot-a").main.robot
+    robot = base.with_tolerances({"q2": base.tolerances()["q2"]}, clear=True)
+    bounder = ArcBoxBounder(robot, [1, 2, 3, 4])
+    rng = np.random.default_rng(38)
+    for span in (0.01, 0.3):
+        centre = rng.uniform(-2, 2, (4, 6))
+        half = np.zeros_like(centre)
+        half[:, 1:5] = span
+        screened = bounder.evaluate(centre, half, threshold=0.0).upper
+        assert np.all(screened >= bounder.evaluate(centre, half).upper * (1 - 1e-12))
+        for b in range(len(centre)):
+            sampled = _sampled_maximum(bounder, centre[b], half[b], rng)
+            assert sampled <= screened[b]
+            if span == 0.01:
+                assert screened[b] <= 1.05 * sampled
+
+
+def test_a_box_that_settles_under_a_threshold_keeps_a_sound_bound():
+    """Below the threshold a vertex may be bounded by its perturbation from the box centre
+    instead of its corners (module docstring, "Work saved"): the bound returned stays at or
+    above the full bound, and a box whose full bound settles still settles."""
+    from robotol.core.model import DHJoint, SerialRobot, Tolerance
+
+    # A folded two-link arm with δq1 only: the error is δq1 times the distance from axis 1, and
+    # near q2 = π a step of q2 moves the tip almost radially, so a vertex's error grows by nearly
+    # all of its perturbation bound (no smaller factor of that bound would hold).
+    folded = SerialRobot("folded", (DHJoint(a=500.0, tolerances={"q": Tolerance(-1e-3, 1e-3)}),
+                                    DHJoint(a=500.0, qlim=(2.0, 3.1))))
+    rng = np.random.default_rng(39)
+    boxes = [(folded, [1], np.array([[0.0, q2]]), np.array([[0.0, w]]))
+             for q2, w in ((2.9, 0.1), (2.7, 0.2), (2.5, 0.05))]
+    robot = load_project("sample:robot-a").main.robot
+    for _ in range(8):
+        half = np.zeros((1, 6))
+        half[0, 1:5] = rng.uniform(0.02, 0.3, 4)
+        boxes.append((robot, [1, 2, 3, 4], rng.uniform(-2, 2, (1, 6)), half))
+    skipped = 0
+    for arm, free, centre, half in boxes:
+        bounder = ArcBoxBounder(arm, free)
+        full = bounder.evaluate(centre, half).upper[0]
+        for factor in (1.0 + 1e-9, 1.003, 1.01, 1.05):
+            cut = bounder.evaluate(centre, half, threshold=factor * full).upper[0]
+            assert full * (1 - 1e-12) <= cut <= factor * full
+            skipped += cut > full * (1 + 1e-12)
+    assert skipped  # some vertices were bounded without their corners

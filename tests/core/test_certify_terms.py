@@ -10,6 +10,7 @@ import itertools
 import math
 
 import numpy as np
+import pytest
 
 from robotol.core.model import DHJoint, SerialRobot, Tolerance
 from robotol.core.serial.chain import ChainJoint, ChainRobot
@@ -126,3 +127,28 @@ def test_rho2_counts_the_deviation_of_a_translation_in_the_lever():
         linear = parameter_jacobian(robot, q, ids)[0] @ dev
         worst = max(worst, float(np.linalg.norm(exact - linear)))
     assert 0.14 < worst <= rho2 < 0.18
+
+
+@pytest.mark.parametrize(("a2", "tool"), [(500.0, 0.0), (400.0, 100.0)], ids=["link", "tool"])
+def test_rho2_is_reached_by_two_rotations_of_a_stretched_planar_arm(a2, tool):
+    """Two parallel rotations δ1 = δ2 = δ of a stretched arm reaching 500 + 500 mm (link 2 of
+    ``a2`` and a tool offset of ``tool`` along it): the tip's second-order error is ½·500 δ² (link 1
+    turned δ) + ½·500 (2δ)² (link 2 and tool turned 2δ) = 1,250 δ², both along the arm. That is
+    ½ mᵀ H m with H = [[1000, 500], [500, 500]]: ρ₂'s rotation–rotation terms and its levers,
+    the tool's included, are reached, and no smaller factor of them would hold."""
+    from robotol.core.serial.kinematics import tool_position
+
+    delta = 2e-3
+    joints = (DHJoint(a=500.0, qlim=(-1.0, 1.0), tolerances={"q": Tolerance(-delta, delta)}),
+              DHJoint(a=a2, qlim=(-1.0, 1.0), tolerances={"q": Tolerance(-delta, delta)}))
+    robot = SerialRobot("stretched", joints, tool=(tool, 0.0, 0.0))
+    bounds = chain_bounds(robot)
+    q = np.zeros(2)
+    jac = parameter_jacobian(robot, q[None], list(bounds.parameters))[0]
+    worst = 0.0
+    for signs in itertools.product((-1.0, 1.0), repeat=2):
+        d = np.array(signs) * delta  # a joint variable's deviation adds to the joint variable
+        defect = tool_position(robot, q + d) - tool_position(robot, q) - jac @ d
+        worst = max(worst, float(np.linalg.norm(defect)))
+    assert worst == pytest.approx(1250.0 * delta ** 2, rel=1e-3)
+    assert worst <= bounds.rho2 <= 1.001 * worst
