@@ -74,7 +74,9 @@ kept: valid, only looser. Below the threshold a vertex v also has the perturbati
 M_c + Σ_g (|c_g| + h_g) ‖V_g(v) − J_g(q_c)‖ (M_c the centre's corner maximum, which the
 vertex's ‖V(v) δ‖ exceeds by at most ‖(V(v) − J(q_c)) δ‖); a vertex whose cheaper bound lies
 below the threshold is not enumerated and counts with that bound. A box that settles is
-therefore bounded by the threshold or better, and only the vertices near it are enumerated.
+therefore bounded by the threshold or better, and only the vertices near it are enumerated. Once
+one vertex exceeds the threshold the box is split whatever the others give, so they too keep
+their cheaper bounds.
 
 Floating point
 --------------
@@ -387,14 +389,17 @@ class ArcBoxBounder:
                   + np.linalg.norm(verts, axis=2) @ half).max(axis=1)
         best = screen.copy()
         scale = spread * self.reach  # W × L
-        # the corner maximum below which a box settles: the threshold less what is added below
-        target = None if threshold is None else (
-            threshold / ROUND_UP - self.remainder - (math.sqrt(SQUARE_RELATIVE) + ROUNDING_RELATIVE) * scale)
+        target = give_up = [None] * nb
+        if threshold is not None:
+            # the corner maximum up to which a box settles: the threshold less what is added
+            # below, exactly (give_up) and with the root's rounding bounded (target ≤ give_up)
+            room = threshold / ROUND_UP - self.remainder - ROUNDING_RELATIVE * scale
+            give_up = list(np.sqrt(np.maximum(room ** 2 - SQUARE_RELATIVE * scale ** 2, 0.0)))
+            target = list(room - math.sqrt(SQUARE_RELATIVE) * scale)
         for b in range(nb):
             if threshold is None or linear[b] <= threshold:
-                corners = self._all_corners_max(verts[b], float(linear[b]),
-                                                None if target is None else float(target[b]),
-                                                centre=nodes[b, 0])
+                corners = self._all_corners_max(verts[b], float(linear[b]), target[b],
+                                                centre=nodes[b, 0], give_up=give_up[b])
                 best[b] = min(screen[b], corners)
         best = np.sqrt(best ** 2 + SQUARE_RELATIVE * scale ** 2) + ROUNDING_RELATIVE * scale
         upper = (best + self.remainder) * ROUND_UP
@@ -402,7 +407,7 @@ class ArcBoxBounder:
         return upper, linear, split
 
     def _all_corners_max(self, verts: Array, known: float = 0.0, target: float | None = None, *,
-                         centre: Array | None = None) -> float:
+                         centre: Array | None = None, give_up: float | None = None) -> float:
         """Max over vertices and every corner of ‖V(x) δ_s‖ by the meet-in-the-middle split.
 
         With the columns split in halves P, Q: V δ_s = X_a + Y_b (X_a = V c + Σ_P s_g h_g V_g over
@@ -416,7 +421,9 @@ class ArcBoxBounder:
         ``target`` and ``centre`` (the centre's columns J(q_c), (3, G), whose corner maximum is
         ``known``): a vertex whose perturbation bound (module docstring, "Work saved") lies at
         or below ``target`` is not enumerated and counts with that bound, so the value returned
-        lies between the exact maximum and max(exact maximum, ``target``).
+        lies between the exact maximum and max(exact maximum, ``target``). ``give_up``: once a
+        vertex exceeds it the box cannot settle, and the vertices left count with their cheaper
+        bounds (valid, looser: the box is split anyway).
         """
         first, second = self._halves
         x = verts[:, :, first[0]] @ first[1] + (verts @ self.merged.centre)[:, :, None]  # (V, 3, A)
@@ -431,6 +438,7 @@ class ArcBoxBounder:
         # the triangle inequality's reach bounds the second-order value too: it prunes vertices
         reach = np.sqrt(xx.max(axis=1)) + np.sqrt(yy.max(axis=1)) + np.linalg.norm(d, axis=1) @ h
         bounded = -np.inf  # the largest bound of a vertex not enumerated
+        cheap = reach
         if target is not None and centre is not None:
             size = np.abs(self.merged.centre) + self.merged.half
             cheap = np.minimum(reach, known + np.linalg.norm(verts - centre[None], axis=1) @ size)
@@ -455,6 +463,11 @@ class ArcBoxBounder:
                 total += 2.0 * h[g] * np.abs(dx[part, :, None, g] + dy[part, None, :, g])
             total += rest_square[part, None, None]
             best = max(best, float(np.sqrt(np.maximum(total.max(axis=(1, 2)), 0.0)).max()))
+            if give_up is not None and best > give_up:
+                # the box cannot settle: the vertices left keep their cheaper bounds
+                left = order[start:]
+                bounded = max(bounded, float(cheap[left[reach[left] > best]].max(initial=-np.inf)))
+                break
         return max(best, bounded)
 
     def _split(self, nodes: Array, half_width: Array, f: int) -> NDArray[np.intp]:
