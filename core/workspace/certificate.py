@@ -402,14 +402,8 @@ def certify_workspace(
     if not robot.tolerances():
         raise NothingToVerify(f"robot {robot.name!r} has no toleranced parameter: nothing to verify")
     started = time.monotonic()
-    lower, upper = joint_box(robot)
     fixed = invariant_joints(robot)
-    free = [i for i in range(robot.dof) if i not in fixed and upper[i] > lower[i]]
-    centre0 = 0.5 * (lower + upper)
-    for i in fixed:
-        centre0[i] = min(max(0.0, lower[i]), upper[i])
-    half0 = np.zeros(robot.dof)
-    half0[free] = 0.5 * (upper[free] - lower[free])
+    lower, upper, free, centre0, half0 = _root_box(robot, fixed)
     bounder = ArcBoxBounder(robot, free)
     lo_free, hi_free = lower[free], upper[free]
 
@@ -490,14 +484,8 @@ class _Orientation:
         if limit is None:
             return _Orientation()
         started = time.monotonic()
-        lower, upper = joint_box(robot)
         fixed = angle_invariant_joints(robot)
-        free = [i for i in range(robot.dof) if i not in fixed and upper[i] > lower[i]]
-        centre0 = 0.5 * (lower + upper)
-        for i in fixed:
-            centre0[i] = min(max(0.0, lower[i]), upper[i])
-        half0 = np.zeros(robot.dof)
-        half0[free] = 0.5 * (upper[free] - lower[free])
+        lower, upper, free, centre0, half0 = _root_box(robot, fixed)
         bounder = ArcBoxBounder(robot, free, angle=True)
         q = centre if found is None else np.array(found.q)
         best = _polish(robot, _exact(robot, q, radius, limit), radius, free, lower[free], upper[free],
@@ -534,6 +522,22 @@ class _Orientation:
         if "fails" in (position, self.verdict):
             return "fails"
         return "certified" if position == self.verdict == "certified" else "undecided"
+
+
+def _root_box(robot: SerialRobot, fixed: frozenset[int]) -> tuple[Array, Array, list[int], Array, Array]:
+    """The joint ranges, the free joints and the first box (centre, half-widths) of the search.
+
+    A joint in ``fixed`` (the error does not depend on it) gets width 0, held at 0 where its
+    range allows.
+    """
+    lower, upper = joint_box(robot)
+    free = [i for i in range(robot.dof) if i not in fixed and upper[i] > lower[i]]
+    centre = 0.5 * (lower + upper)
+    for i in fixed:
+        centre[i] = min(max(0.0, lower[i]), upper[i])
+    half = np.zeros(robot.dof)
+    half[free] = 0.5 * (upper[free] - lower[free])
+    return lower, upper, free, centre, half
 
 
 def _scan(robot: SerialRobot, q: Array | tuple[float, ...], radius: float, levels: int,

@@ -48,7 +48,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from robotol.core.model import SerialRobot
-from robotol.core.serial.kinematics import chain_motions, elementary_matrices, motion_values
+from robotol.core.serial.kinematics import (
+    ElementaryMotion,
+    chain_motions,
+    elementary_matrices,
+    motion_values,
+)
 
 Array = NDArray[np.float64]
 
@@ -198,6 +203,24 @@ def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
 # ---- Invariances
 
 
+def _is_identity(robot: SerialRobot, motion: ElementaryMotion, moving: bool) -> bool:
+    """A fixed step of zero nominal value with no tolerance: it changes nothing."""
+    return "q" not in motion.params and not moving and motion.nominal(robot) == 0.0
+
+
+def _leads_the_chain(robot: SerialRobot, motions: list[ElementaryMotion], moving: list[bool],
+                     k: int) -> bool:
+    """Nothing toleranced before motion ``k`` but steps about its own axis and identities.
+
+    :func:`invariant_joints`' first rule.
+    """
+    before = k - 1
+    while before >= 0 and (motions[before].axis == motions[k].axis
+                           or _is_identity(robot, motions[before], moving[before])):
+        before -= 1
+    return not any(moving[: before + 1])
+
+
 def invariant_joints(robot: SerialRobot) -> frozenset[int]:
     """0-based joints whose value never changes ‖p(q, δ) − p(q, 0)‖, for any δ in the box.
 
@@ -228,18 +251,11 @@ def invariant_joints(robot: SerialRobot) -> frozenset[int]:
     toleranced = set(robot.tolerances())
     moving = [bool(set(m.param_ids) & toleranced) for m in motions]
 
-    def identity(k: int) -> bool:
-        m = motions[k]
-        return "q" not in m.params and not moving[k] and m.nominal(robot) == 0.0
-
     invariant: set[int] = set()
     for k, motion in enumerate(motions):
         if "q" not in motion.params:
             continue
-        before = k - 1
-        while before >= 0 and (motions[before].axis == motion.axis or identity(before)):
-            before -= 1
-        if not any(moving[: before + 1]):
+        if _leads_the_chain(robot, motions, moving, k):
             invariant.add(motion.joint)
     point = _flange_tool_point(robot)
     direction: Array | None = None
@@ -248,7 +264,7 @@ def invariant_joints(robot: SerialRobot) -> frozenset[int]:
         direction = point / np.linalg.norm(point)
     for k in range(len(motions) - 1, -1, -1):
         motion = motions[k]
-        if identity(k):
+        if _is_identity(robot, motions[k], moving[k]):
             continue
         axis = np.zeros(3)
         axis[motion.axis] = 1.0
@@ -285,10 +301,6 @@ def angle_invariant_joints(robot: SerialRobot) -> frozenset[int]:
     moving = [bool(set(m.param_ids) & toleranced) for m in motions]
     turning = [m.kind == "R" and moving[k] for k, m in enumerate(motions)]
 
-    def identity(k: int) -> bool:
-        m = motions[k]
-        return "q" not in m.params and not moving[k] and m.nominal(robot) == 0.0
-
     invariant: set[int] = set()
     for k, motion in enumerate(motions):
         if "q" not in motion.params:
@@ -296,10 +308,7 @@ def angle_invariant_joints(robot: SerialRobot) -> frozenset[int]:
         if motion.kind == "T" or not any(turning[k + 1:]):
             invariant.add(motion.joint)
             continue
-        before = k - 1
-        while before >= 0 and (motions[before].axis == motion.axis or identity(before)):
-            before -= 1
-        if not any(moving[: before + 1]):
+        if _leads_the_chain(robot, motions, moving, k):
             invariant.add(motion.joint)
     return frozenset(invariant)
 
