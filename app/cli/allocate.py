@@ -74,9 +74,21 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write the project with the resulting tolerances to OUT")
     add_max_angle_argument(parser)
     add_scope_arguments(parser)
+    add_samples_argument(parser)
+
+
+def add_samples_argument(parser: argparse.ArgumentParser) -> None:
+    """``--samples N``: the random poses each round of the workspace loop searches."""
     parser.add_argument("--samples", type=int, default=None, metavar="N",
                         help="random poses of the joint ranges each workspace round searches "
                              "(default 100,000)")
+
+
+def samples_option(args: argparse.Namespace) -> int | None:
+    """``--samples``, checked (``None``: the search's default)."""
+    if args.samples is not None and args.samples < 1:
+        raise CommandError(f"--samples must be >= 1, got {args.samples}")
+    return args.samples
 
 
 def study_and_settings(args: argparse.Namespace) -> tuple[Project, int, RobotStudy, AllocationSettings, int]:
@@ -119,11 +131,9 @@ def run_and_report(args: argparse.Namespace, job: Callable[..., object], label: 
     loop = None
     try:
         if scope == "workspace":
-            if args.samples is not None and args.samples < 1:
-                raise CommandError(f"--samples must be >= 1, got {args.samples}")
             loop = over_workspace(job, study, settings, levels, project.check.max_combinations,
                                    budget, time_limit, None if args.json else ProgressBar(label),
-                                   samples=args.samples)
+                                   samples=samples_option(args))
             result = loop.allocation
         else:
             result = job(study, settings, levels=levels, max_combinations=project.check.max_combinations,

@@ -67,6 +67,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", default=None,
                         help="write a project with the sample and the transferred targets")
     add_scope_arguments(parser)
+    from robotol.app.cli.allocate import add_samples_argument
+
+    add_samples_argument(parser)
     from robotol.app.cli.allocate_yield import add_arguments as add_yield_arguments
 
     add_yield_arguments(parser)  # --yield Y: transfer by similarity, then the yield auto-fix (issue 28)
@@ -120,7 +123,10 @@ def run(args: argparse.Namespace) -> int:
     budget, time_limit = certificate_options(args)
     final: list[WorkspaceAllocationResult] = []
     if scope == "workspace":
-        final = [_workspace_autofix(r.study, project, levels, budget, time_limit, args.json)
+        from robotol.app.cli.allocate import samples_option
+
+        samples = samples_option(args)
+        final = [_workspace_autofix(r.study, project, levels, budget, time_limit, args.json, samples)
                  for r in family.results]
     if args.output:
         save_output(args.output, output_project(project, family, [f.robot for f in final]))
@@ -147,14 +153,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _workspace_autofix(study: RobotStudy, project: Project, levels: int, budget: int,
-                       time_limit: float | None, quiet: bool) -> WorkspaceAllocationResult:
+                       time_limit: float | None, quiet: bool,
+                       samples: int | None) -> WorkspaceAllocationResult:
     """The separate, listed step of workspace scope: the target's auto-fix over its joint ranges."""
     from robotol.app.cli.allocate import over_workspace
     from robotol.core.allocation.first_allocation import autofix
 
     bar = None if quiet else ProgressBar(f"workspace {study.robot.name}")
     return over_workspace(autofix, study, project.allocation, levels, project.check.max_combinations,
-                          budget, time_limit, bar)
+                          budget, time_limit, bar, samples=samples)
 
 
 def _workspace_entry(entry: Mapping[str, object], survey_passed: bool,

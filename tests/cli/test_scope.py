@@ -196,7 +196,7 @@ def test_report_in_workspace_scope_states_the_certificate(tmp_path, capsys):
 
 def test_transfer_in_workspace_scope_lists_the_workspace_autofix_as_its_own_step(capsys):
     code, doc = _json(capsys, ["transfer", "sample:robot-a", "--target", "sample:robot-d", "--levels",
-                               "2", "--json", "--time-limit", "5"])
+                               "2", "--json", "--budget", "300", "--samples", "2000"])
     assert doc["scope"] == "workspace"
     robot = doc["robots"][0]
     assert robot["working"] == doc["working"]  # the paper's working is unchanged
@@ -204,3 +204,10 @@ def test_transfer_in_workspace_scope_lists_the_workspace_autofix_as_its_own_step
     assert robot["survey_tolerances"] != robot["tolerances"] or not robot["workspace_autofix"]["added_poses"]
     assert robot["workspace"]["verdict"] in ("certified", "undecided", "fails")
     assert code == (0 if doc["passed"] else 1)
+
+
+def test_transfer_refuses_a_workspace_search_without_samples(capsys):
+    code = main(["transfer", "sample:robot-a", "--target", "sample:robot-d", "--levels", "2",
+                 "--scope", "workspace", "--samples", "0"])
+    assert code == 2
+    assert "--samples must be >= 1, got 0" in capsys.readouterr().err

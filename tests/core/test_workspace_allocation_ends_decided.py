@@ -101,7 +101,10 @@ def test_cli_autofix_certified_exits_0(tmp_path, capsys):
 
     from robotol.app.cli import main
 
-    code = main(["autofix", str(_project(tmp_path)), "--levels", "2", "--samples", "100", "--json"])
+    # The first fix leaves a worst pose within 0.1 % of r, which no budget proves quickly: that
+    # round ends undecided, its worst pose is cut in, and the next round is certified.
+    code = main(["autofix", str(_project(tmp_path)), "--levels", "2", "--samples", "100",
+                 "--budget", "5000", "--json"])
     doc = json.loads(capsys.readouterr().out)
     assert doc["verdict"] == "pass"
     assert doc["workspace"]["verdict"] == "certified"
