@@ -213,6 +213,11 @@ class BoxBounds:
     linear: Array
     split: NDArray[np.intp]
     """Joint indices (from 0), one per box."""
+    work: int = 0
+    """Values computed for the batch, a count of the work done (the same on every machine): the
+    node columns, 1 per vertex screened, and per vertex whose corners are taken 3 (A + B)(1 + R)
+    for the halves' sums and 1 + R per corner enumerated (A, B corners of the halves, R rest
+    columns)."""
 
 
 def arc_pieces(half_width: float) -> int:
@@ -351,15 +356,17 @@ class ArcBoxBounder:
             return BoxBounds(upper, linear, split)
         pieces = self.pieces(half_width)
         keys, inverse = np.unique(pieces, axis=0, return_inverse=True)
+        work = 0
         for g, key in enumerate(keys):
             rows = np.nonzero(inverse.reshape(-1) == g)[0]
-            upper[rows], linear[rows], split[rows] = self._group(centre[rows], half_width[rows],
-                                                                 key, threshold)
-        return BoxBounds(upper, linear, split)
+            upper[rows], linear[rows], split[rows], done = self._group(centre[rows], half_width[rows],
+                                                                       key, threshold)
+            work += done
+        return BoxBounds(upper, linear, split, work)
 
     def _group(self, centre: Array, half_width: Array, pieces: Array, threshold: float | None
-               ) -> tuple[Array, Array, NDArray[np.intp]]:
-        """Boxes that share their arcs' piece counts."""
+               ) -> tuple[Array, Array, NDArray[np.intp], int]:
+        """Boxes that share their arcs' piece counts; the last item is the work done (BoxBounds)."""
         free, f, nb = self.free, len(self.free), len(centre)
         grid = np.repeat(centre[:, None, :], 3 ** f, axis=1)
         index = np.indices((3,) * f).reshape(f, -1)
@@ -388,6 +395,7 @@ class ArcBoxBounder:
         screen = (np.linalg.norm(verts @ self.merged.centre, axis=2)
                   + np.linalg.norm(verts, axis=2) @ half).max(axis=1)
         best = screen.copy()
+        work = int(nodes.size + verts.shape[0] * verts.shape[1])
         scale = spread * self.reach  # W × L
         target = give_up = [None] * nb
         if threshold is not None:
@@ -398,16 +406,22 @@ class ArcBoxBounder:
             target = list(room - math.sqrt(SQUARE_RELATIVE) * scale)
         for b in range(nb):
             if threshold is None or linear[b] <= threshold:
-                corners = self._all_corners_max(verts[b], float(linear[b]), target[b],
-                                                centre=nodes[b, 0], give_up=give_up[b])
+                corners, enumerated = self._corners_max(verts[b], float(linear[b]), target[b],
+                                                        centre=nodes[b, 0], give_up=give_up[b])
                 best[b] = min(screen[b], corners)
+                work += enumerated
         best = np.sqrt(best ** 2 + SQUARE_RELATIVE * scale ** 2) + ROUNDING_RELATIVE * scale
         upper = (best + self.remainder) * ROUND_UP
         split = self._split(nodes, half_width, f)
-        return upper, linear, split
+        return upper, linear, split, work
 
     def _all_corners_max(self, verts: Array, known: float = 0.0, target: float | None = None, *,
                          centre: Array | None = None, give_up: float | None = None) -> float:
+        """:meth:`_corners_max` without its work count."""
+        return self._corners_max(verts, known, target, centre=centre, give_up=give_up)[0]
+
+    def _corners_max(self, verts: Array, known: float = 0.0, target: float | None = None, *,
+                     centre: Array | None = None, give_up: float | None = None) -> tuple[float, int]:
         """Max over vertices and every corner of ‖V(x) δ_s‖ by the meet-in-the-middle split.
 
         With the columns split in halves P, Q: V δ_s = X_a + Y_b (X_a = V c + Σ_P s_g h_g V_g over
@@ -423,7 +437,8 @@ class ArcBoxBounder:
         or below ``target`` is not enumerated and counts with that bound, so the value returned
         lies between the exact maximum and max(exact maximum, ``target``). ``give_up``: once a
         vertex exceeds it the box cannot settle, and the vertices left count with their cheaper
-        bounds (valid, looser: the box is split anyway).
+        bounds (valid, looser: the box is split anyway). Also returns the values computed, the
+        work of :class:`BoxBounds`.
         """
         first, second = self._halves
         x = verts[:, :, first[0]] @ first[1] + (verts @ self.merged.centre)[:, :, None]  # (V, 3, A)
@@ -446,7 +461,8 @@ class ArcBoxBounder:
             bounded = float(cheap[skip].max(initial=-np.inf))
             reach = np.where(skip, -np.inf, reach)
         order = np.argsort(-reach)
-        best = known
+        # the half sums, their squares and their products with the rest: 3 (A + B)(1 + R) a vertex
+        best, enumerated = known, 3 * len(verts) * (x.shape[2] + y.shape[2]) * (1 + len(h))
         per = max(1, BLOCK_ELEMENTS // (x.shape[2] * y.shape[2]))
         start = 0
         while start < len(order):
@@ -457,6 +473,7 @@ class ArcBoxBounder:
             part = part[reach[part] > best]
             if not len(part):
                 continue
+            enumerated += len(part) * x.shape[2] * y.shape[2] * (1 + len(h))
             cross = np.matmul(np.swapaxes(x[part], 1, 2), y[part])  # (v, A, B)
             total = xx[part, :, None] + yy[part, None, :] + 2.0 * cross
             for g in range(len(h)):
@@ -468,7 +485,7 @@ class ArcBoxBounder:
                 left = order[start:]
                 bounded = max(bounded, float(cheap[left[reach[left] > best]].max(initial=-np.inf)))
                 break
-        return max(best, bounded)
+        return max(best, bounded), enumerated
 
     def _split(self, nodes: Array, half_width: Array, f: int) -> NDArray[np.intp]:
         """The joint whose arc moves the error most (half-width × amplitude), per box."""

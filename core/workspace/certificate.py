@@ -74,6 +74,11 @@ DEFAULT_BUDGET = 200_000
 #: A box is settled when its bound is ≤ min(r, (1 + TIGHTNESS) × the worst pose found): the
 #: certified bound then lies within this fraction of the worst pose (or at most r).
 TIGHTNESS = 0.02
+#: The work the tightening after CERTIFIED may do (:attr:`BoxBounds.work`, values computed; on this
+#: project's 2-core test machine about 15–50 s). Counted, not timed, so the stated bound is the
+#: same on every machine; a robot whose boxes are costly (Kinova: 25 parameters, 5 free joints)
+#: states a looser bound instead of tightening for hours.
+TIGHTENING_WORK = 4_000_000_000
 #: Exact corner checks of the polish of the worst pose (before and after the branch and bound).
 POLISH_EVALUATIONS = 150
 #: Exact corner checks of each of the workspace search's three refinements. The certificate then
@@ -254,9 +259,10 @@ class _BoxSearch:
         self.settled_c, self.settled_w = np.zeros((0, dof)), np.zeros((0, dof))
         self.settled_p, self.settled_id = np.zeros(0), np.zeros(0, dtype=np.int64)
         self.next_id = 1
-        self.examined = self.exceeding = self.decided_after = 0
+        self.examined = self.exceeding = self.decided_after = self.work = self.decided_work = 0
         self.decided = self.stopped = self.failed = False
         self.reason = "every box is settled"
+        self.tightening_stop = ""
 
     @property
     def bound(self) -> float:
@@ -272,7 +278,7 @@ class _BoxSearch:
         """Decide, then (``tightness``) bring the bound within that fraction of ``found()``."""
         report(self.progress, 0, self.budget)
         self._phase(found, examine, deciding=True)
-        self.decided_after = self.examined
+        self.decided_after, self.decided_work = self.examined, self.work
         self.decided = not self.stopped and not self.failed and not len(self.pending_p)
         if not self.decided or self.tightness is None:
             return
@@ -282,20 +288,34 @@ class _BoxSearch:
         self.settled_c, self.settled_w, self.settled_p, self.settled_id = (
             self.settled_c[~loose], self.settled_w[~loose], self.settled_p[~loose], self.settled_id[~loose])
         self._phase(found, examine, deciding=False)
+        within = self.bound <= (1.0 + self.tightness) * found()
+        self.reason = f"every box is settled; the bound is {'within' if within else 'above'} " \
+                      f"{self.tightness:.0%} of the worst pose found"
+        if self.tightening_stop and not within:
+            self.reason += (f" (the tightening stopped after {self.examined - self.decided_after:,} "
+                            f"boxes, at {self.tightening_stop})")
+
+    def _stop(self, deciding: bool, reason: str, tightening_stop: str) -> None:
+        """Stop the phase: a deciding phase says ``reason``, a tightening one ``tightening_stop``."""
+        self.stopped = True
+        if deciding:
+            self.reason = reason
+        else:
+            self.tightening_stop = tightening_stop
 
     def _phase(self, found: Callable[[], float], examine: Callable[[Array], bool], deciding: bool) -> None:
         best_linear = -np.inf
         while len(self.pending_p) and not self.failed:
             if self.examined >= self.budget:
-                if deciding:
-                    self.reason = f"budget of {self.budget:,} boxes spent"
-                self.stopped = True
+                self._stop(deciding, f"budget of {self.budget:,} boxes spent", "its box budget")
+                return
+            if not deciding and self.work - self.decided_work >= TIGHTENING_WORK:
+                self._stop(deciding, "", "its work limit")
                 return
             if self.time_limit is not None and self.examined \
                     and time.monotonic() - self.started > self.time_limit:
-                if deciding:
-                    self.reason = f"stopped after {self.time_limit:g} s (the time limit asked for)"
-                self.stopped = True
+                self._stop(deciding, f"stopped after {self.time_limit:g} s (the time limit asked for)",
+                           "the time limit asked for")
                 return
             take = min(len(self.pending_p), self.bounder.batch_size, self.budget - self.examined)
             order = np.lexsort((self.pending_id, -self.pending_p))
@@ -306,6 +326,7 @@ class _BoxSearch:
                 self.pending_c[rest], self.pending_w[rest], self.pending_p[rest], self.pending_id[rest])
             settle = self.limit if deciding else min(self.limit, (1.0 + (self.tightness or 0.0)) * found())
             result = self.bounder.evaluate(c, w, threshold=settle)
+            self.work += result.work
             upper_c = np.minimum(result.upper, parent)  # the parent's bound covers its halves too
             self.examined += len(c)
             self.exceeding += int(np.count_nonzero(result.linear > self.limit))
@@ -384,10 +405,10 @@ def certify_workspace(
     progress : callable, optional
         ``progress(boxes examined, budget) -> bool``; False cancels (:class:`Cancelled`).
     tightness : float, optional
-        After CERTIFIED, keep splitting (within ``budget``) the settled boxes whose bound lies
-        above (1 + tightness) × the worst pose found, so the stated bound comes within that
-        fraction of it; the verdict does not change. Default :data:`TIGHTNESS` (2 %); None stops
-        at the verdict (the bound is then only known to be ≤ r).
+        After CERTIFIED, keep splitting (within ``budget`` and :data:`TIGHTENING_WORK`) the settled
+        boxes whose bound lies above (1 + tightness) × the worst pose found, so the stated bound
+        comes within that fraction of it; the verdict does not change. Default :data:`TIGHTNESS`
+        (2 %); None stops at the verdict (the bound is then only known to be ≤ r).
 
     Returns
     -------

@@ -317,3 +317,20 @@ def test_a_box_that_settles_under_a_threshold_keeps_a_sound_bound():
             assert full * (1 - 1e-12) <= cut <= factor * full
             skipped += cut > full * (1 + 1e-12)
     assert skipped  # some vertices were bounded without their corners
+
+
+def test_the_work_count_is_the_sum_over_boxes_and_grows_with_the_box():
+    # The tightening's limit counts this work, so it must depend on the boxes only: a batch's
+    # work is the sum of its boxes' (in any order), and a wider box (more arc pieces) costs more.
+    robot = load_project("sample:robot-a").main.robot
+    bounder = ArcBoxBounder(robot, [1, 2, 3, 4])
+    rng = np.random.default_rng(40)
+    centre = rng.uniform(-2, 2, (6, robot.dof))
+    half = np.zeros((6, robot.dof))
+    half[:, 1:5] = rng.uniform(0.05, 0.8, (6, 4))
+    whole = bounder.evaluate(centre, half).work
+    alone = [bounder.evaluate(centre[i:i + 1], half[i:i + 1]).work for i in range(6)]
+    assert whole == sum(alone) > 0
+    assert bounder.evaluate(centre[::-1], half[::-1]).work == whole
+    narrow = bounder.evaluate(centre[:1], 0.1 * half[:1]).work
+    assert narrow < bounder.evaluate(centre[:1], 3.0 * half[:1]).work

@@ -236,6 +236,26 @@ def test_the_verdict_does_not_depend_on_the_clock(monkeypatch):
         assert stopped.reason.startswith("stopped after 5 s")
 
 
+def test_the_tightening_stops_at_its_work_limit_with_the_same_verdict_and_a_sound_bound(monkeypatch):
+    import robotol.core.workspace.certificate as certificate
+
+    robot = _small_robot(np.random.default_rng(7), 3)
+    brute = _brute_max(robot, 9)
+    radius = 1.5 * brute
+    full = certify_workspace(robot, radius, budget=3000, search_samples=300)
+    assert full.verdict == "certified"
+    assert full.reason.endswith("the bound is within 2% of the worst pose found")
+    assert full.upper_bound <= 1.02 * full.worst.max_distance
+    monkeypatch.setattr(certificate, "TIGHTENING_WORK", 1)   # one batch after the verdict
+    short = certify_workspace(robot, radius, budget=3000, search_samples=300)
+    assert short.verdict == "certified"
+    assert short.boxes_to_decide == full.boxes_to_decide
+    assert short.boxes_to_decide < short.boxes_examined < full.boxes_examined
+    assert brute - 1e-9 <= full.upper_bound < short.upper_bound <= radius
+    assert "above 2% of the worst pose found (the tightening stopped after" in short.reason
+    assert short.reason.endswith("boxes, at its work limit)")
+
+
 def test_nothing_to_verify_and_cancel():
     bare = ROBOT_A.with_tolerances({}, clear=True)
     with pytest.raises(NothingToVerify):
