@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import shutil
 from pathlib import Path
 
 import openpyxl
@@ -22,6 +23,18 @@ def _with_laws(project, laws=LAWS):
     return dataclasses.replace(project, statistics=stats)
 
 
+def _export(project, path: Path) -> None:
+    """The workbook without its Combinations and Solver sheets: the laws live on the robot sheets."""
+    export_workbook(project, path, combinations=False, solver=False)
+
+
+@pytest.fixture(scope="module")
+def laws_book(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("laws") / "laws.xlsx"
+    _export(_with_laws(load_sample("robot-a")), path)
+    return path
+
+
 def _column(sheet, header: str, row: int = 1) -> int:
     return [c.value for c in sheet[row]].index(header) + 1
 
@@ -29,7 +42,7 @@ def _column(sheet, header: str, row: int = 1) -> int:
 def test_per_parameter_laws_round_trip_through_the_robot_sheet(tmp_path: Path) -> None:
     project = _with_laws(load_sample("robot-a"))
     path = tmp_path / "laws.xlsx"
-    export_workbook(project, path)
+    _export(project, path)
     sheet = openpyxl.load_workbook(path)["Robot"]
     column = _column(sheet, "laws")
     cells = [sheet.cell(row, column).value for row in range(2, 8)]
@@ -41,7 +54,7 @@ def test_per_parameter_laws_round_trip_through_the_robot_sheet(tmp_path: Path) -
 
 def test_no_laws_column_without_overrides_and_a_bare_name_is_the_rows_joint(tmp_path: Path) -> None:
     path = tmp_path / "plain.xlsx"
-    export_workbook(load_sample("robot-a"), path)
+    _export(load_sample("robot-a"), path)
     wb = openpyxl.load_workbook(path)
     sheet = wb["Robot"]
     assert "laws" not in [c.value for c in sheet[1]]
@@ -60,9 +73,9 @@ def test_no_laws_column_without_overrides_and_a_bare_name_is_the_rows_joint(tmp_
     ("d1: gaussian", "d1: expected a law such as"),
     ("d1: uniform; d1: triangular", "d1 is given twice"),
 ])
-def test_bad_laws_cells_are_named(tmp_path: Path, text: str, words: str) -> None:
+def test_bad_laws_cells_are_named(tmp_path: Path, laws_book: Path, text: str, words: str) -> None:
     path = tmp_path / "bad.xlsx"
-    export_workbook(_with_laws(load_sample("robot-a")), path)
+    shutil.copyfile(laws_book, path)
     wb = openpyxl.load_workbook(path)
     sheet = wb["Robot"]
     column = _column(sheet, "laws")
@@ -80,7 +93,7 @@ def test_two_robots_with_different_laws_for_one_id_are_refused_naming_both_cells
     other = project.main.with_robot(dataclasses.replace(project.main.robot, name="robot-a2"))
     project = dataclasses.replace(project, studies=(*project.studies, other))
     path = tmp_path / "two.xlsx"
-    export_workbook(project, path)
+    _export(project, path)
     assert read_workbook(path).statistics == project.statistics  # repeated on both robots: accepted
     wb = openpyxl.load_workbook(path)
     sheet = wb["Robot"]
@@ -99,7 +112,7 @@ def test_joint_variable_laws_round_trip_through_the_chain_robot_sheet(tmp_path: 
     chain = dh.main.with_robot(dh_to_chain(dh.main.robot))
     project = _with_laws(dataclasses.replace(dh, studies=(chain,)), {"q2": ToleranceDistribution("uniform")})
     path = tmp_path / "chain.xlsx"
-    export_workbook(project, path)
+    _export(project, path)
     sheet = openpyxl.load_workbook(path)["Chain robot"]  # row 1: the sheet's note, row 2: headers
     assert sheet.cell(4, _column(sheet, "laws", 2)).value == "q2: uniform"
     assert read_workbook(path).statistics == project.statistics
