@@ -108,3 +108,24 @@ def test_widening_measures_only_the_columns_whose_texts_changed(qtbot, window, m
     column = next(c for c in range(model.columnCount())
                   if model.headerData(c, Qt.Orientation.Horizontal).startswith("±a"))
     assert measured == [column]
+
+
+def test_an_edit_tells_the_views_only_the_cell_that_changed(qtbot, window):
+    """A sheet repaints what ``dataChanged`` names: an edit names its cell, not every cell of every
+    sheet (a whole visible sheet asked every cell for every role while the check's worker ran)."""
+    changed: list[tuple[str, tuple[int, int, int, int]]] = []
+    for model in window.sheet_models():
+        model.dataChanged.connect(lambda a, b, roles=(), name=model.sheet_name:
+                                  changed.append((name, (a.row(), a.column(), b.row(), b.column()))))
+    headers: list[object] = []
+    window.dh_model.headerDataChanged.connect(lambda *args: headers.append(args))
+    model = window.dh_model
+    column = next(c for c in range(model.columnCount())
+                  if model.headerData(c, Qt.Orientation.Horizontal).startswith("±a"))
+    _edit(window, "0.5")
+    assert changed == [(model.sheet_name, (1, column, 1, column))]   # the other sheets: nothing
+    assert headers == []                                              # the row titles stay
+    changed.clear()
+    window.document.undo_stack.undo()
+    assert changed == [(model.sheet_name, (1, column, 1, column))]
+    assert model.data(model.index(1, column)) != "0.5"

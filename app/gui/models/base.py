@@ -29,6 +29,8 @@ from robotol.app.gui.undo import CellChange, Pending
 from robotol.core.model import Project
 
 Index = QModelIndex | QPersistentModelIndex
+#: A sheet as shown: its row titles and, per cell, (text, value, kind, editable).
+ShownCells = tuple[tuple[str, ...], tuple[tuple[tuple[str, object, str, bool], ...], ...]]
 ROLE = Qt.ItemDataRole
 
 #: Cell kinds: how a cell's text is parsed and shown.
@@ -229,6 +231,8 @@ class CoreTableModel(QAbstractTableModel):
         self.ask_grow: Callable[[str, int], str] | None = None
         self._load(document.project)
         self._shape = (self._row_count(), len(self._columns()))
+        #: What the cells showed at the last refresh (None: unknown, e.g. after rows moved).
+        self._shown: ShownCells | None = self._shown_cells(self._shape)
         document.sig_project_changed.connect(self._on_project_changed)
         document.sig_project_loaded.connect(self._on_project_loaded)
 
@@ -485,6 +489,7 @@ class CoreTableModel(QAbstractTableModel):
             self._in_structural_change = False
         self._load(self._document.project)
         self._shape = (self._row_count(), len(self._columns()))
+        self._shown = None
         self.endInsertRows()
         return True
 
@@ -509,6 +514,7 @@ class CoreTableModel(QAbstractTableModel):
             self._in_structural_change = False
         self._load(self._document.project)
         self._shape = (self._row_count(), len(self._columns()))
+        self._shown = None
         self.endRemoveRows()
         return True
 
@@ -642,17 +648,47 @@ class CoreTableModel(QAbstractTableModel):
         self._pending = shifted
 
     def _refresh(self, force_reset: bool = False) -> None:
+        """Show the project as it now stands: a reset when the shape changed (or ``force_reset``),
+        else ``dataChanged`` for the cells whose contents changed, row by row.
+
+        A view repaints only what ``dataChanged`` names, so an edit repaints its cell, not the
+        sheet (a whole visible sheet asks ``data()`` of every cell for every role: 30–60 ms of the
+        GUI thread beside the live check's worker, issue 27 item 1).
+        """
         self._load(self._document.project)
         shape = (self._row_count(), len(self._columns()))
+        before = self._shown
+        self._shown = self._shown_cells(shape)
         if force_reset or shape != self._shape:
             self.beginResetModel()
             self._shape = shape
             self.endResetModel()
             return
-        if shape[0] and shape[1]:
-            self.dataChanged.emit(self.index(0, 0), self.index(shape[0] - 1, shape[1] - 1),
-                                  [ROLE.DisplayRole, ROLE.EditRole])
-            self.headerDataChanged.emit(Qt.Orientation.Vertical, 0, shape[0] - 1)
+        if before is None:  # what was shown is unknown: every cell
+            if shape[0] and shape[1]:
+                self.dataChanged.emit(self.index(0, 0), self.index(shape[0] - 1, shape[1] - 1),
+                                      [ROLE.DisplayRole, ROLE.EditRole])
+                self.headerDataChanged.emit(Qt.Orientation.Vertical, 0, shape[0] - 1)
+            return
+        (titles_before, cells_before), (titles, cells) = before, self._shown
+        for row, (old, new) in enumerate(zip(cells_before, cells, strict=True)):
+            changed = [column for column, (a, b) in enumerate(zip(old, new, strict=True)) if a != b]
+            if changed:
+                self.dataChanged.emit(self.index(row, changed[0]), self.index(row, changed[-1]),
+                                      [ROLE.DisplayRole, ROLE.EditRole])
+        changed_titles = [row for row, (a, b) in enumerate(zip(titles_before, titles, strict=True)) if a != b]
+        if changed_titles:
+            self.headerDataChanged.emit(Qt.Orientation.Vertical, changed_titles[0], changed_titles[-1])
+
+    def _shown_cells(self, shape: tuple[int, int]) -> ShownCells:
+        """The row titles and, cell by cell, what ``data()`` derives its roles from (not the invalid
+        entries: :meth:`set_pending` tells their changes itself)."""
+        rows, columns = shape
+        titles = tuple(self._row_title(row) for row in range(rows))
+        cells = tuple(tuple((self._display(row, column), self._shown_value(row, column),
+                             self._cell_kind(row, column), self._cell_editable(row, column))
+                            for column in range(columns)) for row in range(rows))
+        return titles, cells
 
     def _on_project_changed(self, project: Project) -> None:
         if self._in_structural_change:

@@ -130,6 +130,8 @@ _FEATURE_COLUMNS = [
     Column("axial_offset", "Axial offset", LENGTH, unit="mm",
            tip="Cylinder centre along the motor axis from the arm plane"),
 ]
+#: The delta poses sheet's columns (the end-effector's position).
+_POSE_COLUMNS = [Column(axis, axis, LENGTH, unit="mm") for axis in ("x", "y", "z")]
 
 
 class DeltaFeaturesModel(CoreTableModel):
@@ -202,7 +204,7 @@ class DeltaPosesModel(CoreTableModel):
         self._obj = project.delta
 
     def _columns(self) -> list[Column]:
-        return [Column(axis, axis, LENGTH, unit="mm") for axis in ("x", "y", "z")]
+        return _POSE_COLUMNS
 
     def _row_count(self) -> int:
         return 0 if self._obj is None else len(self._obj.poses)

@@ -20,6 +20,7 @@ class PosesModel(CoreTableModel):
     def __init__(self, document: ProjectDocument, study_index: int = 0,
                  parent: QObject | None = None) -> None:
         self._study_index = study_index
+        self._column_specs: list[Column] = []
         super().__init__(document, parent)
 
     # ---- Public API
@@ -42,16 +43,16 @@ class PosesModel(CoreTableModel):
     def _load(self, project: Project) -> None:
         self._study_index = min(self._study_index, max(0, len(project.studies) - 1))
         self._obj = project.studies[self._study_index] if project.studies else None
-
-    def _columns(self) -> list[Column]:
-        if self._obj is None:
-            return []
-        return [
+        # Built once per project, not per cell (data() asks a cell's column for every role).
+        self._column_specs = [] if self._obj is None else [
             Column(f"q{k}", f"q{k}", LENGTH if joint.joint_type == "prismatic" else ANGLE,
                    unit="mm" if joint.joint_type == "prismatic" else "",
                    tip=f"Joint {k} variable at the survey pose")
             for k, joint in enumerate(self._obj.robot.joints, start=1)
         ]
+
+    def _columns(self) -> list[Column]:
+        return self._column_specs
 
     def _row_count(self) -> int:
         return 0 if self._obj is None else len(self._obj.poses)
