@@ -75,6 +75,8 @@ class SheetView(QTableView):
         self.column_minimums: dict[int, int] = {}
         #: Font, header and texts of each column when :meth:`grow_columns` last measured it.
         self._grown: dict[int, tuple[object, ...]] = {}
+        #: Columns whose cells the model said changed since :meth:`grow_columns` (None: all).
+        self._touched: set[int] | None = None
         self._fit_timer = QTimer(self)
         self._fit_timer.setSingleShot(True)
         self._fit_timer.setInterval(0)
@@ -85,12 +87,20 @@ class SheetView(QTableView):
         if old is not None:
             for signal in (old.modelReset, old.rowsInserted, old.columnsInserted):
                 signal.disconnect(self._fit_timer.start)
+            old.dataChanged.disconnect(self._touch_columns)
+            for signal in (old.modelReset, old.layoutChanged, old.rowsInserted, old.rowsRemoved,
+                           old.columnsInserted, old.columnsRemoved, old.headerDataChanged):
+                signal.disconnect(self._touch_all_columns)
         super().setModel(model)
-        self._grown = {}
+        self._grown, self._touched = {}, None
         if model is not None:
             # Refit once the contents change shape (another project, pasted rows…).
             for signal in (model.modelReset, model.rowsInserted, model.columnsInserted):
                 signal.connect(self._fit_timer.start)
+            model.dataChanged.connect(self._touch_columns)
+            for signal in (model.modelReset, model.layoutChanged, model.rowsInserted, model.rowsRemoved,
+                           model.columnsInserted, model.columnsRemoved, model.headerDataChanged):
+                signal.connect(self._touch_all_columns)
 
     # ---- Public API
 
@@ -138,17 +148,22 @@ class SheetView(QTableView):
         After an edit or an Apply a value may need more room than the column was fitted to
         ("±0.199999" where "±0.2" stood): it is shown whole, not cut.
 
-        A column whose font, header and texts are those it was last grown for is not measured again
-        (measuring asks the model for every role of every cell: 40–60 ms per edit on the GUI
-        thread for the three sheets, beside the live check's worker).
+        Only the columns whose cells the model changed since the last call are looked at (all of
+        them after a reset, a change of shape or of font), and of those only the ones whose header
+        or texts differ from when they were last grown are measured (measuring asks the model for
+        every role of every cell: 40–60 ms per edit on the GUI thread for the three sheets, beside
+        the live check's worker; reading a column's texts costs a call per cell too).
         """
         model = self.model()
         if model is None:
             return
         stretch = self.horizontalHeader().stretchLastSection()
         columns, font = model.columnCount(), self.font().key()
-        for column in range(columns):
-            if stretch and column == columns - 1:
+        touched, self._touched = self._touched, set()
+        if touched is None or any(texts[0] != font for texts in self._grown.values()):
+            touched = set(range(columns))  # another font (or shape): every column again
+        for column in sorted(touched):
+            if stretch and column == columns - 1 or column >= columns:
                 continue
             texts = (font, model.headerData(column, Qt.Orientation.Horizontal),
                      *(model.index(row, column).data() for row in range(model.rowCount())))
@@ -159,6 +174,14 @@ class SheetView(QTableView):
                                       self.horizontalHeader().sectionSizeHint(column)) + 8)
             if self.columnWidth(column) < needed:
                 self.setColumnWidth(column, needed)
+
+    def _touch_columns(self, top_left: QModelIndex, bottom_right: QModelIndex) -> None:
+        """The model changed these cells: their columns are measured at the next :meth:`grow_columns`."""
+        if self._touched is not None:
+            self._touched.update(range(top_left.column(), bottom_right.column() + 1))
+
+    def _touch_all_columns(self) -> None:
+        self._touched = None
 
     def copy_selection(self) -> str:
         """Put the selected block on the clipboard as tab-separated text; returns the text.
