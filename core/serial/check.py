@@ -48,6 +48,7 @@ from robotol.core.limits import MAX_LEVELS
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report, wrap_progress
 from robotol.core.serial.kinematics import (
+    ElementaryMotion,
     chain_motions,
     elementary_matrices,
 )
@@ -190,17 +191,25 @@ class _SplitChain:
         return self.nominal + offset
 
 
-def _motion_variants(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid) -> list[Array]:
-    """Values of each elementary motion over its own toleranced parameters (C order)."""
+@dataclass(frozen=True)
+class _Motions:
+    """A robot's elementary motions and what every pose of a check shares.
+
+    Each motion's nominal value without the joint variable and the levels of its toleranced
+    parameters, made once per check (building the motions again at every pose and side was a
+    fifth of a live check's time).
+    """
+
+    motions: list[ElementaryMotion]
+    nominals: tuple[float, ...]  # each motion's nominal value, the joint variable excluded
+    levels: tuple[tuple[Array, ...], ...]  # each motion's toleranced parameters' levels, in order
+
+
+def _motions_of(robot: SerialRobot, grid: CombinationGrid) -> _Motions:
     level_of = dict(zip(grid.parameters, grid.levels, strict=True))
-    variants = []
-    for motion in chain_motions(robot):
-        value = np.array([motion.nominal(robot) + (q[motion.joint] if "q" in motion.params else 0.0)])
-        for pid in motion.param_ids:
-            if pid in level_of:
-                value = (value[:, None] + level_of[pid][None, :]).reshape(-1)
-        variants.append(value)
-    return variants
+    motions = chain_motions(robot)
+    return _Motions(motions, tuple(m.nominal(robot) for m in motions),
+                    tuple(tuple(level_of[pid] for pid in m.param_ids if pid in level_of) for m in motions))
 
 
 def _best_split(sizes: Sequence[int]) -> int:
@@ -234,18 +243,27 @@ class _Suffix:
     rotation: Array  # (3, 3) nominal suffix rotation
 
 
-def _chain_values(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid
-                  ) -> tuple[list[Array], list[float], int]:
-    """Each motion's variants and nominal value at pose ``q``, and the balanced split index."""
-    variants = _motion_variants(robot, q, grid)
-    nominal_values = [m.nominal(robot) + (q[m.joint] if "q" in m.params else 0.0)
-                      for m in chain_motions(robot)]
+def _chain_values(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
+                  motions: _Motions | None = None) -> tuple[list[Array], list[float], int]:
+    """Each motion's variants and nominal value at pose ``q``, and the balanced split index.
+
+    A motion's variants are its values over its own toleranced parameters, in C order.
+    """
+    table = motions if motions is not None else _motions_of(robot, grid)
+    variants, nominal_values = [], []
+    for motion, nominal, levels in zip(table.motions, table.nominals, table.levels, strict=True):
+        value = nominal + (q[motion.joint] if "q" in motion.params else 0.0)
+        nominal_values.append(value)
+        variant = np.array([value])
+        for level in levels:
+            variant = (variant[:, None] + level[None, :]).reshape(-1)
+        variants.append(variant)
     return variants, nominal_values, _best_split([len(v) for v in variants])
 
 
 def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
-                 split: int) -> _Prefix:
-    motions = chain_motions(robot)
+                 split: int, motions: Sequence[ElementaryMotion] | None = None) -> _Prefix:
+    motions = chain_motions(robot) if motions is None else motions
     prefix = np.eye(4)[None] if robot.base is None else np.array(robot.base, dtype=float)[None]
     prefix_nominal = prefix[0].copy()
     for k in range(split):
@@ -257,8 +275,9 @@ def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: 
 
 
 def _suffix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
-                 split: int, orientation: bool) -> _Suffix:
-    motions = chain_motions(robot)
+                 split: int, orientation: bool, motions: Sequence[ElementaryMotion] | None = None
+                 ) -> _Suffix:
+    motions = chain_motions(robot) if motions is None else motions
     tool = np.eye(4) if robot.flange is None else np.array(robot.flange, dtype=float)
     tool_point = tool @ np.array([*robot.tool, 1.0])
     suffix = tool_point[None]
@@ -298,9 +317,11 @@ def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _Split
 
 def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
                  orientation: bool = False) -> _SplitChain:
-    variants, nominal_values, split = _chain_values(robot, q, grid)
-    return _join(_prefix_side(robot, variants, nominal_values, split),
-                 _suffix_side(robot, variants, nominal_values, split, orientation), orientation)
+    table = _motions_of(robot, grid)
+    variants, nominal_values, split = _chain_values(robot, q, grid, table)
+    return _join(_prefix_side(robot, variants, nominal_values, split, table.motions),
+                 _suffix_side(robot, variants, nominal_values, split, orientation, table.motions),
+                 orientation)
 
 
 # ---- Results

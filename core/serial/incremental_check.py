@@ -25,13 +25,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from robotol.core.model import RobotStudy, SerialRobot
+from robotol.core.model import RobotStudy
 from robotol.core.progress import ProgressCallback, wrap_progress
 from robotol.core.serial.check import (
     DEFAULT_MAX_COMBINATIONS,
     CheckResult,
     _chain_values,
     _join,
+    _motions_of,
     _Prefix,
     _prefix_side,
     _scan_chain,
@@ -39,7 +40,7 @@ from robotol.core.serial.check import (
     _suffix_side,
     combination_grid,
 )
-from robotol.core.serial.kinematics import chain_motions
+from robotol.core.serial.kinematics import ElementaryMotion
 
 __all__ = ["CheckCache", "check_study_incremental"]
 
@@ -65,8 +66,8 @@ class CheckCache:
     built: tuple[int, int] = (0, 0)
 
 
-def _motion_keys(robot: SerialRobot, variants: Sequence[Array], motions: range) -> tuple[object, ...]:
-    chain = chain_motions(robot)
+def _motion_keys(chain: Sequence[ElementaryMotion], variants: Sequence[Array], motions: range
+                 ) -> tuple[object, ...]:
     return tuple((chain[k].kind, repr(chain[k].axis), variants[k].tobytes()) for k in motions)
 
 
@@ -100,23 +101,25 @@ def check_study_incremental(
     suffixes: dict[SideKey, _Suffix] = {}
     built_prefix = built_suffix = 0
     n = len(study.poses)
-    n_motions = len(chain_motions(robot))
+    table = _motions_of(robot, grid)  # once for every pose
+    chain = table.motions
+    base_key, flange_key = _matrix_key(robot.base), _matrix_key(robot.flange)
     poses = []
     for k, pose in enumerate(study.poses):
         q = tuple(float(v) for v in pose)
         if len(q) != robot.dof:
             raise ValueError(f"pose has {len(q)} joint values, robot has {robot.dof}")
-        variants, nominal_values, split = _chain_values(robot, q, grid)
-        prefix_key: SideKey = (split, _matrix_key(robot.base), *_motion_keys(robot, variants, range(split)))
-        suffix_key: SideKey = (split, _matrix_key(robot.flange), tuple(robot.tool), orientation,
-                               *_motion_keys(robot, variants, range(split, n_motions)))
+        variants, nominal_values, split = _chain_values(robot, q, grid, table)
+        prefix_key: SideKey = (split, base_key, *_motion_keys(chain, variants, range(split)))
+        suffix_key: SideKey = (split, flange_key, tuple(robot.tool), orientation,
+                               *_motion_keys(chain, variants, range(split, len(chain))))
         prefix = prefixes.get(prefix_key) or old.prefixes.get(prefix_key)
         if prefix is None:
-            prefix = _prefix_side(robot, variants, nominal_values, split)
+            prefix = _prefix_side(robot, variants, nominal_values, split, chain)
             built_prefix += 1
         suffix = suffixes.get(suffix_key) or old.suffixes.get(suffix_key)
         if suffix is None:
-            suffix = _suffix_side(robot, variants, nominal_values, split, orientation)
+            suffix = _suffix_side(robot, variants, nominal_values, split, orientation, chain)
             built_suffix += 1
         prefixes[prefix_key], suffixes[suffix_key] = prefix, suffix
         poses.append(_scan_chain(_join(prefix, suffix, orientation), grid, q, study.radius,
