@@ -92,3 +92,23 @@ def test_a_pose_edit_and_a_new_pose_are_rebuilt():
     _same(result, check_study(moved))
     assert sum(after.built) >= 1  # the moved pose at least
     assert math.isfinite(result.max_distance)
+
+
+def test_a_check_makes_the_robots_motions_once_not_per_pose(monkeypatch):
+    """The motions, their nominal values and levels are made once per check, then shared by every
+    pose and side (they were made four times per pose: a seventh of a live check's time)."""
+    import robotol.core.serial.check as check_module
+    from robotol.core.io.project import load_project
+
+    study = load_project("sample:robot-a").main
+    calls = [0]
+    real = check_module.chain_motions
+
+    def counted(robot):
+        calls[0] += 1
+        return real(robot)
+
+    monkeypatch.setattr(check_module, "chain_motions", counted)
+    result, _cache = check_study_incremental(study, levels=2)
+    assert len(result.poses) == len(study.poses) == 10
+    assert calls[0] <= 2                       # the grid's and the check's, whatever the poses
