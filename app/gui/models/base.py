@@ -29,8 +29,8 @@ from robotol.app.gui.undo import CellChange, Pending
 from robotol.core.model import Project
 
 Index = QModelIndex | QPersistentModelIndex
-#: A sheet as shown: its row titles and, per cell, (text, value, kind, editable).
-ShownCells = tuple[tuple[str, ...], tuple[tuple[tuple[str, object, str, bool], ...], ...]]
+#: A sheet as shown: its row titles and, per cell, (core value, kind, editable).
+ShownCells = tuple[tuple[str, ...], tuple[tuple[tuple[object, str, bool], ...], ...]]
 ROLE = Qt.ItemDataRole
 
 #: Cell kinds: how a cell's text is parsed and shown.
@@ -681,12 +681,14 @@ class CoreTableModel(QAbstractTableModel):
             self.headerDataChanged.emit(Qt.Orientation.Vertical, changed_titles[0], changed_titles[-1])
 
     def _shown_cells(self, shape: tuple[int, int]) -> ShownCells:
-        """The row titles and, cell by cell, what ``data()`` derives its roles from (not the invalid
-        entries: :meth:`set_pending` tells their changes itself)."""
+        """The row titles and, cell by cell, what ``data()`` derives its roles from: the core value,
+        the cell's kind and whether it is editable (the text and the shown value follow from them
+        and the angle unit, whose change resets the sheet; the invalid entries are not here:
+        :meth:`set_pending` tells their changes itself)."""
         rows, columns = shape
         titles = tuple(self._row_title(row) for row in range(rows))
-        cells = tuple(tuple((self._display(row, column), self._shown_value(row, column),
-                             self._cell_kind(row, column), self._cell_editable(row, column))
+        cells = tuple(tuple((self._value(row, column), self._cell_kind(row, column),
+                             self._cell_editable(row, column))
                             for column in range(columns)) for row in range(rows))
         return titles, cells
 
