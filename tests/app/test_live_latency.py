@@ -9,7 +9,6 @@ that ran first and asked every cell for every role), and a cancelled certificate
 from __future__ import annotations
 
 import threading
-import time
 
 import pytest
 from PySide6.QtCore import Qt
@@ -65,29 +64,31 @@ def test_an_edit_stops_a_certificate_that_does_not_ask_its_progress(qtbot, windo
     """The live certificate stage is interrupted by an edit, even between two progress calls."""
     import robotol.core.verification as verification
 
-    entered, spins = threading.Event(), [0]
+    entered, release, completed = threading.Event(), threading.Event(), threading.Event()
     real = verification.verify_study
 
     def silent_certificate(study, **kwargs):
         if kwargs.get("scope") != "workspace":
             return real(study, **kwargs)
         entered.set()
-        deadline = time.monotonic() + 20.0
-        while time.monotonic() < deadline:                 # as a long polish: no progress call
-            spins[0] += 1
+        while not release.is_set():                        # as a long polish: no progress call
+            pass
+        completed.set()                                    # reached only if never interrupted
         return real(study, **kwargs)
 
     monkeypatch.setattr(verification, "verify_study", silent_certificate)
-    window.live.check_now()
-    qtbot.waitUntil(entered.is_set, timeout=LIVE_MS)    # the survey passed; the certificate runs
-    worker = window.live.runner.worker
-    assert window.live.runner.kind == "live_verify"
-    begun = time.monotonic()
-    _edit(window, "0.5")
-    assert worker.wait_done(5.0)
-    assert time.monotonic() - begun < 2.0                 # not the 20 s of its loop
-    qtbot.waitUntil(lambda: not window.live.pending and window.live_banner.state == "fail",
-                    timeout=LIVE_MS)
+    try:
+        window.live.check_now()
+        qtbot.waitUntil(entered.is_set, timeout=LIVE_MS)   # the survey passed; the certificate runs
+        worker = window.live.runner.worker
+        assert window.live.runner.kind == "live_verify"
+        _edit(window, "0.5")
+        assert worker.wait_done(30.0)                      # the loop never ends by itself
+        assert not completed.is_set()
+        qtbot.waitUntil(lambda: not window.live.pending and window.live_banner.state == "fail",
+                        timeout=LIVE_MS)
+    finally:
+        release.set()
 
 
 def test_widening_measures_only_the_columns_whose_texts_changed(qtbot, window, monkeypatch):
