@@ -120,6 +120,10 @@ def test_cancelling_the_dialog_or_the_save_prompt_keeps_the_project(window):
      "<joint name='j' type='floating'><parent link='a'/><child link='b'/></joint>"
      "<joint name='k' type='revolute'><parent link='b'/><child link='c'/>"
      "<limit lower='-1' upper='1'/></joint></robot>", "floating joint cannot be imported"),
+    # one fixed joint and nothing that moves: refused, never "PASS 0.000000 mm" (issue 27 item 9)
+    ("<robot name='r'><link name='a'/><link name='c'/>"
+     "<joint name='f' type='fixed'><parent link='a'/><child link='c'/>"
+     "<origin xyz='0.1 0 0'/></joint></robot>", "no revolute, continuous or prismatic joint"),
 ])
 def test_a_file_the_parser_refuses_shows_its_message_naming_the_file(window, tmp_path, text, message):
     path = tmp_path / "bad.urdf"
