@@ -158,7 +158,9 @@ def test_cancel_a_workspace_verification_aborts_and_never_returns(qtbot, window)
     worker = window.runner.worker
     returned = []
     worker.returned.connect(lambda value: returned.append(value))
-    qtbot.waitSignal(worker.started, timeout=5000).wait()
+    # the worker starts at once in its pool, so `started` may be emitted before a waitSignal
+    # could connect to it: wait for its state instead
+    qtbot.waitUntil(lambda: worker.is_running, timeout=5000)
     qtbot.wait(100)  # well into the screen
     with qtbot.waitSignal(worker.aborted, timeout=5000):
         qtbot.mouseClick(window.cancel_button, Qt.MouseButton.LeftButton)
