@@ -345,14 +345,14 @@ def test_combinations_csv_filtered_to_the_outside_ones(qtbot, open_window, save_
 
 def test_excel_export_carries_the_workspace_search_while_the_robot_is_unchanged(
         qtbot, open_window, save_dialog, tmp_path):
-    from robotol.core.workspace.search import accuracy_map, find_worst_pose
-
     window = open_window(levels=2)
     window.set_workspace_samples(2000)
     with qtbot.waitSignal(window.sig_accuracy_map_ready, timeout=LONG_JOB_MS):
         window.run_workspace()
-    study = window.document.project.main
-    searched = find_worst_pose(study, samples=2000, levels=2, seed=0)  # the oracle
+    # What the window holds is what the workbook must carry (that the window's search and map
+    # equal the core's is test_workspace_panel.py's oracle).
+    _, searched = window.jobs.results.workspace
+    amap = window.jobs.results.accuracy_map
     save_dialog(tmp_path / "with-workspace.xlsx")
     path = _export(qtbot, window, _file_action(window, "&Export to Excel…"), "excel")
     book = load_workbook(path, read_only=True)
@@ -360,7 +360,6 @@ def test_excel_export_carries_the_workspace_search_while_the_robot_is_unchanged(
     values = [c for row in book["Workspace"].iter_rows(values_only=True) for c in row
               if isinstance(c, float)]
     assert any(v == pytest.approx(searched.max_distance, abs=1e-12) for v in values)
-    amap = accuracy_map(study, 2, 3, steps=41, q=searched.worst_q)
     grid = [c for row in book["Accuracy map"].iter_rows(values_only=True) for c in row
             if isinstance(c, float)]
     assert any(v == pytest.approx(amap.error_grid.max(), abs=1e-12) for v in grid)
