@@ -196,8 +196,9 @@ class _Motions:
     """A robot's elementary motions and what every pose of a check shares.
 
     Each motion's nominal value without the joint variable and the levels of its toleranced
-    parameters, made once per check (building the motions again at every pose and for every side
-    took about 6 ms of robot A's 42 ms live check).
+    parameters, made once per pose by :func:`scan_pose` and once per check by the incremental
+    check (building the motions again for each side and each use took about 6 ms of robot A's
+    42 ms live check).
     """
 
     motions: list[ElementaryMotion]
@@ -243,13 +244,11 @@ class _Suffix:
     rotation: Array  # (3, 3) nominal suffix rotation
 
 
-def _chain_values(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
-                  motions: _Motions | None = None) -> tuple[list[Array], list[float], int]:
+def _chain_values(q: Sequence[float], table: _Motions) -> tuple[list[Array], list[float], int]:
     """Each motion's variants and nominal value at pose ``q``, and the balanced split index.
 
     A motion's variants are its values over its own toleranced parameters, in C order.
     """
-    table = motions if motions is not None else _motions_of(robot, grid)
     variants, nominal_values = [], []
     for motion, nominal, levels in zip(table.motions, table.nominals, table.levels, strict=True):
         value = nominal + (q[motion.joint] if "q" in motion.params else 0.0)
@@ -262,8 +261,7 @@ def _chain_values(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
 
 
 def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
-                 split: int, motions: Sequence[ElementaryMotion] | None = None) -> _Prefix:
-    motions = chain_motions(robot) if motions is None else motions
+                 split: int, motions: Sequence[ElementaryMotion]) -> _Prefix:
     prefix = np.eye(4)[None] if robot.base is None else np.array(robot.base, dtype=float)[None]
     prefix_nominal = prefix[0].copy()
     for k in range(split):
@@ -275,9 +273,7 @@ def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: 
 
 
 def _suffix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
-                 split: int, orientation: bool, motions: Sequence[ElementaryMotion] | None = None
-                 ) -> _Suffix:
-    motions = chain_motions(robot) if motions is None else motions
+                 split: int, orientation: bool, motions: Sequence[ElementaryMotion]) -> _Suffix:
     tool = np.eye(4) if robot.flange is None else np.array(robot.flange, dtype=float)
     tool_point = tool @ np.array([*robot.tool, 1.0])
     suffix = tool_point[None]
@@ -318,7 +314,7 @@ def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _Split
 def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
                  orientation: bool = False) -> _SplitChain:
     table = _motions_of(robot, grid)
-    variants, nominal_values, split = _chain_values(robot, q, grid, table)
+    variants, nominal_values, split = _chain_values(q, table)
     return _join(_prefix_side(robot, variants, nominal_values, split, table.motions),
                  _suffix_side(robot, variants, nominal_values, split, orientation, table.motions),
                  orientation)

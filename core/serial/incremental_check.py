@@ -109,7 +109,7 @@ def check_study_incremental(
         q = tuple(float(v) for v in pose)
         if len(q) != robot.dof:
             raise ValueError(f"pose has {len(q)} joint values, robot has {robot.dof}")
-        variants, nominal_values, split = _chain_values(robot, q, grid, table)
+        variants, nominal_values, split = _chain_values(q, table)
         prefix_key: SideKey = (split, base_key, *_motion_keys(chain, variants, range(split)))
         suffix_key: SideKey = (split, flange_key, tuple(robot.tool), orientation,
                                *_motion_keys(chain, variants, range(split, len(chain))))
