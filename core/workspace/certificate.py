@@ -289,8 +289,9 @@ class _BoxSearch:
             self.settled_c[~loose], self.settled_w[~loose], self.settled_p[~loose], self.settled_id[~loose])
         self._phase(found, examine, deciding=False)
         within = self.bound <= (1.0 + self.tightness) * found()
-        self.reason = f"every box is settled; the bound is {'within' if within else 'above'} " \
-                      f"{self.tightness:.0%} of the worst pose found"
+        share = f"{self.tightness:.0%}"
+        how = f"within {share} of" if within else f"more than {share} above"
+        self.reason = f"every box is settled; the bound is {how} the worst pose found"
         if self.tightening_stop and not within:
             self.reason += (f" (the tightening stopped after {self.examined - self.decided_after:,} "
                             f"boxes, at {self.tightening_stop})")

@@ -252,7 +252,7 @@ def test_the_tightening_stops_at_its_work_limit_with_the_same_verdict_and_a_soun
     assert short.boxes_to_decide == full.boxes_to_decide
     assert short.boxes_to_decide < short.boxes_examined < full.boxes_examined
     assert brute - 1e-9 <= full.upper_bound < short.upper_bound <= radius
-    assert "above 2% of the worst pose found (the tightening stopped after" in short.reason
+    assert "more than 2% above the worst pose found (the tightening stopped after" in short.reason
     assert short.reason.endswith("boxes, at its work limit)")
 
 
