@@ -289,7 +289,7 @@ class _BoxSearch:
             self.settled_c[~loose], self.settled_w[~loose], self.settled_p[~loose], self.settled_id[~loose])
         self._phase(found, examine, deciding=False)
         within = self.bound <= (1.0 + self.tightness) * found()
-        share = f"{self.tightness:.0%}"
+        share = f"{100 * self.tightness:g}%"  # 2%, 0.5%: never rounded to 0%
         how = f"within {share} of" if within else f"more than {share} above"
         self.reason = f"every box is settled; the bound is {how} the worst pose found"
         if self.tightening_stop and not within:
