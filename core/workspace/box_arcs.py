@@ -415,11 +415,6 @@ class ArcBoxBounder:
         split = self._split(nodes, half_width, f)
         return upper, linear, split, work
 
-    def _all_corners_max(self, verts: Array, known: float = 0.0, target: float | None = None, *,
-                         centre: Array | None = None, give_up: float | None = None) -> float:
-        """:meth:`_corners_max` without its work count."""
-        return self._corners_max(verts, known, target, centre=centre, give_up=give_up)[0]
-
     def _corners_max(self, verts: Array, known: float = 0.0, target: float | None = None, *,
                      centre: Array | None = None, give_up: float | None = None) -> tuple[float, int]:
         """Max over vertices and every corner of ‖V(x) δ_s‖ by the meet-in-the-middle split.

@@ -118,9 +118,9 @@ def test_meet_in_the_middle_corner_maximum_is_the_brute_force_one():
         corners = np.array(list(itertools.product((-1.0, 1.0), repeat=len(mc.column)))).T
         deltas = mc.centre[:, None] + mc.half[:, None] * corners
         brute = np.linalg.norm(verts @ deltas, axis=1).max()
-        assert bounder._all_corners_max(verts) == pytest.approx(brute, rel=1e-12)
+        assert bounder._corners_max(verts)[0] == pytest.approx(brute, rel=1e-12)
         # a known lower value prunes vertices but never changes the maximum
-        assert bounder._all_corners_max(verts, 0.5 * brute) == pytest.approx(brute, rel=1e-12)
+        assert bounder._corners_max(verts, 0.5 * brute)[0] == pytest.approx(brute, rel=1e-12)
 
 
 def _sampled_maximum(bounder, centre, half, rng, count=400):
@@ -216,12 +216,12 @@ def test_beyond_the_corner_limit_the_rest_is_bounded_by_the_triangle_inequality(
     assert len(part.rest) == len(full.merged.column) - 7
     rng = np.random.default_rng(36)
     verts = rng.normal(size=(6, 3, len(full.merged.column)))
-    exact = full._all_corners_max(verts)
+    exact = full._corners_max(verts)[0]
     mc = full.merged
     corners = np.array(list(itertools.product((-1.0, 1.0), repeat=len(mc.column)))).T
     brute = np.linalg.norm(verts @ (mc.half[:, None] * corners), axis=1).max()
     assert exact == pytest.approx(brute, rel=1e-12)
-    relaxed = part._all_corners_max(verts)
+    relaxed = part._corners_max(verts)[0]
     slack = (np.linalg.norm(verts[:, :, part.rest], axis=1) @ mc.half[part.rest]).max()
     assert exact <= relaxed <= exact + 2 * slack
     # and the certificate's boxes stay sound with the relaxed corners
@@ -250,7 +250,7 @@ def test_the_rest_beyond_the_corner_limit_is_bounded_to_second_order(monkeypatch
         verts = base.copy()
         verts[:, :, part.rest] *= size
         brute = np.linalg.norm(verts @ (mc.centre[:, None] + mc.half[:, None] * corners), axis=1).max()
-        relaxed = part._all_corners_max(verts)
+        relaxed = part._corners_max(verts)[0]
         w = verts @ part.deltas
         triangle = (np.linalg.norm(w, axis=1).max(axis=1)
                     + np.linalg.norm(verts[:, :, part.rest], axis=1) @ mc.half[part.rest]).max()
