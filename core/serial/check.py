@@ -35,6 +35,7 @@ Units: mm and rad.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -195,22 +196,62 @@ class _SplitChain:
 class _Motions:
     """A robot's elementary motions and what every pose of a check shares.
 
-    Each motion's nominal value without the joint variable and the levels of its toleranced
-    parameters, made once per pose by :func:`scan_pose` and once per check by the incremental
-    check (building the motions again for each side and each use took about 6 ms of robot A's
-    42 ms live check).
+    Made once per pose by :func:`scan_pose` and once per check by the incremental check. A motion
+    that cannot move (no joint variable, no toleranced parameter, nominal value exactly 0) is an
+    identity matrix and is left out: multiplying by an exact identity changes no bit of a product,
+    and robot A's 30 motions become 20 (every β, and the zero d, a and α).
+
+    Everything about the layout of the variants is fixed by the robot and the grid, so it is laid
+    out here once: the variants of all motions, then each motion's nominal value, form one vector
+    per pose, and :func:`_chain_values` makes every motion's matrices from it with one
+    :func:`~robotol.core.serial.kinematics.elementary_matrices` call per kind and axis (one call
+    per motion and side cost about 1.1 of robot A's 2 ms corner check).
     """
 
     motions: list[ElementaryMotion]
-    nominals: tuple[float, ...]  # each motion's nominal value, the joint variable excluded
-    levels: tuple[tuple[Array, ...], ...]  # each motion's toleranced parameters' levels, in order
+    nominals: Array  # (M,) each motion's nominal value, the joint variable excluded
+    joints: NDArray[np.intp]  # (M,) the joint whose variable the motion adds (any, if it adds none)
+    moves_with_q: NDArray[np.bool_]  # (M,) whether the motion adds its joint's variable
+    #: (L, V) the levels added to the motion's value, one row per toleranced parameter of the
+    #: motion in C order (zero where a motion has fewer), V the variants of all motions
+    offsets: Array
+    owner: NDArray[np.intp]  # (V,) the motion of each variant
+    bounds: tuple[int, ...]  # (M - 1,) where each motion's variants end in the vector
+    split: int  # the balanced split index (:func:`_best_split`)
+    #: (kind, axis, indices into the per-pose vector [variants, nominal values])
+    groups: tuple[tuple[str, int, NDArray[np.intp]], ...]
 
 
 def _motions_of(robot: SerialRobot, grid: CombinationGrid) -> _Motions:
     level_of = dict(zip(grid.parameters, grid.levels, strict=True))
-    motions = chain_motions(robot)
-    return _Motions(motions, tuple(m.nominal(robot) for m in motions),
-                    tuple(tuple(level_of[pid] for pid in m.param_ids if pid in level_of) for m in motions))
+    motions, nominals, levels = [], [], []
+    for motion in chain_motions(robot):
+        nominal = motion.nominal(robot)
+        own = tuple(level_of[pid] for pid in motion.param_ids if pid in level_of)
+        if own or nominal != 0.0 or "q" in motion.params:
+            motions.append(motion)
+            nominals.append(nominal)
+            levels.append(own)
+    sizes = [math.prod(len(level) for level in own) for own in levels]
+    depth = max((len(own) for own in levels), default=0)
+    offsets = np.zeros((depth, sum(sizes)))
+    start = 0
+    for own, size in zip(levels, sizes, strict=True):
+        for row, level in enumerate(own):  # C order: the first parameter varies slowest
+            inner = math.prod(len(later) for later in own[row + 1:])
+            offsets[row, start:start + size] = np.tile(np.repeat(level, inner), size // (len(level) * inner))
+        start += size
+    owner = np.repeat(np.arange(len(motions)), sizes)
+    motion_of_entry = np.concatenate([owner, np.arange(len(motions))])
+    groups = []
+    for kind, axis in sorted({(m.kind, m.axis) for m in motions}):
+        entries = np.flatnonzero([motions[k].kind == kind and motions[k].axis == axis
+                                  for k in motion_of_entry])
+        groups.append((kind, axis, entries))
+    return _Motions(motions, np.array(nominals, dtype=float),
+                    np.array([m.joint for m in motions], dtype=np.intp),
+                    np.array(["q" in m.params for m in motions], dtype=bool), offsets, owner,
+                    tuple(np.cumsum(sizes)[:-1].tolist()), _best_split(sizes), tuple(groups))
 
 
 def _best_split(sizes: Sequence[int]) -> int:
@@ -224,6 +265,16 @@ def _best_split(sizes: Sequence[int]) -> int:
         if s < len(sizes):
             left *= sizes[s]
     return best
+
+
+@dataclass(frozen=True)
+class _ChainAtPose:
+    """Every motion of a :class:`_Motions` table at one pose: its variants and matrices."""
+
+    variants: list[Array]  # each motion's values over its own toleranced parameters, C order
+    matrices: list[Array]  # (V_k, 4, 4) each motion's matrix per variant
+    nominal_matrices: Array  # (M, 4, 4) each motion's nominal matrix
+    split: int
 
 
 @dataclass(frozen=True)
@@ -244,46 +295,47 @@ class _Suffix:
     rotation: Array  # (3, 3) nominal suffix rotation
 
 
-def _chain_values(q: Sequence[float], table: _Motions) -> tuple[list[Array], list[float], int]:
-    """Each motion's variants and nominal value at pose ``q``, and the balanced split index.
+def _chain_values(q: Sequence[float], table: _Motions) -> _ChainAtPose:
+    """Each motion's variants and matrices at pose ``q``.
 
-    A motion's variants are its values over its own toleranced parameters, in C order.
+    A motion's value is its nominal value plus the joint variable (when it adds it); a variant
+    adds the levels of the motion's toleranced parameters one at a time, in order, so each value
+    is rounded exactly as ``(value + level_1) + level_2`` (the zero rows of ``offsets`` add
+    exactly nothing).
     """
-    variants, nominal_values = [], []
-    for motion, nominal, levels in zip(table.motions, table.nominals, table.levels, strict=True):
-        value = nominal + (q[motion.joint] if "q" in motion.params else 0.0)
-        nominal_values.append(value)
-        variant = np.array([value])
-        for level in levels:
-            variant = (variant[:, None] + level[None, :]).reshape(-1)
-        variants.append(variant)
-    return variants, nominal_values, _best_split([len(v) for v in variants])
+    values = table.nominals + np.where(table.moves_with_q, np.asarray(q, dtype=float)[table.joints], 0.0)
+    vector = values[table.owner]
+    for row in table.offsets:
+        vector = vector + row
+    entries = np.concatenate([vector, values])
+    matrices = np.empty((entries.size, 4, 4))
+    for kind, axis, at in table.groups:
+        matrices[at] = elementary_matrices(kind, axis, entries[at])
+    n = vector.size
+    return _ChainAtPose(np.split(vector, table.bounds), np.split(matrices[:n], table.bounds),
+                        matrices[n:], table.split)
 
 
-def _prefix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
-                 split: int, motions: Sequence[ElementaryMotion]) -> _Prefix:
+def _prefix_side(robot: SerialRobot, chain: _ChainAtPose) -> _Prefix:
     prefix = np.eye(4)[None] if robot.base is None else np.array(robot.base, dtype=float)[None]
     prefix_nominal = prefix[0].copy()
-    for k in range(split):
-        mats = elementary_matrices(motions[k].kind, motions[k].axis, variants[k])
-        prefix = (prefix[:, None] @ mats[None]).reshape(-1, 4, 4)
-        prefix_nominal = prefix_nominal @ elementary_matrices(
-            motions[k].kind, motions[k].axis, nominal_values[k])
+    for k in range(chain.split):
+        prefix = (prefix[:, None] @ chain.matrices[k][None]).reshape(-1, 4, 4)
+        prefix_nominal = prefix_nominal @ chain.nominal_matrices[k]
     return _Prefix(prefix, prefix_nominal)
 
 
-def _suffix_side(robot: SerialRobot, variants: Sequence[Array], nominal_values: Sequence[float],
-                 split: int, orientation: bool, motions: Sequence[ElementaryMotion]) -> _Suffix:
+def _suffix_side(robot: SerialRobot, chain: _ChainAtPose, orientation: bool) -> _Suffix:
     tool = np.eye(4) if robot.flange is None else np.array(robot.flange, dtype=float)
     tool_point = tool @ np.array([*robot.tool, 1.0])
     suffix = tool_point[None]
     suffix_nominal = tool_point.copy()
     suffix_rotations = tool[None, :3, :3]
     suffix_rotation = tool[:3, :3]
-    for k in range(len(motions) - 1, split - 1, -1):
-        mats = elementary_matrices(motions[k].kind, motions[k].axis, variants[k])
+    for k in range(len(chain.matrices) - 1, chain.split - 1, -1):
+        mats = chain.matrices[k]
         suffix = np.einsum("vab,nb->vna", mats, suffix).reshape(-1, 4)
-        nominal_matrix = elementary_matrices(motions[k].kind, motions[k].axis, nominal_values[k])
+        nominal_matrix = chain.nominal_matrices[k]
         suffix_nominal = nominal_matrix @ suffix_nominal
         if orientation:
             suffix_rotations = (mats[:, None, :3, :3] @ suffix_rotations[None]).reshape(-1, 3, 3)
@@ -311,13 +363,25 @@ def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _Split
     )
 
 
-def _split_chain(robot: SerialRobot, q: Sequence[float], grid: CombinationGrid,
+@functools.lru_cache(maxsize=64)
+def _check_layout(robot: SerialRobot, levels: int, max_combinations: int | None
+                  ) -> tuple[CombinationGrid, _Motions]:
+    """The grid and the motions table of ``robot``'s check, kept for its next pose.
+
+    A workspace search checks one robot at hundreds of poses; making both again at each took a
+    third of robot A's 1.6 ms corner check. Robots are frozen and hashable; the kept grid's levels
+    are read-only.
+    """
+    grid = combination_grid(robot, levels, max_combinations=max_combinations)
+    for level in grid.levels:
+        level.flags.writeable = False
+    return grid, _motions_of(robot, grid)
+
+
+def _split_chain(robot: SerialRobot, q: Sequence[float], table: _Motions,
                  orientation: bool = False) -> _SplitChain:
-    table = _motions_of(robot, grid)
-    variants, nominal_values, split = _chain_values(q, table)
-    return _join(_prefix_side(robot, variants, nominal_values, split, table.motions),
-                 _suffix_side(robot, variants, nominal_values, split, orientation, table.motions),
-                 orientation)
+    chain = _chain_values(q, table)
+    return _join(_prefix_side(robot, chain), _suffix_side(robot, chain, orientation), orientation)
 
 
 # ---- Results
@@ -540,8 +604,8 @@ def scan_pose(
     q_tuple = tuple(float(v) for v in q)
     if len(q_tuple) != robot.dof:
         raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
-    grid = combination_grid(robot, levels, max_combinations=max_combinations)
-    chain = _split_chain(robot, q_tuple, grid, orientation=max_angle is not None)
+    grid, table = _check_layout(robot, levels, max_combinations)
+    chain = _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
     return _scan_chain(chain, grid, q_tuple, radius, keep_distances=keep_distances, progress=progress,
                        max_angle=max_angle)
 
@@ -638,11 +702,11 @@ def combination_points(
     robot: SerialRobot, q: Sequence[float], indices: ArrayLike, *, levels: int = 3
 ) -> Array:
     """Perturbed tool points of the given combinations at pose ``q``, shape (k, 3), mm."""
-    grid = combination_grid(robot, levels)
+    grid, table = _check_layout(robot, levels, None)
     idx = np.asarray(indices, dtype=np.int64).reshape(-1)
     if idx.size and (idx.min() < 0 or idx.max() >= grid.count):
         raise IndexError(f"combination index out of range 0..{grid.count - 1}")
-    return _split_chain(robot, tuple(float(v) for v in q), grid).points(idx)
+    return _split_chain(robot, tuple(float(v) for v in q), table).points(idx)
 
 
 def check_study(

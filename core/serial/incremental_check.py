@@ -102,24 +102,25 @@ def check_study_incremental(
     built_prefix = built_suffix = 0
     n = len(study.poses)
     table = _motions_of(robot, grid)  # once for every pose
-    chain = table.motions
+    motions = table.motions
     base_key, flange_key = _matrix_key(robot.base), _matrix_key(robot.flange)
     poses = []
     for k, pose in enumerate(study.poses):
         q = tuple(float(v) for v in pose)
         if len(q) != robot.dof:
             raise ValueError(f"pose has {len(q)} joint values, robot has {robot.dof}")
-        variants, nominal_values, split = _chain_values(q, table)
-        prefix_key: SideKey = (split, base_key, *_motion_keys(chain, variants, range(split)))
+        chain = _chain_values(q, table)
+        split, variants = chain.split, chain.variants
+        prefix_key: SideKey = (split, base_key, *_motion_keys(motions, variants, range(split)))
         suffix_key: SideKey = (split, flange_key, tuple(robot.tool), orientation,
-                               *_motion_keys(chain, variants, range(split, len(chain))))
+                               *_motion_keys(motions, variants, range(split, len(motions))))
         prefix = prefixes.get(prefix_key) or old.prefixes.get(prefix_key)
         if prefix is None:
-            prefix = _prefix_side(robot, variants, nominal_values, split, chain)
+            prefix = _prefix_side(robot, chain)
             built_prefix += 1
         suffix = suffixes.get(suffix_key) or old.suffixes.get(suffix_key)
         if suffix is None:
-            suffix = _suffix_side(robot, variants, nominal_values, split, orientation, chain)
+            suffix = _suffix_side(robot, chain, orientation)
             built_suffix += 1
         prefixes[prefix_key], suffixes[suffix_key] = prefix, suffix
         poses.append(_scan_chain(_join(prefix, suffix, orientation), grid, q, study.radius,

@@ -195,7 +195,8 @@ def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
     frames = []
     for motion, value in zip(chain_motions(robot), values, strict=True):
         frames.append(transform)
-        transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
+        if "q" in motion.params or np.any(value != 0.0):  # an exact identity changes no bit
+            transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
     point = transform[..., :3, :3] @ _flange_tool_point(robot) + transform[..., :3, 3]
     return np.stack(frames), point
 
