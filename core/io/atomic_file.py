@@ -35,7 +35,9 @@ from robotol.core.errors import RoboTolError
 TEMP_MARK = ".robotol-tmp"
 
 _live: set[Path] = set()
-_live_lock = threading.Lock()
+#: Reentrant: the SIGTERM handler runs in the main thread between two bytecodes, possibly while
+#: that thread holds the lock, and takes it again (a plain lock would wait for ever).
+_live_lock = threading.RLock()
 #: The SIGTERM handler installed before RoboTol's (what :func:`signal.getsignal` gave).
 _previous_sigterm: Callable[[int, FrameType | None], object] | int | signal.Handlers | None = None
 

@@ -123,3 +123,28 @@ def test_stale_temporaries_of_dead_processes_are_swept_on_the_next_save(tmp_path
     assert mine.exists()  # a live process (this one) may still be writing it
     assert foreign.exists()  # not RoboTol's
     assert sweep_stale(tmp_path / "no-such-folder") == []
+
+
+def test_a_sigterm_while_the_registry_is_locked_still_removes_the_file_and_ends(tmp_path):
+    """The handler runs in the main thread between two bytecodes, so a SIGTERM can land while the
+    main thread holds the lock of the temporary files' registry (adding or dropping one). The
+    handler takes that lock too: with a plain lock the process hung for ever (a CI run waited 30 s
+    for a SIGTERM-ed child of test_kill_during_save.py)."""
+    tmp = tmp_path / f"x{TEMP_MARK}"
+    code = f"""
+import os, signal
+from pathlib import Path
+from robotol.core.io import atomic_file
+atomic_file.install_signal_cleanup()
+tmp = Path({str(tmp)!r})
+tmp.write_text("half")
+with atomic_file._live_lock:
+    atomic_file._live.add(tmp)
+    os.kill(os.getpid(), signal.SIGTERM)  # the handler runs here, inside the lock
+    sum(range(1000))
+print("survived")
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=20)
+    assert proc.returncode == -15, proc.stderr
+    assert "survived" not in proc.stdout
+    assert not tmp.exists()
