@@ -89,6 +89,16 @@ def elementary_matrices(kind: str, axis: int, values: ArrayLike) -> Array:
     return out
 
 
+def changes_frame(motion: ElementaryMotion, value: Array) -> bool:
+    """Whether the motion's matrix at ``value`` is not the identity.
+
+    A motion without the joint variable whose value is exactly 0 everywhere (β = 0, a zero d, a
+    or α without a deviation) is skipped: multiplying by an exact identity changes no bit, and it
+    is a third of robot A's 30 motions.
+    """
+    return "q" in motion.params or bool(np.any(value != 0.0))
+
+
 def _pose_array(robot: SerialRobot, q: ArrayLike) -> Array:
     q_arr = np.asarray(q, dtype=float)
     if q_arr.ndim == 0 or q_arr.shape[-1] != robot.dof:
@@ -149,7 +159,8 @@ def forward(
     batch = np.broadcast_shapes(q_arr.shape[:-1], *(v.shape for v in values))
     transform = np.broadcast_to(_base(robot), batch + (4, 4)).copy()
     for motion, value in zip(chain_motions(robot), values, strict=True):
-        transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
+        if changes_frame(motion, value):
+            transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
     return transform @ _tool_frame(robot)
 
 
@@ -180,7 +191,8 @@ def _frames_before_motions(robot: SerialRobot, q: Array) -> tuple[list[Array], A
     frames = []
     for motion, value in zip(chain_motions(robot), values, strict=True):
         frames.append(transform)
-        transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
+        if changes_frame(motion, value):
+            transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
     tool = (transform @ _tool_frame(robot))[..., :3, 3]
     return frames, tool
 

@@ -51,6 +51,7 @@ from robotol.core.model import SerialRobot
 from robotol.core.serial.kinematics import (
     ElementaryMotion,
     chain_motions,
+    changes_frame,
     elementary_matrices,
     motion_values,
 )
@@ -195,7 +196,7 @@ def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
     frames = []
     for motion, value in zip(chain_motions(robot), values, strict=True):
         frames.append(transform)
-        if "q" in motion.params or np.any(value != 0.0):  # an exact identity changes no bit
+        if changes_frame(motion, value):
             transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
     point = transform[..., :3, :3] @ _flange_tool_point(robot) + transform[..., :3, 3]
     return np.stack(frames), point
