@@ -11,6 +11,7 @@ Units: mm and rad. Transforms are ``base2tool`` 4×4 homogeneous matrices.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
@@ -54,9 +55,18 @@ class ElementaryMotion:
 
 def chain_motions(robot: SerialRobot) -> list[ElementaryMotion]:
     """The robot's chain as elementary motions from base to last frame."""
+    return list(_chain_motions(robot))
+
+
+@functools.lru_cache(maxsize=64)
+def _chain_motions(robot: SerialRobot) -> tuple[ElementaryMotion, ...]:
+    """:func:`chain_motions`, kept per robot (robots are frozen and hashable).
+
+    The box bound and the search ask for them at every pose they evaluate.
+    """
     if isinstance(robot, ChainRobot):
-        return [ElementaryMotion(*m) for i, joint in enumerate(robot.chain_joints)
-                for m in chain_joint_motions(joint, i)]
+        return tuple(ElementaryMotion(*m) for i, joint in enumerate(robot.chain_joints)
+                     for m in chain_joint_motions(joint, i))
     motions: list[ElementaryMotion] = []
     for i, joint in enumerate(robot.joints):
         revolute = joint.joint_type == "revolute"
@@ -69,7 +79,7 @@ def chain_motions(robot: SerialRobot) -> list[ElementaryMotion]:
             motions += [rz, tz, tx, rx, ry]
         else:
             motions += [rx, ry, tx, rz, tz]
-    return motions
+    return tuple(motions)
 
 
 def elementary_matrices(kind: str, axis: int, values: ArrayLike) -> Array:
@@ -119,16 +129,17 @@ def motion_values(
     deviations = deviations or {}
     batch = q.shape[:-1]
     values = []
-    for motion in chain_motions(robot):
+    motions = _chain_motions(robot)
+    for motion in motions:
         value = np.full(batch, motion.nominal(robot))
         if "q" in motion.params:
             value = value + q[..., motion.joint]
-        for pid in motion.param_ids:
-            if pid in deviations:
-                value = value + np.asarray(deviations[pid], dtype=float)
+        if deviations:
+            for pid in motion.param_ids:
+                if pid in deviations:
+                    value = value + np.asarray(deviations[pid], dtype=float)
         values.append(value)
-    known = {pid for m in chain_motions(robot) for pid in m.param_ids}
-    unknown = set(deviations) - known
+    unknown = set(deviations) - {pid for m in motions for pid in m.param_ids} if deviations else set()
     if unknown:
         raise ValueError(f"deviations name unknown parameters: {', '.join(sorted(unknown))}")
     return values
