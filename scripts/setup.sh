@@ -57,10 +57,6 @@ fi
 # file of the packages, which gives mypy (and any tool) the installed layout robotol.core and
 # robotol.app. A file added or removed appears only after a reinstall, so the set of package
 # files is remembered beside the stamp and a change of it relinks them (no downloads, seconds).
-#
-# --no-compile: pip would byte-compile every module of every package (about 20 of the 45 s of a
-# fresh install here), most of which are never imported (mypy runs compiled; scipy and
-# matplotlib ship their own test suites). Python caches each module on its first import instead.
 editable=(--config-settings editable_mode=strict)
 files_now=$( { find core app resources docs -type f \( -name '*.py' -o -name '*.json' -o -name '*.md' \
   -o -name '*.txt' -o -name '*.png' -o -name '*.svg' -o -name 'py.typed' \) -not -path '*/__pycache__/*' \
@@ -68,7 +64,7 @@ files_now=$( { find core app resources docs -type f \( -name '*.py' -o -name '*.
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ "$LOCK" -nt "$stamp" ]; then
   echo "setup: installing RoboTol and its test tools into $VENV at the versions of $LOCK (pip's progress follows)"
   "$VENV/bin/python" -m pip install -c "$LOCK" pip
-  "$VENV/bin/python" -m pip install --no-compile -c "$LOCK" --build-constraint "$LOCK" "${editable[@]}" -e '.[test]'
+  "$VENV/bin/python" -m pip install -c "$LOCK" --build-constraint "$LOCK" "${editable[@]}" -e '.[test]'
   echo "$files_now" > "$stamp"
 elif [ "$(cat "$stamp")" != "$files_now" ]; then
   echo "setup: modules were added or removed since the last install; relinking RoboTol into $VENV"

@@ -34,7 +34,7 @@ fi
 exit 3
 """
 
-INSTALL = ("-m pip install --no-compile -c constraints.txt --build-constraint constraints.txt "
+INSTALL = ("-m pip install -c constraints.txt --build-constraint constraints.txt "
            "--config-settings editable_mode=strict -e .[test]")
 
 pytestmark = pytest.mark.skipif(shutil.which("bash") is None, reason="bash scripts")
