@@ -8,6 +8,11 @@ bash scripts/install_libreoffice.sh >/dev/null
 # Headless Chromium opens the HTML report as a reader's browser would.
 bash scripts/install_chromium.sh >/dev/null
 export QT_QPA_PLATFORM=offscreen
+# The suite starts hundreds of Python processes (the workers, CLI and kill-test children, the
+# packaging checks): where the environment forbids bytecode caches (PYTHONDONTWRITEBYTECODE, set
+# in many container images), each would compile RoboTol's modules again. Caches go to build/ and
+# the test folders, which git ignores.
+unset PYTHONDONTWRITEBYTECODE
 echo "== lint and docstrings (ruff) and layering contracts (import-linter)"
 .venv/bin/ruff check .
 .venv/bin/lint-imports
