@@ -267,9 +267,13 @@ class ArcBoxBounder:
         self.bounds: ChainBounds = chain_bounds(robot)
         self.merged = merged_columns(robot, self.bounds)
         self._motions = chain_motions(robot)
+        b, mc = self.bounds, self.merged
+        # Each merged column's motion, that motion's axis, and whether it turns (for columns()).
+        self._column_motion = np.array([b.motion_of[c] for c in mc.column], dtype=np.intp)
+        self._column_axis = np.array([self._motions[k].axis for k in self._column_motion], dtype=np.intp)
+        self._column_turns = np.array([bool(b.rotation[c]) for c in mc.column], dtype=bool)
         #: The remainder added to every box: ρ₂ (mm), or ρ_ω (rad) for the angle.
         self.remainder = rotation_remainder(robot) if self.angle else self.bounds.rho2
-        b, mc = self.bounds, self.merged
         if self.angle:
             size = np.array([1.0 if b.rotation[c] else 0.0 for c in mc.column])
         else:
@@ -300,17 +304,16 @@ class ArcBoxBounder:
         With ``angle``: the orientation Jacobian's columns, the world axis u_k of a rotation and
         0 for a translation (rad per rad).
         """
-        b, mc = self.bounds, self.merged
         frames, p = frames_before_motions(self.robot, q)
-        out = np.empty(q.shape[:-1] + (3, len(mc.column)))
-        for x, c in enumerate(mc.column):
-            k = b.motion_of[c]
-            u = frames[k][..., :3, self._motions[k].axis]
-            if self.angle:
-                out[..., :, x] = u if b.rotation[c] else 0.0
-            else:
-                out[..., :, x] = np.cross(u, p - frames[k][..., :3, 3]) if b.rotation[c] else u
-        return out
+        # Every column at once, element for element the arithmetic of one column at a time.
+        u = frames[self._column_motion, ..., :3, self._column_axis]  # (G, ..., 3)
+        turns = self._column_turns.reshape((-1,) + (1,) * (u.ndim - 1))
+        if self.angle:
+            values = np.where(turns, u, 0.0)
+        else:
+            origins = frames[self._column_motion, ..., :3, 3]
+            values = np.where(turns, np.cross(u, p - origins), u)
+        return np.ascontiguousarray(np.moveaxis(values, 0, -1))
 
     def corner_maximum(self, q: Array) -> Array:
         """The linear model's worst case max_s ‖J(q) δ_s‖ at poses ``q`` (B, n), mm.
