@@ -188,8 +188,10 @@ class MainWindow(StatusBarMixin, LiveWorkbenchMixin, ProjectFilesMixin, RobotCon
         self._build_status_bar()
         self._connect()
         self._build_autosave()
-        self._show_angle_unit(self.angle_unit)
-        self.set_split_tolerances(self.settings.split_tolerances)
+        # The columns are fitted once, when the project is shown below (each fit of every sheet
+        # costs about 30 ms).
+        self._apply_angle_unit(self.angle_unit)
+        self._apply_split_tolerances(self.settings.split_tolerances)
         if self.settings.dark_palette:
             self.action_dark.setChecked(True)
         self._restore_geometry()
@@ -219,20 +221,27 @@ class MainWindow(StatusBarMixin, LiveWorkbenchMixin, ProjectFilesMixin, RobotCon
         return self.document.project.display.angle_unit
 
     def _show_angle_unit(self, unit: str) -> None:
+        self._apply_angle_unit(unit)
+        self.fit_columns()
+
+    def _apply_angle_unit(self, unit: str) -> None:
+        """Every sheet, plot and action in ``unit``; the columns are fitted by the caller."""
         self.settings.angle_unit = unit
         for model in self.sheet_models():
             model.set_angle_unit(unit)
         self.sig_angle_unit_changed.emit(unit)
         (self.action_degrees if unit == "deg" else self.action_radians).setChecked(True)
-        self.fit_columns()
 
     def set_split_tolerances(self, split: bool) -> None:
         """Lower/upper tolerance columns (True) or a symmetric ± column per parameter."""
+        self._apply_split_tolerances(split)
+        self.dh_view.fit_columns()
+
+    def _apply_split_tolerances(self, split: bool) -> None:
         self.settings.split_tolerances = split
         self.dh_model.set_split_tolerances(split)
         self.chain_model.set_split_tolerances(split)
         self.action_split.setChecked(split)
-        self.dh_view.fit_columns()
 
     def set_dark_palette(self, dark: bool) -> None:
         self.settings.dark_palette = dark
