@@ -199,7 +199,7 @@ class _Motions:
     Made once per pose by :func:`scan_pose` and once per check by the incremental check. A motion
     that cannot move (no joint variable, no toleranced parameter, nominal value exactly 0) is an
     identity matrix and is left out: multiplying by an exact identity changes no bit of a product,
-    and robot A's 30 motions become 20 (every β, and the zero d, a and α).
+    and robot A's 30 motions become 16 (every β, and the untoleranced zero d, a and α).
 
     Everything about the layout of the variants is fixed by the robot and the grid, so it is laid
     out here once: the variants of all motions, then each motion's nominal value, form one vector

@@ -104,7 +104,7 @@ def changes_frame(motion: ElementaryMotion, value: Array) -> bool:
 
     A motion without the joint variable whose value is exactly 0 everywhere (β = 0, a zero d, a
     or α without a deviation) is skipped: multiplying by an exact identity changes no bit, and it
-    is a third of robot A's 30 motions.
+    is 14 of robot A's 30 motions.
     """
     return "q" in motion.params or bool(np.any(value != 0.0))
 
