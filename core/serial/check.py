@@ -196,7 +196,7 @@ class _SplitChain:
 class _Motions:
     """A robot's elementary motions and what every pose of a check shares.
 
-    Made once per pose by :func:`scan_pose` and once per check by the incremental check. A motion
+    Made once per robot and grid (:func:`_check_layout` keeps it for the next pose). A motion
     that cannot move (no joint variable, no toleranced parameter, nominal value exactly 0) is an
     identity matrix and is left out: multiplying by an exact identity changes no bit of a product,
     and robot A's 30 motions become 16 (every β, and the untoleranced zero d, a and α).
@@ -208,7 +208,7 @@ class _Motions:
     per motion and side cost about 1.1 of robot A's 2 ms corner check).
     """
 
-    motions: list[ElementaryMotion]
+    motions: tuple[ElementaryMotion, ...]
     nominals: Array  # (M,) each motion's nominal value, the joint variable excluded
     joints: NDArray[np.intp]  # (M,) the joint whose variable the motion adds (any, if it adds none)
     moves_with_q: NDArray[np.bool_]  # (M,) whether the motion adds its joint's variable
@@ -248,7 +248,7 @@ def _motions_of(robot: SerialRobot, grid: CombinationGrid) -> _Motions:
         entries = np.flatnonzero([motions[k].kind == kind and motions[k].axis == axis
                                   for k in motion_of_entry])
         groups.append((kind, axis, entries))
-    return _Motions(motions, np.array(nominals, dtype=float),
+    return _Motions(tuple(motions), np.array(nominals, dtype=float),
                     np.array([m.joint for m in motions], dtype=np.intp),
                     np.array(["q" in m.params for m in motions], dtype=bool), offsets, owner,
                     tuple(np.cumsum(sizes)[:-1].tolist()), _best_split(sizes), tuple(groups))
@@ -368,9 +368,9 @@ def _check_layout(robot: SerialRobot, levels: int, max_combinations: int | None
                   ) -> tuple[CombinationGrid, _Motions]:
     """The grid and the motions table of ``robot``'s check, kept for its next pose.
 
-    A workspace search checks one robot at hundreds of poses; making both again at each took a
-    third of robot A's 1.6 ms corner check. Robots are frozen and hashable; the kept grid's levels
-    are read-only.
+    A workspace search checks one robot at hundreds of poses; making both again at each took
+    about half of robot A's 1.6 ms corner check. Robots are frozen and hashable; the kept grid's
+    levels are read-only.
     """
     grid = combination_grid(robot, levels, max_combinations=max_combinations)
     for level in grid.levels:

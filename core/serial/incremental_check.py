@@ -31,14 +31,13 @@ from robotol.core.serial.check import (
     DEFAULT_MAX_COMBINATIONS,
     CheckResult,
     _chain_values,
+    _check_layout,
     _join,
-    _motions_of,
     _Prefix,
     _prefix_side,
     _scan_chain,
     _Suffix,
     _suffix_side,
-    combination_grid,
 )
 from robotol.core.serial.kinematics import ElementaryMotion
 
@@ -92,7 +91,7 @@ def check_study_incremental(
     if not study.poses:
         raise ValueError(f"robot {study.robot.name!r} has no survey poses to check")
     robot = study.robot
-    grid = combination_grid(robot, levels, max_combinations=max_combinations)
+    grid, table = _check_layout(robot, levels, max_combinations)
     orientation = study.max_angle is not None
     if orientation and not 0 < float(study.max_angle or 0.0) <= np.pi:
         raise ValueError(f"max_angle must be > 0 and <= pi rad, got {study.max_angle}")
@@ -101,7 +100,6 @@ def check_study_incremental(
     suffixes: dict[SideKey, _Suffix] = {}
     built_prefix = built_suffix = 0
     n = len(study.poses)
-    table = _motions_of(robot, grid)  # once for every pose
     motions = table.motions
     base_key, flange_key = _matrix_key(robot.base), _matrix_key(robot.flange)
     poses = []

@@ -195,8 +195,11 @@ def _tool_frame(robot: SerialRobot) -> Array:
     return frame @ point
 
 
-def _frames_before_motions(robot: SerialRobot, q: Array) -> tuple[list[Array], Array]:
-    """Frames just before each elementary motion and the tool point, batched."""
+def frames_along_chain(robot: SerialRobot, q: Array) -> list[Array]:
+    """The frame just before each elementary motion, then the last frame: M + 1 of (..., 4, 4).
+
+    ``q`` (..., n), nominal parameters; the flange and the tool point are not applied.
+    """
     values = motion_values(robot, q)
     transform = np.broadcast_to(_base(robot), q.shape[:-1] + (4, 4)).copy()
     frames = []
@@ -204,8 +207,14 @@ def _frames_before_motions(robot: SerialRobot, q: Array) -> tuple[list[Array], A
         frames.append(transform)
         if changes_frame(motion, value):
             transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
-    tool = (transform @ _tool_frame(robot))[..., :3, 3]
-    return frames, tool
+    frames.append(transform)
+    return frames
+
+
+def _frames_before_motions(robot: SerialRobot, q: Array) -> tuple[list[Array], Array]:
+    """Frames just before each elementary motion and the tool point, batched."""
+    frames = frames_along_chain(robot, q)
+    return frames[:-1], (frames[-1] @ _tool_frame(robot))[..., :3, 3]
 
 
 def parameter_jacobian(

@@ -51,9 +51,8 @@ from robotol.core.model import SerialRobot
 from robotol.core.serial.kinematics import (
     ElementaryMotion,
     chain_motions,
-    changes_frame,
     elementary_matrices,
-    motion_values,
+    frames_along_chain,
 )
 
 Array = NDArray[np.float64]
@@ -190,16 +189,10 @@ def rotation_remainder(robot: SerialRobot) -> float:
 
 def frames_before_motions(robot: SerialRobot, q: Array) -> tuple[Array, Array]:
     """Frames before every motion, shape (M, ..., 4, 4), and the nominal tool point (..., 3)."""
-    values = motion_values(robot, q)
-    base = np.eye(4) if robot.base is None else np.array(robot.base, dtype=float)
-    transform = np.broadcast_to(base, q.shape[:-1] + (4, 4)).copy()
-    frames = []
-    for motion, value in zip(chain_motions(robot), values, strict=True):
-        frames.append(transform)
-        if changes_frame(motion, value):
-            transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
-    point = transform[..., :3, :3] @ _flange_tool_point(robot) + transform[..., :3, 3]
-    return np.stack(frames), point
+    frames = frames_along_chain(robot, q)
+    last = frames[-1]
+    point = last[..., :3, :3] @ _flange_tool_point(robot) + last[..., :3, 3]
+    return np.stack(frames[:-1]), point
 
 
 # ---- Invariances
