@@ -216,7 +216,7 @@ class _Motions:
     #: motion in C order (zero where a motion has fewer), V the variants of all motions
     offsets: Array
     owner: NDArray[np.intp]  # (V,) the motion of each variant
-    bounds: tuple[int, ...]  # (M - 1,) where each motion's variants end in the vector
+    slices: tuple[slice, ...]  # (M,) where each motion's variants lie in the vector
     split: int  # the balanced split index (:func:`_best_split`)
     #: (kind, axis, indices into the per-pose vector [variants, nominal values])
     groups: tuple[tuple[str, int, NDArray[np.intp]], ...]
@@ -251,7 +251,12 @@ def _motions_of(robot: SerialRobot, grid: CombinationGrid) -> _Motions:
     return _Motions(tuple(motions), np.array(nominals, dtype=float),
                     np.array([m.joint for m in motions], dtype=np.intp),
                     np.array(["q" in m.params for m in motions], dtype=bool), offsets, owner,
-                    tuple(np.cumsum(sizes)[:-1].tolist()), _best_split(sizes), tuple(groups))
+                    _slices(sizes), _best_split(sizes), tuple(groups))
+
+
+def _slices(sizes: Sequence[int]) -> tuple[slice, ...]:
+    ends = np.cumsum(sizes).tolist()
+    return tuple(slice(end - size, end) for size, end in zip(sizes, ends, strict=True))
 
 
 def _best_split(sizes: Sequence[int]) -> int:
@@ -312,7 +317,7 @@ def _chain_values(q: Sequence[float], table: _Motions) -> _ChainAtPose:
     for kind, axis, at in table.groups:
         matrices[at] = elementary_matrices(kind, axis, entries[at])
     n = vector.size
-    return _ChainAtPose(np.split(vector, table.bounds), np.split(matrices[:n], table.bounds),
+    return _ChainAtPose([vector[at] for at in table.slices], [matrices[at] for at in table.slices],
                         matrices[n:], table.split)
 
 

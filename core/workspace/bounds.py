@@ -29,8 +29,9 @@ from robotol.core.model import SerialRobot
 Array = NDArray[np.float64]
 BoundKind = Literal["auto", "worst_case", "corner_max"]
 
-#: Elements (poses × corners × 3) per block when evaluating ``corner_max``.
-CORNER_BLOCK_ELEMENTS = 1 << 22
+#: Squared norms (poses × corners) per block when evaluating ``corner_max``: 512 KiB, so that
+#: a block's passes stay in the cache (1 << 22 took 2.3× as long on this machine).
+CORNER_BLOCK_ELEMENTS = 1 << 16
 #: The one limit of corner enumeration, used everywhere (search, grid gap, certificate): up to
 #: this many toleranced parameters (after merging equal columns in the certificate) the corners
 #: of the tolerance box are enumerated per pose or box; beyond it a single pose still gets the
@@ -87,7 +88,9 @@ def corner_max_bound(jac: Array, centre: Array, half: Array) -> Array:
     Evaluated meet-in-the-middle: with the parameters split into halves A and
     B, every corner point is ``a_i + b_j`` (``a_i`` = J c + the A-part of one
     sign vector, ``b_j`` the B-part), so the 2^P squared norms of a pose are
-    ``|a_i|² + |b_j|² + 2 a_i·b_j``: a (2^|A| × 3)·(3 × 2^|B|) product.
+    ``|a_i|² + |b_j|² + 2 a_i·b_j``. The two norms ride in the product as two more
+    rows, ``[a_i, |a_i|², 1] · [2 b_j, 1, |b_j|²]``: one (2^|A| × 5)·(5 × 2^|B|)
+    product per pose makes every squared norm, summed in the same order as written.
 
     Parameters
     ----------
@@ -109,20 +112,51 @@ def corner_max_bound(jac: Array, centre: Array, half: Array) -> Array:
     signs_a, signs_b = corner_signs(n_a), corner_signs(n_param - n_a)
     per_pose = len(signs_a) * len(signs_b)
     block = max(1, CORNER_BLOCK_ELEMENTS // per_pose)
-    rows_a = max(1, CORNER_BLOCK_ELEMENTS // len(signs_b))  # above ~22 parameters: A in slices too
+    rows_a = max(1, CORNER_BLOCK_ELEMENTS // len(signs_b))  # above ~16 parameters: A in slices too
     out = np.full(len(jac), -np.inf)
     for start in range(0, len(jac), block):
         part = slice(start, start + block)
-        b = generators[part, :, n_a:] @ signs_b.T  # (b, 3, CB)
-        bb = np.einsum("bxc,bxc->bc", b, b)[:, None, :]
+        b = generators[part, :, n_a:] @ signs_b.T  # (m, 3, CB)
+        right = np.empty((len(b), 5, len(signs_b)))
+        np.multiply(b, 2.0, out=right[:, :3])
+        right[:, 3] = 1.0
+        right[:, 4] = np.einsum("bxc,bxc->bc", b, b)
         for first in range(0, len(signs_a), rows_a):
-            a = generators[part, :, :n_a] @ signs_a[first:first + rows_a].T  # (b, 3, ca)
+            a = generators[part, :, :n_a] @ signs_a[first:first + rows_a].T  # (m, 3, ca)
             a += shift[part, :, None]
-            d2 = np.matmul(a.transpose(0, 2, 1), 2.0 * b)  # (b, ca, CB)
-            d2 += np.einsum("bxc,bxc->bc", a, a)[:, :, None]
-            d2 += bb
+            left = np.empty((len(a), a.shape[2], 5))
+            left[:, :, :3] = a.transpose(0, 2, 1)
+            left[:, :, 3] = np.einsum("bxc,bxc->bc", a, a)
+            left[:, :, 4] = 1.0
+            d2 = np.matmul(left, right)  # (m, ca, CB): every squared norm
             out[part] = np.maximum(out[part], d2.reshape(len(d2), -1).max(axis=1))
     out = np.sqrt(np.maximum(out, 0.0))
+    return out.reshape(batch)
+
+
+def corner_split_bound(jac: Array, centre: Array, half: Array) -> Array:
+    """``max_i ‖a_i‖ + max_j ‖b_j‖`` ≥ ``corner_max``, for a batch of Jacobians (..., 3, P), mm.
+
+    With the halves A and B of :func:`corner_max_bound`, every corner point is ``a_i + b_j``
+    and ‖a_i + b_j‖ ≤ ‖a_i‖ + ‖b_j‖ (triangle inequality), so the sum of the two halves'
+    largest norms bounds the corner maximum from above. It costs 2^|A| + 2^|B| norms per
+    pose instead of 2^P and lies within a few per cent of ``corner_max`` on the sample
+    robots, so a screen can skip the exact corners of poses it proves unimportant.
+    """
+    n_param = jac.shape[-1]
+    batch = jac.shape[:-2]
+    jac = jac.reshape(-1, 3, n_param)
+    n_a = n_param // 2
+    signs_a, signs_b = corner_signs(n_a), corner_signs(n_param - n_a)
+    block = max(1, CORNER_BLOCK_ELEMENTS // (len(signs_a) + len(signs_b)))
+    out = np.empty(len(jac))
+    for start in range(0, len(jac), block):
+        part = jac[start:start + block]
+        generators = part * half
+        a = generators[:, :, :n_a] @ signs_a.T + (part @ centre)[:, :, None]
+        b = generators[:, :, n_a:] @ signs_b.T
+        out[start:start + block] = (np.linalg.norm(a, axis=1).max(axis=1)
+                                    + np.linalg.norm(b, axis=1).max(axis=1))
     return out.reshape(batch)
 
 
@@ -147,6 +181,6 @@ def linear_error(jac: Array, centre: Array, half: Array, bound: str) -> Array:
 
 __all__ = [
     "AUTO_CORNER_PARAMETERS", "CORNER_BLOCK_ELEMENTS", "MAX_CORNER_PARAMETERS", "Array", "BoundKind",
-    "corner_max_bound", "corner_signs", "joint_ranges", "linear_error", "resolve_bound",
+    "corner_max_bound", "corner_signs", "corner_split_bound", "joint_ranges", "linear_error", "resolve_bound",
     "tolerance_vectors", "worst_case_bound",
 ]

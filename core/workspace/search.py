@@ -52,6 +52,7 @@ from robotol.core.workspace.bounds import (
     Array,
     BoundKind,
     corner_max_bound,
+    corner_split_bound,
     joint_ranges,
     linear_error,
     resolve_bound,
@@ -312,10 +313,8 @@ def _screen(model: _LinearModel, radius: float, samples: int, pool_size: int,
         if model.kind == "corner_max":
             needed = np.union1d(np.flatnonzero(triangle > radius), top)
             score = np.full(n, -np.inf)
-            score[needed] = corner_max_bound(jac[needed], centre, half)
-            if turn is not None and model.angle_weight is not None:
-                score[needed] = np.maximum(score[needed], model.angle_weight
-                                           * corner_max_bound(turn[needed], centre, half))
+            score[needed] = _corner_scores(model, jac[needed], None if turn is None else turn[needed],
+                                           radius, keep)
             top = np.argpartition(-score, keep - 1)[:keep]
         else:
             score = triangle
@@ -329,6 +328,46 @@ def _screen(model: _LinearModel, radius: float, samples: int, pool_size: int,
         report(progress, start + n, samples)
     return _Screen(pool_q=pool_q, pool_score=pool_score, exceeding=exceeding,
                    exceeding_worst_case=exceeding_worst_case, max_bound=max_bound)
+
+
+#: Poses per batch of exact corner maxima in :func:`_corner_scores`.
+CORNER_SCORE_BATCH = 1024
+#: Relative margin on :func:`corner_split_bound` for the rounding of the two computations: the
+#: split bound and ``corner_max`` sum the same terms in other orders, a few ulps apart (1e-15).
+SPLIT_ROUNDING_MARGIN = 1e-9
+
+
+def _corner_scores(model: _LinearModel, jac: Array, turn: Array | None, radius: float,
+                   keep: int) -> Array:
+    """The screen's ``corner_max`` score of each pose wherever it can matter, else −inf.
+
+    A score matters if it can exceed r (the count of exceeding poses), or be among the
+    ``keep`` largest (the pool, and the largest bound). Poses are taken in decreasing order
+    of :func:`corner_split_bound` (an upper bound of the score) and scored exactly in
+    batches until the next upper bound is neither above r nor above the ``keep``-th largest
+    exact score so far: no pose left can then change the count, the pool or the maximum,
+    so they are the same as with every pose scored (up to exact ties). On robot A about a
+    third of the poses are scored.
+    """
+    upper = corner_split_bound(jac, model.centre, model.half)
+    if turn is not None and model.angle_weight is not None:
+        upper = np.maximum(upper, model.angle_weight * corner_split_bound(turn, model.centre, model.half))
+    upper *= 1.0 + SPLIT_ROUNDING_MARGIN
+    score = np.full(len(jac), -np.inf)
+    kth_largest = -np.inf
+    order = np.argsort(-upper, kind="stable")
+    for start in range(0, len(order), CORNER_SCORE_BATCH):
+        batch = order[start:start + CORNER_SCORE_BATCH]
+        if upper[batch[0]] <= radius and upper[batch[0]] < kth_largest:
+            break
+        score[batch] = corner_max_bound(jac[batch], model.centre, model.half)
+        if turn is not None and model.angle_weight is not None:
+            score[batch] = np.maximum(score[batch], model.angle_weight
+                                      * corner_max_bound(turn[batch], model.centre, model.half))
+        scored = start + len(batch)
+        if scored >= keep:
+            kth_largest = float(np.partition(score[order[:scored]], scored - keep)[scored - keep])
+    return score
 
 
 def _diversified_top(q: Array, score: Array, lower: Array, upper: Array, count: int,
@@ -473,8 +512,9 @@ def find_worst_pose(
        toleranced parameters) the poses whose triangle bound exceeds r or
        ranks them among a chunk's ``pool`` best also get the linear model's
        exact worst case ``corner_max``, which then ranks and counts (a pose
-       whose triangle bound is within r cannot exceed r by corners). The
-       ``pool`` best poses are kept across chunks.
+       whose triangle bound is within r cannot exceed r by corners), wherever
+       a cheaper upper bound says it can change the count or the pool
+       (:func:`_corner_scores`). The ``pool`` best poses are kept across chunks.
     2. Check exactly (:func:`robotol.core.serial.check.scan_pose` at ``levels``) the
        ``candidates`` best poses, diversified (no two closer than
        ``separation`` in joint space scaled to [0, 1] per joint), and the

@@ -23,6 +23,8 @@ from robotol.core.model import AllocationSettings, DHJoint, RobotStudy, SerialRo
 from robotol.core.serial.check import check_study, scan_pose
 from robotol.core.serial.kinematics import parameter_jacobian, tool_position
 from robotol.core.serial.linear_bounds import linear_bounds
+from robotol.core.workspace import search as search_module
+from robotol.core.workspace.bounds import corner_split_bound
 from robotol.core.workspace.search import (
     DEFAULT_MAP_JOINTS,
     DEFAULT_MAP_STEPS,
@@ -101,6 +103,45 @@ def test_corner_max_matches_plain_enumeration(n_param):
     expected = [brute_force_corner_max(j, lower, upper) for j in jac]
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
     assert np.all(got <= worst_case_bound(jac, centre, half) * (1 + 1e-12))
+
+
+@pytest.mark.parametrize("n_param", [1, 2, 5, 8, 9])
+def test_split_bound_lies_above_plain_enumeration_and_below_the_triangle(n_param):
+    rng = np.random.default_rng(10 + n_param)
+    jac = rng.normal(size=(7, 3, n_param)) * rng.uniform(0.1, 400, n_param)
+    lower, upper = -rng.uniform(0, 0.2, n_param), rng.uniform(0, 0.2, n_param)
+    centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
+    split = corner_split_bound(jac, centre, half)
+    expected = np.array([brute_force_corner_max(j, lower, upper) for j in jac])
+    assert np.all(split >= expected * (1 - 1e-12))
+    assert np.all(split <= worst_case_bound(jac, centre, half) * (1 + 1e-12))
+
+
+@pytest.mark.parametrize(("limit", "radius"), [(None, 1.0), (0.002, 1.0), (None, 0.85)])
+def test_screen_scores_the_poses_that_matter_as_scoring_every_pose_does(robot_a, monkeypatch, limit,
+                                                                         radius):
+    """The screen's pruning (split bound, then exact corners) keeps its count, pool and maximum."""
+    study = replace(robot_a, max_angle=limit, radius=radius)
+    pruned = find_worst_pose(study, samples=6000, candidates=5, refine=0, pool=300)
+    real_scores = search_module._corner_scores
+
+    def every_pose(model, jac, turn, radius, keep):
+        score = corner_max_bound(jac, model.centre, model.half)
+        if turn is not None:
+            score = np.maximum(score, model.angle_weight * corner_max_bound(turn, model.centre, model.half))
+        skipped = real_scores(model, jac, turn, radius, keep)
+        scored = np.isfinite(skipped)
+        assert np.array_equal(skipped[scored], score[scored])
+        assert 0 < scored.sum() < len(score)  # it does skip poses, and scores some
+        kth = np.sort(score)[-keep]
+        assert np.all(score[~scored] < kth)
+        assert np.all(score[~scored] <= radius)
+        return score
+
+    monkeypatch.setattr(search_module, "_corner_scores", every_pose)
+    full = find_worst_pose(study, samples=6000, candidates=5, refine=0, pool=300)
+    assert pruned.to_dict() == full.to_dict()
+    assert (pruned.exceeding > 0) == (radius < 1.0)
 
 
 def test_bounds_agree_with_check_linear_bounds(robot_a):
