@@ -64,7 +64,13 @@ files_now=$( { find core app resources docs -type f \( -name '*.py' -o -name '*.
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ "$LOCK" -nt "$stamp" ]; then
   echo "setup: installing RoboTol and its test tools into $VENV at the versions of $LOCK (pip's progress follows)"
   "$VENV/bin/python" -m pip install -c "$LOCK" pip
-  "$VENV/bin/python" -m pip install -c "$LOCK" --build-constraint "$LOCK" "${editable[@]}" -e '.[test]'
+  # pip would compile every module to bytecode on one core (24 s here); compileall does it on
+  # all of them, leaving out the packages' own test folders, which nothing here imports.
+  "$VENV/bin/python" -m pip install --no-compile -c "$LOCK" --build-constraint "$LOCK" "${editable[@]}" \
+    -e '.[test]'
+  echo "setup: compiling the installed packages to bytecode"
+  "$VENV/bin/python" -m compileall -q -j 0 -x '/tests?/' \
+    "$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" >/dev/null
   echo "$files_now" > "$stamp"
 elif [ "$(cat "$stamp")" != "$files_now" ]; then
   echo "setup: modules were added or removed since the last install; relinking RoboTol into $VENV"

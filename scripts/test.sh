@@ -17,7 +17,8 @@ echo "== lint and docstrings (ruff) and layering contracts (import-linter)"
 .venv/bin/ruff check .
 .venv/bin/lint-imports
 echo "== types of core (strict) and app (mypy)"
-.venv/bin/mypy
+# One worker process per core (a fresh clone has no cache: 31 -> 20 s here with two).
+.venv/bin/mypy --num-workers auto
 echo "== core and CLI tests with Qt made unimportable (neither may need it)"
 # Spread over the machine's cores (pytest-xdist; ROBOTOL_TEST_WORKERS=0 runs them in this process);
 # a module marked xdist_group (an expensive shared fixture: LibreOffice, the wheel) stays on one worker.

@@ -31,10 +31,11 @@ if [ "$1 $2 $3" = "-m pip --version" ]; then
   echo "pip 99 (fake)"; exit 0
 fi
 [ "$1 $2" = "-m pip" ] && exit 0
+[ "$1 $2" = "-m compileall" ] && exit 0
 exit 3
 """
 
-INSTALL = ("-m pip install -c constraints.txt --build-constraint constraints.txt "
+INSTALL = ("-m pip install --no-compile -c constraints.txt --build-constraint constraints.txt "
            "--config-settings editable_mode=strict -e .[test]")
 
 pytestmark = pytest.mark.skipif(shutil.which("bash") is None, reason="bash scripts")
@@ -72,6 +73,11 @@ def test_fresh_setup_shows_pip_progress_and_stamps(checkout: Path) -> None:
     install = [c for c in calls if c.startswith("-m pip install")]
     # no --quiet: pip's own progress shows; pip first, then everything at the lock's versions
     assert install == ["-m pip install -c constraints.txt pip", INSTALL]
+    # then the bytecode, on every core, of the installed packages but their test folders
+    compiled = [c for c in calls if c.startswith("-m compileall")]
+    assert len(compiled) == 1
+    assert compiled[0].startswith("-m compileall -q -j 0 -x /tests?/ /")
+    assert calls.index(compiled[0]) > calls.index(INSTALL)
     assert (checkout / ".venv" / ".robotol-installed").exists()
     assert not (checkout / ".venv" / ".robotol-incomplete").exists()
     again, calls = setup(checkout)  # nothing to do the second time
