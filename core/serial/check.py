@@ -368,15 +368,30 @@ def _join(prefix: _Prefix, suffix: _Suffix, orientation: bool = False) -> _Split
     )
 
 
-@functools.lru_cache(maxsize=64)
-def _check_layout(robot: SerialRobot, levels: int, max_combinations: int | None
-                  ) -> tuple[CombinationGrid, _Motions]:
+_Layout = tuple[CombinationGrid, "_Motions"]
+#: The last layout asked for, with its robot (kept alive, so ``is`` cannot match another robot).
+_last_layout: tuple[SerialRobot, int, int | None, _Layout] | None = None
+
+
+def _check_layout(robot: SerialRobot, levels: int, max_combinations: int | None) -> _Layout:
     """The grid and the motions table of ``robot``'s check, kept for its next pose.
 
     A workspace search checks one robot at hundreds of poses; making both again at each took
     about half of robot A's 1.6 ms corner check. Robots are frozen and hashable; the kept grid's
-    levels are read-only.
+    levels are read-only. The same robot object as last time is found without hashing it
+    (hashing every joint and tolerance took 70 µs, a tenth of a corner check).
     """
+    global _last_layout
+    last = _last_layout  # one read: another thread may replace it
+    if last is not None and last[0] is robot and last[1] == levels and last[2] == max_combinations:
+        return last[3]
+    layout = _kept_layout(robot, levels, max_combinations)
+    _last_layout = (robot, levels, max_combinations, layout)
+    return layout
+
+
+@functools.lru_cache(maxsize=64)
+def _kept_layout(robot: SerialRobot, levels: int, max_combinations: int | None) -> _Layout:
     grid = combination_grid(robot, levels, max_combinations=max_combinations)
     for level in grid.levels:
         level.flags.writeable = False
@@ -613,6 +628,44 @@ def scan_pose(
     chain = _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
     return _scan_chain(chain, grid, q_tuple, radius, keep_distances=keep_distances, progress=progress,
                        max_angle=max_angle)
+
+
+def largest_errors(
+    robot: SerialRobot,
+    q: Sequence[float] | Array,
+    *,
+    levels: int = 3,
+    max_combinations: int = DEFAULT_MAX_COMBINATIONS,
+    max_angle: float | None = None,
+) -> tuple[float, float | None]:
+    """The largest distance (mm) and, with ``max_angle``, the largest angle (rad) at pose ``q``.
+
+    :func:`scan_pose`'s ``max_distance`` and ``max_angle``, the same numbers bit for bit (the same
+    blocks of the same products), without the rest of its check: the counts, the worst
+    combination's deviations and point. A local search evaluates only these, hundreds of times
+    per start; at robot A's corners this takes about a third less time than :func:`scan_pose`.
+    """
+    if max_angle is not None and not 0 < max_angle <= math.pi:
+        raise ValueError(f"max_angle must be > 0 and <= pi rad, got {max_angle}")
+    q_tuple = tuple(float(v) for v in q)
+    if len(q_tuple) != robot.dof:
+        raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
+    grid, table = _check_layout(robot, levels, max_combinations)
+    chain = _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
+    n_p, n_s = chain.n_prefix, chain.n_suffix
+    col_block = min(n_s, BLOCK_ELEMENTS)
+    row_block = max(1, BLOCK_ELEMENTS // col_block)
+    best, best_gap = -1.0, -1.0
+    turn = chain.orientation
+    for r0 in range(0, n_p, row_block):
+        rows = slice(r0, min(n_p, r0 + row_block))
+        for c0 in range(0, n_s, col_block):
+            cols = slice(c0, min(n_s, c0 + col_block))
+            best = max(best, float(chain.squared_distances(rows, cols).max()))
+            if turn is not None:
+                best_gap = max(best_gap, float(turn.gaps(rows, cols).max()))
+    distance = math.sqrt(max(best, 0.0))
+    return distance, None if turn is None else float(angle_of_gap(best_gap))
 
 
 def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float, ...], radius: float,

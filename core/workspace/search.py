@@ -42,7 +42,7 @@ import numpy as np
 
 from robotol.core.model import RobotStudy, SerialRobot
 from robotol.core.progress import ProgressCallback, report, wrap_progress
-from robotol.core.serial.check import DEFAULT_MAX_COMBINATIONS, PoseCheck, scan_pose
+from robotol.core.serial.check import DEFAULT_MAX_COMBINATIONS, PoseCheck, largest_errors, scan_pose
 from robotol.core.serial.kinematics import orientation_jacobian, parameter_jacobian
 from robotol.core.workspace.accuracy_map import AccuracyMap, accuracy_map
 from robotol.core.workspace.bounds import (
@@ -256,9 +256,13 @@ class _LinearModel:
 
     def score(self, check: PoseCheck) -> float:
         """The exact score of a check, mm: its distance, or ``max(distance, angle · r / max_angle)``."""
-        if self.angle_weight is None or check.max_angle is None:
-            return check.max_distance
-        return max(check.max_distance, check.max_angle * self.angle_weight)
+        return self.score_of(check.max_distance, check.max_angle)
+
+    def score_of(self, distance: float, angle: float | None) -> float:
+        """The exact score of a pose's largest distance (mm) and angle (rad), mm."""
+        if self.angle_weight is None or angle is None:
+            return distance
+        return max(distance, angle * self.angle_weight)
 
 
 @dataclass(frozen=True)
@@ -425,7 +429,7 @@ def _candidate(check: PoseCheck, bound: float, origin: str) -> WorkspaceCandidat
 
 
 def _refine(
-    model: _LinearModel, q0: Array, radius: float, lower: Array, upper: Array, *, levels: int,
+    model: _LinearModel, q0: Array, lower: Array, upper: Array, *, levels: int,
     max_evaluations: int, max_combinations: int, step: float,
     progress: ProgressCallback | None, max_angle: float | None = None,
 ) -> tuple[Array, int]:
@@ -446,8 +450,8 @@ def _refine(
         nonlocal evaluations
         evaluations += 1
         report(progress, min(evaluations, max_evaluations), max_evaluations)
-        return model.score(scan_pose(robot, q, radius, levels=levels, max_combinations=max_combinations,
-                                     max_angle=max_angle))
+        return model.score_of(*largest_errors(robot, q, levels=levels, max_combinations=max_combinations,
+                                              max_angle=max_angle))
 
     best = polish_maximum(objective, q0, lower, upper, max_evaluations=max_evaluations - 1, step=step,
                           xtol=1e-5)
@@ -472,7 +476,7 @@ def _local_search(model: _LinearModel, checked: Checked, radius: float, *, sampl
     for k in range(n_refine):
         q_start = np.array(checked[k][0].q)
         q_end, used = _refine(
-            model, q_start, radius, model.lower, model.upper, levels=refine_levels,
+            model, q_start, model.lower, model.upper, levels=refine_levels,
             max_evaluations=max_evaluations, max_combinations=max_combinations, step=step,
             progress=wrap_progress(progress, 0.6 + 0.38 * k / n_refine, 0.6 + 0.38 * (k + 1) / n_refine),
             max_angle=max_angle,

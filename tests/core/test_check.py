@@ -16,6 +16,7 @@ from robotol.core.serial.check import (
     check_study,
     combination_grid,
     combination_points,
+    largest_errors,
     scan_pose,
 )
 from robotol.core.serial.kinematics import tool_position
@@ -85,6 +86,27 @@ def test_blocked_evaluation_equals_one_block(monkeypatch, levels, block):
     assert np.abs(blocked.distances - whole.distances).max() <= 1e-12
     assert (blocked.max_distance, blocked.outside, blocked.worst_index) == (
         pytest.approx(whole.max_distance), whole.outside, whole.worst_index)
+
+
+@pytest.mark.parametrize(("levels", "block", "max_angle"),
+                         [(2, None, None), (3, None, 1.2e-3), (2, 40, 1.2e-3), (3, 200_000, None)])
+def test_largest_errors_are_the_checks_maxima(monkeypatch, levels, block, max_angle):
+    """The search's objective equals scan_pose's maxima bit for bit, in one block or several, and
+    the distance is the brute force's (random robots with their own FK)."""
+    if block is not None:
+        monkeypatch.setattr("robotol.core.serial.check.BLOCK_ELEMENTS", block)
+    rng = np.random.default_rng(levels)
+    for q in [*ROBOT_A.poses[:2], *rng.uniform(-2, 2, (3, 6))]:
+        check = scan_pose(ROBOT_A.robot, q, 0.8, levels=levels, max_angle=max_angle)
+        assert largest_errors(ROBOT_A.robot, q, levels=levels, max_angle=max_angle) == (
+            check.max_distance, check.max_angle)
+    robot = random_robot(rng, 3)
+    q = rng.uniform(-2, 2, 3)
+    distance, angle = largest_errors(robot, q, levels=levels)
+    assert angle is None
+    assert distance == pytest.approx(brute_force_distances(robot, q, levels).max(), abs=1e-9)
+    with pytest.raises(ValueError, match="max_angle"):
+        largest_errors(robot, q, max_angle=4.0)
 
 
 def test_robot_a_balanced_split_and_counts():
