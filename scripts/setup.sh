@@ -65,12 +65,13 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ "$LOCK" -nt "$stamp
   echo "setup: installing RoboTol and its test tools into $VENV at the versions of $LOCK (pip's progress follows)"
   "$VENV/bin/python" -m pip install -c "$LOCK" pip
   # pip would compile every module to bytecode on one core (24 s here); compileall does it on
-  # all of them, leaving out the packages' own test folders, which nothing here imports.
+  # all of them, leaving out the packages' own test folders, which nothing here imports. Like
+  # pip, it goes on past files that are not Python (PySide6 ships templates named *.py).
   "$VENV/bin/python" -m pip install --no-compile -c "$LOCK" --build-constraint "$LOCK" "${editable[@]}" \
     -e '.[test]'
   echo "setup: compiling the installed packages to bytecode"
   "$VENV/bin/python" -m compileall -q -j 0 -x '/tests?/' \
-    "$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" >/dev/null
+    "$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" >/dev/null 2>&1 || true
   echo "$files_now" > "$stamp"
 elif [ "$(cat "$stamp")" != "$files_now" ]; then
   echo "setup: modules were added or removed since the last install; relinking RoboTol into $VENV"
