@@ -378,8 +378,7 @@ def _check_layout(robot: SerialRobot, levels: int, max_combinations: int | None)
 
     A workspace search checks one robot at hundreds of poses; making both again at each took
     about half of robot A's 1.6 ms corner check. Robots are frozen and hashable; the kept grid's
-    levels are read-only. The same robot object as last time is found without hashing it
-    (hashing every joint and tolerance took 70 µs, a tenth of a corner check).
+    levels are read-only. The last robot is found without hashing it (20 µs a call).
     """
     global _last_layout
     last = _last_layout  # one read: another thread may replace it
@@ -652,11 +651,9 @@ def largest_errors(
         raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
     grid, table = _check_layout(robot, levels, max_combinations)
     chain = _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
-    n_p, n_s = chain.n_prefix, chain.n_suffix
+    n_p, n_s, turn = chain.n_prefix, chain.n_suffix, chain.orientation
     col_block = min(n_s, BLOCK_ELEMENTS)
-    row_block = max(1, BLOCK_ELEMENTS // col_block)
-    best, best_gap = -1.0, -1.0
-    turn = chain.orientation
+    row_block, best, best_gap = max(1, BLOCK_ELEMENTS // col_block), -1.0, -1.0
     for r0 in range(0, n_p, row_block):
         rows = slice(r0, min(n_p, r0 + row_block))
         for c0 in range(0, n_s, col_block):
@@ -664,8 +661,7 @@ def largest_errors(
             best = max(best, float(chain.squared_distances(rows, cols).max()))
             if turn is not None:
                 best_gap = max(best_gap, float(turn.gaps(rows, cols).max()))
-    distance = math.sqrt(max(best, 0.0))
-    return distance, None if turn is None else float(angle_of_gap(best_gap))
+    return math.sqrt(max(best, 0.0)), None if turn is None else float(angle_of_gap(best_gap))
 
 
 def _scan_chain(chain: _SplitChain, grid: CombinationGrid, q_tuple: tuple[float, ...], radius: float,
