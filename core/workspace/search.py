@@ -70,6 +70,12 @@ from robotol.core.workspace.defaults import (
 SEARCH_PROGRESS_SHARE = 0.95
 #: Poses per batch of the screen (memory ≈ 8 bytes × 3 × P × this, plus temporaries).
 SCREEN_CHUNK = 20_000
+#: The local ascent stops when its simplex spans at most this fraction of each joint range and
+#: its vertices' exact distances agree within REFINE_FTOL mm (both must hold). 1 nm is far below
+#: any tolerance; against 1e-5 and 1e-9 mm it takes 34-40 % fewer exact checks (robot A 869 ->
+#: 575, UR5 668 -> 399), and the worst distances found move by at most 4e-8 mm.
+REFINE_XTOL = 1e-3
+REFINE_FTOL = 1e-6
 
 
 # ---- Results
@@ -454,7 +460,7 @@ def _refine(
                                               max_angle=max_angle))
 
     best = polish_maximum(objective, q0, lower, upper, max_evaluations=max_evaluations - 1, step=step,
-                          xtol=1e-5)
+                          xtol=REFINE_XTOL, ftol=REFINE_FTOL)
     return best.x, best.evaluations
 
 
