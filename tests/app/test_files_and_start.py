@@ -58,6 +58,22 @@ def test_undo_and_redo_are_off_on_the_start_page(qtbot):
     window.runner.shutdown()
 
 
+def test_sample_entries_are_read_once_and_a_broken_sample_is_listed_with_why(monkeypatch):
+    from robotol.app.gui import welcome
+    from robotol.core.io.project import ProjectFileError
+
+    first = sample_entries()
+    assert sample_entries() is first  # kept for the next window
+    assert [spec for spec, _title, _summary in first] == [f"sample:{n}" for n in welcome.sample_names()]
+
+    def broken(name):
+        raise ProjectFileError(f"sample:{name}: cannot read: bad JSON")
+
+    monkeypatch.setattr(welcome, "load_sample", broken)
+    fresh = welcome.sample_entries.__wrapped__()
+    assert all("cannot be read: sample:" in summary for _spec, _title, summary in fresh)
+
+
 def test_start_page_open_buttons_and_sample_descriptions(qtbot):
     widget = WelcomeWidget()
     qtbot.addWidget(widget)
