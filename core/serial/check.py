@@ -618,15 +618,21 @@ def scan_pose(
         Orientation limit, rad: every combination's tool-frame rotation error is
         evaluated too, and a combination beyond it counts as outside.
     """
+    q_tuple, grid, chain = _chain_at(robot, q, levels, max_combinations, max_angle)
+    return _scan_chain(chain, grid, q_tuple, radius, keep_distances=keep_distances, progress=progress,
+                       max_angle=max_angle)
+
+
+def _chain_at(robot: SerialRobot, q: Sequence[float] | Array, levels: int, max_combinations: int,
+              max_angle: float | None) -> tuple[tuple[float, ...], CombinationGrid, _SplitChain]:
+    """The pose as floats, the grid and the split chain at ``q``, after checking the arguments."""
     if max_angle is not None and not 0 < max_angle <= math.pi:
         raise ValueError(f"max_angle must be > 0 and <= pi rad, got {max_angle}")
     q_tuple = tuple(float(v) for v in q)
     if len(q_tuple) != robot.dof:
         raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
     grid, table = _check_layout(robot, levels, max_combinations)
-    chain = _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
-    return _scan_chain(chain, grid, q_tuple, radius, keep_distances=keep_distances, progress=progress,
-                       max_angle=max_angle)
+    return q_tuple, grid, _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
 
 
 def largest_errors(
@@ -644,13 +650,7 @@ def largest_errors(
     combination's deviations and point. A local search evaluates only these, hundreds of times
     per start; at robot A's corners this takes about a third less time than :func:`scan_pose`.
     """
-    if max_angle is not None and not 0 < max_angle <= math.pi:
-        raise ValueError(f"max_angle must be > 0 and <= pi rad, got {max_angle}")
-    q_tuple = tuple(float(v) for v in q)
-    if len(q_tuple) != robot.dof:
-        raise ValueError(f"pose has {len(q_tuple)} joint values, robot has {robot.dof}")
-    grid, table = _check_layout(robot, levels, max_combinations)
-    chain = _split_chain(robot, q_tuple, table, orientation=max_angle is not None)
+    _, _, chain = _chain_at(robot, q, levels, max_combinations, max_angle)
     n_p, n_s, turn = chain.n_prefix, chain.n_suffix, chain.orientation
     col_block = min(n_s, BLOCK_ELEMENTS)
     row_block, best, best_gap = max(1, BLOCK_ELEMENTS // col_block), -1.0, -1.0
