@@ -169,7 +169,7 @@ def forward(
     values = motion_values(robot, q_arr, deviations)
     batch = np.broadcast_shapes(q_arr.shape[:-1], *(v.shape for v in values))
     transform = np.broadcast_to(_base(robot), batch + (4, 4)).copy()
-    for motion, value in zip(chain_motions(robot), values, strict=True):
+    for motion, value in zip(_chain_motions(robot), values, strict=True):
         if changes_frame(motion, value):
             transform = transform @ elementary_matrices(motion.kind, motion.axis, value)
     return transform @ _tool_frame(robot)
@@ -203,7 +203,7 @@ def frames_along_chain(robot: SerialRobot, q: Array) -> list[Array]:
     values = motion_values(robot, q)
     transform = np.broadcast_to(_base(robot), q.shape[:-1] + (4, 4)).copy()
     frames = []
-    for motion, value in zip(chain_motions(robot), values, strict=True):
+    for motion, value in zip(_chain_motions(robot), values, strict=True):
         frames.append(transform)
         if changes_frame(motion, value):
             transform = transform @ elementary_matrices(motion.kind, motion.axis, value)

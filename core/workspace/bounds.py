@@ -103,18 +103,13 @@ def corner_max_bound(jac: Array, centre: Array, half: Array) -> Array:
         mm. Blocks bound the memory to about :data:`CORNER_BLOCK_ELEMENTS` elements, for any P
         (the work is 2^P per pose: cheap up to ~26 parameters for one pose).
     """
-    n_param = jac.shape[-1]
     batch = jac.shape[:-2]
-    jac = jac.reshape(-1, 3, n_param)
-    generators = jac * half  # (N, 3, P): column k is J_k h_k
-    shift = jac @ centre  # (N, 3)
-    n_a = n_param // 2
-    signs_a, signs_b = corner_signs(n_a), corner_signs(n_param - n_a)
+    generators, shift, n_a, signs_a, signs_b = _halves(jac, centre, half)
     per_pose = len(signs_a) * len(signs_b)
     block = max(1, CORNER_BLOCK_ELEMENTS // per_pose)
     rows_a = max(1, CORNER_BLOCK_ELEMENTS // len(signs_b))  # above ~16 parameters: A in slices too
-    out = np.full(len(jac), -np.inf)
-    for start in range(0, len(jac), block):
+    out = np.full(len(generators), -np.inf)
+    for start in range(0, len(generators), block):
         part = slice(start, start + block)
         b = generators[part, :, n_a:] @ signs_b.T  # (m, 3, CB)
         right = np.empty((len(b), 5, len(signs_b)))
@@ -143,21 +138,28 @@ def corner_split_bound(jac: Array, centre: Array, half: Array) -> Array:
     pose instead of 2^P and lies within a few per cent of ``corner_max`` on the sample
     robots, so a screen can skip the exact corners of poses it proves unimportant.
     """
-    n_param = jac.shape[-1]
     batch = jac.shape[:-2]
+    generators, shift, n_a, signs_a, signs_b = _halves(jac, centre, half)
+    block = max(1, CORNER_BLOCK_ELEMENTS // (len(signs_a) + len(signs_b)))
+    out = np.empty(len(generators))
+    for start in range(0, len(generators), block):
+        part = slice(start, start + block)
+        a = generators[part, :, :n_a] @ signs_a.T + shift[part, :, None]
+        b = generators[part, :, n_a:] @ signs_b.T
+        out[part] = np.linalg.norm(a, axis=1).max(axis=1) + np.linalg.norm(b, axis=1).max(axis=1)
+    return out.reshape(batch)
+
+
+def _halves(jac: Array, centre: Array, half: Array) -> tuple[Array, Array, int, Array, Array]:
+    """The meet-in-the-middle's parts of Jacobians (..., 3, P), flattened to (N, 3, P).
+
+    The generators J_k h_k (N, 3, P), the shift J c (N, 3), the size of half A and the sign
+    vectors of halves A and B.
+    """
+    n_param = jac.shape[-1]
     jac = jac.reshape(-1, 3, n_param)
     n_a = n_param // 2
-    signs_a, signs_b = corner_signs(n_a), corner_signs(n_param - n_a)
-    block = max(1, CORNER_BLOCK_ELEMENTS // (len(signs_a) + len(signs_b)))
-    out = np.empty(len(jac))
-    for start in range(0, len(jac), block):
-        part = jac[start:start + block]
-        generators = part * half
-        a = generators[:, :, :n_a] @ signs_a.T + (part @ centre)[:, :, None]
-        b = generators[:, :, n_a:] @ signs_b.T
-        out[start:start + block] = (np.linalg.norm(a, axis=1).max(axis=1)
-                                    + np.linalg.norm(b, axis=1).max(axis=1))
-    return out.reshape(batch)
+    return jac * half, jac @ centre, n_a, corner_signs(n_a), corner_signs(n_param - n_a)
 
 
 def resolve_bound(bound: str, n_param: int, corners_affordable: bool = True) -> str:
